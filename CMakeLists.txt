@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(ffmpc VERSION 0.1.0 DESCRIPTION "Force-feedback model-predictive control" LANGUAGES C CXX)
+
+option(FFMPC_WITH_BULLET "Build the Bullet plant plugin" ON)
+option(FFMPC_WITH_DDS "Build the Cyclone DDS transport" ON)
+option(FFMPC_BUILD_TESTS "Build the tests" ON)
+option(FFMPC_BUILD_BENCH "Build the benchmarks" ON)
+option(FFMPC_NATIVE "Compile for the host CPU (-march=native)" ON)
+option(FFMPC_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 23)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Plugins land in their own folder so that the loader finds them without an install.
+set(FFMPC_PLUGIN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/plugins)
+set(FFMPC_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/ffmpc/plugins)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+if(FFMPC_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(FFMPC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ffmpc_helpers)
+include(ffmpc_plugin)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+
+add_subdirectory(framework)
+add_subdirectory(plugins)
+add_subdirectory(apps)
+
+if(FFMPC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FFMPC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(ffmpc_install)

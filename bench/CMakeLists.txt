@@ -1,0 +1,11 @@
+find_package(benchmark REQUIRED)
+
+# ffmpc_add_bench(<topic> SOURCES ... DEPS ...): a Google Benchmark executable `bench_<topic>`
+# in the build tree's bench/ folder.
+function(ffmpc_add_bench topic)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(bench_${topic} ${A_SOURCES})
+  target_link_libraries(bench_${topic} PRIVATE ${A_DEPS} benchmark::benchmark)
+  set_target_properties(bench_${topic} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  ffmpc_set_warnings(bench_${topic})
+endfunction()

@@ -1,0 +1,9 @@
+include(CMakePackageConfigHelpers)
+install(EXPORT ffmpcTargets NAMESPACE ffmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ffmpc)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/ffmpcConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/ffmpcConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ffmpc)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ffmpcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/ffmpcConfig.cmake ${CMAKE_BINARY_DIR}/ffmpcConfigVersion.cmake
+  ${PROJECT_SOURCE_DIR}/cmake/ffmpc_plugin.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ffmpc)

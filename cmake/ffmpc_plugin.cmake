@@ -1,0 +1,24 @@
+# ffmpc_add_plugin(<name> SOURCES ... [DEPS ...])
+# Builds a plugin shared object `ffmpc_plugin_<name>.so`. A plugin's name is its folder's name; it
+# links against the framework's public targets only. Used in tree and, installed, by out-of-tree
+# plugins after find_package(ffmpc).
+function(ffmpc_add_plugin name)
+  cmake_parse_arguments(A "" "OUTPUT_DIRECTORY" "SOURCES;DEPS" ${ARGN})
+  set(target ffmpc_plugin_${name})
+  add_library(${target} MODULE ${A_SOURCES})
+  target_link_libraries(${target} PRIVATE ${A_DEPS})
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
+    # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329).
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+  target_compile_definitions(${target} PRIVATE FFMPC_PLUGIN_NAME="${name}")
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ffmpc_plugin_${name}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  if(A_OUTPUT_DIRECTORY)
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${A_OUTPUT_DIRECTORY})
+  elseif(DEFINED FFMPC_PLUGIN_OUTPUT_DIRECTORY)
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FFMPC_PLUGIN_OUTPUT_DIRECTORY})
+  endif()
+  if(PROJECT_NAME STREQUAL "ffmpc" AND DEFINED FFMPC_INSTALL_PLUGINDIR)
+    install(TARGETS ${target} LIBRARY DESTINATION ${FFMPC_INSTALL_PLUGINDIR})
+  endif()
+endfunction()

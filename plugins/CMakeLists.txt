@@ -1,0 +1,1 @@
+# Each plugin folder builds one shared object named after the folder.
