@@ -1,0 +1,1 @@
+# The `ffmpc` command: one file per subcommand under apps/ffmpc/.

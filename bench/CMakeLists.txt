@@ -9,3 +9,10 @@ function(ffmpc_add_bench topic)
   set_target_properties(bench_${topic} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   ffmpc_set_warnings(bench_${topic})
 endfunction()
+
+# One file per topic: bench/<topic>.cmake declares bench_<topic>.
+file(GLOB FFMPC_BENCH_FILES ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+list(SORT FFMPC_BENCH_FILES)
+foreach(file IN LISTS FFMPC_BENCH_FILES)
+  include(${file})
+endforeach()

@@ -1,3 +1,11 @@
 # One CMake target per module; dependencies point one way:
 # core <- multibody <- ocp <- solver <- mpc <- experiment; plant and transport beside mpc.
-add_subdirectory(core)
+set(FFMPC_MODULES core plugin multibody ocp solver plant mpc experiment)
+if(FFMPC_WITH_DDS)
+  list(APPEND FFMPC_MODULES transport)
+endif()
+foreach(module IN LISTS FFMPC_MODULES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

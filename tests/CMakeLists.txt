@@ -10,4 +10,11 @@ function(ffmpc_add_test name)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-ffmpc_add_test(test_core_error SOURCES core/test_error.cpp DEPS ffmpc::core)
+# Each tests/<module>/CMakeLists.txt registers the tests of one module (or plugin).
+file(GLOB FFMPC_TEST_DIRS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT FFMPC_TEST_DIRS)
+foreach(dir IN LISTS FFMPC_TEST_DIRS)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+ffmpc_add_test(test_core_error SOURCES test_error.cpp DEPS ffmpc::core)
