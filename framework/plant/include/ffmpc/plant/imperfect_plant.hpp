@@ -1,0 +1,90 @@
+#pragma once
+// A Plant as the controller meets it (Fig. 2 of the paper): the desired torque τ^d reaches the
+// low-level torque controller after the OCP resolution delay δ_o; that controller (eq. 33, or a
+// plain pass-through without PID) runs at its own rate and outputs τ^m; the actuation (eq. 31)
+// turns τ^m into the applied torque τ̂; the plant steps; the sensing (eq. 30, 32) delivers a
+// delayed, noisy measurement. All randomness comes from one generator seeded at each reset.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/plant/actuation.hpp"
+#include "ffmpc/plant/plant.hpp"
+#include "ffmpc/plant/random.hpp"
+#include "ffmpc/plant/sensing.hpp"
+#include "ffmpc/plant/torque_pid.hpp"
+
+namespace ffmpc::plant {
+
+struct OcpDelay {
+  double seconds = 5e-3;  // δ_o; rounded to whole plant cycles (must be close to a multiple)
+};
+
+struct ImperfectionSettings {
+  SensingSettings sensing;
+  ActuationSettings actuation;
+  // δ_o of eq. (33a), the paper's model. The reference code computed it but discarded the result,
+  // so it had no effect there: std::nullopt reproduces that.
+  std::optional<OcpDelay> ocp_delay;
+  // std::nullopt: no low-level torque feedback, τ^m = τ^d (the paper's "without PID").
+  std::optional<PidGains> pid = PidGains{};
+  // Rate of the low-level loop; τ^m is held between its cycles. Must divide the plant's rate.
+  double low_level_rate_hz = 1000.0;
+};
+
+class ImperfectPlant {
+ public:
+  // Checks the settings against the plant (sizes, rates, delays).
+  [[nodiscard]] static Result<ImperfectPlant> create(std::unique_ptr<Plant> plant,
+                                                     const ImperfectionSettings& settings);
+
+  [[nodiscard]] int nq() const { return plant_->nq(); }
+  [[nodiscard]] int nv() const { return plant_->nv(); }
+  [[nodiscard]] double rate_hz() const { return plant_->rate_hz(); }
+  [[nodiscard]] const ImperfectionSettings& settings() const { return settings_; }
+
+  // Resets the plant to (q0, v0) and every imperfection to its initial state, reseeds the
+  // generator and draws this run's actuation bias, then takes the first measurement.
+  [[nodiscard]] Status reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                             const Eigen::Ref<const Eigen::VectorXd>& v0, std::uint64_t seed);
+  // One plant cycle with the controller's current desired torque τ^d (size nv).
+  void step(const Eigen::Ref<const Eigen::VectorXd>& desired_torque);
+
+  // What the controller sees: q̂, v̂, λ̂ (eq. 30, 32) and τ̂ (eq. 31).
+  [[nodiscard]] const Measurement& measurement() const { return measurement_; }
+  // The plant's true state, for logs and metrics.
+  [[nodiscard]] const PlantState& true_state() const { return plant_->state(); }
+  // τ^d after δ_o, as the low-level controller last received it.
+  [[nodiscard]] const Eigen::VectorXd& delayed_desired_torque() const { return delayed_desired_; }
+  // τ^m, the low-level controller's output held over its cycle.
+  [[nodiscard]] const Eigen::VectorXd& motor_torque() const { return motor_; }
+  // τ̂, the torque applied in the last cycle (equal to measurement().tau).
+  [[nodiscard]] const Eigen::VectorXd& applied_torque() const { return measurement_.tau; }
+  [[nodiscard]] const ActuationModel& actuation() const { return actuation_; }
+  [[nodiscard]] int ocp_delay_cycles() const { return ocp_delay_.delay(); }
+  [[nodiscard]] int low_level_divider() const { return low_level_divider_; }
+
+  [[nodiscard]] Plant& plant() { return *plant_; }
+  [[nodiscard]] const Plant& plant() const { return *plant_; }
+
+ private:
+  ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionSettings& settings,
+                 int low_level_divider, int ocp_delay_cycles);
+
+  std::unique_ptr<Plant> plant_;
+  ImperfectionSettings settings_;
+  int low_level_divider_;
+  Rng rng_{0};
+  SensingModel sensing_;
+  ActuationModel actuation_;
+  std::optional<TorquePid> pid_;
+  DelayLine ocp_delay_;
+  Measurement measurement_;
+  Eigen::VectorXd delayed_desired_;
+  Eigen::VectorXd motor_;
+  std::int64_t cycle_ = 0;
+};
+
+}  // namespace ffmpc::plant

@@ -1,0 +1,49 @@
+#pragma once
+// The Plant trait: what a simulated or real robot offers the control loop. A plant steps at its own
+// fixed rate (2 kHz in the study), takes one motor torque per joint, and reports its true state.
+// Imperfect sensing and actuation are not the plant's business: ImperfectPlant wraps any Plant.
+
+#include <Eigen/Core>
+#include <string_view>
+
+#include "ffmpc/core/error.hpp"
+
+namespace ffmpc::plant {
+
+// The true state after a step (or a reset), in world axes.
+struct PlantState {
+  double time = 0.0;  // s since the last reset
+  Eigen::VectorXd q;
+  Eigen::VectorXd v;
+  // Total force the environment exerts on the contact link (normal and friction parts).
+  Eigen::Vector3d contact_force = Eigen::Vector3d::Zero();
+  // Unit direction along which `normal_force` is measured (world z by default).
+  Eigen::Vector3d force_axis = Eigen::Vector3d::UnitZ();
+  // force_axis · contact_force: the scalar contact force the task and the metrics use.
+  double normal_force = 0.0;
+  // Origin of the contact frame.
+  Eigen::Vector3d contact_position = Eigen::Vector3d::Zero();
+};
+
+class Plant {
+ public:
+  static constexpr std::string_view plugin_kind = "plant";
+
+  virtual ~Plant() = default;
+
+  [[nodiscard]] virtual int nq() const = 0;
+  // One motor per velocity degree of freedom: torques have size nv().
+  [[nodiscard]] virtual int nv() const = 0;
+  // The fixed stepping rate; step() advances time by 1 / rate_hz().
+  [[nodiscard]] virtual double rate_hz() const = 0;
+
+  // Puts the robot at (q0, v0) at time 0 without rebuilding the world; after a reset the same
+  // torques give the same trajectory bit for bit. Fails on wrong sizes or non-finite values.
+  [[nodiscard]] virtual Status reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                     const Eigen::Ref<const Eigen::VectorXd>& v0) = 0;
+  // Applies `tau` (size nv()) for one period.
+  virtual void step(const Eigen::Ref<const Eigen::VectorXd>& tau) = 0;
+  [[nodiscard]] virtual const PlantState& state() const = 0;
+};
+
+}  // namespace ffmpc::plant
