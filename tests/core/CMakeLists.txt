@@ -1,1 +1,2 @@
 ffmpc_add_test(test_core_error SOURCES test_error.cpp DEPS ffmpc::core)
+ffmpc_add_test(test_core_config SOURCES test_config.cpp DEPS ffmpc::core)
