@@ -1,0 +1,18 @@
+#pragma once
+// Articulated-body algorithm (forward dynamics): data.ddq = M⁻¹ (τ + Jᵀλ - h(q, v)).
+
+#include "ffmpc/multibody/data.hpp"
+#include "ffmpc/multibody/external_force.hpp"
+#include "ffmpc/multibody/kinematics.hpp"
+#include "ffmpc/multibody/model.hpp"
+
+namespace ffmpc::multibody {
+
+const Eigen::VectorXd& aba(const Model& model, Data& data, const ConstVectorRef& q,
+                           const ConstVectorRef& v, const ConstVectorRef& tau);
+// With an external force λ at a frame (given in LOCAL or LOCAL_WORLD_ALIGNED).
+const Eigen::VectorXd& aba(const Model& model, Data& data, const ConstVectorRef& q,
+                           const ConstVectorRef& v, const ConstVectorRef& tau,
+                           const ExternalForce& force);
+
+}  // namespace ffmpc::multibody

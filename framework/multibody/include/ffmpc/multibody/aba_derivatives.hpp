@@ -1,0 +1,22 @@
+#pragma once
+// Analytic derivatives of forward dynamics q̈ = ABA(q, v, τ[, λ]): data.ddq, data.ddq_dq,
+// data.ddq_dv, ∂q̈/∂τ = data.Minv, and with a force ∂q̈/∂λ = data.ddq_dforce = M⁻¹ Jᵀ (eq. 22,
+// J the frame Jacobian in force.reference). Through ∂q̈/∂x = -M⁻¹ ∂τ_RNEA/∂x at (q, v, q̈).
+// Also fills data.M, data.dtau_dq/dv (of that RNEA), data.oMi, data.ov, data.oa, data.J.
+
+#include "ffmpc/multibody/data.hpp"
+#include "ffmpc/multibody/external_force.hpp"
+#include "ffmpc/multibody/kinematics.hpp"
+#include "ffmpc/multibody/model.hpp"
+
+namespace ffmpc::multibody {
+
+void compute_aba_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
+                             const ConstVectorRef& v, const ConstVectorRef& tau);
+// λ held fixed in force.reference while q varies (LOCAL_WORLD_ALIGNED includes the q-derivative
+// of the Jᵀλ term from the rotation of λ into the body: DESIGN errata).
+void compute_aba_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
+                             const ConstVectorRef& v, const ConstVectorRef& tau,
+                             const ExternalForce& force);
+
+}  // namespace ffmpc::multibody

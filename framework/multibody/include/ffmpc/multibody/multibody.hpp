@@ -1,0 +1,20 @@
+#pragma once
+// Everything of ffmpc::multibody.
+
+#include "ffmpc/multibody/aba.hpp"
+#include "ffmpc/multibody/aba_derivatives.hpp"
+#include "ffmpc/multibody/crba.hpp"
+#include "ffmpc/multibody/data.hpp"
+#include "ffmpc/multibody/external_force.hpp"
+#include "ffmpc/multibody/frames.hpp"
+#include "ffmpc/multibody/jacobian.hpp"
+#include "ffmpc/multibody/kinematics.hpp"
+#include "ffmpc/multibody/kinematics_derivatives.hpp"
+#include "ffmpc/multibody/lock_joints.hpp"
+#include "ffmpc/multibody/minverse.hpp"
+#include "ffmpc/multibody/model.hpp"
+#include "ffmpc/multibody/rnea.hpp"
+#include "ffmpc/multibody/rnea_derivatives.hpp"
+#include "ffmpc/multibody/spatial.hpp"
+#include "ffmpc/multibody/static_torque.hpp"
+#include "ffmpc/multibody/urdf.hpp"

@@ -1,0 +1,42 @@
+#include "ffmpc/multibody/data.hpp"
+
+namespace ffmpc::multibody {
+
+Data::Data(const Model& model)
+    : liMi(model.njoints()),
+      oMi(model.njoints()),
+      oMf(model.nframes()),
+      ov(model.njoints(), Motion::Zero()),
+      oa(model.njoints(), Motion::Zero()),
+      J(Matrix6X::Zero(6, static_cast<Eigen::Index>(model.nv))),
+      dJ(Matrix6X::Zero(6, static_cast<Eigen::Index>(model.nv))),
+      tau(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.nv))),
+      g(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.nv))),
+      nle(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.nv))),
+      ddq(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.nv))),
+      M(Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.nv),
+                              static_cast<Eigen::Index>(model.nv))),
+      Minv(M),
+      dtau_dq(M),
+      dtau_dv(M),
+      ddq_dq(M),
+      ddq_dv(M),
+      ddq_dforce(Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), 6)),
+      oa_gf(model.njoints(), Motion::Zero()),
+      oYcrb(model.njoints(), Matrix6::Zero()),
+      oB(model.njoints(), Matrix6::Zero()),
+      of(model.njoints(), Force::Zero()),
+      pA(model.njoints(), Force::Zero()),
+      IA(model.njoints(), Matrix6::Zero()),
+      U(J),
+      Dinv(tau),
+      u(tau),
+      psi(J),
+      phi(J),
+      Fcrb(model.njoints(), J),
+      dF(J),
+      dFv(J),
+      llt(static_cast<Eigen::Index>(model.nv)),
+      tmp_nv(M) {}
+
+}  // namespace ffmpc::multibody
