@@ -9,7 +9,10 @@ function(ffmpc_add_plugin name)
   target_link_libraries(${target} PRIVATE ${A_DEPS})
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
     # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329).
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
+    # ... and -Wmaybe-uninitialized inside its own AVX-512 intrinsics as Eigen uses them with
+    # -march=native (`__m256d __Y = __Y;` in avxintrin.h, fixed in GCC 13).
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
   target_compile_definitions(${target} PRIVATE FFMPC_PLUGIN_NAME="${name}")
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ffmpc_plugin_${name}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
