@@ -1,1 +1,2 @@
 ffmpc_add_test(test_plant_imperfections SOURCES test_imperfections.cpp DEPS ffmpc::plant)
+ffmpc_add_test(test_plant_imperfection_config SOURCES test_imperfection_config.cpp DEPS ffmpc::plant)
