@@ -1,9 +1,9 @@
-# ffmpc_add_plugin(<name> SOURCES ... [DEPS ...])
+# ffmpc_add_plugin(<name> SOURCES ... [DEPS ...] [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 # Builds a plugin shared object `ffmpc_plugin_<name>.so`. A plugin's name is its folder's name; it
-# links against the framework's public targets only. Used in tree and, installed, by out-of-tree
-# plugins after find_package(ffmpc).
+# links against the framework's public targets only (at least ffmpc::plugin). Used in tree and,
+# installed, by out-of-tree plugins after find_package(ffmpc). NO_INSTALL: test plugins.
 function(ffmpc_add_plugin name)
-  cmake_parse_arguments(A "" "OUTPUT_DIRECTORY" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(A "NO_INSTALL" "OUTPUT_DIRECTORY" "SOURCES;DEPS" ${ARGN})
   set(target ffmpc_plugin_${name})
   add_library(${target} MODULE ${A_SOURCES})
   target_link_libraries(${target} PRIVATE ${A_DEPS})
@@ -18,7 +18,7 @@ function(ffmpc_add_plugin name)
   elseif(DEFINED FFMPC_PLUGIN_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FFMPC_PLUGIN_OUTPUT_DIRECTORY})
   endif()
-  if(PROJECT_NAME STREQUAL "ffmpc" AND DEFINED FFMPC_INSTALL_PLUGINDIR)
+  if(PROJECT_NAME STREQUAL "ffmpc" AND DEFINED FFMPC_INSTALL_PLUGINDIR AND NOT A_NO_INSTALL)
     install(TARGETS ${target} LIBRARY DESTINATION ${FFMPC_INSTALL_PLUGINDIR})
   endif()
 endfunction()

@@ -1,0 +1,223 @@
+#include "ffmpc/plugin/loader.hpp"
+
+#include <dlfcn.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+
+#include "ffmpc/core/log.hpp"
+#include "ffmpc/plugin/abi.hpp"
+
+namespace ffmpc::plugin {
+
+namespace {
+
+constexpr std::string_view file_prefix = "ffmpc_plugin_";
+constexpr std::string_view file_suffix = ".so";
+
+std::filesystem::path executable_dir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path{} : exe.parent_path();
+}
+
+bool is_within(const std::filesystem::path& inner, const std::filesystem::path& outer) {
+  const auto rel = inner.lexically_normal().lexically_relative(outer.lexically_normal());
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+Error plugin_error(const std::filesystem::path& file, std::string message) {
+  return Error(ErrorKind::plugin, std::move(message)).at(file.string());
+}
+
+}  // namespace
+
+std::vector<SearchDirectory> default_search_path() {
+  std::vector<SearchDirectory> out;
+  std::error_code ec;
+  const std::filesystem::path exe_dir = executable_dir();
+  // The build tree's folder serves only programs of that build tree, so that an installed ffmpc
+  // never picks up plugins from the build it was installed from.
+  const std::filesystem::path build_root = FFMPC_BUILD_ROOT;
+  if (!exe_dir.empty() && is_within(exe_dir, build_root) &&
+      std::filesystem::is_directory(FFMPC_BUILD_PLUGIN_DIR, ec)) {
+    out.push_back({FFMPC_BUILD_PLUGIN_DIR, "build tree"});
+  }
+  if (!exe_dir.empty()) {
+    const auto installed = (exe_dir / ".." / FFMPC_INSTALL_PLUGIN_DIR).lexically_normal();
+    if (std::filesystem::is_directory(installed, ec)) out.push_back({installed, "install"});
+  }
+  if (const char* env = std::getenv("FFMPC_PLUGIN_PATH")) {
+    std::string_view rest = env;
+    while (!rest.empty()) {
+      const std::size_t colon = rest.find(':');
+      const std::string_view dir = rest.substr(0, colon);
+      if (!dir.empty()) out.push_back({std::filesystem::path(dir), "FFMPC_PLUGIN_PATH"});
+      rest = colon == std::string_view::npos ? std::string_view{} : rest.substr(colon + 1);
+    }
+  }
+  return out;
+}
+
+Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root) {
+  std::vector<SearchDirectory> out;
+  auto plugins = root.optional_table("plugins");
+  if (!plugins) return std::unexpected(std::move(plugins.error()));
+  if (!*plugins) return out;
+  const ConfigView& table = **plugins;
+  auto paths = table.get_strings("paths", {});
+  if (!paths) return std::unexpected(std::move(paths.error()));
+  for (const std::string& p : *paths) {
+    std::filesystem::path dir(p);
+    if (dir.is_relative()) dir = (table.directory() / dir).lexically_normal();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {
+      return std::unexpected(table.error(
+          "paths", fmt::format("names a folder that does not exist: '{}'", dir.string()),
+          ErrorKind::not_found));
+    }
+    out.push_back({dir, fmt::format("{} [plugins]", root.file().string())});
+  }
+  if (auto s = table.finish(); !s) return std::unexpected(std::move(s.error()));
+  return out;
+}
+
+std::optional<std::string> plugin_name_of(const std::filesystem::path& file) {
+  const std::string f = file.filename().string();
+  if (!f.starts_with(file_prefix) || !f.ends_with(file_suffix) ||
+      f.size() <= file_prefix.size() + file_suffix.size()) {
+    return std::nullopt;
+  }
+  return f.substr(file_prefix.size(), f.size() - file_prefix.size() - file_suffix.size());
+}
+
+std::vector<std::filesystem::path> plugin_files(const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
+    if (e.is_regular_file(ec) && plugin_name_of(e.path())) out.push_back(e.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Result<PluginInfo> load_plugin(const std::filesystem::path& file, Registry& registry, int level,
+                               std::string origin) {
+  PluginInfo info;
+  info.file = file;
+  info.level = level;
+  info.origin = std::move(origin);
+  const auto name = plugin_name_of(file);
+  if (!name) {
+    return std::unexpected(
+        plugin_error(file, "a plugin file must be named ffmpc_plugin_<name>.so"));
+  }
+  info.name = *name;
+
+  // Plugins are never unloaded: the registry holds factories that point into them.
+  void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* why = dlerror();
+    return std::unexpected(
+        plugin_error(file, fmt::format("cannot load plugin '{}': {}", info.name,
+                                       why != nullptr ? why : "unknown dlopen error")));
+  }
+  dlerror();
+  void* symbol = dlsym(handle, entry_symbol.data());
+  if (symbol == nullptr) {
+    return std::unexpected(plugin_error(
+        file, fmt::format("'{}' is not an ffmpc plugin: it has no entry point '{}' (define it "
+                          "with FFMPC_PLUGIN(version, register_function))",
+                          info.name, entry_symbol)));
+  }
+  const auto entry = reinterpret_cast<EntryPoint>(symbol);
+  const Descriptor* d = entry();
+  if (d == nullptr) {
+    return std::unexpected(plugin_error(file, "the plugin's entry point returned no descriptor"));
+  }
+  info.abi = d->abi_version;
+  if (d->abi_version != abi_version) {
+    return std::unexpected(plugin_error(
+        file, fmt::format("plugin '{}' was built for plugin ABI version {}, this ffmpc has "
+                          "version {}; rebuild the plugin against this ffmpc",
+                          info.name, d->abi_version, abi_version)));
+  }
+  info.version = d->version != nullptr ? d->version : "";
+  if (d->name == nullptr || info.name != d->name) {
+    return std::unexpected(
+        plugin_error(file, fmt::format("the plugin calls itself '{}' but its file name says '{}'",
+                                       d->name != nullptr ? d->name : "", info.name)));
+  }
+  if (d->register_factories == nullptr) {
+    return std::unexpected(plugin_error(file, "the plugin has no registration function"));
+  }
+
+  const std::size_t before = registry.entries().size();
+  {
+    const Registry::SourceScope scope(registry, Provenance{info.name, file, level});
+    d->register_factories(registry);
+  }
+  std::vector<Error> errors = registry.take_errors();
+  if (!errors.empty()) return std::unexpected(std::move(errors.front()));
+  const std::vector<RegistryEntry> entries = registry.entries();
+  for (std::size_t i = before; i < entries.size(); ++i) {
+    if (entries[i].shadowed) {
+      log_warning("{} '{}' of plugin '{}' is shadowed by {}", entries[i].kind, entries[i].name,
+                  info.name,
+                  registry.provenance(entries[i].kind, entries[i].name)
+                      .transform([](const Provenance& p) { return p.plugin; })
+                      .value_or("?"));
+    }
+    info.provides.push_back({entries[i].kind, entries[i].name});
+  }
+  return info;
+}
+
+std::vector<PluginInfo> load_plugins(std::span<const SearchDirectory> path, Registry& registry) {
+  std::vector<PluginInfo> out;
+  std::set<std::string> loaded;
+  std::set<std::filesystem::path> seen_dirs;
+  for (std::size_t level = 0; level < path.size(); ++level) {
+    std::error_code ec;
+    const auto canonical = std::filesystem::weakly_canonical(path[level].path, ec);
+    if (!seen_dirs.insert(ec ? path[level].path : canonical).second) continue;
+    for (const std::filesystem::path& file : plugin_files(path[level].path)) {
+      const std::string name = *plugin_name_of(file);
+      if (loaded.contains(name)) {
+        PluginInfo shadowed;
+        shadowed.name = name;
+        shadowed.file = file;
+        shadowed.level = static_cast<int>(level);
+        shadowed.origin = path[level].origin;
+        shadowed.shadowed = true;
+        out.push_back(std::move(shadowed));
+        continue;
+      }
+      loaded.insert(name);
+      auto info = load_plugin(file, registry, static_cast<int>(level), path[level].origin);
+      if (info) {
+        out.push_back(std::move(*info));
+      } else {
+        PluginInfo failed;
+        failed.name = name;
+        failed.file = file;
+        failed.level = static_cast<int>(level);
+        failed.origin = path[level].origin;
+        failed.error = std::move(info.error());
+        out.push_back(std::move(failed));
+      }
+    }
+  }
+  return out;
+}
+
+Status first_error(std::span<const PluginInfo> plugins) {
+  for (const PluginInfo& p : plugins) {
+    if (p.error) return std::unexpected(*p.error);
+  }
+  return {};
+}
+
+}  // namespace ffmpc::plugin

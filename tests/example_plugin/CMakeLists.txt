@@ -1,0 +1,18 @@
+# Test plugins for the loader, built into their own folder (never on the default search path,
+# never installed). Tests copy them into temporary folders to build search paths.
+set(FFMPC_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins CACHE INTERNAL "")
+set(test_plugins example twin_a twin_b wrong_abi no_entry unresolved)
+set(example_source example.cpp)
+set(twin_a_source twin.cpp)
+set(twin_b_source twin.cpp)
+set(wrong_abi_source wrong_abi.cpp)
+set(no_entry_source no_entry.cpp)
+set(unresolved_source unresolved.cpp)
+foreach(p IN LISTS test_plugins)
+  ffmpc_add_plugin(${p} SOURCES ${${p}_source} DEPS ffmpc::plugin
+    OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
+  target_include_directories(ffmpc_plugin_${p} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+list(TRANSFORM test_plugins PREPEND ffmpc_plugin_ OUTPUT_VARIABLE test_plugin_targets)
+add_custom_target(ffmpc_test_plugins)
+add_dependencies(ffmpc_test_plugins ${test_plugin_targets})

@@ -1,0 +1,186 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "ffmpc/plugin/abi.hpp"
+#include "ffmpc/plugin/loader.hpp"
+#include "greeter.hpp"
+
+namespace ffmpc::plugin {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path built(std::string_view name) {
+  return fs::path(FFMPC_TEST_PLUGIN_DIR) / ("ffmpc_plugin_" + std::string(name) + ".so");
+}
+
+// A fresh folder holding copies of the named test plugins.
+class PluginFolders : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() /
+            ("ffmpc_loader_test_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  fs::path folder(const std::string& name, std::initializer_list<std::string_view> plugins) {
+    const fs::path dir = root_ / name;
+    fs::create_directories(dir);
+    for (std::string_view p : plugins) fs::copy_file(built(p), dir / built(p).filename());
+    return dir;
+  }
+
+  fs::path root_;
+};
+
+TEST_F(PluginFolders, LoadsAGoodPlugin) {
+  Registry registry;
+  const auto info = load_plugin(built("example"), registry, 3, "test");
+  ASSERT_TRUE(info) << info.error().to_string();
+  EXPECT_EQ(info->name, "example");
+  EXPECT_EQ(info->version, "1.2.3");
+  EXPECT_EQ(info->abi, abi_version);
+  ASSERT_EQ(info->provides.size(), 1u);
+  EXPECT_EQ(info->provides[0].kind, "greeter");
+  EXPECT_EQ(info->provides[0].name, "hello");
+  auto greeter = registry.create<test::Greeter>("hello", "world");
+  ASSERT_TRUE(greeter) << greeter.error().to_string();
+  EXPECT_EQ((*greeter)->greet(), "hello, world");
+  const auto p = registry.provenance("greeter", "hello");
+  EXPECT_EQ(p->plugin, "example");
+  EXPECT_EQ(p->file, built("example"));
+  EXPECT_EQ(p->level, 3);
+  // The factory's own errors come back with their provenance.
+  const auto nobody = registry.create<test::Greeter>("hello", "");
+  ASSERT_FALSE(nobody);
+  EXPECT_NE(nobody.error().to_string().find("while creating greeter 'hello' from plugin "
+                                            "'example'"),
+            std::string::npos);
+}
+
+TEST_F(PluginFolders, RefusesWrongAbiNamingTheFile) {
+  Registry registry;
+  const auto info = load_plugin(built("wrong_abi"), registry);
+  ASSERT_FALSE(info);
+  EXPECT_EQ(info.error().kind(), ErrorKind::plugin);
+  EXPECT_EQ(info.error().to_string(),
+            built("wrong_abi").string() +
+                ": error: plugin 'wrong_abi' was built for plugin ABI version " +
+                std::to_string(abi_version + 998) + ", this ffmpc has version " +
+                std::to_string(abi_version) + "; rebuild the plugin against this ffmpc");
+  EXPECT_TRUE(registry.entries().empty());
+}
+
+TEST_F(PluginFolders, RefusesMissingEntrySymbolNamingTheFile) {
+  Registry registry;
+  const auto info = load_plugin(built("no_entry"), registry);
+  ASSERT_FALSE(info);
+  EXPECT_EQ(info.error().to_string(),
+            built("no_entry").string() +
+                ": error: 'no_entry' is not an ffmpc plugin: it has no entry point "
+                "'ffmpc_plugin_descriptor' (define it with FFMPC_PLUGIN(version, "
+                "register_function))");
+}
+
+TEST_F(PluginFolders, RefusesUnresolvedLibraryWithDlerror) {
+  Registry registry;
+  const auto info = load_plugin(built("unresolved"), registry);
+  ASSERT_FALSE(info);
+  const std::string text = info.error().to_string();
+  EXPECT_TRUE(text.starts_with(built("unresolved").string() + ": error: cannot load plugin "
+                                                              "'unresolved': "))
+      << text;
+  EXPECT_NE(text.find("ffmpc_test_symbol_that_does_not_exist"), std::string::npos) << text;
+}
+
+TEST_F(PluginFolders, RefusesAFileThatIsNotASharedObject) {
+  const fs::path dir = folder("junk", {});
+  const fs::path junk = dir / "ffmpc_plugin_junk.so";
+  std::ofstream(junk) << "not an ELF file";
+  Registry registry;
+  const auto info = load_plugin(junk, registry);
+  ASSERT_FALSE(info);
+  EXPECT_TRUE(info.error().to_string().starts_with(junk.string() + ": error: cannot load"));
+}
+
+TEST_F(PluginFolders, FirstOfANameWinsAndCopiesAreShadowed) {
+  const std::vector<SearchDirectory> path{{folder("first", {"example"}), "first"},
+                                          {folder("second", {"example", "twin_a"}), "second"}};
+  Registry registry;
+  const auto plugins = load_plugins(path, registry);
+  ASSERT_TRUE(first_error(plugins)) << first_error(plugins).error().to_string();
+  ASSERT_EQ(plugins.size(), 3u);
+  EXPECT_EQ(plugins[0].name, "example");
+  EXPECT_EQ(plugins[0].file, path[0].path / "ffmpc_plugin_example.so");
+  EXPECT_FALSE(plugins[0].shadowed);
+  EXPECT_EQ(plugins[1].name, "example");
+  EXPECT_EQ(plugins[1].file, path[1].path / "ffmpc_plugin_example.so");
+  EXPECT_TRUE(plugins[1].shadowed);
+  EXPECT_TRUE(plugins[1].provides.empty());
+  EXPECT_EQ(plugins[2].name, "twin_a");
+  EXPECT_EQ(registry.provenance("greeter", "hello")->file, plugins[0].file);
+}
+
+TEST_F(PluginFolders, SameEntryTwiceAtOneLevelIsAnErrorNamingBothFiles) {
+  const fs::path dir = folder("dup", {"twin_a", "twin_b"});
+  Registry registry;
+  const std::vector<SearchDirectory> path{{dir, "dup"}};
+  const auto plugins = load_plugins(path, registry);
+  const Status s = first_error(plugins);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().to_string(),
+            (dir / "ffmpc_plugin_twin_b.so").string() +
+                ": error: greeter 'twin' is registered twice: by plugin 'twin_a' (" +
+                (dir / "ffmpc_plugin_twin_a.so").string() + ") and by plugin 'twin_b' (" +
+                (dir / "ffmpc_plugin_twin_b.so").string() + ")");
+}
+
+TEST_F(PluginFolders, SameEntryAtALaterLevelIsShadowed) {
+  const std::vector<SearchDirectory> path{{folder("a", {"twin_a"}), "a"},
+                                          {folder("b", {"twin_b"}), "b"}};
+  Registry registry;
+  const auto plugins = load_plugins(path, registry);
+  ASSERT_TRUE(first_error(plugins));
+  EXPECT_EQ((*registry.create<test::Greeter>("twin", ""))->greet(), "twin_a");
+  const auto entries = registry.entries();
+  ASSERT_EQ(entries.size(), 2u);
+  EXPECT_TRUE(entries[1].shadowed);
+  EXPECT_EQ(entries[1].source.plugin, "twin_b");
+}
+
+TEST_F(PluginFolders, SearchPathFromEnvironmentAndConfig) {
+  const fs::path a = folder("env_a", {});
+  const fs::path b = folder("env_b", {});
+  ::setenv("FFMPC_PLUGIN_PATH", (a.string() + "::" + b.string()).c_str(), 1);
+  const auto path = default_search_path();
+  ::unsetenv("FFMPC_PLUGIN_PATH");
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_EQ(path[path.size() - 2].path, a);
+  EXPECT_EQ(path.back().path, b);
+  EXPECT_EQ(path.back().origin, "FFMPC_PLUGIN_PATH");
+
+  const fs::path cfg = root_ / "x.toml";
+  std::ofstream(cfg) << "[plugins]\npaths = [\"env_a\"]\n";
+  const auto config = Config::load(cfg);
+  ASSERT_TRUE(config);
+  const auto from_config = config_search_path(config->root());
+  ASSERT_TRUE(from_config) << from_config.error().to_string();
+  ASSERT_EQ(from_config->size(), 1u);
+  EXPECT_EQ((*from_config)[0].path, a);
+
+  std::ofstream(cfg) << "[plugins]\npaths = [\"nowhere\"]\npath = 1\n";
+  const auto bad = Config::load(cfg);
+  ASSERT_TRUE(bad);
+  const auto refused = config_search_path(bad->root());
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().to_string(),
+            cfg.string() + ":2:9: error: 'plugins.paths' names a folder that does not exist: '" +
+                (root_ / "nowhere").string() + "'");
+}
+
+}  // namespace
+}  // namespace ffmpc::plugin
