@@ -4,9 +4,13 @@
 // Imperfect sensing and actuation are not the plant's business: ImperfectPlant wraps any Plant.
 
 #include <Eigen/Core>
+#include <functional>
+#include <memory>
 #include <string_view>
 
+#include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/multibody/model.hpp"
 
 namespace ffmpc::plant {
 
@@ -25,9 +29,20 @@ struct PlantState {
   Eigen::Vector3d contact_position = Eigen::Vector3d::Zero();
 };
 
+// What a plant factory gets besides its [plant] table: the robot as the controller models it
+// (URDF with the configured joints locked), so that a simulator builds the same robot.
+struct PlantSetup {
+  std::shared_ptr<const multibody::Model> model;
+  multibody::FrameId contact_frame;
+};
+
 class Plant {
  public:
   static constexpr std::string_view plugin_kind = "plant";
+  // `plant` is the config's [plant] table; the factory reads its own keys there (and in its
+  // sub-tables) and leaves the rest to the framework.
+  using Factory = std::function<Result<std::unique_ptr<Plant>>(const ConfigView& plant,
+                                                               const PlantSetup& setup)>;
 
   virtual ~Plant() = default;
 

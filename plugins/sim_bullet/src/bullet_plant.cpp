@@ -1,0 +1,313 @@
+#include "bullet_plant.hpp"
+
+#include <BulletCollision/CollisionDispatch/btManifoldResult.h>
+#include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
+
+#include <fmt/format.h>
+#include <Eigen/Eigenvalues>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+namespace ffmpc::sim_bullet {
+
+namespace {
+
+btVector3 to_bt(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+Eigen::Vector3d to_eigen(const btVector3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+btQuaternion to_bt_quaternion(const Eigen::Matrix3d& r) {
+  const Eigen::Quaterniond q(r);
+  return {q.x(), q.y(), q.z(), q.w()};
+}
+
+// Bullet puts each link's frame at its centre of mass with principal axes (it takes a diagonal
+// inertia). `axes` has the principal directions as columns, in the body (= joint) frame.
+struct LinkFrame {
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  Eigen::Vector3d principal_moments = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+};
+
+LinkFrame principal_frame(const multibody::Inertia& inertia) {
+  LinkFrame frame;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(inertia.rotational);
+  frame.axes = eigen.eigenvectors();
+  if (frame.axes.determinant() < 0.0) frame.axes.col(2) *= -1.0;  // a rotation, not a reflection
+  frame.principal_moments = eigen.eigenvalues();
+  frame.com = inertia.lever;
+  frame.mass = inertia.mass;
+  return frame;
+}
+
+#define FFMPC_TRY(var, expr)                                       \
+  auto var##_result = (expr);                                      \
+  if (!var##_result) return std::unexpected(var##_result.error()); \
+  auto var = std::move(*var##_result)
+
+}  // namespace
+
+Result<BulletPlantSettings> read_settings(const ConfigView& plant) {
+  BulletPlantSettings s;
+  FFMPC_TRY(rate, plant.get_double("rate_hz", s.rate_hz, positive()));
+  FFMPC_TRY(damping, plant.get_double("link_damping", s.link_damping, non_negative()));
+  FFMPC_TRY(radius, plant.get_double("contact_radius", s.contact_radius, positive()));
+  FFMPC_TRY(friction, plant.get_double("contact_friction", s.contact_friction, non_negative()));
+  FFMPC_TRY(iterations, plant.get_int("solver_iterations", s.solver_iterations, in(1, 100000)));
+  constexpr std::array<std::string_view, 2> forces = {"world_z", "table_normal"};
+  FFMPC_TRY(force, plant.get_choice("measured_force", forces, "world_z"));
+  s.rate_hz = rate;
+  s.link_damping = damping;
+  s.contact_radius = radius;
+  s.contact_friction = friction;
+  s.solver_iterations = static_cast<int>(iterations);
+  s.measured_force = force == "world_z" ? MeasuredForce::world_z : MeasuredForce::table_normal;
+
+  FFMPC_TRY(table, plant.optional_table("table"));
+  if (table) {
+    const Eigen::Vector3d p = s.table.position;
+    FFMPC_TRY(position, table->get_doubles("position", std::vector<double>{p.x(), p.y(), p.z()}));
+    if (position.size() != 3) {
+      return std::unexpected(table->error("position", "needs 3 values [x, y, z] (m)"));
+    }
+    FFMPC_TRY(tilt, table->get_double("tilt_deg", s.table.tilt_deg, in(-89.0, 89.0)));
+    FFMPC_TRY(stiffness, table->get_double("stiffness", s.table.stiffness, positive()));
+    FFMPC_TRY(table_damping, table->get_double("damping", s.table.damping, non_negative()));
+    FFMPC_TRY(table_friction, table->get_double("friction", s.table.friction, non_negative()));
+    s.table.position = Eigen::Vector3d(position[0], position[1], position[2]);
+    s.table.tilt_deg = tilt;
+    s.table.stiffness = stiffness;
+    s.table.damping = table_damping;
+    s.table.friction = table_friction;
+  }
+  return s;
+}
+
+Result<std::unique_ptr<BulletPlant>> BulletPlant::create(const plant::PlantSetup& setup,
+                                                         const BulletPlantSettings& settings) {
+  if (!setup.model) return fail(ErrorKind::invalid_argument, "sim_bullet needs a robot model");
+  const multibody::Model& model = *setup.model;
+  if (model.nv == 0) return fail(ErrorKind::config, "sim_bullet: the robot has no moving joint");
+  if (setup.contact_frame.value >= model.nframes()) {
+    return fail(ErrorKind::invalid_argument, "sim_bullet: the contact frame is not in the model");
+  }
+  const multibody::Frame& contact = model.frame(setup.contact_frame);
+  if (contact.parent == multibody::universe) {
+    return fail(ErrorKind::config,
+                fmt::format("sim_bullet: the contact frame '{}' is on the fixed base; it must move "
+                            "with the robot",
+                            contact.name));
+  }
+  for (std::size_t i = 1; i < model.njoints(); ++i) {
+    const LinkFrame frame = principal_frame(model.inertias[i]);
+    if (!(frame.mass > 0.0) || !(frame.principal_moments.minCoeff() > 0.0)) {
+      return fail(ErrorKind::config,
+                  fmt::format("sim_bullet: the body moved by joint '{}' has mass {} and principal "
+                              "inertias [{}, {}, {}]; Bullet needs them positive",
+                              model.joints[i].name, frame.mass, frame.principal_moments.x(),
+                              frame.principal_moments.y(), frame.principal_moments.z()));
+    }
+  }
+  const double cycles_per_second = settings.rate_hz;
+  if (!(cycles_per_second > 0.0)) {
+    return fail(ErrorKind::config, "sim_bullet: rate_hz must be positive");
+  }
+  // Private constructor: no std::make_unique.
+  std::unique_ptr<BulletPlant> plant(new BulletPlant(setup, settings));  // NOLINT
+  return plant;
+}
+
+BulletPlant::BulletPlant(const plant::PlantSetup& setup, const BulletPlantSettings& settings)
+    : settings_(settings),
+      nv_(static_cast<int>(setup.model->nv)),
+      dt_(1.0 / settings.rate_hz),
+      collision_configuration_(std::make_unique<btDefaultCollisionConfiguration>()),
+      dispatcher_(std::make_unique<btCollisionDispatcher>(collision_configuration_.get())),
+      broadphase_(std::make_unique<btDbvtBroadphase>()),
+      solver_(std::make_unique<btMultiBodyConstraintSolver>()),
+      world_(std::make_unique<btMultiBodyDynamicsWorld>(
+          dispatcher_.get(), broadphase_.get(), solver_.get(), collision_configuration_.get())) {
+  const multibody::Model& model = *setup.model;
+  world_->setGravity(to_bt(model.gravity));
+  world_->getSolverInfo().m_numIterations = settings.solver_iterations;
+
+  // The robot: fixed base at the world origin (the universe frame), one link per moving joint.
+  // The base's mass and inertia play no part in the dynamics of a fixed base.
+  robot_ = std::make_unique<btMultiBody>(nv_, 1.0, btVector3(1.0, 1.0, 1.0), /*fixedBase=*/true,
+                                         /*canSleep=*/false);
+  robot_->setBasePos(btVector3(0.0, 0.0, 0.0));
+  robot_->setWorldToBaseRot(btQuaternion(0.0, 0.0, 0.0, 1.0));
+  std::vector<LinkFrame> frames(model.njoints());  // frames[0]: the base, at the world origin
+  for (std::size_t i = 1; i < model.njoints(); ++i) {
+    frames[i] = principal_frame(model.inertias[i]);
+    const multibody::Joint& joint = model.joints[i];
+    const LinkFrame& parent = frames[joint.parent.value];
+    const LinkFrame& self = frames[i];
+    // Bullet's joint: rotParentToThis maps parent-link coordinates to this link's at q = 0, the
+    // axis is in this link's frame, the pivot is the joint origin.
+    const Eigen::Matrix3d parent_R_self =
+        parent.axes.transpose() * joint.placement.rotation * self.axes;
+    const btQuaternion rot_parent_to_this = to_bt_quaternion(parent_R_self.transpose());
+    const btVector3 axis = to_bt(self.axes.transpose() * joint.axis);
+    const btVector3 parent_com_to_pivot =
+        to_bt(parent.axes.transpose() * (joint.placement.translation - parent.com));
+    const btVector3 pivot_to_com = to_bt(self.axes.transpose() * self.com);
+    const int link = static_cast<int>(i) - 1;
+    const int parent_link = static_cast<int>(joint.parent.value) - 1;
+    if (joint.type == multibody::JointType::prismatic) {
+      robot_->setupPrismatic(link, self.mass, to_bt(self.principal_moments), parent_link,
+                             rot_parent_to_this, axis, parent_com_to_pivot, pivot_to_com,
+                             /*disableParentCollision=*/true);
+    } else {
+      robot_->setupRevolute(link, self.mass, to_bt(self.principal_moments), parent_link,
+                            rot_parent_to_this, axis, parent_com_to_pivot, pivot_to_com,
+                            /*disableParentCollision=*/true);
+    }
+  }
+  // No joint friction or damping inside Bullet (the imperfections model friction); Bullet creates
+  // no joint motors unless asked to (PyBullet's default velocity motors do not exist here).
+  robot_->setLinearDamping(settings.link_damping);
+  robot_->setAngularDamping(settings.link_damping);
+  robot_->setHasSelfCollision(false);
+  robot_->setUseGyroTerm(true);
+  robot_->finalizeMultiDof();
+  world_->addMultiBody(robot_.get());
+
+  // The contact sphere, centred on the contact frame's origin, is the robot's only shape.
+  const multibody::Frame& contact = model.frame(setup.contact_frame);
+  contact_link_ = static_cast<int>(contact.parent.value) - 1;
+  const LinkFrame& contact_body = frames[contact.parent.value];
+  contact_offset_ =
+      to_bt(contact_body.axes.transpose() * (contact.placement.translation - contact_body.com));
+  sphere_ = std::make_unique<btSphereShape>(settings.contact_radius);
+  contact_shape_ = std::make_unique<btCompoundShape>();
+  btTransform sphere_pose;
+  sphere_pose.setIdentity();
+  sphere_pose.setOrigin(contact_offset_);
+  contact_shape_->addChildShape(sphere_pose, sphere_.get());
+  contact_collider_ = std::make_unique<btMultiBodyLinkCollider>(robot_.get(), contact_link_);
+  contact_collider_->setCollisionShape(contact_shape_.get());
+  contact_collider_->setFriction(settings.contact_friction);
+  contact_collider_->setRestitution(0.0);
+  // Infinitely stiff and undamped, so that the table's stiffness and damping are the contact's
+  // (Bullet combines stiffnesses in series and adds dampings).
+  contact_collider_->setContactStiffnessAndDamping(BT_LARGE_FLOAT, 0.0);
+  world_->addCollisionObject(contact_collider_.get(), btBroadphaseProxy::DefaultFilter,
+                             btBroadphaseProxy::AllFilter);
+  robot_->getLink(contact_link_).m_collider = contact_collider_.get();
+
+  // The table: a static plane through `position` with normal R_x(θ) e_z.
+  const double tilt = settings.table.tilt_deg * std::numbers::pi / 180.0;
+  table_normal_ = Eigen::Vector3d(0.0, -std::sin(tilt), std::cos(tilt));
+  table_shape_ = std::make_unique<btStaticPlaneShape>(to_bt(table_normal_),
+                                                      table_normal_.dot(settings.table.position));
+  btRigidBody::btRigidBodyConstructionInfo table_info(0.0, nullptr, table_shape_.get());
+  table_ = std::make_unique<btRigidBody>(table_info);
+  table_->setFriction(settings.table.friction);
+  table_->setRestitution(0.0);
+  table_->setContactStiffnessAndDamping(settings.table.stiffness, settings.table.damping);
+  world_->addRigidBody(table_.get());
+
+  state_.q.setZero(nv_);
+  state_.v.setZero(nv_);
+  state_.force_axis =
+      settings.measured_force == MeasuredForce::world_z ? Eigen::Vector3d::UnitZ() : table_normal_;
+  read_state();
+}
+
+BulletPlant::~BulletPlant() {
+  world_->removeRigidBody(table_.get());
+  world_->removeCollisionObject(contact_collider_.get());
+  world_->removeMultiBody(robot_.get());
+}
+
+double BulletPlant::effective_contact_stiffness() const {
+  return btManifoldResult::calculateCombinedContactStiffness(contact_collider_.get(), table_.get());
+}
+
+double BulletPlant::effective_contact_damping() const {
+  return btManifoldResult::calculateCombinedContactDamping(contact_collider_.get(), table_.get());
+}
+
+Status BulletPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                          const Eigen::Ref<const Eigen::VectorXd>& v0) {
+  if (q0.size() != nv_ || v0.size() != nv_) {
+    return fail(ErrorKind::invalid_argument,
+                fmt::format("sim_bullet: reset needs q0 and v0 of size {}, got {} and {}", nv_,
+                            q0.size(), v0.size()));
+  }
+  if (!q0.allFinite() || !v0.allFinite()) {
+    return fail(ErrorKind::invalid_argument, "sim_bullet: reset to a non-finite state");
+  }
+  for (int i = 0; i < nv_; ++i) {
+    robot_->setJointPos(i, q0[i]);
+    robot_->setJointVel(i, v0[i]);
+  }
+  robot_->clearForcesAndTorques();
+  robot_->clearConstraintForces();
+  robot_->forwardKinematics(scratch_rotations_, scratch_origins_);
+  robot_->updateCollisionObjectWorldTransforms(scratch_rotations_, scratch_origins_);
+  // Cached contact points warm-start the solver with their last impulses: drop them, so that a
+  // run after a reset is the same as the first run.
+  broadphase_->getOverlappingPairCache()->cleanProxyFromPairs(
+      contact_collider_->getBroadphaseHandle(), dispatcher_.get());
+  solver_->reset();
+  world_->updateAabbs();
+  cycles_ = 0;
+  read_state();
+  return {};
+}
+
+void BulletPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau) {
+  assert(tau.size() == nv_);
+  for (int i = 0; i < nv_; ++i) robot_->addJointTorque(i, tau[i]);
+  // maxSubSteps = 0: exactly one internal step of dt (no interpolation, no substeps).
+  world_->stepSimulation(dt_, 0, dt_);
+  ++cycles_;
+  read_state();
+}
+
+void BulletPlant::read_state() {
+  state_.time = static_cast<double>(cycles_) * dt_;
+  for (int i = 0; i < nv_; ++i) {
+    state_.q[i] = robot_->getJointPos(i);
+    state_.v[i] = robot_->getJointVel(i);
+  }
+  state_.contact_position = to_eigen(robot_->localPosToWorld(contact_link_, contact_offset_));
+
+  // Total force of the table on the sphere: normal and friction impulses of every contact point
+  // of the last step, over the step's duration.
+  btVector3 impulse(0.0, 0.0, 0.0);
+  btVector3 normal(0.0, 0.0, 0.0);
+  contact_points_ = 0;
+  if (cycles_ > 0) {
+    for (int m = 0; m < dispatcher_->getNumManifolds(); ++m) {
+      const btPersistentManifold* manifold = dispatcher_->getManifoldByIndexInternal(m);
+      double sign = 0.0;
+      if (manifold->getBody0() == contact_collider_.get()) sign = 1.0;   // the robot is A
+      if (manifold->getBody1() == contact_collider_.get()) sign = -1.0;  // the robot is B
+      if (sign == 0.0) continue;
+      for (int p = 0; p < manifold->getNumContacts(); ++p) {
+        const btManifoldPoint& point = manifold->getContactPoint(p);
+        // Bullet's impulses act on body A along m_normalWorldOnB and the friction directions.
+        impulse += sign * (point.m_normalWorldOnB * point.m_appliedImpulse +
+                           point.m_lateralFrictionDir1 * point.m_appliedImpulseLateral1 +
+                           point.m_lateralFrictionDir2 * point.m_appliedImpulseLateral2);
+        normal += sign * point.m_normalWorldOnB;
+        ++contact_points_;
+      }
+    }
+  }
+  state_.contact_force = to_eigen(impulse) / dt_;
+  state_.normal_force = state_.force_axis.dot(state_.contact_force);
+  contact_normal_.reset();
+  if (contact_points_ > 0) contact_normal_ = to_eigen(normal).normalized();
+}
+
+#undef FFMPC_TRY
+
+}  // namespace ffmpc::sim_bullet
