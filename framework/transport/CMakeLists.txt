@@ -1,0 +1,23 @@
+# The DDS transport: RAII wrappers of the Cyclone DDS C API, the wire types of interfaces/ffmpc.idl
+# and the plant-side and controller-side nodes. Built only with FFMPC_WITH_DDS.
+find_package(CycloneDDS REQUIRED)
+
+# idlc writes ffmpc.h/ffmpc.c into this folder's build directory; the generated C types stay
+# private to the library (the public headers expose C++ mirrors with Eigen vectors).
+idlc_generate(TARGET ffmpc_wire FILES ${PROJECT_SOURCE_DIR}/interfaces/ffmpc.idl)
+
+ffmpc_add_module(transport
+  SOURCES
+    src/dds.cpp
+    src/qos.cpp
+    src/messages.cpp
+    src/channel.cpp
+    src/validation.cpp
+    src/watchdog.cpp
+    src/peer_monitor.cpp
+    src/plant_node.cpp
+    src/controller_node.cpp
+  DEPS ffmpc::core Eigen3::Eigen CycloneDDS::ddsc
+  PRIVATE_DEPS ffmpc_wire fmt::fmt)
+# Generated C code is not ours: compile it without our warning flags.
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/ffmpc.c PROPERTIES COMPILE_OPTIONS -w)

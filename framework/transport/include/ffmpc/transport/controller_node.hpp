@@ -1,0 +1,98 @@
+#pragma once
+// The controller side of the DDS loop: receives RobotState, refuses what it cannot trust (wrong
+// version, wrong sizes, non-finite values, seq not increasing, stale in realtime), publishes
+// JointCommand and never a non-finite one. Logs each rejection, and the plant's appearance,
+// loss (liveliness) and reported status (heartbeat).
+//
+// Typical loop:
+//   node.wait_for_state(timeout);
+//   node.take_states(states);        // lockstep: all since the last plan; realtime: plan from
+//   plan(states) -> command;         // states.back()
+//   command.state_seq = states.back().seq;
+//   node.publish_command(command);
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/transport/channel.hpp"
+#include "ffmpc/transport/log.hpp"
+#include "ffmpc/transport/messages.hpp"
+#include "ffmpc/transport/peer_monitor.hpp"
+#include "ffmpc/transport/qos.hpp"
+#include "ffmpc/transport/validation.hpp"
+
+namespace ffmpc::transport {
+
+struct ControllerCounters {
+  std::uint64_t states_accepted = 0;
+  std::uint64_t states_rejected = 0;
+  std::uint64_t commands_published = 0;
+  std::uint64_t commands_refused = 0;  // non-finite or wrong-sized, never published
+};
+
+class ControllerNode {
+ private:
+  struct Key {
+    explicit Key() = default;
+  };
+
+ public:
+  ControllerNode(Key, const TransportSettings& settings, const RobotDims& dims, LogSink log);
+  [[nodiscard]] static Result<std::unique_ptr<ControllerNode>> create(
+      const TransportSettings& settings, const RobotDims& dims,
+      LogSink log = core_log("controller"));
+  ~ControllerNode();
+  ControllerNode(const ControllerNode&) = delete;
+  ControllerNode& operator=(const ControllerNode&) = delete;
+
+  // Blocks until a state sample (valid or not) is waiting or `timeout` passes; returns whether
+  // one is waiting.
+  [[nodiscard]] Result<bool> wait_for_state(std::chrono::nanoseconds timeout);
+
+  // Takes the states that have arrived; the accepted ones, oldest first, end up in `accepted`
+  // (resized; its elements are reused); rejected ones are logged and dropped. Also updates the
+  // plant's liveliness, its heartbeat status and our own heartbeat. Returns accepted.size().
+  [[nodiscard]] Result<std::size_t> take_states(std::vector<RobotState>& accepted);
+
+  // Stamps version, the next seq and stamp_ns (steady clock) and publishes. A command with a
+  // non-finite value or wrong sizes is refused with an error and not published.
+  [[nodiscard]] Status publish_command(JointCommand& command);
+
+  [[nodiscard]] PeerState plant() const { return peer_.state(); }
+  [[nodiscard]] std::optional<NodeStatus> plant_status() const { return plant_status_; }
+  [[nodiscard]] const ControllerCounters& counters() const { return counters_; }
+  [[nodiscard]] const TransportSettings& settings() const { return settings_; }
+
+ private:
+  [[nodiscard]] Status open();
+  [[nodiscard]] Status update_peer();
+
+  TransportSettings settings_;
+  RobotDims dims_;
+  LogSink log_;
+  std::optional<Domain> domain_;
+  std::optional<Participant> participant_;
+  std::optional<Reader<RobotState>> state_reader_;
+  std::optional<Writer<JointCommand>> command_writer_;
+  std::optional<Writer<Heartbeat>> heartbeat_writer_;
+  std::optional<Reader<Heartbeat>> heartbeat_reader_;
+  std::optional<ReadCondition> state_arrived_;
+  std::optional<WaitSet> waitset_;
+
+  StateValidator validator_;
+  PeerMonitor peer_;
+  std::optional<NodeStatus> plant_status_;
+  std::vector<RobotState> inbox_;
+  std::vector<SampleMeta> inbox_meta_;
+  std::vector<Heartbeat> heartbeats_;
+  std::uint64_t command_seq_ = 0;
+  std::uint64_t heartbeat_seq_ = 0;
+  std::int64_t next_heartbeat_ns_ = 0;
+  ControllerCounters counters_;
+};
+
+}  // namespace ffmpc::transport

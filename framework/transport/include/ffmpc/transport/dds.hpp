@@ -1,0 +1,122 @@
+#pragma once
+// RAII wrappers of the Cyclone DDS C API. Every call that can fail returns a Result whose Error
+// (kind transport) names the call and carries Cyclone's own text (dds_strretcode).
+//
+// Ownership follows DDS: deleting a participant deletes its topics, readers, writers and
+// conditions. The wrappers delete their own handle on destruction; a child that outlives its
+// parent deletes an already deleted handle, which Cyclone reports and we ignore.
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "ffmpc/core/error.hpp"
+
+namespace ffmpc::transport {
+
+// `what: <Cyclone's text for rc>` when rc < 0.
+[[nodiscard]] Status check(dds_return_t rc, std::string_view what);
+
+// Cyclone expresses durations as int64 nanoseconds; a non-positive duration means "infinite".
+[[nodiscard]] dds_duration_t to_dds_duration(std::chrono::nanoseconds d);
+
+// One owned DDS handle. Move-only.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  Entity(Entity&& other) noexcept : handle_(std::exchange(other.handle_, 0)) {}
+  Entity& operator=(Entity&& other) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  ~Entity();
+
+  [[nodiscard]] dds_entity_t handle() const { return handle_; }
+  [[nodiscard]] bool valid() const { return handle_ > 0; }
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+// Owned dds_qos_t.
+class Qos {
+ public:
+  Qos();
+  [[nodiscard]] dds_qos_t* get() const { return qos_.get(); }
+
+ private:
+  struct Deleter {
+    void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+  };
+  std::unique_ptr<dds_qos_t, Deleter> qos_;
+};
+
+// A domain created with an explicit Cyclone configuration (XML text or `file://` URI), instead of
+// the one CYCLONEDDS_URI names. Must exist before the participants of that domain.
+class Domain : public Entity {
+ public:
+  [[nodiscard]] static Result<Domain> create(dds_domainid_t id, const std::string& config);
+
+ private:
+  using Entity::Entity;
+};
+
+class Participant : public Entity {
+ public:
+  [[nodiscard]] static Result<Participant> create(dds_domainid_t id);
+
+ private:
+  using Entity::Entity;
+};
+
+class Topic : public Entity {
+ public:
+  [[nodiscard]] static Result<Topic> create(const Participant& participant,
+                                            const dds_topic_descriptor_t& descriptor,
+                                            const std::string& name);
+
+ private:
+  using Entity::Entity;
+};
+
+class GuardCondition : public Entity {
+ public:
+  [[nodiscard]] static Result<GuardCondition> create(const Participant& participant);
+  [[nodiscard]] Status set(bool triggered) const;
+
+ private:
+  using Entity::Entity;
+};
+
+// Triggers when a reader has samples it has not read yet.
+class ReadCondition : public Entity {
+ public:
+  [[nodiscard]] static Result<ReadCondition> create(dds_entity_t reader);
+
+ private:
+  using Entity::Entity;
+};
+
+class WaitSet : public Entity {
+ public:
+  [[nodiscard]] static Result<WaitSet> create(const Participant& participant);
+  // `entity` is a condition, a reader or writer (its status condition), or a guard condition;
+  // `tag` is what wait() reports when it triggers.
+  [[nodiscard]] Status attach(const Entity& entity, dds_attach_t tag) const;
+  [[nodiscard]] Status attach(dds_entity_t entity, dds_attach_t tag) const;
+  // Blocks until an attached entity triggers or `timeout` passes; writes the tags of the
+  // triggered ones to `triggered` and returns how many there were (0 on timeout).
+  [[nodiscard]] Result<std::size_t> wait(std::chrono::nanoseconds timeout,
+                                         std::span<dds_attach_t> triggered) const;
+
+ private:
+  using Entity::Entity;
+};
+
+}  // namespace ffmpc::transport

@@ -1,0 +1,65 @@
+#pragma once
+// Transport settings (the [transport] table of a config) and the QoS profiles of the three topics.
+//
+// lockstep: state and command reliable, keep-all. Every sample counts: the controller averages
+//           the states since its last plan and the plant waits for the command answering each
+//           state it marked `awaits_command`.
+// realtime: state best-effort, keep-last 1 (a late measurement is worth less than the next one);
+//           command reliable, keep-last 1 (the newest plan must arrive, older ones are obsolete).
+// Both: volatile durability; automatic liveliness with the configured lease, so that a peer
+// whose process dies is reported within about one lease; a deadline on state and command when
+// configured (missed deadlines are counted by Cyclone and read back by the nodes).
+// Heartbeat: reliable, keep-last 1, transient-local so a late joiner sees the peer's status.
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/transport/dds.hpp"
+
+namespace ffmpc::transport {
+
+enum class Mode { lockstep, realtime };
+
+[[nodiscard]] std::string_view to_string(Mode mode);
+// "lockstep" or "realtime"; anything else is an error naming the accepted values.
+[[nodiscard]] Result<Mode> parse_mode(std::string_view text);
+
+using std::chrono::nanoseconds;
+
+struct TransportSettings {
+  std::uint32_t domain = 0;
+  Mode mode = Mode::lockstep;
+  // Topic names are topic_prefix + "robot_state" / "joint_command" / "heartbeat".
+  std::string topic_prefix = "ffmpc_";
+  // Cyclone configuration (XML text or file:// URI); empty: CYCLONEDDS_URI decides.
+  std::string cyclone_config;
+  // Plant watchdog: no fresh command for this long means the safe torque.
+  nanoseconds command_timeout = std::chrono::milliseconds(50);
+  // Liveliness lease of the state and command writers (automatic liveliness).
+  nanoseconds liveliness_lease = std::chrono::milliseconds(500);
+  // Offered/requested deadline of state and command; zero: none.
+  nanoseconds state_deadline{0};
+  nanoseconds command_deadline{0};
+  // Controller side, realtime only: a state older than this (writer's source timestamp against
+  // the reader's clock; across hosts this needs synchronised clocks) is stale; zero: no check.
+  nanoseconds max_state_age{0};
+  // Period of the Heartbeat each node publishes.
+  nanoseconds heartbeat_period = std::chrono::milliseconds(200);
+};
+
+// Checks the values that make no sense (non-positive timeout or lease, negative deadlines).
+[[nodiscard]] Status validate(const TransportSettings& settings);
+
+[[nodiscard]] std::string state_topic_name(const TransportSettings& settings);
+[[nodiscard]] std::string command_topic_name(const TransportSettings& settings);
+[[nodiscard]] std::string heartbeat_topic_name(const TransportSettings& settings);
+
+// QoS for both the writer and the reader of a topic (DDS matches them when equal).
+[[nodiscard]] Qos state_qos(const TransportSettings& settings);
+[[nodiscard]] Qos command_qos(const TransportSettings& settings);
+[[nodiscard]] Qos heartbeat_qos(const TransportSettings& settings);
+
+}  // namespace ffmpc::transport

@@ -1,0 +1,160 @@
+#include "ffmpc/transport/controller_node.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <utility>
+
+#include "node_common.hpp"
+
+namespace ffmpc::transport {
+
+using detail::steady_now_ns;
+
+ControllerNode::ControllerNode(Key, const TransportSettings& settings, const RobotDims& dims,
+                               LogSink log)
+    : settings_(settings), dims_(dims), log_(std::move(log)), validator_(dims) {}
+
+ControllerNode::~ControllerNode() {
+  if (heartbeat_writer_) {
+    Heartbeat hb;
+    hb.stamp_ns = steady_now_ns();
+    hb.seq = heartbeat_seq_++;
+    hb.role = NodeRole::controller;
+    hb.status = NodeStatus::stopping;
+    (void)heartbeat_writer_->write(hb);
+  }
+}
+
+Result<std::unique_ptr<ControllerNode>> ControllerNode::create(const TransportSettings& settings,
+                                                               const RobotDims& dims, LogSink log) {
+  auto node = std::make_unique<ControllerNode>(Key{}, settings, dims, std::move(log));
+  if (auto ok = node->open(); !ok) return std::unexpected(ok.error());
+  return node;
+}
+
+Status ControllerNode::open() {
+  if (auto ok = detail::open_participant(settings_, domain_, participant_); !ok) return ok;
+  auto sr =
+      Reader<RobotState>::create(*participant_, state_topic_name(settings_), state_qos(settings_));
+  if (!sr) return std::unexpected(sr.error());
+  state_reader_.emplace(std::move(*sr));
+  auto cw = Writer<JointCommand>::create(*participant_, command_topic_name(settings_),
+                                         command_qos(settings_));
+  if (!cw) return std::unexpected(cw.error());
+  command_writer_.emplace(std::move(*cw));
+  auto hw = Writer<Heartbeat>::create(*participant_, heartbeat_topic_name(settings_),
+                                      heartbeat_qos(settings_));
+  if (!hw) return std::unexpected(hw.error());
+  heartbeat_writer_.emplace(std::move(*hw));
+  auto hr = Reader<Heartbeat>::create(*participant_, heartbeat_topic_name(settings_),
+                                      heartbeat_qos(settings_));
+  if (!hr) return std::unexpected(hr.error());
+  heartbeat_reader_.emplace(std::move(*hr));
+  auto rc = ReadCondition::create(state_reader_->entity().handle());
+  if (!rc) return std::unexpected(rc.error());
+  state_arrived_.emplace(std::move(*rc));
+  auto ws = WaitSet::create(*participant_);
+  if (!ws) return std::unexpected(ws.error());
+  waitset_.emplace(std::move(*ws));
+  if (auto ok = waitset_->attach(*state_arrived_, 1); !ok) return ok;
+  log_(LogLevel::info, fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'",
+                                   settings_.domain, to_string(settings_.mode),
+                                   state_topic_name(settings_), command_topic_name(settings_)));
+  return {};
+}
+
+Result<bool> ControllerNode::wait_for_state(std::chrono::nanoseconds timeout) {
+  std::array<dds_attach_t, 1> triggered{};
+  auto n = waitset_->wait(timeout, triggered);
+  if (!n) return std::unexpected(n.error());
+  return *n > 0;
+}
+
+Status ControllerNode::update_peer() {
+  auto live = state_reader_->liveliness();
+  if (!live) return std::unexpected(live.error());
+  switch (peer_.update(*live)) {
+    case PeerEvent::appeared: log_(LogLevel::info, "plant is alive (liveliness)"); break;
+    case PeerEvent::lost:
+      log_(LogLevel::warning,
+           fmt::format("plant lost: its state writer's liveliness lease ({} ms) expired",
+                       settings_.liveliness_lease.count() / 1'000'000));
+      break;
+    case PeerEvent::none: break;
+  }
+  auto n = heartbeat_reader_->take(heartbeats_);
+  if (!n) return std::unexpected(n.error());
+  for (const Heartbeat& hb : heartbeats_) {
+    if (hb.role != NodeRole::plant || hb.version != kProtocolVersion) continue;
+    if (plant_status_ != hb.status) {
+      log_(hb.status == NodeStatus::safe_mode ? LogLevel::warning : LogLevel::info,
+           fmt::format("plant reports status {}", to_string(hb.status)));
+      plant_status_ = hb.status;
+    }
+  }
+  const std::int64_t now = steady_now_ns();
+  if (now >= next_heartbeat_ns_) {
+    Heartbeat hb;
+    hb.stamp_ns = now;
+    hb.seq = heartbeat_seq_++;
+    hb.role = NodeRole::controller;
+    hb.status = NodeStatus::running;
+    next_heartbeat_ns_ = now + settings_.heartbeat_period.count();
+    return heartbeat_writer_->write(hb);
+  }
+  return {};
+}
+
+Result<std::size_t> ControllerNode::take_states(std::vector<RobotState>& accepted) {
+  auto n = state_reader_->take(inbox_, &inbox_meta_);
+  if (!n) return std::unexpected(n.error());
+  const bool check_age = settings_.mode == Mode::realtime && settings_.max_state_age.count() > 0;
+  const std::int64_t now_wall = check_age ? detail::realtime_now_ns() : 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < inbox_.size(); ++i) {
+    RobotState& s = inbox_[i];
+    Status ok;
+    if (check_age &&
+        now_wall - inbox_meta_[i].source_timestamp_ns > settings_.max_state_age.count()) {
+      ok =
+          fail(ErrorKind::invalid_argument,
+               fmt::format("state seq {} rejected: stale, {:.2f} ms old (limit {:.2f} ms)", s.seq,
+                           static_cast<double>(now_wall - inbox_meta_[i].source_timestamp_ns) / 1e6,
+                           static_cast<double>(settings_.max_state_age.count()) / 1e6));
+    } else {
+      ok = validator_.admit(s);
+    }
+    if (!ok) {
+      ++counters_.states_rejected;
+      log_(LogLevel::warning, ok.error().message());
+      continue;
+    }
+    ++counters_.states_accepted;
+    if (accepted.size() <= count) accepted.emplace_back();
+    std::swap(accepted[count], s);
+    ++count;
+  }
+  accepted.resize(count);
+  if (auto ok = update_peer(); !ok) return std::unexpected(ok.error());
+  return count;
+}
+
+Status ControllerNode::publish_command(JointCommand& command) {
+  command.version = kProtocolVersion;
+  command.seq = command_seq_;
+  command.stamp_ns = steady_now_ns();
+  if (auto ok = check_outgoing(command, dims_); !ok) {
+    ++counters_.commands_refused;
+    log_(LogLevel::warning, ok.error().message());
+    return ok;
+  }
+  if (auto ok = command_writer_->write(command); !ok) {
+    return std::unexpected(std::move(ok.error()).note("while publishing a joint command"));
+  }
+  ++command_seq_;
+  ++counters_.commands_published;
+  return {};
+}
+
+}  // namespace ffmpc::transport

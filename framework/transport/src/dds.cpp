@@ -1,0 +1,106 @@
+#include "ffmpc/transport/dds.hpp"
+
+#include <fmt/format.h>
+
+namespace ffmpc::transport {
+
+Status check(dds_return_t rc, std::string_view what) {
+  if (rc >= 0) return {};
+  return fail(ErrorKind::transport, fmt::format("{}: {}", what, dds_strretcode(rc)));
+}
+
+dds_duration_t to_dds_duration(std::chrono::nanoseconds d) {
+  return d.count() > 0 ? static_cast<dds_duration_t>(d.count()) : DDS_INFINITY;
+}
+
+namespace {
+
+Result<dds_entity_t> created(dds_entity_t handle, std::string_view what) {
+  if (handle < 0) {
+    return fail(ErrorKind::transport, fmt::format("{}: {}", what, dds_strretcode(handle)));
+  }
+  return handle;
+}
+
+}  // namespace
+
+Entity& Entity::operator=(Entity&& other) noexcept {
+  if (this != &other) {
+    if (handle_ > 0) dds_delete(handle_);
+    handle_ = std::exchange(other.handle_, 0);
+  }
+  return *this;
+}
+
+// A child deleted with its parent first makes this return "already deleted": nothing to do.
+Entity::~Entity() {
+  if (handle_ > 0) dds_delete(handle_);
+}
+
+Qos::Qos() : qos_(dds_create_qos()) {}
+
+Result<Domain> Domain::create(dds_domainid_t id, const std::string& config) {
+  auto h =
+      created(dds_create_domain(id, config.c_str()),
+              fmt::format("cannot create DDS domain {} from the Cyclone config '{}'", id, config));
+  if (!h) return std::unexpected(h.error());
+  return Domain(*h);
+}
+
+Result<Participant> Participant::create(dds_domainid_t id) {
+  auto h = created(dds_create_participant(id, nullptr, nullptr),
+                   fmt::format("cannot create a DDS participant in domain {}", id));
+  if (!h) return std::unexpected(h.error());
+  return Participant(*h);
+}
+
+Result<Topic> Topic::create(const Participant& participant,
+                            const dds_topic_descriptor_t& descriptor, const std::string& name) {
+  auto h =
+      created(dds_create_topic(participant.handle(), &descriptor, name.c_str(), nullptr, nullptr),
+              fmt::format("cannot create DDS topic '{}' of type {}", name, descriptor.m_typename));
+  if (!h) return std::unexpected(h.error());
+  return Topic(*h);
+}
+
+Result<GuardCondition> GuardCondition::create(const Participant& participant) {
+  auto h = created(dds_create_guardcondition(participant.handle()),
+                   "cannot create a DDS guard condition");
+  if (!h) return std::unexpected(h.error());
+  return GuardCondition(*h);
+}
+
+Status GuardCondition::set(bool triggered) const {
+  return check(dds_set_guardcondition(handle(), triggered), "cannot set a DDS guard condition");
+}
+
+Result<ReadCondition> ReadCondition::create(dds_entity_t reader) {
+  auto h = created(dds_create_readcondition(reader, DDS_ANY_STATE),
+                   "cannot create a DDS read condition");
+  if (!h) return std::unexpected(h.error());
+  return ReadCondition(*h);
+}
+
+Result<WaitSet> WaitSet::create(const Participant& participant) {
+  auto h = created(dds_create_waitset(participant.handle()), "cannot create a DDS waitset");
+  if (!h) return std::unexpected(h.error());
+  return WaitSet(*h);
+}
+
+Status WaitSet::attach(const Entity& entity, dds_attach_t tag) const {
+  return attach(entity.handle(), tag);
+}
+
+Status WaitSet::attach(dds_entity_t entity, dds_attach_t tag) const {
+  return check(dds_waitset_attach(handle(), entity, tag), "cannot attach to a DDS waitset");
+}
+
+Result<std::size_t> WaitSet::wait(std::chrono::nanoseconds timeout,
+                                  std::span<dds_attach_t> triggered) const {
+  const dds_return_t n = dds_waitset_wait(handle(), triggered.data(), triggered.size(),
+                                          timeout.count() > 0 ? timeout.count() : 0);
+  if (auto ok = check(n, "DDS waitset wait failed"); !ok) return std::unexpected(ok.error());
+  return static_cast<std::size_t>(n);
+}
+
+}  // namespace ffmpc::transport

@@ -1,0 +1,165 @@
+#include "ffmpc/transport/plant_node.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cassert>
+
+#include "node_common.hpp"
+
+namespace ffmpc::transport {
+
+using detail::steady_now_ns;
+
+PlantNode::PlantNode(Key, const TransportSettings& settings, const RobotDims& dims,
+                     SafeTorque safe_torque, LogSink log)
+    : settings_(settings),
+      dims_(dims),
+      safe_torque_(std::move(safe_torque)),
+      log_(std::move(log)),
+      validator_(dims),
+      watchdog_(settings.command_timeout) {}
+
+PlantNode::~PlantNode() {
+  if (heartbeat_writer_) (void)publish_heartbeat(NodeStatus::stopping);
+}
+
+Result<std::unique_ptr<PlantNode>> PlantNode::create(const TransportSettings& settings,
+                                                     const RobotDims& dims, SafeTorque safe_torque,
+                                                     LogSink log) {
+  if (!safe_torque) return fail(ErrorKind::invalid_argument, "plant node needs a safe torque");
+  auto node =
+      std::make_unique<PlantNode>(Key{}, settings, dims, std::move(safe_torque), std::move(log));
+  if (auto ok = node->open(); !ok) return std::unexpected(ok.error());
+  return node;
+}
+
+Status PlantNode::open() {
+  if (auto ok = detail::open_participant(settings_, domain_, participant_); !ok) return ok;
+  auto sw =
+      Writer<RobotState>::create(*participant_, state_topic_name(settings_), state_qos(settings_));
+  if (!sw) return std::unexpected(sw.error());
+  state_writer_.emplace(std::move(*sw));
+  auto cr = Reader<JointCommand>::create(*participant_, command_topic_name(settings_),
+                                         command_qos(settings_));
+  if (!cr) return std::unexpected(cr.error());
+  command_reader_.emplace(std::move(*cr));
+  auto hw = Writer<Heartbeat>::create(*participant_, heartbeat_topic_name(settings_),
+                                      heartbeat_qos(settings_));
+  if (!hw) return std::unexpected(hw.error());
+  heartbeat_writer_.emplace(std::move(*hw));
+  auto rc = ReadCondition::create(command_reader_->entity().handle());
+  if (!rc) return std::unexpected(rc.error());
+  command_arrived_.emplace(std::move(*rc));
+  auto ws = WaitSet::create(*participant_);
+  if (!ws) return std::unexpected(ws.error());
+  waitset_.emplace(std::move(*ws));
+  if (auto ok = waitset_->attach(*command_arrived_, 1); !ok) return ok;
+  log_(LogLevel::info,
+       fmt::format("plant node up: domain {}, {} mode, topics '{}' and '{}', watchdog {} ms",
+                   settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
+                   command_topic_name(settings_), settings_.command_timeout.count() / 1e6));
+  return publish_heartbeat(NodeStatus::starting);
+}
+
+Result<std::uint64_t> PlantNode::publish_state(RobotState& state) {
+  state.version = kProtocolVersion;
+  state.seq = last_state_seq_ ? *last_state_seq_ + 1 : 0;
+  if (auto ok = state_writer_->write(state); !ok) {
+    return std::unexpected(std::move(ok.error()).note("while publishing the robot state"));
+  }
+  last_state_seq_ = state.seq;
+  ++counters_.states_published;
+  return state.seq;
+}
+
+Status PlantNode::publish_heartbeat(NodeStatus status) {
+  Heartbeat hb;
+  hb.stamp_ns = steady_now_ns();
+  hb.seq = heartbeat_seq_++;
+  hb.role = NodeRole::plant;
+  hb.status = status;
+  next_heartbeat_ns_ = hb.stamp_ns + settings_.heartbeat_period.count();
+  return heartbeat_writer_->write(hb);
+}
+
+void PlantNode::on_watchdog(WatchdogEvent event) {
+  if (event == WatchdogEvent::entered_safe_mode) {
+    ++counters_.safe_mode_entries;
+    log_(LogLevel::warning,
+         fmt::format("watchdog: no fresh command for {:.1f} ms (timeout {:.1f} ms): safe mode, "
+                     "applying the safe torque",
+                     static_cast<double>(*watchdog_.last_silence_ns()) / 1e6,
+                     static_cast<double>(watchdog_.timeout_ns()) / 1e6));
+    (void)publish_heartbeat(NodeStatus::safe_mode);
+  } else if (event == WatchdogEvent::left_safe_mode) {
+    log_(LogLevel::info,
+         fmt::format("watchdog: commands resumed (command seq {} answering state seq {}): "
+                     "leaving safe mode",
+                     command_->seq, command_->state_seq));
+    (void)publish_heartbeat(NodeStatus::running);
+  }
+}
+
+Status PlantNode::poll() {
+  auto n = command_reader_->take(inbox_);
+  if (!n) return std::unexpected(n.error());
+  const std::int64_t now = steady_now_ns();
+  for (JointCommand& c : inbox_) {
+    if (auto ok = validator_.admit(c, last_state_seq_); !ok) {
+      ++counters_.commands_rejected;
+      log_(LogLevel::warning, ok.error().message());
+      continue;
+    }
+    ++counters_.commands_accepted;
+    if (command_) {
+      std::swap(*command_, c);
+    } else {
+      command_ = std::move(c);
+    }
+    on_watchdog(watchdog_.command_arrived(now));
+  }
+  on_watchdog(watchdog_.update(now));
+
+  auto live = command_reader_->liveliness();
+  if (!live) return std::unexpected(live.error());
+  switch (peer_.update(*live)) {
+    case PeerEvent::appeared: log_(LogLevel::info, "controller is alive (liveliness)"); break;
+    case PeerEvent::lost:
+      log_(LogLevel::warning,
+           fmt::format("controller lost: its command writer's liveliness lease ({} ms) expired",
+                       settings_.liveliness_lease.count() / 1'000'000));
+      break;
+    case PeerEvent::none: break;
+  }
+  if (now >= next_heartbeat_ns_) {
+    return publish_heartbeat(safe_mode() ? NodeStatus::safe_mode : NodeStatus::running);
+  }
+  return {};
+}
+
+Result<bool> PlantNode::wait_for_command(std::uint64_t state_seq,
+                                         std::chrono::nanoseconds timeout) {
+  const std::int64_t deadline = steady_now_ns() + timeout.count();
+  for (;;) {
+    if (auto ok = poll(); !ok) return std::unexpected(ok.error());
+    if (command_ && command_->state_seq >= state_seq) return true;
+    const std::int64_t left = deadline - steady_now_ns();
+    if (left <= 0) return false;
+    std::array<dds_attach_t, 1> triggered{};
+    auto w = waitset_->wait(std::chrono::nanoseconds(left), triggered);
+    if (!w) return std::unexpected(w.error());
+  }
+}
+
+void PlantNode::torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau) {
+  assert(tau.size() == dims_.nu);
+  on_watchdog(watchdog_.update(steady_now_ns()));
+  if (watchdog_.safe_mode() || !command_) {
+    safe_torque_(measured, tau);
+    return;
+  }
+  command_torque(*command_, measured, x_scratch_, tau);
+}
+
+}  // namespace ffmpc::transport

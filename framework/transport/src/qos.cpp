@@ -1,0 +1,93 @@
+#include "ffmpc/transport/qos.hpp"
+
+#include <fmt/format.h>
+
+namespace ffmpc::transport {
+
+std::string_view to_string(Mode mode) {
+  switch (mode) {
+    case Mode::lockstep: return "lockstep";
+    case Mode::realtime: return "realtime";
+  }
+  return "?";
+}
+
+Result<Mode> parse_mode(std::string_view text) {
+  if (text == "lockstep") return Mode::lockstep;
+  if (text == "realtime") return Mode::realtime;
+  return fail(ErrorKind::config,
+              fmt::format("unknown transport mode '{}'; expected 'lockstep' or 'realtime'{}", text,
+                          did_you_mean(text, {"lockstep", "realtime"})));
+}
+
+Status validate(const TransportSettings& s) {
+  auto bad = [](std::string_view key, std::string_view why) {
+    return fail(ErrorKind::config, fmt::format("transport.{} {}", key, why));
+  };
+  if (s.domain > 230) return bad("domain", "must be in 0..230 (Cyclone's port mapping)");
+  if (s.command_timeout.count() <= 0) return bad("timeout_ms", "must be positive");
+  if (s.liveliness_lease.count() <= 0) return bad("liveliness_ms", "must be positive");
+  if (s.state_deadline.count() < 0) return bad("state_deadline_ms", "must not be negative");
+  if (s.command_deadline.count() < 0) return bad("command_deadline_ms", "must not be negative");
+  if (s.max_state_age.count() < 0) return bad("max_state_age_ms", "must not be negative");
+  if (s.heartbeat_period.count() <= 0) return bad("heartbeat_ms", "must be positive");
+  if (s.topic_prefix.empty()) return bad("topic_prefix", "must not be empty");
+  return {};
+}
+
+std::string state_topic_name(const TransportSettings& s) {
+  return s.topic_prefix + "robot_state";
+}
+std::string command_topic_name(const TransportSettings& s) {
+  return s.topic_prefix + "joint_command";
+}
+std::string heartbeat_topic_name(const TransportSettings& s) {
+  return s.topic_prefix + "heartbeat";
+}
+
+namespace {
+
+void set_common(const Qos& qos, const TransportSettings& s) {
+  dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds_duration(s.liveliness_lease));
+}
+
+}  // namespace
+
+Qos state_qos(const TransportSettings& s) {
+  Qos qos;
+  set_common(qos, s);
+  if (s.mode == Mode::lockstep) {
+    dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+  } else {
+    dds_qset_reliability(qos.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
+  }
+  dds_qset_deadline(qos.get(), to_dds_duration(s.state_deadline));
+  return qos;
+}
+
+Qos command_qos(const TransportSettings& s) {
+  Qos qos;
+  set_common(qos, s);
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  if (s.mode == Mode::lockstep) {
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+  } else {
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
+  }
+  dds_qset_deadline(qos.get(), to_dds_duration(s.command_deadline));
+  return qos;
+}
+
+Qos heartbeat_qos(const TransportSettings& s) {
+  Qos qos;
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds_duration(s.liveliness_lease));
+  return qos;
+}
+
+}  // namespace ffmpc::transport

@@ -1,0 +1,333 @@
+// Transport pieces without child processes: validators, watchdog, peer monitor, the plant's
+// torque law, QoS profiles, and the typed channels between two participants of this process.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ffmpc/transport/channel.hpp"
+#include "ffmpc/transport/controller_node.hpp"
+#include "ffmpc/transport/plant_node.hpp"
+#include "ffmpc/transport/qos.hpp"
+#include "ffmpc/transport/validation.hpp"
+#include "ffmpc/transport/watchdog.hpp"
+#include "peer_protocol.hpp"
+
+namespace ffmpc::transport {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Settings of one test: its own domain and topic names, so parallel ctest runs never meet.
+TransportSettings isolated(std::uint32_t domain, Mode mode) {
+  TransportSettings s;
+  s.domain = domain;
+  s.mode = mode;
+  s.topic_prefix = "ffmpc_unit_" + std::to_string(::getpid()) + "_";
+  return s;
+}
+
+TEST(TransportNetwork, TestsRunOnTheLoopbackConfig) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  ASSERT_NE(uri, nullptr) << "CTest must set CYCLONEDDS_URI to configs/cyclonedds/loopback.xml";
+  EXPECT_NE(std::string(uri).find("configs/cyclonedds/loopback.xml"), std::string::npos) << uri;
+}
+
+TEST(TransportError, NamesTheCallAndCycloneText) {
+  EXPECT_TRUE(check(DDS_RETCODE_OK, "x").has_value());
+  const Status s = check(DDS_RETCODE_BAD_PARAMETER, "cannot do x");
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().kind(), ErrorKind::transport);
+  EXPECT_EQ(s.error().message(),
+            std::string("cannot do x: ") + dds_strretcode(DDS_RETCODE_BAD_PARAMETER));
+  const auto bad = Participant::create(DDS_DOMAIN_DEFAULT - 1);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("cannot create a DDS participant"), std::string::npos);
+}
+
+TEST(TransportSettings, ModeParsesAndSettingsValidate) {
+  EXPECT_EQ(parse_mode("lockstep").value(), Mode::lockstep);
+  EXPECT_EQ(parse_mode("realtime").value(), Mode::realtime);
+  const auto bad = parse_mode("realtme");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("did you mean 'realtime'"), std::string::npos);
+  TransportSettings s;
+  EXPECT_TRUE(validate(s));
+  s.command_timeout = std::chrono::nanoseconds(0);
+  ASSERT_FALSE(validate(s));
+  EXPECT_NE(validate(s).error().message().find("transport.timeout_ms"), std::string::npos);
+}
+
+TEST(TransportQos, ProfilesFollowTheMode) {
+  TransportSettings s;
+  s.liveliness_lease = std::chrono::milliseconds(300);
+  s.state_deadline = std::chrono::milliseconds(2);
+  for (Mode mode : {Mode::lockstep, Mode::realtime}) {
+    s.mode = mode;
+    const Qos state = state_qos(s);
+    const Qos command = command_qos(s);
+    dds_reliability_kind_t rel;
+    dds_duration_t block;
+    dds_history_kind_t hist;
+    int32_t depth;
+    ASSERT_TRUE(dds_qget_reliability(state.get(), &rel, &block));
+    ASSERT_TRUE(dds_qget_history(state.get(), &hist, &depth));
+    if (mode == Mode::lockstep) {
+      EXPECT_EQ(rel, DDS_RELIABILITY_RELIABLE);
+      EXPECT_EQ(hist, DDS_HISTORY_KEEP_ALL);
+    } else {
+      EXPECT_EQ(rel, DDS_RELIABILITY_BEST_EFFORT);
+      EXPECT_EQ(hist, DDS_HISTORY_KEEP_LAST);
+      EXPECT_EQ(depth, 1);
+    }
+    ASSERT_TRUE(dds_qget_reliability(command.get(), &rel, &block));
+    ASSERT_TRUE(dds_qget_history(command.get(), &hist, &depth));
+    EXPECT_EQ(rel, DDS_RELIABILITY_RELIABLE);
+    EXPECT_EQ(hist, mode == Mode::lockstep ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST);
+    dds_liveliness_kind_t live;
+    dds_duration_t lease;
+    ASSERT_TRUE(dds_qget_liveliness(state.get(), &live, &lease));
+    EXPECT_EQ(live, DDS_LIVELINESS_AUTOMATIC);
+    EXPECT_EQ(lease, DDS_MSECS(300));
+    dds_duration_t deadline;
+    ASSERT_TRUE(dds_qget_deadline(state.get(), &deadline));
+    EXPECT_EQ(deadline, DDS_MSECS(2));
+    ASSERT_TRUE(dds_qget_deadline(command.get(), &deadline));
+    EXPECT_EQ(deadline, DDS_INFINITY);
+  }
+}
+
+TEST(TransportValidation, StateRejectionsSayWhy) {
+  const RobotDims d = test_dims();
+  StateValidator v(d);
+  RobotState s = test_state(d, 0);
+  s.seq = 3;
+  ASSERT_TRUE(v.admit(s));
+
+  RobotState wrong_version = test_state(d, 1);
+  wrong_version.seq = 4;
+  wrong_version.version = 7;
+  EXPECT_EQ(v.admit(wrong_version).error().message(),
+            "state seq 4 rejected: protocol version 7, expected 1 (interfaces/ffmpc.idl)");
+
+  RobotState short_q = test_state(d, 1);
+  short_q.seq = 4;
+  short_q.q.resize(6);
+  EXPECT_EQ(v.admit(short_q).error().message(),
+            "state seq 4 rejected: q has 6 entries, the model has nq = 7");
+
+  RobotState nan_tau = test_state(d, 1);
+  nan_tau.seq = 4;
+  nan_tau.tau[2] = kNaN;
+  EXPECT_EQ(v.admit(nan_tau).error().message(), "state seq 4 rejected: tau has a non-finite value");
+
+  RobotState inf_force = test_state(d, 1);
+  inf_force.seq = 4;
+  inf_force.contact_force[0] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(v.admit(inf_force).error().message(),
+            "state seq 4 rejected: contact_force has a non-finite value");
+
+  RobotState backwards = test_state(d, 1);
+  backwards.seq = 2;
+  EXPECT_EQ(v.admit(backwards).error().message(),
+            "state seq 2 rejected: seq does not increase (last accepted 3); a stale or replayed "
+            "message");
+  backwards.seq = 3;
+  EXPECT_FALSE(v.admit(backwards));
+  EXPECT_EQ(v.last_seq(), 3u);  // rejections leave the validator as it was
+  backwards.seq = 4;
+  EXPECT_TRUE(v.admit(backwards));
+}
+
+JointCommand good_command(const RobotDims& d, std::uint64_t seq, std::uint64_t state_seq) {
+  JointCommand c;
+  answer_state(test_state(d, 0), c);
+  c.seq = seq;
+  c.state_seq = state_seq;
+  return c;
+}
+
+TEST(TransportValidation, CommandRejectionsSayWhy) {
+  const RobotDims d = test_dims();
+  CommandValidator v(d);
+  EXPECT_EQ(v.admit(good_command(d, 0, 0), std::nullopt).error().message(),
+            "command seq 0 rejected: answers state seq 0, which this plant has not published "
+            "yet");
+  ASSERT_TRUE(v.admit(good_command(d, 0, 0), 5));
+
+  JointCommand gain = good_command(d, 1, 1);
+  gain.gain.resize(7, 13);
+  EXPECT_EQ(v.admit(gain, 5).error().message(),
+            "command seq 1 rejected: gain has 91 entries, expected nu x nx = 7 x 14 for feedback "
+            "on q_v");
+  JointCommand nan = good_command(d, 1, 1);
+  nan.gain(3, 3) = kNaN;
+  EXPECT_EQ(v.admit(nan, 5).error().message(),
+            "command seq 1 rejected: gain has a non-finite value");
+  JointCommand ahead = good_command(d, 1, 6);
+  EXPECT_FALSE(v.admit(ahead, 5));
+  JointCommand force = good_command(d, 1, 1);
+  force.feedback = FeedbackState::q_v_force;
+  force.force_axes = 0b100;
+  EXPECT_EQ(v.admit(force, 5).error().message(),
+            "command seq 1 rejected: x_ref has 14 entries, the model has nx = 15");
+  force.x_ref.conservativeResize(15);
+  force.x_ref[14] = 50.0;
+  force.gain.conservativeResize(7, 15);
+  force.gain.col(14).setConstant(0.1);
+  EXPECT_TRUE(v.admit(force, 5));
+  JointCommand old = good_command(d, 1, 1);
+  EXPECT_FALSE(v.admit(old, 5));  // seq 1 was just accepted
+}
+
+TEST(TransportValidation, OutgoingNonFiniteIsRefused) {
+  const RobotDims d = test_dims();
+  JointCommand c = good_command(d, 0, 0);
+  EXPECT_TRUE(check_outgoing(c, d));
+  c.tau_ff[0] = kNaN;
+  EXPECT_EQ(check_outgoing(c, d).error().message(),
+            "outgoing command seq 0 rejected: tau_ff has a non-finite value; not published");
+}
+
+TEST(TransportTorque, FeedForwardPlusRiccatiFeedback) {
+  const RobotDims d = test_dims();
+  const RobotState at = test_state(d, 0);
+  JointCommand c;
+  answer_state(at, c);
+  RobotState measured = test_state(d, 3);
+  Eigen::VectorXd scratch;
+  Eigen::VectorXd tau(d.nu);
+  command_torque(c, measured, scratch, tau);
+  // K0 = [-I, -I]: tau = -q* - (q - q*) - (v - v*).
+  const Eigen::VectorXd expected = -at.q - (measured.q - at.q) - (measured.v - at.v);
+  EXPECT_TRUE(tau.isApprox(expected, 1e-15)) << tau.transpose();
+
+  // Force feedback on the z component only: x = (q, v, f_z).
+  c.feedback = FeedbackState::q_v_force;
+  c.force_axes = 0b100;
+  c.gain.conservativeResize(d.nu, d.nq + d.nv + 1);
+  c.gain.col(d.nq + d.nv).setConstant(0.5);
+  c.x_ref.conservativeResize(d.nq + d.nv + 1);
+  c.x_ref[d.nq + d.nv] = 40.0;
+  command_torque(c, measured, scratch, tau);
+  const Eigen::VectorXd with_force =
+      expected + Eigen::VectorXd::Constant(d.nu, 0.5 * (measured.contact_force[2] - 40.0));
+  EXPECT_TRUE(tau.isApprox(with_force, 1e-15));
+
+  c.feedback = FeedbackState::none;
+  command_torque(c, measured, scratch, tau);
+  EXPECT_EQ(tau, c.tau_ff);
+}
+
+TEST(TransportWatchdog, EntersSafeModeAfterOneTimeoutAndLeavesOnCommand) {
+  const std::int64_t ms = 1'000'000;
+  CommandWatchdog w(std::chrono::milliseconds(50));
+  EXPECT_TRUE(w.safe_mode());  // nothing to apply before the first command
+  EXPECT_EQ(w.update(0), WatchdogEvent::none);
+  EXPECT_EQ(w.command_arrived(10 * ms), WatchdogEvent::left_safe_mode);
+  EXPECT_FALSE(w.safe_mode());
+  EXPECT_EQ(w.update(60 * ms), WatchdogEvent::none);  // exactly one timeout: still fresh
+  EXPECT_EQ(w.command_arrived(61 * ms), WatchdogEvent::none);
+  EXPECT_EQ(w.update(111 * ms), WatchdogEvent::none);
+  EXPECT_EQ(w.update(111 * ms + 1), WatchdogEvent::entered_safe_mode);
+  EXPECT_TRUE(w.safe_mode());
+  EXPECT_EQ(w.last_silence_ns(), 50 * ms + 1);
+  EXPECT_EQ(w.update(200 * ms), WatchdogEvent::none);  // reported once
+  EXPECT_EQ(w.command_arrived(300 * ms), WatchdogEvent::left_safe_mode);
+  EXPECT_FALSE(w.safe_mode());
+}
+
+TEST(TransportPeerMonitor, AppearsAndIsLost) {
+  PeerMonitor p;
+  EXPECT_EQ(p.state(), PeerState::never_seen);
+  EXPECT_EQ(p.update({0, 0}), PeerEvent::none);
+  EXPECT_EQ(p.update({1, 0}), PeerEvent::appeared);
+  EXPECT_EQ(p.update({1, 0}), PeerEvent::none);
+  EXPECT_EQ(p.update({0, 1}), PeerEvent::lost);
+  EXPECT_EQ(p.state(), PeerState::lost);
+  EXPECT_EQ(p.update({1, 0}), PeerEvent::appeared);
+}
+
+// Waits (bounded) until `done()` holds, calling `step()` in between.
+template <class Done, class Step>
+bool eventually(Done done, Step step, std::chrono::milliseconds limit = std::chrono::seconds(10)) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    step();
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
+}
+
+TEST(TransportChannel, CarriesEveryFieldBetweenParticipants) {
+  const TransportSettings s = isolated(11, Mode::lockstep);
+  auto a = Participant::create(s.domain);
+  auto b = Participant::create(s.domain);
+  ASSERT_TRUE(a && b);
+  auto writer = Writer<JointCommand>::create(*a, command_topic_name(s), command_qos(s));
+  auto reader = Reader<JointCommand>::create(*b, command_topic_name(s), command_qos(s));
+  ASSERT_TRUE(writer && reader) << (writer ? reader.error() : writer.error()).to_string();
+  ASSERT_TRUE(eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {}));
+
+  JointCommand sent = good_command(test_dims(), 41, 40);
+  sent.stamp_ns = -123;
+  sent.feedback = FeedbackState::q_v_force;
+  sent.force_axes = 0b101;
+  sent.gain = RowMajorMatrixXd::Random(7, 16);
+  sent.x_ref = Eigen::VectorXd::Random(16);
+  ASSERT_TRUE(writer->write(sent));
+  std::vector<JointCommand> got;
+  ASSERT_TRUE(eventually([&] { return got.size() == 1; }, [&] { ASSERT_TRUE(reader->take(got)); }));
+  const JointCommand& r = got.front();
+  EXPECT_EQ(r.version, sent.version);
+  EXPECT_EQ(r.stamp_ns, sent.stamp_ns);
+  EXPECT_EQ(r.seq, 41u);
+  EXPECT_EQ(r.state_seq, 40u);
+  EXPECT_EQ(r.tau_ff, sent.tau_ff);
+  EXPECT_EQ(r.feedback, FeedbackState::q_v_force);
+  EXPECT_EQ(r.force_axes, 0b101);
+  EXPECT_EQ(r.gain, sent.gain);  // row-major on both ends
+  EXPECT_EQ(r.x_ref, sent.x_ref);
+}
+
+TEST(TransportNodes, ControllerNeverPublishesNonFinite) {
+  const TransportSettings s = isolated(12, Mode::lockstep);
+  std::vector<std::string> log;
+  auto controller = ControllerNode::create(
+      s, test_dims(), [&](LogLevel, std::string_view line) { log.emplace_back(line); });
+  ASSERT_TRUE(controller) << controller.error().to_string();
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  auto reader = Reader<JointCommand>::create(*p, command_topic_name(s), command_qos(s));
+  ASSERT_TRUE(reader);
+  JointCommand bad = good_command(test_dims(), 0, 0);
+  bad.x_ref[1] = kNaN;
+  const Status refused = (*controller)->publish_command(bad);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().message(),
+            "outgoing command seq 0 rejected: x_ref has a non-finite value; not published");
+  EXPECT_EQ(log.back(), refused.error().message());
+  JointCommand good = good_command(test_dims(), 0, 7);
+  ASSERT_TRUE(eventually([&] { return reader->matched_writers().value_or(0) == 1; }, [] {}));
+  ASSERT_TRUE((*controller)->publish_command(good));
+  // Reliable and ordered: had the bad one gone out, it would arrive first.
+  std::vector<JointCommand> got, all;
+  ASSERT_TRUE(eventually([&] { return !all.empty(); },
+                         [&] {
+                           ASSERT_TRUE(reader->take(got));
+                           all.insert(all.end(), got.begin(), got.end());
+                         }));
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].state_seq, 7u);
+  EXPECT_EQ(all[0].seq, 0u);  // a refused command uses no seq
+  EXPECT_EQ((*controller)->counters().commands_refused, 1u);
+}
+
+}  // namespace
+}  // namespace ffmpc::transport

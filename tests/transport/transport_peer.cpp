@@ -1,0 +1,151 @@
+// A small peer process for the transport tests: `transport_peer controller ...` answers states
+// with commands, `transport_peer plant ...` publishes states and waits for their commands. Both
+// are bounded in time (--max-seconds) and count, log through the nodes' default sink (stderr)
+// and print a one-line summary on stdout.
+//
+//   transport_peer controller --domain D --prefix P --mode lockstep|realtime [--max-seconds S]
+//   transport_peer plant --domain D --prefix P --mode M --count N [--rate-hz R] [--max-seconds S]
+//
+// The controller's command for a state s is tau_ff = -q, with the feedback gain K0 = [-I, -I] on
+// x = (q, v) about x0* = (q, v): the tests check these values on the other side.
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "ffmpc/transport/controller_node.hpp"
+#include "ffmpc/transport/plant_node.hpp"
+#include "peer_protocol.hpp"
+
+namespace ffmpc::transport {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+  g_stop = 1;
+}
+
+struct Args {
+  std::string role;
+  TransportSettings settings;
+  long count = 100;
+  double rate_hz = 1000.0;
+  double max_seconds = 30.0;
+};
+
+int usage(std::string_view why) {
+  fmt::print(stderr, "transport_peer: {}\n", why);
+  return 2;
+}
+
+std::optional<Args> parse(int argc, char** argv) {
+  if (argc < 2) return std::nullopt;
+  Args a;
+  a.role = argv[1];
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string_view key = argv[i];
+    const std::string value = argv[i + 1];
+    if (key == "--domain") {
+      a.settings.domain = static_cast<std::uint32_t>(std::stoul(value));
+    } else if (key == "--prefix") {
+      a.settings.topic_prefix = value;
+    } else if (key == "--mode") {
+      auto m = parse_mode(value);
+      if (!m) return std::nullopt;
+      a.settings.mode = *m;
+    } else if (key == "--count") {
+      a.count = std::stol(value);
+    } else if (key == "--rate-hz") {
+      a.rate_hz = std::stod(value);
+    } else if (key == "--max-seconds") {
+      a.max_seconds = std::stod(value);
+    } else if (key == "--lease-ms") {
+      a.settings.liveliness_lease = std::chrono::milliseconds(std::stol(value));
+    } else {
+      return std::nullopt;
+    }
+  }
+  return a;
+}
+
+int run_controller(const Args& a) {
+  auto node = ControllerNode::create(a.settings, test_dims());
+  if (!node) return usage(node.error().to_string());
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.max_seconds);
+  std::vector<RobotState> states;
+  JointCommand command;
+  while (!g_stop && std::chrono::steady_clock::now() < end) {
+    auto waiting = (*node)->wait_for_state(std::chrono::milliseconds(20));
+    if (!waiting) return usage(waiting.error().to_string());
+    auto n = (*node)->take_states(states);
+    if (!n) return usage(n.error().to_string());
+    // Lockstep answers every state that waits for a command; realtime plans from the newest.
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      const bool answer =
+          a.settings.mode == Mode::lockstep ? states[i].awaits_command : i + 1 == states.size();
+      if (!answer) continue;
+      answer_state(states[i], command);
+      if (auto ok = (*node)->publish_command(command); !ok) {
+        return usage(ok.error().to_string());
+      }
+    }
+  }
+  const auto& c = (*node)->counters();
+  fmt::print("controller: accepted {} rejected {} published {}\n", c.states_accepted,
+             c.states_rejected, c.commands_published);
+  return 0;
+}
+
+int run_plant(const Args& a) {
+  const RobotDims dims = test_dims();
+  auto node = PlantNode::create(a.settings, dims, [](const RobotState& s, auto tau) {
+    tau = -2.0 * s.v;  // damping only: the test model has no gravity
+  });
+  if (!node) return usage(node.error().to_string());
+  const auto start = std::chrono::steady_clock::now();
+  const auto end = start + std::chrono::duration<double>(a.max_seconds);
+  const auto period = std::chrono::duration<double>(1.0 / a.rate_hz);
+  RobotState state = test_state(dims, 0);
+  Eigen::VectorXd tau(dims.nu);
+  long answered = 0;
+  long k = 0;
+  for (; k < a.count && !g_stop && std::chrono::steady_clock::now() < end; ++k) {
+    state = test_state(dims, k);
+    state.awaits_command = a.settings.mode == Mode::lockstep;
+    auto seq = (*node)->publish_state(state);
+    if (!seq) return usage(seq.error().to_string());
+    if (a.settings.mode == Mode::lockstep) {
+      auto got = (*node)->wait_for_command(*seq, std::chrono::seconds(2));
+      if (!got) return usage(got.error().to_string());
+      if (*got && (*node)->command()->state_seq == *seq) ++answered;
+    } else {
+      if (auto ok = (*node)->poll(); !ok) return usage(ok.error().to_string());
+      std::this_thread::sleep_until(start + (k + 1) * period);
+    }
+    (*node)->torque(state, tau);
+  }
+  const auto& c = (*node)->counters();
+  fmt::print("plant: published {} answered {} accepted {} rejected {}\n", c.states_published,
+             answered, c.commands_accepted, c.commands_rejected);
+  return a.settings.mode == Mode::lockstep && answered != k ? 1 : 0;
+}
+
+}  // namespace
+}  // namespace ffmpc::transport
+
+int main(int argc, char** argv) {
+  using namespace ffmpc::transport;
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  const auto args = parse(argc, argv);
+  if (!args) return usage("bad arguments; see the comment at the top of transport_peer.cpp");
+  if (args->role == "controller") return run_controller(*args);
+  if (args->role == "plant") return run_plant(*args);
+  return usage(fmt::format("unknown role '{}'", args->role));
+}
