@@ -15,6 +15,7 @@ ffmpc_add_module(transport
     src/validation.cpp
     src/watchdog.cpp
     src/peer_monitor.cpp
+    src/heartbeat.cpp
     src/plant_node.cpp
     src/controller_node.cpp
   DEPS ffmpc::core Eigen3::Eigen CycloneDDS::ddsc

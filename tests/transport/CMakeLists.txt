@@ -24,3 +24,4 @@ function(ffmpc_add_transport_test name)
 endfunction()
 
 ffmpc_add_transport_test(test_transport test_transport.cpp)
+ffmpc_add_transport_test(test_transport_processes test_transport_processes.cpp)

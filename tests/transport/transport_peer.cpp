@@ -111,6 +111,13 @@ int run_plant(const Args& a) {
   const auto start = std::chrono::steady_clock::now();
   const auto end = start + std::chrono::duration<double>(a.max_seconds);
   const auto period = std::chrono::duration<double>(1.0 / a.rate_hz);
+  if (a.settings.mode == Mode::lockstep) {
+    auto matched =
+        (*node)->wait_for_controller(std::chrono::duration_cast<std::chrono::nanoseconds>(
+            std::chrono::duration<double>(a.max_seconds)));
+    if (!matched) return usage(matched.error().to_string());
+    if (!*matched) return usage("no controller matched in time");
+  }
   RobotState state = test_state(dims, 0);
   Eigen::VectorXd tau(dims.nu);
   long answered = 0;

@@ -96,8 +96,12 @@ struct Wire<Heartbeat> {
   using C = ffmpc_Heartbeat;
   static const dds_topic_descriptor_t& descriptor() { return ffmpc_Heartbeat_desc; }
   static C to_wire(const Heartbeat& m) {
-    return C{m.version, m.stamp_ns, m.seq, static_cast<ffmpc_NodeRole>(m.role),
-             static_cast<ffmpc_NodeStatus>(m.status)};
+    return C{m.version,
+             m.stamp_ns,
+             m.seq,
+             static_cast<ffmpc_NodeRole>(m.role),
+             static_cast<ffmpc_NodeStatus>(m.status),
+             m.peer_matched};
   }
   static void from_wire(const C& c, Heartbeat& m) {
     m.version = c.version;
@@ -105,6 +109,7 @@ struct Wire<Heartbeat> {
     m.seq = c.seq;
     m.role = static_cast<NodeRole>(c.role);
     m.status = static_cast<NodeStatus>(c.status);
+    m.peer_matched = c.peer_matched;
   }
 };
 

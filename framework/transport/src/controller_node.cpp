@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <thread>
 #include <utility>
 
 #include "node_common.hpp"
@@ -16,14 +17,7 @@ ControllerNode::ControllerNode(Key, const TransportSettings& settings, const Rob
     : settings_(settings), dims_(dims), log_(std::move(log)), validator_(dims) {}
 
 ControllerNode::~ControllerNode() {
-  if (heartbeat_writer_) {
-    Heartbeat hb;
-    hb.stamp_ns = steady_now_ns();
-    hb.seq = heartbeat_seq_++;
-    hb.role = NodeRole::controller;
-    hb.status = NodeStatus::stopping;
-    (void)heartbeat_writer_->write(hb);
-  }
+  if (heartbeat_) (void)heartbeat_->update(steady_now_ns(), NodeStatus::stopping, false);
 }
 
 Result<std::unique_ptr<ControllerNode>> ControllerNode::create(const TransportSettings& settings,
@@ -43,14 +37,9 @@ Status ControllerNode::open() {
                                          command_qos(settings_));
   if (!cw) return std::unexpected(cw.error());
   command_writer_.emplace(std::move(*cw));
-  auto hw = Writer<Heartbeat>::create(*participant_, heartbeat_topic_name(settings_),
-                                      heartbeat_qos(settings_));
-  if (!hw) return std::unexpected(hw.error());
-  heartbeat_writer_.emplace(std::move(*hw));
-  auto hr = Reader<Heartbeat>::create(*participant_, heartbeat_topic_name(settings_),
-                                      heartbeat_qos(settings_));
-  if (!hr) return std::unexpected(hr.error());
-  heartbeat_reader_.emplace(std::move(*hr));
+  auto hb = HeartbeatLink::create(*participant_, settings_, NodeRole::controller);
+  if (!hb) return std::unexpected(hb.error());
+  heartbeat_.emplace(std::move(*hb));
   auto rc = ReadCondition::create(state_reader_->entity().handle());
   if (!rc) return std::unexpected(rc.error());
   state_arrived_.emplace(std::move(*rc));
@@ -61,7 +50,25 @@ Status ControllerNode::open() {
   log_(LogLevel::info, fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'",
                                    settings_.domain, to_string(settings_.mode),
                                    state_topic_name(settings_), command_topic_name(settings_)));
-  return {};
+  return heartbeat_->update(steady_now_ns(), NodeStatus::running, false);
+}
+
+Result<bool> ControllerNode::matched() const {
+  auto writers = state_reader_->matched_writers();
+  if (!writers) return std::unexpected(writers.error());
+  auto readers = command_writer_->matched_readers();
+  if (!readers) return std::unexpected(readers.error());
+  return *writers > 0 && *readers > 0;
+}
+
+Result<bool> ControllerNode::wait_for_plant(std::chrono::nanoseconds timeout) {
+  const std::int64_t deadline = steady_now_ns() + timeout.count();
+  for (;;) {
+    if (auto ok = update_peer(); !ok) return std::unexpected(ok.error());
+    if (matched_) return true;
+    if (steady_now_ns() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
 }
 
 Result<bool> ControllerNode::wait_for_state(std::chrono::nanoseconds timeout) {
@@ -83,30 +90,23 @@ Status ControllerNode::update_peer() {
       break;
     case PeerEvent::none: break;
   }
-  auto n = heartbeat_reader_->take(heartbeats_);
-  if (!n) return std::unexpected(n.error());
-  for (const Heartbeat& hb : heartbeats_) {
-    if (hb.role != NodeRole::plant || hb.version != kProtocolVersion) continue;
-    if (plant_status_ != hb.status) {
-      log_(hb.status == NodeStatus::safe_mode ? LogLevel::warning : LogLevel::info,
-           fmt::format("plant reports status {}", to_string(hb.status)));
-      plant_status_ = hb.status;
-    }
+  auto changed = heartbeat_->take_peer();
+  if (!changed) return std::unexpected(changed.error());
+  if (*changed) {
+    const NodeStatus st = heartbeat_->peer()->status;
+    log_(st == NodeStatus::safe_mode ? LogLevel::warning : LogLevel::info,
+         fmt::format("plant reports status {}", to_string(st)));
   }
-  const std::int64_t now = steady_now_ns();
-  if (now >= next_heartbeat_ns_) {
-    Heartbeat hb;
-    hb.stamp_ns = now;
-    hb.seq = heartbeat_seq_++;
-    hb.role = NodeRole::controller;
-    hb.status = NodeStatus::running;
-    next_heartbeat_ns_ = now + settings_.heartbeat_period.count();
-    return heartbeat_writer_->write(hb);
-  }
-  return {};
+  auto m = matched();
+  if (!m) return std::unexpected(m.error());
+  matched_ = *m;
+  return heartbeat_->update(steady_now_ns(), NodeStatus::running, matched_);
 }
 
 Result<std::size_t> ControllerNode::take_states(std::vector<RobotState>& accepted) {
+  // Peer bookkeeping first: our heartbeat must say "matched" as soon as we are, because a
+  // lockstep plant waits for it before its first state.
+  if (auto ok = update_peer(); !ok) return std::unexpected(ok.error());
   auto n = state_reader_->take(inbox_, &inbox_meta_);
   if (!n) return std::unexpected(n.error());
   const bool check_age = settings_.mode == Mode::realtime && settings_.max_state_age.count() > 0;
@@ -115,13 +115,12 @@ Result<std::size_t> ControllerNode::take_states(std::vector<RobotState>& accepte
   for (std::size_t i = 0; i < inbox_.size(); ++i) {
     RobotState& s = inbox_[i];
     Status ok;
-    if (check_age &&
-        now_wall - inbox_meta_[i].source_timestamp_ns > settings_.max_state_age.count()) {
-      ok =
-          fail(ErrorKind::invalid_argument,
-               fmt::format("state seq {} rejected: stale, {:.2f} ms old (limit {:.2f} ms)", s.seq,
-                           static_cast<double>(now_wall - inbox_meta_[i].source_timestamp_ns) / 1e6,
-                           static_cast<double>(settings_.max_state_age.count()) / 1e6));
+    const std::int64_t age = now_wall - inbox_meta_[i].source_timestamp_ns;
+    if (check_age && age > settings_.max_state_age.count()) {
+      ok = fail(ErrorKind::invalid_argument,
+                fmt::format("state seq {} rejected: stale, {:.2f} ms old (limit {:.2f} ms)", s.seq,
+                            static_cast<double>(age) / 1e6,
+                            static_cast<double>(settings_.max_state_age.count()) / 1e6));
     } else {
       ok = validator_.admit(s);
     }
@@ -136,7 +135,6 @@ Result<std::size_t> ControllerNode::take_states(std::vector<RobotState>& accepte
     ++count;
   }
   accepted.resize(count);
-  if (auto ok = update_peer(); !ok) return std::unexpected(ok.error());
   return count;
 }
 

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cassert>
+#include <thread>
 
 #include "node_common.hpp"
 
@@ -21,7 +22,7 @@ PlantNode::PlantNode(Key, const TransportSettings& settings, const RobotDims& di
       watchdog_(settings.command_timeout) {}
 
 PlantNode::~PlantNode() {
-  if (heartbeat_writer_) (void)publish_heartbeat(NodeStatus::stopping);
+  if (heartbeat_) (void)heartbeat_->update(steady_now_ns(), NodeStatus::stopping, false);
 }
 
 Result<std::unique_ptr<PlantNode>> PlantNode::create(const TransportSettings& settings,
@@ -44,10 +45,9 @@ Status PlantNode::open() {
                                          command_qos(settings_));
   if (!cr) return std::unexpected(cr.error());
   command_reader_.emplace(std::move(*cr));
-  auto hw = Writer<Heartbeat>::create(*participant_, heartbeat_topic_name(settings_),
-                                      heartbeat_qos(settings_));
-  if (!hw) return std::unexpected(hw.error());
-  heartbeat_writer_.emplace(std::move(*hw));
+  auto hb = HeartbeatLink::create(*participant_, settings_, NodeRole::plant);
+  if (!hb) return std::unexpected(hb.error());
+  heartbeat_.emplace(std::move(*hb));
   auto rc = ReadCondition::create(command_reader_->entity().handle());
   if (!rc) return std::unexpected(rc.error());
   command_arrived_.emplace(std::move(*rc));
@@ -59,7 +59,31 @@ Status PlantNode::open() {
        fmt::format("plant node up: domain {}, {} mode, topics '{}' and '{}', watchdog {} ms",
                    settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
                    command_topic_name(settings_), settings_.command_timeout.count() / 1e6));
-  return publish_heartbeat(NodeStatus::starting);
+  return heartbeat_->update(steady_now_ns(), status(), false);
+}
+
+NodeStatus PlantNode::status() const {
+  if (!command_) return NodeStatus::starting;
+  return safe_mode() ? NodeStatus::safe_mode : NodeStatus::running;
+}
+
+Result<bool> PlantNode::matched() const {
+  auto readers = state_writer_->matched_readers();
+  if (!readers) return std::unexpected(readers.error());
+  auto writers = command_reader_->matched_writers();
+  if (!writers) return std::unexpected(writers.error());
+  return *readers > 0 && *writers > 0;
+}
+
+Result<bool> PlantNode::wait_for_controller(std::chrono::nanoseconds timeout) {
+  const std::int64_t deadline = steady_now_ns() + timeout.count();
+  for (;;) {
+    if (auto ok = poll(); !ok) return std::unexpected(ok.error());
+    const auto& peer = heartbeat_->peer();
+    if (matched_ && peer && peer->peer_matched) return true;
+    if (steady_now_ns() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
 }
 
 Result<std::uint64_t> PlantNode::publish_state(RobotState& state) {
@@ -73,16 +97,6 @@ Result<std::uint64_t> PlantNode::publish_state(RobotState& state) {
   return state.seq;
 }
 
-Status PlantNode::publish_heartbeat(NodeStatus status) {
-  Heartbeat hb;
-  hb.stamp_ns = steady_now_ns();
-  hb.seq = heartbeat_seq_++;
-  hb.role = NodeRole::plant;
-  hb.status = status;
-  next_heartbeat_ns_ = hb.stamp_ns + settings_.heartbeat_period.count();
-  return heartbeat_writer_->write(hb);
-}
-
 void PlantNode::on_watchdog(WatchdogEvent event) {
   if (event == WatchdogEvent::entered_safe_mode) {
     ++counters_.safe_mode_entries;
@@ -91,13 +105,11 @@ void PlantNode::on_watchdog(WatchdogEvent event) {
                      "applying the safe torque",
                      static_cast<double>(*watchdog_.last_silence_ns()) / 1e6,
                      static_cast<double>(watchdog_.timeout_ns()) / 1e6));
-    (void)publish_heartbeat(NodeStatus::safe_mode);
   } else if (event == WatchdogEvent::left_safe_mode) {
     log_(LogLevel::info,
          fmt::format("watchdog: commands resumed (command seq {} answering state seq {}): "
                      "leaving safe mode",
                      command_->seq, command_->state_seq));
-    (void)publish_heartbeat(NodeStatus::running);
   }
 }
 
@@ -132,10 +144,16 @@ Status PlantNode::poll() {
       break;
     case PeerEvent::none: break;
   }
-  if (now >= next_heartbeat_ns_) {
-    return publish_heartbeat(safe_mode() ? NodeStatus::safe_mode : NodeStatus::running);
+  auto changed = heartbeat_->take_peer();
+  if (!changed) return std::unexpected(changed.error());
+  if (*changed) {
+    log_(LogLevel::info,
+         fmt::format("controller reports status {}", to_string(heartbeat_->peer()->status)));
   }
-  return {};
+  auto m = matched();
+  if (!m) return std::unexpected(m.error());
+  matched_ = *m;
+  return heartbeat_->update(now, status(), matched_);
 }
 
 Result<bool> PlantNode::wait_for_command(std::uint64_t state_seq,

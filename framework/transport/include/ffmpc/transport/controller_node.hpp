@@ -19,6 +19,7 @@
 
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/transport/channel.hpp"
+#include "ffmpc/transport/heartbeat.hpp"
 #include "ffmpc/transport/log.hpp"
 #include "ffmpc/transport/messages.hpp"
 #include "ffmpc/transport/peer_monitor.hpp"
@@ -49,6 +50,10 @@ class ControllerNode {
   ControllerNode(const ControllerNode&) = delete;
   ControllerNode& operator=(const ControllerNode&) = delete;
 
+  // Blocks until a plant is matched both ways (a writer of states, a reader of our commands) or
+  // `timeout` passes; returns whether it is.
+  [[nodiscard]] Result<bool> wait_for_plant(std::chrono::nanoseconds timeout);
+
   // Blocks until a state sample (valid or not) is waiting or `timeout` passes; returns whether
   // one is waiting.
   [[nodiscard]] Result<bool> wait_for_state(std::chrono::nanoseconds timeout);
@@ -63,13 +68,17 @@ class ControllerNode {
   [[nodiscard]] Status publish_command(JointCommand& command);
 
   [[nodiscard]] PeerState plant() const { return peer_.state(); }
-  [[nodiscard]] std::optional<NodeStatus> plant_status() const { return plant_status_; }
+  // The plant's newest heartbeat (its status: starting, running, safe_mode, stopping).
+  [[nodiscard]] const std::optional<Heartbeat>& plant_heartbeat() const {
+    return heartbeat_->peer();
+  }
   [[nodiscard]] const ControllerCounters& counters() const { return counters_; }
   [[nodiscard]] const TransportSettings& settings() const { return settings_; }
 
  private:
   [[nodiscard]] Status open();
   [[nodiscard]] Status update_peer();
+  [[nodiscard]] Result<bool> matched() const;
 
   TransportSettings settings_;
   RobotDims dims_;
@@ -78,20 +87,16 @@ class ControllerNode {
   std::optional<Participant> participant_;
   std::optional<Reader<RobotState>> state_reader_;
   std::optional<Writer<JointCommand>> command_writer_;
-  std::optional<Writer<Heartbeat>> heartbeat_writer_;
-  std::optional<Reader<Heartbeat>> heartbeat_reader_;
+  std::optional<HeartbeatLink> heartbeat_;
   std::optional<ReadCondition> state_arrived_;
   std::optional<WaitSet> waitset_;
 
   StateValidator validator_;
   PeerMonitor peer_;
-  std::optional<NodeStatus> plant_status_;
   std::vector<RobotState> inbox_;
   std::vector<SampleMeta> inbox_meta_;
-  std::vector<Heartbeat> heartbeats_;
   std::uint64_t command_seq_ = 0;
-  std::uint64_t heartbeat_seq_ = 0;
-  std::int64_t next_heartbeat_ns_ = 0;
+  bool matched_ = false;
   ControllerCounters counters_;
 };
 

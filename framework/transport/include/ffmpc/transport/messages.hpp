@@ -49,6 +49,7 @@ struct Heartbeat {
   std::uint64_t seq = 0;
   NodeRole role = NodeRole::plant;
   NodeStatus status = NodeStatus::starting;
+  bool peer_matched = false;  // matched both ways with the other side
 };
 
 [[nodiscard]] std::string_view to_string(NodeRole role);

@@ -18,6 +18,7 @@
 
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/transport/channel.hpp"
+#include "ffmpc/transport/heartbeat.hpp"
 #include "ffmpc/transport/log.hpp"
 #include "ffmpc/transport/messages.hpp"
 #include "ffmpc/transport/peer_monitor.hpp"
@@ -54,6 +55,12 @@ class PlantNode {
   PlantNode(const PlantNode&) = delete;
   PlantNode& operator=(const PlantNode&) = delete;
 
+  // Blocks until a controller is matched both ways, as seen from here (a reader of our states, a
+  // writer of commands) and as its heartbeat reports, or until `timeout`; returns whether it is.
+  // Lockstep needs this before the first state: a state written before the controller's reader
+  // has discovered our writer is never delivered (volatile durability).
+  [[nodiscard]] Result<bool> wait_for_controller(std::chrono::nanoseconds timeout);
+
   // Stamps the protocol version and the next seq (0, 1, 2, ...) into `state` and publishes it.
   // stamp_ns and awaits_command are the caller's. Returns the seq.
   [[nodiscard]] Result<std::uint64_t> publish_state(RobotState& state);
@@ -73,6 +80,10 @@ class PlantNode {
   [[nodiscard]] bool safe_mode() const { return watchdog_.safe_mode(); }
   [[nodiscard]] const CommandWatchdog& watchdog() const { return watchdog_; }
   [[nodiscard]] PeerState controller() const { return peer_.state(); }
+  // The controller's newest heartbeat, if one arrived.
+  [[nodiscard]] const std::optional<Heartbeat>& controller_heartbeat() const {
+    return heartbeat_->peer();
+  }
   // The newest valid command, if any arrived.
   [[nodiscard]] const std::optional<JointCommand>& command() const { return command_; }
   [[nodiscard]] const PlantCounters& counters() const { return counters_; }
@@ -80,7 +91,8 @@ class PlantNode {
 
  private:
   [[nodiscard]] Status open();
-  [[nodiscard]] Status publish_heartbeat(NodeStatus status);
+  [[nodiscard]] Result<bool> matched() const;
+  [[nodiscard]] NodeStatus status() const;
   void on_watchdog(WatchdogEvent event);
 
   TransportSettings settings_;
@@ -92,7 +104,7 @@ class PlantNode {
   std::optional<Participant> participant_;
   std::optional<Writer<RobotState>> state_writer_;
   std::optional<Reader<JointCommand>> command_reader_;
-  std::optional<Writer<Heartbeat>> heartbeat_writer_;
+  std::optional<HeartbeatLink> heartbeat_;
   std::optional<ReadCondition> command_arrived_;
   std::optional<WaitSet> waitset_;
 
@@ -103,8 +115,7 @@ class PlantNode {
   std::vector<JointCommand> inbox_;
   Eigen::VectorXd x_scratch_;
   std::optional<std::uint64_t> last_state_seq_;
-  std::uint64_t heartbeat_seq_ = 0;
-  std::int64_t next_heartbeat_ns_ = 0;
+  bool matched_ = false;
   PlantCounters counters_;
 };
 

@@ -1,0 +1,325 @@
+// The transport with real processes: this test is one side, transport_peer (spawned with
+// posix_spawn) the other. Round trips in both modes, rejection of malformed states, the plant's
+// watchdog when the controller is killed, and liveliness noticing a dead peer on either side.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <limits>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "child_process.hpp"
+#include "ffmpc/transport/channel.hpp"
+#include "ffmpc/transport/controller_node.hpp"
+#include "ffmpc/transport/plant_node.hpp"
+#include "peer_protocol.hpp"
+
+namespace ffmpc::transport {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::ChildProcess;
+
+// Each test has its own domain and topic names, so parallel ctest runs never meet.
+TransportSettings isolated(std::uint32_t domain, Mode mode) {
+  TransportSettings s;
+  s.domain = domain;
+  s.mode = mode;
+  s.topic_prefix = "ffmpc_proc_" + std::to_string(::getpid()) + "_";
+  return s;
+}
+
+std::vector<std::string> peer_args(std::string role, const TransportSettings& s,
+                                   std::vector<std::string> extra = {}) {
+  std::vector<std::string> a{FFMPC_TRANSPORT_PEER,
+                             std::move(role),
+                             "--domain",
+                             std::to_string(s.domain),
+                             "--prefix",
+                             s.topic_prefix,
+                             "--mode",
+                             std::string(to_string(s.mode)),
+                             "--lease-ms",
+                             std::to_string(s.liveliness_lease.count() / 1'000'000),
+                             "--max-seconds",
+                             "60"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+// Log lines of a node of this process.
+struct CapturedLog {
+  std::vector<std::string> lines;
+  LogSink sink() {
+    return [this](LogLevel, std::string_view line) {
+      lines.emplace_back(line);
+      fmt::print(stderr, "[test node] {}\n", line);
+    };
+  }
+  [[nodiscard]] bool contains(std::string_view text) const {
+    for (const auto& l : lines) {
+      if (l.find(text) != std::string::npos) return true;
+    }
+    return false;
+  }
+};
+
+void zero_damping(const RobotState& s, Eigen::Ref<Eigen::VectorXd> tau) {
+  tau = -2.0 * s.v;
+}
+
+// Runs `step` until `done` holds or `limit` passes.
+template <class Done, class Step>
+bool eventually(Done done, Step step, std::chrono::milliseconds limit = 10s) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    step();
+    if (done()) return true;
+  }
+  return false;
+}
+
+TEST(TransportProcesses, LockstepRoundTripAnswersEveryState) {
+  const TransportSettings s = isolated(21, Mode::lockstep);
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  const std::string out = testing::temp_log_path("lockstep_controller");
+  auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(controller);
+
+  auto matched = (*plant)->wait_for_controller(20s);
+  ASSERT_TRUE(matched && *matched) << testing::read_file(out);
+  const RobotDims d = test_dims();
+  Eigen::VectorXd tau(d.nu);
+  constexpr long kStates = 300;
+  for (long k = 0; k < kStates; ++k) {
+    RobotState state = test_state(d, k);
+    state.awaits_command = true;
+    auto seq = (*plant)->publish_state(state);
+    ASSERT_TRUE(seq);
+    ASSERT_EQ(*seq, static_cast<std::uint64_t>(k));
+    auto got = (*plant)->wait_for_command(*seq, 2s);
+    ASSERT_TRUE(got) << got.error().to_string();
+    ASSERT_TRUE(*got) << "no command for state " << k << "; controller log:\n"
+                      << testing::read_file(out);
+    const JointCommand& c = *(*plant)->command();
+    ASSERT_EQ(c.state_seq, *seq);
+    ASSERT_EQ(c.seq, static_cast<std::uint64_t>(k));
+    ASSERT_EQ(c.tau_ff, -state.q);
+    // Evaluated at the state it linearises about, the feedback term vanishes.
+    (*plant)->torque(state, tau);
+    ASSERT_EQ(tau, -state.q);
+  }
+  EXPECT_FALSE((*plant)->safe_mode());
+  EXPECT_EQ((*plant)->counters().commands_accepted, static_cast<std::uint64_t>(kStates));
+  EXPECT_EQ((*plant)->counters().commands_rejected, 0u);
+  EXPECT_EQ(controller->stop(SIGTERM), 0);
+  EXPECT_NE(testing::read_file(out).find("controller: accepted 300 rejected 0 published 300"),
+            std::string::npos)
+      << testing::read_file(out);
+}
+
+TEST(TransportProcesses, RealtimeCommandsAnswerRecentStates) {
+  const TransportSettings s = isolated(22, Mode::realtime);
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant);
+  const std::string out = testing::temp_log_path("realtime_controller");
+  auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(controller);
+
+  const RobotDims d = test_dims();
+  std::map<std::uint64_t, Eigen::VectorXd> sent_q;
+  std::uint64_t last_checked = std::numeric_limits<std::uint64_t>::max();
+  long checked = 0;
+  Eigen::VectorXd tau(d.nu);
+  // 1 kHz for at most 20 s (discovery included), until 500 commands have been checked.
+  const auto start = std::chrono::steady_clock::now();
+  for (long k = 0; k < 20'000 && checked < 500; ++k) {
+    RobotState state = test_state(d, k);
+    auto seq = (*plant)->publish_state(state);
+    ASSERT_TRUE(seq);
+    sent_q[*seq] = state.q;
+    ASSERT_TRUE((*plant)->poll());
+    if (const auto& c = (*plant)->command(); c && c->seq != last_checked) {
+      ASSERT_TRUE(sent_q.contains(c->state_seq));
+      ASSERT_EQ(c->tau_ff, -sent_q[c->state_seq]);
+      last_checked = c->seq;
+      ++checked;
+    }
+    (*plant)->torque(state, tau);
+    std::this_thread::sleep_until(start + (k + 1) * 1ms);
+  }
+  EXPECT_EQ(checked, 500);
+  EXPECT_EQ((*plant)->counters().commands_rejected, 0u);
+  EXPECT_EQ(controller->stop(SIGTERM), 0);
+}
+
+TEST(TransportProcesses, MalformedStatesAreRejectedWithALogLineAndNoCommand) {
+  const TransportSettings s = isolated(23, Mode::lockstep);
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  // A raw writer: the plant node would stamp version and seq itself.
+  auto writer = Writer<RobotState>::create(*p, state_topic_name(s), state_qos(s));
+  auto reader = Reader<JointCommand>::create(*p, command_topic_name(s), command_qos(s));
+  ASSERT_TRUE(writer && reader);
+  const std::string out = testing::temp_log_path("rejecting_controller");
+  auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(controller);
+  ASSERT_TRUE(eventually(
+      [&] {
+        return reader->matched_writers().value_or(0) == 1 &&
+               writer->matched_readers().value_or(0) == 1;
+      },
+      [] { std::this_thread::sleep_for(1ms); }, 20s));
+
+  const RobotDims d = test_dims();
+  auto state = [&](std::uint64_t seq) {
+    RobotState st = test_state(d, static_cast<long>(seq));
+    st.seq = seq;
+    st.awaits_command = true;
+    return st;
+  };
+  std::vector<RobotState> sent;
+  sent.push_back(state(0));
+  sent.push_back(state(1));
+  sent.back().version = kProtocolVersion + 1;
+  sent.push_back(state(2));
+  sent.back().q.resize(6);
+  sent.push_back(state(3));
+  sent.back().v[4] = std::numeric_limits<double>::quiet_NaN();
+  sent.push_back(state(5));
+  sent.push_back(state(4));  // backwards
+  sent.push_back(state(6));
+  for (const RobotState& st : sent) ASSERT_TRUE(writer->write(st));
+
+  // Reliable, keep-all, one writer each way: commands come in the order of the states they
+  // answer, so receiving exactly 0, 5, 6 proves that none answered a rejected state.
+  std::vector<JointCommand> got, all;
+  ASSERT_TRUE(eventually([&] { return all.size() >= 3; },
+                         [&] {
+                           ASSERT_TRUE(reader->take(got));
+                           all.insert(all.end(), got.begin(), got.end());
+                           std::this_thread::sleep_for(1ms);
+                         },
+                         10s));
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].state_seq, 0u);
+  EXPECT_EQ(all[1].state_seq, 5u);
+  EXPECT_EQ(all[2].state_seq, 6u);
+  EXPECT_EQ(controller->stop(SIGTERM), 0);
+  const std::string text = testing::read_file(out);
+  EXPECT_NE(text.find("state seq 1 rejected: protocol version 2, expected 1"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("state seq 2 rejected: q has 6 entries, the model has nq = 7"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("state seq 3 rejected: v has a non-finite value"), std::string::npos) << text;
+  EXPECT_NE(text.find("state seq 4 rejected: seq does not increase (last accepted 5)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("controller: accepted 3 rejected 4 published 3"), std::string::npos) << text;
+}
+
+// The plant's loop at 1 kHz: publish, poll, torque.
+struct PlantLoop {
+  PlantNode& node;
+  RobotDims dims = test_dims();
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(test_dims().nu);
+  long k = 0;
+  void step() {
+    RobotState state = test_state(dims, k++);
+    ASSERT_TRUE(node.publish_state(state));
+    ASSERT_TRUE(node.poll());
+    node.torque(state, tau);
+    std::this_thread::sleep_for(1ms);
+  }
+};
+
+TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
+  TransportSettings s = isolated(24, Mode::realtime);
+  s.command_timeout = 50ms;
+  s.liveliness_lease = 300ms;
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant);
+  PlantLoop loop{**plant};
+  const std::string out = testing::temp_log_path("killed_controller");
+  {
+    auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+    ASSERT_TRUE(controller);
+    ASSERT_TRUE(eventually([&] { return !(*plant)->safe_mode(); }, [&] { loop.step(); }, 20s));
+    ASSERT_TRUE(eventually([&] { return (*plant)->controller() == PeerState::alive; },
+                           [&] { loop.step(); }));
+    // Commands flow: the torque is the command's, not the safe one.
+    for (int i = 0; i < 100; ++i) loop.step();
+    EXPECT_FALSE((*plant)->safe_mode());
+    EXPECT_EQ(controller->stop(SIGKILL), -SIGKILL);
+  }
+  ASSERT_TRUE(eventually([&] { return (*plant)->safe_mode(); }, [&] { loop.step(); }, 5s));
+  EXPECT_TRUE(log.contains("watchdog: no fresh command for")) << "no watchdog log line";
+  // The watchdog fires on the first check past one timeout; a loaded machine may delay that
+  // check, hence the loose upper bound (the exact rule is tested on a fake clock).
+  const std::int64_t silence = *(*plant)->watchdog().last_silence_ns();
+  EXPECT_GT(silence, s.command_timeout.count());
+  EXPECT_LT(silence, 2 * s.command_timeout.count()) << silence / 1e6 << " ms";
+  std::cerr << "safe mode after " << silence / 1e6 << " ms without a command\n";
+  // Safe mode applies the safe torque.
+  RobotState state = test_state(test_dims(), 3);
+  Eigen::VectorXd tau(test_dims().nu);
+  (*plant)->torque(state, tau);
+  EXPECT_EQ(tau, -2.0 * state.v);
+
+  // Liveliness notices the dead process once its lease expires.
+  const auto killed = std::chrono::steady_clock::now();
+  ASSERT_TRUE(eventually([&] { return (*plant)->controller() == PeerState::lost; },
+                         [&] { loop.step(); }, 10s));
+  std::cerr << "controller lost after "
+            << std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - killed)
+                   .count()
+            << " ms (lease 300 ms)\n";
+  EXPECT_TRUE(log.contains("controller lost: its command writer's liveliness lease (300 ms)"));
+
+  // A new controller: commands resume and the plant leaves safe mode.
+  auto again = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(again);
+  ASSERT_TRUE(eventually([&] { return !(*plant)->safe_mode(); }, [&] { loop.step(); }, 20s));
+  EXPECT_TRUE(log.contains("watchdog: commands resumed"));
+  ASSERT_TRUE(
+      eventually([&] { return (*plant)->controller() == PeerState::alive; }, [&] { loop.step(); }));
+  EXPECT_EQ((*plant)->counters().safe_mode_entries, 1u);
+  EXPECT_EQ(again->stop(SIGTERM), 0);
+}
+
+TEST(TransportProcesses, ControllerNoticesAKilledPlant) {
+  TransportSettings s = isolated(25, Mode::realtime);
+  s.liveliness_lease = 300ms;
+  CapturedLog log;
+  auto controller = ControllerNode::create(s, test_dims(), log.sink());
+  ASSERT_TRUE(controller);
+  const std::string out = testing::temp_log_path("killed_plant");
+  auto plant =
+      ChildProcess::spawn(peer_args("plant", s, {"--count", "60000", "--rate-hz", "1000"}), out);
+  ASSERT_TRUE(plant);
+  std::vector<RobotState> states;
+  auto step = [&] {
+    ASSERT_TRUE((*controller)->wait_for_state(5ms));
+    ASSERT_TRUE((*controller)->take_states(states));
+  };
+  ASSERT_TRUE(eventually([&] { return (*controller)->plant() == PeerState::alive; }, step, 20s));
+  ASSERT_TRUE(eventually([&] { return (*controller)->plant_heartbeat().has_value(); }, step));
+  EXPECT_EQ(plant->stop(SIGKILL), -SIGKILL);
+  ASSERT_TRUE(eventually([&] { return (*controller)->plant() == PeerState::lost; }, step, 10s));
+  EXPECT_TRUE(log.contains("plant lost: its state writer's liveliness lease (300 ms) expired"));
+  EXPECT_GT((*controller)->counters().states_accepted, 0u);
+  EXPECT_EQ((*controller)->counters().states_rejected, 0u);
+}
+
+}  // namespace
+}  // namespace ffmpc::transport
