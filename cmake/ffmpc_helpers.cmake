@@ -3,8 +3,10 @@
 # Warnings are errors on our own code only; third-party headers come in as SYSTEM includes.
 function(ffmpc_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
-    # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329).
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+    # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329),
+    # and false -Wmaybe-uninitialized ones inside Eigen's AVX-512 kernels under -march=native.
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
 endfunction()
 
 # ffmpc_add_module(<name> SOURCES ... [DEPS ...] [PRIVATE_DEPS ...])
