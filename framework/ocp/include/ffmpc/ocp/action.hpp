@@ -1,0 +1,89 @@
+#pragma once
+// Action: one shooting node of the NLP (eq. 2): the discrete dynamics (a shared Dynamics), the
+// node's weighted Cost terms (each its own copy, switchable), and the node's contact mode.
+// calc gives l_k and f_k(x, u); calc_diff the Gauss-Newton quadratic model of l_k and F_x, F_u.
+// A running node's cost is multiplied by dt, a terminal node's is not (DESIGN.md "Config").
+// The terminal node is evaluated at u = 0 and only its x-derivatives are used.
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/ocp/cost.hpp"
+#include "ffmpc/ocp/dynamics.hpp"
+
+namespace ffmpc::ocp {
+
+struct ActionData {
+  ActionData() = default;
+  ActionData(const ActionData&) = delete;
+  ActionData& operator=(const ActionData&) = delete;
+
+  std::unique_ptr<DynamicsData> dynamics;
+  std::vector<std::unique_ptr<CostData>> costs;  // one per term, same order as the Action's
+  double cost = 0.0;                             // l_k (dt included for running nodes)
+  // Gauss-Newton model of l_k over z = (dx, du): gradient Lz and Hessian Lzz.
+  Eigen::VectorXd Lz;
+  Eigen::MatrixXd Lzz;
+  Eigen::VectorXd u_terminal;  // zeros, the u of a terminal node
+
+  [[nodiscard]] const Eigen::VectorXd& xnext() const { return dynamics->xnext; }
+  [[nodiscard]] const Eigen::MatrixXd& Fx() const { return dynamics->Fx; }
+  [[nodiscard]] const Eigen::MatrixXd& Fu() const { return dynamics->Fu; }
+  [[nodiscard]] const Signals& signals() const { return dynamics->signals; }
+};
+
+class Action {
+ public:
+  Action(std::shared_ptr<const Dynamics> dynamics, bool terminal);
+  Action(const Action&) = delete;
+  Action& operator=(const Action&) = delete;
+
+  [[nodiscard]] const Dynamics& dynamics() const { return *dynamics_; }
+  [[nodiscard]] const std::shared_ptr<const Dynamics>& dynamics_ptr() const { return dynamics_; }
+  [[nodiscard]] bool terminal() const { return terminal_; }
+  [[nodiscard]] int ndx() const { return dynamics_->ndx(); }
+  [[nodiscard]] int nu() const { return dynamics_->nu(); }
+  // The factor of this node's costs: dt for a running node, 1 for the terminal one.
+  [[nodiscard]] double cost_scale() const { return terminal_ ? 1.0 : dynamics_->dt(); }
+
+  // Setup only (before make_data): adds a term under a name unique in this node. Fails when the
+  // name is taken or the term's signals are missing from the dynamics' layout.
+  [[nodiscard]] Result<Cost*> add_cost(std::string name, std::unique_ptr<Cost> cost);
+  [[nodiscard]] std::size_t cost_count() const { return costs_.size(); }
+  [[nodiscard]] Cost& cost(std::size_t i) { return *costs_[i].cost; }
+  [[nodiscard]] const Cost& cost(std::size_t i) const { return *costs_[i].cost; }
+  [[nodiscard]] const std::string& cost_name(std::size_t i) const { return costs_[i].name; }
+  // nullptr when no term has that name.
+  [[nodiscard]] Cost* find_cost(std::string_view name);
+  [[nodiscard]] const Cost* find_cost(std::string_view name) const;
+
+  [[nodiscard]] ContactMode& contact() { return contact_; }
+  [[nodiscard]] const ContactMode& contact() const { return contact_; }
+
+  [[nodiscard]] std::unique_ptr<ActionData> make_data() const;
+  // l_k and f(x, u). For a terminal node u is ignored (pass an empty vector).
+  void calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+            const Eigen::Ref<const Eigen::VectorXd>& u) const;
+  // Lz, Lzz, Fx, Fu; after calc at the same (x, u).
+  void calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+                 const Eigen::Ref<const Eigen::VectorXd>& u) const;
+
+  // A copy with its own copies of the cost terms, sharing the dynamics.
+  [[nodiscard]] std::unique_ptr<Action> clone(bool terminal) const;
+
+ private:
+  struct NamedCost {
+    std::string name;
+    std::unique_ptr<Cost> cost;
+  };
+  std::shared_ptr<const Dynamics> dynamics_;
+  bool terminal_;
+  std::vector<NamedCost> costs_;
+  ContactMode contact_;
+};
+
+}  // namespace ffmpc::ocp

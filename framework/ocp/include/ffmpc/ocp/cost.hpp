@@ -1,0 +1,91 @@
+#pragma once
+// Cost: one cost term on signals, the weighted quadratic c * 1/2 * sum_i (w_i r_i)^2 of a
+// residual r (DESIGN.md "Config"), Gauss-Newton: its Hessian is c * R^T diag(w^2) R with R = dr/dz.
+//
+// How to implement one (a plugin's cost term is written the same way):
+//   class MyCost final : public ocp::Cost {
+//     MyCost() : Cost(nr, reference_size) {}
+//     Status check(const SignalLayout&) const override;   // signals it needs are present
+//     void calc(CostData&, const Signals&) const override;       // d.r
+//     void calc_diff(CostData&, const Signals&) const override;  // d.R (after calc), via
+//                                     // Signals::chain / chain_identity; set d.col_begin/end
+//     std::unique_ptr<Cost> clone() const override;  // a copy, for another node
+//   };
+// The weight c, the axes weights w, the on/off switch and the reference are per node: each node
+// (Action) holds its own Cost objects, which the task schedule changes between solves without
+// allocating (set_weight, set_reference with a vector of the same size, set_active).
+#include <memory>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/ocp/signals.hpp"
+
+namespace ffmpc::ocp {
+
+class Cost;
+
+struct CostData {
+  CostData(const Cost& cost, const SignalLayout& layout);
+  virtual ~CostData() = default;
+  CostData(const CostData&) = delete;
+  CostData& operator=(const CostData&) = delete;
+
+  Eigen::VectorXd r;  // residual, nr
+  Eigen::MatrixXd R;  // dr/dz, nr x nz; zero outside [col_begin, col_end)
+  int col_begin = 0;
+  int col_end = 0;
+  // Workspaces of the Action's Gauss-Newton accumulation.
+  Eigen::VectorXd scaled_w2;   // c * w^2 (c with the node's dt)
+  Eigen::VectorXd weighted_r;  // c * w^2 . r
+  Eigen::MatrixXd weighted_R;  // c * diag(w^2) R
+};
+
+class Cost {
+ public:
+  // The plugin Registry's kind for cost terms.
+  static constexpr std::string_view plugin_kind = "cost";
+
+  // nr: residual size; reference_size: size of the reference vector (0 if it has none).
+  Cost(int nr, int reference_size);
+  virtual ~Cost() = default;
+
+  [[nodiscard]] int nr() const { return nr_; }
+
+  [[nodiscard]] double weight() const { return weight_; }
+  void set_weight(double c) { weight_ = c; }
+  [[nodiscard]] const Eigen::VectorXd& axes_weights() const { return axes_weights_; }
+  void set_axes_weights(const Eigen::Ref<const Eigen::VectorXd>& w);
+  [[nodiscard]] bool active() const { return active_; }
+  void set_active(bool on) { active_ = on; }
+  // The reference (its layout is documented by each term); set_reference keeps the size.
+  [[nodiscard]] const Eigen::VectorXd& reference() const { return reference_; }
+  void set_reference(const Eigen::Ref<const Eigen::VectorXd>& reference);
+
+  // Whether the signals this term reads exist in a formulation's layout (a Problem refuses a
+  // cost that fails it, with this message).
+  [[nodiscard]] virtual Status check(const SignalLayout& layout) const = 0;
+  [[nodiscard]] virtual std::unique_ptr<CostData> make_data(const SignalLayout& layout) const;
+  virtual void calc(CostData& data, const Signals& signals) const = 0;
+  virtual void calc_diff(CostData& data, const Signals& signals) const = 0;
+  [[nodiscard]] virtual std::unique_ptr<Cost> clone() const = 0;
+
+  // c * 1/2 * sum (w_i r_i)^2 of the residual in data (after calc).
+  [[nodiscard]] double value(const CostData& data) const;
+
+ protected:
+  Cost(const Cost&) = default;
+  Cost& operator=(const Cost&) = default;
+  // Helper for check(): an error naming the missing signal.
+  [[nodiscard]] static Status require(const SignalLayout& layout, Signal s, std::string_view who);
+
+ private:
+  int nr_;
+  double weight_ = 1.0;
+  Eigen::VectorXd axes_weights_;
+  bool active_ = true;
+  Eigen::VectorXd reference_;
+};
+
+}  // namespace ffmpc::ocp

@@ -1,0 +1,79 @@
+#pragma once
+// Dynamics: the discrete-time dynamics x_{k+1} = f(x_k, u_k) of one formulation (eq. 2c), and
+// the node's signals (signals.hpp). A formulation plugin implements it.
+//
+// How to implement one:
+//   class MyDynamics final : public ocp::Dynamics {
+//     MyDynamics(...) : Dynamics(state, nu, dt, layout) {}   // layout: SignalLayout of signals.hpp
+//     std::unique_ptr<DynamicsData> make_data() const override;  // a DynamicsData subclass with
+//                                                                // the workspaces it needs
+//     void calc(DynamicsData&, const ContactMode&, x, u) const override;
+//     void calc_diff(DynamicsData&, const ContactMode&, x, u) const override;
+//   };
+// - calc writes d.xnext = f(x, u), every present signal's value, and sets
+//   d.signals.model / d.signals.kinematics (kinematics at (q, v), see signals.hpp).
+// - calc_diff is called after calc at the same (x, u) and may reuse what calc computed. It writes
+//   d.Fx = df/dx (ndx x ndx), d.Fu = df/du (ndx x nu), the Jacobian of every dense signal, and
+//   completes the kinematics (joint Jacobians, kinematic derivatives).
+// - Both run in the solver's hot loop: they must not allocate (all workspaces come from
+//   make_data) and must not fail; sizes are checked by asserts.
+// - The terminal node calls the same functions with u = 0 and uses the x-derivatives only.
+#include <memory>
+
+#include <Eigen/Core>
+
+#include "ffmpc/ocp/signals.hpp"
+#include "ffmpc/ocp/state.hpp"
+
+namespace ffmpc::ocp {
+
+// The contact mode of a node, set by the task schedule: whether the contact is active and, for
+// soft contact models, the anchor point p_c (world frame, eq. 16).
+struct ContactMode {
+  bool active = false;
+  Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
+};
+
+class Dynamics;
+
+struct DynamicsData {
+  explicit DynamicsData(const Dynamics& dynamics);
+  virtual ~DynamicsData() = default;
+  DynamicsData(const DynamicsData&) = delete;
+  DynamicsData& operator=(const DynamicsData&) = delete;
+
+  Eigen::VectorXd xnext;  // f(x, u)
+  Eigen::MatrixXd Fx;     // df/dx
+  Eigen::MatrixXd Fu;     // df/du
+  Signals signals;
+};
+
+class Dynamics {
+ public:
+  Dynamics(std::shared_ptr<const State> state, int nu, double dt, SignalLayout layout);
+  virtual ~Dynamics() = default;
+
+  [[nodiscard]] const State& state() const { return *state_; }
+  [[nodiscard]] const std::shared_ptr<const State>& state_ptr() const { return state_; }
+  [[nodiscard]] int nx() const { return state_->nx(); }
+  [[nodiscard]] int ndx() const { return state_->ndx(); }
+  [[nodiscard]] int nu() const { return nu_; }
+  [[nodiscard]] double dt() const { return dt_; }
+  [[nodiscard]] const SignalLayout& signal_layout() const { return layout_; }
+
+  [[nodiscard]] virtual std::unique_ptr<DynamicsData> make_data() const;
+  virtual void calc(DynamicsData& data, const ContactMode& contact,
+                    const Eigen::Ref<const Eigen::VectorXd>& x,
+                    const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
+  virtual void calc_diff(DynamicsData& data, const ContactMode& contact,
+                         const Eigen::Ref<const Eigen::VectorXd>& x,
+                         const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
+
+ private:
+  std::shared_ptr<const State> state_;
+  int nu_;
+  double dt_;
+  SignalLayout layout_;
+};
+
+}  // namespace ffmpc::ocp

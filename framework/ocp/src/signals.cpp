@@ -1,0 +1,51 @@
+#include "ffmpc/ocp/signals.hpp"
+
+namespace ffmpc::ocp {
+
+Signals::Signals(const SignalLayout& layout) : layout_(layout) {
+  for (std::size_t i = 0; i < kSignalCount; ++i) {
+    const SignalShape& shape = layout.shapes[i];
+    assert(shape.dim >= 0);
+    assert(shape.col_begin >= 0 && shape.col_begin <= shape.col_end &&
+           shape.col_end <= layout.nz());
+    values_[i] = Eigen::VectorXd::Zero(shape.dim);
+    if (shape.structure == SignalStructure::dense) {
+      jacobians_[i] = Eigen::MatrixXd::Zero(shape.dim, layout.nz());
+    }
+  }
+}
+
+void Signals::chain(Signal s, const Eigen::Ref<const Eigen::MatrixXd>& dr_ds,
+                    Eigen::Ref<Eigen::MatrixXd> dr_dz) const {
+  const SignalShape& shape = layout_[s];
+  assert(dr_ds.cols() == shape.dim && dr_dz.cols() == layout_.nz() && dr_ds.rows() == dr_dz.rows());
+  switch (shape.structure) {
+    case SignalStructure::absent: assert(false && "chain on an absent signal"); break;
+    case SignalStructure::selection: dr_dz.middleCols(shape.offset, shape.dim) += dr_ds; break;
+    case SignalStructure::dense: {
+      const int n = shape.col_end - shape.col_begin;
+      dr_dz.middleCols(shape.col_begin, n).noalias() +=
+          dr_ds * jacobians_[index(s)].middleCols(shape.col_begin, n);
+      break;
+    }
+  }
+}
+
+void Signals::chain_identity(Signal s, double scale, Eigen::Ref<Eigen::MatrixXd> dr_dz) const {
+  const SignalShape& shape = layout_[s];
+  assert(dr_dz.rows() == shape.dim && dr_dz.cols() == layout_.nz());
+  switch (shape.structure) {
+    case SignalStructure::absent: assert(false && "chain on an absent signal"); break;
+    case SignalStructure::selection:
+      dr_dz.middleCols(shape.offset, shape.dim).diagonal().array() += scale;
+      break;
+    case SignalStructure::dense: {
+      const int n = shape.col_end - shape.col_begin;
+      dr_dz.middleCols(shape.col_begin, n) +=
+          scale * jacobians_[index(s)].middleCols(shape.col_begin, n);
+      break;
+    }
+  }
+}
+
+}  // namespace ffmpc::ocp

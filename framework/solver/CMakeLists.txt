@@ -1,0 +1,3 @@
+ffmpc_add_module(solver
+  SOURCES src/sqp.cpp
+  DEPS ffmpc::ocp)

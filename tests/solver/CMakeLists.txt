@@ -1,0 +1,4 @@
+ffmpc_add_test(test_solver_sqp SOURCES test_sqp.cpp DEPS ffmpc::solver ffmpc_test_support)
+ffmpc_add_test(test_solver_sqp_allocations
+  SOURCES test_sqp_allocations.cpp ../support/src/allocation_counter.cpp
+  DEPS ffmpc::solver ffmpc_test_support)
