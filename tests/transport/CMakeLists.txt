@@ -25,3 +25,4 @@ endfunction()
 
 ffmpc_add_transport_test(test_transport test_transport.cpp)
 ffmpc_add_transport_test(test_transport_processes test_transport_processes.cpp)
+ffmpc_add_transport_test(test_transport_two_hosts test_transport_two_hosts.cpp)

@@ -84,9 +84,13 @@ Status ControllerNode::update_peer() {
   switch (peer_.update(*live)) {
     case PeerEvent::appeared: log_(LogLevel::info, "plant is alive (liveliness)"); break;
     case PeerEvent::lost:
+      // An expired lease leaves the writer matched but not alive; a writer deleted by its
+      // process (a clean exit) is unmatched instead.
       log_(LogLevel::warning,
-           fmt::format("plant lost: its state writer's liveliness lease ({} ms) expired",
-                       settings_.liveliness_lease.count() / 1'000'000));
+           live->not_alive > 0
+               ? fmt::format("plant lost: its state writer's liveliness lease ({} ms) expired",
+                             settings_.liveliness_lease.count() / 1'000'000)
+               : std::string("plant lost: its state writer is gone"));
       break;
     case PeerEvent::none: break;
   }

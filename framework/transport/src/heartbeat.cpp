@@ -35,8 +35,7 @@ Result<bool> HeartbeatLink::take_peer() {
   bool changed = false;
   for (const Heartbeat& hb : inbox_) {
     if (hb.role == self_ || hb.version != kProtocolVersion) continue;
-    changed =
-        changed || !peer_ || peer_->status != hb.status || peer_->peer_matched != hb.peer_matched;
+    changed = changed || !peer_ || peer_->status != hb.status;
     peer_ = hb;
   }
   return changed;

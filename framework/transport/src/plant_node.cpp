@@ -138,9 +138,14 @@ Status PlantNode::poll() {
   switch (peer_.update(*live)) {
     case PeerEvent::appeared: log_(LogLevel::info, "controller is alive (liveliness)"); break;
     case PeerEvent::lost:
+      // An expired lease leaves the writer matched but not alive; a writer deleted by its
+      // process (a clean exit) is unmatched instead.
       log_(LogLevel::warning,
-           fmt::format("controller lost: its command writer's liveliness lease ({} ms) expired",
-                       settings_.liveliness_lease.count() / 1'000'000));
+           live->not_alive > 0
+               ? fmt::format(
+                     "controller lost: its command writer's liveliness lease ({} ms) expired",
+                     settings_.liveliness_lease.count() / 1'000'000)
+               : std::string("controller lost: its command writer is gone"));
       break;
     case PeerEvent::none: break;
   }

@@ -21,8 +21,8 @@ class HeartbeatLink {
   // Publishes when the period has passed since the last one or when status or peer_matched
   // changed.
   [[nodiscard]] Status update(std::int64_t now_ns, NodeStatus status, bool peer_matched);
-  // Takes the heartbeats that arrived; returns whether the peer's status or peer_matched
-  // changed. Heartbeats of our own role or of another protocol version are ignored.
+  // Takes the heartbeats that arrived; returns whether the peer's status changed (or is new).
+  // Heartbeats of our own role or of another protocol version are ignored.
   [[nodiscard]] Result<bool> take_peer();
   [[nodiscard]] const std::optional<Heartbeat>& peer() const { return peer_; }
 
