@@ -1,0 +1,104 @@
+#pragma once
+// The files of one closed-loop run:
+//   log.csv     one row per plant cycle, world axes; numbers in the shortest form that reads
+//               back to the same double (std::to_chars), so that two runs with one seed are
+//               byte-identical;
+//   timing.csv  one row per plan with the wall-clock solve time (kept apart from log.csv, which
+//               must not depend on the machine's speed);
+//   summary.json the metrics and solver statistics.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ffmpc/core/error.hpp"
+
+namespace ffmpc::experiment {
+
+// One plant cycle as logged (the runner keeps one and refills it).
+struct LogRow {
+  double t = 0.0;
+  Eigen::VectorXd q, v, tau_des, tau_meas;
+  double lambda_true_z = 0.0;
+  double lambda_meas_z = 0.0;
+  double lambda_ref_z = 0.0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_ref = Eigen::Vector3d::Zero();
+  int sqp_iterations = 0;  // of the plan in use
+  double kkt = 0.0;        // of the plan in use
+};
+
+// `t,q_0..q_{n-1},v_*,tau_des_*,tau_meas_*,lambda_true_z,lambda_meas_z,lambda_ref_z,p_x,p_y,p_z,
+// pref_x,pref_y,pref_z,sqp_iterations,kkt`
+[[nodiscard]] std::string log_header(int nq, int nv, int nu);
+
+// Appends `value` in its shortest round-trip form, %g style ("0.0005", "1e-12", "-3").
+void append_number(std::string& out, double value);
+
+class CsvFile {
+ public:
+  // Creates (truncates) `path`; fails with an io error naming it.
+  [[nodiscard]] static Result<CsvFile> create(const std::filesystem::path& path,
+                                              std::string_view header);
+  CsvFile(CsvFile&&) noexcept;
+  CsvFile& operator=(CsvFile&&) noexcept;
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  ~CsvFile();
+
+  // The row being built; end_row() terminates it and writes out when the buffer is large.
+  [[nodiscard]] std::string& row() { return buffer_; }
+  void end_row();
+  // Writes the buffer and flushes the file.
+  [[nodiscard]] Status flush();
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  CsvFile(std::filesystem::path path, std::FILE* file);
+  std::filesystem::path path_;
+  std::FILE* file_ = nullptr;  // owned
+  std::string buffer_;
+};
+
+// log.csv writer.
+class RunLog {
+ public:
+  [[nodiscard]] static Result<RunLog> create(const std::filesystem::path& directory, int nq, int nv,
+                                             int nu);
+  void write(const LogRow& row);
+  // Wall-clock time of one plan (timing.csv): plan time t, solve time, iterations, KKT.
+  void write_timing(double t, double solve_seconds, int iterations, double kkt);
+  [[nodiscard]] Status flush();
+  [[nodiscard]] const std::filesystem::path& log_path() const { return log_.path(); }
+  [[nodiscard]] const std::filesystem::path& timing_path() const { return timing_.path(); }
+
+ private:
+  RunLog(CsvFile log, CsvFile timing) : log_(std::move(log)), timing_(std::move(timing)) {}
+  CsvFile log_;
+  CsvFile timing_;
+};
+
+// A flat JSON object written in insertion order (summary.json).
+class JsonObject {
+ public:
+  JsonObject& add(std::string key, double value);
+  JsonObject& add(std::string key, long long value);
+  JsonObject& add(std::string key, bool value);
+  JsonObject& add(std::string key, std::string_view value);
+  JsonObject& add(std::string key, const char* value) {
+    return add(std::move(key), std::string_view(value));
+  }
+  JsonObject& add(std::string key, const JsonObject& value);
+  [[nodiscard]] std::string dump(int indent = 0) const;
+  [[nodiscard]] Status write(const std::filesystem::path& path) const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> entries_;  // key, JSON text of the value
+};
+
+}  // namespace ffmpc::experiment

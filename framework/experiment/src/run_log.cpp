@@ -1,0 +1,224 @@
+#include "ffmpc/experiment/run_log.hpp"
+
+#include <array>
+#include <cassert>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+
+namespace ffmpc::experiment {
+namespace {
+
+constexpr std::size_t kWriteThreshold = 1 << 16;
+
+void append_vector(std::string& out, const Eigen::VectorXd& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    append_number(out, v[i]);
+    out += ',';
+  }
+}
+
+void append_names(std::string& out, std::string_view prefix, int n) {
+  for (int i = 0; i < n; ++i) {
+    out += prefix;
+    out += std::to_string(i);
+    out += ',';
+  }
+}
+
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          std::array<char, 8> buf{};
+          std::snprintf(buf.data(), buf.size(), "\\u%04x", c);
+          out += buf.data();
+        } else {
+          out += c;
+        }
+    }
+  }
+  out += '"';
+  return out;
+}
+
+}  // namespace
+
+std::string log_header(int nq, int nv, int nu) {
+  std::string h = "t,";
+  append_names(h, "q_", nq);
+  append_names(h, "v_", nv);
+  append_names(h, "tau_des_", nu);
+  append_names(h, "tau_meas_", nu);
+  h += "lambda_true_z,lambda_meas_z,lambda_ref_z,p_x,p_y,p_z,pref_x,pref_y,pref_z,"
+       "sqp_iterations,kkt";
+  return h;
+}
+
+void append_number(std::string& out, double value) {
+  if (!std::isfinite(value)) {
+    out += std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+    return;
+  }
+  if (value == 0.0) value = 0.0;  // "-0" and "0" are the same number in a log
+  std::array<char, 32> buf{};
+  const auto [end, ec] =
+      std::to_chars(buf.data(), buf.data() + buf.size(), value, std::chars_format::general);
+  assert(ec == std::errc());
+  out.append(buf.data(), end);
+}
+
+CsvFile::CsvFile(std::filesystem::path path, std::FILE* file)
+    : path_(std::move(path)), file_(file) {
+  buffer_.reserve(2 * kWriteThreshold);
+}
+
+CsvFile::CsvFile(CsvFile&& other) noexcept
+    : path_(std::move(other.path_)),
+      file_(std::exchange(other.file_, nullptr)),
+      buffer_(std::move(other.buffer_)) {}
+
+CsvFile& CsvFile::operator=(CsvFile&& other) noexcept {
+  if (this != &other) {
+    if (file_ != nullptr) {
+      (void)flush();
+      std::fclose(file_);
+    }
+    path_ = std::move(other.path_);
+    file_ = std::exchange(other.file_, nullptr);
+    buffer_ = std::move(other.buffer_);
+  }
+  return *this;
+}
+
+CsvFile::~CsvFile() {
+  if (file_ == nullptr) return;
+  (void)flush();
+  std::fclose(file_);
+}
+
+Result<CsvFile> CsvFile::create(const std::filesystem::path& path, std::string_view header) {
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (file == nullptr) {
+    return fail(ErrorKind::io, "cannot create '" + path.string() + "'");
+  }
+  CsvFile csv(path, file);
+  csv.buffer_.append(header);
+  csv.end_row();
+  return csv;
+}
+
+void CsvFile::end_row() {
+  buffer_ += '\n';
+  if (buffer_.size() >= kWriteThreshold) (void)flush();
+}
+
+Status CsvFile::flush() {
+  assert(file_ != nullptr);
+  const bool ok = std::fwrite(buffer_.data(), 1, buffer_.size(), file_) == buffer_.size() &&
+                  std::fflush(file_) == 0;
+  buffer_.clear();
+  if (!ok) return fail(ErrorKind::io, "cannot write '" + path_.string() + "'");
+  return {};
+}
+
+Result<RunLog> RunLog::create(const std::filesystem::path& directory, int nq, int nv, int nu) {
+  auto log = CsvFile::create(directory / "log.csv", log_header(nq, nv, nu));
+  if (!log) return std::unexpected(log.error());
+  auto timing = CsvFile::create(directory / "timing.csv", "t,solve_ms,sqp_iterations,kkt");
+  if (!timing) return std::unexpected(timing.error());
+  return RunLog(std::move(*log), std::move(*timing));
+}
+
+void RunLog::write(const LogRow& r) {
+  std::string& out = log_.row();
+  append_number(out, r.t);
+  out += ',';
+  append_vector(out, r.q);
+  append_vector(out, r.v);
+  append_vector(out, r.tau_des);
+  append_vector(out, r.tau_meas);
+  for (const double x : {r.lambda_true_z, r.lambda_meas_z, r.lambda_ref_z, r.p.x(), r.p.y(),
+                         r.p.z(), r.p_ref.x(), r.p_ref.y(), r.p_ref.z()}) {
+    append_number(out, x);
+    out += ',';
+  }
+  out += std::to_string(r.sqp_iterations);
+  out += ',';
+  append_number(out, r.kkt);
+  log_.end_row();
+}
+
+void RunLog::write_timing(double t, double solve_seconds, int iterations, double kkt) {
+  std::string& out = timing_.row();
+  append_number(out, t);
+  out += ',';
+  append_number(out, 1e3 * solve_seconds);
+  out += ',';
+  out += std::to_string(iterations);
+  out += ',';
+  append_number(out, kkt);
+  timing_.end_row();
+}
+
+Status RunLog::flush() {
+  if (auto s = log_.flush(); !s) return s;
+  return timing_.flush();
+}
+
+JsonObject& JsonObject::add(std::string key, double value) {
+  std::string text;
+  if (std::isfinite(value)) {
+    append_number(text, value);
+  } else {
+    text = "null";  // JSON has no NaN or infinity
+  }
+  entries_.emplace_back(std::move(key), std::move(text));
+  return *this;
+}
+
+JsonObject& JsonObject::add(std::string key, long long value) {
+  entries_.emplace_back(std::move(key), std::to_string(value));
+  return *this;
+}
+
+JsonObject& JsonObject::add(std::string key, bool value) {
+  entries_.emplace_back(std::move(key), value ? "true" : "false");
+  return *this;
+}
+
+JsonObject& JsonObject::add(std::string key, std::string_view value) {
+  entries_.emplace_back(std::move(key), json_string(value));
+  return *this;
+}
+
+JsonObject& JsonObject::add(std::string key, const JsonObject& value) {
+  entries_.emplace_back(std::move(key), value.dump(2));
+  return *this;
+}
+
+std::string JsonObject::dump(int indent) const {
+  const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
+  std::string out = "{";
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    out += i == 0 ? "\n" : ",\n";
+    out += pad + json_string(entries_[i].first) + ": " + entries_[i].second;
+  }
+  out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
+  return out;
+}
+
+Status JsonObject::write(const std::filesystem::path& path) const {
+  std::ofstream file(path, std::ios::binary);
+  file << dump() << '\n';
+  if (!file) return fail(ErrorKind::io, "cannot write '" + path.string() + "'");
+  return {};
+}
+
+}  // namespace ffmpc::experiment

@@ -1,0 +1,90 @@
+#include "ffmpc/experiment/metrics.hpp"
+
+#include <gtest/gtest.h>
+
+namespace ffmpc::experiment {
+namespace {
+
+TEST(MovingAverage, AveragesTheAvailableSamplesThenTheLastWindow) {
+  MovingAverage ma(1, 3);
+  Eigen::VectorXd x(1);
+  const double in[] = {3.0, 6.0, 9.0, 12.0, 0.0};
+  const double expected[] = {3.0, 4.5, 6.0, 9.0, 7.0};
+  for (int i = 0; i < 5; ++i) {
+    x[0] = in[i];
+    EXPECT_DOUBLE_EQ(ma.push(x)[0], expected[i]) << i;
+  }
+}
+
+TEST(MovingAverage, StaysExactOverManyLaps) {
+  MovingAverage ma(2, 20);
+  Eigen::VectorXd x(2);
+  for (int i = 0; i < 100000; ++i) {
+    x << 1e3 * ((i % 7) - 3), 0.1;
+    ma.push(x);
+  }
+  x << 5.0, 0.1;
+  for (int i = 0; i < 20; ++i) ma.push(x);
+  EXPECT_NEAR(ma.push(x)[0], 5.0, 1e-12);
+  EXPECT_NEAR(ma.push(x)[1], 0.1, 1e-15);
+}
+
+MetricsSample sample(double t, double px, double py, double lambda, double tau0) {
+  MetricsSample s;
+  s.t = t;
+  s.p << px, py, 0.3;
+  s.p_ref << 0.0, 0.0, 0.0;
+  s.lambda_z = lambda;
+  s.lambda_ref_z = 50.0;
+  s.tau_meas = Eigen::VectorXd::Zero(2);
+  s.tau_meas[0] = tau0;
+  s.tau_des = Eigen::VectorXd::Zero(2);
+  s.tau_des[1] = 1.0;
+  return s;
+}
+
+// Hand computation, no filter (window 1): four cycles at t >= 3 s.
+TEST(Metrics, MatchesAHandComputationWithoutFilter) {
+  MetricsAccumulator acc(2, {.start = 3.0, .filter_window = 1, .break_threshold = 1e-3});
+  acc.add(sample(2.9, 1.0, 1.0, 0.0, 100.0));  // before the start: ignored
+  acc.add(sample(3.0, 0.001, -0.002, 48.0, 0.5));
+  acc.add(sample(3.1, -0.003, 0.0, 53.0, 0.5));
+  acc.add(sample(3.2, 0.0, 0.004, 0.0, -0.5));
+  acc.add(sample(3.3, 0.002, 0.002, 0.0005, 0.5));
+  const Metrics m = acc.result();
+  EXPECT_EQ(m.cycles, 4u);
+  // |dx| + |dy| = 3, 3, 4, 4 mm over 8 axis samples.
+  EXPECT_NEAR(m.position_error_mm, 14.0 / 8.0, 1e-12);
+  // |lambda - 50| = 2, 3, 50, 49.9995.
+  EXPECT_NEAR(m.force_error_n, (2.0 + 3.0 + 50.0 + 49.9995) / 4.0, 1e-12);
+  EXPECT_DOUBLE_EQ(m.force_max_n, 53.0);
+  EXPECT_DOUBLE_EQ(m.break_pct, 50.0);
+  // |tau - tau_des| summed over 2 joints = 1.5 each cycle, mean over 8 joint samples.
+  EXPECT_NEAR(m.torque_error_nm, 6.0 / 8.0, 1e-12);
+}
+
+// With the filter the cycles before the start feed the average: a force of 0 then 40 N, window 2.
+TEST(Metrics, FiltersMeasuredSignalsCausallyBeforeComparing) {
+  MetricsAccumulator acc(2, {.start = 3.0, .filter_window = 2, .break_threshold = 1e-3});
+  acc.add(sample(2.99, 0.0, 0.0, 0.0, 0.0));
+  acc.add(sample(3.0, 0.002, 0.0, 40.0, 0.0));   // filtered: p_x 1 mm, lambda 20 N
+  acc.add(sample(3.01, 0.002, 0.0, 40.0, 0.0));  // filtered: p_x 2 mm, lambda 40 N
+  const Metrics m = acc.result();
+  EXPECT_EQ(m.cycles, 2u);
+  EXPECT_NEAR(m.position_error_mm, (1.0 + 2.0) / 4.0, 1e-12);
+  EXPECT_NEAR(m.force_error_n, (30.0 + 10.0) / 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(m.force_max_n, 40.0);
+  EXPECT_DOUBLE_EQ(m.break_pct, 0.0);
+  EXPECT_NEAR(m.torque_error_nm, 1.0 / 2.0, 1e-12);  // tau_des_1 = 1 vs 0; tau_des is not filtered
+}
+
+TEST(Metrics, AreZeroWhenNothingReachedTheStart) {
+  MetricsAccumulator acc(2);
+  acc.add(sample(1.0, 1.0, 1.0, 0.0, 1.0));
+  const Metrics m = acc.result();
+  EXPECT_EQ(m.cycles, 0u);
+  EXPECT_EQ(m.position_error_mm, 0.0);
+}
+
+}  // namespace
+}  // namespace ffmpc::experiment
