@@ -1,0 +1,165 @@
+#include "ffmpc/multibody/kinematics_derivatives.hpp"
+
+#include <cassert>
+
+#include "joint_ops.hpp"
+
+namespace ffmpc::multibody {
+namespace {
+
+// World-frame derivatives of the twist v_i and spatial acceleration a_i of body i w.r.t. q_k,
+// v_k, for k ⪯ i (the subtree of k moves rigidly with S_k):
+//   ∂v_i/∂q_k = S_k × (v_i - v_λ(k)),   ∂v_i/∂v_k = S_k,
+//   ∂a_i/∂q_k = S_k × (a_i - a_λ(k)) - (S_k × v_λ(k)) × (v_i - v_λ(k)),
+//   ∂a_i/∂v_k = S_k × v_i + 2 v_λ(k) × S_k,   ∂a_i/∂a_k = S_k.
+struct Columns {
+  Motion dv_dq, dv_dv, da_dq, da_dv, da_da;
+};
+
+struct FrameState {
+  std::size_t body;
+  SE3 oMf;
+  Motion v, a;  // world twist and spatial acceleration of the body
+};
+
+FrameState frame_state(const Model& model, const Data& data, FrameId frame) {
+  const Frame& f = model.frames[frame.value];
+  return {f.parent.value, data.oMi[f.parent.value] * f.placement, data.ov[f.parent.value],
+          data.oa[f.parent.value]};
+}
+
+Columns world_columns(const Model& model, const Data& data, const FrameState& st, std::size_t k) {
+  const Motion s = data.J.col(static_cast<Eigen::Index>(k - 1));
+  const std::size_t p = model.joints[k].parent.value;
+  const Motion& vp = data.ov[p];
+  const Motion& ap = data.oa[p];
+  const Motion dv = st.v - vp;
+  Columns c;
+  c.dv_dq = cross_motion(s, dv);
+  c.dv_dv = s;
+  c.da_dq = cross_motion(s, st.a - ap) - cross_motion(cross_motion(s, vp), dv);
+  c.da_dv = cross_motion(s, st.v) + 2.0 * cross_motion(vp, s);
+  c.da_da = s;
+  return c;
+}
+
+// Expresses world-frame derivative columns in rf. x is the world quantity (v_i or a_i) whose
+// derivative d_q/d_v/... is given; the q-derivative gets the motion of the frame itself.
+Motion lwa_q(const Motion& d, const Motion& x, const Motion& s, const Vector3& p) {
+  // x_lwa = [x_l + x_ω × p; x_ω]; ∂p/∂q_k = s_l + s_ω × p.
+  Motion r;
+  r.head<3>() =
+      d.head<3>() + d.tail<3>().cross(p) + x.tail<3>().cross(s.head<3>() + s.tail<3>().cross(p));
+  r.tail<3>() = d.tail<3>();
+  return r;
+}
+
+Motion lwa(const Motion& d, const Vector3& p) {
+  Motion r;
+  r.head<3>() = d.head<3>() + d.tail<3>().cross(p);
+  r.tail<3>() = d.tail<3>();
+  return r;
+}
+
+void put(MatrixRef out, Eigen::Index col, ReferenceFrame rf, const SE3& oMf, const Motion& d_world,
+         const Motion& d_lwa, const Motion& d_local_world) {
+  switch (rf) {
+    case ReferenceFrame::world: out.col(col) = d_world; break;
+    case ReferenceFrame::local_world_aligned: out.col(col) = d_lwa; break;
+    case ReferenceFrame::local: out.col(col) = oMf.act_inv_motion(d_local_world); break;
+  }
+}
+
+}  // namespace
+
+void compute_kinematics_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
+                                    const ConstVectorRef& v, const ConstVectorRef& a) {
+  forward_kinematics(model, data, q, v, a);
+  for (std::size_t i = 1; i < model.njoints(); ++i) {
+    data.J.col(static_cast<Eigen::Index>(i - 1)) = detail::world_motion_subspace(model, data, i);
+  }
+}
+
+void frame_velocity_derivatives(const Model& model, const Data& data, FrameId frame,
+                                ReferenceFrame rf, MatrixRef dv_dq, MatrixRef dv_dv) {
+  assert(dv_dq.rows() == 6 && static_cast<std::size_t>(dv_dq.cols()) == model.nv);
+  assert(dv_dv.rows() == 6 && static_cast<std::size_t>(dv_dv.cols()) == model.nv);
+  const FrameState st = frame_state(model, data, frame);
+  const Vector3& p = st.oMf.translation;
+  dv_dq.setZero();
+  dv_dv.setZero();
+  for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
+    const auto ck = static_cast<Eigen::Index>(k - 1);
+    const Columns c = world_columns(model, data, st, k);
+    const Motion s = c.dv_dv;
+    // LOCAL: X⁻¹ (∂v - S_k × v) since the frame itself moves with S_k.
+    put(dv_dq, ck, rf, st.oMf, c.dv_dq, lwa_q(c.dv_dq, st.v, s, p),
+        c.dv_dq - cross_motion(s, st.v));
+    put(dv_dv, ck, rf, st.oMf, c.dv_dv, lwa(c.dv_dv, p), c.dv_dv);
+  }
+}
+
+void frame_acceleration_derivatives(const Model& model, const Data& data, FrameId frame,
+                                    ReferenceFrame rf, MatrixRef dv_dq, MatrixRef dv_dv,
+                                    MatrixRef da_dq, MatrixRef da_dv, MatrixRef da_da) {
+  frame_velocity_derivatives(model, data, frame, rf, dv_dq, dv_dv);
+  assert(da_dq.rows() == 6 && static_cast<std::size_t>(da_dq.cols()) == model.nv);
+  assert(da_dv.rows() == 6 && static_cast<std::size_t>(da_dv.cols()) == model.nv);
+  assert(da_da.rows() == 6 && static_cast<std::size_t>(da_da.cols()) == model.nv);
+  const FrameState st = frame_state(model, data, frame);
+  const Vector3& p = st.oMf.translation;
+  da_dq.setZero();
+  da_dv.setZero();
+  da_da.setZero();
+  for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
+    const auto ck = static_cast<Eigen::Index>(k - 1);
+    const Columns c = world_columns(model, data, st, k);
+    const Motion s = c.da_da;
+    put(da_dq, ck, rf, st.oMf, c.da_dq, lwa_q(c.da_dq, st.a, s, p),
+        c.da_dq - cross_motion(s, st.a));
+    put(da_dv, ck, rf, st.oMf, c.da_dv, lwa(c.da_dv, p), c.da_dv);
+    put(da_da, ck, rf, st.oMf, c.da_da, lwa(c.da_da, p), c.da_da);
+  }
+}
+
+void frame_classical_acceleration_derivatives(const Model& model, const Data& data, FrameId frame,
+                                              ReferenceFrame rf, MatrixRef dacc_dq,
+                                              MatrixRef dacc_dv, MatrixRef dacc_da) {
+  assert(dacc_dq.rows() == 3 && static_cast<std::size_t>(dacc_dq.cols()) == model.nv);
+  assert(dacc_dv.rows() == 3 && static_cast<std::size_t>(dacc_dv.cols()) == model.nv);
+  assert(dacc_da.rows() == 3 && static_cast<std::size_t>(dacc_da.cols()) == model.nv);
+  const FrameState st = frame_state(model, data, frame);
+  const Vector3& p = st.oMf.translation;
+  const Matrix3& R = st.oMf.rotation;
+  // World-aligned classical acceleration p̈ = a_l + ω × v_l (LWA components).
+  const Vector3 w = st.v.tail<3>();
+  const Vector3 vl = st.v.head<3>() + w.cross(p);
+  const Vector3 al = st.a.head<3>() + st.a.tail<3>().cross(p);
+  const Vector3 acc = al + w.cross(vl);
+  dacc_dq.setZero();
+  dacc_dv.setZero();
+  dacc_da.setZero();
+  for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
+    const auto ck = static_cast<Eigen::Index>(k - 1);
+    const Columns c = world_columns(model, data, st, k);
+    const Motion s = c.da_da;
+    const Motion dvq = lwa_q(c.dv_dq, st.v, s, p);
+    const Motion daq = lwa_q(c.da_dq, st.a, s, p);
+    const Motion dvv = lwa(c.dv_dv, p);
+    const Motion dav = lwa(c.da_dv, p);
+    Vector3 dq = daq.head<3>() + dvq.tail<3>().cross(vl) + w.cross(dvq.head<3>());
+    Vector3 dv = dav.head<3>() + dvv.tail<3>().cross(vl) + w.cross(dvv.head<3>());
+    Vector3 da = lwa(c.da_da, p).head<3>();
+    if (rf == ReferenceFrame::local) {
+      // acc_local = Rᵀ acc_lwa and ∂R/∂q_k = [s_ω]× R.
+      dq = R.transpose() * (dq - s.tail<3>().cross(acc));
+      dv = R.transpose() * dv;
+      da = R.transpose() * da;
+    }
+    dacc_dq.col(ck) = dq;
+    dacc_dv.col(ck) = dv;
+    dacc_da.col(ck) = da;
+  }
+}
+
+}  // namespace ffmpc::multibody
