@@ -1,15 +1,18 @@
-# ffmpc_add_plugin(<name> SOURCES ... [DEPS ...])
+# ffmpc_add_plugin(<name> SOURCES ... [DEPS ...] [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 # Builds a plugin shared object `ffmpc_plugin_<name>.so`. A plugin's name is its folder's name; it
-# links against the framework's public targets only. Used in tree and, installed, by out-of-tree
-# plugins after find_package(ffmpc).
+# links against the framework's public targets only (at least ffmpc::plugin). Used in tree and,
+# installed, by out-of-tree plugins after find_package(ffmpc). NO_INSTALL: test plugins.
 function(ffmpc_add_plugin name)
-  cmake_parse_arguments(A "" "OUTPUT_DIRECTORY" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(A "NO_INSTALL" "OUTPUT_DIRECTORY" "SOURCES;DEPS" ${ARGN})
   set(target ffmpc_plugin_${name})
   add_library(${target} MODULE ${A_SOURCES})
   target_link_libraries(${target} PRIVATE ${A_DEPS})
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
     # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329).
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
+    # ... and -Wmaybe-uninitialized inside its own AVX-512 intrinsics as Eigen uses them with
+    # -march=native (`__m256d __Y = __Y;` in avxintrin.h, fixed in GCC 13).
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
   target_compile_definitions(${target} PRIVATE FFMPC_PLUGIN_NAME="${name}")
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ffmpc_plugin_${name}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
@@ -18,7 +21,7 @@ function(ffmpc_add_plugin name)
   elseif(DEFINED FFMPC_PLUGIN_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FFMPC_PLUGIN_OUTPUT_DIRECTORY})
   endif()
-  if(PROJECT_NAME STREQUAL "ffmpc" AND DEFINED FFMPC_INSTALL_PLUGINDIR)
+  if(PROJECT_NAME STREQUAL "ffmpc" AND DEFINED FFMPC_INSTALL_PLUGINDIR AND NOT A_NO_INSTALL)
     install(TARGETS ${target} LIBRARY DESTINATION ${FFMPC_INSTALL_PLUGINDIR})
   endif()
 endfunction()
