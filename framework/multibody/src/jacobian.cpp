@@ -38,7 +38,7 @@ void frame_jacobian(const Model& model, const Data& data, FrameId frame, Referen
     const auto c = static_cast<Eigen::Index>(k - 1);
     const Motion s = data.J.col(c);
     if (rf == ReferenceFrame::world) {
-      J.col(c) = s;
+      J.col(c).head<6>() = s;
       continue;
     }
     const Vector3 lin = s.head<3>() + s.tail<3>().cross(oMf.translation);
@@ -67,7 +67,7 @@ void frame_jacobian_time_variation(const Model& model, const Data& data, FrameId
     const Motion s = data.J.col(c);
     const Motion ds = data.dJ.col(c);
     if (rf == ReferenceFrame::world) {
-      dJ.col(c) = ds;
+      dJ.col(c).head<6>() = ds;
       continue;
     }
     // LWA column [s + w_s × p; w_s], differentiated in time.

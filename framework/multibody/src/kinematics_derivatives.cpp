@@ -64,9 +64,9 @@ Motion lwa(const Motion& d, const Vector3& p) {
 void put(MatrixRef out, Eigen::Index col, ReferenceFrame rf, const SE3& oMf, const Motion& d_world,
          const Motion& d_lwa, const Motion& d_local_world) {
   switch (rf) {
-    case ReferenceFrame::world: out.col(col) = d_world; break;
-    case ReferenceFrame::local_world_aligned: out.col(col) = d_lwa; break;
-    case ReferenceFrame::local: out.col(col) = oMf.act_inv_motion(d_local_world); break;
+    case ReferenceFrame::world: out.col(col).head<6>() = d_world; break;
+    case ReferenceFrame::local_world_aligned: out.col(col).head<6>() = d_lwa; break;
+    case ReferenceFrame::local: out.col(col).head<6>() = oMf.act_inv_motion(d_local_world); break;
   }
 }
 
@@ -156,9 +156,9 @@ void frame_classical_acceleration_derivatives(const Model& model, const Data& da
       dv = R.transpose() * dv;
       da = R.transpose() * da;
     }
-    dacc_dq.col(ck) = dq;
-    dacc_dv.col(ck) = dv;
-    dacc_da.col(ck) = da;
+    dacc_dq.col(ck).head<3>() = dq;
+    dacc_dv.col(ck).head<3>() = dv;
+    dacc_da.col(ck).head<3>() = da;
   }
 }
 
