@@ -216,3 +216,33 @@ translation = "circle"
 
 }  // namespace
 }  // namespace ffmpc::mpc
+
+namespace ffmpc::mpc {
+namespace {
+
+// The shipped polishing configs describe the section VI task (tests run from the source root).
+class PolishingConfig : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PolishingConfig, HasTheFourPhasesOfTheStudy) {
+  auto config = Config::load(std::string("configs/polishing_") + GetParam() + ".toml");
+  ASSERT_TRUE(config) << config.error().to_string();
+  auto s = Schedule::from_config(config->root(), 5, 0.003);
+  ASSERT_TRUE(s) << s.error().to_string();
+  ASSERT_EQ(s->phases().size(), 4u);
+  EXPECT_EQ(s->phases()[1].start, 0.5);
+  EXPECT_TRUE(s->phases()[2].contact && s->phases()[2].reset_anchor);
+  EXPECT_EQ(s->phases()[3].translation, TranslationTarget::circle);
+  const auto force = s->cost_index("force");
+  ASSERT_TRUE(force.has_value());
+  EXPECT_FALSE(s->phases()[0].costs[*force].active);
+  EXPECT_TRUE(s->phases()[3].costs[*force].active);
+  EXPECT_EQ(s->settings().translation_cost, "translation");
+  s->begin_plan(2.5, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(s->force_reference(0), 50.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Formulations, PolishingConfig,
+                         ::testing::Values("classical", "torque_feedback", "force_feedback"));
+
+}  // namespace
+}  // namespace ffmpc::mpc
