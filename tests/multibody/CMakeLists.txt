@@ -1,2 +1,3 @@
 ffmpc_add_test(test_multibody_model SOURCES test_model.cpp DEPS ffmpc::multibody)
 ffmpc_add_test(test_multibody_dynamics SOURCES test_dynamics.cpp DEPS ffmpc::multibody)
+ffmpc_add_test(test_multibody_derivatives SOURCES test_derivatives.cpp DEPS ffmpc::multibody)

@@ -91,16 +91,20 @@ inline Eigen::VectorXd random_vector(std::mt19937& rng, std::size_t n, double sc
   return v;
 }
 
-// Central finite differences of f: R^n -> R^m (f returns an Eigen vector), at x.
+// Central finite differences of f: R^n -> R^m (f returns an Eigen vector), at x. Fourth-order
+// stencil so that truncation and round-off stay far below the 1e-6 test tolerance even on badly
+// conditioned random chains.
 template <class F>
-Eigen::MatrixXd finite_differences(F&& f, const Eigen::VectorXd& x, double h = 1e-6) {
+Eigen::MatrixXd finite_differences(F&& f, const Eigen::VectorXd& x, double h = 1e-4) {
   const Eigen::VectorXd f0 = f(x);
   Eigen::MatrixXd J(f0.size(), x.size());
   for (Eigen::Index i = 0; i < x.size(); ++i) {
-    Eigen::VectorXd xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    J.col(i) = (f(xp) - f(xm)) / (2.0 * h);
+    auto at = [&](double t) {
+      Eigen::VectorXd xt = x;
+      xt[i] += t;
+      return Eigen::VectorXd(f(xt));
+    };
+    J.col(i) = (8.0 * (at(h) - at(-h)) - (at(2 * h) - at(-2 * h))) / (12.0 * h);
   }
   return J;
 }

@@ -1,0 +1,218 @@
+// Every analytic derivative against central finite differences (relative error < 1e-6), on the
+// iiwa and on random chains (1..12 DoF) and trees of revolute/prismatic joints with random axes.
+
+#include <gtest/gtest.h>
+
+#include "test_models.hpp"
+
+namespace ffmpc::multibody::test {
+namespace {
+
+constexpr double tol = 1e-6;
+constexpr int trials = 5;
+
+struct Case {
+  std::string name;
+  Model model;
+};
+
+std::vector<Case> cases() {
+  std::vector<Case> c;
+  c.push_back({"iiwa7", iiwa()});
+  c.push_back({"iiwa6", iiwa({{"A7", 0.0}})});
+  for (int n = 1; n <= 12; ++n)
+    c.push_back({"chain" + std::to_string(n), random_model(n, 200u + n)});
+  c.push_back({"tree9", random_model(9, 11u, true)});
+  return c;
+}
+
+const ReferenceFrame all_frames[] = {ReferenceFrame::local, ReferenceFrame::world,
+                                     ReferenceFrame::local_world_aligned};
+const ReferenceFrame force_frames[] = {ReferenceFrame::local, ReferenceFrame::local_world_aligned};
+
+struct State {
+  Eigen::VectorXd q, v, a, tau;
+  Force lambda;
+};
+
+State random_state(std::mt19937& rng, const Model& m) {
+  State s{random_vector(rng, m.nq, 3.0), random_vector(rng, m.nv, 2.0),
+          random_vector(rng, m.nv, 2.0), random_vector(rng, m.nv, 5.0), Force::Zero()};
+  const Eigen::VectorXd l = random_vector(rng, 6, 20.0);
+  s.lambda = l;
+  return s;
+}
+
+TEST(MultibodyDerivatives, Rnea) {
+  for (Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    const Model& m = c.model;
+    Data d(m), dfd(m);
+    std::mt19937 rng(1);
+    for (int t = 0; t < trials; ++t) {
+      const State s = random_state(rng, m);
+      compute_rnea_derivatives(m, d, s.q, s.v, s.a);
+      auto by_q = [&](const Eigen::VectorXd& x) {
+        return Eigen::VectorXd(rnea(m, dfd, x, s.v, s.a));
+      };
+      auto by_v = [&](const Eigen::VectorXd& x) {
+        return Eigen::VectorXd(rnea(m, dfd, s.q, x, s.a));
+      };
+      EXPECT_LT(rel_error(d.dtau_dq, finite_differences(by_q, s.q)), tol);
+      EXPECT_LT(rel_error(d.dtau_dv, finite_differences(by_v, s.v)), tol);
+      EXPECT_LT(rel_error(d.M, Eigen::MatrixXd(crba(m, dfd, s.q))), 1e-12);
+      EXPECT_LT(rel_error(d.tau, Eigen::VectorXd(rnea(m, dfd, s.q, s.v, s.a))), 1e-12);
+      for (ReferenceFrame rf : force_frames) {
+        const ExternalForce f{last_frame(m), rf, s.lambda};
+        compute_rnea_derivatives(m, d, s.q, s.v, s.a, f);
+        auto fq = [&](const Eigen::VectorXd& x) {
+          return Eigen::VectorXd(rnea(m, dfd, x, s.v, s.a, f));
+        };
+        EXPECT_LT(rel_error(d.dtau_dq, finite_differences(fq, s.q)), tol) << static_cast<int>(rf);
+        auto fv = [&](const Eigen::VectorXd& x) {
+          return Eigen::VectorXd(rnea(m, dfd, s.q, x, s.a, f));
+        };
+        EXPECT_LT(rel_error(d.dtau_dv, finite_differences(fv, s.v)), tol);
+      }
+    }
+  }
+}
+
+TEST(MultibodyDerivatives, StaticTorque) {
+  for (Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    const Model& m = c.model;
+    Data d(m), dfd(m);
+    std::mt19937 rng(2);
+    for (int t = 0; t < trials; ++t) {
+      const State s = random_state(rng, m);
+      for (ReferenceFrame rf : force_frames) {
+        const ExternalForce f{last_frame(m), rf, s.lambda};
+        compute_static_torque_derivatives(m, d, s.q, f);
+        EXPECT_LT(rel_error(d.tau, Eigen::VectorXd(static_torque(m, dfd, s.q, f))), 1e-12);
+        auto fq = [&](const Eigen::VectorXd& x) {
+          return Eigen::VectorXd(static_torque(m, dfd, x, f));
+        };
+        EXPECT_LT(rel_error(d.dtau_dq, finite_differences(fq, s.q)), tol) << static_cast<int>(rf);
+      }
+    }
+  }
+}
+
+TEST(MultibodyDerivatives, Aba) {
+  for (Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    const Model& m = c.model;
+    Data d(m), dfd(m);
+    std::mt19937 rng(3);
+    for (int t = 0; t < trials; ++t) {
+      const State s = random_state(rng, m);
+      compute_aba_derivatives(m, d, s.q, s.v, s.tau);
+      EXPECT_LT(rel_error(d.ddq, Eigen::VectorXd(aba(m, dfd, s.q, s.v, s.tau))), 1e-12);
+      auto by_q = [&](const Eigen::VectorXd& x) {
+        return Eigen::VectorXd(aba(m, dfd, x, s.v, s.tau));
+      };
+      auto by_v = [&](const Eigen::VectorXd& x) {
+        return Eigen::VectorXd(aba(m, dfd, s.q, x, s.tau));
+      };
+      auto by_tau = [&](const Eigen::VectorXd& x) {
+        return Eigen::VectorXd(aba(m, dfd, s.q, s.v, x));
+      };
+      EXPECT_LT(rel_error(d.ddq_dq, finite_differences(by_q, s.q)), tol);
+      EXPECT_LT(rel_error(d.ddq_dv, finite_differences(by_v, s.v)), tol);
+      EXPECT_LT(rel_error(d.Minv, finite_differences(by_tau, s.tau)), tol);
+      for (ReferenceFrame rf : force_frames) {
+        ExternalForce f{last_frame(m), rf, s.lambda};
+        compute_aba_derivatives(m, d, s.q, s.v, s.tau, f);
+        auto fq = [&](const Eigen::VectorXd& x) {
+          return Eigen::VectorXd(aba(m, dfd, x, s.v, s.tau, f));
+        };
+        auto fv = [&](const Eigen::VectorXd& x) {
+          return Eigen::VectorXd(aba(m, dfd, s.q, x, s.tau, f));
+        };
+        auto fl = [&](const Eigen::VectorXd& x) {
+          ExternalForce g = f;
+          g.wrench = x;
+          return Eigen::VectorXd(aba(m, dfd, s.q, s.v, s.tau, g));
+        };
+        EXPECT_LT(rel_error(d.ddq_dq, finite_differences(fq, s.q)), tol) << static_cast<int>(rf);
+        EXPECT_LT(rel_error(d.ddq_dv, finite_differences(fv, s.v)), tol);
+        EXPECT_LT(rel_error(d.ddq_dforce, finite_differences(fl, Eigen::VectorXd(s.lambda))), tol);
+      }
+    }
+  }
+}
+
+TEST(MultibodyDerivatives, FrameVelocityAndAcceleration) {
+  for (Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    const Model& m = c.model;
+    const auto nv = static_cast<Eigen::Index>(m.nv);
+    Data d(m), dfd(m);
+    std::mt19937 rng(4);
+    const FrameId fr = last_frame(m);
+    Eigen::MatrixXd dv_dq(6, nv), dv_dv(6, nv), da_dq(6, nv), da_dv(6, nv), da_da(6, nv);
+    Eigen::MatrixXd cq(3, nv), cv(3, nv), ca(3, nv);
+    for (int t = 0; t < trials; ++t) {
+      const State s = random_state(rng, m);
+      compute_kinematics_derivatives(m, d, s.q, s.v, s.a);
+      for (ReferenceFrame rf : all_frames) {
+        SCOPED_TRACE(static_cast<int>(rf));
+        frame_acceleration_derivatives(m, d, fr, rf, dv_dq, dv_dv, da_dq, da_dv, da_da);
+        auto vel = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+          forward_kinematics(m, dfd, q, v);
+          return Eigen::VectorXd(frame_velocity(m, dfd, fr, rf));
+        };
+        auto acc = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                       const Eigen::VectorXd& a) {
+          forward_kinematics(m, dfd, q, v, a);
+          return Eigen::VectorXd(frame_acceleration(m, dfd, fr, rf));
+        };
+        EXPECT_LT(rel_error(dv_dq, finite_differences(
+                                       [&](const Eigen::VectorXd& x) { return vel(x, s.v); }, s.q)),
+                  tol);
+        EXPECT_LT(rel_error(dv_dv, finite_differences(
+                                       [&](const Eigen::VectorXd& x) { return vel(s.q, x); }, s.v)),
+                  tol);
+        EXPECT_LT(
+            rel_error(da_dq, finite_differences(
+                                 [&](const Eigen::VectorXd& x) { return acc(x, s.v, s.a); }, s.q)),
+            tol);
+        EXPECT_LT(
+            rel_error(da_dv, finite_differences(
+                                 [&](const Eigen::VectorXd& x) { return acc(s.q, x, s.a); }, s.v)),
+            tol);
+        EXPECT_LT(
+            rel_error(da_da, finite_differences(
+                                 [&](const Eigen::VectorXd& x) { return acc(s.q, s.v, x); }, s.a)),
+            tol);
+        Eigen::MatrixXd dv_dq2(6, nv), dv_dv2(6, nv);
+        frame_velocity_derivatives(m, d, fr, rf, dv_dq2, dv_dv2);
+        EXPECT_EQ(dv_dq2, dv_dq);
+        EXPECT_EQ(dv_dv2, dv_dv);
+        if (rf == ReferenceFrame::world) continue;
+        frame_classical_acceleration_derivatives(m, d, fr, rf, cq, cv, ca);
+        auto cls = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                       const Eigen::VectorXd& a) {
+          forward_kinematics(m, dfd, q, v, a);
+          return Eigen::VectorXd(frame_classical_acceleration(m, dfd, fr, rf));
+        };
+        EXPECT_LT(
+            rel_error(cq, finite_differences(
+                              [&](const Eigen::VectorXd& x) { return cls(x, s.v, s.a); }, s.q)),
+            tol);
+        EXPECT_LT(
+            rel_error(cv, finite_differences(
+                              [&](const Eigen::VectorXd& x) { return cls(s.q, x, s.a); }, s.v)),
+            tol);
+        EXPECT_LT(
+            rel_error(ca, finite_differences(
+                              [&](const Eigen::VectorXd& x) { return cls(s.q, s.v, x); }, s.a)),
+            tol);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ffmpc::multibody::test
