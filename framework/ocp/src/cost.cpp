@@ -39,7 +39,7 @@ double Cost::value(const CostData& data) const {
   return 0.5 * weight_ * axes_weights_.cwiseProduct(data.r).squaredNorm();
 }
 
-Status Cost::require(const SignalLayout& layout, Signal s, std::string_view who) {
+Status require_signal(const SignalLayout& layout, Signal s, std::string_view who) {
   if (!layout.has(s)) {
     return fail(ErrorKind::config, std::string(who) + " needs the signal '" + to_string(s) +
                                        "', which this formulation does not have");

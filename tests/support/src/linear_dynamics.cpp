@@ -90,8 +90,8 @@ AffineSignalCost::AffineSignalCost(Eigen::MatrixXd Aq_, Eigen::MatrixXd Atau_, E
       b(std::move(b_)) {}
 
 Status AffineSignalCost::check(const ocp::SignalLayout& layout) const {
-  if (Status ok = require(layout, ocp::Signal::q, "AffineSignalCost"); !ok) return ok;
-  return require(layout, ocp::Signal::tau, "AffineSignalCost");
+  if (Status ok = require_signal(layout, ocp::Signal::q, "AffineSignalCost"); !ok) return ok;
+  return require_signal(layout, ocp::Signal::tau, "AffineSignalCost");
 }
 
 void AffineSignalCost::calc(ocp::CostData& d, const ocp::Signals& s) const {

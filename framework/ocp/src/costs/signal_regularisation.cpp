@@ -9,7 +9,7 @@ SignalRegularisation::SignalRegularisation(Signal signal, int dim)
 
 Status SignalRegularisation::check(const SignalLayout& layout) const {
   const std::string who = std::string("the regularisation of ") + to_string(signal_);
-  if (Status ok = require(layout, signal_, who); !ok) return ok;
+  if (Status ok = require_signal(layout, signal_, who); !ok) return ok;
   if (layout[signal_].dim != nr()) {
     return fail(ErrorKind::config, who + " has size " + std::to_string(nr()) +
                                        ", the formulation's signal has size " +

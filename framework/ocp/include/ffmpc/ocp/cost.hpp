@@ -26,6 +26,9 @@ namespace ffmpc::ocp {
 
 class Cost;
 
+// For Cost::check(): an error naming the missing signal and `who` needs it.
+[[nodiscard]] Status require_signal(const SignalLayout& layout, Signal s, std::string_view who);
+
 struct CostData {
   CostData(const Cost& cost, const SignalLayout& layout);
   virtual ~CostData() = default;
@@ -77,8 +80,6 @@ class Cost {
  protected:
   Cost(const Cost&) = default;
   Cost& operator=(const Cost&) = default;
-  // Helper for check(): an error naming the missing signal.
-  [[nodiscard]] static Status require(const SignalLayout& layout, Signal s, std::string_view who);
 
  private:
   int nr_;
