@@ -27,7 +27,9 @@ struct FrameCostData final : CostData {
   Eigen::Matrix3d relative = Eigen::Matrix3d::Identity();
 };
 
-int nv_of(const SignalLayout& layout) { return layout[Signal::q].dim; }
+int nv_of(const SignalLayout& layout) {
+  return layout[Signal::q].dim;
+}
 
 Status require_kinematic(const SignalLayout& layout, std::string_view who, bool velocity) {
   if (Status ok = require_signal(layout, Signal::q, who); !ok) return ok;

@@ -52,8 +52,8 @@ StaticTorqueRegularisation::StaticTorqueRegularisation(
 }
 
 Status StaticTorqueRegularisation::check(const SignalLayout& layout) const {
-  const std::string who = std::string("the regularisation of ") + to_string(signal_) +
-                          " around the static torque";
+  const std::string who =
+      std::string("the regularisation of ") + to_string(signal_) + " around the static torque";
   if (Status ok = require_signal(layout, signal_, who); !ok) return ok;
   if (Status ok = require_signal(layout, Signal::q, who); !ok) return ok;
   if (layout[signal_].dim != nr() || layout[Signal::q].dim != nr()) {
@@ -80,8 +80,7 @@ void StaticTorqueRegularisation::calc(CostData& data, const Signals& signals) co
 void StaticTorqueRegularisation::calc_diff(CostData& data, const Signals& signals) const {
   auto& d = static_cast<StaticTorqueData&>(data);
   set_wrench(d, signals);
-  multibody::compute_static_torque_derivatives(*model_, d.data, signals.value(Signal::q),
-                                               d.force);
+  multibody::compute_static_torque_derivatives(*model_, d.data, signals.value(Signal::q), d.force);
   d.R.setZero();
   signals.chain_identity(signal_, 1.0, d.R);
   d.dr_dq = -d.data.dtau_dq;

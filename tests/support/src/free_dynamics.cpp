@@ -1,0 +1,92 @@
+#include "ffmpc_test/free_dynamics.hpp"
+
+#include <cstdlib>
+#include <iostream>
+
+#include "ffmpc/multibody/aba.hpp"
+#include "ffmpc/multibody/aba_derivatives.hpp"
+#include "ffmpc/multibody/urdf.hpp"
+
+namespace ffmpc::test {
+
+namespace {
+
+struct FreeDynamicsData final : ocp::DynamicsData {
+  FreeDynamicsData(const FreeDynamics& dynamics, const multibody::Model& model)
+      : DynamicsData(dynamics), data(model) {
+    signals.model = &model;
+    signals.kinematics = &data;
+  }
+  multibody::Data data;
+};
+
+std::shared_ptr<const ocp::State> free_state(const multibody::Model& model) {
+  const int n = static_cast<int>(model.nv);
+  return std::make_shared<ocp::State>(ocp::StateLayout{n, n, 0, 0});
+}
+
+ocp::SignalLayout free_layout(const multibody::Model& model) {
+  const int n = static_cast<int>(model.nv);
+  ocp::SignalLayout layout;
+  layout.ndx = 2 * n;
+  layout.nu = n;
+  layout[ocp::Signal::q] = ocp::SignalShape::selection(n, 0);
+  layout[ocp::Signal::v] = ocp::SignalShape::selection(n, n);
+  layout[ocp::Signal::tau] = ocp::SignalShape::selection(n, 2 * n);
+  return layout;
+}
+
+}  // namespace
+
+FreeDynamics::FreeDynamics(std::shared_ptr<const multibody::Model> model, double dt)
+    : Dynamics(free_state(*model), static_cast<int>(model->nv), dt, free_layout(*model)),
+      model_(std::move(model)) {}
+
+std::unique_ptr<ocp::DynamicsData> FreeDynamics::make_data() const {
+  return std::make_unique<FreeDynamicsData>(*this, *model_);
+}
+
+void FreeDynamics::calc(ocp::DynamicsData& d, const ocp::ContactMode&,
+                        const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  auto& fd = static_cast<FreeDynamicsData&>(d);
+  const int n = nu();
+  const auto q = x.head(n);
+  const auto v = x.tail(n);
+  const Eigen::VectorXd& a = multibody::aba(*model_, fd.data, q, v, u);
+  d.xnext.tail(n) = v + dt() * a;
+  d.xnext.head(n) = q + dt() * d.xnext.tail(n);
+  d.signals.value(ocp::Signal::q) = q;
+  d.signals.value(ocp::Signal::v) = v;
+  d.signals.value(ocp::Signal::tau) = u;
+}
+
+void FreeDynamics::calc_diff(ocp::DynamicsData& d, const ocp::ContactMode&,
+                             const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  auto& fd = static_cast<FreeDynamicsData&>(d);
+  const int n = nu();
+  multibody::compute_aba_derivatives(*model_, fd.data, x.head(n), x.tail(n), u);
+  const double h = dt();
+  const multibody::Data& md = fd.data;
+  // v+ = v + h a(q, v, tau); q+ = q + h v+.
+  d.Fx.bottomLeftCorner(n, n) = h * md.ddq_dq;
+  d.Fx.bottomRightCorner(n, n) = h * md.ddq_dv;
+  d.Fx.bottomRightCorner(n, n).diagonal().array() += 1.0;
+  d.Fx.topLeftCorner(n, n) = h * d.Fx.bottomLeftCorner(n, n);
+  d.Fx.topLeftCorner(n, n).diagonal().array() += 1.0;
+  d.Fx.topRightCorner(n, n) = h * d.Fx.bottomRightCorner(n, n);
+  d.Fu.bottomRows(n) = h * md.Minv;
+  d.Fu.topRows(n) = h * d.Fu.bottomRows(n);
+}
+
+std::shared_ptr<const multibody::Model> load_iiwa(const char* path) {
+  Result<multibody::Model> model = multibody::load_urdf(path);
+  if (!model) {
+    std::cerr << model.error().to_string() << "\n";
+    std::abort();
+  }
+  return std::make_shared<const multibody::Model>(std::move(*model));
+}
+
+}  // namespace ffmpc::test
