@@ -1,3 +1,15 @@
 ffmpc_add_test(test_multibody_model SOURCES test_model.cpp DEPS ffmpc::multibody)
 ffmpc_add_test(test_multibody_dynamics SOURCES test_dynamics.cpp DEPS ffmpc::multibody)
 ffmpc_add_test(test_multibody_derivatives SOURCES test_derivatives.cpp DEPS ffmpc::multibody)
+
+# MuJoCo as an independent reference. Debian's mujocoConfig.cmake names a missing qhull include
+# folder, so the library is found directly.
+find_library(FFMPC_MUJOCO_LIBRARY mujoco)
+find_path(FFMPC_MUJOCO_INCLUDE mujoco/mujoco.h)
+if(FFMPC_MUJOCO_LIBRARY AND FFMPC_MUJOCO_INCLUDE)
+  ffmpc_add_test(test_multibody_mujoco SOURCES test_mujoco.cpp
+    DEPS ffmpc::multibody ${FFMPC_MUJOCO_LIBRARY})
+  target_include_directories(test_multibody_mujoco SYSTEM PRIVATE ${FFMPC_MUJOCO_INCLUDE})
+else()
+  message(STATUS "MuJoCo not found: test_multibody_mujoco is not built")
+endif()

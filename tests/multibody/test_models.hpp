@@ -30,9 +30,9 @@ inline std::string random_urdf(int n, unsigned seed, bool tree = false) {
   x.precision(17);
   x << "<robot name=\"random" << n << "\">\n<link name=\"base\"/>\n";
   auto inertial = [&](int i) {
-    // I = R diag(d) Rᵀ with positive d satisfying the triangle inequality.
+    // I = R diag(d) Rᵀ with d in [0.1, 0.15]: positive and satisfying the triangle inequality.
     const Eigen::Quaterniond qr = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized();
-    const Eigen::Vector3d d(0.05 + 0.1 * pos(rng), 0.05 + 0.1 * pos(rng), 0.05 + 0.1 * pos(rng));
+    const Eigen::Vector3d d(0.1 + 0.05 * pos(rng), 0.1 + 0.05 * pos(rng), 0.1 + 0.05 * pos(rng));
     const Eigen::Matrix3d I =
         qr.toRotationMatrix() * d.asDiagonal() * qr.toRotationMatrix().transpose();
     x << "<link name=\"l" << i << "\"><inertial><origin xyz=\"" << 0.3 * u(rng) << " "
