@@ -10,6 +10,7 @@ ffmpc_add_module(transport
   SOURCES
     src/dds.cpp
     src/qos.cpp
+    src/settings.cpp
     src/messages.cpp
     src/channel.cpp
     src/validation.cpp

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <string>
 #include <thread>
@@ -61,6 +62,38 @@ TEST(TransportSettings, ModeParsesAndSettingsValidate) {
   s.command_timeout = std::chrono::nanoseconds(0);
   ASSERT_FALSE(validate(s));
   EXPECT_NE(validate(s).error().message().find("transport.timeout_ms"), std::string::npos);
+}
+
+TEST(TransportSettings, ReadFromTheTransportTable) {
+  auto config = Config::parse(R"(
+[transport]
+domain = 7
+mode = "realtime"
+timeout_ms = 20
+liveliness_ms = 250.5
+cyclone_config = "configs/cyclonedds/loopback.xml"
+)",
+                              "inline.toml");
+  ASSERT_TRUE(config) << config.error().to_string();
+  auto table = config->root().table("transport");
+  ASSERT_TRUE(table);
+  auto s = read_transport_settings(*table);
+  ASSERT_TRUE(s) << s.error().to_string();
+  EXPECT_EQ(s->domain, 7u);
+  EXPECT_EQ(s->mode, Mode::realtime);
+  EXPECT_EQ(s->command_timeout, std::chrono::milliseconds(20));
+  EXPECT_EQ(s->liveliness_lease, std::chrono::microseconds(250'500));
+  EXPECT_EQ(s->heartbeat_period, TransportSettings{}.heartbeat_period);
+  EXPECT_TRUE(s->cyclone_config.starts_with("file:///"));
+  EXPECT_TRUE(s->cyclone_config.ends_with("/configs/cyclonedds/loopback.xml"));
+  EXPECT_TRUE(config->check_unknown_keys());
+
+  auto bad = Config::parse("[transport]\nmode = \"realtme\"\ntimeout_ms = 0\n", "bad.toml");
+  ASSERT_TRUE(bad);
+  const auto e = read_transport_settings(*bad->root().table("transport"));
+  ASSERT_FALSE(e);
+  EXPECT_NE(e.error().to_string().find("bad.toml:2:"), std::string::npos) << e.error().to_string();
+  EXPECT_NE(e.error().to_string().find("realtime"), std::string::npos) << e.error().to_string();
 }
 
 TEST(TransportQos, ProfilesFollowTheMode) {
@@ -327,6 +360,41 @@ TEST(TransportNodes, ControllerNeverPublishesNonFinite) {
   EXPECT_EQ(all[0].state_seq, 7u);
   EXPECT_EQ(all[0].seq, 0u);  // a refused command uses no seq
   EXPECT_EQ((*controller)->counters().commands_refused, 1u);
+}
+
+TEST(TransportNodes, RealtimeControllerRejectsStaleStates) {
+  TransportSettings s = isolated(13, Mode::realtime);
+  s.max_state_age = std::chrono::milliseconds(5);
+  std::vector<std::string> log;
+  auto controller = ControllerNode::create(
+      s, test_dims(), [&](LogLevel, std::string_view line) { log.emplace_back(line); });
+  ASSERT_TRUE(controller);
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  auto writer = Writer<RobotState>::create(*p, state_topic_name(s), state_qos(s));
+  ASSERT_TRUE(writer);
+  std::vector<RobotState> accepted;
+  // In one process Cyclone matches local endpoints at once, both ways.
+  ASSERT_TRUE(eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {}));
+  RobotState old = test_state(test_dims(), 0);
+  old.seq = 0;
+  const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
+  ASSERT_TRUE(writer->write_at(old, now - 100'000'000));  // written 100 ms ago
+  ASSERT_TRUE(eventually([&] { return (*controller)->counters().states_rejected == 1; },
+                         [&] { ASSERT_TRUE((*controller)->take_states(accepted)); }));
+  EXPECT_TRUE(accepted.empty());
+  ASSERT_FALSE(log.empty());
+  std::cerr << log.back() << "\n";
+  EXPECT_TRUE(log.back().starts_with("state seq 0 rejected: stale, 10")) << log.back();
+  EXPECT_TRUE(log.back().ends_with("ms old (limit 5.00 ms)")) << log.back();
+  RobotState fresh = test_state(test_dims(), 1);
+  fresh.seq = 1;
+  ASSERT_TRUE(writer->write(fresh));
+  ASSERT_TRUE(eventually([&] { return !accepted.empty(); },
+                         [&] { ASSERT_TRUE((*controller)->take_states(accepted)); }));
+  EXPECT_EQ(accepted.back().seq, 1u);
 }
 
 }  // namespace

@@ -145,6 +145,12 @@ Status Writer<Msg>::write(const Msg& msg) const {
 }
 
 template <class Msg>
+Status Writer<Msg>::write_at(const Msg& msg, std::int64_t source_timestamp_ns) const {
+  const typename Wire<Msg>::C sample = Wire<Msg>::to_wire(msg);
+  return check(dds_write_ts(writer_.handle(), &sample, source_timestamp_ns), "DDS write failed");
+}
+
+template <class Msg>
 Result<std::uint32_t> Writer<Msg>::matched_readers() const {
   dds_publication_matched_status_t st;
   if (auto ok = check(dds_get_publication_matched_status(writer_.handle(), &st),

@@ -30,6 +30,8 @@ class Writer {
   // Serialises `msg` as is (version, seq and all): the nodes stamp them; tests use this to send
   // malformed messages on purpose. Vectors are borrowed, not copied.
   [[nodiscard]] Status write(const Msg& msg) const;
+  // The same with an explicit source timestamp (CLOCK_REALTIME ns), e.g. to replay a log.
+  [[nodiscard]] Status write_at(const Msg& msg, std::int64_t source_timestamp_ns) const;
   [[nodiscard]] Result<std::uint32_t> matched_readers() const;
   [[nodiscard]] Result<std::uint32_t> offered_deadline_missed() const;  // total since creation
   [[nodiscard]] const Entity& entity() const { return writer_; }

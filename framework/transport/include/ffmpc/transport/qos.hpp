@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 
+#include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/transport/dds.hpp"
 
@@ -49,6 +50,12 @@ struct TransportSettings {
   // Period of the Heartbeat each node publishes.
   nanoseconds heartbeat_period = std::chrono::milliseconds(200);
 };
+
+// Reads the [transport] table: domain, mode, timeout_ms, cyclone_config (a file, relative to the
+// config's directory; becomes a file:// URI), liveliness_ms, state_deadline_ms,
+// command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix. Every key is optional (the
+// defaults above); errors carry the file position and key path.
+[[nodiscard]] Result<TransportSettings> read_transport_settings(const ConfigView& table);
 
 // Checks the values that make no sense (non-positive timeout or lease, negative deadlines).
 [[nodiscard]] Status validate(const TransportSettings& settings);

@@ -1,0 +1,56 @@
+#include <array>
+#include <string_view>
+
+#include "ffmpc/transport/qos.hpp"
+
+namespace ffmpc::transport {
+
+namespace {
+
+// A duration key in milliseconds (integers or floats) with a default.
+Result<nanoseconds> read_ms(const ConfigView& t, std::string_view key, nanoseconds fallback,
+                            const Bounds& bounds) {
+  auto ms = t.get_double(key, static_cast<double>(fallback.count()) / 1e6, bounds);
+  if (!ms) return std::unexpected(ms.error());
+  return nanoseconds(static_cast<std::int64_t>(*ms * 1e6));
+}
+
+}  // namespace
+
+Result<TransportSettings> read_transport_settings(const ConfigView& t) {
+  TransportSettings s;
+  auto domain = t.get_int("domain", s.domain, in(0, 230));
+  if (!domain) return std::unexpected(domain.error());
+  s.domain = static_cast<std::uint32_t>(*domain);
+  constexpr std::array<std::string_view, 2> modes{"lockstep", "realtime"};
+  auto mode = t.get_choice("mode", modes, std::string(to_string(s.mode)));
+  if (!mode) return std::unexpected(mode.error());
+  s.mode = *parse_mode(*mode);
+  if (t.has("cyclone_config")) {
+    auto path = t.get_existing_path("cyclone_config");
+    if (!path) return std::unexpected(path.error());
+    s.cyclone_config = "file://" + std::filesystem::absolute(*path).lexically_normal().string();
+  }
+  auto prefix = t.get_string("topic_prefix", s.topic_prefix);
+  if (!prefix) return std::unexpected(prefix.error());
+  if (prefix->empty()) return std::unexpected(t.error("topic_prefix", "must not be empty"));
+  s.topic_prefix = *prefix;
+  struct Duration {
+    std::string_view key;
+    nanoseconds* value;
+    Bounds bounds;
+  };
+  for (const Duration& d : {Duration{"timeout_ms", &s.command_timeout, positive()},
+                            Duration{"liveliness_ms", &s.liveliness_lease, positive()},
+                            Duration{"state_deadline_ms", &s.state_deadline, non_negative()},
+                            Duration{"command_deadline_ms", &s.command_deadline, non_negative()},
+                            Duration{"max_state_age_ms", &s.max_state_age, non_negative()},
+                            Duration{"heartbeat_ms", &s.heartbeat_period, positive()}}) {
+    auto v = read_ms(t, d.key, *d.value, d.bounds);
+    if (!v) return std::unexpected(v.error());
+    *d.value = *v;
+  }
+  return s;
+}
+
+}  // namespace ffmpc::transport
