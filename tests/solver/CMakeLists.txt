@@ -2,3 +2,6 @@ ffmpc_add_test(test_solver_sqp SOURCES test_sqp.cpp DEPS ffmpc::solver ffmpc_tes
 ffmpc_add_test(test_solver_sqp_allocations
   SOURCES test_sqp_allocations.cpp ../support/src/allocation_counter.cpp
   DEPS ffmpc::solver ffmpc_test_support)
+ffmpc_add_test(test_solver_iiwa_reach
+  SOURCES test_iiwa_reach.cpp ../support/src/allocation_counter.cpp
+  DEPS ffmpc::solver ffmpc_test_support)

@@ -58,7 +58,7 @@ SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)
   vplus_ = Eigen::VectorXd::Zero(ndx_);
   tmp_x_ = Eigen::VectorXd::Zero(ndx_);
   set_options(options_);
-  xs_[0] = problem.x0();
+  for (Eigen::VectorXd& x : xs_) x = problem.x0();
 }
 
 void SqpSolver::set_options(const SqpOptions& options) {
