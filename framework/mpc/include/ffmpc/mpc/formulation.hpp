@@ -1,0 +1,137 @@
+#pragma once
+// Formulation: one of the paper's MPC formulations (classical, torque_feedback, force_feedback, or
+// a user's), loaded as a plugin by name (`[controller] formulation = "..."`). It provides the
+// State and the running Dynamics of the OCP, maps a measurement to x0, gives the initial guess of
+// u, and maps a solution to the torque command sent to the robot.
+//
+// Per-node contact: the Dynamics is shared by every node; each node's ocp::ContactMode (active,
+// anchor) is set by the task Schedule. For soft contact (force_feedback), when a node's contact
+// becomes active the schedule sets its anchor to the current contact position
+// (contact_position(x0), the study's "reset anchor"); out of contact λ stays 0 and costs nothing.
+// For rigid contact (classical, torque_feedback) the anchor is p_anchor of the Baumgarte term.
+//
+// Config keys (unknown keys of these tables are errors; the factory reads its keys and leaves the
+// others of [controller] to the framework):
+//   [controller.contact]
+//     axes       = "z" | "xyz"   force components in LOCAL_WORLD_ALIGNED axes (default "z")
+//     baumgarte  = [K_p, K_d]    classical, torque_feedback: a_ref = -K_p (p - p_anchor) - K_d ṗ
+//                                (default [0, 10], the study's)
+//     model      = "linear"      force_feedback: the ContactModel by its registered name; the
+//                                model reads its own keys here (linear: stiffness, damping)
+//   [controller.actuation]
+//     cutoff_hz  = 50.0          torque_feedback: f_c of the low-pass actuation (eq. 9, 13)
+// A key of a table that the formulation does not use (e.g. `stiffness` for classical) is an error.
+//
+// Measurement convention: q̂, v̂, τ̂ as the plant measured them, and λ̂ the 3D force the
+// environment applies on the robot at the contact frame, in world axes (+z when pressing down on
+// a table). A formulation uses the components on its force axes.
+#include <functional>
+#include <memory>
+#include <span>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "ffmpc/core/config.hpp"
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/multibody/data.hpp"
+#include "ffmpc/multibody/model.hpp"
+#include "ffmpc/ocp/dynamics.hpp"
+#include "ffmpc/ocp/signals.hpp"
+#include "ffmpc/ocp/state.hpp"
+
+namespace ffmpc::plugin {
+class Registry;
+}
+
+namespace ffmpc::mpc {
+
+// What a formulation's factory gets besides its config table.
+struct FormulationContext {
+  std::shared_ptr<const multibody::Model> model;  // the robot (locked joints removed)
+  multibody::FrameId contact_frame;
+  double dt = 0.0;           // OCP node step Δt (s)
+  double mpc_rate_hz = 0.0;  // re-planning rate; torque_feedback's ε = (1 / rate) / Δt (eq. 15)
+  // To create a contact model by name (force_feedback); lives as long as the formulation.
+  std::reference_wrapper<const plugin::Registry> registry;
+};
+
+// One measurement of the robot, borrowed.
+struct Measurement {
+  Eigen::Ref<const Eigen::VectorXd> q;
+  Eigen::Ref<const Eigen::VectorXd> v;
+  Eigen::Ref<const Eigen::VectorXd> tau;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  // λ̂, world axes, on the robot
+};
+
+// Workspace of the non-hot-loop helpers (initial guess, command, contact position).
+struct FormulationData {
+  explicit FormulationData(const multibody::Model& model) : robot(model) {}
+  virtual ~FormulationData() = default;
+  FormulationData(const FormulationData&) = delete;
+  FormulationData& operator=(const FormulationData&) = delete;
+  multibody::Data robot;
+};
+
+class Formulation {
+ public:
+  static constexpr std::string_view plugin_kind = "formulation";
+  // `controller` is the config's [controller] table; the formulation reads its sub-tables
+  // [controller.contact] and [controller.actuation] (see the header comment).
+  using Factory = std::function<Result<std::unique_ptr<Formulation>>(
+      const FormulationContext& context, const ConfigView& controller)>;
+
+  Formulation(const FormulationContext& context, std::shared_ptr<const ocp::State> state,
+              std::shared_ptr<const ocp::Dynamics> dynamics);
+  virtual ~Formulation() = default;
+  Formulation(const Formulation&) = delete;
+  Formulation& operator=(const Formulation&) = delete;
+
+  [[nodiscard]] virtual std::string_view name() const = 0;
+  [[nodiscard]] const std::shared_ptr<const ocp::State>& state() const { return state_; }
+  // The running dynamics, shared by every node (terminal included).
+  [[nodiscard]] const std::shared_ptr<const ocp::Dynamics>& dynamics() const { return dynamics_; }
+  [[nodiscard]] int nx() const { return state_->nx(); }
+  [[nodiscard]] int nu() const { return dynamics_->nu(); }
+  [[nodiscard]] const ocp::ContactFrame& contact() const {
+    return dynamics_->signal_layout().contact;
+  }
+  [[nodiscard]] const multibody::Model& model() const { return *model_; }
+  [[nodiscard]] double dt() const { return dt_; }
+  [[nodiscard]] double mpc_rate_hz() const { return mpc_rate_hz_; }
+
+  [[nodiscard]] virtual std::unique_ptr<FormulationData> make_data() const;
+
+  // x0 from a measurement (size nx). `contact` is node 0's mode: out of contact a force state is 0.
+  virtual void measurement_to_state(FormulationData& data, const Measurement& measurement,
+                                    const ocp::ContactMode& contact,
+                                    Eigen::Ref<Eigen::VectorXd> x0) const = 0;
+  // Initial guess of u at x (size nu): the static torque τ_g(q, λ) = g(q) - Jᵀλ (eq. 25.3), with
+  // λ the force of x (force_feedback), or `force` (world axes, e.g. the reference) when in contact.
+  virtual void initial_control(FormulationData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const ocp::ContactMode& contact, const Eigen::Vector3d& force,
+                               Eigen::Ref<Eigen::VectorXd> u) const = 0;
+  // The torque command (size nv) from a solution xs (N + 1 states), us (N controls) and the
+  // measurement the solve started from: u₀* (classical, force_feedback) or
+  // τ̃ = τ̂ + ε(τ₁* - τ̂) (torque_feedback, eq. 15).
+  virtual void command(FormulationData& data, std::span<const Eigen::VectorXd> xs,
+                       std::span<const Eigen::VectorXd> us, const Measurement& measurement,
+                       Eigen::Ref<Eigen::VectorXd> tau) const = 0;
+
+  // Position of the contact frame's origin at x's q (world), e.g. the anchor at activation.
+  [[nodiscard]] Eigen::Vector3d contact_position(FormulationData& data,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& x) const;
+
+ private:
+  std::shared_ptr<const multibody::Model> model_;
+  double dt_;
+  double mpc_rate_hz_;
+  std::shared_ptr<const ocp::State> state_;
+  std::shared_ptr<const ocp::Dynamics> dynamics_;
+};
+
+// Parses [controller.contact] `axes` ("z" | "xyz", default "z") into the force axes of `frame`.
+[[nodiscard]] Result<ocp::ContactFrame> read_contact_axes(const ConfigView& contact,
+                                                          multibody::FrameId frame);
+
+}  // namespace ffmpc::mpc
