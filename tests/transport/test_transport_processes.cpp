@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -229,11 +231,18 @@ TEST(TransportProcesses, MalformedStatesAreRejectedWithALogLineAndNoCommand) {
 
 // The plant's loop at 1 kHz: publish, poll, torque.
 struct PlantLoop {
+  explicit PlantLoop(PlantNode& n) : node(n) {}
   PlantNode& node;
   RobotDims dims = test_dims();
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(test_dims().nu);
   long k = 0;
+  // Longest time between two polls: the watchdog can only fire at a poll.
+  std::chrono::steady_clock::duration max_gap{0};
+  std::optional<std::chrono::steady_clock::time_point> last_poll;
   void step() {
+    const auto now = std::chrono::steady_clock::now();
+    if (last_poll) max_gap = std::max(max_gap, now - *last_poll);
+    last_poll = now;
     RobotState state = test_state(dims, k++);
     ASSERT_TRUE(node.publish_state(state));
     ASSERT_TRUE(node.poll());
@@ -249,7 +258,7 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
   CapturedLog log;
   auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
   ASSERT_TRUE(plant);
-  PlantLoop loop{**plant};
+  PlantLoop loop(**plant);
   const std::string out = testing::temp_log_path("killed_controller");
   {
     auto controller = ChildProcess::spawn(peer_args("controller", s), out);
@@ -262,14 +271,19 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
     EXPECT_FALSE((*plant)->safe_mode());
     EXPECT_EQ(controller->stop(SIGKILL), -SIGKILL);
   }
+  loop.max_gap = {};
   ASSERT_TRUE(eventually([&] { return (*plant)->safe_mode(); }, [&] { loop.step(); }, 5s));
   EXPECT_TRUE(log.contains("watchdog: no fresh command for")) << "no watchdog log line";
-  // The watchdog fires on the first check past one timeout; a loaded machine may delay that
-  // check, hence the loose upper bound (the exact rule is tested on a fake clock).
+  // Within one timeout: the watchdog fires at the first poll past the timeout, so the silence it
+  // saw exceeds the timeout by at most the longest gap between two polls (the exact rule is
+  // tested on a fake clock in test_transport).
   const std::int64_t silence = *(*plant)->watchdog().last_silence_ns();
+  const auto gap = std::chrono::duration_cast<std::chrono::nanoseconds>(loop.max_gap).count();
   EXPECT_GT(silence, s.command_timeout.count());
-  EXPECT_LT(silence, 2 * s.command_timeout.count()) << silence / 1e6 << " ms";
-  std::cerr << "safe mode after " << silence / 1e6 << " ms without a command\n";
+  EXPECT_LE(silence, s.command_timeout.count() + gap)
+      << silence / 1e6 << " ms, longest poll gap " << gap / 1e6 << " ms";
+  std::cerr << "safe mode after " << silence / 1e6 << " ms without a command (timeout "
+            << s.command_timeout.count() / 1e6 << " ms, longest poll gap " << gap / 1e6 << " ms)\n";
   // Safe mode applies the safe torque.
   RobotState state = test_state(test_dims(), 3);
   Eigen::VectorXd tau(test_dims().nu);
