@@ -15,6 +15,7 @@
 #include "ffmpc/multibody/kinematics.hpp"
 #include "ffmpc/multibody/rnea.hpp"
 #include "ffmpc/multibody/urdf.hpp"
+#include "ffmpc/plant/imperfect_plant.hpp"
 #include "ffmpc/plugin/loader.hpp"
 #include "ffmpc/plugin/registry.hpp"
 
@@ -220,6 +221,56 @@ TEST(SimBullet, ResetRestoresTheStateAndReplaysBitForBit) {
   double max_force = 0.0;
   for (std::size_t i = 14; i < first.size(); i += 15) max_force = std::max(max_force, first[i]);
   EXPECT_GT(max_force, 1.0);
+}
+
+// The whole low level of the study (imperfections, PID) over Bullet, holding the robot up with
+// τ^d = g(q̂): the run is reproducible bit for bit for a seed, another seed differs, and the PID
+// keeps the applied torque near the desired one despite the bias.
+TEST(SimBullet, ImperfectRunReplaysForASeed) {
+  const auto setup = iiwa();
+  const Eigen::VectorXd q0 = study_q0();
+  plant::ImperfectionSettings settings;
+  settings.actuation.noise = plant::TorqueNoise{plant::reference_torque_noise()};
+  settings.ocp_delay = plant::OcpDelay{};
+  auto plant = plant::ImperfectPlant::create(make(setup, without_table()), settings);
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  const Model& model = *setup.model;
+  Data data(model);
+  double max_torque_error = 0.0;
+  const auto run = [&](std::uint64_t seed) {
+    max_torque_error = 0.0;
+    EXPECT_TRUE(plant->reset(q0, Eigen::VectorXd::Zero(6), seed));
+    std::vector<double> trace;
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::VectorXd tau_d =
+          multibody::compute_generalized_gravity(model, data, plant->measurement().q);
+      plant->step(tau_d);
+      if (k > 1000) {
+        max_torque_error = std::max(
+            max_torque_error, (plant->applied_torque() - plant->delayed_desired_torque()).norm());
+      }
+      for (double x : plant->true_state().q) trace.push_back(x);
+      for (double x : plant->measurement().q) trace.push_back(x);
+      for (double x : plant->applied_torque()) trace.push_back(x);
+    }
+    return trace;
+  };
+  const auto first = run(19);
+  const double error_19 = max_torque_error;
+  const auto other = run(71);
+  const auto second = run(19);
+  ASSERT_EQ(first.size(), second.size());
+  EXPECT_EQ(std::memcmp(first.data(), second.data(), first.size() * sizeof(double)), 0);
+  EXPECT_NE(first, other);
+  // Without the PID, the same run keeps the bias (b = 2 N·m on each joint) in τ̂ - τ^d.
+  settings.pid.reset();
+  plant = plant::ImperfectPlant::create(make(setup, without_table()), settings);
+  ASSERT_TRUE(plant);
+  run(19);
+  const double open_loop_error = max_torque_error;
+  std::printf("max |tau_hat - tau_d| over the last 0.5 s: PID %.3f N.m, open loop %.3f N.m\n",
+              error_19, open_loop_error);
+  EXPECT_LT(error_19, 0.5 * open_loop_error);
 }
 
 TEST(SimBullet, RefusesBadResets) {
