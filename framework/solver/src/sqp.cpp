@@ -51,6 +51,7 @@ SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)
   Qxx_ = Eigen::MatrixXd::Zero(ndx_, ndx_);
   Qux_ = Eigen::MatrixXd::Zero(nu_, ndx_);
   Quu_ = Eigen::MatrixXd::Zero(nu_, nu_);
+  gains_ = Eigen::MatrixXd::Zero(nu_, ndx_ + 1);
   FxTV_ = Eigen::MatrixXd::Zero(ndx_, ndx_);
   FuTV_ = Eigen::MatrixXd::Zero(nu_, ndx_);
   Qx_ = Eigen::VectorXd::Zero(ndx_);
@@ -128,27 +129,27 @@ bool SqpSolver::backward_pass() {
     Qx_.noalias() += Fx.transpose() * vplus_;
     Qu_ = d.Lz.tail(nu_);
     Qu_.noalias() += Fu.transpose() * vplus_;
-    FxTV_.noalias() = Fx.transpose() * V;
-    FuTV_.noalias() = Fu.transpose() * V;
+    FxTV_.noalias() = Fx.transpose().lazyProduct(V);
+    FuTV_.noalias() = Fu.transpose().lazyProduct(V);
     Qxx_ = d.Lzz.topLeftCorner(ndx_, ndx_);
-    Qxx_.noalias() += FxTV_ * Fx;
+    Qxx_.noalias() += FxTV_.lazyProduct(Fx);
     Qux_ = d.Lzz.bottomLeftCorner(nu_, ndx_);
-    Qux_.noalias() += FuTV_ * Fx;
+    Qux_.noalias() += FuTV_.lazyProduct(Fx);
     Quu_ = d.Lzz.bottomRightCorner(nu_, nu_);
-    Quu_.noalias() += FuTV_ * Fu;
+    Quu_.noalias() += FuTV_.lazyProduct(Fu);
     Quu_.diagonal().array() += mu_;
     llt_.compute(Quu_);
     if (llt_.info() != Eigen::Success) return false;
-    K_[i] = Qux_;
-    llt_.solveInPlace(K_[i]);
-    K_[i] *= -1.0;
-    k_[i] = Qu_;
-    llt_.solveInPlace(k_[i]);
-    k_[i] *= -1.0;
+    // One triangular solve for [Q_ux Q_u]: K = -Q_uu^-1 Q_ux, k = -Q_uu^-1 Q_u.
+    gains_.leftCols(ndx_) = Qux_;
+    gains_.col(ndx_) = Qu_;
+    llt_.solveInPlace(gains_);
+    K_[i] = -gains_.leftCols(ndx_);
+    k_[i] = -gains_.col(ndx_);
     Vx_[i] = Qx_;
     Vx_[i].noalias() += Qux_.transpose() * k_[i];
     Vxx_[i] = Qxx_;
-    Vxx_[i].noalias() += Qux_.transpose() * K_[i];
+    Vxx_[i].noalias() += Qux_.transpose().lazyProduct(K_[i]);
     // Symmetrise against round-off, then regularise the state direction as for Q_uu.
     Qxx_ = Vxx_[i].transpose();
     Vxx_[i] += Qxx_;

@@ -14,15 +14,26 @@
 // The weight c, the axes weights w, the on/off switch and the reference are per node: each node
 // (Action) holds its own Cost objects, which the task schedule changes between solves without
 // allocating (set_weight, set_reference with a vector of the same size, set_active).
+#include <functional>
 #include <memory>
 #include <string_view>
 
 #include <Eigen/Core>
 
+#include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/ocp/signals.hpp"
 
 namespace ffmpc::ocp {
+
+// What a cost factory may use besides its [[cost]] table: the robot model, the formulation's
+// signal layout, the end-effector frame ([robot] contact_frame) and the robot's q0.
+struct CostContext {
+  std::shared_ptr<const multibody::Model> model;
+  SignalLayout layout;
+  multibody::FrameId end_effector{};
+  Eigen::VectorXd q0;
+};
 
 class Cost;
 
@@ -47,8 +58,12 @@ struct CostData {
 
 class Cost {
  public:
-  // The plugin Registry's kind for cost terms.
+  // The plugin Registry's kind for cost terms and the factory type. A factory reads the
+  // term-specific keys of its [[cost]] table (the node-level keys type, weight,
+  // terminal_weight, axes_weights, node_gain are read by add_configured_cost).
   static constexpr std::string_view plugin_kind = "cost";
+  using Factory =
+      std::function<Result<std::unique_ptr<Cost>>(const ConfigView&, const CostContext&)>;
 
   // nr: residual size; reference_size: size of the reference vector (0 if it has none).
   Cost(int nr, int reference_size);

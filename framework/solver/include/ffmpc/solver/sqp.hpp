@@ -129,7 +129,7 @@ class SqpSolver {
   std::vector<Eigen::MatrixXd> Vxx_, K_;
   std::vector<Eigen::VectorXd> Vx_, k_;
   // Backward-pass workspaces.
-  Eigen::MatrixXd Qxx_, Qux_, Quu_, FxTV_, FuTV_;
+  Eigen::MatrixXd Qxx_, Qux_, Quu_, FxTV_, FuTV_, gains_;
   Eigen::VectorXd Qx_, Qu_, vplus_, tmp_x_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   std::vector<double> filter_cost_, filter_gap_;

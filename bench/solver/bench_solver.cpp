@@ -1,0 +1,103 @@
+// Time per SQP iteration, and per node per iteration, on the 7-DoF iiwa end-effector reach
+// (free space, dt = 10 ms) for several horizons, split into derivatives / backward pass / line
+// search from the solver's own report; with ABA derivatives and one node's calc + calc_diff
+// measured in the same run for scale. Each timed solve starts from the same iterate (two SQP
+// iterations into the cold solve) and takes exactly one iteration.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "ffmpc/multibody/aba_derivatives.hpp"
+#include "ffmpc/solver/sqp.hpp"
+#include "ffmpc_test/iiwa_reach.hpp"
+
+namespace {
+
+using namespace ffmpc;
+
+const std::shared_ptr<const multibody::Model>& iiwa() {
+  static const std::shared_ptr<const multibody::Model> model = test::load_iiwa();
+  return model;
+}
+
+void BM_SqpIteration(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  ocp::Problem problem = test::make_iiwa_reach(iiwa(), N, 0.01);
+  solver::SqpOptions options;
+  options.max_iterations = 2;
+  options.kkt_tolerance = 0.0;
+  solver::SqpSolver sqp(problem, options);
+  sqp.solve();
+  const std::vector<Eigen::VectorXd> xs = sqp.xs();
+  const std::vector<Eigen::VectorXd> us = sqp.us();
+  options.max_iterations = 1;
+  sqp.set_options(options);
+
+  double derivatives = 0.0, backward = 0.0, line_search = 0.0, total = 0.0, steps = 0.0;
+  for (auto _ : state) {
+    sqp.set_initial_guess(xs, us);
+    const solver::SolveReport& r = sqp.solve();
+    derivatives += r.time_derivatives;
+    backward += r.time_backward_pass;
+    line_search += r.time_line_search;
+    total += r.time_total;
+    steps += static_cast<double>(r.step_lengths.empty() ? 0.0 : r.step_lengths[0]);
+  }
+  const double n = static_cast<double>(state.iterations());
+  const double us_per = 1e6 / n;
+  state.counters["iter_us"] = total * us_per;
+  state.counters["node_iter_us"] = total * us_per / N;
+  state.counters["deriv_us"] = derivatives * us_per;
+  state.counters["backward_us"] = backward * us_per;
+  state.counters["linesearch_us"] = line_search * us_per;
+  state.counters["alpha"] = steps / n;
+}
+BENCHMARK(BM_SqpIteration)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Unit(benchmark::kMicrosecond);
+
+// One running node's Action calc + calc_diff (free dynamics, Euler, the reach's five costs).
+void BM_NodeCalcAndCalcDiff(benchmark::State& state) {
+  ocp::Problem problem = test::make_iiwa_reach(iiwa(), 1, 0.01);
+  const ocp::Action& action = problem.running(0);
+  auto data = action.make_data();
+  std::vector<Eigen::VectorXd> xs, us;
+  for (int i = 0; i < 64; ++i) {
+    xs.push_back(Eigen::VectorXd::Random(14));
+    us.push_back(20.0 * Eigen::VectorXd::Random(7));
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    action.calc(*data, xs[i], us[i]);
+    action.calc_diff(*data, xs[i], us[i]);
+    benchmark::DoNotOptimize(data->Lzz.data());
+    i = (i + 1) % xs.size();
+  }
+}
+BENCHMARK(BM_NodeCalcAndCalcDiff)->Unit(benchmark::kMicrosecond);
+
+void BM_AbaDerivatives(benchmark::State& state) {
+  const multibody::Model& model = *iiwa();
+  multibody::Data data(model);
+  std::vector<Eigen::VectorXd> qs, vs, taus;
+  for (int i = 0; i < 64; ++i) {
+    qs.push_back(Eigen::VectorXd::Random(7));
+    vs.push_back(Eigen::VectorXd::Random(7));
+    taus.push_back(20.0 * Eigen::VectorXd::Random(7));
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    multibody::compute_aba_derivatives(model, data, qs[i], vs[i], taus[i]);
+    benchmark::DoNotOptimize(data.ddq_dq.data());
+    i = (i + 1) % qs.size();
+  }
+}
+BENCHMARK(BM_AbaDerivatives)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

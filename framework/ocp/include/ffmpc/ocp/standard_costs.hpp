@@ -1,0 +1,40 @@
+#pragma once
+// The standard cost terms, registered in the plugin Registry under kind "cost" exactly as a
+// plugin's would, and the problem-building step that turns one [[cost]] table into a term on
+// every node.
+//
+//   type                    residual                              term-specific keys
+//   joint_configuration     q - q_bar              (eq. 25.1)     reference = [nv] (default q0)
+//   joint_velocity          v                      (eq. 25.2)
+//   torque_regularisation   tau - tau_g(q, lambda) (eq. 25.3)
+//   ee_translation          p(q) - p_bar(t)        (eq. 25.4)     reference = [3] (world),
+//                                                                 frame = "world" |
+//                                                                 "local_world_aligned" (same axes)
+//   ee_orientation          log3(R_bar^T R(q))                    reference_rpy = [3] (rad)
+//   ee_velocity             v_ee(q, v)             (eq. 25.5)     frame = "local_world_aligned"
+//                                                                 (default) | "world"
+//   contact_force           lambda - lambda_bar(t) (eq. 25.6)     reference = [nc]
+//   control_regularisation  w - tau_g(q, lambda)   (eq. 28)
+//   contact_force_rate      lambda_rate            (eq. 29)
+//
+// Node-level keys of every [[cost]] table (read by add_configured_cost):
+//   type (required), name (default: type; unique), weight (running nodes; required),
+//   terminal_weight (the terminal node; without it the term is not on the terminal node),
+//   axes_weights = [nr] (default ones), node_gain = { slope, cap }: the running weight at node k
+//   is weight * min(slope * k, cap).
+#include "ffmpc/core/config.hpp"
+#include "ffmpc/ocp/cost.hpp"
+#include "ffmpc/ocp/problem.hpp"
+#include "ffmpc/plugin/registry.hpp"
+
+namespace ffmpc::ocp {
+
+void register_standard_costs(plugin::Registry& registry);
+
+// Creates the term of one [[cost]] table with the registered factory of its `type` and adds a
+// copy to every running node (and to the terminal node when terminal_weight is given).
+[[nodiscard]] Status add_configured_cost(Problem& problem, const ConfigView& table,
+                                         const plugin::Registry& registry,
+                                         const CostContext& context);
+
+}  // namespace ffmpc::ocp
