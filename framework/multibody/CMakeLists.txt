@@ -20,3 +20,4 @@ ffmpc_add_module(multibody
     src/urdf.cpp
   DEPS ffmpc::core Eigen3::Eigen
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge tinyxml)
+target_sources(ffmpc_multibody PRIVATE src/contact_dynamics.cpp)

@@ -43,4 +43,22 @@ Result<ocp::ContactFrame> read_contact_axes(const ConfigView& contact, multibody
   return result;
 }
 
+Result<multibody::RigidContact> read_rigid_contact(const ConfigView& contact,
+                                                   multibody::FrameId frame) {
+  auto axes = read_contact_axes(contact, frame);
+  if (!axes) return std::unexpected(std::move(axes.error()));
+  auto gains = contact.get_doubles("baumgarte", {0.0, 10.0}, non_negative());
+  if (!gains) return std::unexpected(std::move(gains.error()));
+  if (gains->size() != 2) {
+    return std::unexpected(contact.error("baumgarte", "needs 2 values [K_p, K_d]"));
+  }
+  multibody::RigidContact rigid;
+  rigid.frame = frame;
+  rigid.naxes = axes->naxes;
+  rigid.axes = axes->axes;
+  rigid.kp = (*gains)[0];
+  rigid.kd = (*gains)[1];
+  return rigid;
+}
+
 }  // namespace ffmpc::mpc

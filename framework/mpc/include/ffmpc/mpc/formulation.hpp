@@ -34,6 +34,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/multibody/contact_dynamics.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/model.hpp"
 #include "ffmpc/ocp/dynamics.hpp"
@@ -133,5 +134,9 @@ class Formulation {
 // Parses [controller.contact] `axes` ("z" | "xyz", default "z") into the force axes of `frame`.
 [[nodiscard]] Result<ocp::ContactFrame> read_contact_axes(const ConfigView& contact,
                                                           multibody::FrameId frame);
+// The rigid contact of classical and torque_feedback from [controller.contact]: `axes` and
+// `baumgarte` = [K_p, K_d] (>= 0, default [0, 10]).
+[[nodiscard]] Result<multibody::RigidContact> read_rigid_contact(const ConfigView& contact,
+                                                                 multibody::FrameId frame);
 
 }  // namespace ffmpc::mpc

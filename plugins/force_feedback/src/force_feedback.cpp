@@ -1,0 +1,304 @@
+// Force-feedback MPC (section V): x = (q, v, λ), u = τ, λ the measured contact force (world axes
+// at the contact point). q̈ = ABA(q, v, τ, Jᵀλ) (eq. 20) and λ̇ from the configured ContactModel
+// (linear visco-elastic by default, eq. 18) evaluated at the contact kinematics
+// (Δp = p - p_c, ṗ, p̈ the classical acceleration at (q, v, q̈)). Derivatives eq. 22-23 (with the
+// errata: eq. 23a's last product is J ∂q̈/∂q, and λ fixed in world axes has its own q-derivative).
+// Semi-implicit Euler for (q, v), explicit Euler for λ (eq. 24). Command u₀*.
+// Out of contact: free dynamics, λ' = λ, λ̇ = 0 (measurement_to_state puts 0 in the force state).
+#include <memory>
+#include <span>
+#include <string_view>
+#include <utility>
+
+#include "ffmpc/mpc/contact_model.hpp"
+#include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/mpc/semi_implicit_euler.hpp"
+#include "ffmpc/multibody/aba.hpp"
+#include "ffmpc/multibody/aba_derivatives.hpp"
+#include "ffmpc/multibody/frames.hpp"
+#include "ffmpc/multibody/jacobian.hpp"
+#include "ffmpc/multibody/kinematics_derivatives.hpp"
+#include "ffmpc/multibody/static_torque.hpp"
+#include "ffmpc/plugin/abi.hpp"
+#include "ffmpc/plugin/registry.hpp"
+
+namespace ffmpc::formulations {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using ocp::Signal;
+using ocp::SignalShape;
+
+ocp::SignalLayout force_feedback_layout(int nq, int nv, int nc, const ocp::ContactFrame& contact) {
+  ocp::SignalLayout layout;
+  layout.ndx = nq + nv + nc;
+  layout.nu = nv;
+  layout[Signal::q] = SignalShape::selection(nq, 0);
+  layout[Signal::v] = SignalShape::selection(nv, nq);
+  layout[Signal::tau] = SignalShape::selection(nv, layout.ndx);
+  layout[Signal::lambda] = SignalShape::selection(nc, nq + nv);
+  layout[Signal::lambda_rate] = SignalShape::dense(nc, 0, layout.nz());
+  layout.contact = contact;
+  return layout;
+}
+
+struct ForceFeedbackData final : ocp::DynamicsData {
+  ForceFeedbackData(const ocp::Dynamics& dynamics, const multibody::Model& model,
+                    const mpc::ContactModel& contact_model)
+      : DynamicsData(dynamics), robot(model), contact(contact_model.make_data()) {
+    const auto nv = static_cast<Eigen::Index>(model.nv);
+    const Eigen::Index nc = contact_model.dim();
+    ddq_dx = MatrixXd::Zero(nv, dynamics.ndx());
+    J6 = MatrixXd::Zero(6, nv);
+    dvel_dq = MatrixXd::Zero(6, nv);
+    dvel_dv = MatrixXd::Zero(6, nv);
+    dacc_dq = MatrixXd::Zero(3, nv);
+    dacc_dv = MatrixXd::Zero(3, nv);
+    dacc_da = MatrixXd::Zero(3, nv);
+    dacc_total_dq = MatrixXd::Zero(3, nv);
+    dacc_total_dv = MatrixXd::Zero(3, nv);
+    Jddq_dlambda = MatrixXd::Zero(3, nc);
+    Jminv = MatrixXd::Zero(3, nv);
+    DaJ = MatrixXd::Zero(nc, nv);
+  }
+  multibody::Data robot;
+  std::unique_ptr<mpc::ContactModelData> contact;
+  multibody::ExternalForce force;
+  mpc::ContactKinematics kinematics;
+  MatrixXd ddq_dx;                        // [∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂λ]
+  MatrixXd J6;                            // contact frame Jacobian, LOCAL_WORLD_ALIGNED
+  MatrixXd dvel_dq, dvel_dv;              // frame velocity derivatives (6 x nv)
+  MatrixXd dacc_dq, dacc_dv, dacc_da;     // classical acceleration partials at fixed q̈ (3 x nv)
+  MatrixXd dacc_total_dq, dacc_total_dv;  // dp̈/dq, dp̈/dv including q̈'s dependence
+  MatrixXd Jddq_dlambda;                  // dp̈/dλ = J M⁻¹ Jᵀ (3 x nc)
+  MatrixXd Jminv;                         // dp̈/dτ = J M⁻¹ (3 x nv)
+  MatrixXd DaJ;                           // scratch
+};
+
+class ForceFeedbackDynamics final : public ocp::Dynamics {
+ public:
+  ForceFeedbackDynamics(std::shared_ptr<const multibody::Model> model,
+                        std::unique_ptr<mpc::ContactModel> contact_model, double dt)
+      : Dynamics(
+            std::make_shared<ocp::State>(ocp::StateLayout{
+                static_cast<int>(model->nq), static_cast<int>(model->nv), 0, contact_model->dim()}),
+            static_cast<int>(model->nv), dt,
+            force_feedback_layout(static_cast<int>(model->nq), static_cast<int>(model->nv),
+                                  contact_model->dim(), contact_model->contact())),
+        model_(std::move(model)),
+        contact_model_(std::move(contact_model)) {}
+
+  [[nodiscard]] const mpc::ContactModel& contact_model() const { return *contact_model_; }
+
+  [[nodiscard]] std::unique_ptr<ocp::DynamicsData> make_data() const override {
+    auto d = std::make_unique<ForceFeedbackData>(*this, *model_, *contact_model_);
+    d->force = {contact_model_->contact().frame, multibody::ReferenceFrame::local_world_aligned,
+                multibody::Force::Zero()};
+    d->signals.model = model_.get();
+    d->signals.kinematics = &d->robot;
+    return d;
+  }
+
+  void calc(ocp::DynamicsData& data, const ocp::ContactMode& mode,
+            const Eigen::Ref<const VectorXd>& x,
+            const Eigen::Ref<const VectorXd>& u) const override {
+    auto& d = static_cast<ForceFeedbackData&>(data);
+    const int nq = state().nq();
+    const int nv = state().nv();
+    const int nc = contact_model_->dim();
+    const auto q = x.head(nq);
+    const auto v = x.segment(nq, nv);
+    const auto lambda = x.tail(nc);
+    auto& rate = d.signals.value(Signal::lambda_rate);
+    if (mode.active) {
+      set_force(d, lambda);
+      const auto& ddq = multibody::aba(*model_, d.robot, q, v, u, d.force);  // eq. 20
+      contact_kinematics(d, q, v, ddq, mode.anchor);
+      contact_model_->calc(*d.contact, d.kinematics, lambda);
+      rate = d.contact->rate;
+      mpc::semi_implicit_euler(dt(), q, v, ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
+    } else {
+      const auto& ddq = multibody::aba(*model_, d.robot, q, v, u);
+      rate.setZero();
+      mpc::semi_implicit_euler(dt(), q, v, ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
+    }
+    d.xnext.tail(nc) = lambda + dt() * rate;  // eq. 24
+    d.signals.value(Signal::q) = q;
+    d.signals.value(Signal::v) = v;
+    d.signals.value(Signal::tau) = u;
+    d.signals.value(Signal::lambda) = lambda;
+  }
+
+  void calc_diff(ocp::DynamicsData& data, const ocp::ContactMode& mode,
+                 const Eigen::Ref<const VectorXd>& x,
+                 const Eigen::Ref<const VectorXd>& u) const override {
+    auto& d = static_cast<ForceFeedbackData&>(data);
+    const int nq = state().nq();
+    const int nv = state().nv();
+    const int nc = contact_model_->dim();
+    const auto q = x.head(nq);
+    const auto v = x.segment(nq, nv);
+    const auto lambda = x.tail(nc);
+    auto& drate = d.signals.jacobian(Signal::lambda_rate);
+    if (!mode.active) {
+      multibody::compute_aba_derivatives(*model_, d.robot, q, v, u);
+      d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
+      d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
+      d.ddq_dx.rightCols(nc).setZero();
+      mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
+      d.Fx.bottomRows(nc).setZero();
+      d.Fx.bottomRightCorner(nc, nc).setIdentity();
+      d.Fu.bottomRows(nc).setZero();
+      drate.setZero();
+      return;
+    }
+    set_force(d, lambda);
+    // ∂q̈/∂q, ∂q̈/∂v with λ fixed in world axes; ∂q̈/∂τ = M⁻¹; ∂q̈/∂λ = M⁻¹Jᵀ (eq. 22).
+    multibody::compute_aba_derivatives(*model_, d.robot, q, v, u, d.force);
+    d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
+    d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
+    const auto& axes = contact_model_->contact().axes;
+    for (int i = 0; i < nc; ++i) {
+      d.ddq_dx.col(nq + nv + i) = d.robot.ddq_dforce.col(axes[static_cast<std::size_t>(i)]);
+    }
+    mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
+    // Contact kinematics at (q, v, q̈): aba derivatives left oMi, ov, oa (at q̈) and J.
+    contact_kinematics(d, q, v, d.robot.ddq, mode.anchor);
+    contact_model_->calc_diff(*d.contact, d.kinematics, lambda);
+    const auto frame = contact_model_->contact().frame;
+    constexpr auto lwa = multibody::ReferenceFrame::local_world_aligned;
+    multibody::frame_jacobian(*model_, d.robot, frame, lwa, d.J6);
+    multibody::frame_velocity_derivatives(*model_, d.robot, frame, lwa, d.dvel_dq, d.dvel_dv);
+    multibody::frame_classical_acceleration_derivatives(*model_, d.robot, frame, lwa, d.dacc_dq,
+                                                        d.dacc_dv, d.dacc_da);
+    // Total derivatives of p̈ through q̈ (eq. 23, errata: ∂p̈/∂q̈ ∂q̈/∂q = J ∂q̈/∂q).
+    const auto J = d.J6.topRows(3);
+    d.dacc_total_dq = d.dacc_dq;
+    d.dacc_total_dq.noalias() += J * d.robot.ddq_dq;
+    d.dacc_total_dv = d.dacc_dv;
+    d.dacc_total_dv.noalias() += J * d.robot.ddq_dv;
+    d.Jminv.noalias() = J * d.robot.Minv;
+    d.Jddq_dlambda.noalias() = J * d.ddq_dx.rightCols(nc);
+    const auto& c = *d.contact;
+    auto drate_dq = drate.leftCols(nq);
+    auto drate_dv = drate.middleCols(nq, nv);
+    auto drate_dlambda = drate.middleCols(nq + nv, nc);
+    auto drate_du = drate.rightCols(nv);
+    // ∂Δp/∂q = J, ∂ṗ/∂q, ∂ṗ/∂v = J.
+    drate_dq.noalias() = c.drate_ddeflection * J;
+    drate_dq.noalias() += c.drate_dvelocity * d.dvel_dq.topRows(3);
+    drate_dq.noalias() += c.drate_dacceleration * d.dacc_total_dq;
+    drate_dv.noalias() = c.drate_dvelocity * J;
+    drate_dv.noalias() += c.drate_dacceleration * d.dacc_total_dv;
+    drate_dlambda = c.drate_dlambda;
+    drate_dlambda.noalias() += c.drate_dacceleration * d.Jddq_dlambda;
+    drate_du.noalias() = c.drate_dacceleration * d.Jminv;
+    // λ' = λ + Δt λ̇ (eq. 24).
+    d.Fx.bottomRows(nc) = dt() * drate.leftCols(nq + nv + nc);
+    d.Fx.bottomRightCorner(nc, nc).diagonal().array() += 1.0;
+    d.Fu.bottomRows(nc) = dt() * drate_du;
+  }
+
+ private:
+  void set_force(ForceFeedbackData& d, const Eigen::Ref<const VectorXd>& lambda) const {
+    d.force.wrench.setZero();
+    const auto& axes = contact_model_->contact().axes;
+    for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+      d.force.wrench[axes[static_cast<std::size_t>(i)]] = lambda[i];
+    }
+  }
+
+  // Δp, ṗ, p̈ (world-aligned) from the robot kinematics at (q, v, q̈).
+  void contact_kinematics(ForceFeedbackData& d, const Eigen::Ref<const VectorXd>& q,
+                          const Eigen::Ref<const VectorXd>& v,
+                          const Eigen::Ref<const VectorXd>& ddq,
+                          const Eigen::Vector3d& anchor) const {
+    const auto frame = contact_model_->contact().frame;
+    constexpr auto lwa = multibody::ReferenceFrame::local_world_aligned;
+    multibody::forward_kinematics(*model_, d.robot, q, v, ddq);
+    d.kinematics.deflection =
+        multibody::update_frame_placement(*model_, d.robot, frame).translation - anchor;
+    d.kinematics.velocity = multibody::frame_velocity(*model_, d.robot, frame, lwa).head<3>();
+    d.kinematics.acceleration =
+        multibody::frame_classical_acceleration(*model_, d.robot, frame, lwa);
+  }
+
+  std::shared_ptr<const multibody::Model> model_;
+  std::unique_ptr<mpc::ContactModel> contact_model_;
+};
+
+class ForceFeedback final : public mpc::Formulation {
+ public:
+  ForceFeedback(const mpc::FormulationContext& context,
+                std::shared_ptr<const ForceFeedbackDynamics> dyn)
+      : Formulation(context, dyn->state_ptr(), dyn) {}
+
+  [[nodiscard]] std::string_view name() const override { return "force_feedback"; }
+
+  void measurement_to_state(mpc::FormulationData& /*data*/, const mpc::Measurement& m,
+                            const ocp::ContactMode& contact,
+                            Eigen::Ref<VectorXd> x0) const override {
+    const int nq = state()->nq();
+    const int nv = state()->nv();
+    x0.head(nq) = m.q;
+    x0.segment(nq, nv) = m.v;
+    for (int i = 0; i < this->contact().naxes; ++i) {
+      const int a = this->contact().axes[static_cast<std::size_t>(i)];
+      x0[nq + nv + i] = contact.active ? m.force[a] : 0.0;
+    }
+  }
+
+  void initial_control(mpc::FormulationData& data, const Eigen::Ref<const VectorXd>& x,
+                       const ocp::ContactMode& contact, const Eigen::Vector3d& /*force*/,
+                       Eigen::Ref<VectorXd> u) const override {
+    const int nq = state()->nq();
+    const int nv = state()->nv();
+    multibody::ExternalForce f{this->contact().frame,
+                               multibody::ReferenceFrame::local_world_aligned,
+                               multibody::Force::Zero()};
+    if (contact.active) {
+      for (int i = 0; i < this->contact().naxes; ++i) {
+        f.wrench[this->contact().axes[static_cast<std::size_t>(i)]] = x[nq + nv + i];
+      }
+    }
+    u = multibody::static_torque(model(), data.robot, x.head(nq), f);
+  }
+
+  void command(mpc::FormulationData& /*data*/, std::span<const VectorXd> /*xs*/,
+               std::span<const VectorXd> us, const mpc::Measurement& /*measurement*/,
+               Eigen::Ref<VectorXd> tau) const override {
+    tau = us.front();
+  }
+};
+
+Result<std::unique_ptr<mpc::Formulation>> make_force_feedback(
+    const mpc::FormulationContext& context, const ConfigView& controller) {
+  auto contact = controller.table("contact");
+  if (!contact) return std::unexpected(std::move(contact.error()));
+  auto axes = mpc::read_contact_axes(*contact, context.contact_frame);
+  if (!axes) return std::unexpected(std::move(axes.error()));
+  auto model_name = contact->get_string("model", "linear");
+  if (!model_name) return std::unexpected(std::move(model_name.error()));
+  auto model = context.registry.get().create<mpc::ContactModel>(
+      *model_name, mpc::ContactModelContext{*axes}, *contact);
+  if (!model) return std::unexpected(contact->locate(std::move(model.error()), "model"));
+  if ((*model)->dim() != axes->naxes) {
+    return std::unexpected(
+        contact->error("model", "the contact model's dimension does not match `axes`"));
+  }
+  if (auto done = contact->finish(); !done) return std::unexpected(std::move(done.error()));
+  auto dynamics =
+      std::make_shared<const ForceFeedbackDynamics>(context.model, std::move(*model), context.dt);
+  return std::make_unique<ForceFeedback>(context, std::move(dynamics));
+}
+
+void register_factories(plugin::Registry& registry) {
+  registry.add<mpc::Formulation>("force_feedback", make_force_feedback);
+  registry.add<mpc::ContactModel>("linear", mpc::LinearContactModel::create);
+}
+
+}  // namespace
+}  // namespace ffmpc::formulations
+
+FFMPC_PLUGIN("1.0.0", ffmpc::formulations::register_factories)

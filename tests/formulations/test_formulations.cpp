@@ -1,0 +1,136 @@
+// The three formulations: derivatives against central finite differences (F_x, F_u, the dense
+// signal Jacobians) over formulation × contact dimension × contact on/off, and consistency checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <tuple>
+
+#include "ffmpc/ocp/dynamics.hpp"
+#include "fixture.hpp"
+
+namespace ffmpc::test {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using ocp::Signal;
+
+double rel_error(const MatrixXd& a, const MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+std::string controller_toml(const std::string& formulation, const std::string& axes,
+                            const std::string& extra_contact = "",
+                            const std::string& cutoff = "50.0") {
+  std::string t = "[controller]\n[controller.contact]\naxes = \"" + axes + "\"\n";
+  if (formulation == "force_feedback") {
+    t += extra_contact.empty() ? "model = \"linear\"\nstiffness = [1000.0]\ndamping = [100.0]\n"
+                               : extra_contact;
+  } else {
+    t += extra_contact.empty() ? "baumgarte = [5.0, 10.0]\n" : extra_contact;
+  }
+  if (formulation == "torque_feedback") t += "[controller.actuation]\ncutoff_hz = " + cutoff + "\n";
+  return t;
+}
+
+// A state near the study's posture, a control near gravity compensation, an anchor below the
+// contact point (so Δp and the Baumgarte term are not zero).
+struct Point {
+  VectorXd x, u;
+  ocp::ContactMode mode;
+};
+
+Point random_point(const mpc::Formulation& f, bool active, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const auto& s = *f.state();
+  const int nq = s.nq(), nv = s.nv();
+  Point p;
+  p.x = VectorXd::Zero(s.nx());
+  p.u = VectorXd::Zero(f.nu());
+  for (int i = 0; i < nq; ++i) p.x[i] = study_q0()[i] + 0.1 * n(rng);
+  for (int i = 0; i < nv; ++i) p.x[nq + i] = 0.5 * n(rng);
+  auto data = f.make_data();
+  f.initial_control(*data, p.x, ocp::ContactMode{true, {}}, Eigen::Vector3d(3.0, -2.0, 50.0), p.u);
+  for (int i = 0; i < f.nu(); ++i) p.u[i] += 2.0 * n(rng);
+  if (s.layout().ntau > 0) {
+    for (int i = 0; i < nv; ++i) p.x[s.tau_offset() + i] = p.u[i] + 3.0 * n(rng);
+  }
+  if (s.layout().nlambda > 0) {
+    for (int i = 0; i < s.layout().nlambda; ++i) p.x[s.lambda_offset() + i] = 20.0 + 10.0 * n(rng);
+  }
+  p.mode.active = active;
+  p.mode.anchor = f.contact_position(*data, p.x) + Eigen::Vector3d(0.002, -0.001, -0.003);
+  return p;
+}
+
+using Case = std::tuple<std::string, std::string, bool>;  // formulation, axes, contact active
+
+class FormulationDerivatives : public ::testing::TestWithParam<Case> {};
+
+TEST_P(FormulationDerivatives, MatchCentralFiniteDifferences) {
+  const auto& [name, axes, active] = GetParam();
+  auto f = make_formulation(name, controller_toml(name, axes));
+  ASSERT_TRUE(f.has_value()) << f.error().to_string();
+  const ocp::Dynamics& dyn = *(*f)->dynamics();
+  EXPECT_EQ(dyn.signal_layout().contact.naxes, axes == "z" ? 1 : 3);
+  const Point p = random_point(**f, active, 7);
+  auto d = dyn.make_data();
+  dyn.calc(*d, p.mode, p.x, p.u);
+  dyn.calc_diff(*d, p.mode, p.x, p.u);
+  const int ndx = dyn.ndx(), nu = dyn.nu();
+  // Dense signals: λʳ (classical, torque_feedback), λ̇ (force_feedback).
+  const Signal dense = name == "force_feedback" ? Signal::lambda_rate : Signal::lambda;
+  ASSERT_EQ(dyn.signal_layout()[dense].structure, ocp::SignalStructure::dense);
+  const int ns = dyn.signal_layout()[dense].dim;
+  MatrixXd Fx(ndx, ndx), Fu(ndx, nu), Ds(ns, ndx + nu);
+  auto dp = dyn.make_data();
+  auto dm = dyn.make_data();
+  const double h = 1e-6;
+  for (int j = 0; j < ndx + nu; ++j) {
+    VectorXd xp = p.x, xm = p.x, up = p.u, um = p.u;
+    if (j < ndx) {
+      xp[j] += h;
+      xm[j] -= h;
+    } else {
+      up[j - ndx] += h;
+      um[j - ndx] -= h;
+    }
+    dyn.calc(*dp, p.mode, xp, up);
+    dyn.calc(*dm, p.mode, xm, um);
+    const VectorXd dx = (dp->xnext - dm->xnext) / (2 * h);
+    if (j < ndx) {
+      Fx.col(j) = dx;
+    } else {
+      Fu.col(j - ndx) = dx;
+    }
+    Ds.col(j) = (dp->signals.value(dense) - dm->signals.value(dense)) / (2 * h);
+  }
+  EXPECT_LT(rel_error(d->Fx, Fx), 1e-6) << "Fx\n" << d->Fx - Fx;
+  EXPECT_LT(rel_error(d->Fu, Fu), 1e-6) << "Fu\n" << d->Fu - Fu;
+  EXPECT_LT(rel_error(d->signals.jacobian(dense), Ds), 1e-6) << to_string(dense) << "\n"
+                                                             << d->signals.jacobian(dense) - Ds;
+  if (active) {
+    EXPECT_GT(Ds.cwiseAbs().maxCoeff(), 1e-3);  // the signal does depend on (x, u)
+  } else {
+    EXPECT_EQ(d->signals.value(dense).cwiseAbs().maxCoeff(), 0.0);
+  }
+  // The torque_feedback force depends on x only (eq. 10b).
+  if (name == "torque_feedback") {
+    EXPECT_EQ(Ds.rightCols(nu).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllCases, FormulationDerivatives,
+                         ::testing::Combine(::testing::Values("classical", "torque_feedback",
+                                                              "force_feedback"),
+                                            ::testing::Values("z", "xyz"), ::testing::Bool()),
+                         [](const auto& info) {
+                           return std::get<0>(info.param) + "_" + std::get<1>(info.param) +
+                                  (std::get<2>(info.param) ? "_contact" : "_free");
+                         });
+
+}  // namespace
+}  // namespace ffmpc::test
