@@ -55,6 +55,13 @@ BulletPlantSettings without_table() {
   return s;
 }
 
+// The contact frame's position at q.
+Eigen::Vector3d contact_position(const plant::PlantSetup& setup, const Eigen::VectorXd& q) {
+  Data data(*setup.model);
+  multibody::forward_kinematics(*setup.model, data, q);
+  return multibody::update_frame_placement(*setup.model, data, setup.contact_frame).translation;
+}
+
 TEST(SimBullet, FreeFallMatchesOurAba) {
   const auto setup = iiwa();
   BulletPlantSettings settings = without_table();
@@ -82,6 +89,9 @@ TEST(SimBullet, FreeFallMatchesOurAba) {
   EXPECT_GT(max_v, 1e-2);
   EXPECT_LT(max_dv, 1e-6 * std::max(1.0, max_v)) << "max |v_bullet - v_aba| = " << max_dv;
   EXPECT_LT((plant->state().q - q).cwiseAbs().maxCoeff(), 1e-8);
+  // Bullet's contact-frame position is our forward kinematics at Bullet's q.
+  EXPECT_LT((plant->state().contact_position - contact_position(setup, plant->state().q)).norm(),
+            1e-12);
   std::printf("free fall: max |v| %.3e, max |v_bullet - v_aba| %.3e, max |q_bullet - q_aba| %.3e\n",
               max_v, max_dv, (plant->state().q - q).cwiseAbs().maxCoeff());
 }
@@ -129,13 +139,6 @@ Eigen::Vector3d press(BulletPlant& plant, const plant::PlantSetup& setup,
     if (k >= steps - averaged) mean += plant.state().contact_force / averaged;
   }
   return mean;
-}
-
-// The contact frame's position at q.
-Eigen::Vector3d contact_position(const plant::PlantSetup& setup, const Eigen::VectorXd& q) {
-  Data data(*setup.model);
-  multibody::forward_kinematics(*setup.model, data, q);
-  return multibody::update_frame_placement(*setup.model, data, setup.contact_frame).translation;
 }
 
 TEST(SimBullet, PressingGivesTheForceBackWithItsFrictionPart) {
