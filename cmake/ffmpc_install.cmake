@@ -1,7 +1,11 @@
+# `cmake --install` puts the libraries, public headers, plugins (lib/ffmpc/plugins), the ffmpc
+# binary and this CMake package; an out-of-tree plugin then does find_package(ffmpc) and
+# ffmpc_add_plugin() (examples/hello_plugin).
 include(CMakePackageConfigHelpers)
 install(EXPORT ffmpcTargets NAMESPACE ffmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ffmpc)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/ffmpcConfig.cmake.in
-  ${CMAKE_BINARY_DIR}/ffmpcConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ffmpc)
+  ${CMAKE_BINARY_DIR}/ffmpcConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ffmpc
+  PATH_VARS FFMPC_INSTALL_PLUGINDIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/ffmpcConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/ffmpcConfig.cmake ${CMAKE_BINARY_DIR}/ffmpcConfigVersion.cmake

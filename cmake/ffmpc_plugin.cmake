@@ -21,7 +21,12 @@ function(ffmpc_add_plugin name)
   elseif(DEFINED FFMPC_PLUGIN_OUTPUT_DIRECTORY)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FFMPC_PLUGIN_OUTPUT_DIRECTORY})
   endif()
-  if(PROJECT_NAME STREQUAL "ffmpc" AND DEFINED FFMPC_INSTALL_PLUGINDIR AND NOT A_NO_INSTALL)
-    install(TARGETS ${target} LIBRARY DESTINATION ${FFMPC_INSTALL_PLUGINDIR})
+  if(NOT A_NO_INSTALL)
+    # In tree and out of tree alike, plugins install to <prefix>/lib/ffmpc/plugins, where an
+    # ffmpc installed in the same prefix finds them (elsewhere: add the folder to
+    # FFMPC_PLUGIN_PATH). They find the framework libraries two folders up.
+    include(GNUInstallDirs)
+    set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+    install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/ffmpc/plugins)
   endif()
 endfunction()

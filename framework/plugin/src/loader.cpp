@@ -23,9 +23,11 @@ std::filesystem::path executable_dir() {
   return ec ? std::filesystem::path{} : exe.parent_path();
 }
 
-bool is_within(const std::filesystem::path& inner, const std::filesystem::path& outer) {
-  const auto rel = inner.lexically_normal().lexically_relative(outer.lexically_normal());
-  return !rel.empty() && *rel.begin() != "..";
+// True for the build tree's own programs: they live in its bin/ or bench/ folder.
+bool is_build_tree_program(const std::filesystem::path& exe_dir) {
+  const std::filesystem::path root = FFMPC_BUILD_ROOT;
+  const auto dir = exe_dir.lexically_normal();
+  return dir == (root / "bin").lexically_normal() || dir == (root / "bench").lexically_normal();
 }
 
 Error plugin_error(const std::filesystem::path& file, std::string message) {
@@ -40,8 +42,7 @@ std::vector<SearchDirectory> default_search_path() {
   const std::filesystem::path exe_dir = executable_dir();
   // The build tree's folder serves only programs of that build tree, so that an installed ffmpc
   // never picks up plugins from the build it was installed from.
-  const std::filesystem::path build_root = FFMPC_BUILD_ROOT;
-  if (!exe_dir.empty() && is_within(exe_dir, build_root) &&
+  if (!exe_dir.empty() && is_build_tree_program(exe_dir) &&
       std::filesystem::is_directory(FFMPC_BUILD_PLUGIN_DIR, ec)) {
     out.push_back({FFMPC_BUILD_PLUGIN_DIR, "build tree"});
   }
@@ -70,9 +71,15 @@ Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root) 
   auto paths = table.get_strings("paths", {});
   if (!paths) return std::unexpected(std::move(paths.error()));
   for (const std::string& p : *paths) {
+    // Like every relative path of a config: beside the config file, else in the working folder.
     std::filesystem::path dir(p);
-    if (dir.is_relative()) dir = (table.directory() / dir).lexically_normal();
     std::error_code ec;
+    if (dir.is_relative()) {
+      const auto beside = (table.directory() / dir).lexically_normal();
+      if (std::filesystem::is_directory(beside, ec) || !std::filesystem::is_directory(dir, ec)) {
+        dir = beside;
+      }
+    }
     if (!std::filesystem::is_directory(dir, ec)) {
       return std::unexpected(table.error(
           "paths", fmt::format("names a folder that does not exist: '{}'", dir.string()),

@@ -23,10 +23,10 @@ struct SearchDirectory {
   std::string origin;  // "build tree", "install", "FFMPC_PLUGIN_PATH", "configs/x.toml [plugins]"
 };
 
-// Build tree, install and FFMPC_PLUGIN_PATH folders (missing folders are skipped).
+// Build tree and install folders (when they exist), then the FFMPC_PLUGIN_PATH folders.
 [[nodiscard]] std::vector<SearchDirectory> default_search_path();
-// `[plugins] paths = [...]` of a config (relative to the config's folder); reads the whole
-// [plugins] table, so its unknown keys are reported.
+// `[plugins] paths = [...]` of a config (relative: beside the config, else in the working
+// folder); each must exist. Reads the whole [plugins] table, so its unknown keys are reported.
 [[nodiscard]] Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root);
 
 struct ProvidedEntry {

@@ -1,0 +1,103 @@
+#pragma once
+// The `ffmpc` command is assembled from self-registering pieces, so that each subcommand lives in
+// its own file and nobody edits a shared list:
+//
+//   // apps/ffmpc/run.cpp
+//   namespace {
+//   void add_run_command(CLI::App& app, ffmpc::app::Context& ctx) {
+//     auto* cmd = app.add_subcommand("run", "Run one closed-loop experiment");
+//     auto opts = std::make_shared<RunOptions>();
+//     ffmpc::app::add_config_argument(*cmd, opts->config);
+//     ffmpc::app::add_set_option(*cmd, opts->overrides);
+//     ffmpc::app::add_out_option(*cmd, opts->out);
+//     cmd->callback([&ctx, opts] { ctx.exit_code = run(*opts, ctx); });
+//   }
+//   const ffmpc::app::CommandRegistration registration{30, add_run_command};
+//   }  // namespace
+//
+// Likewise a ValidatorRegistration adds a check of config sections to `ffmpc check` (and to every
+// command that calls open_checked_session), and a BuiltinsRegistration adds built-in factories
+// (e.g. the standard cost terms) to every session's Registry.
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ffmpc/core/config.hpp"
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/plugin/loader.hpp"
+#include "ffmpc/plugin/registry.hpp"
+
+namespace ffmpc::app {
+
+// Shared by the subcommands of one invocation.
+struct Context {
+  int exit_code = 0;  // set by the subcommand that ran: 0 ok, 1 runtime failure, 2 bad input
+};
+
+using AddCommand = void (*)(CLI::App& app, Context& ctx);
+// Subcommands appear in `ffmpc --help` by increasing `order` (plugins 10, check 20, run 30,
+// study 40, inspect 50, plot 60).
+struct CommandRegistration {
+  CommandRegistration(int order, AddCommand add);
+};
+
+// Validates the config sections it owns: reads them (which marks their keys as read) and returns
+// the first error. The best validator is the code that later builds the real objects, called
+// without running anything.
+struct ConfigValidator {
+  std::string name;                   // for messages: "controller"
+  std::vector<std::string> sections;  // top-level keys it reads: {"controller", "cost", "task"}
+  std::function<Status(const ConfigView& root, const plugin::Registry& registry)> check;
+};
+struct ValidatorRegistration {
+  explicit ValidatorRegistration(ConfigValidator validator);
+};
+
+// Adds built-in factories to a Registry (before any plugin is loaded, so built-ins come first).
+using RegisterBuiltins = void (*)(plugin::Registry& registry);
+struct BuiltinsRegistration {
+  explicit BuiltinsRegistration(RegisterBuiltins add);
+};
+
+// The top-level sections of the config schema (docs/architecture.md, "Config").
+[[nodiscard]] std::span<const std::string_view> config_sections();
+
+// --- Helpers for subcommands ------------------------------------------------------------------
+
+// Positional CONFIG argument (must be an existing file: else exit code 2).
+void add_config_argument(CLI::App& cmd, std::string& config);
+// Repeatable `--set key.path=value`.
+void add_set_option(CLI::App& cmd, std::vector<std::string>& overrides);
+// `--out DIR`; see output_directory().
+void add_out_option(CLI::App& cmd, std::string& out);
+// `out` when given, else `runs/<config name>-<UTC time>/`, e.g. runs/polishing-20261214T040501Z.
+[[nodiscard]] std::filesystem::path output_directory(const std::string& out,
+                                                     const std::filesystem::path& config);
+
+struct Session {
+  Config config;
+  plugin::Registry registry;
+  std::vector<plugin::SearchDirectory> search_path;
+  std::vector<plugin::PluginInfo> plugins;
+};
+
+// Loads the config, applies the overrides, registers the built-ins and loads the plugins of the
+// default search path and of `[plugins] paths`. Any failure is refused (input errors exit 2).
+[[nodiscard]] Result<Session> open_session(const std::filesystem::path& config,
+                                           std::span<const std::string> overrides);
+// Runs every registered validator, then reports keys nobody read. Returns every error found.
+[[nodiscard]] std::vector<Error> validate(const Session& session);
+// open_session() + validate(): what a command that runs something calls first. Prints the errors
+// and returns their exit code, or the session.
+[[nodiscard]] std::expected<Session, int> open_checked_session(
+    const std::filesystem::path& config, std::span<const std::string> overrides);
+
+// Prints `error` to stderr; returns its exit code.
+int report(const Error& error);
+
+}  // namespace ffmpc::app

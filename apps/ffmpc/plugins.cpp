@@ -1,0 +1,121 @@
+// `ffmpc plugins`: what the plugin search path holds and what each plugin provides.
+#include <fmt/format.h>
+
+#include <cstdio>
+
+#include "commands.hpp"
+#include "registrations.hpp"
+
+namespace ffmpc::app {
+namespace {
+
+struct PluginsOptions {
+  bool json = false;
+};
+
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += fmt::format("\\u{:04x}", static_cast<int>(c));
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string to_json(const std::vector<plugin::PluginInfo>& plugins) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < plugins.size(); ++i) {
+    const plugin::PluginInfo& p = plugins[i];
+    std::string provides;
+    for (const plugin::ProvidedEntry& e : p.provides) {
+      provides += fmt::format("{}{{\"kind\": {}, \"name\": {}}}", provides.empty() ? "" : ", ",
+                              json_string(e.kind), json_string(e.name));
+    }
+    out += fmt::format(
+        "{}\n  {{\"name\": {}, \"file\": {}, \"version\": {}, \"abi\": {}, \"shadowed\": {}, "
+        "\"provides\": [{}]",
+        i == 0 ? "" : ",", json_string(p.name), json_string(p.file.string()),
+        p.version.empty() ? "null" : json_string(p.version),
+        p.abi == 0 ? "null" : std::to_string(p.abi), p.shadowed ? "true" : "false", provides);
+    if (p.error) out += fmt::format(", \"error\": {}", json_string(p.error->to_string()));
+    out += "}";
+  }
+  return out + (plugins.empty() ? "]\n" : "\n]\n");
+}
+
+std::string provides_text(const std::vector<plugin::ProvidedEntry>& entries) {
+  std::string out;
+  for (const plugin::ProvidedEntry& e : entries) {
+    out += fmt::format("    {} {}\n", e.kind, e.name);
+  }
+  return out;
+}
+
+std::string to_text(const plugin::Registry& registry,
+                    const std::vector<plugin::SearchDirectory>& path,
+                    const std::vector<plugin::PluginInfo>& plugins) {
+  std::string out = "plugin search path:\n";
+  if (path.empty()) out += "  (empty)\n";
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    out += fmt::format("  {}. {} ({})\n", i + 1, path[i].path.string(), path[i].origin);
+  }
+  std::vector<plugin::ProvidedEntry> builtins;
+  for (const plugin::RegistryEntry& e : registry.entries()) {
+    if (e.source.file.empty()) builtins.push_back({e.kind, e.name});
+  }
+  if (!builtins.empty()) out += "\nbuilt into ffmpc:\n" + provides_text(builtins);
+  out += "\nplugins:\n";
+  if (plugins.empty()) out += "  (none found)\n";
+  for (const plugin::PluginInfo& p : plugins) {
+    if (p.shadowed) {
+      out += fmt::format("  {} (shadowed by the first '{}' above, not loaded)\n    file: {}\n",
+                         p.name, p.name, p.file.string());
+    } else if (p.error) {
+      out += fmt::format("  {} (failed to load)\n    file: {}\n    {}\n", p.name, p.file.string(),
+                         p.error->to_string());
+    } else {
+      out += fmt::format("  {} {} (abi {})\n    file: {}\n", p.name, p.version, p.abi,
+                         p.file.string());
+      out += p.provides.empty() ? "    (provides nothing)\n" : provides_text(p.provides);
+    }
+  }
+  return out;
+}
+
+int run_plugins(const PluginsOptions& options) {
+  plugin::Registry registry;
+  for (RegisterBuiltins add : registered_builtins()) add(registry);
+  if (auto errors = registry.take_errors(); !errors.empty()) return report(errors.front());
+  const std::vector<plugin::SearchDirectory> path = plugin::default_search_path();
+  const std::vector<plugin::PluginInfo> plugins = plugin::load_plugins(path, registry);
+  const std::string text = options.json ? to_json(plugins) : to_text(registry, path, plugins);
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  // A plugin that fails to load is listed, and the command says so.
+  if (auto s = plugin::first_error(plugins); !s) return s.error().exit_code();
+  return 0;
+}
+
+void add_plugins_command(CLI::App& app, Context& ctx) {
+  auto options = std::make_shared<PluginsOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "plugins", "List the plugins found on the search path and what each provides");
+  cmd->add_flag("--json", options->json,
+                "Print a JSON array of {name, file, version, abi, shadowed, provides: [{kind, "
+                "name}]}");
+  cmd->callback([&ctx, options] { ctx.exit_code = run_plugins(*options); });
+}
+
+const CommandRegistration registration{10, add_plugins_command};
+
+}  // namespace
+}  // namespace ffmpc::app

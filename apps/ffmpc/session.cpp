@@ -1,0 +1,138 @@
+// Shared machinery of the subcommands: self-registration lists, common options, sessions.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+
+#include "commands.hpp"
+#include "ffmpc/core/log.hpp"
+#include "registrations.hpp"
+
+namespace ffmpc::app {
+
+// Function-local statics: registrations run during static initialisation, in any file order.
+std::vector<std::pair<int, AddCommand>>& registered_commands() {
+  static std::vector<std::pair<int, AddCommand>> commands;
+  return commands;
+}
+std::vector<ConfigValidator>& registered_validators() {
+  static std::vector<ConfigValidator> validators;
+  return validators;
+}
+std::vector<RegisterBuiltins>& registered_builtins() {
+  static std::vector<RegisterBuiltins> builtins;
+  return builtins;
+}
+
+CommandRegistration::CommandRegistration(int order, AddCommand add) {
+  registered_commands().emplace_back(order, add);
+}
+ValidatorRegistration::ValidatorRegistration(ConfigValidator validator) {
+  registered_validators().push_back(std::move(validator));
+}
+BuiltinsRegistration::BuiltinsRegistration(RegisterBuiltins add) {
+  registered_builtins().push_back(add);
+}
+
+std::span<const std::string_view> config_sections() {
+  static constexpr std::array<std::string_view, 8> sections{
+      "plugins", "robot", "controller", "cost", "task", "plant", "study", "transport"};
+  return sections;
+}
+
+void add_config_argument(CLI::App& cmd, std::string& config) {
+  cmd.add_option("CONFIG", config, "Experiment config (TOML), e.g. configs/polishing.toml")
+      ->required()
+      ->check(CLI::ExistingFile);
+}
+
+void add_set_option(CLI::App& cmd, std::vector<std::string>& overrides) {
+  cmd.add_option("--set", overrides,
+                 "Override a config value: --set controller.horizon=10, --set 'study.seeds=[1,2]' "
+                 "(TOML values; repeatable). Keys nothing reads are refused.")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+}
+
+void add_out_option(CLI::App& cmd, std::string& out) {
+  cmd.add_option("--out", out, "Result folder (default: runs/<config name>-<UTC time>/)")
+      ->type_name("DIR");
+}
+
+std::filesystem::path output_directory(const std::string& out,
+                                       const std::filesystem::path& config) {
+  if (!out.empty()) return out;
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::array<char, 32> stamp{};
+  std::strftime(stamp.data(), stamp.size(), "%Y%m%dT%H%M%SZ", &utc);
+  return std::filesystem::path("runs") / (config.stem().string() + "-" + stamp.data());
+}
+
+int report(const Error& error) {
+  const std::string text = error.to_string() + "\n";
+  std::fwrite(text.data(), 1, text.size(), stderr);
+  return error.exit_code();
+}
+
+Result<Session> open_session(const std::filesystem::path& config,
+                             std::span<const std::string> overrides) {
+  auto loaded = Config::load(config);
+  if (!loaded) return std::unexpected(std::move(loaded.error()));
+  if (auto s = loaded->apply_overrides(overrides); !s) return std::unexpected(std::move(s.error()));
+  Session session{std::move(*loaded), {}, plugin::default_search_path(), {}};
+  for (RegisterBuiltins add : registered_builtins()) add(session.registry);
+  if (auto errors = session.registry.take_errors(); !errors.empty()) {
+    return std::unexpected(std::move(errors.front()));
+  }
+  auto extra = plugin::config_search_path(session.config.root());
+  if (!extra) return std::unexpected(std::move(extra.error()));
+  session.search_path.insert(session.search_path.end(), extra->begin(), extra->end());
+  session.plugins = plugin::load_plugins(session.search_path, session.registry);
+  if (auto s = plugin::first_error(session.plugins); !s) {
+    return std::unexpected(std::move(s.error()).note("while loading the plugins"));
+  }
+  return session;
+}
+
+std::vector<Error> validate(const Session& session) {
+  const ConfigView root = session.config.root();
+  std::vector<Error> errors;
+  std::vector<std::string> covered{"plugins"};  // read by open_session
+  for (const ConfigValidator& v : registered_validators()) {
+    covered.insert(covered.end(), v.sections.begin(), v.sections.end());
+    if (auto s = v.check(root, session.registry); !s) {
+      errors.push_back(std::move(s.error()).note(fmt::format("while checking {}", v.name)));
+    }
+  }
+  // Unread keys are only meaningful once every validator has read its sections to the end.
+  if (!errors.empty()) return errors;
+  for (std::string_view section : config_sections()) {
+    const bool checked = std::find(covered.begin(), covered.end(), section) != covered.end();
+    if (!checked && root.has(section)) {
+      log_warning("{}: [{}] is not checked: no validator for it is registered yet",
+                  session.config.file().string(), section);
+    }
+    root.ignore(section);
+  }
+  return session.config.unknown_keys();
+}
+
+std::expected<Session, int> open_checked_session(const std::filesystem::path& config,
+                                                 std::span<const std::string> overrides) {
+  auto session = open_session(config, overrides);
+  if (!session) return std::unexpected(report(session.error()));
+  const std::vector<Error> errors = validate(*session);
+  if (!errors.empty()) {
+    int code = 0;
+    for (const Error& e : errors) code = std::max(code, report(e));
+    return std::unexpected(code);
+  }
+  return std::move(*session);
+}
+
+}  // namespace ffmpc::app

@@ -1,0 +1,18 @@
+# The `ffmpc` command, run as a user runs it: exit codes, stdout, stderr.
+ffmpc_add_test(test_apps_cli SOURCES test_cli.cpp DEPS ffmpc::core)
+target_compile_definitions(test_apps_cli PRIVATE
+  FFMPC_BINARY="$<TARGET_FILE:ffmpc>"
+  FFMPC_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins")
+add_dependencies(test_apps_cli ffmpc ffmpc_test_plugins)
+
+# Install into a temporary prefix, build examples/hello_plugin against the installed package,
+# install it there and check that the installed `ffmpc plugins` lists it.
+add_test(NAME install_out_of_tree_plugin
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/hello_plugin
+    -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/install_out_of_tree
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_out_of_tree.cmake)
+set_tests_properties(install_out_of_tree_plugin PROPERTIES TIMEOUT 300 LABELS install)

@@ -1,0 +1,188 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("ffmpc_cli_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `ffmpc <args>` through the shell; `env` is prepended (e.g. "FFMPC_PLUGIN_PATH=x").
+  Outcome ffmpc(const std::string& args, const std::string& env = "") const {
+    const fs::path out = dir_ / "stdout";
+    const fs::path err = dir_ / "stderr";
+    const std::string command = "env -u FFMPC_PLUGIN_PATH " + env + " " + FFMPC_BINARY + " " +
+                                args + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(command.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  }
+
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path file = dir_ / name;
+    std::ofstream(file) << text;
+    return file;
+  }
+
+  fs::path plugin_folder(const std::string& name, std::initializer_list<std::string> plugins) {
+    const fs::path folder = dir_ / name;
+    fs::create_directories(folder);
+    for (const std::string& p : plugins) {
+      const std::string file = "ffmpc_plugin_" + p + ".so";
+      fs::copy_file(fs::path(FFMPC_TEST_PLUGIN_DIR) / file, folder / file);
+    }
+    return folder;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, HelpListsTheSubcommands) {
+  const Outcome r = ffmpc("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("plugins"), std::string::npos);
+  EXPECT_NE(r.out.find("check"), std::string::npos);
+  EXPECT_NE(r.out.find("Exit codes"), std::string::npos);
+}
+
+TEST_F(Cli, BadArgumentsExitWithTwo) {
+  EXPECT_EQ(ffmpc("").exit_code, 2);
+  EXPECT_EQ(ffmpc("no_such_command").exit_code, 2);
+  EXPECT_EQ(ffmpc("plugins --no-such-flag").exit_code, 2);
+  const Outcome missing = ffmpc("check " + (dir_ / "missing.toml").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("missing.toml"), std::string::npos) << missing.err;
+}
+
+TEST_F(Cli, CheckAcceptsAValidConfig) {
+  const fs::path cfg = write("good.toml", "[plugins]\npaths = []\n");
+  const Outcome r = ffmpc("check " + cfg.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("good.toml: ok"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, CheckRefusesAMisspelledKeyWithFileLineAndKey) {
+  const fs::path cfg = write("typo.toml", "[plugins]\npaths = []\n\n[controler]\nhorizon = 5\n");
+  const Outcome r = ffmpc("check " + cfg.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, cfg.string() +
+                       ":4:2: error: unknown key 'controler' in the top level; did you mean "
+                       "'controller'?\n");
+  const fs::path cfg2 = write("typo2.toml", "[plugins]\npathes = []\n");
+  const Outcome r2 = ffmpc("check " + cfg2.string());
+  EXPECT_EQ(r2.exit_code, 2);
+  EXPECT_EQ(r2.err, cfg2.string() +
+                        ":2:1: error: unknown key 'pathes' in [plugins]; did you mean 'paths'?\n");
+}
+
+TEST_F(Cli, CheckRefusesBadToml) {
+  const fs::path cfg = write("bad.toml", "[plugins\n");
+  const Outcome r = ffmpc("check " + cfg.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(r.err.starts_with(cfg.string() + ":1:")) << r.err;
+}
+
+TEST_F(Cli, CheckRefusesAnUnknownSetKeyAndAcceptsAKnownOne) {
+  const fs::path cfg = write("x.toml", "[plugins]\npaths = []\n");
+  const Outcome unknown = ffmpc("check " + cfg.string() + " --set plugins.pahts=[]");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_EQ(unknown.err,
+            "--set plugins.pahts=[]: error: unknown key 'pahts' in [plugins]; did you mean "
+            "'paths'?\n");
+  const Outcome section = ffmpc("check " + cfg.string() + " --set nowhere.x=1");
+  EXPECT_EQ(section.exit_code, 2);
+  EXPECT_NE(section.err.find("unknown key 'nowhere' in the top level"), std::string::npos);
+  const Outcome wrong_type = ffmpc("check " + cfg.string() + " --set plugins.paths=3");
+  EXPECT_EQ(wrong_type.exit_code, 2);
+  EXPECT_EQ(wrong_type.err,
+            "--set plugins.paths=3: error: 'plugins.paths' must be an array of strings, got an "
+            "integer\n");
+  const Outcome malformed = ffmpc("check " + cfg.string() + " --set plugins.paths");
+  EXPECT_EQ(malformed.exit_code, 2);
+  const fs::path folder = plugin_folder("extra", {"example"});
+  const Outcome known =
+      ffmpc("check " + cfg.string() + " --set 'plugins.paths=[\"" + folder.string() + "\"]'");
+  EXPECT_EQ(known.exit_code, 0) << known.err;
+  EXPECT_NE(known.out.find("(1 plugin loaded)"), std::string::npos) << known.out;
+}
+
+TEST_F(Cli, CheckLoadsThePluginsOfTheConfigAndRefusesBrokenOnes) {
+  const fs::path folder = plugin_folder("bad", {"wrong_abi"});
+  const fs::path cfg = write("x.toml", "[plugins]\npaths = [\"bad\"]\n");
+  const Outcome r = ffmpc("check " + cfg.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(r.err.starts_with((folder / "ffmpc_plugin_wrong_abi.so").string() +
+                                ": error: plugin 'wrong_abi' was built for plugin ABI version"))
+      << r.err;
+  const fs::path missing = write("y.toml", "[plugins]\npaths = [\"nowhere\"]\n");
+  const Outcome m = ffmpc("check " + missing.string());
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_NE(m.err.find("y.toml:2:9: error: 'plugins.paths' names a folder that does not exist"),
+            std::string::npos)
+      << m.err;
+}
+
+TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
+  const fs::path a = plugin_folder("a", {"example"});
+  const fs::path b = plugin_folder("b", {"example", "twin_a"});
+  const Outcome r = ffmpc("plugins --json", "FFMPC_PLUGIN_PATH=" + a.string() + ":" + b.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const std::string first = "{\"name\": \"example\", \"file\": \"" +
+                            (a / "ffmpc_plugin_example.so").string() +
+                            "\", \"version\": \"1.2.3\", \"abi\": 1, \"shadowed\": false, "
+                            "\"provides\": [{\"kind\": \"greeter\", \"name\": \"hello\"}]}";
+  const std::string shadowed = "{\"name\": \"example\", \"file\": \"" +
+                               (b / "ffmpc_plugin_example.so").string() +
+                               "\", \"version\": null, \"abi\": null, \"shadowed\": true, "
+                               "\"provides\": []}";
+  EXPECT_NE(r.out.find(first), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(shadowed), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"name\": \"twin_a\""), std::string::npos) << r.out;
+  EXPECT_TRUE(r.out.starts_with("[")) << r.out;
+
+  const Outcome text = ffmpc("plugins", "FFMPC_PLUGIN_PATH=" + a.string() + ":" + b.string());
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("example 1.2.3 (abi 1)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("greeter hello"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("shadowed"), std::string::npos) << text.out;
+}
+
+TEST_F(Cli, PluginsReportsBrokenPluginsAndFails) {
+  const fs::path a = plugin_folder("a", {"example", "no_entry"});
+  const Outcome r = ffmpc("plugins", "FFMPC_PLUGIN_PATH=" + a.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find((a / "ffmpc_plugin_no_entry.so").string() +
+                       ": error: 'no_entry' is not an ffmpc plugin"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("example 1.2.3"), std::string::npos) << r.out;
+}
+
+}  // namespace
