@@ -11,6 +11,7 @@ namespace {
 
 struct PluginsOptions {
   bool json = false;
+  std::string config;  // optional: adds its [plugins] paths to the search path
 };
 
 std::string json_string(std::string_view s) {
@@ -96,7 +97,14 @@ int run_plugins(const PluginsOptions& options) {
   plugin::Registry registry;
   for (RegisterBuiltins add : registered_builtins()) add(registry);
   if (auto errors = registry.take_errors(); !errors.empty()) return report(errors.front());
-  const std::vector<plugin::SearchDirectory> path = plugin::default_search_path();
+  std::vector<plugin::SearchDirectory> path = plugin::default_search_path();
+  if (!options.config.empty()) {
+    auto config = Config::load(options.config);
+    if (!config) return report(config.error());
+    auto extra = plugin::config_search_path(config->root());
+    if (!extra) return report(extra.error());
+    path.insert(path.end(), extra->begin(), extra->end());
+  }
   const std::vector<plugin::PluginInfo> plugins = plugin::load_plugins(path, registry);
   const std::string text = options.json ? to_json(plugins) : to_text(registry, path, plugins);
   std::fwrite(text.data(), 1, text.size(), stdout);
@@ -109,6 +117,8 @@ void add_plugins_command(CLI::App& app, Context& ctx) {
   auto options = std::make_shared<PluginsOptions>();
   CLI::App* cmd = app.add_subcommand(
       "plugins", "List the plugins found on the search path and what each provides");
+  cmd->add_option("CONFIG", options->config, "Also search the [plugins] paths of this config")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--json", options->json,
                 "Print a JSON array of {name, file, version, abi, shadowed, provides: [{kind, "
                 "name}]}");

@@ -174,6 +174,19 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
   EXPECT_NE(text.out.find("shadowed"), std::string::npos) << text.out;
 }
 
+TEST_F(Cli, PluginsSearchesTheConfigsPaths) {
+  plugin_folder("mine", {"twin_a"});
+  const fs::path cfg = write("x.toml", "[plugins]\npaths = [\"mine\"]\n");
+  const Outcome r = ffmpc("plugins --json " + cfg.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"name\": \"twin_a\", \"file\": \"" +
+                       (dir_ / "mine" / "ffmpc_plugin_twin_a.so").string()),
+            std::string::npos)
+      << r.out;
+  const fs::path typo = write("y.toml", "[plugins]\npath = [\"mine\"]\n");
+  EXPECT_EQ(ffmpc("plugins " + typo.string()).exit_code, 2);
+}
+
 TEST_F(Cli, PluginsReportsBrokenPluginsAndFails) {
   const fs::path a = plugin_folder("a", {"example", "no_entry"});
   const Outcome r = ffmpc("plugins", "FFMPC_PLUGIN_PATH=" + a.string());
