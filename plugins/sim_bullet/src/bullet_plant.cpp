@@ -116,12 +116,10 @@ Result<std::unique_ptr<BulletPlant>> BulletPlant::create(const plant::PlantSetup
   if (!(cycles_per_second > 0.0)) {
     return fail(ErrorKind::config, "sim_bullet: rate_hz must be positive");
   }
-  // Private constructor: no std::make_unique.
-  std::unique_ptr<BulletPlant> plant(new BulletPlant(setup, settings));  // NOLINT
-  return plant;
+  return std::make_unique<BulletPlant>(Key{}, setup, settings);
 }
 
-BulletPlant::BulletPlant(const plant::PlantSetup& setup, const BulletPlantSettings& settings)
+BulletPlant::BulletPlant(Key, const plant::PlantSetup& setup, const BulletPlantSettings& settings)
     : settings_(settings),
       nv_(static_cast<int>(setup.model->nv)),
       dt_(1.0 / settings.rate_hz),

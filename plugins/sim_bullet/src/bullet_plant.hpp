@@ -68,6 +68,13 @@ class BulletPlant final : public plant::Plant {
  public:
   [[nodiscard]] static Result<std::unique_ptr<BulletPlant>> create(
       const plant::PlantSetup& setup, const BulletPlantSettings& settings);
+  // Only create() builds one (it checks the model first); the key keeps the constructor usable by
+  // std::make_unique.
+  class Key {
+    friend class BulletPlant;
+    Key() = default;
+  };
+  BulletPlant(Key, const plant::PlantSetup& setup, const BulletPlantSettings& settings);
   ~BulletPlant() override;
   BulletPlant(const BulletPlant&) = delete;
   BulletPlant& operator=(const BulletPlant&) = delete;
@@ -92,7 +99,6 @@ class BulletPlant final : public plant::Plant {
   [[nodiscard]] double effective_contact_damping() const;
 
  private:
-  BulletPlant(const plant::PlantSetup& setup, const BulletPlantSettings& settings);
   void read_state();
 
   BulletPlantSettings settings_;
