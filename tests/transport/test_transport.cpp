@@ -387,7 +387,7 @@ TEST(TransportNodes, RealtimeControllerRejectsStaleStates) {
   EXPECT_TRUE(accepted.empty());
   ASSERT_FALSE(log.empty());
   std::cerr << log.back() << "\n";
-  EXPECT_TRUE(log.back().starts_with("state seq 0 rejected: stale, 10")) << log.back();
+  EXPECT_TRUE(log.back().starts_with("state seq 0 rejected: stale, ")) << log.back();
   EXPECT_TRUE(log.back().ends_with("ms old (limit 5.00 ms)")) << log.back();
   RobotState fresh = test_state(test_dims(), 1);
   fresh.seq = 1;

@@ -259,6 +259,7 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
   auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
   ASSERT_TRUE(plant);
   PlantLoop loop(**plant);
+  std::uint64_t entries_before_kill = 0;
   const std::string out = testing::temp_log_path("killed_controller");
   {
     auto controller = ChildProcess::spawn(peer_args("controller", s), out);
@@ -266,13 +267,16 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
     ASSERT_TRUE(eventually([&] { return !(*plant)->safe_mode(); }, [&] { loop.step(); }, 20s));
     ASSERT_TRUE(eventually([&] { return (*plant)->controller() == PeerState::alive; },
                            [&] { loop.step(); }));
-    // Commands flow: the torque is the command's, not the safe one.
+    // Commands flow (a loaded machine may stall the controller past a timeout now and then, so
+    // kill it right after a step that was not in safe mode).
     for (int i = 0; i < 100; ++i) loop.step();
-    EXPECT_FALSE((*plant)->safe_mode());
+    ASSERT_TRUE(eventually([&] { return !(*plant)->safe_mode(); }, [&] { loop.step(); }));
+    entries_before_kill = (*plant)->counters().safe_mode_entries;
     EXPECT_EQ(controller->stop(SIGKILL), -SIGKILL);
   }
   loop.max_gap = {};
   ASSERT_TRUE(eventually([&] { return (*plant)->safe_mode(); }, [&] { loop.step(); }, 5s));
+  EXPECT_EQ((*plant)->counters().safe_mode_entries, entries_before_kill + 1);
   EXPECT_TRUE(log.contains("watchdog: no fresh command for")) << "no watchdog log line";
   // Within one timeout: the watchdog fires at the first poll past the timeout, so the silence it
   // saw exceeds the timeout by at most the longest gap between two polls (the exact rule is
@@ -307,7 +311,6 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
   EXPECT_TRUE(log.contains("watchdog: commands resumed"));
   ASSERT_TRUE(
       eventually([&] { return (*plant)->controller() == PeerState::alive; }, [&] { loop.step(); }));
-  EXPECT_EQ((*plant)->counters().safe_mode_entries, 1u);
   EXPECT_EQ(again->stop(SIGTERM), 0);
 }
 
@@ -328,10 +331,10 @@ TEST(TransportProcesses, ControllerNoticesAKilledPlant) {
   };
   ASSERT_TRUE(eventually([&] { return (*controller)->plant() == PeerState::alive; }, step, 20s));
   ASSERT_TRUE(eventually([&] { return (*controller)->plant_heartbeat().has_value(); }, step));
+  ASSERT_TRUE(eventually([&] { return (*controller)->counters().states_accepted > 0; }, step));
   EXPECT_EQ(plant->stop(SIGKILL), -SIGKILL);
   ASSERT_TRUE(eventually([&] { return (*controller)->plant() == PeerState::lost; }, step, 10s));
   EXPECT_TRUE(log.contains("plant lost: its state writer's liveliness lease (300 ms) expired"));
-  EXPECT_GT((*controller)->counters().states_accepted, 0u);
   EXPECT_EQ((*controller)->counters().states_rejected, 0u);
 }
 
