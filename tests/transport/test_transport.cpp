@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -296,6 +297,27 @@ bool eventually(Done done, Step step, std::chrono::milliseconds limit = std::chr
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return false;
+}
+
+TEST(TransportWaitSet, GuardConditionWakesAWait) {
+  auto p = Participant::create(14);
+  ASSERT_TRUE(p);
+  auto ws = WaitSet::create(*p);
+  auto guard = GuardCondition::create(*p);
+  ASSERT_TRUE(ws && guard);
+  ASSERT_TRUE(ws->attach(*guard, 42));
+  std::array<dds_attach_t, 2> triggered{};
+  auto none = ws->wait(std::chrono::milliseconds(1), triggered);
+  ASSERT_TRUE(none);
+  EXPECT_EQ(*none, 0u);  // timeout
+  ASSERT_TRUE(guard->set(true));
+  auto one = ws->wait(std::chrono::seconds(5), triggered);
+  ASSERT_TRUE(one);
+  ASSERT_EQ(*one, 1u);
+  EXPECT_EQ(triggered[0], 42);
+  const Status bad = ws->attach(dds_entity_t{123456789}, 1);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("cannot attach to a DDS waitset"), std::string::npos);
 }
 
 TEST(TransportChannel, CarriesEveryFieldBetweenParticipants) {

@@ -127,6 +127,35 @@ TEST(TransportProcesses, LockstepRoundTripAnswersEveryState) {
       << testing::read_file(out);
 }
 
+// The 2 kHz plant / 500 Hz controller pattern: only every 4th state waits for a command, and
+// keep-all delivers every state to the controller (it averages the states since its last plan).
+TEST(TransportProcesses, LockstepDeliversEveryStateBetweenPlans) {
+  const TransportSettings s = isolated(26, Mode::lockstep);
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant);
+  const std::string out = testing::temp_log_path("lockstep_every_state");
+  auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(controller);
+  auto matched = (*plant)->wait_for_controller(20s);
+  ASSERT_TRUE(matched && *matched) << testing::read_file(out);
+  for (long k = 0; k < 400; ++k) {
+    RobotState state = test_state(test_dims(), k);
+    state.awaits_command = k % 4 == 0;
+    auto seq = (*plant)->publish_state(state);
+    ASSERT_TRUE(seq);
+    if (!state.awaits_command) continue;
+    auto got = (*plant)->wait_for_command(*seq, 2s);
+    ASSERT_TRUE(got && *got) << "no command for state " << k;
+    ASSERT_EQ((*plant)->command()->state_seq, *seq);
+  }
+  EXPECT_EQ((*plant)->counters().commands_accepted, 100u);
+  EXPECT_EQ(controller->stop(SIGTERM), 0);
+  EXPECT_NE(testing::read_file(out).find("controller: accepted 400 rejected 0 published 100"),
+            std::string::npos)
+      << testing::read_file(out);
+}
+
 TEST(TransportProcesses, RealtimeCommandsAnswerRecentStates) {
   const TransportSettings s = isolated(22, Mode::realtime);
   CapturedLog log;
