@@ -1,0 +1,221 @@
+// bench_formulations: the cost of the three formulations.
+// - CalcDiff/<formulation>: one calc + calc_diff of the dynamics of one node (iiwa, 6 DoF, 1D
+//   contact active).
+// - MpcLoop/<formulation>: the anchor's protocol (anchor_timings.md): solve the contact-phase OCP
+//   (hold 50 N, N = 5, Δt = 3 ms) to convergence, then 2000 times set x0 = previous x₁ + Gaussian
+//   noise (σ 1e-3 q, 1e-2 v, 0.5 N λ; τ of torque_feedback unperturbed) and re-solve warm-started
+//   (shifted), ≤ 8 iterations, KKT tolerance 1e-4. Counters: mean solve time, iterations,
+//   derivative passes (calc_diff of the whole problem) per solve, time per pass, and the backward
+//   pass (Riccati + rollout + KKT) per iteration.
+// - MpcLoopChain/<formulation>/<dof>: the same loop on serial 6- and 12-DoF chains: how the cost
+//   grows with the state size (nx = 2n, 3n, 2n + 1).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "contact_ocp.hpp"
+#include "ffmpc/core/config.hpp"
+#include "ffmpc/multibody/multibody.hpp"
+#include "ffmpc/plugin/loader.hpp"
+#include "ffmpc/solver/sqp.hpp"
+
+namespace {
+
+using namespace ffmpc;
+
+// CPU time of this thread (the machine is shared: wall-clock figures include other processes).
+double thread_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+using Eigen::VectorXd;
+
+plugin::Registry& registry() {
+  static plugin::Registry r = [] {
+    plugin::Registry out;
+    for (const char* name : {"classical", "torque_feedback", "force_feedback"}) {
+      auto loaded =
+          plugin::load_plugin(std::string(FFMPC_PLUGIN_DIR) + "/ffmpc_plugin_" + name + ".so", out);
+      if (!loaded) throw std::runtime_error(loaded.error().to_string());
+    }
+    return out;
+  }();
+  return r;
+}
+
+// A serial chain of n revolute joints (axes alternating z, y), 0.2 m links, a `contact` frame at
+// the tip.
+std::string chain_urdf(int n) {
+  std::ostringstream x;
+  x << "<robot name=\"chain" << n << "\"><link name=\"base\"/>";
+  for (int i = 0; i < n; ++i) {
+    x << "<link name=\"l" << i << "\"><inertial><origin xyz=\"0 0 0.1\"/><mass value=\""
+      << 2.0 - 0.1 * i << "\"/><inertia ixx=\"0.02\" iyy=\"0.02\" izz=\"0.01\" ixy=\"0\" ixz=\"0\" "
+      << "iyz=\"0\"/></inertial></link>";
+    x << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\""
+      << (i == 0 ? std::string("base") : "l" + std::to_string(i - 1)) << "\"/><child link=\"l" << i
+      << "\"/><origin xyz=\"0 0 " << (i == 0 ? 0.1 : 0.2) << "\"/><axis xyz=\""
+      << (i % 2 == 0 ? "0 0 1" : "0 1 0")
+      << "\"/><limit effort=\"300\" velocity=\"3\" lower=\"-3\" upper=\"3\"/></joint>";
+  }
+  x << "<link name=\"contact\"/><joint name=\"tip\" type=\"fixed\"><parent link=\"l" << n - 1
+    << "\"/><child link=\"contact\"/><origin xyz=\"0 0 0.2\"/></joint></robot>";
+  return x.str();
+}
+
+struct Robot {
+  std::shared_ptr<const multibody::Model> model;
+  multibody::FrameId contact;
+  VectorXd q0;
+};
+
+Robot iiwa() {
+  auto m = multibody::load_urdf(std::string(FFMPC_SOURCE_DIR) + "/robots/iiwa14_ft_shell.urdf",
+                                {{"A7", 0.0}});
+  if (!m) throw std::runtime_error(m.error().to_string());
+  Robot r;
+  r.model = std::make_shared<const multibody::Model>(std::move(*m));
+  r.contact = *r.model->frame_id("contact");
+  r.q0 = VectorXd(6);
+  r.q0 << 0.0, 1.0471975511965976, 0.0, -1.1344640137963142, 0.2, 0.7853981633974483;
+  return r;
+}
+
+Robot chain(int n) {
+  auto m = multibody::parse_urdf(chain_urdf(n), "chain.urdf");
+  if (!m) throw std::runtime_error(m.error().to_string());
+  Robot r;
+  r.model = std::make_shared<const multibody::Model>(std::move(*m));
+  r.contact = *r.model->frame_id("contact");
+  r.q0 = VectorXd::Zero(n);
+  for (int i = 1; i < n; i += 2) r.q0[i] = (i == 1 ? 0.6 : 0.25);
+  return r;
+}
+
+std::unique_ptr<mpc::Formulation> make(const std::string& name, const Robot& robot) {
+  std::string toml = "[controller]\n[controller.contact]\naxes = \"z\"\n";
+  if (name == "force_feedback") toml += "stiffness = [1000.0]\ndamping = [100.0]\n";
+  if (name == "torque_feedback") toml += "[controller.actuation]\ncutoff_hz = 50.0\n";
+  auto config = Config::parse(toml, "bench.toml");
+  auto controller = config->root().table("controller");
+  mpc::FormulationContext context{robot.model, robot.contact, 0.003, 500.0, std::cref(registry())};
+  auto f = registry().create<mpc::Formulation>(name, context, *controller);
+  if (!f) throw std::runtime_error(f.error().to_string());
+  return std::move(*f);
+}
+
+void calc_diff(benchmark::State& state, const std::string& name) {
+  const Robot robot = iiwa();
+  auto f = make(name, robot);
+  auto ocp = test::make_contact_ocp(*f, robot.model, robot.q0, 5, 50.0);
+  const auto& dyn = *f->dynamics();
+  auto d = dyn.make_data();
+  const ocp::ContactMode mode = ocp.problem->running(0).contact();
+  for (auto _ : state) {
+    dyn.calc(*d, mode, ocp.xs[0], ocp.us[0]);
+    dyn.calc_diff(*d, mode, ocp.xs[0], ocp.us[0]);
+    benchmark::DoNotOptimize(d->Fx.data());
+  }
+}
+
+void mpc_loop(benchmark::State& state, const std::string& name, const Robot& robot) {
+  auto f = make(name, robot);
+  auto ocp = test::make_contact_ocp(*f, robot.model, robot.q0, 5, 50.0);
+  const int nq = f->state()->nq(), nv = f->state()->nv();
+  const int nl = f->state()->layout().nlambda;
+  solver::SqpOptions offline;
+  offline.max_iterations = 100;
+  offline.kkt_tolerance = 1e-4;
+  solver::SqpOptions online = offline;
+  online.max_iterations = 8;
+  std::mt19937 rng(19);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  double solve_time = 0.0, iterations = 0.0, passes = 0.0, derivative_time = 0.0;
+  double backward_time = 0.0, converged = 0.0, cpu_time = 0.0;
+  int solves = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    ocp.problem->set_x0(ocp.x0);
+    solver::SqpSolver first(*ocp.problem, offline);
+    first.set_initial_guess(ocp.xs, ocp.us);
+    first.solve();
+    solver::SqpSolver sqp(*ocp.problem, online);
+    sqp.set_initial_guess(first.xs(), first.us());
+    VectorXd x0(f->nx());
+    state.ResumeTiming();
+    for (int i = 0; i < 2000; ++i) {
+      x0 = sqp.xs()[1];
+      for (int j = 0; j < nq; ++j) x0[j] += 1e-3 * noise(rng);
+      for (int j = 0; j < nv; ++j) x0[nq + j] += 1e-2 * noise(rng);
+      for (int j = 0; j < nl; ++j) x0[nq + nv + j] += 0.5 * noise(rng);
+      ocp.problem->set_x0(x0);
+      sqp.shift();
+      const double t0 = thread_seconds();
+      const auto& r = sqp.solve();
+      cpu_time += thread_seconds() - t0;
+      solve_time += r.time_total;
+      iterations += r.iterations;
+      // One calc_diff per iteration, plus the one of the final KKT check when it converged.
+      const int p = r.iterations + (r.converged ? 1 : 0);
+      passes += p;
+      derivative_time += r.time_derivatives;
+      backward_time += r.time_backward_pass;
+      converged += r.converged ? 1.0 : 0.0;
+      ++solves;
+    }
+  }
+  const double n = solves;
+  state.counters["solve_us"] = 1e6 * solve_time / n;
+  state.counters["solve_cpu_us"] = 1e6 * cpu_time / n;
+  // The solver's breakdown is wall-clock; scaled by CPU / wall of the same solves.
+  const double cpu_share = cpu_time / solve_time;
+  state.counters["cpu_us_per_pass"] = 1e6 * cpu_share * derivative_time / passes;
+  state.counters["cpu_backward_us_per_iter"] =
+      1e6 * cpu_share * backward_time / std::max(1.0, iterations);
+  state.counters["iterations"] = iterations / n;
+  state.counters["passes"] = passes / n;
+  state.counters["us_per_pass"] = 1e6 * derivative_time / passes;
+  state.counters["backward_us_per_iter"] = 1e6 * backward_time / std::max(1.0, iterations);
+  state.counters["converged"] = converged / n;
+  state.counters["nx"] = f->nx();
+}
+
+void register_all() {
+  static const Robot robot = iiwa();
+  static const Robot chain6 = chain(6);
+  static const Robot chain12 = chain(12);
+  for (const std::string name : {"classical", "torque_feedback", "force_feedback"}) {
+    benchmark::RegisterBenchmark(("CalcDiff/" + name).c_str(), [name](benchmark::State& s) {
+      calc_diff(s, name);
+    })->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("MpcLoop/" + name).c_str(),
+                                 [name](benchmark::State& s) { mpc_loop(s, name, robot); })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
+    for (const Robot* r : {&chain6, &chain12}) {
+      benchmark::RegisterBenchmark(
+          ("MpcLoopChain/" + name + "/" + std::to_string(r->model->nv)).c_str(),
+          [name, r](benchmark::State& s) { mpc_loop(s, name, *r); })
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1);
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_all();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
