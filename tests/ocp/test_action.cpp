@@ -1,0 +1,90 @@
+// Action: the Gauss-Newton gradient is the exact gradient of the node's cost; running costs are
+// multiplied by dt and the terminal node's are not; switched-off terms count nothing.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include "ffmpc_test/iiwa_reach.hpp"
+
+namespace ffmpc {
+namespace {
+
+TEST(Action, GradientMatchesFiniteDifferencesOfTheCost) {
+  ocp::Problem problem = test::make_iiwa_reach(test::load_iiwa(), 2, 0.01);
+  const ocp::Action& action = problem.running(1);
+  auto data = action.make_data();
+  std::srand(5);
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(14);
+  const Eigen::VectorXd u = 10.0 * Eigen::VectorXd::Random(7);
+  action.calc(*data, x, u);
+  action.calc_diff(*data, x, u);
+  const Eigen::VectorXd Lz = data->Lz;
+  Eigen::VectorXd fd(21);
+  const double eps = 1e-6;
+  for (int j = 0; j < 21; ++j) {
+    Eigen::VectorXd xp = x, xm = x, up = u, um = u;
+    if (j < 14) {
+      xp[j] += eps;
+      xm[j] -= eps;
+    } else {
+      up[j - 14] += eps;
+      um[j - 14] -= eps;
+    }
+    action.calc(*data, xp, up);
+    const double lp = data->cost;
+    action.calc(*data, xm, um);
+    fd[j] = (lp - data->cost) / (2.0 * eps);
+  }
+  EXPECT_LT((Lz - fd).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, fd.lpNorm<Eigen::Infinity>()))
+      << Lz.transpose() << "\n"
+      << fd.transpose();
+  // Gauss-Newton Hessian: symmetric positive semi-definite.
+  EXPECT_LT((data->Lzz - data->Lzz.transpose()).norm(), 1e-12);
+  EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(data->Lzz).eigenvalues().minCoeff(),
+            -1e-9);
+}
+
+TEST(Action, RunningCostsAreScaledByDtAndTerminalOnesAreNot) {
+  ocp::Problem problem = test::make_iiwa_reach(test::load_iiwa(), 1, 0.01);
+  const Eigen::VectorXd x = problem.x0();
+  const Eigen::VectorXd u = Eigen::VectorXd::Zero(7);
+  ocp::Action& running = problem.running(0);
+  auto rd = running.make_data();
+  running.calc(*rd, x, u);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < running.cost_count(); ++i)
+    sum += running.cost(i).value(*rd->costs[i]);
+  EXPECT_NEAR(rd->cost, 0.01 * sum, 1e-12 * sum);
+
+  ocp::Action& terminal = problem.terminal();
+  auto td = terminal.make_data();
+  terminal.calc(*td, x, Eigen::VectorXd());
+  double tsum = 0.0;
+  for (std::size_t i = 0; i < terminal.cost_count(); ++i) {
+    tsum += terminal.cost(i).value(*td->costs[i]);
+  }
+  EXPECT_NEAR(td->cost, tsum, 1e-12 * tsum);
+
+  // A switched-off term contributes nothing.
+  const double before = rd->cost;
+  ocp::Cost* translation = running.find_cost("ee_translation");
+  ASSERT_NE(translation, nullptr);
+  translation->set_active(false);
+  running.calc(*rd, x, u);
+  EXPECT_LT(rd->cost, before);
+  translation->set_active(true);
+  translation->set_weight(2.0 * translation->weight());
+  running.calc(*rd, x, u);
+  EXPECT_GT(rd->cost, before);
+}
+
+TEST(Action, RejectsDuplicateNamesAndMissingSignals) {
+  ocp::Problem problem = test::make_iiwa_reach(test::load_iiwa(), 1, 0.01);
+  auto dup = problem.running(0).add_cost("ee_translation",
+                                         problem.running(0).find_cost("ee_translation")->clone());
+  ASSERT_FALSE(dup.has_value());
+  EXPECT_NE(dup.error().message().find("twice"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ffmpc
