@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace ffmpc::solver {
 
@@ -224,6 +225,7 @@ const SolveReport& SqpSolver::solve() {
   r.converged = false;
   r.failed = false;
   r.iterations = 0;
+  r.kkt = std::numeric_limits<double>::infinity();
   r.step_lengths.clear();
   r.step_lengths.reserve(static_cast<std::size_t>(options_.max_iterations));
   r.time_derivatives = r.time_backward_pass = r.time_line_search = 0.0;
