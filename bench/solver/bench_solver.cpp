@@ -60,6 +60,34 @@ BENCHMARK(BM_SqpIteration)
     ->Arg(100)
     ->Unit(benchmark::kMicrosecond);
 
+// A warm-started MPC loop as in the study's controller (N = 5, dt = 3 ms, at most 8 iterations,
+// KKT tolerance 1e-4): each cycle the measured state is the previous plan's x_1 plus a small
+// deterministic disturbance, the solution is shifted and re-solved.
+void BM_MpcLoop(benchmark::State& state) {
+  ocp::Problem problem = test::make_iiwa_reach(iiwa(), 5, 0.003);
+  solver::SqpOptions options;
+  options.max_iterations = 100;
+  options.kkt_tolerance = 1e-4;
+  solver::SqpSolver sqp(problem, options);
+  sqp.solve();
+  options.max_iterations = 8;
+  options.filter_size = 8;
+  sqp.set_options(options);
+  Eigen::VectorXd x0 = problem.x0();
+  double iterations = 0.0;
+  int cycle = 0;
+  for (auto _ : state) {
+    x0 = sqp.xs()[1];
+    x0[7 + cycle % 7] += 1e-3;  // a velocity disturbance, one joint per cycle
+    problem.set_x0(x0);
+    sqp.shift();
+    iterations += sqp.solve().iterations;
+    ++cycle;
+  }
+  state.counters["iterations"] = iterations / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_MpcLoop)->Unit(benchmark::kMicrosecond);
+
 // One running node's Action calc + calc_diff (free dynamics, Euler, the reach's five costs).
 void BM_NodeCalcAndCalcDiff(benchmark::State& state) {
   ocp::Problem problem = test::make_iiwa_reach(iiwa(), 1, 0.01);
