@@ -384,6 +384,42 @@ TEST(TransportNodes, ControllerNeverPublishesNonFinite) {
   EXPECT_EQ((*controller)->counters().commands_refused, 1u);
 }
 
+// transport.cyclone_config: the nodes create the domain with that config, shared in-process.
+TEST(TransportNodes, ExplicitCycloneConfigSharedByTwoNodesOfOneProcess) {
+  TransportSettings s = isolated(15, Mode::lockstep);
+  s.cyclone_config = "file://" FFMPC_SOURCE_DIR "/configs/cyclonedds/loopback.xml";
+  auto plant = PlantNode::create(
+      s, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  auto controller = ControllerNode::create(s, test_dims());
+  ASSERT_TRUE(controller) << controller.error().to_string();
+  TransportSettings other = s;
+  other.cyclone_config = "<Tracing><Verbosity>none</Verbosity></Tracing>";
+  const auto clash = ControllerNode::create(other, test_dims());
+  ASSERT_FALSE(clash);
+  EXPECT_NE(clash.error().message().find("DDS domain 15 is already in use in this process"),
+            std::string::npos)
+      << clash.error().message();
+
+  std::vector<RobotState> states;
+  ASSERT_TRUE(eventually(
+      [&] { return (*controller)->wait_for_plant(std::chrono::milliseconds(1)).value_or(false); },
+      [] {}));
+  ASSERT_TRUE((*plant)->wait_for_controller(std::chrono::seconds(10)).value_or(false));
+  RobotState state = test_state(test_dims(), 0);
+  state.awaits_command = true;
+  auto seq = (*plant)->publish_state(state);
+  ASSERT_TRUE(seq);
+  ASSERT_TRUE(eventually([&] { return !states.empty(); },
+                         [&] { ASSERT_TRUE((*controller)->take_states(states)); }));
+  JointCommand c;
+  answer_state(states.back(), c);
+  ASSERT_TRUE((*controller)->publish_command(c));
+  auto got = (*plant)->wait_for_command(*seq, std::chrono::seconds(5));
+  ASSERT_TRUE(got && *got);
+  EXPECT_EQ((*plant)->command()->tau_ff, -state.q);
+}
+
 TEST(TransportNodes, RealtimeControllerRejectsStaleStates) {
   TransportSettings s = isolated(13, Mode::realtime);
   s.max_state_age = std::chrono::milliseconds(5);

@@ -47,6 +47,31 @@ Result<Domain> Domain::create(dds_domainid_t id, const std::string& config) {
   return Domain(*h);
 }
 
+Result<std::shared_ptr<const Domain>> shared_domain(dds_domainid_t id, const std::string& config) {
+  struct Held {
+    std::string config;
+    std::weak_ptr<const Domain> domain;
+  };
+  static std::mutex mutex;
+  static std::map<dds_domainid_t, Held> held;
+  const std::lock_guard lock(mutex);
+  auto it = held.find(id);
+  if (it != held.end()) {
+    if (auto domain = it->second.domain.lock()) {
+      if (it->second.config == config) return domain;
+      return fail(ErrorKind::transport,
+                  fmt::format("DDS domain {} is already in use in this process with the Cyclone "
+                              "config '{}', not '{}'",
+                              id, it->second.config, config));
+    }
+  }
+  auto domain = Domain::create(id, config);
+  if (!domain) return std::unexpected(domain.error());
+  auto shared = std::make_shared<const Domain>(std::move(*domain));
+  held[id] = Held{config, shared};
+  return shared;
+}
+
 Result<Participant> Participant::create(dds_domainid_t id) {
   auto h = created(dds_create_participant(id, nullptr, nullptr),
                    fmt::format("cannot create a DDS participant in domain {}", id));

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 
 #include "ffmpc/transport/dds.hpp"
@@ -24,13 +25,13 @@ inline std::int64_t realtime_now_ns() {
 
 // The domain (only with an explicit Cyclone config) and the participant of a node.
 [[nodiscard]] inline Status open_participant(const TransportSettings& settings,
-                                             std::optional<Domain>& domain,
+                                             std::shared_ptr<const Domain>& domain,
                                              std::optional<Participant>& participant) {
   if (auto ok = validate(settings); !ok) return ok;
   if (!settings.cyclone_config.empty()) {
-    auto d = Domain::create(settings.domain, settings.cyclone_config);
+    auto d = shared_domain(settings.domain, settings.cyclone_config);
     if (!d) return std::unexpected(d.error());
-    domain.emplace(std::move(*d));
+    domain = std::move(*d);
   }
   auto p = Participant::create(settings.domain);
   if (!p) return std::unexpected(p.error());

@@ -83,7 +83,8 @@ class ControllerNode {
   TransportSettings settings_;
   RobotDims dims_;
   LogSink log_;
-  std::optional<Domain> domain_;
+  // Shared with the other nodes of this process on the same domain (see shared_domain).
+  std::shared_ptr<const Domain> domain_;
   std::optional<Participant> participant_;
   std::optional<Reader<RobotState>> state_reader_;
   std::optional<Writer<JointCommand>> command_writer_;

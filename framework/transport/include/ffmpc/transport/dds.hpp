@@ -10,7 +10,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <string_view>
@@ -64,15 +66,22 @@ class Domain : public Entity {
   [[nodiscard]] static Result<Domain> create(dds_domainid_t id, const std::string& config);
 
  private:
-  using Entity::Entity;
+  explicit Domain(dds_entity_t handle) : Entity(handle) {}
 };
+
+// The Domain of `id` configured by `config`, shared by every caller in this process that asks for
+// the same id and config while one of them holds it (a domain is process-wide in Cyclone: a
+// second dds_create_domain of the same id fails). Asking with another config while it is held is
+// an error naming both.
+[[nodiscard]] Result<std::shared_ptr<const Domain>> shared_domain(dds_domainid_t id,
+                                                                  const std::string& config);
 
 class Participant : public Entity {
  public:
   [[nodiscard]] static Result<Participant> create(dds_domainid_t id);
 
  private:
-  using Entity::Entity;
+  explicit Participant(dds_entity_t handle) : Entity(handle) {}
 };
 
 class Topic : public Entity {
@@ -82,7 +91,7 @@ class Topic : public Entity {
                                             const std::string& name);
 
  private:
-  using Entity::Entity;
+  explicit Topic(dds_entity_t handle) : Entity(handle) {}
 };
 
 class GuardCondition : public Entity {
@@ -91,7 +100,7 @@ class GuardCondition : public Entity {
   [[nodiscard]] Status set(bool triggered) const;
 
  private:
-  using Entity::Entity;
+  explicit GuardCondition(dds_entity_t handle) : Entity(handle) {}
 };
 
 // Triggers when a reader has samples it has not read yet.
@@ -100,7 +109,7 @@ class ReadCondition : public Entity {
   [[nodiscard]] static Result<ReadCondition> create(dds_entity_t reader);
 
  private:
-  using Entity::Entity;
+  explicit ReadCondition(dds_entity_t handle) : Entity(handle) {}
 };
 
 class WaitSet : public Entity {
@@ -116,7 +125,7 @@ class WaitSet : public Entity {
                                          std::span<dds_attach_t> triggered) const;
 
  private:
-  using Entity::Entity;
+  explicit WaitSet(dds_entity_t handle) : Entity(handle) {}
 };
 
 }  // namespace ffmpc::transport

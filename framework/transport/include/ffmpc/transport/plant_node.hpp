@@ -100,7 +100,8 @@ class PlantNode {
   SafeTorque safe_torque_;
   LogSink log_;
   // Declaration order is destruction order in reverse: the domain outlives everything in it.
-  std::optional<Domain> domain_;
+  // Shared with the other nodes of this process on the same domain (see shared_domain).
+  std::shared_ptr<const Domain> domain_;
   std::optional<Participant> participant_;
   std::optional<Writer<RobotState>> state_writer_;
   std::optional<Reader<JointCommand>> command_reader_;
