@@ -92,7 +92,7 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
     d.weighted_R.middleCols(b, n).noalias() = d.scaled_w2.asDiagonal() * d.R.middleCols(b, n);
     data.Lz.segment(b, n).noalias() += d.R.middleCols(b, n).transpose() * d.weighted_r;
     data.Lzz.block(b, b, n, n).noalias() +=
-        d.R.middleCols(b, n).transpose().lazyProduct(d.weighted_R.middleCols(b, n));
+        d.R.middleCols(b, n).transpose() * d.weighted_R.middleCols(b, n);
   }
 }
 

@@ -130,14 +130,14 @@ bool SqpSolver::backward_pass() {
     Qx_.noalias() += Fx.transpose() * vplus_;
     Qu_ = d.Lz.tail(nu_);
     Qu_.noalias() += Fu.transpose() * vplus_;
-    FxTV_.noalias() = Fx.transpose().lazyProduct(V);
-    FuTV_.noalias() = Fu.transpose().lazyProduct(V);
+    FxTV_.noalias() = Fx.transpose() * V;
+    FuTV_.noalias() = Fu.transpose() * V;
     Qxx_ = d.Lzz.topLeftCorner(ndx_, ndx_);
-    Qxx_.noalias() += FxTV_.lazyProduct(Fx);
+    Qxx_.noalias() += FxTV_ * Fx;
     Qux_ = d.Lzz.bottomLeftCorner(nu_, ndx_);
-    Qux_.noalias() += FuTV_.lazyProduct(Fx);
+    Qux_.noalias() += FuTV_ * Fx;
     Quu_ = d.Lzz.bottomRightCorner(nu_, nu_);
-    Quu_.noalias() += FuTV_.lazyProduct(Fu);
+    Quu_.noalias() += FuTV_ * Fu;
     Quu_.diagonal().array() += mu_;
     llt_.compute(Quu_);
     if (llt_.info() != Eigen::Success) return false;
@@ -150,7 +150,7 @@ bool SqpSolver::backward_pass() {
     Vx_[i] = Qx_;
     Vx_[i].noalias() += Qux_.transpose() * k_[i];
     Vxx_[i] = Qxx_;
-    Vxx_[i].noalias() += Qux_.transpose().lazyProduct(K_[i]);
+    Vxx_[i].noalias() += Qux_.transpose() * K_[i];
     // Symmetrise against round-off, then regularise the state direction as for Q_uu.
     Qxx_ = Vxx_[i].transpose();
     Vxx_[i] += Qxx_;
