@@ -139,7 +139,9 @@ TEST(TransportProcesses, LockstepDeliversEveryStateBetweenPlans) {
   ASSERT_TRUE(controller);
   auto matched = (*plant)->wait_for_controller(20s);
   ASSERT_TRUE(matched && *matched) << testing::read_file(out);
-  for (long k = 0; k < 400; ++k) {
+  // States 0..400: the last one waits too, so that every state has been taken when the
+  // controller is stopped.
+  for (long k = 0; k <= 400; ++k) {
     RobotState state = test_state(test_dims(), k);
     state.awaits_command = k % 4 == 0;
     auto seq = (*plant)->publish_state(state);
@@ -149,9 +151,9 @@ TEST(TransportProcesses, LockstepDeliversEveryStateBetweenPlans) {
     ASSERT_TRUE(got && *got) << "no command for state " << k;
     ASSERT_EQ((*plant)->command()->state_seq, *seq);
   }
-  EXPECT_EQ((*plant)->counters().commands_accepted, 100u);
+  EXPECT_EQ((*plant)->counters().commands_accepted, 101u);
   EXPECT_EQ(controller->stop(SIGTERM), 0);
-  EXPECT_NE(testing::read_file(out).find("controller: accepted 400 rejected 0 published 100"),
+  EXPECT_NE(testing::read_file(out).find("controller: accepted 401 rejected 0 published 101"),
             std::string::npos)
       << testing::read_file(out);
 }
