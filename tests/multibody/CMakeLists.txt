@@ -13,3 +13,10 @@ if(FFMPC_MUJOCO_LIBRARY AND FFMPC_MUJOCO_INCLUDE)
 else()
   message(STATUS "MuJoCo not found: test_multibody_mujoco is not built")
 endif()
+
+# `ffmpc inspect`, run as a user would (the command exists once apps/ffmpc is built).
+if(TARGET ffmpc)
+  ffmpc_add_test(test_ffmpc_inspect SOURCES test_inspect.cpp DEPS ffmpc::multibody)
+  target_compile_definitions(test_ffmpc_inspect PRIVATE FFMPC_BINARY="$<TARGET_FILE:ffmpc>")
+  add_dependencies(test_ffmpc_inspect ffmpc)
+endif()
