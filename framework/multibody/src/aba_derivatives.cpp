@@ -12,7 +12,7 @@ void aba_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
                      const ExternalForce* force) {
   detail::aba_into(model, data, q, v, tau, force);
   const ConstVectorRef ddq(data.ddq);
-  detail::rnea_derivatives(model, data, q, &v, &ddq, force);
+  detail::rnea_derivatives(model, data, q, &v, &ddq, force, true);
   data.llt.compute(data.M);
   data.Minv.setIdentity();
   data.llt.solveInPlace(data.Minv);

@@ -115,6 +115,8 @@ void Model::finalize() {
                                                             : Vector3::UnitZ();
     }
   }
+  is_chain = true;
+  for (std::size_t i = 1; i < n; ++i) is_chain = is_chain && joints[i].parent.value == i - 1;
   subtree_end.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) subtree_end[i] = i + 1;
   for (std::size_t i = n; i-- > 1;) {

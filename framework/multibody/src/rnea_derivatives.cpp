@@ -23,27 +23,31 @@ namespace detail {
 // and ∂τ_i/∂a_k = S_iᵀ Ycrb_max(i,k) S_k = M. A force held fixed in LOCAL_WORLD_ALIGNED does not
 // turn with the body: it adds S_iᵀ X_p* [ω_k × λ] for i, k ⪯ the contact body.
 void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
-                      const ConstVectorRef* v, const ConstVectorRef* a,
-                      const ExternalForce* force) {
+                      const ConstVectorRef* v, const ConstVectorRef* a, const ExternalForce* force,
+                      bool kinematics_done) {
   assert(static_cast<std::size_t>(q.size()) == model.nq);
   const std::size_t n = model.njoints();
-  data.dtau_dq.setZero();  // entries of unrelated branches stay zero
-  data.dtau_dv.setZero();
-  data.M.setZero();
+  if (!model.is_chain) {
+    data.dtau_dq.setZero();  // entries of unrelated branches stay zero
+    data.dtau_dv.setZero();
+    data.M.setZero();
+  }
   data.oa_gf[0].head<3>() = -model.gravity;
   data.oa_gf[0].tail<3>().setZero();
   for (std::size_t k = 1; k < n; ++k) {
-    joint_placement(model, data, k, q[k - 1]);
-    const Motion s = world_motion_subspace(model, data, k);
     const auto ck = static_cast<Eigen::Index>(k - 1);
-    data.J.col(ck) = s;
+    if (!kinematics_done) {
+      joint_placement(model, data, k, q[k - 1]);
+      data.J.col(ck) = world_motion_subspace(model, data, k);
+    }
+    const Motion s = data.J.col(ck);
     const std::size_t p = model.joints[k].parent.value;
     const Motion& a_p = data.oa_gf[p];
     const double vk = v != nullptr ? (*v)[ck] : 0.0;
     Motion psi = Motion::Zero();
     if (v != nullptr) {
       const Motion& v_p = data.ov[p];
-      data.ov[k] = v_p + s * vk;
+      if (!kinematics_done) data.ov[k] = v_p + s * vk;
       psi = cross_motion(v_p, s);
       data.phi.col(ck) = cross_motion(a_p, s) - cross_motion(psi, v_p);
     } else {
@@ -100,21 +104,37 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
     data.tau[ci] = s.dot(data.of[i]);
     const Force r1 = data.oYcrb[i] * s;
     const Force r2 = data.oB[i].transpose() * s;
-    for (std::size_t k = i; k > 0; k = model.joints[k].parent.value) {
-      const auto ck = static_cast<Eigen::Index>(k - 1);
-      data.dtau_dq(ci, ck) = r1.dot(data.phi.col(ck)) + r2.dot(data.psi.col(ck));
-      data.dtau_dv(ci, ck) = 2.0 * r1.dot(data.psi.col(ck)) + r2.dot(data.J.col(ck));
-      data.M(ci, ck) = data.M(ck, ci) = r1.dot(data.J.col(ck));
+    if (model.is_chain) {
+      // Ancestors are joints 1..i: dense row blocks.
+      const Eigen::Index w = ci + 1;
+      data.dtau_dq.row(ci).head(w).noalias() =
+          r1.transpose() * data.phi.leftCols(w) + r2.transpose() * data.psi.leftCols(w);
+      data.dtau_dv.row(ci).head(w).noalias() =
+          (2.0 * r1).transpose() * data.psi.leftCols(w) + r2.transpose() * data.J.leftCols(w);
+      data.M.row(ci).head(w).noalias() = r1.transpose() * data.J.leftCols(w);
+      data.M.col(ci).head(w) = data.M.row(ci).head(w).transpose();
+    } else {
+      for (std::size_t k = i; k > 0; k = model.joints[k].parent.value) {
+        const auto ck = static_cast<Eigen::Index>(k - 1);
+        data.dtau_dq(ci, ck) = r1.dot(data.phi.col(ck)) + r2.dot(data.psi.col(ck));
+        data.dtau_dv(ci, ck) = 2.0 * r1.dot(data.psi.col(ck)) + r2.dot(data.J.col(ck));
+        data.M(ci, ck) = data.M(ck, ci) = r1.dot(data.J.col(ck));
+      }
     }
     const std::size_t p = model.joints[i].parent.value;
     if (p > 0) {
       const Force Di = cross_force(s, data.of[i]) + data.oYcrb[i] * data.phi.col(ci) +
                        data.oB[i] * data.psi.col(ci);
       const Force Ei = 2.0 * (data.oYcrb[i] * data.psi.col(ci)) + data.oB[i] * s;
-      for (std::size_t k = p; k > 0; k = model.joints[k].parent.value) {
-        const auto ck = static_cast<Eigen::Index>(k - 1);
-        data.dtau_dq(ck, ci) = data.J.col(ck).dot(Di);
-        data.dtau_dv(ck, ci) = data.J.col(ck).dot(Ei);
+      if (model.is_chain) {
+        data.dtau_dq.col(ci).head(ci).noalias() = data.J.leftCols(ci).transpose() * Di;
+        data.dtau_dv.col(ci).head(ci).noalias() = data.J.leftCols(ci).transpose() * Ei;
+      } else {
+        for (std::size_t k = p; k > 0; k = model.joints[k].parent.value) {
+          const auto ck = static_cast<Eigen::Index>(k - 1);
+          data.dtau_dq(ck, ci) = data.J.col(ck).dot(Di);
+          data.dtau_dv(ck, ci) = data.J.col(ck).dot(Ei);
+        }
       }
       data.oYcrb[p] += data.oYcrb[i];
       data.oB[p] += data.oB[i];
@@ -145,13 +165,13 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
 
 void compute_rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
                               const ConstVectorRef& v, const ConstVectorRef& a) {
-  detail::rnea_derivatives(model, data, q, &v, &a, nullptr);
+  detail::rnea_derivatives(model, data, q, &v, &a, nullptr, false);
 }
 
 void compute_rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
                               const ConstVectorRef& v, const ConstVectorRef& a,
                               const ExternalForce& force) {
-  detail::rnea_derivatives(model, data, q, &v, &a, &force);
+  detail::rnea_derivatives(model, data, q, &v, &a, &force, false);
 }
 
 }  // namespace ffmpc::multibody

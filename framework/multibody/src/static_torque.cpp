@@ -13,7 +13,7 @@ const Eigen::VectorXd& static_torque(const Model& model, Data& data, const Const
 
 void compute_static_torque_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
                                        const ExternalForce& force) {
-  detail::rnea_derivatives(model, data, q, nullptr, nullptr, &force);
+  detail::rnea_derivatives(model, data, q, nullptr, nullptr, &force, false);
 }
 
 }  // namespace ffmpc::multibody

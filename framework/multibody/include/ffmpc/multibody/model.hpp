@@ -81,6 +81,9 @@ struct Model {
   // subtree_end[i]: one past the last joint of the subtree of i (joints are in depth-first order,
   // so the subtree of i is [i, subtree_end[i])).
   std::vector<std::size_t> subtree_end;
+  // Every joint's parent is the previous joint (a serial chain such as the iiwa): the ancestors of
+  // joint i are then joints 1..i and the recursions use dense column blocks.
+  bool is_chain = true;
 
   [[nodiscard]] std::size_t njoints() const { return joints.size(); }  // including the universe
   [[nodiscard]] std::size_t nframes() const { return frames.size(); }
