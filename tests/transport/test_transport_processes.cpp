@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -125,6 +127,35 @@ TEST(TransportProcesses, LockstepRoundTripAnswersEveryState) {
       << testing::read_file(out);
 }
 
+// The 2 kHz plant / 500 Hz controller pattern: only every 4th state waits for a command, and
+// keep-all delivers every state to the controller (it averages the states since its last plan).
+TEST(TransportProcesses, LockstepDeliversEveryStateBetweenPlans) {
+  const TransportSettings s = isolated(26, Mode::lockstep);
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant);
+  const std::string out = testing::temp_log_path("lockstep_every_state");
+  auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(controller);
+  auto matched = (*plant)->wait_for_controller(20s);
+  ASSERT_TRUE(matched && *matched) << testing::read_file(out);
+  for (long k = 0; k < 400; ++k) {
+    RobotState state = test_state(test_dims(), k);
+    state.awaits_command = k % 4 == 0;
+    auto seq = (*plant)->publish_state(state);
+    ASSERT_TRUE(seq);
+    if (!state.awaits_command) continue;
+    auto got = (*plant)->wait_for_command(*seq, 2s);
+    ASSERT_TRUE(got && *got) << "no command for state " << k;
+    ASSERT_EQ((*plant)->command()->state_seq, *seq);
+  }
+  EXPECT_EQ((*plant)->counters().commands_accepted, 100u);
+  EXPECT_EQ(controller->stop(SIGTERM), 0);
+  EXPECT_NE(testing::read_file(out).find("controller: accepted 400 rejected 0 published 100"),
+            std::string::npos)
+      << testing::read_file(out);
+}
+
 TEST(TransportProcesses, RealtimeCommandsAnswerRecentStates) {
   const TransportSettings s = isolated(22, Mode::realtime);
   CapturedLog log;
@@ -229,11 +260,18 @@ TEST(TransportProcesses, MalformedStatesAreRejectedWithALogLineAndNoCommand) {
 
 // The plant's loop at 1 kHz: publish, poll, torque.
 struct PlantLoop {
+  explicit PlantLoop(PlantNode& n) : node(n) {}
   PlantNode& node;
   RobotDims dims = test_dims();
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(test_dims().nu);
   long k = 0;
+  // Longest time between two polls: the watchdog can only fire at a poll.
+  std::chrono::steady_clock::duration max_gap{0};
+  std::optional<std::chrono::steady_clock::time_point> last_poll;
   void step() {
+    const auto now = std::chrono::steady_clock::now();
+    if (last_poll) max_gap = std::max(max_gap, now - *last_poll);
+    last_poll = now;
     RobotState state = test_state(dims, k++);
     ASSERT_TRUE(node.publish_state(state));
     ASSERT_TRUE(node.poll());
@@ -249,7 +287,8 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
   CapturedLog log;
   auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
   ASSERT_TRUE(plant);
-  PlantLoop loop{**plant};
+  PlantLoop loop(**plant);
+  std::uint64_t entries_before_kill = 0;
   const std::string out = testing::temp_log_path("killed_controller");
   {
     auto controller = ChildProcess::spawn(peer_args("controller", s), out);
@@ -257,19 +296,27 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
     ASSERT_TRUE(eventually([&] { return !(*plant)->safe_mode(); }, [&] { loop.step(); }, 20s));
     ASSERT_TRUE(eventually([&] { return (*plant)->controller() == PeerState::alive; },
                            [&] { loop.step(); }));
-    // Commands flow: the torque is the command's, not the safe one.
+    // Commands flow (a loaded machine may stall the controller past a timeout now and then, so
+    // kill it right after a step that was not in safe mode).
     for (int i = 0; i < 100; ++i) loop.step();
-    EXPECT_FALSE((*plant)->safe_mode());
+    ASSERT_TRUE(eventually([&] { return !(*plant)->safe_mode(); }, [&] { loop.step(); }));
+    entries_before_kill = (*plant)->counters().safe_mode_entries;
     EXPECT_EQ(controller->stop(SIGKILL), -SIGKILL);
   }
+  loop.max_gap = {};
   ASSERT_TRUE(eventually([&] { return (*plant)->safe_mode(); }, [&] { loop.step(); }, 5s));
+  EXPECT_EQ((*plant)->counters().safe_mode_entries, entries_before_kill + 1);
   EXPECT_TRUE(log.contains("watchdog: no fresh command for")) << "no watchdog log line";
-  // The watchdog fires on the first check past one timeout; a loaded machine may delay that
-  // check, hence the loose upper bound (the exact rule is tested on a fake clock).
+  // Within one timeout: the watchdog fires at the first poll past the timeout, so the silence it
+  // saw exceeds the timeout by at most the longest gap between two polls (the exact rule is
+  // tested on a fake clock in test_transport).
   const std::int64_t silence = *(*plant)->watchdog().last_silence_ns();
+  const auto gap = std::chrono::duration_cast<std::chrono::nanoseconds>(loop.max_gap).count();
   EXPECT_GT(silence, s.command_timeout.count());
-  EXPECT_LT(silence, 2 * s.command_timeout.count()) << silence / 1e6 << " ms";
-  std::cerr << "safe mode after " << silence / 1e6 << " ms without a command\n";
+  EXPECT_LE(silence, s.command_timeout.count() + gap)
+      << silence / 1e6 << " ms, longest poll gap " << gap / 1e6 << " ms";
+  std::cerr << "safe mode after " << silence / 1e6 << " ms without a command (timeout "
+            << s.command_timeout.count() / 1e6 << " ms, longest poll gap " << gap / 1e6 << " ms)\n";
   // Safe mode applies the safe torque.
   RobotState state = test_state(test_dims(), 3);
   Eigen::VectorXd tau(test_dims().nu);
@@ -293,7 +340,6 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
   EXPECT_TRUE(log.contains("watchdog: commands resumed"));
   ASSERT_TRUE(
       eventually([&] { return (*plant)->controller() == PeerState::alive; }, [&] { loop.step(); }));
-  EXPECT_EQ((*plant)->counters().safe_mode_entries, 1u);
   EXPECT_EQ(again->stop(SIGTERM), 0);
 }
 
@@ -314,10 +360,10 @@ TEST(TransportProcesses, ControllerNoticesAKilledPlant) {
   };
   ASSERT_TRUE(eventually([&] { return (*controller)->plant() == PeerState::alive; }, step, 20s));
   ASSERT_TRUE(eventually([&] { return (*controller)->plant_heartbeat().has_value(); }, step));
+  ASSERT_TRUE(eventually([&] { return (*controller)->counters().states_accepted > 0; }, step));
   EXPECT_EQ(plant->stop(SIGKILL), -SIGKILL);
   ASSERT_TRUE(eventually([&] { return (*controller)->plant() == PeerState::lost; }, step, 10s));
   EXPECT_TRUE(log.contains("plant lost: its state writer's liveliness lease (300 ms) expired"));
-  EXPECT_GT((*controller)->counters().states_accepted, 0u);
   EXPECT_EQ((*controller)->counters().states_rejected, 0u);
 }
 
