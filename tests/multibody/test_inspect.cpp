@@ -13,12 +13,12 @@
 namespace ffmpc::multibody::test {
 namespace {
 
-struct Run {
+struct CommandResult {
   int exit_code;
   std::string out;  // stdout and stderr
 };
 
-Run ffmpc(const std::string& args) {
+CommandResult ffmpc(const std::string& args) {
   const std::string cmd = std::string(FFMPC_BINARY) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   EXPECT_NE(p, nullptr);
@@ -43,8 +43,9 @@ Eigen::VectorXd json_array(const std::string& json, const std::string& key) {
 
 TEST(FfmpcInspect, JsonMatchesTheLibraryOnTheReducedIiwa) {
   const std::string q = "0.1,0.5,-0.2,-1.1,0.3,0.7";
-  const Run r = ffmpc("inspect --urdf robots/iiwa14_ft_shell.urdf --lock A7=0 --frame contact --q " +
-                      q + " --v 0.5,0,0,0,0,1 --tau 1,2,3,4,5,6 --json");
+  const CommandResult r =
+      ffmpc("inspect --urdf robots/iiwa14_ft_shell.urdf --lock A7=0 --frame contact --q " + q +
+            " --v 0.5,0,0,0,0,1 --tau 1,2,3,4,5,6 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("\"nq\": 6"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"joint_names\": [\"A1\", \"A2\", \"A3\", \"A4\", \"A5\", \"A6\"]"),
@@ -68,7 +69,7 @@ TEST(FfmpcInspect, JsonMatchesTheLibraryOnTheReducedIiwa) {
 }
 
 TEST(FfmpcInspect, TextSummary) {
-  const Run r = ffmpc("inspect --urdf robots/iiwa14_ft_shell.urdf");
+  const CommandResult r = ffmpc("inspect --urdf robots/iiwa14_ft_shell.urdf");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("nq = 7, nv = 7"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("A7"), std::string::npos);
@@ -78,7 +79,7 @@ TEST(FfmpcInspect, TextSummary) {
 
 TEST(FfmpcInspect, BadInputIsExitCodeTwo) {
   const std::string base = "inspect --urdf robots/iiwa14_ft_shell.urdf ";
-  Run r = ffmpc(base + "--lock A7=0 --q 0,0,0,0,0,0,0");
+  CommandResult r = ffmpc(base + "--lock A7=0 --q 0,0,0,0,0,0,0");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find("expected 6 values"), std::string::npos) << r.out;
   r = ffmpc(base + "--v 0,0,nan,0,0,0,0");
