@@ -9,7 +9,7 @@
 
 namespace ffmpc::multibody {
 
-// data.tau; also fills data.oMi, data.ov, data.J.
+// data.tau; also fills data.oMi, data.ov and data.J (world joint Jacobians).
 const Eigen::VectorXd& rnea(const Model& model, Data& data, const ConstVectorRef& q,
                             const ConstVectorRef& v, const ConstVectorRef& a);
 // With an external force (λ) at a frame: τ = RNEA(q, v, a) - J_frameᵀ λ.
