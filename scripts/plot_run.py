@@ -7,7 +7,7 @@ reads DIR/log.csv (one row per plant cycle) and DIR/timing.csv (one row per plan
     DIR/force.png           normal contact force (true, filtered like the metrics) vs reference
     DIR/position_error.png  contact-frame position error along x and y, and the path in the plane
     DIR/solver.png          SQP iterations, KKT residual and wall-clock solve time per plan
-Exit codes: 0 ok, 1 a file could not be read or written, 2 matplotlib is missing.
+Exit codes: 0 ok, 1 a file could not be read or written, 2 bad arguments, 3 matplotlib is missing.
 """
 import csv
 import os
@@ -52,7 +52,7 @@ def main(argv):
     except ImportError as e:
         print(f"error: matplotlib is not available to {sys.executable} ({e}); "
               "install it with `apt-get install python3-matplotlib`", file=sys.stderr)
-        return 2
+        return 3
     try:
         log = read_csv(os.path.join(directory, "log.csv"))
         timing_path = os.path.join(directory, "timing.csv")
