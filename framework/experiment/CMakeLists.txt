@@ -1,3 +1,4 @@
 ffmpc_add_module(experiment
-  SOURCES src/metrics.cpp src/run_log.cpp
-  DEPS ffmpc::core Eigen3::Eigen)
+  SOURCES src/metrics.cpp src/run_log.cpp src/closed_loop.cpp
+  DEPS ffmpc::core ffmpc::plugin ffmpc::multibody ffmpc::ocp ffmpc::solver ffmpc::mpc
+       ffmpc::plant Eigen3::Eigen)

@@ -1,0 +1,160 @@
+// `ffmpc run CONFIG [--out DIR] [--set key=value ...]`: one closed-loop experiment. Writes
+// log.csv, timing.csv, summary.json and config.toml (the config as run, overrides applied) into
+// the result folder and prints the metrics. The whole config is checked (plugins, frames, keys)
+// before anything runs. Ctrl-C ends the run early with a flushed log and the summary of what ran.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "commands.hpp"
+#include "ffmpc/experiment/closed_loop.hpp"
+#include "ffmpc/ocp/standard_costs.hpp"
+
+namespace ffmpc::app {
+namespace {
+
+struct RunOptions {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::string out;
+};
+
+std::atomic<bool> stop_requested{false};
+
+extern "C" void on_interrupt(int /*signal*/) {
+  stop_requested.store(true);
+}
+
+// Restores the previous SIGINT handler when the run ends.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    stop_requested.store(false);
+    struct sigaction action {};
+    action.sa_handler = on_interrupt;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_);
+  }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+  ~InterruptGuard() { sigaction(SIGINT, &previous_, nullptr); }
+
+ private:
+  struct sigaction previous_ {};
+};
+
+void print(const std::string& text) {
+  std::fwrite(text.data(), 1, text.size(), stdout);
+}
+
+void draw_progress(double t, double duration) {
+  constexpr int width = 40;
+  const double f = duration > 0 ? std::min(1.0, t / duration) : 1.0;
+  const int filled = static_cast<int>(f * width);
+  const std::string bar = fmt::format("\r[{}{}] {:5.2f} / {:.2f} s", std::string(filled, '#'),
+                                      std::string(width - filled, ' '), t, duration);
+  std::fwrite(bar.data(), 1, bar.size(), stderr);
+  std::fflush(stderr);
+}
+
+int run_run(const RunOptions& options) {
+  auto session = open_checked_session(options.config, options.overrides);
+  if (!session) return session.error();
+  auto experiment = experiment::Experiment::from_config(session->config.root(), session->registry);
+  if (!experiment) return report(experiment.error());
+
+  const std::filesystem::path out = output_directory(options.out, options.config);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    return report(Error(ErrorKind::io, fmt::format("cannot create the result folder '{}': {}",
+                                                   out.string(), ec.message())));
+  }
+  {
+    std::ofstream saved(out / "config.toml", std::ios::binary);
+    saved << session->config.to_toml();
+  }
+  auto log = experiment::RunLog::create(out, (*experiment)->nq(), (*experiment)->nv(),
+                                        (*experiment)->nv());
+  if (!log) return report(log.error());
+
+  experiment::RunControl control;
+  control.stop = &stop_requested;
+  const bool tty = isatty(STDERR_FILENO) == 1;
+  if (tty) control.progress = draw_progress;
+  Result<experiment::RunSummary> summary;
+  {
+    const InterruptGuard guard;
+    summary = (*experiment)->run(*log, control);
+  }
+  if (tty) std::fputs("\n", stderr);
+  if (!summary) return report(summary.error());
+  const std::filesystem::path summary_path = out / "summary.json";
+  if (auto s = experiment::summary_json(*summary, **experiment).write(summary_path); !s) {
+    return report(s.error());
+  }
+
+  const experiment::RunSummary& s = *summary;
+  std::string text;
+  if (!s.completed) {
+    text += fmt::format("interrupted at t = {:.3f} s of {:.3f} s; the files hold what ran\n",
+                        s.t_end, s.duration);
+  }
+  text += fmt::format(
+      "{} (seed {}), {:.3f} s simulated, real-time factor {:.2f}\n"
+      "  E_P        {:9.3f} mm   position error (x, y), t >= 3 s\n"
+      "  E_lambda   {:9.3f} N    force error\n"
+      "  lambda_max {:9.3f} N    max force\n"
+      "  t_break    {:9.3f} %    cycles out of contact\n"
+      "  E_tau      {:9.4f} N m  torque tracking error\n"
+      "  solver     {} plans, {:.2f} iterations on average (max {}), {} converged, "
+      "solve {:.3f} ms mean, {:.3f} ms max\n"
+      "files:\n  {}\n  {}\n  {}\n",
+      (*experiment)->formulation_name(), (*experiment)->seed(), s.t_end, s.real_time_factor,
+      s.metrics.position_error_mm, s.metrics.force_error_n, s.metrics.force_max_n,
+      s.metrics.break_pct, s.metrics.torque_error_nm, s.solver.plans, s.solver.mean_iterations,
+      s.solver.max_iterations, s.solver.converged, s.solver.mean_solve_ms, s.solver.max_solve_ms,
+      log->log_path().string(), log->timing_path().string(), summary_path.string());
+  if (s.metrics.cycles == 0) text += "(no metrics: the run ended before t = 3 s)\n";
+  print(text);
+  return s.completed ? 0 : 1;
+}
+
+void add_run_command(CLI::App& app, Context& ctx) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Run one closed-loop experiment: log.csv, timing.csv, summary.json, metrics");
+  add_config_argument(*cmd, options->config);
+  add_set_option(*cmd, options->overrides);
+  add_out_option(*cmd, options->out);
+  cmd->callback([&ctx, options] { ctx.exit_code = run_run(*options); });
+}
+
+const CommandRegistration registration{30, add_run_command};
+
+// The standard cost terms of framework/ocp, unless another built-in registration added them.
+const BuiltinsRegistration standard_costs{[](plugin::Registry& registry) {
+  if (!registry.contains("cost", "joint_configuration")) ocp::register_standard_costs(registry);
+}};
+
+// `ffmpc check` and every command that opens a checked session build the experiment (without
+// running it), so that a missing plugin, an unknown frame or a bad value is refused up front.
+const ValidatorRegistration validator{
+    ConfigValidator{"the experiment",
+                    {"robot", "controller", "cost", "task", "plant"},
+                    [](const ConfigView& root, const plugin::Registry& registry) -> Status {
+                      // A config of another kind (a study, a transport setup without a controller)
+                      // is not ours.
+                      if (!root.has("controller") && !root.has("robot")) return {};
+                      auto e = experiment::Experiment::from_config(root, registry);
+                      if (!e) return std::unexpected(std::move(e.error()));
+                      return {};
+                    }}};
+
+}  // namespace
+}  // namespace ffmpc::app

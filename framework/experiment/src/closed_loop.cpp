@@ -1,0 +1,286 @@
+#include "ffmpc/experiment/closed_loop.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/mpc/schedule.hpp"
+#include "ffmpc/multibody/urdf.hpp"
+#include "ffmpc/ocp/action.hpp"
+#include "ffmpc/ocp/problem.hpp"
+#include "ffmpc/ocp/standard_costs.hpp"
+#include "ffmpc/plant/imperfection_config.hpp"
+
+namespace ffmpc::experiment {
+namespace {
+
+Result<Eigen::VectorXd> read_vector(const ConfigView& view, std::string_view key, std::size_t size,
+                                    std::optional<Eigen::VectorXd> fallback) {
+  if (!view.has(key) && fallback) return *fallback;
+  auto values = view.get_doubles(key);
+  if (!values) return std::unexpected(values.error());
+  if (values->size() != size) {
+    return std::unexpected(
+        view.error(key, "needs " + std::to_string(size) +
+                            " values (one per joint of the reduced model), got " +
+                            std::to_string(values->size())));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(values->data(), std::ssize(*values));
+}
+
+}  // namespace
+
+Result<RobotSetup> read_robot(const ConfigView& robot) {
+  auto urdf = robot.get_existing_path("urdf");
+  if (!urdf) return std::unexpected(urdf.error());
+  multibody::LockedJoints locked;
+  auto lock = robot.optional_table("lock");
+  if (!lock) return std::unexpected(lock.error());
+  if (lock->has_value()) {
+    for (const std::string& joint : (*lock)->keys()) {
+      auto value = (*lock)->get_double(joint);
+      if (!value) return std::unexpected(value.error());
+      locked.emplace(joint, *value);
+    }
+  }
+  auto model = multibody::load_urdf(urdf->string(), locked);
+  if (!model) return std::unexpected(robot.locate(std::move(model.error()), "urdf"));
+  RobotSetup setup;
+  setup.model = std::make_shared<const multibody::Model>(std::move(*model));
+  auto frame_name = robot.get_string("contact_frame", "contact");
+  if (!frame_name) return std::unexpected(frame_name.error());
+  auto frame = setup.model->frame_id(*frame_name);
+  if (!frame) return std::unexpected(robot.locate(std::move(frame.error()), "contact_frame"));
+  setup.contact_frame = *frame;
+  const auto nq = static_cast<std::size_t>(setup.model->nq);
+  const auto nv = static_cast<std::size_t>(setup.model->nv);
+  auto q0 = read_vector(robot, "q0", nq, std::nullopt);
+  if (!q0) return std::unexpected(q0.error());
+  auto v0 = read_vector(robot, "v0", nv, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nv)));
+  if (!v0) return std::unexpected(v0.error());
+  setup.q0 = std::move(*q0);
+  setup.v0 = std::move(*v0);
+  return setup;
+}
+
+Experiment::Experiment(Parts parts)
+    : robot_(std::move(parts.robot)),
+      controller_(std::move(parts.controller)),
+      plant_(std::move(parts.plant)),
+      duration_(parts.duration),
+      seed_(parts.seed),
+      plan_divider_(parts.plan_divider),
+      formulation_name_(std::move(parts.formulation_name)) {}
+
+Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& root,
+                                                            const plugin::Registry& registry) {
+  auto robot_view = root.table("robot");
+  if (!robot_view) return std::unexpected(robot_view.error());
+  auto robot = read_robot(*robot_view);
+  if (!robot) return std::unexpected(robot.error());
+
+  // [controller]: the formulation and the solver.
+  auto cv = root.table("controller");
+  if (!cv) return std::unexpected(cv.error());
+  auto settings = mpc::read_controller_settings(*cv);
+  if (!settings) return std::unexpected(settings.error());
+  auto horizon = cv->get_int("horizon", 5, at_least(1));
+  if (!horizon) return std::unexpected(horizon.error());
+  auto dt = cv->get_double("dt", 0.003, positive());
+  if (!dt) return std::unexpected(dt.error());
+  auto name = cv->get_string("formulation");
+  if (!name) return std::unexpected(name.error());
+  const mpc::FormulationContext context{robot->model, robot->contact_frame, *dt, settings->rate_hz,
+                                        std::cref(registry)};
+  auto formulation = registry.create<mpc::Formulation>(*name, context, *cv);
+  if (!formulation)
+    return std::unexpected(cv->locate(std::move(formulation.error()), "formulation"));
+
+  // The task, then the cost terms of the nodes (a term is on the terminal node when some phase
+  // gives it a terminal weight).
+  auto schedule = mpc::Schedule::from_config(root, static_cast<int>(*horizon), *dt);
+  if (!schedule) return std::unexpected(schedule.error());
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero((*formulation)->nx());
+  x0.head(robot->q0.size()) = robot->q0;
+  x0.segment(robot->q0.size(), robot->v0.size()) = robot->v0;
+  const ocp::Action running((*formulation)->dynamics(), false);
+  auto problem =
+      ocp::Problem::make(x0, running, static_cast<int>(*horizon),
+                         std::make_unique<ocp::Action>((*formulation)->dynamics(), true));
+  if (!problem) return std::unexpected(problem.error());
+  auto cost_views = root.tables("cost");
+  if (!cost_views) return std::unexpected(cost_views.error());
+  const ocp::CostContext cost_context{robot->model, (*formulation)->dynamics()->signal_layout(),
+                                      robot->contact_frame, robot->q0};
+  for (const ConfigView& view : *cost_views) {
+    if (auto s = ocp::add_configured_cost(*problem, view, registry, cost_context); !s) {
+      return std::unexpected(s.error());
+    }
+  }
+  std::string formulation_name((*formulation)->name());
+  auto controller = mpc::Controller::make(std::move(*formulation), std::move(*problem),
+                                          std::move(*schedule), std::move(*settings));
+  if (!controller) return std::unexpected(controller.error());
+
+  // [plant]: the plugin, the imperfections, the run's extent.
+  auto pv = root.table("plant");
+  if (!pv) return std::unexpected(pv.error());
+  auto plugin_name = pv->get_string("plugin");
+  if (!plugin_name) return std::unexpected(plugin_name.error());
+  auto duration = pv->get_double("duration", 10.0, positive());
+  if (!duration) return std::unexpected(duration.error());
+  auto seed = pv->get_int("seed", 0, non_negative());
+  if (!seed) return std::unexpected(seed.error());
+  const plant::PlantSetup plant_setup{robot->model, robot->contact_frame};
+  auto plant = registry.create<plant::Plant>(*plugin_name, *pv, plant_setup);
+  if (!plant) return std::unexpected(pv->locate(std::move(plant.error()), "plugin"));
+  const double plant_rate = (*plant)->rate_hz();
+  auto imperfections = plant::read_imperfections(*pv, (*plant)->nv());
+  if (!imperfections) return std::unexpected(imperfections.error());
+  auto imperfect = plant::ImperfectPlant::create(std::move(*plant), *imperfections);
+  if (!imperfect) return std::unexpected(imperfect.error());
+  const double ratio = plant_rate / (*controller)->settings().rate_hz;
+  const int divider = static_cast<int>(std::lround(ratio));
+  if (divider < 1 || std::abs(ratio - divider) > 1e-9) {
+    return std::unexpected(cv->error(
+        "rate_hz", "must divide the plant's rate (" + std::to_string(plant_rate) + " Hz)"));
+  }
+  Parts parts{std::move(*robot),
+              std::move(*controller),
+              std::make_unique<plant::ImperfectPlant>(std::move(*imperfect)),
+              *duration,
+              static_cast<std::uint64_t>(*seed),
+              divider,
+              std::move(formulation_name)};
+  return std::make_unique<Experiment>(std::move(parts));
+}
+
+Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
+  using Clock = std::chrono::steady_clock;
+  const auto wall_start = Clock::now();
+  if (auto s = plant_->reset(robot_.q0, robot_.v0, seed_); !s) return std::unexpected(s.error());
+  RunSummary summary;
+  summary.duration = duration_;
+  const int nv = plant_->nv();
+  const double rate = plant_->rate_hz();
+  const auto cycles = static_cast<std::int64_t>(std::llround(duration_ * rate));
+
+  const auto to_mpc = [](const plant::Measurement& m) {
+    return mpc::Measurement{m.q, m.v, m.tau, m.contact_force};
+  };
+  const solver::SolveReport& offline = controller_->start(to_mpc(plant_->measurement()));
+  summary.solver.offline_iterations = offline.iterations;
+  summary.solver.offline_kkt = offline.kkt;
+
+  MetricsAccumulator metrics(nv);
+  MetricsSample sample;
+  sample.tau_meas = Eigen::VectorXd::Zero(nv);
+  sample.tau_des = Eigen::VectorXd::Zero(nv);
+  LogRow row;
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(nv);
+  SolverStatistics& st = summary.solver;
+  double sum_iterations = 0.0, sum_kkt = 0.0, sum_ms = 0.0;
+  int iterations = 0;
+  double kkt = 0.0;
+  const std::int64_t progress_every = std::max<std::int64_t>(1, cycles / 100);
+
+  std::int64_t i = 0;
+  for (; i < cycles; ++i) {
+    if (control.stop != nullptr && control.stop->load(std::memory_order_relaxed)) break;
+    const double t = static_cast<double>(i) / rate;
+    const mpc::Measurement m = to_mpc(plant_->measurement());
+    controller_->observe(m);
+    if (i % plan_divider_ == 0) {
+      const auto t0 = Clock::now();
+      const solver::SolveReport& report = controller_->plan(t);
+      const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      iterations = report.iterations;
+      kkt = report.kkt;
+      log.write_timing(t, seconds, iterations, kkt);
+      ++st.plans;
+      st.converged += report.converged ? 1 : 0;
+      sum_iterations += iterations;
+      st.max_iterations = std::max(st.max_iterations, iterations);
+      sum_kkt += kkt;
+      st.max_kkt = std::max(st.max_kkt, kkt);
+      sum_ms += 1e3 * seconds;
+      st.max_solve_ms = std::max(st.max_solve_ms, 1e3 * seconds);
+    }
+    controller_->command(m, tau);
+    plant_->step(tau);
+
+    const plant::PlantState& s = plant_->true_state();
+    const plant::Measurement& sensed = plant_->measurement();
+    row.t = s.time;
+    row.q = s.q;
+    row.v = s.v;
+    row.tau_des = tau;
+    row.tau_meas = plant_->applied_torque();
+    row.lambda_true_z = s.normal_force;
+    row.lambda_meas_z = sensed.normal_force;
+    row.lambda_ref_z = controller_->force_reference();
+    row.p = s.contact_position;
+    row.p_ref = controller_->translation_reference();
+    row.sqp_iterations = iterations;
+    row.kkt = kkt;
+    log.write(row);
+
+    sample.t = s.time;
+    sample.p = s.contact_position;
+    sample.p_ref = row.p_ref;
+    sample.lambda_z = s.normal_force;
+    sample.lambda_ref_z = row.lambda_ref_z;
+    sample.tau_meas = row.tau_meas;
+    sample.tau_des = tau;
+    metrics.add(sample);
+    if (control.progress && (i + 1) % progress_every == 0) control.progress(s.time, duration_);
+  }
+  if (auto f = log.flush(); !f) return std::unexpected(f.error());
+  summary.plant_cycles = i;
+  summary.t_end = static_cast<double>(i) / rate;
+  summary.completed = i == cycles;
+  summary.metrics = metrics.result();
+  if (st.plans > 0) {
+    st.mean_iterations = sum_iterations / st.plans;
+    st.mean_kkt = sum_kkt / st.plans;
+    st.mean_solve_ms = sum_ms / st.plans;
+  }
+  summary.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary.real_time_factor = summary.wall_seconds > 0 ? summary.t_end / summary.wall_seconds : 0;
+  return summary;
+}
+
+JsonObject summary_json(const RunSummary& s, const Experiment& e) {
+  JsonObject solver;
+  solver.add("plans", static_cast<long long>(s.solver.plans))
+      .add("converged_plans", static_cast<long long>(s.solver.converged))
+      .add("mean_iterations", s.solver.mean_iterations)
+      .add("max_iterations", static_cast<long long>(s.solver.max_iterations))
+      .add("mean_kkt", s.solver.mean_kkt)
+      .add("max_kkt", s.solver.max_kkt)
+      .add("mean_solve_ms", s.solver.mean_solve_ms)
+      .add("max_solve_ms", s.solver.max_solve_ms)
+      .add("offline_iterations", static_cast<long long>(s.solver.offline_iterations))
+      .add("offline_kkt", s.solver.offline_kkt);
+  JsonObject o;
+  o.add("formulation", e.formulation_name())
+      .add("seed", static_cast<long long>(e.seed()))
+      .add("completed", s.completed)
+      .add("duration_s", s.duration)
+      .add("t_end_s", s.t_end)
+      .add("plant_cycles", static_cast<long long>(s.plant_cycles))
+      .add("metric_cycles", static_cast<long long>(s.metrics.cycles))
+      .add("E_P_mm", s.metrics.position_error_mm)
+      .add("E_lambda_N", s.metrics.force_error_n)
+      .add("lambda_max_N", s.metrics.force_max_n)
+      .add("t_break_pct", s.metrics.break_pct)
+      .add("E_tau_Nm", s.metrics.torque_error_nm)
+      .add("solver", solver)
+      .add("wall_s", s.wall_seconds)
+      .add("real_time_factor", s.real_time_factor);
+  return o;
+}
+
+}  // namespace ffmpc::experiment

@@ -1,0 +1,111 @@
+#pragma once
+// Controller: the MPC loop of the study (section VI) around one Formulation, one Problem, one
+// SqpSolver and the task Schedule.
+//   - observe() every plant measurement; plan() re-solves from x0 = the mean of the
+//     measurements since the last plan (the reference's anti-aliasing) or the newest one;
+//   - before the run, start() solves once with up to `offline_iterations` iterations, the
+//     contact and the `offline_disable` cost terms off, from a guess at x0 and u = tau_g(q0);
+//   - each plan warm-starts from the previous solution shifted by one node;
+//   - command() gives the torque between plans: the formulation's command held (u0* for
+//     classical and force_feedback, eq. 15 for torque_feedback), or, with Command::riccati, u0*
+//     corrected at the plant rate by the first node's Riccati gain, u0* + K0 (x_hat - x0*).
+// Nothing here reads a clock: a run is deterministic; the caller times plan() if it wants to.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ffmpc/core/config.hpp"
+#include "ffmpc/core/error.hpp"
+#include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/mpc/schedule.hpp"
+#include "ffmpc/ocp/problem.hpp"
+#include "ffmpc/solver/sqp.hpp"
+
+namespace ffmpc::mpc {
+
+enum class CommandMode { hold, riccati };
+enum class InitialStateFilter { average, newest };
+
+struct ControllerSettings {
+  double rate_hz = 500.0;
+  solver::SqpOptions solver;  // max_iterations 8, kkt_tolerance 1e-4 in the study
+  CommandMode command = CommandMode::hold;
+  InitialStateFilter x0 = InitialStateFilter::average;
+  int offline_iterations = 100;
+  std::vector<std::string> offline_disable = {"translation", "rotation", "force"};
+};
+
+// Reads [controller] rate_hz, max_iterations, kkt_tolerance, filter_size, command, x0,
+// offline_iterations, offline_disable (the formulation reads its own keys).
+[[nodiscard]] Result<ControllerSettings> read_controller_settings(const ConfigView& controller);
+
+class Controller {
+  // Construction goes through make() only: the key's type is private.
+  struct Key {
+    explicit Key() = default;
+  };
+
+ public:
+  // The problem's nodes must carry the schedule's cost terms by name (a term of the schedule
+  // that no node has is an error; a node may lack one, e.g. the terminal force cost).
+  [[nodiscard]] static Result<std::unique_ptr<Controller>> make(
+      std::unique_ptr<Formulation> formulation, ocp::Problem problem, Schedule schedule,
+      ControllerSettings settings);
+  Controller(Key, std::unique_ptr<Formulation> formulation, ocp::Problem problem, Schedule schedule,
+             ControllerSettings settings);
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  // The offline solve at t = 0 from measurement m (also the first observed sample).
+  const solver::SolveReport& start(const Measurement& m);
+  // One plant-rate sample for the next plan's x0.
+  void observe(const Measurement& m);
+  // Re-plans at time t (see the header comment); returns the solver's report.
+  const solver::SolveReport& plan(double t);
+  // The torque command for one plant cycle (size nv); `newest` is the newest measurement (used
+  // by the Riccati correction only).
+  void command(const Measurement& newest, Eigen::Ref<Eigen::VectorXd> tau);
+
+  [[nodiscard]] const Formulation& formulation() const { return *formulation_; }
+  [[nodiscard]] const Schedule& schedule() const { return schedule_; }
+  [[nodiscard]] const ControllerSettings& settings() const { return settings_; }
+  [[nodiscard]] const solver::SqpSolver& solver() const { return *solver_; }
+  [[nodiscard]] const ocp::Problem& problem() const { return problem_; }
+  // Node 0's references of the last plan (world axes), for logs.
+  [[nodiscard]] const Eigen::Vector3d& translation_reference() const { return p_ref_; }
+  [[nodiscard]] double force_reference() const { return force_ref_; }
+  [[nodiscard]] int plans() const { return plans_; }
+
+ private:
+  [[nodiscard]] Status bind_costs();
+  // Applies the schedule's node settings and references to every node.
+  void apply_schedule();
+  // x0_ from the averaged (or newest) samples.
+  void update_x0();
+  void store_command();
+
+  std::unique_ptr<Formulation> formulation_;
+  std::unique_ptr<FormulationData> data_;
+  ocp::Problem problem_;
+  Schedule schedule_;
+  ControllerSettings settings_;
+  std::unique_ptr<solver::SqpSolver> solver_;
+  // costs_[k][i]: node k's term i of schedule_.cost_names(), or nullptr.
+  std::vector<std::vector<ocp::Cost*>> costs_;
+  std::vector<ocp::Cost*> offline_off_;  // every node's terms disabled for the offline solve
+  std::optional<std::size_t> translation_, rotation_, force_;
+  // Anti-aliasing sums since the last plan, and the newest sample.
+  Eigen::VectorXd sum_q_, sum_v_, sum_tau_, last_q_, last_v_, last_tau_;
+  Eigen::Vector3d sum_force_ = Eigen::Vector3d::Zero(), last_force_ = Eigen::Vector3d::Zero();
+  int samples_ = 0;
+  Eigen::VectorXd x0_, x_hat_, tau_plan_, dx_, reference_;
+  Eigen::VectorXd plan_q_, plan_v_, plan_tau_;
+  Eigen::Vector3d plan_force_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_ref_ = Eigen::Vector3d::Zero();
+  double force_ref_ = 0.0;
+  int plans_ = 0;
+};
+
+}  // namespace ffmpc::mpc

@@ -1,0 +1,164 @@
+// Closed loops of the polishing task on the Bullet plant, through the configs users run.
+#include "ffmpc/experiment/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "ffmpc/ocp/standard_costs.hpp"
+#include "ffmpc/plugin/loader.hpp"
+
+namespace ffmpc::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Loaded {
+  Config config;
+  plugin::Registry registry;
+};
+
+Loaded load(const std::string& formulation, std::vector<std::string> overrides) {
+  auto config = Config::load("configs/polishing_" + formulation + ".toml");
+  EXPECT_TRUE(config) << config.error().to_string();
+  EXPECT_TRUE(config->apply_overrides(overrides));
+  Loaded l{std::move(*config), {}};
+  ocp::register_standard_costs(l.registry);
+  const auto plugins = plugin::load_plugins(plugin::default_search_path(), l.registry);
+  EXPECT_TRUE(plugin::first_error(plugins));
+  return l;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("ffmpc_test_closed_loop_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+struct Run {
+  RunSummary summary;
+  fs::path dir;
+};
+
+Run run(const std::string& formulation, const std::string& tag, std::vector<std::string> overrides,
+        const RunControl& control = {}) {
+  Loaded l = load(formulation, std::move(overrides));
+  auto e = Experiment::from_config(l.config.root(), l.registry);
+  EXPECT_TRUE(e) << e.error().to_string();
+  EXPECT_TRUE(l.config.check_unknown_keys()) << l.config.check_unknown_keys().error().to_string();
+  Run r{{}, fresh_dir(formulation + "_" + tag)};
+  auto log = RunLog::create(r.dir, (*e)->nq(), (*e)->nv(), (*e)->nv());
+  EXPECT_TRUE(log);
+  auto s = (*e)->run(*log, control);
+  EXPECT_TRUE(s) << s.error().to_string();
+  r.summary = *s;
+  return r;
+}
+
+// Column `name` of a log.csv, with the times.
+std::vector<std::pair<double, double>> column(const fs::path& log, const std::string& name) {
+  std::ifstream f(log);
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ',');) header.push_back(h);
+  const auto it = std::ranges::find(header, name);
+  EXPECT_NE(it, header.end()) << name;
+  const auto index = static_cast<std::size_t>(it - header.begin());
+  std::vector<std::pair<double, double>> out;
+  while (std::getline(f, line)) {
+    std::vector<std::string> fields;
+    std::stringstream ls(line);
+    for (std::string v; std::getline(ls, v, ',');) fields.push_back(v);
+    EXPECT_EQ(fields.size(), header.size()) << line;
+    out.emplace_back(std::stod(fields[0]), std::stod(fields[index]));
+  }
+  return out;
+}
+
+class ClosedLoop : public ::testing::TestWithParam<const char*> {};
+
+// 1.5 s: reach, raise weights, contact at 1 s with the force ramp; contact must be kept.
+TEST_P(ClosedLoop, ReachesTheTableAndKeepsContact) {
+  const Run r = run(GetParam(), "contact", {"plant.duration=1.5"});
+  EXPECT_TRUE(r.summary.completed);
+  EXPECT_EQ(r.summary.plant_cycles, 3000);
+  EXPECT_EQ(r.summary.solver.plans, 750);
+  const auto force = column(r.dir / "log.csv", "lambda_true_z");
+  ASSERT_EQ(force.size(), 3000u);
+  double min_force = 1e9, max_force = 0.0;
+  for (const auto& [t, f] : force) {
+    if (t >= 1.25) {
+      min_force = std::min(min_force, f);
+      max_force = std::max(max_force, f);
+    }
+  }
+  EXPECT_GT(min_force, 1.0) << "contact lost between 1.25 s and 1.5 s";
+  EXPECT_LT(max_force, 200.0);
+  // The ramp's reference at 1.5 s is 27.5 N.
+  EXPECT_NEAR(column(r.dir / "log.csv", "lambda_ref_z").back().second, 27.5, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Formulations, ClosedLoop,
+                         ::testing::Values("classical", "torque_feedback", "force_feedback"));
+
+TEST(ClosedLoopRun, SameSeedGivesAByteIdenticalLog) {
+  const Run a = run("force_feedback", "seed_a", {"plant.duration=0.3"});
+  const Run b = run("force_feedback", "seed_b", {"plant.duration=0.3"});
+  const std::string la = slurp(a.dir / "log.csv");
+  EXPECT_GT(la.size(), 10000u);
+  EXPECT_EQ(la, slurp(b.dir / "log.csv"));
+  const Run c = run("force_feedback", "seed_c", {"plant.duration=0.3", "plant.seed=71"});
+  EXPECT_NE(la, slurp(c.dir / "log.csv"));
+}
+
+TEST(ClosedLoopRun, StopLeavesAFlushedLogOfWhatRan) {
+  std::atomic<bool> stop{false};
+  RunControl control;
+  control.stop = &stop;
+  control.progress = [&](double t, double) {
+    if (t >= 0.2) stop.store(true);
+  };
+  const Run r = run("classical", "stop", {"plant.duration=2.0"}, control);
+  EXPECT_FALSE(r.summary.completed);
+  EXPECT_LT(r.summary.t_end, 0.25);
+  const auto rows = column(r.dir / "log.csv", "t");
+  EXPECT_EQ(static_cast<std::int64_t>(rows.size()), r.summary.plant_cycles);
+  EXPECT_NEAR(rows.back().first, r.summary.t_end, 1e-12);
+}
+
+Error refusal(const std::string& override_text) {
+  Loaded l = load("force_feedback", {override_text});
+  auto e = Experiment::from_config(l.config.root(), l.registry);
+  if (!e) return e.error();
+  auto unknown = l.config.check_unknown_keys();
+  EXPECT_FALSE(unknown) << override_text << " was accepted";
+  return unknown ? Error(ErrorKind::runtime, "accepted") : unknown.error();
+}
+
+TEST(ClosedLoopRun, RefusesAMissingPluginAnUnknownFrameAndAnUnknownKey) {
+  const Error plugin = refusal("plant.plugin=\"sim_bulet\"");
+  EXPECT_EQ(plugin.exit_code(), 2);
+  EXPECT_NE(plugin.to_string().find("sim_bulet"), std::string::npos) << plugin.to_string();
+  const Error formulation = refusal("controller.formulation=\"force_fedback\"");
+  EXPECT_EQ(formulation.exit_code(), 2);
+  const Error frame = refusal("robot.contact_frame=\"contactt\"");
+  EXPECT_EQ(frame.exit_code(), 2);
+  EXPECT_NE(frame.to_string().find("contactt"), std::string::npos) << frame.to_string();
+  const Error key = refusal("controller.horizonn=5");
+  EXPECT_EQ(key.exit_code(), 2);
+  EXPECT_NE(key.to_string().find("horizonn"), std::string::npos) << key.to_string();
+}
+
+}  // namespace
+}  // namespace ffmpc::experiment
