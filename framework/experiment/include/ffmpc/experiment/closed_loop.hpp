@@ -75,6 +75,10 @@ class Experiment {
   [[nodiscard]] const std::string& formulation_name() const { return formulation_name_; }
   [[nodiscard]] int nq() const { return plant_->nq(); }
   [[nodiscard]] int nv() const { return plant_->nv(); }
+  // The two halves of run(), for the split runner (ffmpc plant / ffmpc controller).
+  [[nodiscard]] mpc::Controller& mutable_controller() { return *controller_; }
+  [[nodiscard]] plant::ImperfectPlant& plant() { return *plant_; }
+  [[nodiscard]] int plan_divider() const { return plan_divider_; }
 
   struct Parts;
   explicit Experiment(Parts parts);

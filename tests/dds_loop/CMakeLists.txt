@@ -1,0 +1,16 @@
+# The experiment split over two processes (ffmpc plant, ffmpc controller) over Cyclone DDS, on
+# the loopback config only, in DDS domains 40-49 (the transport tests use others).
+if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
+  return()
+endif()
+add_executable(test_dds_loop test_dds_loop.cpp)
+target_link_libraries(test_dds_loop PRIVATE GTest::gtest_main)
+target_include_directories(test_dds_loop PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
+target_compile_definitions(test_dds_loop PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>"
+                                                 FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(test_dds_loop ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
+                 ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
+ffmpc_set_warnings(test_dds_loop)
+gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT
+  "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300)
