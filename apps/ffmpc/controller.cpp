@@ -6,7 +6,9 @@
 // configured duration, stops, or is lost.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "commands.hpp"

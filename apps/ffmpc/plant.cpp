@@ -6,7 +6,9 @@
 // summary.json, config.toml, plus transport.log with the transport's events (watchdog, peer).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

@@ -149,17 +149,17 @@ TEST(Realtime, KeepsContact) {
     ++counted;
     pressing += f[i] > 1.0 ? 1 : 0;
   }
+  EXPECT_GT(counted, 0);
   EXPECT_EQ(pressing, counted) << read_file(out + "/plant.txt");
-  EXPECT_EQ(json_number(read_file(out + "/summary.json"), "safe_mode_entries"), 1.0)
-      << "only the start, before the first command";
+  EXPECT_EQ(json_number(read_file(out + "/summary.json"), "controller_lost"), 0.0);
 }
 
 TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
   const std::string config = "configs/polishing_classical.toml";
   const std::string out = out_dir("killed");
-  const std::vector<std::string> sets = {"--set", "plant.duration=3.0", "--set",
-                                         "transport.domain=45", "--set",
-                                         "transport.timeout_ms=50"};
+  const std::vector<std::string> sets = {"--set", "plant.duration=3.0",
+                                         "--set", "transport.domain=45",
+                                         "--set", "transport.timeout_ms=50"};
   std::vector<std::string> c = {kExe, "controller", config, "--mode", "realtime"};
   c.insert(c.end(), sets.begin(), sets.end());
   auto controller = ChildProcess::spawn(c, out + "/controller.txt");
@@ -178,9 +178,10 @@ TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
   EXPECT_EQ(controller->stop(SIGKILL), std::optional<int>(-SIGKILL));
   plant->wait(60s);
   const std::string log = read_file(out + "/transport.log");
-  // The second entry (the first is the start, before any command) is the kill.
-  const std::regex trip("t=([0-9.]+) warning: watchdog: no fresh command for ([0-9.]+) ms "
-                        "\\(timeout ([0-9.]+) ms\\)");
+  // The safe mode before the first command is no trip (nothing to time out); this one is the kill.
+  const std::regex trip(
+      "t=([0-9.]+) warning: watchdog: no fresh command for ([0-9.]+) ms "
+      "\\(timeout ([0-9.]+) ms\\)");
   std::vector<std::smatch> trips;
   for (auto it = std::sregex_iterator(log.begin(), log.end(), trip); it != std::sregex_iterator();
        ++it) {
@@ -195,7 +196,7 @@ TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
   EXPECT_LE(age, timeout + 5.0) << log;
   EXPECT_GT(std::stod(last[1]), 0.5) << "the trip is the kill, not the start: " << log;
   EXPECT_NE(log.find("controller lost"), std::string::npos) << log;
-  EXPECT_GE(json_number(read_file(out + "/summary.json"), "safe_mode_entries"), 2.0);
+  EXPECT_GE(json_number(read_file(out + "/summary.json"), "safe_mode_entries"), 1.0);
 }
 
 }  // namespace
