@@ -47,7 +47,7 @@ class EventLog {
   explicit EventLog(const std::filesystem::path& path) : file_(path) {}
   transport::LogSink sink() {
     return [this](LogLevel level, std::string_view line) {
-      write_log(level, fmt::format("[plant] {}", line));
+      log_message(level, "[plant] {}", line);
       const std::lock_guard lock(mutex_);
       file_ << fmt::format("t={:.4f} {}: {}\n", time_,
                            level >= LogLevel::warning ? "warning" : "info", line);
