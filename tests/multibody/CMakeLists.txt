@@ -1,6 +1,7 @@
 ffmpc_add_test(test_multibody_model SOURCES test_model.cpp DEPS ffmpc::multibody)
 ffmpc_add_test(test_multibody_dynamics SOURCES test_dynamics.cpp DEPS ffmpc::multibody)
 ffmpc_add_test(test_multibody_derivatives SOURCES test_derivatives.cpp DEPS ffmpc::multibody)
+ffmpc_add_test(test_multibody_allocations SOURCES test_allocations.cpp DEPS ffmpc::multibody)
 
 # MuJoCo as an independent reference. Debian's mujocoConfig.cmake names a missing qhull include
 # folder, so the library is found directly.
@@ -12,4 +13,11 @@ if(FFMPC_MUJOCO_LIBRARY AND FFMPC_MUJOCO_INCLUDE)
   target_include_directories(test_multibody_mujoco SYSTEM PRIVATE ${FFMPC_MUJOCO_INCLUDE})
 else()
   message(STATUS "MuJoCo not found: test_multibody_mujoco is not built")
+endif()
+
+# `ffmpc inspect`, run as a user would (the command exists once apps/ffmpc is built).
+if(TARGET ffmpc)
+  ffmpc_add_test(test_ffmpc_inspect SOURCES test_inspect.cpp DEPS ffmpc::multibody)
+  target_compile_definitions(test_ffmpc_inspect PRIVATE FFMPC_BINARY="$<TARGET_FILE:ffmpc>")
+  add_dependencies(test_ffmpc_inspect ffmpc)
 endif()

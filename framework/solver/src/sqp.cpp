@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace ffmpc::solver {
 
@@ -129,14 +130,14 @@ bool SqpSolver::backward_pass() {
     Qx_.noalias() += Fx.transpose() * vplus_;
     Qu_ = d.Lz.tail(nu_);
     Qu_.noalias() += Fu.transpose() * vplus_;
-    FxTV_.noalias() = Fx.transpose().lazyProduct(V);
-    FuTV_.noalias() = Fu.transpose().lazyProduct(V);
+    FxTV_.noalias() = Fx.transpose() * V;
+    FuTV_.noalias() = Fu.transpose() * V;
     Qxx_ = d.Lzz.topLeftCorner(ndx_, ndx_);
-    Qxx_.noalias() += FxTV_.lazyProduct(Fx);
+    Qxx_.noalias() += FxTV_ * Fx;
     Qux_ = d.Lzz.bottomLeftCorner(nu_, ndx_);
-    Qux_.noalias() += FuTV_.lazyProduct(Fx);
+    Qux_.noalias() += FuTV_ * Fx;
     Quu_ = d.Lzz.bottomRightCorner(nu_, nu_);
-    Quu_.noalias() += FuTV_.lazyProduct(Fu);
+    Quu_.noalias() += FuTV_ * Fu;
     Quu_.diagonal().array() += mu_;
     llt_.compute(Quu_);
     if (llt_.info() != Eigen::Success) return false;
@@ -149,7 +150,7 @@ bool SqpSolver::backward_pass() {
     Vx_[i] = Qx_;
     Vx_[i].noalias() += Qux_.transpose() * k_[i];
     Vxx_[i] = Qxx_;
-    Vxx_[i].noalias() += Qux_.transpose().lazyProduct(K_[i]);
+    Vxx_[i].noalias() += Qux_.transpose() * K_[i];
     // Symmetrise against round-off, then regularise the state direction as for Q_uu.
     Qxx_ = Vxx_[i].transpose();
     Vxx_[i] += Qxx_;
@@ -224,6 +225,7 @@ const SolveReport& SqpSolver::solve() {
   r.converged = false;
   r.failed = false;
   r.iterations = 0;
+  r.kkt = std::numeric_limits<double>::infinity();
   r.step_lengths.clear();
   r.step_lengths.reserve(static_cast<std::size_t>(options_.max_iterations));
   r.time_derivatives = r.time_backward_pass = r.time_line_search = 0.0;
