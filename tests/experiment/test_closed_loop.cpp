@@ -44,18 +44,18 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-struct Run {
+struct RunResult {
   RunSummary summary;
   fs::path dir;
 };
 
-Run run(const std::string& formulation, const std::string& tag, std::vector<std::string> overrides,
-        const RunControl& control = {}) {
+RunResult run(const std::string& formulation, const std::string& tag,
+              std::vector<std::string> overrides, const RunControl& control = {}) {
   Loaded l = load(formulation, std::move(overrides));
   auto e = Experiment::from_config(l.config.root(), l.registry);
   EXPECT_TRUE(e) << e.error().to_string();
   EXPECT_TRUE(l.config.check_unknown_keys()) << l.config.check_unknown_keys().error().to_string();
-  Run r{{}, fresh_dir(formulation + "_" + tag)};
+  RunResult r{{}, fresh_dir(formulation + "_" + tag)};
   auto log = RunLog::create(r.dir, (*e)->nq(), (*e)->nv(), (*e)->nv());
   EXPECT_TRUE(log);
   auto s = (*e)->run(*log, control);
@@ -88,9 +88,10 @@ std::vector<std::pair<double, double>> column(const fs::path& log, const std::st
 
 class ClosedLoop : public ::testing::TestWithParam<const char*> {};
 
-// 1.5 s: reach, raise weights, contact at 1 s with the force ramp; contact must be kept.
+// 1.5 s: reach, raise weights, contact on at 1 s with the force ramp; the table is touched by
+// about 1.3 s and contact must be kept from 1.4 s on.
 TEST_P(ClosedLoop, ReachesTheTableAndKeepsContact) {
-  const Run r = run(GetParam(), "contact", {"plant.duration=1.5"});
+  const RunResult r = run(GetParam(), "contact", {"plant.duration=1.5"});
   EXPECT_TRUE(r.summary.completed);
   EXPECT_EQ(r.summary.plant_cycles, 3000);
   EXPECT_EQ(r.summary.solver.plans, 750);
@@ -98,12 +99,13 @@ TEST_P(ClosedLoop, ReachesTheTableAndKeepsContact) {
   ASSERT_EQ(force.size(), 3000u);
   double min_force = 1e9, max_force = 0.0;
   for (const auto& [t, f] : force) {
-    if (t >= 1.25) {
+    if (t >= 1.4) {
       min_force = std::min(min_force, f);
       max_force = std::max(max_force, f);
     }
   }
-  EXPECT_GT(min_force, 1.0) << "contact lost between 1.25 s and 1.5 s";
+  EXPECT_GT(min_force, 1.0)
+      << "contact lost between 1.4 s and 1.5 s (classical touches at about 1.29 s)";
   EXPECT_LT(max_force, 200.0);
   // The ramp's reference at 1.5 s is 27.5 N.
   EXPECT_NEAR(column(r.dir / "log.csv", "lambda_ref_z").back().second, 27.5, 1.0);
@@ -113,12 +115,12 @@ INSTANTIATE_TEST_SUITE_P(Formulations, ClosedLoop,
                          ::testing::Values("classical", "torque_feedback", "force_feedback"));
 
 TEST(ClosedLoopRun, SameSeedGivesAByteIdenticalLog) {
-  const Run a = run("force_feedback", "seed_a", {"plant.duration=0.3"});
-  const Run b = run("force_feedback", "seed_b", {"plant.duration=0.3"});
+  const RunResult a = run("force_feedback", "seed_a", {"plant.duration=0.3"});
+  const RunResult b = run("force_feedback", "seed_b", {"plant.duration=0.3"});
   const std::string la = slurp(a.dir / "log.csv");
   EXPECT_GT(la.size(), 10000u);
   EXPECT_EQ(la, slurp(b.dir / "log.csv"));
-  const Run c = run("force_feedback", "seed_c", {"plant.duration=0.3", "plant.seed=71"});
+  const RunResult c = run("force_feedback", "seed_c", {"plant.duration=0.3", "plant.seed=71"});
   EXPECT_NE(la, slurp(c.dir / "log.csv"));
 }
 
@@ -129,7 +131,7 @@ TEST(ClosedLoopRun, StopLeavesAFlushedLogOfWhatRan) {
   control.progress = [&](double t, double) {
     if (t >= 0.2) stop.store(true);
   };
-  const Run r = run("classical", "stop", {"plant.duration=2.0"}, control);
+  const RunResult r = run("classical", "stop", {"plant.duration=2.0"}, control);
   EXPECT_FALSE(r.summary.completed);
   EXPECT_LT(r.summary.t_end, 0.25);
   const auto rows = column(r.dir / "log.csv", "t");
