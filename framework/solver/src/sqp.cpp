@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace ffmpc::solver {
 
@@ -51,6 +52,7 @@ SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)
   Qxx_ = Eigen::MatrixXd::Zero(ndx_, ndx_);
   Qux_ = Eigen::MatrixXd::Zero(nu_, ndx_);
   Quu_ = Eigen::MatrixXd::Zero(nu_, nu_);
+  gains_ = Eigen::MatrixXd::Zero(nu_, ndx_ + 1);
   FxTV_ = Eigen::MatrixXd::Zero(ndx_, ndx_);
   FuTV_ = Eigen::MatrixXd::Zero(nu_, ndx_);
   Qx_ = Eigen::VectorXd::Zero(ndx_);
@@ -139,12 +141,12 @@ bool SqpSolver::backward_pass() {
     Quu_.diagonal().array() += mu_;
     llt_.compute(Quu_);
     if (llt_.info() != Eigen::Success) return false;
-    K_[i] = Qux_;
-    llt_.solveInPlace(K_[i]);
-    K_[i] *= -1.0;
-    k_[i] = Qu_;
-    llt_.solveInPlace(k_[i]);
-    k_[i] *= -1.0;
+    // One triangular solve for [Q_ux Q_u]: K = -Q_uu^-1 Q_ux, k = -Q_uu^-1 Q_u.
+    gains_.leftCols(ndx_) = Qux_;
+    gains_.col(ndx_) = Qu_;
+    llt_.solveInPlace(gains_);
+    K_[i] = -gains_.leftCols(ndx_);
+    k_[i] = -gains_.col(ndx_);
     Vx_[i] = Qx_;
     Vx_[i].noalias() += Qux_.transpose() * k_[i];
     Vxx_[i] = Qxx_;
@@ -223,6 +225,7 @@ const SolveReport& SqpSolver::solve() {
   r.converged = false;
   r.failed = false;
   r.iterations = 0;
+  r.kkt = std::numeric_limits<double>::infinity();
   r.step_lengths.clear();
   r.step_lengths.reserve(static_cast<std::size_t>(options_.max_iterations));
   r.time_derivatives = r.time_backward_pass = r.time_line_search = 0.0;
