@@ -83,7 +83,9 @@ struct Wire<JointCommand> {
     const auto n = static_cast<Eigen::Index>(c.gain._length);
     const Eigen::Index rows = m.tau_ff.size();
     const Eigen::Index cols = m.x_ref.size();
-    if (rows * cols == n) {
+    if (n == 0) {
+      m.gain.resize(0, 0);  // no feedback: an empty gain is 0 x 0, whatever nu is
+    } else if (rows * cols == n) {
       m.gain = Eigen::Map<const RowMajorMatrixXd>(c.gain._buffer, rows, cols);
     } else {
       m.gain = Eigen::Map<const RowMajorMatrixXd>(c.gain._buffer, n > 0 ? 1 : 0, n);
