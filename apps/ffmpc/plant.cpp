@@ -155,7 +155,8 @@ int run_plant(const PlantOptions& options) {
     if (i % e.plan_divider() == 0) follower.follow(t);
     if (lockstep) {
       // Wait for the answer; without one within the timeout the watchdog decides (safe torque).
-      auto answered = (*node)->wait_for_command(*seq, ts.command_timeout);
+      // The first answer follows the controller's offline solve: wait as long as for connecting.
+      auto answered = (*node)->wait_for_command(*seq, i == 0 ? connect : ts.command_timeout);
       if (!answered) return report(answered.error());
       if (!*answered) ++unanswered;
     } else {
