@@ -1,5 +1,7 @@
 // `ffmpc plot DIR`: the figures of one run folder (force.png, position_error.png, solver.png),
-// drawn by scripts/plot_run.py with /usr/bin/python3 and matplotlib.
+// drawn by scripts/plot_run.py with /usr/bin/python3 and matplotlib; on the folder of an
+// `ffmpc study` (study.json), E_lambda and E_P against the tilt per controller
+// (scripts/plot_study.py).
 #include <fmt/format.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -26,18 +28,19 @@ struct PlotOptions {
 
 // FFMPC_PLOT_SCRIPT, else scripts/plot_run.py of the source tree this program was built in (a
 // parent of the build folder), else the install's share/ffmpc/scripts.
-std::optional<fs::path> find_script() {
-  if (const char* env = std::getenv("FFMPC_PLOT_SCRIPT"); env != nullptr && *env != '\0') {
+std::optional<fs::path> find_script(const std::string& name = "plot_run.py") {
+  if (const char* env = std::getenv("FFMPC_PLOT_SCRIPT");
+      name == "plot_run.py" && env != nullptr && *env != '\0') {
     return fs::path(env);
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return std::nullopt;
-  const fs::path installed = exe.parent_path().parent_path() / "share/ffmpc/scripts/plot_run.py";
+  const fs::path installed = exe.parent_path().parent_path() / "share/ffmpc/scripts" / name;
   if (fs::exists(installed, ec)) return installed;
   for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
        dir = dir.parent_path()) {
-    const fs::path candidate = dir / "scripts" / "plot_run.py";
+    const fs::path candidate = dir / "scripts" / name;
     if (fs::exists(candidate, ec)) return candidate;
   }
   return std::nullopt;
@@ -45,10 +48,12 @@ std::optional<fs::path> find_script() {
 
 int run_plot(const PlotOptions& options) {
   const fs::path dir = options.directory;
-  if (!fs::exists(dir / "log.csv")) {
+  const bool study = fs::exists(dir / "study.json");
+  if (!study && !fs::exists(dir / "log.csv")) {
     return report(Error(
         ErrorKind::not_found,
-        fmt::format("'{}' holds no log.csv: give the folder of an `ffmpc run`", dir.string())));
+        fmt::format("'{}' holds no log.csv: give the folder of an `ffmpc run` or `ffmpc study`",
+                    dir.string())));
   }
   const char* python_env = std::getenv("FFMPC_PYTHON");
   const std::string python =
@@ -59,10 +64,12 @@ int run_plot(const PlotOptions& options) {
                                     "python3 with matplotlib (apt-get install python3-matplotlib)",
                                     python)));
   }
-  const auto script = find_script();
+  const std::string name = study ? "plot_study.py" : "plot_run.py";
+  const auto script = find_script(name);
   if (!script) {
     return report(Error(ErrorKind::runtime,
-                        "cannot find scripts/plot_run.py (set FFMPC_PLOT_SCRIPT to its path)"));
+                        fmt::format("cannot find scripts/{}{}", name,
+                                    study ? "" : " (set FFMPC_PLOT_SCRIPT to its path)")));
   }
   std::string script_arg = script->string();
   std::string dir_arg = dir.string();
@@ -94,7 +101,8 @@ void add_plot_command(CLI::App& app, Context& ctx) {
   auto options = std::make_shared<PlotOptions>();
   CLI::App* cmd = app.add_subcommand(
       "plot", "Draw force.png, position_error.png and solver.png of a run folder (Fig. 6-8)");
-  cmd->add_option("DIR", options->directory, "Folder written by `ffmpc run`")->required();
+  cmd->add_option("DIR", options->directory, "Folder written by `ffmpc run` or `ffmpc study`")
+      ->required();
   cmd->callback([&ctx, options] { ctx.exit_code = run_plot(*options); });
 }
 

@@ -627,6 +627,17 @@ Result<std::vector<std::int64_t>> ConfigView::get_ints(std::string_view key,
   return get_ints(key, bounds);
 }
 
+Result<std::vector<bool>> ConfigView::get_bools(std::string_view key) const {
+  const Access a{*this, key};
+  const toml::node* n = lookup(*table_, key);
+  if (n == nullptr) return std::unexpected(a.missing());
+  return as_vector<bool>(a, *n, "an array of booleans",
+                         [&](const toml::node& e, std::string sub) -> Result<bool> {
+                           if (const auto* b = e.as_boolean()) return b->get();
+                           return std::unexpected(a.wrong_type(e, "a boolean", sub));
+                         });
+}
+
 Result<std::vector<std::string>> ConfigView::get_strings(std::string_view key) const {
   const Access a{*this, key};
   const toml::node* n = lookup(*table_, key);

@@ -134,6 +134,7 @@ class ConfigView {
   [[nodiscard]] Result<std::vector<std::int64_t>> get_ints(std::string_view key,
                                                            std::vector<std::int64_t> fallback,
                                                            const Bounds& bounds = {}) const;
+  [[nodiscard]] Result<std::vector<bool>> get_bools(std::string_view key) const;
   [[nodiscard]] Result<std::vector<std::string>> get_strings(std::string_view key) const;
   [[nodiscard]] Result<std::vector<std::string>> get_strings(
       std::string_view key, std::vector<std::string> fallback) const;
