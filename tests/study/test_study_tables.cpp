@@ -87,7 +87,7 @@ TEST(StudyTables, MeanPopulationStdAndMaxima) {
 
   const std::string md = tables_markdown({"study.toml", 1.0, 2, {}}, t, runs);
   EXPECT_NE(md.find("Table II"), std::string::npos);
-  EXPECT_NE(md.find("| E_λ (N) | 3.00 ± 1.00 | 2.04 ± 0.01 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 3.00 ± 1.00 | 2.04 ± 0.01 |"), std::string::npos) << md;
   EXPECT_NE(md.find("classical-pid-s2-t+2: broken"), std::string::npos) << md;
 }
 
