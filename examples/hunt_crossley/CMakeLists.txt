@@ -9,9 +9,8 @@ set(CMAKE_CXX_STANDARD 23)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
 find_package(ffmpc REQUIRED)
-# Eigen's fixed-size types change layout with the vector instruction set, so a plugin must be
-# compiled for the same one as the installed ffmpc (built with -march=native by default).
-add_compile_options(-march=native)
+# The installed targets carry ffmpc's instruction-set flag (-march=native by default), so the
+# plugin's Eigen types have the same layout as the framework's.
 ffmpc_add_plugin(hunt_crossley SOURCES hunt_crossley.cpp DEPS ffmpc::mpc)
 
 add_executable(hunt_crossley_check hunt_crossley_check.cpp)

@@ -5,3 +5,9 @@ ffmpc_add_module(core
   DEPS fmt::fmt
   # toml++ stays behind the ConfigView API: plugins and apps never include it.
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
+
+# Eigen's fixed-size types change layout with the vector instruction set: code built against an
+# installed ffmpc must be compiled for the same one, so the installed targets carry the flag.
+if(FFMPC_NATIVE)
+  target_compile_options(ffmpc_core INTERFACE $<INSTALL_INTERFACE:-march=native>)
+endif()
