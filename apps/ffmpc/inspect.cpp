@@ -61,9 +61,9 @@ Result<Eigen::VectorXd> parse_vector(const std::string& text, std::size_t n,
     start = comma + 1;
   }
   if (values.size() != n) {
-    return fail(ErrorKind::invalid_argument,
-                fmt::format("{}: expected {} values (nv of the model), got {}", option, n,
-                            values.size()));
+    return fail(
+        ErrorKind::invalid_argument,
+        fmt::format("{}: expected {} values (nv of the model), got {}", option, n, values.size()));
   }
   for (std::size_t i = 0; i < n; ++i) out[static_cast<Eigen::Index>(i)] = values[i];
   return out;
@@ -89,7 +89,9 @@ std::string num(double x) {
   if (!std::isfinite(x)) return x > 0 ? "inf" : (x < 0 ? "-inf" : "nan");
   return fmt::format("{}", x);
 }
-std::string json_num(double x) { return std::isfinite(x) ? fmt::format("{}", x) : "null"; }
+std::string json_num(double x) {
+  return std::isfinite(x) ? fmt::format("{}", x) : "null";
+}
 
 template <class Vec>
 std::string json_vector(const Vec& v) {
@@ -197,8 +199,10 @@ int run_inspect(const InspectOptions& o) {
     out += fmt::format("  \"nq\": {},\n  \"nv\": {},\n", model.nq, model.nv);
     out += fmt::format("  \"joint_names\": {},\n", names);
     out += fmt::format("  \"total_mass\": {},\n", json_num(model.total_mass()));
-    out += fmt::format("  \"lower_position_limit\": {},\n", json_vector(model.lower_position_limit));
-    out += fmt::format("  \"upper_position_limit\": {},\n", json_vector(model.upper_position_limit));
+    out +=
+        fmt::format("  \"lower_position_limit\": {},\n", json_vector(model.lower_position_limit));
+    out +=
+        fmt::format("  \"upper_position_limit\": {},\n", json_vector(model.upper_position_limit));
     out += fmt::format("  \"velocity_limit\": {},\n", json_vector(model.velocity_limit));
     out += fmt::format("  \"effort_limit\": {},\n", json_vector(model.effort_limit));
     out += fmt::format("  \"damping\": {},\n", json_vector(model.damping));
@@ -224,9 +228,9 @@ int run_inspect(const InspectOptions& o) {
     }
     out += fmt::format("nq = {}, nv = {}, total mass = {} kg, gravity = {}\n", model.nq, model.nv,
                        num(model.total_mass()), text_vector(model.gravity));
-    out += fmt::format("joints:\n  {:<3} {:<12} {:<11} {:>10} {:>10} {:>12} {:>10} {:>8} {:>8}\n",
-                       "#", "name", "type", "lower", "upper", "velocity", "effort", "damping",
-                       "friction");
+    out +=
+        fmt::format("joints:\n  {:<3} {:<12} {:<11} {:>10} {:>10} {:>12} {:>10} {:>8} {:>8}\n", "#",
+                    "name", "type", "lower", "upper", "velocity", "effort", "damping", "friction");
     for (std::size_t i = 1; i < model.njoints(); ++i) {
       const auto k = static_cast<Eigen::Index>(i - 1);
       out += fmt::format("  {:<3} {:<12} {:<11} {:>10} {:>10} {:>12} {:>10} {:>8} {:>8}\n", k,
