@@ -239,6 +239,13 @@ TEST_P(PolishingConfig, HasTheFourPhasesOfTheStudy) {
   EXPECT_EQ(s->settings().translation_cost, "translation");
   s->begin_plan(2.5, Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(s->force_reference(0), 50.0);
+  // The reference sets the terminal node's translation weight with the running nodes' (not
+  // scaled by dt): without it the circle is not tracked (E_P about 50 mm instead of about 3).
+  const auto tr = s->cost_index("translation");
+  ASSERT_TRUE(tr.has_value());
+  s->begin_plan(5.0, Eigen::Vector3d::Zero());
+  EXPECT_GT(s->weight_at_node(*tr, 4), 1.0);
+  EXPECT_DOUBLE_EQ(s->weight_at_node(*tr, 5), s->weight_at_node(*tr, 4));
 }
 
 INSTANTIATE_TEST_SUITE_P(Formulations, PolishingConfig,
