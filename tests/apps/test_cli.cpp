@@ -130,7 +130,15 @@ TEST_F(Cli, CheckRefusesAnUnknownSetKeyAndAcceptsAKnownOne) {
   const Outcome known =
       ffmpc("check " + cfg.string() + " --set 'plugins.paths=[\"" + folder.string() + "\"]'");
   EXPECT_EQ(known.exit_code, 0) << known.err;
-  EXPECT_NE(known.out.find("(1 plugin loaded)"), std::string::npos) << known.out;
+  // The build's own plugin folder is searched too: the override adds exactly one plugin to it.
+  const Outcome plain = ffmpc("check " + cfg.string());
+  EXPECT_EQ(plain.exit_code, 0) << plain.err;
+  const auto loaded = [](const std::string& out) {
+    const std::size_t at = out.find(": ok (");
+    return at == std::string::npos ? -1 : std::stoi(out.substr(at + 6));
+  };
+  EXPECT_GE(loaded(plain.out), 0) << plain.out;
+  EXPECT_EQ(loaded(known.out), loaded(plain.out) + 1) << known.out;
 }
 
 TEST_F(Cli, CheckLoadsThePluginsOfTheConfigAndRefusesBrokenOnes) {

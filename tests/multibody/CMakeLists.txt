@@ -1,7 +1,10 @@
 ffmpc_add_test(test_multibody_model SOURCES test_model.cpp DEPS ffmpc::multibody)
 ffmpc_add_test(test_multibody_dynamics SOURCES test_dynamics.cpp DEPS ffmpc::multibody)
 ffmpc_add_test(test_multibody_derivatives SOURCES test_derivatives.cpp DEPS ffmpc::multibody)
-ffmpc_add_test(test_multibody_allocations SOURCES test_allocations.cpp DEPS ffmpc::multibody)
+# Counting allocations interposes malloc, which the address sanitizer owns: not in that build.
+if(NOT FFMPC_SANITIZE)
+  ffmpc_add_test(test_multibody_allocations SOURCES test_allocations.cpp DEPS ffmpc::multibody)
+endif()
 
 # MuJoCo as an independent reference. Debian's mujocoConfig.cmake names a missing qhull include
 # folder, so the library is found directly.
