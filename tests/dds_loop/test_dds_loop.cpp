@@ -125,6 +125,9 @@ INSTANTIATE_TEST_SUITE_P(Formulations, Lockstep,
                          [](const auto& info) { return info.param.first; });
 
 TEST(Realtime, KeepsContact) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
+#endif
   const std::string config = "configs/polishing_force_feedback.toml";
   const std::string out = out_dir("realtime");
   const std::vector<std::string> sets = {"--set", "plant.duration=2.5", "--set",
@@ -155,6 +158,9 @@ TEST(Realtime, KeepsContact) {
 }
 
 TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
+#endif
   const std::string config = "configs/polishing_classical.toml";
   const std::string out = out_dir("killed");
   const std::vector<std::string> sets = {"--set", "plant.duration=3.0",

@@ -5,14 +5,17 @@ target_compile_definitions(test_formulations PRIVATE
 add_dependencies(test_formulations ffmpc_plugin_classical ffmpc_plugin_torque_feedback
   ffmpc_plugin_force_feedback)
 
-# The Hunt-Crossley contact model, built out of tree against the installed package.
-add_test(NAME hunt_crossley_out_of_tree
-  COMMAND ${CMAKE_COMMAND}
-    -DBUILD_DIR=${CMAKE_BINARY_DIR}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/hunt_crossley
-    -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/hunt_crossley_out_of_tree
-    -DURDF=${PROJECT_SOURCE_DIR}/robots/iiwa14_ft_shell.urdf
-    -DGENERATOR=${CMAKE_GENERATOR}
-    -DCXX=${CMAKE_CXX_COMPILER}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/hunt_crossley_out_of_tree.cmake)
-set_tests_properties(hunt_crossley_out_of_tree PROPERTIES TIMEOUT 300 LABELS install)
+# The Hunt-Crossley contact model, built out of tree against the installed package (not in the
+# sanitizer build: the out-of-tree program is not instrumented, and the ASan runtime must come first).
+if(NOT FFMPC_SANITIZE)
+  add_test(NAME hunt_crossley_out_of_tree
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${CMAKE_BINARY_DIR}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/hunt_crossley
+      -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/hunt_crossley_out_of_tree
+      -DURDF=${PROJECT_SOURCE_DIR}/robots/iiwa14_ft_shell.urdf
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -DCXX=${CMAKE_CXX_COMPILER}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/hunt_crossley_out_of_tree.cmake)
+  set_tests_properties(hunt_crossley_out_of_tree PROPERTIES TIMEOUT 300 LABELS install)
+endif()
