@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "ffmpc/core/json.hpp"
 #include "ffmpc/multibody/multibody.hpp"
 
 namespace ffmpc::app {
@@ -107,15 +108,6 @@ std::string json_rows(const Mat& m) {
     s += (r ? ", " : "") + json_vector(Eigen::VectorXd(m.row(r).transpose()));
   }
   return s + "]";
-}
-
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
 }
 
 template <class Mat>

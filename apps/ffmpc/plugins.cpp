@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "ffmpc/core/json.hpp"
 #include "registrations.hpp"
 
 namespace ffmpc::app {
@@ -13,25 +14,6 @@ struct PluginsOptions {
   bool json = false;
   std::string config;  // optional: adds its [plugins] paths to the search path
 };
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<int>(c));
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
 
 std::string to_json(const std::vector<plugin::PluginInfo>& plugins) {
   std::string out = "[";

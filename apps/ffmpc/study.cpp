@@ -91,7 +91,8 @@ int run_study_command(const StudyOptions& options) {
   std::map<fs::path, Session> sessions;
   for (const experiment::StudyRun& run : *runs) {
     if (sessions.contains(run.config)) continue;
-    std::vector<std::string> first = all_overrides;
+    std::vector<std::string> first = plan->overrides_of(run.formulation);
+    first.insert(first.end(), run_overrides.begin(), run_overrides.end());
     for (std::string& o : run.overrides()) first.push_back(std::move(o));
     auto s = open_checked_session(run.config, first);
     if (!s) return s.error();

@@ -141,5 +141,56 @@ TEST_F(StudyConfig, RefusesAMissingConfigEmptySeedsAndNonBooleanPid) {
   EXPECT_NE(pid.error().to_string().find("boolean"), std::string::npos) << pid.error().to_string();
 }
 
+TEST_F(StudyConfig, SetForOverridesOneFormulationsRunsOnly) {
+  auto plan = read(R"(
+[study]
+configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
+pid = [true]
+seeds = [1]
+tilts_deg = [0.0]
+set = ["plant.duration=3.0"]
+[study.set_for]
+force_feedback = ["cost.6.weight=0.03", "cost.7.weight=1e-6"]
+)");
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  EXPECT_EQ(
+      plan->overrides_of("force_feedback"),
+      (std::vector<std::string>{"plant.duration=3.0", "cost.6.weight=0.03", "cost.7.weight=1e-6"}));
+  EXPECT_EQ(plan->overrides_of("classical"), (std::vector<std::string>{"plant.duration=3.0"}));
+  auto runs = expand_study(*plan);
+  ASSERT_TRUE(runs) << runs.error().to_string();
+  EXPECT_EQ(runs->size(), 2U);
+  EXPECT_TRUE(config_->check_unknown_keys());
+}
+
+TEST_F(StudyConfig, SetForRefusesAFormulationNoConfigHas) {
+  auto plan = read(R"(
+[study]
+configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
+pid = [true]
+seeds = [1]
+tilts_deg = [0.0]
+set_for.force_feedbak = ["cost.6.weight=0.03"]
+)");
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  auto runs = expand_study(*plan);
+  ASSERT_FALSE(runs);
+  const std::string message = runs.error().to_string();
+  EXPECT_NE(message.find("study.set_for.force_feedbak"), std::string::npos) << message;
+  EXPECT_NE(message.find("did you mean 'force_feedback'"), std::string::npos) << message;
+
+  auto wrong_type = read(R"(
+[study]
+configs = ["polishing_classical.toml"]
+pid = [true]
+seeds = [1]
+tilts_deg = [0.0]
+set_for.classical = "cost.6.weight=3"
+)");
+  ASSERT_FALSE(wrong_type);
+  EXPECT_NE(wrong_type.error().to_string().find("set_for.classical"), std::string::npos)
+      << wrong_type.error().to_string();
+}
+
 }  // namespace
 }  // namespace ffmpc::experiment

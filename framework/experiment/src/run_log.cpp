@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "ffmpc/core/json.hpp"
+
 namespace ffmpc::experiment {
 namespace {
 
@@ -24,28 +26,6 @@ void append_names(std::string& out, std::string_view prefix, int n) {
     out += std::to_string(i);
     out += ',';
   }
-}
-
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          std::array<char, 8> buf{};
-          std::snprintf(buf.data(), buf.size(), "\\u%04x", c);
-          out += buf.data();
-        } else {
-          out += c;
-        }
-    }
-  }
-  out += '"';
-  return out;
 }
 
 }  // namespace

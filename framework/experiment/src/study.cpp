@@ -15,6 +15,7 @@
 #include <tuple>
 #include <utility>
 
+#include "ffmpc/core/json.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/experiment/run_log.hpp"
 
@@ -32,25 +33,6 @@ std::string number(double value) {
   std::string out;
   append_number(out, value);
   return out;
-}
-
-std::string json_string(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
 }
 
 std::string stat_json(const Stat& s) {
@@ -101,10 +83,27 @@ Result<StudyPlan> read_study(const ConfigView& root) {
   auto overrides = study->get_strings("set", {});
   if (!overrides) return std::unexpected(std::move(overrides.error()));
   plan.overrides = *overrides;
+  auto set_for = study->optional_table("set_for");
+  if (!set_for) return std::unexpected(std::move(set_for.error()));
+  if (*set_for) {
+    for (const std::string& formulation : (*set_for)->keys()) {
+      auto list = (*set_for)->get_strings(formulation);
+      if (!list) return std::unexpected(std::move(list.error()));
+      plan.overrides_for[formulation] = std::move(*list);
+    }
+  }
   auto threads = study->get_int("threads", 0, in(0, 1024));
   if (!threads) return std::unexpected(std::move(threads.error()));
   plan.threads = static_cast<int>(*threads);
   return plan;
+}
+
+std::vector<std::string> StudyPlan::overrides_of(std::string_view formulation) const {
+  std::vector<std::string> out = overrides;
+  if (const auto it = overrides_for.find(std::string(formulation)); it != overrides_for.end()) {
+    out.insert(out.end(), it->second.begin(), it->second.end());
+  }
+  return out;
 }
 
 std::string StudyRun::name() const {
@@ -122,6 +121,7 @@ std::vector<std::string> StudyRun::overrides() const {
 
 Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan) {
   std::vector<StudyRun> runs;
+  std::vector<std::string> formulations;
   for (const fs::path& config : plan.configs) {
     auto loaded = Config::load(config);
     if (!loaded) return std::unexpected(std::move(loaded.error()));
@@ -132,12 +132,29 @@ Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan) {
     if (!controller) return std::unexpected(std::move(controller.error()));
     auto formulation = controller->get_string("formulation");
     if (!formulation) return std::unexpected(std::move(formulation.error()));
+    formulations.push_back(*formulation);
+    if (plan.overrides_for.contains(*formulation)) {
+      // Its study.set_for overrides must apply too (overrides go before any read: load again).
+      auto again = Config::load(config);
+      if (!again) return std::unexpected(std::move(again.error()));
+      if (auto s = again->apply_overrides(plan.overrides_of(*formulation)); !s) {
+        return std::unexpected(std::move(s.error()));
+      }
+    }
     for (const bool pid : plan.pid) {
       for (const std::int64_t seed : plan.seeds) {
         for (const double tilt : plan.tilts_deg) {
           runs.push_back(StudyRun{runs.size(), config, *formulation, pid, seed, tilt});
         }
       }
+    }
+  }
+  for (const auto& [formulation, list] : plan.overrides_for) {
+    if (std::find(formulations.begin(), formulations.end(), formulation) == formulations.end()) {
+      return fail(ErrorKind::invalid_argument,
+                  fmt::format("study.set_for.{}: no config of study.configs has that "
+                              "formulation{}",
+                              formulation, did_you_mean(formulation, formulations)));
     }
   }
   return runs;
@@ -160,7 +177,8 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
   };
   auto config = Config::load(run.config);
   if (!config) return fail_with(config.error());
-  for (const auto* list : {&plan.overrides, &options.run_overrides}) {
+  const std::vector<std::string> plan_overrides = plan.overrides_of(run.formulation);
+  for (const auto* list : {&plan_overrides, &options.run_overrides}) {
     if (auto s = config->apply_overrides(*list); !s) return fail_with(s.error());
   }
   if (auto s = config->apply_overrides(run.overrides()); !s) return fail_with(s.error());

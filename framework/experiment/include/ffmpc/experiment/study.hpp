@@ -9,6 +9,7 @@
 //   seeds = [19, 71, ...]                         # plant.seed
 //   tilts_deg = [6, 4, ...]                       # plant.table.tilt_deg
 //   set = ["plant.table.damping=100.0"]           # `--set`-style overrides of every run
+//   set_for.force_feedback = ["cost.6.weight=0.03"]  # overrides of one formulation's runs
 //   threads = 0                                   # 0: std::thread::hardware_concurrency()
 //
 // Statistics follow the reference's numpy analysis: mean and population standard deviation
@@ -38,7 +39,13 @@ struct StudyPlan {
   std::vector<std::int64_t> seeds;
   std::vector<double> tilts_deg;
   std::vector<std::string> overrides;  // study.set
-  int threads = 0;                     // 0: hardware concurrency
+  // study.set_for.<formulation>: overrides of that formulation's runs only, after study.set
+  // (e.g. tuned weights, whose `cost.N` indices differ between the configs).
+  std::map<std::string, std::vector<std::string>> overrides_for;
+  int threads = 0;  // 0: hardware concurrency
+
+  // study.set, then study.set_for.<formulation>.
+  [[nodiscard]] std::vector<std::string> overrides_of(std::string_view formulation) const;
 };
 
 // Reads and checks [study] of `root` (every config file must exist).
