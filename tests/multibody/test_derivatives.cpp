@@ -121,9 +121,18 @@ TEST(MultibodyDerivatives, Aba) {
       EXPECT_LT(rel_error(d.ddq_dq, finite_differences(by_q, s.q)), tol);
       EXPECT_LT(rel_error(d.ddq_dv, finite_differences(by_v, s.v)), tol);
       EXPECT_LT(rel_error(d.Minv, finite_differences(by_tau, s.tau)), tol);
+      // The M⁻¹ fused into the ABA sweeps against CRBA + a dense inverse, to rounding.
+      const Eigen::MatrixXd M = crba(m, dfd, s.q);
+      const Eigen::MatrixXd Minv_ref = M.llt().solve(Eigen::MatrixXd::Identity(M.rows(), M.cols()));
+      EXPECT_LT(rel_error(d.Minv, Minv_ref), 1e-9);
+      EXPECT_LT(
+          rel_error(Eigen::MatrixXd(d.Minv * M), Eigen::MatrixXd::Identity(M.rows(), M.cols())),
+          1e-9);
       for (ReferenceFrame rf : force_frames) {
         ExternalForce f{last_frame(m), rf, s.lambda};
         compute_aba_derivatives(m, d, s.q, s.v, s.tau, f);
+        EXPECT_LT(rel_error(d.Minv, Minv_ref), 1e-9);
+        EXPECT_LT(rel_error(d.ddq, Eigen::VectorXd(aba(m, dfd, s.q, s.v, s.tau, f))), 1e-12);
         auto fq = [&](const Eigen::VectorXd& x) {
           return Eigen::VectorXd(aba(m, dfd, x, s.v, s.tau, f));
         };

@@ -114,6 +114,27 @@ TEST(MultibodyDynamics, Identities) {
             1e-12);
         const Eigen::VectorXd ddq = aba(m, d, q, v, tau_rnea, force);
         EXPECT_LT(rel_error(ddq, Eigen::VectorXd(a + M.llt().solve(jtl))), 1e-9);
+        // ABA and its derivatives leave the kinematics of (q, v, q̈) in data, as
+        // forward_kinematics does: the frame quantities read from it agree.
+        Data dk(m);
+        forward_kinematics(m, dk, q, v, ddq);
+        for (int pass = 0; pass < 2; ++pass) {
+          if (pass == 0) {
+            aba(m, d, q, v, tau_rnea, force);
+          } else {
+            compute_aba_derivatives(m, d, q, v, tau_rnea, force);
+          }
+          const SE3 pd = update_frame_placement(m, d, f);
+          const SE3 pk = update_frame_placement(m, dk, f);
+          EXPECT_LT(rel_error(pd.translation, pk.translation), 1e-12);
+          EXPECT_LT((pd.rotation - pk.rotation).cwiseAbs().maxCoeff(), 1e-12);
+          for (ReferenceFrame r2 : {ReferenceFrame::local, ReferenceFrame::world,
+                                    ReferenceFrame::local_world_aligned}) {
+            EXPECT_LT(rel_error(frame_velocity(m, d, f, r2), frame_velocity(m, dk, f, r2)), 1e-12);
+            EXPECT_LT(rel_error(frame_acceleration(m, d, f, r2), frame_acceleration(m, dk, f, r2)),
+                      1e-12);
+          }
+        }
       }
     }
   }

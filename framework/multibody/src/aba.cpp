@@ -54,6 +54,7 @@ void aba_into(const Model& model, Data& data, const ConstVectorRef& q, const Con
     data.oa_gf[i] += data.oa_gf[p];
     data.ddq[ci] = data.Dinv[ci] * (data.u[ci] - data.U.col(ci).dot(data.oa_gf[i]));
     data.oa_gf[i] += data.J.col(ci) * data.ddq[ci];
+    data.oa[i] = data.oa_gf[i] - data.oa_gf[0];
   }
 }
 

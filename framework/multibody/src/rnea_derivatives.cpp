@@ -3,6 +3,7 @@
 #include <cassert>
 
 #include "joint_ops.hpp"
+#include "rnea_derivatives_impl.hpp"
 #include "rnea_impl.hpp"
 
 namespace ffmpc::multibody {
@@ -48,10 +49,10 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
     if (v != nullptr) {
       const Motion& v_p = data.ov[p];
       if (!kinematics_done) data.ov[k] = v_p + s * vk;
-      psi = cross_motion(v_p, s);
-      data.phi.col(ck) = cross_motion(a_p, s) - cross_motion(psi, v_p);
+      psi = xm(v_p, s);
+      data.phi.col(ck) = xm(a_p, s) - xm(psi, v_p);
     } else {
-      data.phi.col(ck) = cross_motion(a_p, s);
+      data.phi.col(ck) = xm(a_p, s);
     }
     data.psi.col(ck) = psi;
     data.dJ.col(ck) = psi;  // v_k × S_k = v_λ(k) × S_k
@@ -59,105 +60,26 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
     if (a != nullptr) data.oa_gf[k] += s * (*a)[ck];
     data.oa[k] = data.oa_gf[k] - data.oa_gf[0];
 
-    // World inertia: mass m, centre c, rotational inertia C about the world origin.
-    const Inertia& yl = model.inertias[k];
-    const double m = yl.mass;
-    const SE3& o = data.oMi[k];
-    const Vector3 c = o.rotation * yl.lever + o.translation;
-    const Matrix3 Cx = skew(c);
-    const Matrix3 Ic = o.rotation * yl.rotational * o.rotation.transpose();
-    const Matrix3 C = Ic - m * Cx * Cx;
     Matrix6& Y = data.oYcrb[k];
-    Y.topLeftCorner<3, 3>() = m * Matrix3::Identity();
-    Y.topRightCorner<3, 3>() = -m * Cx;
-    Y.bottomLeftCorner<3, 3>() = m * Cx;
-    Y.bottomRightCorner<3, 3>() = C;
-    data.of[k] = Y * data.oa_gf[k];
+    const WorldInertia w = world_inertia(model.inertias[k], data.oMi[k], Y);
+    data.of[k].noalias() = Y * data.oa_gf[k];
     Matrix6& B = data.oB[k];
     if (v != nullptr) {
       const Motion& vm = data.ov[k];
       const Force h = Y * vm;
-      data.of[k] += cross_force(vm, h);
-      // B = v×* Y - Y v× + (ψ ↦ ψ ×* h), by 3x3 blocks (the lower-left block vanishes).
-      const Vector3 vl = vm.head<3>();
-      const Vector3 w = vm.tail<3>();
-      const Matrix3 W = skew(w);
-      const Matrix3 VL = skew(vl);
-      B.topLeftCorner<3, 3>().setZero();
-      B.bottomLeftCorner<3, 3>().setZero();
-      B.topRightCorner<3, 3>() = -2.0 * skew(h.head<3>());
-      B.bottomRightCorner<3, 3>() =
-          -m * (VL * Cx + Cx * VL) + W * C - C * W - skew(Vector3(h.tail<3>()));
+      data.of[k] += xf(vm, h);
+      b_right_half(w, vm, h, B);
     } else {
-      B.setZero();
+      B.rightCols<3>().setZero();
     }
   }
-  std::size_t contact = 0;
   if (force != nullptr) {
-    contact = model.frames[force->frame.value].parent.value;
+    const std::size_t contact = model.frames[force->frame.value].parent.value;
     data.of[contact] -= world_wrench(model, data, force->frame, force->reference, force->wrench);
   }
-
-  for (std::size_t i = n - 1; i > 0; --i) {
-    const auto ci = static_cast<Eigen::Index>(i - 1);
-    const Motion s = data.J.col(ci);
-    data.tau[ci] = s.dot(data.of[i]);
-    const Force r1 = data.oYcrb[i] * s;
-    const Force r2 = data.oB[i].transpose() * s;
-    if (model.is_chain) {
-      // Ancestors are joints 1..i: dense row blocks.
-      const Eigen::Index w = ci + 1;
-      data.dtau_dq.row(ci).head(w).noalias() =
-          r1.transpose() * data.phi.leftCols(w) + r2.transpose() * data.psi.leftCols(w);
-      data.dtau_dv.row(ci).head(w).noalias() =
-          (2.0 * r1).transpose() * data.psi.leftCols(w) + r2.transpose() * data.J.leftCols(w);
-      data.M.row(ci).head(w).noalias() = r1.transpose() * data.J.leftCols(w);
-      data.M.col(ci).head(w) = data.M.row(ci).head(w).transpose();
-    } else {
-      for (std::size_t k = i; k > 0; k = model.joints[k].parent.value) {
-        const auto ck = static_cast<Eigen::Index>(k - 1);
-        data.dtau_dq(ci, ck) = r1.dot(data.phi.col(ck)) + r2.dot(data.psi.col(ck));
-        data.dtau_dv(ci, ck) = 2.0 * r1.dot(data.psi.col(ck)) + r2.dot(data.J.col(ck));
-        data.M(ci, ck) = data.M(ck, ci) = r1.dot(data.J.col(ck));
-      }
-    }
-    const std::size_t p = model.joints[i].parent.value;
-    if (p > 0) {
-      const Force Di = cross_force(s, data.of[i]) + data.oYcrb[i] * data.phi.col(ci) +
-                       data.oB[i] * data.psi.col(ci);
-      const Force Ei = 2.0 * (data.oYcrb[i] * data.psi.col(ci)) + data.oB[i] * s;
-      if (model.is_chain) {
-        data.dtau_dq.col(ci).head(ci).noalias() = data.J.leftCols(ci).transpose() * Di;
-        data.dtau_dv.col(ci).head(ci).noalias() = data.J.leftCols(ci).transpose() * Ei;
-      } else {
-        for (std::size_t k = p; k > 0; k = model.joints[k].parent.value) {
-          const auto ck = static_cast<Eigen::Index>(k - 1);
-          data.dtau_dq(ck, ci) = data.J.col(ck).dot(Di);
-          data.dtau_dv(ck, ci) = data.J.col(ck).dot(Ei);
-        }
-      }
-      data.oYcrb[p] += data.oYcrb[i];
-      data.oB[p] += data.oB[i];
-      data.of[p] += data.of[i];
-    }
-  }
-
+  rnea_derivatives_backward(model, data, true);
   if (force != nullptr && force->reference == ReferenceFrame::local_world_aligned) {
-    const Frame& fr = model.frames[force->frame.value];
-    const Vector3 pos = data.oMi[fr.parent.value].act_point(fr.placement.translation);
-    const Vector3 f = force->wrench.head<3>();
-    const Vector3 t = force->wrench.tail<3>();
-    for (std::size_t k = contact; k > 0; k = model.joints[k].parent.value) {
-      const auto ck = static_cast<Eigen::Index>(k - 1);
-      const Vector3 wk = data.J.col(ck).tail<3>();
-      Force e;
-      e.head<3>() = wk.cross(f);
-      e.tail<3>() = wk.cross(t) + pos.cross(e.head<3>());
-      for (std::size_t i = contact; i > 0; i = model.joints[i].parent.value) {
-        const auto ci = static_cast<Eigen::Index>(i - 1);
-        data.dtau_dq(ci, ck) += data.J.col(ci).dot(e);
-      }
-    }
+    add_lwa_force_term(model, data, *force);
   }
 }
 

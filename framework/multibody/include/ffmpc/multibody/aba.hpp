@@ -1,5 +1,7 @@
 #pragma once
 // Articulated-body algorithm (forward dynamics): data.ddq = M⁻¹ (τ + Jᵀλ - h(q, v)).
+// Also leaves the kinematics of (q, v, q̈) in data (oMi, ov, oa, as forward_kinematics with
+// a = q̈) and the joint Jacobians data.J: frame quantities can be read without another pass.
 
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/external_force.hpp"

@@ -1,8 +1,9 @@
 #pragma once
 // Analytic derivatives of forward dynamics q̈ = ABA(q, v, τ[, λ]): data.ddq, data.ddq_dq,
 // data.ddq_dv, ∂q̈/∂τ = data.Minv, and with a force ∂q̈/∂λ = data.ddq_dforce = M⁻¹ Jᵀ (eq. 22,
-// J the frame Jacobian in force.reference). Through ∂q̈/∂x = -M⁻¹ ∂τ_RNEA/∂x at (q, v, q̈).
-// Also fills data.M, data.dtau_dq/dv (of that RNEA), data.oMi, data.ov, data.oa, data.J.
+// J the frame Jacobian in force.reference). Through ∂q̈/∂x = -M⁻¹ ∂τ_RNEA/∂x at (q, v, q̈), with
+// M⁻¹ from the same ABA recursion (M itself is not formed: data.M is left untouched).
+// Also fills data.dtau_dq/dv (of that RNEA), data.oMi, data.ov, data.oa (at q̈), data.J, data.dJ.
 
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/external_force.hpp"
