@@ -85,6 +85,7 @@ TEST(MultibodyAllocations, AlgorithmsAllocateNothingAfterData) {
     frame_acceleration_derivatives(m, d, f, ReferenceFrame::local_world_aligned, A, B, C, D, E);
     frame_classical_acceleration_derivatives(m, d, f, ReferenceFrame::local_world_aligned, c1, c2,
                                              c3);
+    frame_point_derivatives(m, d, f, c1, c2, c3);
     counting = false;
     EXPECT_EQ(allocations.load(), 0);
   }

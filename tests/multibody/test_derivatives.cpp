@@ -219,6 +219,37 @@ TEST(MultibodyDerivatives, FrameVelocityAndAcceleration) {
                               [&](const Eigen::VectorXd& x) { return cls(s.q, s.v, x); }, s.a)),
             tol);
       }
+      // frame_point_derivatives (one sweep for a contact point) against finite differences of
+      // ṗ and p̈ in LOCAL_WORLD_ALIGNED, at the last frame and at one on a middle body.
+      std::vector<FrameId> frames{fr};
+      for (std::size_t k = 0; k < m.frames.size(); ++k) {
+        if (m.frames[k].parent.value == std::max<std::size_t>(1, m.njoints() / 2)) {
+          frames.push_back(FrameId{k});
+          break;
+        }
+      }
+      constexpr auto lwa = ReferenceFrame::local_world_aligned;
+      for (FrameId f2 : frames) {
+        Eigen::MatrixXd pq = Eigen::MatrixXd::Constant(3, nv, 7.0), aq = pq, av = pq;
+        frame_point_derivatives(m, d, f2, pq, aq, av);
+        auto pvel = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+          forward_kinematics(m, dfd, q, v);
+          return Eigen::VectorXd(frame_velocity(m, dfd, f2, lwa).head<3>());
+        };
+        auto pacc = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+          forward_kinematics(m, dfd, q, v, s.a);
+          return Eigen::VectorXd(frame_classical_acceleration(m, dfd, f2, lwa));
+        };
+        EXPECT_LT(rel_error(pq, finite_differences(
+                                    [&](const Eigen::VectorXd& x) { return pvel(x, s.v); }, s.q)),
+                  tol);
+        EXPECT_LT(rel_error(aq, finite_differences(
+                                    [&](const Eigen::VectorXd& x) { return pacc(x, s.v); }, s.q)),
+                  tol);
+        EXPECT_LT(rel_error(av, finite_differences(
+                                    [&](const Eigen::VectorXd& x) { return pacc(s.q, x); }, s.v)),
+                  tol);
+      }
     }
   }
 }

@@ -114,15 +114,17 @@ TEST(MultibodyDynamics, Identities) {
             1e-12);
         const Eigen::VectorXd ddq = aba(m, d, q, v, tau_rnea, force);
         EXPECT_LT(rel_error(ddq, Eigen::VectorXd(a + M.llt().solve(jtl))), 1e-9);
-        // ABA and its derivatives leave the kinematics of (q, v, q̈) in data, as
+        // ABA, its derivatives and RNEA leave the kinematics of (q, v, q̈) in data, as
         // forward_kinematics does: the frame quantities read from it agree.
         Data dk(m);
         forward_kinematics(m, dk, q, v, ddq);
-        for (int pass = 0; pass < 2; ++pass) {
+        for (int pass = 0; pass < 3; ++pass) {
           if (pass == 0) {
             aba(m, d, q, v, tau_rnea, force);
-          } else {
+          } else if (pass == 1) {
             compute_aba_derivatives(m, d, q, v, tau_rnea, force);
+          } else {
+            rnea(m, d, q, v, ddq, force);  // RNEA too (at a = q̈)
           }
           const SE3 pd = update_frame_placement(m, d, f);
           const SE3 pk = update_frame_placement(m, dk, f);

@@ -9,6 +9,23 @@
 namespace ffmpc::multibody {
 namespace {
 
+// out = -A B for small square matrices (nv x nv): column by column as a sum of A's columns, which
+// the compiler vectorises; at these sizes GEMM's packing costs more than the product.
+void neg_product(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::MatrixXd& out) {
+  const Eigen::Index n = A.rows();
+  const double* a = A.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* o = out.data() + j * n;
+    const double* b = B.data() + j * n;
+    for (Eigen::Index i = 0; i < n; ++i) o[i] = -a[i] * b[0];
+    for (Eigen::Index k = 1; k < n; ++k) {
+      const double bk = b[k];
+      const double* ak = a + k * n;
+      for (Eigen::Index i = 0; i < n; ++i) o[i] -= ak[i] * bk;
+    }
+  }
+}
+
 // ∂q̈/∂x = -M⁻¹ ∂τ_RNEA(q, v, q̈)/∂x (Carpentier & Mansard 2018), in four sweeps that share the
 // kinematics and the body inertias (after Pinocchio's computeABADerivatives):
 //  1. forward: placements, S_i, twists, each body's world inertia Y_i, its momentum h_i = Y_i v_i
@@ -131,8 +148,8 @@ namespace {
     detail::add_lwa_force_term(model, data, *force);
   }
 
-  data.ddq_dq.noalias() = -data.Minv * data.dtau_dq;
-  data.ddq_dv.noalias() = -data.Minv * data.dtau_dv;
+  neg_product(data.Minv, data.dtau_dq, data.ddq_dq);
+  neg_product(data.Minv, data.dtau_dv, data.ddq_dv);
   if (force != nullptr) {
     // Eq. (22): ∂q̈/∂λ = M⁻¹ Jᵀ with J the frame Jacobian in the force's frame.
     frame_jacobian(model, data, force->frame, force->reference, data.dF);

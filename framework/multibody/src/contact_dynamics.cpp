@@ -57,14 +57,11 @@ void contact_dynamics(const Model& model, Data& data, RigidContactData& c,
                       const RigidContact& contact, const ConstVectorRef& q, const ConstVectorRef& v,
                       const ConstVectorRef& tau, const Vector3& anchor) {
   const Eigen::Index m = contact.naxes;
-  // h(q, v) and M(q); then the kinematics at (q, v, 0) give p, ṗ and the drift γ (the classical
-  // acceleration of the contact point at q̈ = 0).
+  // h(q, v) and M(q); nonlinear_effects leaves the kinematics at (q, v, 0) (oMi, ov, oa, J), which
+  // give p, ṗ and the drift γ (the classical acceleration of the contact point at q̈ = 0).
   nonlinear_effects(model, data, q, v);
   crba(model, data, q);
   c.M_llt.compute(data.M);
-  compute_joint_jacobians(model, data, q);
-  data.tmp_nv.col(0).setZero();
-  forward_kinematics(model, data, q, v, data.tmp_nv.col(0));
   frame_jacobian(model, data, contact.frame, ReferenceFrame::local_world_aligned, c.J6);
   c.position = update_frame_placement(model, data, contact.frame).translation;
   c.velocity =
@@ -100,11 +97,7 @@ void compute_contact_dynamics_derivatives(const Model& model, Data& data, RigidC
   for (Eigen::Index i = 0; i < m; ++i) force.wrench[axis(contact, i)] = c.lambda[i];
   compute_rnea_derivatives(model, data, q, v, c.ddq, force);
   // ∂p̈/∂(q, v) at fixed q̈ and ∂ṗ/∂q for the Baumgarte term.
-  frame_classical_acceleration_derivatives(model, data, contact.frame,
-                                           ReferenceFrame::local_world_aligned, c.dacc_dq,
-                                           c.dacc_dv, c.dacc_da);
-  frame_velocity_derivatives(model, data, contact.frame, ReferenceFrame::local_world_aligned,
-                             c.dvel_dq, c.dvel_dv);
+  frame_point_derivatives(model, data, contact.frame, c.dvel_dq.topRows(3), c.dacc_dq, c.dacc_dv);
   for (Eigen::Index i = 0; i < m; ++i) {
     const int a = axis(contact, i);
     // r = p̈ - a_ref, a_ref = -K_p (p - p_anchor) - K_d ṗ; ∂p/∂q = J.

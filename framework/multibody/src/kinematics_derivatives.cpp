@@ -162,4 +162,41 @@ void frame_classical_acceleration_derivatives(const Model& model, const Data& da
   }
 }
 
+void frame_point_derivatives(const Model& model, const Data& data, FrameId frame, MatrixRef dvel_dq,
+                             MatrixRef dacc_dq, MatrixRef dacc_dv) {
+  assert(dvel_dq.rows() == 3 && static_cast<std::size_t>(dvel_dq.cols()) == model.nv);
+  assert(dacc_dq.rows() == 3 && static_cast<std::size_t>(dacc_dq.cols()) == model.nv);
+  assert(dacc_dv.rows() == 3 && static_cast<std::size_t>(dacc_dv.cols()) == model.nv);
+  const FrameState st = frame_state(model, data, frame);
+  const Vector3& p = st.oMf.translation;
+  const Vector3 w = st.v.tail<3>();
+  const Vector3 vl = st.v.head<3>() + w.cross(p);
+  if (!model.is_chain) {
+    dvel_dq.setZero();
+    dacc_dq.setZero();
+    dacc_dv.setZero();
+  } else {
+    // A chain: the columns past the frame's body are zero.
+    const auto nb = static_cast<Eigen::Index>(st.body);
+    dvel_dq.rightCols(dvel_dq.cols() - nb).setZero();
+    dacc_dq.rightCols(dacc_dq.cols() - nb).setZero();
+    dacc_dv.rightCols(dacc_dv.cols() - nb).setZero();
+  }
+  for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
+    const auto ck = static_cast<Eigen::Index>(k - 1);
+    const Columns c = world_columns(model, data, st, k);
+    const Motion s = c.da_da;
+    const Motion dvq = lwa_q(c.dv_dq, st.v, s, p);
+    const Motion daq = lwa_q(c.da_dq, st.a, s, p);
+    const Motion dvv = lwa(c.dv_dv, p);
+    const Motion dav = lwa(c.da_dv, p);
+    const Vector3 pv = dvq.head<3>();
+    const Vector3 dq = daq.head<3>() + dvq.tail<3>().cross(vl) + w.cross(dvq.head<3>());
+    const Vector3 dv = dav.head<3>() + dvv.tail<3>().cross(vl) + w.cross(dvv.head<3>());
+    dvel_dq.col(ck).head<3>() = pv;
+    dacc_dq.col(ck).head<3>() = dq;
+    dacc_dv.col(ck).head<3>() = dv;
+  }
+}
+
 }  // namespace ffmpc::multibody

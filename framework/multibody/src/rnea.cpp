@@ -30,6 +30,7 @@ void rnea_into(const Model& model, Data& data, const ConstVectorRef& q, const Co
       data.oa_gf[i] = data.oa_gf[p];
     }
     if (a != nullptr) data.oa_gf[i] += s * (*a)[i - 1];
+    data.oa[i] = data.oa_gf[i] - data.oa_gf[0];
     data.of[i] = y.apply(data.oa_gf[i]);
     if (v != nullptr) data.of[i] += cross_force(data.ov[i], y.apply(data.ov[i]));
   }

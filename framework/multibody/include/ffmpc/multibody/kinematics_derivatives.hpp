@@ -25,5 +25,11 @@ void frame_acceleration_derivatives(const Model& model, const Data& data, FrameI
 void frame_classical_acceleration_derivatives(const Model& model, const Data& data, FrameId frame,
                                               ReferenceFrame rf, MatrixRef dacc_dq,
                                               MatrixRef dacc_dv, MatrixRef dacc_da);
+// What a contact point needs, in one sweep: the linear velocity ṗ and the classical acceleration
+// p̈ of the frame origin in LOCAL_WORLD_ALIGNED; dvel_dq = ∂ṗ/∂q, dacc_dq = ∂p̈/∂q, dacc_dv =
+// ∂p̈/∂v (3 x nv each; ∂ṗ/∂v = ∂p̈/∂a = the linear rows of the frame Jacobian). The same columns
+// as frame_velocity_derivatives and frame_classical_acceleration_derivatives.
+void frame_point_derivatives(const Model& model, const Data& data, FrameId frame, MatrixRef dvel_dq,
+                             MatrixRef dacc_dq, MatrixRef dacc_dv);
 
 }  // namespace ffmpc::multibody

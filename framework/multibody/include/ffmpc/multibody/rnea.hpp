@@ -9,7 +9,9 @@
 
 namespace ffmpc::multibody {
 
-// data.tau; also fills data.oMi, data.ov and data.J (world joint Jacobians).
+// data.tau; also fills data.oMi, data.ov and data.J (world joint Jacobians), and data.oa (the
+// accelerations at a, without gravity): the kinematics of (q, v, a), as forward_kinematics.
+// nonlinear_effects leaves those of (q, v, 0).
 const Eigen::VectorXd& rnea(const Model& model, Data& data, const ConstVectorRef& q,
                             const ConstVectorRef& v, const ConstVectorRef& a);
 // With an external force (λ) at a frame: τ = RNEA(q, v, a) - J_frameᵀ λ.
