@@ -51,29 +51,22 @@ struct ForceFeedbackData final : ocp::DynamicsData {
     const Eigen::Index nc = contact_model.dim();
     ddq_dx = MatrixXd::Zero(nv, dynamics.ndx());
     J6 = MatrixXd::Zero(6, nv);
-    dvel_dq = MatrixXd::Zero(6, nv);
-    dvel_dv = MatrixXd::Zero(6, nv);
+    dvel_dq = MatrixXd::Zero(3, nv);
     dacc_dq = MatrixXd::Zero(3, nv);
     dacc_dv = MatrixXd::Zero(3, nv);
-    dacc_da = MatrixXd::Zero(3, nv);
-    dacc_total_dq = MatrixXd::Zero(3, nv);
-    dacc_total_dv = MatrixXd::Zero(3, nv);
-    Jddq_dlambda = MatrixXd::Zero(3, nc);
-    Jminv = MatrixXd::Zero(3, nv);
-    DaJ = MatrixXd::Zero(nc, nv);
+    G = MatrixXd::Zero(nc, nv);
+    GMinv = MatrixXd::Zero(nc, nv);
   }
   multibody::Data robot;
   std::unique_ptr<mpc::ContactModelData> contact;
   multibody::ExternalForce force;
   mpc::ContactKinematics kinematics;
-  MatrixXd ddq_dx;                        // [∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂λ]
-  MatrixXd J6;                            // contact frame Jacobian, LOCAL_WORLD_ALIGNED
-  MatrixXd dvel_dq, dvel_dv;              // frame velocity derivatives (6 x nv)
-  MatrixXd dacc_dq, dacc_dv, dacc_da;     // classical acceleration partials at fixed q̈ (3 x nv)
-  MatrixXd dacc_total_dq, dacc_total_dv;  // dp̈/dq, dp̈/dv including q̈'s dependence
-  MatrixXd Jddq_dlambda;                  // dp̈/dλ = J M⁻¹ Jᵀ (3 x nc)
-  MatrixXd Jminv;                         // dp̈/dτ = J M⁻¹ (3 x nv)
-  MatrixXd DaJ;                           // scratch
+  MatrixXd ddq_dx;            // [∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂λ]
+  MatrixXd J6;                // contact frame Jacobian, LOCAL_WORLD_ALIGNED
+  MatrixXd dvel_dq;           // ∂ṗ/∂q (3 x nv)
+  MatrixXd dacc_dq, dacc_dv;  // ∂p̈/∂q, ∂p̈/∂v at fixed q̈ (3 x nv)
+  MatrixXd G;                 // ∂λ̇/∂p̈ J (nc x nv): λ̇'s dependence through q̈
+  MatrixXd GMinv;             // G M⁻¹ = ∂λ̇/∂τ (nc x nv)
 };
 
 class ForceFeedbackDynamics final : public ocp::Dynamics {
@@ -114,7 +107,7 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
     if (mode.active) {
       set_force(d, lambda);
       const auto& ddq = multibody::aba(*model_, d.robot, q, v, u, d.force);  // eq. 20
-      contact_kinematics(d, q, v, ddq, mode.anchor);
+      contact_kinematics(d, mode.anchor);  // ABA left the kinematics of (q, v, q̈)
       contact_model_->calc(*d.contact, d.kinematics, lambda);
       rate = d.contact->rate;
       mpc::semi_implicit_euler(dt(), q, v, ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
@@ -163,41 +156,38 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
       d.ddq_dx.col(nq + nv + i) = d.robot.ddq_dforce.col(axes[static_cast<std::size_t>(i)]);
     }
     mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
-    // Contact kinematics at (q, v, q̈): aba derivatives left oMi, ov, oa (at q̈) and J.
-    contact_kinematics(d, q, v, d.robot.ddq, mode.anchor);
+    // Contact kinematics at (q, v, q̈): the ABA derivatives left oMi, ov, oa (at q̈) and J.
+    contact_kinematics(d, mode.anchor);
     contact_model_->calc_diff(*d.contact, d.kinematics, lambda);
     const auto frame = contact_model_->contact().frame;
-    constexpr auto lwa = multibody::ReferenceFrame::local_world_aligned;
-    multibody::frame_jacobian(*model_, d.robot, frame, lwa, d.J6);
-    multibody::frame_velocity_derivatives(*model_, d.robot, frame, lwa, d.dvel_dq, d.dvel_dv);
-    multibody::frame_classical_acceleration_derivatives(*model_, d.robot, frame, lwa, d.dacc_dq,
-                                                        d.dacc_dv, d.dacc_da);
-    // Total derivatives of p̈ through q̈ (eq. 23, errata: ∂p̈/∂q̈ ∂q̈/∂q = J ∂q̈/∂q).
+    multibody::frame_jacobian(*model_, d.robot, frame,
+                              multibody::ReferenceFrame::local_world_aligned, d.J6);
+    multibody::frame_point_derivatives(*model_, d.robot, frame, d.dvel_dq, d.dacc_dq, d.dacc_dv);
+    // Eq. 23 with the errata: p̈ = p̈(q, v, q̈) and q̈ = q̈(q, v, λ, τ), so λ̇'s total derivatives
+    // get G ∂q̈/∂x with G = ∂λ̇/∂p̈ J; ∂q̈/∂τ = M⁻¹ gives ∂λ̇/∂τ = G M⁻¹.
     const auto J = d.J6.topRows(3);
-    d.dacc_total_dq = d.dacc_dq;
-    d.dacc_total_dq.noalias() += J * d.robot.ddq_dq;
-    d.dacc_total_dv = d.dacc_dv;
-    d.dacc_total_dv.noalias() += J * d.robot.ddq_dv;
-    d.Jminv.noalias() = J * d.robot.Minv;
-    d.Jddq_dlambda.noalias() = J * d.ddq_dx.rightCols(nc);
     const auto& c = *d.contact;
+    d.G.noalias() = c.drate_dacceleration * J;
     auto drate_dq = drate.leftCols(nq);
     auto drate_dv = drate.middleCols(nq, nv);
     auto drate_dlambda = drate.middleCols(nq + nv, nc);
     auto drate_du = drate.rightCols(nv);
     // ∂Δp/∂q = J, ∂ṗ/∂q, ∂ṗ/∂v = J.
     drate_dq.noalias() = c.drate_ddeflection * J;
-    drate_dq.noalias() += c.drate_dvelocity * d.dvel_dq.topRows(3);
-    drate_dq.noalias() += c.drate_dacceleration * d.dacc_total_dq;
+    drate_dq.noalias() += c.drate_dvelocity * d.dvel_dq;
+    drate_dq.noalias() += c.drate_dacceleration * d.dacc_dq;
+    drate_dq.noalias() += d.G * d.robot.ddq_dq;
     drate_dv.noalias() = c.drate_dvelocity * J;
-    drate_dv.noalias() += c.drate_dacceleration * d.dacc_total_dv;
+    drate_dv.noalias() += c.drate_dacceleration * d.dacc_dv;
+    drate_dv.noalias() += d.G * d.robot.ddq_dv;
+    d.GMinv.noalias() = d.G * d.robot.Minv;
     drate_dlambda = c.drate_dlambda;
-    drate_dlambda.noalias() += c.drate_dacceleration * d.Jddq_dlambda;
-    drate_du.noalias() = c.drate_dacceleration * d.Jminv;
+    drate_dlambda.noalias() += d.G * d.ddq_dx.rightCols(nc);
+    drate_du = d.GMinv;
     // λ' = λ + Δt λ̇ (eq. 24).
     d.Fx.bottomRows(nc) = dt() * drate.leftCols(nq + nv + nc);
     d.Fx.bottomRightCorner(nc, nc).diagonal().array() += 1.0;
-    d.Fu.bottomRows(nc) = dt() * drate_du;
+    d.Fu.bottomRows(nc) = dt() * d.GMinv;
   }
 
  private:
@@ -209,14 +199,11 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
     }
   }
 
-  // Δp, ṗ, p̈ (world-aligned) from the robot kinematics at (q, v, q̈).
-  void contact_kinematics(ForceFeedbackData& d, const Eigen::Ref<const VectorXd>& q,
-                          const Eigen::Ref<const VectorXd>& v,
-                          const Eigen::Ref<const VectorXd>& ddq,
-                          const Eigen::Vector3d& anchor) const {
+  // Δp, ṗ, p̈ (world-aligned) from the robot kinematics at (q, v, q̈) that aba or
+  // compute_aba_derivatives left in d.robot (oMi, ov, oa).
+  void contact_kinematics(ForceFeedbackData& d, const Eigen::Vector3d& anchor) const {
     const auto frame = contact_model_->contact().frame;
     constexpr auto lwa = multibody::ReferenceFrame::local_world_aligned;
-    multibody::forward_kinematics(*model_, d.robot, q, v, ddq);
     d.kinematics.deflection =
         multibody::update_frame_placement(*model_, d.robot, frame).translation - anchor;
     d.kinematics.velocity = multibody::frame_velocity(*model_, d.robot, frame, lwa).head<3>();
