@@ -5,6 +5,19 @@ target_compile_definitions(test_formulations PRIVATE
 add_dependencies(test_formulations ffmpc_plugin_classical ffmpc_plugin_torque_feedback
   ffmpc_plugin_force_feedback)
 
+# Zero heap allocations after setup (calc, calc_diff, warm-started solves). The counter interposes
+# malloc, which the address sanitizer owns: not in that build.
+if(NOT FFMPC_SANITIZE)
+  ffmpc_add_test(test_formulations_allocations
+    SOURCES test_allocations.cpp ../support/src/allocation_counter.cpp
+    DEPS ffmpc::mpc ffmpc::solver ffmpc::ocp ffmpc::multibody ffmpc::plugin ffmpc::core
+      ffmpc_test_support)
+  target_compile_definitions(test_formulations_allocations PRIVATE
+    FFMPC_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+  add_dependencies(test_formulations_allocations ffmpc_plugin_classical
+    ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
+endif()
+
 # The Hunt-Crossley contact model, built out of tree against the installed package (not in the
 # sanitizer build: the out-of-tree program is not instrumented, and the ASan runtime must come first).
 if(NOT FFMPC_SANITIZE)

@@ -1,0 +1,110 @@
+// After setup, the formulations allocate nothing on the heap: the dynamics' calc and calc_diff
+// (every formulation × contact dimension × contact on/off) and a warm-started MPC solve of the
+// study's contact phase (DESIGN.md "Model / Data": the real-time loop must not allocate).
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <tuple>
+
+#include "contact_ocp.hpp"
+#include "ffmpc/solver/sqp.hpp"
+#include "ffmpc_test/allocation_counter.hpp"
+#include "fixture.hpp"
+
+namespace ffmpc::test {
+namespace {
+
+using Eigen::VectorXd;
+
+std::string toml(const std::string& name, const std::string& axes) {
+  std::string t = "[controller]\n[controller.contact]\naxes = \"" + axes + "\"\n";
+  if (name == "force_feedback") {
+    t += "stiffness = [1000.0]\ndamping = [100.0]\n";
+  } else {
+    t += "baumgarte = [5.0, 10.0]\n";
+  }
+  if (name == "torque_feedback") t += "[controller.actuation]\ncutoff_hz = 50.0\n";
+  return t;
+}
+
+using Case = std::tuple<std::string, std::string>;  // formulation, axes
+
+class FormulationAllocations : public ::testing::TestWithParam<Case> {};
+
+TEST_P(FormulationAllocations, CalcAndCalcDiffAllocateNothing) {
+  const auto& [name, axes] = GetParam();
+  auto f = make_formulation(name, toml(name, axes));
+  ASSERT_TRUE(f.has_value()) << f.error().to_string();
+  const auto& dyn = *(*f)->dynamics();
+  auto data = dyn.make_data();
+  auto fdata = (*f)->make_data();
+  const int nq = (*f)->state()->nq();
+  VectorXd x = VectorXd::Zero((*f)->nx());
+  x.head(nq) = study_q0();
+  VectorXd u = VectorXd::Zero((*f)->nu());
+  const ocp::ContactMode on{true, (*f)->contact_position(*fdata, x)};
+  const ocp::ContactMode off{false, {}};
+  (*f)->initial_control(*fdata, x, on, Eigen::Vector3d(0.0, 0.0, 50.0), u);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (const ocp::ContactMode& mode : {on, off}) {
+    SCOPED_TRACE(mode.active ? "contact" : "free");
+    dyn.calc(*data, mode, x, u);  // the first calls may size nothing either, but are not counted
+    dyn.calc_diff(*data, mode, x, u);
+    reset_allocation_count();
+    for (int i = 0; i < 5; ++i) {
+      for (Eigen::Index j = 0; j < x.size(); ++j) x[j] += noise(rng);
+      dyn.calc(*data, mode, x, u);
+      dyn.calc_diff(*data, mode, x, u);
+    }
+    EXPECT_EQ(allocation_count(), 0u);
+  }
+  // The counter is live in this binary: making a Data allocates.
+  reset_allocation_count();
+  auto another = dyn.make_data();
+  EXPECT_GT(allocation_count(), 0u);
+}
+
+TEST_P(FormulationAllocations, WarmStartedSolvesAllocateNothing) {
+  const auto& [name, axes] = GetParam();
+  auto f = make_formulation(name, toml(name, axes));
+  ASSERT_TRUE(f.has_value()) << f.error().to_string();
+  auto ocp = make_contact_ocp(**f, robot().model, study_q0(), 5, 50.0);
+  solver::SqpOptions options;
+  options.max_iterations = 8;
+  options.kkt_tolerance = 1e-4;
+  solver::SqpSolver sqp(*ocp.problem, options);
+  sqp.set_initial_guess(ocp.xs, ocp.us);
+  sqp.solve();
+  const int nq = (*f)->state()->nq(), nv = (*f)->state()->nv();
+  const int nl = (*f)->state()->layout().nlambda;
+  std::mt19937 rng(19);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  VectorXd x0((*f)->nx());
+  int iterations = 0;
+  reset_allocation_count();
+  for (int cycle = 0; cycle < 20; ++cycle) {
+    // The benchmark's MPC cycle: x0 = previous x₁ + noise, shift, re-solve warm-started.
+    x0 = sqp.xs()[1];
+    for (int j = 0; j < nq; ++j) x0[j] += 1e-3 * noise(rng);
+    for (int j = 0; j < nv; ++j) x0[nq + j] += 1e-2 * noise(rng);
+    for (int j = 0; j < nl; ++j) x0[nq + nv + j] += 0.5 * noise(rng);
+    ocp.problem->set_x0(x0);
+    sqp.shift();
+    iterations += sqp.solve().iterations;
+  }
+  EXPECT_EQ(allocation_count(), 0u);
+  EXPECT_GT(iterations, 0);  // the solves did work
+}
+
+INSTANTIATE_TEST_SUITE_P(Formulations, FormulationAllocations,
+                         ::testing::Combine(::testing::Values("classical", "torque_feedback",
+                                                              "force_feedback"),
+                                            ::testing::Values("z", "xyz")),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                           return std::get<0>(info.param) + "_" + std::get<1>(info.param);
+                         });
+
+}  // namespace
+}  // namespace ffmpc::test
