@@ -2,6 +2,7 @@
 
 #include <cassert>
 
+#include "ffmpc/multibody/aba_derivatives.hpp"
 #include "ffmpc/multibody/crba.hpp"
 #include "ffmpc/multibody/external_force.hpp"
 #include "ffmpc/multibody/frames.hpp"
@@ -89,13 +90,16 @@ void contact_dynamics(const Model& model, Data& data, RigidContactData& c,
 
 void compute_contact_dynamics_derivatives(const Model& model, Data& data, RigidContactData& c,
                                           const RigidContact& contact, const ConstVectorRef& q,
-                                          const ConstVectorRef& v, const ConstVectorRef& /*tau*/,
+                                          const ConstVectorRef& v, const ConstVectorRef& tau,
                                           const Vector3& /*anchor*/) {
   const Eigen::Index m = contact.naxes;
-  // ∂τ_ID/∂(q, v) at (q, v, q̈) with λ held fixed in world axes.
+  // With λ held fixed in world axes, q̈ = ABA(q, v, τ, λ) is the KKT solution, and its derivatives
+  // are -M⁻¹ ∂τ_ID/∂x at (q, v, q̈) with τ_ID = RNEA(q, v, q̈) - Jᵀλ; the same sweeps give M⁻¹
+  // and M⁻¹Jᵀ (no factorisation or triangular solve of M here).
   ExternalForce force{contact.frame, ReferenceFrame::local_world_aligned, Force::Zero()};
   for (Eigen::Index i = 0; i < m; ++i) force.wrench[axis(contact, i)] = c.lambda[i];
-  compute_rnea_derivatives(model, data, q, v, c.ddq, force);
+  compute_aba_derivatives(model, data, q, v, tau, force);
+  for (Eigen::Index i = 0; i < m; ++i) c.MinvJt.col(i) = data.ddq_dforce.col(axis(contact, i));
   // ∂p̈/∂(q, v) at fixed q̈ and ∂ṗ/∂q for the Baumgarte term.
   frame_point_derivatives(model, data, contact.frame, c.dvel_dq.topRows(3), c.dacc_dq, c.dacc_dv);
   for (Eigen::Index i = 0; i < m; ++i) {
@@ -106,24 +110,21 @@ void compute_contact_dynamics_derivatives(const Model& model, Data& data, RigidC
   }
   // J M⁻¹ = (M⁻¹ Jᵀ)ᵀ (M symmetric).
   c.JMinv = c.MinvJt.transpose();
-  // ∂λ/∂x = A⁻¹ (J M⁻¹ ∂τ_ID/∂x - ∂r/∂x).
-  c.dlambda_dq.noalias() = c.JMinv * data.dtau_dq;
+  // ∂λ/∂x = A⁻¹ (J M⁻¹ ∂τ_ID/∂x - ∂r/∂x) = -A⁻¹ (J ∂q̈_λ/∂x + ∂r/∂x), ∂q̈_λ/∂x = data.ddq_dx.
+  c.dlambda_dq.noalias() = -c.Jc * data.ddq_dq;
   c.dlambda_dq -= c.dres_dq;
   c.A_llt.solveInPlace(c.dlambda_dq);
-  c.dlambda_dv.noalias() = c.JMinv * data.dtau_dv;
+  c.dlambda_dv.noalias() = -c.Jc * data.ddq_dv;
   c.dlambda_dv -= c.dres_dv;
   c.A_llt.solveInPlace(c.dlambda_dv);
   c.dlambda_dtau = -c.JMinv;
   c.A_llt.solveInPlace(c.dlambda_dtau);
-  // ∂q̈/∂x = M⁻¹ (Jᵀ ∂λ/∂x - ∂τ_ID/∂x); ∂q̈/∂τ = M⁻¹ (I + Jᵀ ∂λ/∂τ) = M⁻¹ + M⁻¹Jᵀ ∂λ/∂τ.
-  c.ddq_dq.noalias() = c.Jc.transpose() * c.dlambda_dq;
-  c.ddq_dq -= data.dtau_dq;
-  c.M_llt.solveInPlace(c.ddq_dq);
-  c.ddq_dv.noalias() = c.Jc.transpose() * c.dlambda_dv;
-  c.ddq_dv -= data.dtau_dv;
-  c.M_llt.solveInPlace(c.ddq_dv);
-  c.ddq_dtau.setIdentity();
-  c.M_llt.solveInPlace(c.ddq_dtau);
+  // ∂q̈/∂x = M⁻¹ (Jᵀ ∂λ/∂x - ∂τ_ID/∂x) = M⁻¹Jᵀ ∂λ/∂x + ∂q̈_λ/∂x; ∂q̈/∂τ = M⁻¹ + M⁻¹Jᵀ ∂λ/∂τ.
+  c.ddq_dq = data.ddq_dq;
+  c.ddq_dq.noalias() += c.MinvJt * c.dlambda_dq;
+  c.ddq_dv = data.ddq_dv;
+  c.ddq_dv.noalias() += c.MinvJt * c.dlambda_dv;
+  c.ddq_dtau = data.Minv;
   c.ddq_dtau.noalias() += c.MinvJt * c.dlambda_dtau;
 }
 

@@ -23,9 +23,10 @@ namespace detail {
 //          ∂τ_i/∂v_k = S_iᵀ (2 Ycrb_k ψ_k + Bcrb_k S_k),
 // and ∂τ_i/∂a_k = S_iᵀ Ycrb_max(i,k) S_k = M. A force held fixed in LOCAL_WORLD_ALIGNED does not
 // turn with the body: it adds S_iᵀ X_p* [ω_k × λ] for i, k ⪯ the contact body.
-void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
-                      const ConstVectorRef* v, const ConstVectorRef* a, const ExternalForce* force,
-                      bool kinematics_done) {
+// Flattened as compute_aba_derivatives (g++ leaves the fixed-size Eigen kernels out of line).
+[[gnu::flatten]] void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
+                                       const ConstVectorRef* v, const ConstVectorRef* a,
+                                       const ExternalForce* force, bool kinematics_done) {
   assert(static_cast<std::size_t>(q.size()) == model.nq);
   const std::size_t n = model.njoints();
   if (!model.is_chain) {

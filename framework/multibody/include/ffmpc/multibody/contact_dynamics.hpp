@@ -67,7 +67,9 @@ void contact_dynamics(const Model& model, Data& data, RigidContactData& data_c,
 // r = p̈(q, v, q̈) - a_ref(q, v):
 //   ∂λ/∂x = (J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ ∂τ_ID/∂x - ∂r/∂x),   ∂λ/∂τ = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (DESIGN errata),
 //   ∂q̈/∂x = M⁻¹ (Jᵀ ∂λ/∂x - ∂τ_ID/∂x),               ∂q̈/∂τ = M⁻¹ (I + Jᵀ ∂λ/∂τ).
-// Leaves `data` with the kinematics (oMi, ov, oa at q̈, J) of that inverse dynamics.
+// Computed through compute_aba_derivatives with λ fixed (so M⁻¹ comes from the ABA sweeps).
+// Leaves `data` with the kinematics (oMi, ov, oa at q̈, J) of that inverse dynamics, its
+// dtau_dq / dtau_dv, and data.Minv.
 void compute_contact_dynamics_derivatives(const Model& model, Data& data, RigidContactData& data_c,
                                           const RigidContact& contact, const ConstVectorRef& q,
                                           const ConstVectorRef& v, const ConstVectorRef& tau,
