@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "ffmpc/multibody/aba_derivatives.hpp"
+#include "ffmpc/multibody/static_torque.hpp"
+#include "ffmpc/solver/riccati.hpp"
 #include "ffmpc/solver/sqp.hpp"
 #include "ffmpc_test/iiwa_reach.hpp"
 
@@ -125,6 +127,77 @@ void BM_AbaDerivatives(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_AbaDerivatives)->Unit(benchmark::kMicrosecond);
+
+// One backward Riccati step at the reach's sizes (ndx = 14, nu = 7) on random data: the fixed-size
+// kernel the solver selects (arg 1) against the dynamic-size one (arg 0), in the same process.
+void BM_RiccatiStep(benchmark::State& state) {
+  const bool fixed = state.range(0) == 1;
+  constexpr int ndx = 14, nu = 7;
+  std::srand(1);
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(ndx + nu, ndx + nu);
+  const Eigen::MatrixXd Lzz = A * A.transpose() + Eigen::MatrixXd::Identity(ndx + nu, ndx + nu);
+  const Eigen::VectorXd Lz = Eigen::VectorXd::Random(ndx + nu);
+  const Eigen::MatrixXd Fx =
+      Eigen::MatrixXd::Identity(ndx, ndx) + 0.1 * Eigen::MatrixXd::Random(ndx, ndx);
+  const Eigen::MatrixXd Fu = 0.1 * Eigen::MatrixXd::Random(ndx, nu);
+  const Eigen::VectorXd f = 1e-3 * Eigen::VectorXd::Random(ndx);
+  const Eigen::MatrixXd B = Eigen::MatrixXd::Random(ndx, ndx);
+  const Eigen::MatrixXd V_next = B * B.transpose();
+  const Eigen::VectorXd v_next = Eigen::VectorXd::Random(ndx);
+  Eigen::MatrixXd V(ndx, ndx), K(nu, ndx);
+  Eigen::VectorXd v(ndx), k(nu);
+  solver::RiccatiWorkspace ws(ndx, nu);
+  const solver::RiccatiStep step =
+      fixed ? solver::riccati_step_fixed(ndx, nu) : &solver::riccati_step_dynamic;
+  const solver::RiccatiInput in{Lzz, Lz, Fx, Fu, f, V_next, v_next, 1e-9};
+  solver::RiccatiOutput out{V, v, K, k};
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(step(in, out, ws));
+    benchmark::DoNotOptimize(V.data());
+  }
+  state.SetLabel(fixed ? "fixed-size" : "dynamic-size");
+}
+BENCHMARK(BM_RiccatiStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The torque term's tau_g(q) and d tau_g / dq for one node: the cost's own calc + calc_diff on the
+// dynamics' kinematics (arg 1) against the multibody RNEA route it replaced, static_torque +
+// compute_static_torque_derivatives in a Data of its own (arg 0), on the same 64 random states.
+void BM_StaticTorque(benchmark::State& state) {
+  const bool cost_kernel = state.range(0) == 1;
+  ocp::Problem problem = test::make_iiwa_reach(iiwa(), 1, 0.01);
+  const ocp::Action& action = problem.running(0);
+  std::size_t index = 0;
+  for (std::size_t i = 0; i < action.cost_count(); ++i) {
+    if (action.cost_name(i) == "torque") index = i;
+  }
+  const ocp::Cost& cost = action.cost(index);
+  multibody::Data own(*iiwa());
+  multibody::ExternalForce zero_force;  // the replaced route's: zero wrench at the contact frame
+  zero_force.frame = *iiwa()->frame_id("contact");
+  std::vector<Eigen::VectorXd> xs;
+  std::vector<std::unique_ptr<ocp::ActionData>> data;
+  for (int i = 0; i < 64; ++i) {
+    xs.push_back(Eigen::VectorXd::Random(14));
+    data.push_back(action.make_data());
+    action.calc(*data.back(), xs.back(), 20.0 * Eigen::VectorXd::Random(7));  // the kinematics
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (cost_kernel) {
+      ocp::CostData& d = *data[i]->costs[index];
+      cost.calc(d, data[i]->signals());
+      cost.calc_diff(d, data[i]->signals());
+      benchmark::DoNotOptimize(d.R.data());
+    } else {
+      multibody::static_torque(*iiwa(), own, xs[i].head(7), zero_force);
+      multibody::compute_static_torque_derivatives(*iiwa(), own, xs[i].head(7), zero_force);
+      benchmark::DoNotOptimize(own.dtau_dq.data());
+    }
+    i = (i + 1) % xs.size();
+  }
+  state.SetLabel(cost_kernel ? "cost kernel" : "multibody RNEA route");
+}
+BENCHMARK(BM_StaticTorque)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

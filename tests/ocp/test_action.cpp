@@ -44,6 +44,36 @@ TEST(Action, GradientMatchesFiniteDifferencesOfTheCost) {
             -1e-9);
 }
 
+// The accumulation (with its identity-block shortcut, cost.hpp) equals the dense Gauss-Newton
+// sums c Rᵀ W² r and c Rᵀ W² R over the terms, from each term's own R.
+TEST(Action, GaussNewtonModelEqualsTheDenseSumOverTheTerms) {
+  ocp::Problem problem = test::make_iiwa_reach(test::load_iiwa(), 2, 0.01);
+  std::srand(8);
+  int identity_terms = 0;
+  for (const ocp::Action* action : {&problem.running(0), &problem.terminal()}) {
+    auto data = action->make_data();
+    const Eigen::VectorXd x = Eigen::VectorXd::Random(14);
+    const Eigen::VectorXd u = 10.0 * Eigen::VectorXd::Random(7);
+    action->calc(*data, x, u);
+    action->calc_diff(*data, x, u);
+    Eigen::VectorXd Lz = Eigen::VectorXd::Zero(21);
+    Eigen::MatrixXd Lzz = Eigen::MatrixXd::Zero(21, 21);
+    for (std::size_t i = 0; i < action->cost_count(); ++i) {
+      const ocp::Cost& cost = action->cost(i);
+      const ocp::CostData& d = *data->costs[i];
+      if (d.identity_col >= 0) ++identity_terms;
+      const Eigen::VectorXd w2 =
+          action->cost_scale() * cost.weight() * cost.axes_weights().array().square();
+      Lz += d.R.transpose() * w2.cwiseProduct(d.r);
+      Lzz += d.R.transpose() * w2.asDiagonal() * d.R;
+    }
+    const double scale = std::max(1.0, Lzz.lpNorm<Eigen::Infinity>());
+    EXPECT_LT((data->Lz - Lz).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, Lz.norm()));
+    EXPECT_LT((data->Lzz - Lzz).lpNorm<Eigen::Infinity>(), 1e-12 * scale);
+  }
+  EXPECT_EQ(identity_terms, 5);  // joint configuration and velocity twice, the torque term once
+}
+
 TEST(Action, RunningCostsAreScaledByDtAndTerminalOnesAreNot) {
   ocp::Problem problem = test::make_iiwa_reach(test::load_iiwa(), 1, 0.01);
   const Eigen::VectorXd x = problem.x0();

@@ -4,8 +4,10 @@
 
 #include <cmath>
 
+#include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/kinematics.hpp"
 #include "ffmpc/multibody/kinematics_derivatives.hpp"
+#include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/ocp/costs/frame_costs.hpp"
 #include "ffmpc/ocp/costs/signal_regularisation.hpp"
 #include "ffmpc/ocp/costs/static_torque_regularisation.hpp"
@@ -134,6 +136,19 @@ void expect_jacobian_matches_finite_differences(const ocp::Dynamics& dynamics,
       EXPECT_EQ(R.col(j).lpNorm<Eigen::Infinity>(), 0.0) << "column " << j;
     }
   }
+  // The optional identity-block structure (cost.hpp), when declared, must be exact.
+  if (cd->identity_col >= 0) {
+    const int ic = cd->identity_col;
+    EXPECT_EQ((R.middleCols(ic, cost.nr()) - MatrixXd::Identity(cost.nr(), cost.nr())).norm(), 0.0);
+    for (int j = 0; j < layout.nz(); ++j) {
+      const bool identity = j >= ic && j < ic + cost.nr();
+      const bool dense = j >= cd->dense_begin && j < cd->dense_end;
+      EXPECT_FALSE(identity && dense) << "column " << j;
+      if (!identity && !dense) {
+        EXPECT_EQ(R.col(j).lpNorm<Eigen::Infinity>(), 0.0) << "column " << j;
+      }
+    }
+  }
   const double eps = 1e-6;
   MatrixXd fd(cost.nr(), layout.nz());
   for (int j = 0; j < layout.nz(); ++j) {
@@ -221,6 +236,53 @@ TEST_F(CostJacobians, ControlAroundStaticTorque) {
   EXPECT_FALSE(cost.check(free->signal_layout()).has_value());  // free dynamics have no w
   expect_jacobian_matches_finite_differences(*soft3, cost, random_x(*soft3), random_u());
   expect_jacobian_matches_finite_differences(*rigid1, cost, random_x(*rigid1), random_u());
+}
+
+// The cost's own gravity/contact recursion against the multibody library's RNEA route
+// (static_torque, compute_static_torque_derivatives, frame_jacobian) to round-off.
+TEST_F(CostJacobians, StaticTorqueMatchesTheMultibodyRnea) {
+  ocp::StaticTorqueRegularisation cost(model, Signal::tau);
+  for (const ContactSignalsDynamics* d : {soft3.get(), soft1.get()}) {
+    const ocp::SignalLayout& layout = d->signal_layout();
+    ASSERT_TRUE(cost.check(layout).has_value());
+    auto dd = d->make_data();
+    auto cd = cost.make_data(layout);
+    multibody::Data reference(*model);
+    for (int trial = 0; trial < 5; ++trial) {
+      const VectorXd x = 3.0 * random_x(*d);
+      const VectorXd u = random_u();
+      d->calc(*dd, {}, x, u);
+      cost.calc(*cd, dd->signals);
+      const VectorXd r = cd->r;
+      d->calc_diff(*dd, {}, x, u);
+      cost.calc_diff(*cd, dd->signals);
+      multibody::ExternalForce force;
+      force.frame = contact;
+      const VectorXd& lambda = dd->signals.value(Signal::lambda);
+      for (int j = 0; j < layout.contact.naxes; ++j) {
+        force.wrench[layout.contact.axes[static_cast<std::size_t>(j)]] = lambda[j];
+      }
+      const VectorXd q = x.head(n);
+      const VectorXd tau_g = multibody::static_torque(*model, reference, q, force);
+      EXPECT_LT((r - (u - tau_g)).lpNorm<Eigen::Infinity>(),
+                1e-12 * tau_g.lpNorm<Eigen::Infinity>());
+      EXPECT_LT((cd->r - r).lpNorm<Eigen::Infinity>(), 1e-12 * tau_g.lpNorm<Eigen::Infinity>());
+      multibody::compute_static_torque_derivatives(*model, reference, q, force);
+      const MatrixXd dr_dq = cd->R.leftCols(n);
+      EXPECT_LT((dr_dq + reference.dtau_dq).lpNorm<Eigen::Infinity>(),
+                1e-12 * reference.dtau_dq.lpNorm<Eigen::Infinity>());
+      multibody::Matrix6X J = multibody::Matrix6X::Zero(6, n);
+      multibody::frame_jacobian(*model, reference, contact,
+                                multibody::ReferenceFrame::local_world_aligned, J);
+      for (int j = 0; j < layout.contact.naxes; ++j) {
+        const VectorXd expected =
+            J.row(layout.contact.axes[static_cast<std::size_t>(j)]).transpose();
+        EXPECT_LT((cd->R.col(2 * n + j) - expected).lpNorm<Eigen::Infinity>(), 1e-12);
+      }
+      EXPECT_EQ(cd->R.middleCols(n, n).lpNorm<Eigen::Infinity>(), 0.0);  // no v dependence
+      EXPECT_EQ((cd->R.middleCols(layout.ndx, n) - MatrixXd::Identity(n, n)).norm(), 0.0);
+    }
+  }
 }
 
 TEST_F(CostJacobians, FrameTranslation) {

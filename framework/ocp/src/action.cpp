@@ -84,11 +84,31 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
     cost.calc_diff(d, signals);
     // Gauss-Newton: gradient c R^T W^2 r, Hessian c R^T W^2 R, on the nonzero columns of R only.
     const double c = cost_scale() * cost.weight();
-    const int b = d.col_begin;
-    const int n = d.col_end - d.col_begin;
-    if (n <= 0) continue;
     d.scaled_w2 = c * cost.axes_weights().array().square();
     d.weighted_r = d.scaled_w2.cwiseProduct(d.r);
+    int b = d.col_begin;
+    int n = d.col_end - d.col_begin;
+    if (d.identity_col >= 0) {
+      // R = [A on dense_begin..dense_end) + [I on identity_col..): R^T W^2 R has the blocks
+      // A^T W^2 A, W^2 A (and its transpose) and the diagonal W^2.
+      const int ci = d.identity_col;
+      const int nr = cost.nr();
+      assert(d.dense_end <= ci || ci + nr <= d.dense_begin);
+      data.Lz.segment(ci, nr) += d.weighted_r;
+      data.Lzz.diagonal().segment(ci, nr) += d.scaled_w2;
+      b = d.dense_begin;
+      n = d.dense_end - d.dense_begin;
+      if (n <= 0) continue;
+      const auto A = d.R.middleCols(b, n);
+      auto WA = d.weighted_R.middleCols(b, n);
+      WA.noalias() = d.scaled_w2.asDiagonal() * A;
+      data.Lzz.block(ci, b, nr, n) += WA;
+      data.Lzz.block(b, ci, n, nr) += WA.transpose();
+      data.Lz.segment(b, n).noalias() += A.transpose() * d.weighted_r;
+      data.Lzz.block(b, b, n, n).noalias() += A.transpose() * WA;
+      continue;
+    }
+    if (n <= 0) continue;
     d.weighted_R.middleCols(b, n).noalias() = d.scaled_w2.asDiagonal() * d.R.middleCols(b, n);
     data.Lz.segment(b, n).noalias() += d.R.middleCols(b, n).transpose() * d.weighted_r;
     data.Lzz.block(b, b, n, n).noalias() +=

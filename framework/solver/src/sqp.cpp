@@ -23,7 +23,8 @@ SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)
       N_(problem.horizon()),
       ndx_(problem.ndx()),
       nu_(problem.nu()),
-      llt_(problem.nu()),
+      riccati_step_(select_riccati_step(problem.ndx(), problem.nu())),
+      riccati_ws_(problem.ndx(), problem.nu()),
       mu_(options.reg_init) {
   assert(options_.max_iterations >= 0 && options_.filter_size >= 1 &&
          options_.line_search_steps >= 1);
@@ -49,16 +50,8 @@ SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)
   k_ = vectors(n, nu_);
   Vxx_.assign(n + 1, Eigen::MatrixXd::Zero(ndx_, ndx_));
   K_.assign(std::max<std::size_t>(n, 1), Eigen::MatrixXd::Zero(nu_, ndx_));
-  Qxx_ = Eigen::MatrixXd::Zero(ndx_, ndx_);
-  Qux_ = Eigen::MatrixXd::Zero(nu_, ndx_);
-  Quu_ = Eigen::MatrixXd::Zero(nu_, nu_);
-  gains_ = Eigen::MatrixXd::Zero(nu_, ndx_ + 1);
-  FxTV_ = Eigen::MatrixXd::Zero(ndx_, ndx_);
-  FuTV_ = Eigen::MatrixXd::Zero(nu_, ndx_);
-  Qx_ = Eigen::VectorXd::Zero(ndx_);
-  Qu_ = Eigen::VectorXd::Zero(nu_);
-  vplus_ = Eigen::VectorXd::Zero(ndx_);
   tmp_x_ = Eigen::VectorXd::Zero(ndx_);
+  tmp_u_ = Eigen::VectorXd::Zero(nu_);
   set_options(options_);
   for (Eigen::VectorXd& x : xs_) x = problem.x0();
 }
@@ -120,42 +113,9 @@ bool SqpSolver::backward_pass() {
   for (int k = N_ - 1; k >= 0; --k) {
     const auto i = static_cast<std::size_t>(k);
     const ocp::ActionData& d = *data_[i];
-    const Eigen::MatrixXd& Fx = d.Fx();
-    const Eigen::MatrixXd& Fu = d.Fu();
-    const Eigen::MatrixXd& V = Vxx_[i + 1];
-    // v+ = v_{k+1} + V_{k+1} f_{k+1}: the value gradient where the linearised dynamics land.
-    vplus_ = Vx_[i + 1];
-    vplus_.noalias() += V * gaps_[i + 1];
-    Qx_ = d.Lz.head(ndx_);
-    Qx_.noalias() += Fx.transpose() * vplus_;
-    Qu_ = d.Lz.tail(nu_);
-    Qu_.noalias() += Fu.transpose() * vplus_;
-    FxTV_.noalias() = Fx.transpose() * V;
-    FuTV_.noalias() = Fu.transpose() * V;
-    Qxx_ = d.Lzz.topLeftCorner(ndx_, ndx_);
-    Qxx_.noalias() += FxTV_ * Fx;
-    Qux_ = d.Lzz.bottomLeftCorner(nu_, ndx_);
-    Qux_.noalias() += FuTV_ * Fx;
-    Quu_ = d.Lzz.bottomRightCorner(nu_, nu_);
-    Quu_.noalias() += FuTV_ * Fu;
-    Quu_.diagonal().array() += mu_;
-    llt_.compute(Quu_);
-    if (llt_.info() != Eigen::Success) return false;
-    // One triangular solve for [Q_ux Q_u]: K = -Q_uu^-1 Q_ux, k = -Q_uu^-1 Q_u.
-    gains_.leftCols(ndx_) = Qux_;
-    gains_.col(ndx_) = Qu_;
-    llt_.solveInPlace(gains_);
-    K_[i] = -gains_.leftCols(ndx_);
-    k_[i] = -gains_.col(ndx_);
-    Vx_[i] = Qx_;
-    Vx_[i].noalias() += Qux_.transpose() * k_[i];
-    Vxx_[i] = Qxx_;
-    Vxx_[i].noalias() += Qux_.transpose() * K_[i];
-    // Symmetrise against round-off, then regularise the state direction as for Q_uu.
-    Qxx_ = Vxx_[i].transpose();
-    Vxx_[i] += Qxx_;
-    Vxx_[i] *= 0.5;
-    Vxx_[i].diagonal().array() += mu_;
+    const RiccatiInput in{d.Lzz, d.Lz, d.Fx(), d.Fu(), gaps_[i + 1], Vxx_[i + 1], Vx_[i + 1], mu_};
+    RiccatiOutput out{Vxx_[i], Vx_[i], K_[i], k_[i]};
+    if (!riccati_step_(in, out, riccati_ws_)) return false;
   }
   return true;
 }
@@ -180,7 +140,7 @@ void SqpSolver::forward_rollout() {
 double SqpSolver::kkt() {
   double worst = 0.0;
   Eigen::VectorXd& gx = tmp_x_;
-  Eigen::VectorXd& gu = Qu_;
+  Eigen::VectorXd& gu = tmp_u_;
   for (int k = 0; k < N_; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const ocp::ActionData& d = *data_[i];

@@ -27,6 +27,10 @@ void SignalRegularisation::calc_diff(CostData& data, const Signals& signals) con
   signals.chain_identity(signal_, 1.0, data.R);
   data.col_begin = signals.col_begin(signal_);
   data.col_end = signals.col_end(signal_);
+  // A selection signal's R is the identity on its columns.
+  const SignalShape& shape = signals.layout()[signal_];
+  data.identity_col = shape.structure == SignalStructure::selection ? shape.offset : -1;
+  data.dense_begin = data.dense_end = 0;
 }
 
 std::unique_ptr<Cost> SignalRegularisation::clone() const {

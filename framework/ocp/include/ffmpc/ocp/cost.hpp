@@ -9,6 +9,7 @@
 //     void calc(CostData&, const Signals&) const override;       // d.r
 //     void calc_diff(CostData&, const Signals&) const override;  // d.R (after calc), via
 //                                     // Signals::chain / chain_identity; set d.col_begin/end
+//                                     // (and, optionally, d.identity_col, dense_begin/end)
 //     std::unique_ptr<Cost> clone() const override;  // a copy, for another node
 //   };
 // The weight c, the axes weights w, the on/off switch and the reference are per node: each node
@@ -50,6 +51,14 @@ struct CostData {
   Eigen::MatrixXd R;  // dr/dz, nr x nz; zero outside [col_begin, col_end)
   int col_begin = 0;
   int col_end = 0;
+  // Optional structure of R for the Action's Gauss-Newton accumulation, set by calc_diff (or
+  // left at -1: none): identity_col >= 0 declares that the columns [identity_col, identity_col +
+  // nr) of R are exactly the identity and that R's other nonzero columns lie in [dense_begin,
+  // dense_end), a span disjoint from them (empty when R is a pure selection). The Action then adds
+  // the identity's blocks of Rᵀ W R as a diagonal and a copy instead of a product.
+  int identity_col = -1;
+  int dense_begin = 0;
+  int dense_end = 0;
   // Workspaces of the Action's Gauss-Newton accumulation.
   Eigen::VectorXd scaled_w2;   // c * w^2 (c with the node's dt)
   Eigen::VectorXd weighted_r;  // c * w^2 . r

@@ -12,7 +12,7 @@
 //          Q_x = L_x + F_x^T v+,  Q_u = L_u + F_u^T v+,  Q_xx = L_xx + F_x^T V_{k+1} F_x,
 //          Q_ux = L_ux + F_u^T V_{k+1} F_x,  Q_uu = L_uu + F_u^T V_{k+1} F_u + mu I,
 //          K_k = -Q_uu^-1 Q_ux,  k_k = -Q_uu^-1 Q_u,  V_k = Q_xx + Q_ux^T K_k,  v_k = Q_x + Q_ux^T
-//          k_k
+//          k_k  (one step: riccati.hpp, fixed-size kernels for the common sizes)
 //   fwd    dx_0 = f_0, du_k = k_k + K_k dx_k, dx_{k+1} = F_x dx_k + F_u du_k + f_{k+1}
 //   mult.  lambda_k = v_k + V_k dx_k (the multipliers of x_{k+1} = f_k(x_k, u_k) and of x_0)
 //   KKT    max( |L_x,k + F_x^T lambda_{k+1} - lambda_k|_inf, |L_u,k + F_u^T lambda_{k+1}|_inf,
@@ -36,11 +36,11 @@
 #include <span>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "ffmpc/ocp/action.hpp"
 #include "ffmpc/ocp/problem.hpp"
+#include "ffmpc/solver/riccati.hpp"
 
 namespace ffmpc::solver {
 
@@ -128,10 +128,10 @@ class SqpSolver {
   std::vector<Eigen::VectorXd> dx_, du_, lambda_;
   std::vector<Eigen::MatrixXd> Vxx_, K_;
   std::vector<Eigen::VectorXd> Vx_, k_;
-  // Backward-pass workspaces.
-  Eigen::MatrixXd Qxx_, Qux_, Quu_, FxTV_, FuTV_, gains_;
-  Eigen::VectorXd Qx_, Qu_, vplus_, tmp_x_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  // The backward pass's kernel (fixed-size for the common sizes, riccati.hpp) and workspaces.
+  RiccatiStep riccati_step_;
+  RiccatiWorkspace riccati_ws_;
+  Eigen::VectorXd tmp_x_, tmp_u_;
   std::vector<double> filter_cost_, filter_gap_;
   int filter_count_ = 0;
   int filter_next_ = 0;

@@ -4,8 +4,10 @@
 //   r = s - tau_g(q, lambda),   tau_g(q, lambda) = g(q) - J_c(q)^T S lambda
 // with J_c the contact frame's LOCAL_WORLD_ALIGNED Jacobian and S the force axes of the
 // formulation's contact (SignalLayout::contact). Without a lambda signal, tau_g = g(q).
-// The reference is unused (size 0). It owns a multibody Data per node for g(q) and its
-// q-derivative, so the dynamics' own Data is left untouched.
+// The reference is unused (size 0). tau_g and its derivatives come from a gravity-only
+// recursion over the subtrees on the joint placements the dynamics computed (signals.kinematics,
+// read only): no second RNEA pass, no multibody Data of its own. The model must have one
+// coordinate per joint (the joint types of multibody::Model all have).
 #include <memory>
 
 #include "ffmpc/multibody/model.hpp"
