@@ -1,3 +1,3 @@
 ffmpc_add_module(solver
-  SOURCES src/sqp.cpp
+  SOURCES src/sqp.cpp src/csqp.cpp
   DEPS ffmpc::ocp)

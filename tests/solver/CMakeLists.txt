@@ -8,3 +8,4 @@ if(NOT FFMPC_SANITIZE)
     SOURCES test_iiwa_reach.cpp ../support/src/allocation_counter.cpp
     DEPS ffmpc::solver ffmpc_test_support)
 endif()
+ffmpc_add_test(test_solver_csqp SOURCES test_csqp.cpp DEPS ffmpc::solver ffmpc_test_support)

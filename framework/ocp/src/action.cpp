@@ -21,6 +21,12 @@ Result<Cost*> Action::add_cost(std::string name, std::unique_ptr<Cost> cost) {
   return costs_.back().cost.get();
 }
 
+Status Action::set_constraints(NodeConstraints constraints) {
+  if (Status ok = constraints.check(dynamics_->signal_layout()); !ok) return ok;
+  constraints_ = std::move(constraints);
+  return {};
+}
+
 Cost* Action::find_cost(std::string_view name) {
   for (NamedCost& c : costs_) {
     if (c.name == name) return c.cost.get();
@@ -100,6 +106,7 @@ std::unique_ptr<Action> Action::clone(bool terminal) const {
   auto copy = std::make_unique<Action>(dynamics_, terminal);
   for (const NamedCost& c : costs_) copy->costs_.push_back({c.name, c.cost->clone()});
   copy->contact_ = contact_;
+  copy->constraints_ = constraints_;
   return copy;
 }
 

@@ -160,6 +160,15 @@ bool SqpSolver::backward_pass() {
   return true;
 }
 
+bool SqpSolver::compute_step() {
+  while (!backward_pass()) {
+    mu_ = std::max(mu_ * options_.reg_factor, options_.reg_fallback);
+    if (mu_ > options_.reg_max) return false;
+  }
+  forward_rollout();
+  return true;
+}
+
 void SqpSolver::forward_rollout() {
   dx_[0] = gaps_[0];
   for (int k = 0; k < N_; ++k) {
@@ -233,6 +242,8 @@ const SolveReport& SqpSolver::solve() {
   filter_count_ = 0;
   filter_next_ = 0;
 
+  r.qp_iterations = 0;
+  project(xs_, us_);
   Clock::time_point t = Clock::now();
   cost_ = calc(xs_, us_, gaps_);
   gap_norm_ = gap_norm_1(gaps_);
@@ -247,18 +258,11 @@ const SolveReport& SqpSolver::solve() {
       r.time_derivatives += seconds_since(t);
     }
     t = Clock::now();
-    while (!backward_pass()) {
-      mu_ = std::max(mu_ * options_.reg_factor, options_.reg_fallback);
-      if (mu_ > options_.reg_max) {
-        r.failed = true;
-        break;
-      }
-    }
-    if (r.failed) {
+    if (!compute_step()) {
+      r.failed = true;
       r.time_backward_pass += seconds_since(t);
       break;
     }
-    forward_rollout();
     r.kkt = kkt();
     r.time_backward_pass += seconds_since(t);
     if (r.kkt <= options_.kkt_tolerance) {
@@ -272,6 +276,7 @@ const SolveReport& SqpSolver::solve() {
     for (int n = 0; n < options_.line_search_steps; ++n, alpha *= 0.5) {
       for (std::size_t i = 0; i < xs_.size(); ++i) xs_try_[i] = xs_[i] + alpha * dx_[i];
       for (std::size_t i = 0; i < us_.size(); ++i) us_try_[i] = us_[i] + alpha * du_[i];
+      project(xs_try_, us_try_);
       const double cost_try = calc(xs_try_, us_try_, gaps_try_);
       const double gap_try = gap_norm_1(gaps_try_);
       if (std::isfinite(cost_try) && std::isfinite(gap_try) && filter_accepts(cost_try, gap_try)) {

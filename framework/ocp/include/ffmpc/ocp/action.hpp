@@ -3,7 +3,8 @@
 // node's weighted Cost terms (each its own copy, switchable), and the node's contact mode.
 // calc gives l_k and f_k(x, u); calc_diff the Gauss-Newton quadratic model of l_k and F_x, F_u.
 // A running node's cost is multiplied by dt, a terminal node's is not (DESIGN.md "Config").
-// The terminal node is evaluated at u = 0 and only its x-derivatives are used.
+// The terminal node is evaluated at u = 0 and only its x-derivatives are used. A node may carry
+// simple constraints (bounds, a friction cone) for the constrained solver.
 #include <memory>
 #include <string>
 #include <string_view>
@@ -12,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/ocp/constraints.hpp"
 #include "ffmpc/ocp/cost.hpp"
 #include "ffmpc/ocp/dynamics.hpp"
 
@@ -61,6 +63,11 @@ class Action {
   [[nodiscard]] Cost* find_cost(std::string_view name);
   [[nodiscard]] const Cost* find_cost(std::string_view name) const;
 
+  // Setup only: the node's simple constraints (ocp/constraints.hpp); fails when they do not fit
+  // the dynamics' signal layout.
+  [[nodiscard]] Status set_constraints(NodeConstraints constraints);
+  [[nodiscard]] const NodeConstraints& constraints() const { return constraints_; }
+
   [[nodiscard]] ContactMode& contact() { return contact_; }
   [[nodiscard]] const ContactMode& contact() const { return contact_; }
 
@@ -84,6 +91,7 @@ class Action {
   bool terminal_;
   std::vector<NamedCost> costs_;
   ContactMode contact_;
+  NodeConstraints constraints_;
 };
 
 }  // namespace ffmpc::ocp

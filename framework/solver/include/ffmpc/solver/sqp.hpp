@@ -68,6 +68,7 @@ struct SolveReport {
   double kkt = 0.0;
   double cost = 0.0;
   double gap_norm = 0.0;  // sum of ||f_k||_1
+  int qp_iterations = 0;  // inner QP iterations summed over the solve (CsqpSolver; 0 for SqpSolver)
   double regularisation = 0.0;
   std::vector<double> step_lengths;  // capacity max_iterations; size() == iterations
   double time_derivatives = 0.0;     // problem calc_diff (and the initial calc)
@@ -81,6 +82,9 @@ class SqpSolver {
   // The problem must outlive the solver; its structure (horizon, cost terms) is fixed from now
   // on, its x0, weights, references, switches and contact modes may change between solves.
   explicit SqpSolver(ocp::Problem& problem, SqpOptions options = {});
+  virtual ~SqpSolver() = default;
+  SqpSolver(const SqpSolver&) = delete;
+  SqpSolver& operator=(const SqpSolver&) = delete;
 
   // Solves from the current iterate (zeros at first, then the previous solution, or what
   // set_initial_guess / shift left).
@@ -105,14 +109,25 @@ class SqpSolver {
     return *data_[static_cast<std::size_t>(k)];
   }
 
- private:
+ protected:
+  // Hooks of a constrained solver (CsqpSolver); the defaults are the unconstrained SQP.
+  // The step (dx_, du_) and multipliers (lambda_) at the current model (data_, gaps_): Riccati
+  // with mu_ grown until Q_uu is positive definite, then the rollout; false when mu_ exceeded
+  // reg_max.
+  virtual bool compute_step();
+  // The KKT residual of the current iterate with the multipliers of the last step.
+  virtual double kkt();
+  // Maps an iterate onto the set of the nodes' simple constraints (the initial iterate and every
+  // line-search trial); the default has none.
+  virtual void project(std::vector<Eigen::VectorXd>& /*xs*/,
+                       std::vector<Eigen::VectorXd>& /*us*/) const {}
+
   // Evaluates cost and gaps of (xs, us) into data_ and `gaps`; returns the cost.
   double calc(const std::vector<Eigen::VectorXd>& xs, const std::vector<Eigen::VectorXd>& us,
               std::vector<Eigen::VectorXd>& gaps);
   void calc_diff();
   bool backward_pass();  // false when Q_uu is not positive definite
   void forward_rollout();
-  double kkt();
   static double gap_norm_1(const std::vector<Eigen::VectorXd>& gaps);
   [[nodiscard]] bool filter_accepts(double cost, double gap) const;
   void filter_push(double cost, double gap);

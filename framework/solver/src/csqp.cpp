@@ -1,0 +1,300 @@
+#include "ffmpc/solver/csqp.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+namespace ffmpc::solver {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTiny = 1e-12;
+
+// Projection of (a, b, t) onto the cone mu t >= |(a, b)|: identity inside, the apex inside the
+// polar cone (mu |(a, b)| <= -t), else the nearest point of the boundary ray in (a, b)'s plane.
+void project_cone(double mu, double& a, double& b, double& t) {
+  const double r = std::hypot(a, b);
+  if (r <= mu * t) return;
+  if (mu * r <= -t) {
+    a = b = t = 0.0;
+    return;
+  }
+  const double tp = (mu * r + t) / (1.0 + mu * mu);
+  const double s = mu * tp / r;
+  a *= s;
+  b *= s;
+  t = tp;
+}
+
+}  // namespace
+
+CsqpSolver::CsqpSolver(ocp::Problem& problem, SqpOptions options, CsqpOptions qp)
+    : SqpSolver(problem, options), qp_(qp), rho_(qp.rho_init) {
+  set_qp_options(qp);
+  rows_.resize(static_cast<std::size_t>(N_) + 1);
+  int widest = 0;
+  const int nz = ndx_ + nu_;
+  for (int k = 0; k <= N_; ++k) {
+    const ocp::Action& action = k < N_ ? problem.running(k) : problem.terminal();
+    const ocp::NodeConstraints& constraints = action.constraints();
+    const ocp::SignalLayout& layout = action.dynamics().signal_layout();
+    Rows& r = rows_[static_cast<std::size_t>(k)];
+    std::vector<double> lower, upper;
+    // x_0 is the measured state, the terminal node has no control.
+    const auto usable = [&](int index) {
+      return (k > 0 || index >= ndx_) && (k < N_ || index < ndx_);
+    };
+    for (const ocp::SignalBound& b : constraints.bounds) {
+      const ocp::SignalShape& shape = layout[b.signal];
+      for (int i = 0; i < shape.dim; ++i) {
+        const int index = shape.offset + i;
+        if (!usable(index) || (b.lower[i] == -kInf && b.upper[i] == kInf)) continue;
+        r.index.push_back(index);
+        lower.push_back(b.lower[i]);
+        upper.push_back(b.upper[i]);
+      }
+    }
+    if (constraints.friction_cone && k > 0) {
+      const ocp::SignalShape& shape = layout[ocp::Signal::lambda];
+      r.cone = static_cast<int>(r.index.size());
+      r.mu = constraints.friction_cone->mu;
+      for (int axis = 0; axis < 3; ++axis) {
+        const auto& axes = layout.contact.axes;
+        const auto i = std::find(axes.begin(), axes.begin() + 3, axis) - axes.begin();
+        r.index.push_back(shape.offset + static_cast<int>(i));
+        lower.push_back(-kInf);
+        upper.push_back(kInf);
+      }
+    }
+    const auto m = static_cast<Eigen::Index>(r.index.size());
+    r.lower = Eigen::Map<const Eigen::VectorXd>(lower.data(), m);
+    r.upper = Eigen::Map<const Eigen::VectorXd>(upper.data(), m);
+    for (Eigen::VectorXd* v : {&r.c, &r.ct, &r.ct_new, &r.chat, &r.z, &r.y, &r.tmp}) {
+      *v = Eigen::VectorXd::Zero(m);
+    }
+    r.Lz_saved = Eigen::VectorXd::Zero(nz);
+    r.diag_saved = Eigen::VectorXd::Zero(nz);
+    r.residual = Eigen::VectorXd::Zero(nz);
+    rows_total_ += static_cast<int>(m);
+    widest = std::max(widest, static_cast<int>(m));
+  }
+  values_ = Eigen::VectorXd::Zero(widest);
+}
+
+void CsqpSolver::set_qp_options(const CsqpOptions& qp) {
+  assert(qp.qp_max_iterations >= 1 && qp.qp_tolerance_abs >= 0.0 && qp.qp_tolerance_rel >= 0.0);
+  assert(qp.rho_min > 0.0 && qp.rho_min <= qp.rho_init && qp.rho_init <= qp.rho_max);
+  assert(qp.sigma >= 0.0 && qp.relaxation > 0.0 && qp.relaxation < 2.0);
+  assert(qp.rho_update_interval >= 1);
+  qp_ = qp;
+  rho_ = qp.rho_init;
+}
+
+void CsqpSolver::project_rows(const Rows& rows, Eigen::Ref<Eigen::VectorXd> v) const {
+  const Eigen::Index boxes = rows.cone >= 0 ? rows.cone : v.size();
+  for (Eigen::Index i = 0; i < boxes; ++i) v[i] = std::clamp(v[i], rows.lower[i], rows.upper[i]);
+  if (rows.cone >= 0) project_cone(rows.mu, v[rows.cone], v[rows.cone + 1], v[rows.cone + 2]);
+}
+
+double CsqpSolver::row_violation(const Rows& rows, const Eigen::VectorXd& v) const {
+  double worst = 0.0;
+  const Eigen::Index boxes = rows.cone >= 0 ? rows.cone : v.size();
+  for (Eigen::Index i = 0; i < boxes; ++i) {
+    worst = std::max({worst, v[i] - rows.upper[i], rows.lower[i] - v[i]});
+  }
+  if (rows.cone >= 0) {
+    const double r = std::hypot(v[rows.cone], v[rows.cone + 1]);
+    worst = std::max(worst, r - rows.mu * v[rows.cone + 2]);
+  }
+  return worst;
+}
+
+void CsqpSolver::project(std::vector<Eigen::VectorXd>& xs, std::vector<Eigen::VectorXd>& us) const {
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const Rows& r = rows_[k];
+    const auto at = [&](int index) -> double& {
+      return index < ndx_ ? xs[k][index] : us[k][index - ndx_];
+    };
+    // The cone first: clipping a lower force bound afterwards only moves deeper into the cone.
+    if (r.cone >= 0) {
+      project_cone(r.mu, at(r.index[static_cast<std::size_t>(r.cone)]),
+                   at(r.index[static_cast<std::size_t>(r.cone) + 1]),
+                   at(r.index[static_cast<std::size_t>(r.cone) + 2]));
+    }
+    const std::size_t boxes = r.cone >= 0 ? static_cast<std::size_t>(r.cone) : r.index.size();
+    for (std::size_t i = 0; i < boxes; ++i) {
+      double& v = at(r.index[i]);
+      v = std::clamp(v, r.lower[static_cast<Eigen::Index>(i)],
+                     r.upper[static_cast<Eigen::Index>(i)]);
+    }
+  }
+}
+
+double CsqpSolver::constraint_violation(const std::vector<Eigen::VectorXd>& xs,
+                                        const std::vector<Eigen::VectorXd>& us) const {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const Rows& r = rows_[k];
+    auto v = values_.head(static_cast<Eigen::Index>(r.index.size()));
+    for (std::size_t i = 0; i < r.index.size(); ++i) {
+      const int index = r.index[i];
+      v[static_cast<Eigen::Index>(i)] = index < ndx_ ? xs[k][index] : us[k][index - ndx_];
+    }
+    worst = std::max(worst, row_violation(r, values_.head(v.size())));
+  }
+  return worst;
+}
+
+void CsqpSolver::gather(bool with_step) {
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    Rows& r = rows_[k];
+    for (std::size_t i = 0; i < r.index.size(); ++i) {
+      const int index = r.index[i];
+      const auto j = static_cast<Eigen::Index>(i);
+      r.c[j] = index < ndx_ ? xs_[k][index] : us_[k][index - ndx_];
+      if (with_step) r.ct[j] = r.c[j] + (index < ndx_ ? dx_[k][index] : du_[k][index - ndx_]);
+    }
+  }
+}
+
+void CsqpSolver::save_model() {
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    Rows& r = rows_[k];
+    if (r.index.empty()) continue;
+    const ocp::ActionData& d = *data_[k];
+    r.Lz_saved = d.Lz;
+    r.diag_saved = d.Lzz.diagonal();
+  }
+}
+
+void CsqpSolver::restore_model() {
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const Rows& r = rows_[k];
+    if (r.index.empty()) continue;
+    ocp::ActionData& d = *data_[k];
+    d.Lz = r.Lz_saved;
+    d.Lzz.diagonal() = r.diag_saved;
+  }
+}
+
+void CsqpSolver::augment() {
+  // sigma/2 |S dz - (ct - c)|^2 + rho/2 |c + S dz - z + y/rho|^2 on the node's quadratic model.
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const Rows& r = rows_[k];
+    ocp::ActionData& d = *data_[k];
+    for (std::size_t i = 0; i < r.index.size(); ++i) {
+      const int index = r.index[i];
+      const auto j = static_cast<Eigen::Index>(i);
+      d.Lzz(index, index) += qp_.sigma + rho_;
+      d.Lz[index] += -qp_.sigma * (r.ct[j] - r.c[j]) + r.y[j] - rho_ * (r.z[j] - r.c[j]);
+    }
+  }
+}
+
+bool CsqpSolver::compute_step() {
+  if (rows_total_ == 0) return SqpSolver::compute_step();
+  // The unconstrained step: when it is feasible it solves the QP, with y = 0.
+  if (!SqpSolver::compute_step()) return false;
+  ++report_.qp_iterations;
+  gather(true);
+  double violation = 0.0;
+  for (const Rows& r : rows_) violation = std::max(violation, row_violation(r, r.ct));
+  if (violation <= qp_.qp_tolerance_abs) {
+    for (Rows& r : rows_) {
+      r.y.setZero();
+      r.z = r.ct;
+    }
+    return true;
+  }
+  for (Rows& r : rows_) {
+    r.z = r.ct;
+    project_rows(r, r.z);
+  }
+  save_model();
+  const double a = qp_.relaxation;
+  for (int j = 1; j <= qp_.qp_max_iterations; ++j) {
+    augment();
+    const bool ok = SqpSolver::compute_step();
+    restore_model();
+    if (!ok) return false;
+    ++report_.qp_iterations;
+    double primal = 0.0, dual = 0.0, scale_c = 0.0, scale_y = 0.0, scale_g = 0.0;
+    for (std::size_t k = 0; k < rows_.size(); ++k) {
+      Rows& r = rows_[k];
+      if (r.index.empty()) continue;
+      for (std::size_t i = 0; i < r.index.size(); ++i) {
+        const int index = r.index[i];
+        const auto q = static_cast<Eigen::Index>(i);
+        r.ct_new[q] = r.c[q] + (index < ndx_ ? dx_[k][index] : du_[k][index - ndx_]);
+        r.chat[q] = a * r.ct_new[q] + (1.0 - a) * r.z[q];
+        r.tmp[q] = r.chat[q] + r.y[q] / rho_;
+      }
+      project_rows(r, r.tmp);
+      for (const int index : r.index) r.residual[index] = 0.0;
+      for (std::size_t i = 0; i < r.index.size(); ++i) {
+        const int index = r.index[i];
+        const auto q = static_cast<Eigen::Index>(i);
+        // The QP's stationarity at (dz~, the Riccati multipliers, y+): what the ADMM terms add.
+        r.residual[index] += -qp_.sigma * (r.ct_new[q] - r.ct[q]) +
+                             rho_ * ((1.0 - a) * (r.z[q] - r.ct_new[q]) + r.z[q] - r.tmp[q]);
+        r.y[q] += rho_ * (r.chat[q] - r.tmp[q]);
+        primal = std::max(primal, std::abs(r.ct_new[q] - r.tmp[q]));
+        scale_c = std::max({scale_c, std::abs(r.ct_new[q]), std::abs(r.tmp[q])});
+        scale_y = std::max(scale_y, std::abs(r.y[q]));
+        scale_g = std::max(scale_g, std::abs(r.Lz_saved[index]));
+      }
+      for (const int index : r.index) dual = std::max(dual, std::abs(r.residual[index]));
+      r.ct.swap(r.ct_new);
+      r.z.swap(r.tmp);
+    }
+    const double eps_primal = qp_.qp_tolerance_abs + qp_.qp_tolerance_rel * scale_c;
+    const double eps_dual =
+        qp_.qp_tolerance_abs + qp_.qp_tolerance_rel * std::max(scale_y, scale_g);
+    if (primal <= eps_primal && dual <= eps_dual) break;
+    if (j % qp_.rho_update_interval == 0) {
+      const double ratio = std::sqrt((primal / std::max(scale_c, kTiny)) /
+                                     std::max(dual / std::max({scale_y, scale_g, kTiny}), kTiny));
+      const double rho = std::clamp(rho_ * ratio, qp_.rho_min, qp_.rho_max);
+      if (rho > 5.0 * rho_ || rho < 0.2 * rho_) rho_ = rho;
+    }
+  }
+  return true;
+}
+
+double CsqpSolver::kkt() {
+  if (rows_total_ == 0) return SqpSolver::kkt();
+  // Stationarity with the bound multipliers: L_z + S^T y in place of L_z, restored exactly.
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    Rows& r = rows_[k];
+    ocp::ActionData& d = *data_[k];
+    for (std::size_t i = 0; i < r.index.size(); ++i) {
+      const auto q = static_cast<Eigen::Index>(i);
+      r.tmp[q] = d.Lz[r.index[i]];
+      d.Lz[r.index[i]] += r.y[q];
+    }
+  }
+  double worst = SqpSolver::kkt();
+  for (std::size_t k = rows_.size(); k-- > 0;) {
+    Rows& r = rows_[k];
+    ocp::ActionData& d = *data_[k];
+    for (std::size_t i = r.index.size(); i-- > 0;) {
+      d.Lz[r.index[i]] = r.tmp[static_cast<Eigen::Index>(i)];
+    }
+  }
+  // Feasibility and complementarity of the iterate (c = S w, gathered by compute_step).
+  for (const Rows& r : rows_) {
+    worst = std::max(worst, row_violation(r, r.c));
+    const Eigen::Index boxes = r.cone >= 0 ? r.cone : r.c.size();
+    for (Eigen::Index i = 0; i < boxes; ++i) {
+      if (r.y[i] > 0.0) worst = std::max(worst, std::min(r.y[i], r.upper[i] - r.c[i]));
+      if (r.y[i] < 0.0) worst = std::max(worst, std::min(-r.y[i], r.c[i] - r.lower[i]));
+    }
+    if (r.cone >= 0)
+      worst = std::max(worst, std::abs(r.y.segment(r.cone, 3).dot(r.c.segment(r.cone, 3))));
+  }
+  return worst;
+}
+
+}  // namespace ffmpc::solver
