@@ -9,21 +9,29 @@
 //   pass (Riccati + rollout + KKT) per iteration.
 // - MpcLoopChain/<formulation>/<dof>: the same loop on serial 6- and 12-DoF chains: how the cost
 //   grows with the state size (nx = 2n, 3n, 2n + 1).
+// - MpcLoopBounds/force_feedback/<bounds>: the MpcLoop of force_feedback solved by CsqpSolver
+//   with the URDF's torque limits and lambda_z >= 0 on every node ("limits": inactive in this
+//   task, the cost of carrying them), or with lambda_z >= 50 N, the reference, so that the bound
+//   is active about half of the time ("active"). Extra counter: qp_iterations, the ADMM inner
+//   iterations (Riccati passes) per solve; compare with MpcLoop/force_feedback of the same run.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
+#include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "contact_ocp.hpp"
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/multibody/multibody.hpp"
 #include "ffmpc/plugin/loader.hpp"
+#include "ffmpc/solver/csqp.hpp"
 #include "ffmpc/solver/sqp.hpp"
 
 namespace {
@@ -126,9 +134,37 @@ void calc_diff(benchmark::State& state, const std::string& name) {
   }
 }
 
-void mpc_loop(benchmark::State& state, const std::string& name, const Robot& robot) {
+enum class Bounds { off, limits, active };
+
+// Bounds::limits: |tau| <= the URDF's effort limits, lambda_z >= 0; Bounds::active: the same with
+// lambda_z >= 50 N.
+void add_bounds(ocp::Problem& problem, const mpc::Formulation& f, Bounds bounds) {
+  const auto& layout = f.dynamics()->signal_layout();
+  const Eigen::Index nc = layout[ocp::Signal::lambda].dim;
+  ocp::NodeConstraints c;
+  const VectorXd& effort = f.model().effort_limit;
+  c.bounds.push_back({ocp::Signal::tau, -effort, effort});
+  VectorXd lower = VectorXd::Constant(nc, -std::numeric_limits<double>::infinity());
+  lower[nc - 1] = bounds == Bounds::active ? 50.0 : 0.0;
+  c.bounds.push_back({ocp::Signal::lambda, lower,
+                      VectorXd::Constant(nc, std::numeric_limits<double>::infinity())});
+  for (int k = 0; k <= problem.horizon(); ++k) {
+    ocp::Action& a = k < problem.horizon() ? problem.running(k) : problem.terminal();
+    if (!a.set_constraints(c)) throw std::runtime_error("bench: bounds refused");
+  }
+}
+
+std::unique_ptr<solver::SqpSolver> make_solver(ocp::Problem& problem, solver::SqpOptions options,
+                                               Bounds bounds) {
+  if (bounds == Bounds::off) return std::make_unique<solver::SqpSolver>(problem, options);
+  return std::make_unique<solver::CsqpSolver>(problem, options);
+}
+
+void mpc_loop(benchmark::State& state, const std::string& name, const Robot& robot,
+              Bounds bounds = Bounds::off) {
   auto f = make(name, robot);
   auto ocp = test::make_contact_ocp(*f, robot.model, robot.q0, 5, 50.0);
+  if (bounds != Bounds::off) add_bounds(*ocp.problem, *f, bounds);
   const int nq = f->state()->nq(), nv = f->state()->nv();
   const int nl = f->state()->layout().nlambda;
   solver::SqpOptions offline;
@@ -139,16 +175,17 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
   std::mt19937 rng(19);
   std::normal_distribution<double> noise(0.0, 1.0);
   double solve_time = 0.0, iterations = 0.0, passes = 0.0, derivative_time = 0.0;
-  double backward_time = 0.0, converged = 0.0, cpu_time = 0.0;
+  double backward_time = 0.0, converged = 0.0, cpu_time = 0.0, qp_iterations = 0.0;
   int solves = 0;
   for (auto _ : state) {
     state.PauseTiming();
     ocp.problem->set_x0(ocp.x0);
-    solver::SqpSolver first(*ocp.problem, offline);
-    first.set_initial_guess(ocp.xs, ocp.us);
-    first.solve();
-    solver::SqpSolver sqp(*ocp.problem, online);
-    sqp.set_initial_guess(first.xs(), first.us());
+    auto first = make_solver(*ocp.problem, offline, bounds);
+    first->set_initial_guess(ocp.xs, ocp.us);
+    first->solve();
+    auto solver = make_solver(*ocp.problem, online, bounds);
+    solver::SqpSolver& sqp = *solver;
+    sqp.set_initial_guess(first->xs(), first->us());
     VectorXd x0(f->nx());
     state.ResumeTiming();
     for (int i = 0; i < 2000; ++i) {
@@ -169,6 +206,7 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
       derivative_time += r.time_derivatives;
       backward_time += r.time_backward_pass;
       converged += r.converged ? 1.0 : 0.0;
+      qp_iterations += r.qp_iterations;
       ++solves;
     }
   }
@@ -186,6 +224,7 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
   state.counters["backward_us_per_iter"] = 1e6 * backward_time / std::max(1.0, iterations);
   state.counters["converged"] = converged / n;
   state.counters["nx"] = f->nx();
+  if (bounds != Bounds::off) state.counters["qp_iterations"] = qp_iterations / n;
 }
 
 void register_all() {
@@ -200,6 +239,16 @@ void register_all() {
                                  [name](benchmark::State& s) { mpc_loop(s, name, robot); })
         ->Unit(benchmark::kMillisecond)
         ->Iterations(1);
+    if (name == "force_feedback") {
+      for (const auto& [label, bounds] :
+           {std::pair{"limits", Bounds::limits}, std::pair{"active", Bounds::active}}) {
+        benchmark::RegisterBenchmark(
+            ("MpcLoopBounds/" + name + "/" + label).c_str(),
+            [name, bounds](benchmark::State& s) { mpc_loop(s, name, robot, bounds); })
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(1);
+      }
+    }
     for (const Robot* r : {&chain6, &chain12}) {
       benchmark::RegisterBenchmark(
           ("MpcLoopChain/" + name + "/" + std::to_string(r->model->nv)).c_str(),

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "ffmpc/mpc/constraints.hpp"
 #include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/mpc/schedule.hpp"
 #include "ffmpc/multibody/urdf.hpp"
@@ -105,10 +106,14 @@ Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& ro
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero((*formulation)->nx());
   x0.head(robot->q0.size()) = robot->q0;
   x0.segment(robot->q0.size(), robot->v0.size()) = robot->v0;
-  const ocp::Action running((*formulation)->dynamics(), false);
-  auto problem =
-      ocp::Problem::make(x0, running, static_cast<int>(*horizon),
-                         std::make_unique<ocp::Action>((*formulation)->dynamics(), true));
+  // [controller.constraints]: the same on every node (the solver drops what a node cannot have).
+  auto constraints = mpc::read_constraints(*cv, **formulation);
+  if (!constraints) return std::unexpected(constraints.error());
+  ocp::Action running((*formulation)->dynamics(), false);
+  auto terminal = std::make_unique<ocp::Action>((*formulation)->dynamics(), true);
+  if (auto s = running.set_constraints(*constraints); !s) return std::unexpected(s.error());
+  if (auto s = terminal->set_constraints(*constraints); !s) return std::unexpected(s.error());
+  auto problem = ocp::Problem::make(x0, running, static_cast<int>(*horizon), std::move(terminal));
   if (!problem) return std::unexpected(problem.error());
   auto cost_views = root.tables("cost");
   if (!cost_views) return std::unexpected(cost_views.error());

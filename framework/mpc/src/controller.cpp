@@ -9,6 +9,7 @@ namespace {
 
 constexpr std::array<std::string_view, 2> kCommandChoices = {"hold", "riccati"};
 constexpr std::array<std::string_view, 2> kX0Choices = {"average", "newest"};
+constexpr std::array<std::string_view, 2> kSolverChoices = {"sqp", "csqp"};
 
 }  // namespace
 
@@ -38,6 +39,25 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
   auto disable = c.get_strings("offline_disable", s.offline_disable);
   if (!disable) return std::unexpected(disable.error());
   s.offline_disable = std::move(*disable);
+  auto kind = c.get_choice("solver", kSolverChoices, "sqp");
+  if (!kind) return std::unexpected(kind.error());
+  s.solver_kind = *kind == "csqp" ? SolverKind::csqp : SolverKind::sqp;
+  auto qp = c.optional_table("csqp");
+  if (!qp) return std::unexpected(qp.error());
+  if (*qp) {
+    if (s.solver_kind != SolverKind::csqp) {
+      return std::unexpected(c.error("csqp", "sets the constrained solver, but solver = \"sqp\""));
+    }
+    auto iterations = (*qp)->get_int("qp_max_iterations", s.qp.qp_max_iterations, at_least(1));
+    if (!iterations) return std::unexpected(iterations.error());
+    s.qp.qp_max_iterations = static_cast<int>(*iterations);
+    auto qp_tolerance = (*qp)->get_double("qp_tolerance", s.qp.qp_tolerance_abs, positive());
+    if (!qp_tolerance) return std::unexpected(qp_tolerance.error());
+    s.qp.qp_tolerance_abs = s.qp.qp_tolerance_rel = *qp_tolerance;
+    auto rho = (*qp)->get_double("rho", s.qp.rho, positive());
+    if (!rho) return std::unexpected(rho.error());
+    s.qp.rho = *rho;
+  }
   return s;
 }
 
@@ -76,10 +96,25 @@ Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation
                     std::string(formulation->name()) +
                     "' formulation's command is the low-pass interpolation of eq. (15)");
   }
+  if (settings.solver_kind == SolverKind::sqp) {
+    for (int k = 0; k <= problem.horizon(); ++k) {
+      const ocp::Action& a = k < problem.horizon() ? problem.running(k) : problem.terminal();
+      if (!a.constraints().empty()) {
+        return fail(ErrorKind::config,
+                    "the nodes have constraints ([controller.constraints]) but controller.solver "
+                    "= \"sqp\" cannot enforce them; set controller.solver = \"csqp\"");
+      }
+    }
+  }
   auto c = std::make_unique<Controller>(Key{}, std::move(formulation), std::move(problem),
                                         std::move(schedule), std::move(settings));
   if (auto s = c->bind_costs(); !s) return std::unexpected(s.error());
-  c->solver_ = std::make_unique<solver::SqpSolver>(c->problem_, c->settings_.solver);
+  if (c->settings_.solver_kind == SolverKind::csqp) {
+    c->solver_ =
+        std::make_unique<solver::CsqpSolver>(c->problem_, c->settings_.solver, c->settings_.qp);
+  } else {
+    c->solver_ = std::make_unique<solver::SqpSolver>(c->problem_, c->settings_.solver);
+  }
   return c;
 }
 

@@ -1,6 +1,7 @@
 #include "ffmpc/solver/csqp.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -10,7 +11,6 @@ namespace ffmpc::solver {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTiny = 1e-12;
 
 // Projection of (a, b, t) onto the cone mu t >= |(a, b)|: identity inside, the apex inside the
 // polar cone (mu |(a, b)| <= -t), else the nearest point of the boundary ray in (a, b)'s plane.
@@ -31,7 +31,7 @@ void project_cone(double mu, double& a, double& b, double& t) {
 }  // namespace
 
 CsqpSolver::CsqpSolver(ocp::Problem& problem, SqpOptions options, CsqpOptions qp)
-    : SqpSolver(problem, options), qp_(qp), rho_(qp.rho_init) {
+    : SqpSolver(problem, options), qp_(qp) {
   set_qp_options(qp);
   rows_.resize(static_cast<std::size_t>(N_) + 1);
   int widest = 0;
@@ -71,7 +71,8 @@ CsqpSolver::CsqpSolver(ocp::Problem& problem, SqpOptions options, CsqpOptions qp
     const auto m = static_cast<Eigen::Index>(r.index.size());
     r.lower = Eigen::Map<const Eigen::VectorXd>(lower.data(), m);
     r.upper = Eigen::Map<const Eigen::VectorXd>(upper.data(), m);
-    for (Eigen::VectorXd* v : {&r.c, &r.ct, &r.ct_new, &r.chat, &r.z, &r.y, &r.tmp}) {
+    for (Eigen::VectorXd* v :
+         {&r.c, &r.ct, &r.ct_new, &r.chat, &r.z, &r.y, &r.tmp, &r.rho, &r.penalised}) {
       *v = Eigen::VectorXd::Zero(m);
     }
     r.Lz_saved = Eigen::VectorXd::Zero(nz);
@@ -85,11 +86,8 @@ CsqpSolver::CsqpSolver(ocp::Problem& problem, SqpOptions options, CsqpOptions qp
 
 void CsqpSolver::set_qp_options(const CsqpOptions& qp) {
   assert(qp.qp_max_iterations >= 1 && qp.qp_tolerance_abs >= 0.0 && qp.qp_tolerance_rel >= 0.0);
-  assert(qp.rho_min > 0.0 && qp.rho_min <= qp.rho_init && qp.rho_init <= qp.rho_max);
-  assert(qp.sigma >= 0.0 && qp.relaxation > 0.0 && qp.relaxation < 2.0);
-  assert(qp.rho_update_interval >= 1);
+  assert(qp.rho > 0.0);
   qp_ = qp;
-  rho_ = qp.rho_init;
 }
 
 void CsqpSolver::project_rows(const Rows& rows, Eigen::Ref<Eigen::VectorXd> v) const {
@@ -180,15 +178,47 @@ void CsqpSolver::restore_model() {
 }
 
 void CsqpSolver::augment() {
-  // sigma/2 |S dz - (ct - c)|^2 + rho/2 |c + S dz - z + y/rho|^2 on the node's quadratic model.
+  // The augmented Lagrangian's quadratic model on the rows the projection moved (the active
+  // ones), rho/2 |c + S dz + y/rho - z|^2_P with P = I on a box row and on a cone at its apex, and
+  // P = n n^T (n the cone's normal at z) on a cone projected onto its surface (its tangential
+  // directions are free); the other rows are free.
   for (std::size_t k = 0; k < rows_.size(); ++k) {
-    const Rows& r = rows_[k];
+    Rows& r = rows_[k];
     ocp::ActionData& d = *data_[k];
-    for (std::size_t i = 0; i < r.index.size(); ++i) {
-      const int index = r.index[i];
-      const auto j = static_cast<Eigen::Index>(i);
-      d.Lzz(index, index) += qp_.sigma + rho_;
-      d.Lz[index] += -qp_.sigma * (r.ct[j] - r.c[j]) + r.y[j] - rho_ * (r.z[j] - r.c[j]);
+    const Eigen::Index boxes = r.cone >= 0 ? r.cone : r.c.size();
+    for (Eigen::Index j = 0; j < boxes; ++j) {
+      const int index = r.index[static_cast<std::size_t>(j)];
+      const bool active = r.z[j] != r.ct[j] + r.y[j] / r.rho[j];
+      r.penalised[j] = active ? 1.0 : 0.0;
+      if (!active) continue;
+      d.Lzz(index, index) += r.rho[j];
+      d.Lz[index] += r.y[j] - r.rho[j] * (r.z[j] - r.c[j]);
+    }
+    if (r.cone < 0) continue;
+    const auto rows = Eigen::seqN(r.cone, 3);
+    const double rho = r.rho[r.cone];
+    const Eigen::Vector3d p = r.ct(rows) + r.y(rows) / rho;
+    const Eigen::Vector3d gap = p - r.z(rows);
+    const std::array<int, 3> idx = {r.index[static_cast<std::size_t>(r.cone)],
+                                    r.index[static_cast<std::size_t>(r.cone) + 1],
+                                    r.index[static_cast<std::size_t>(r.cone) + 2]};
+    r.penalised(rows).setZero();
+    if (gap.squaredNorm() == 0.0) continue;
+    // Constant part of the model's gradient: P (c + y/rho - z).
+    const Eigen::Vector3d offset = r.c(rows) + r.y(rows) / rho - r.z(rows);
+    if (r.z(rows).squaredNorm() == 0.0) {
+      r.penalised(rows).setOnes();
+      for (int a = 0; a < 3; ++a) {
+        d.Lzz(idx[a], idx[a]) += rho;
+        d.Lz[idx[a]] += rho * offset[a];
+      }
+    } else {
+      r.penalised(rows).setConstant(2.0);
+      r.normal = gap.normalized();
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) d.Lzz(idx[a], idx[b]) += rho * r.normal[a] * r.normal[b];
+        d.Lz[idx[a]] += rho * r.normal[a] * r.normal.dot(offset);
+      }
     }
   }
 }
@@ -208,12 +238,13 @@ bool CsqpSolver::compute_step() {
     }
     return true;
   }
+  save_model();
   for (Rows& r : rows_) {
-    r.z = r.ct;
+    r.rho.setConstant(qp_.rho);
+    r.tmp = r.ct + r.y.cwiseQuotient(r.rho);
+    r.z = r.tmp;
     project_rows(r, r.z);
   }
-  save_model();
-  const double a = qp_.relaxation;
   for (int j = 1; j <= qp_.qp_max_iterations; ++j) {
     augment();
     const bool ok = SqpSolver::compute_step();
@@ -228,18 +259,31 @@ bool CsqpSolver::compute_step() {
         const int index = r.index[i];
         const auto q = static_cast<Eigen::Index>(i);
         r.ct_new[q] = r.c[q] + (index < ndx_ ? dx_[k][index] : du_[k][index - ndx_]);
-        r.chat[q] = a * r.ct_new[q] + (1.0 - a) * r.z[q];
-        r.tmp[q] = r.chat[q] + r.y[q] / rho_;
+        r.tmp[q] = r.ct_new[q] + r.y[q] / r.rho[q];
       }
+      r.chat = r.tmp;  // c~ + y / rho before the projection
       project_rows(r, r.tmp);
+      // The QP's stationarity at (dz~, the Riccati multipliers, y+): the model's gradient
+      // rho P (c~+ + y/rho - z) on the penalised rows, minus y+.
       for (const int index : r.index) r.residual[index] = 0.0;
+      for (std::size_t i = 0; i < r.index.size(); ++i) {
+        const auto q = static_cast<Eigen::Index>(i);
+        if (r.penalised[q] == 1.0) r.residual[r.index[i]] += r.rho[q] * (r.chat[q] - r.z[q]);
+      }
+      if (r.cone >= 0 && r.penalised[r.cone] == 2.0) {
+        const auto rows = Eigen::seqN(r.cone, 3);
+        const double along = r.normal.dot(r.chat(rows) - r.z(rows));
+        for (int a = 0; a < 3; ++a) {
+          r.residual[r.index[static_cast<std::size_t>(r.cone + a)]] +=
+              r.rho[r.cone] * r.normal[a] * along;
+        }
+      }
       for (std::size_t i = 0; i < r.index.size(); ++i) {
         const int index = r.index[i];
         const auto q = static_cast<Eigen::Index>(i);
-        // The QP's stationarity at (dz~, the Riccati multipliers, y+): what the ADMM terms add.
-        r.residual[index] += -qp_.sigma * (r.ct_new[q] - r.ct[q]) +
-                             rho_ * ((1.0 - a) * (r.z[q] - r.ct_new[q]) + r.z[q] - r.tmp[q]);
-        r.y[q] += rho_ * (r.chat[q] - r.tmp[q]);
+        const double y_new = r.rho[q] * (r.chat[q] - r.tmp[q]);
+        r.residual[index] -= y_new;
+        r.y[q] = y_new;
         primal = std::max(primal, std::abs(r.ct_new[q] - r.tmp[q]));
         scale_c = std::max({scale_c, std::abs(r.ct_new[q]), std::abs(r.tmp[q])});
         scale_y = std::max(scale_y, std::abs(r.y[q]));
@@ -253,12 +297,6 @@ bool CsqpSolver::compute_step() {
     const double eps_dual =
         qp_.qp_tolerance_abs + qp_.qp_tolerance_rel * std::max(scale_y, scale_g);
     if (primal <= eps_primal && dual <= eps_dual) break;
-    if (j % qp_.rho_update_interval == 0) {
-      const double ratio = std::sqrt((primal / std::max(scale_c, kTiny)) /
-                                     std::max(dual / std::max({scale_y, scale_g, kTiny}), kTiny));
-      const double rho = std::clamp(rho_ * ratio, qp_.rho_min, qp_.rho_max);
-      if (rho > 5.0 * rho_ || rho < 0.2 * rho_) rho_ = rho;
-    }
   }
   return true;
 }

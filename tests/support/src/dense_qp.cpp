@@ -75,7 +75,10 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
     const VectorXd rd = qp.H * z + qp.g + qp.C.transpose() * nu - wl + wu;
     const VectorXd rp = qp.C * z - qp.d;
     const double mu = (sl.cwiseProduct(wl).dot(has_l) + su.cwiseProduct(wu).dot(has_u)) / count;
-    if (std::max({rd.lpNorm<Eigen::Infinity>(), rp.lpNorm<Eigen::Infinity>(), mu}) < 1e-10) {
+    const double scale = std::max({1.0, qp.g.lpNorm<Eigen::Infinity>(),
+                                   qp.d.lpNorm<Eigen::Infinity>(), nu.lpNorm<Eigen::Infinity>()});
+    if (std::max({rd.lpNorm<Eigen::Infinity>(), rp.lpNorm<Eigen::Infinity>(), mu}) <
+        1e-10 * scale) {
       converged = true;
       break;
     }
@@ -117,21 +120,35 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
     wl += alpha * dwl;
     wu += alpha * dwu;
   }
-  // The interior point stops at mu = 1e-10 (beyond, its system is too ill-conditioned); the
-  // active set it found (strict complementarity: dual above slack) is then solved exactly.
+  // The interior point stops at mu = 1e-10 (relative; beyond, its system is too ill-conditioned);
+  // the active set it found (strict complementarity: dual above slack) is then solved exactly.
   std::vector<int> active(static_cast<std::size_t>(n), 0);
   for (Eigen::Index i = 0; i < n; ++i) {
     if (has_l[i] > 0 && wl[i] > z[i] - lower[i]) active[static_cast<std::size_t>(i)] = -1;
     if (has_u[i] > 0 && wu[i] > upper[i] - z[i]) active[static_cast<std::size_t>(i)] = 1;
   }
-  DenseQpSolution out = solve_on_active_set(qp, active);
-  // Accept only a KKT point: feasible, multipliers of the right signs.
-  bool kkt = converged;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (out.z[i] < qp.lower[i] - 1e-9 || out.z[i] > qp.upper[i] + 1e-9) kkt = false;
-    const int side = active[static_cast<std::size_t>(i)];
-    if (side * out.y[i] < -1e-9) kkt = false;
+  // A few active-set corrections for rows the interior point left ambiguous (weakly active):
+  // drop a wrong-signed multiplier, add a violated bound.
+  DenseQpSolution out;
+  bool kkt = false;
+  for (int pass = 0; pass < 20 && !kkt; ++pass) {
+    out = solve_on_active_set(qp, active);
+    kkt = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      auto& side = active[static_cast<std::size_t>(i)];
+      if (side != 0 && side * out.y[i] < -1e-12) {
+        side = 0;
+        kkt = false;
+      } else if (side == 0 && out.z[i] > qp.upper[i] + 1e-12) {
+        side = 1;
+        kkt = false;
+      } else if (side == 0 && out.z[i] < qp.lower[i] - 1e-12) {
+        side = -1;
+        kkt = false;
+      }
+    }
   }
+  kkt = kkt && converged;
   out.converged = kkt;
   return out;
 }

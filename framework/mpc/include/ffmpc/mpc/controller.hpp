@@ -21,16 +21,21 @@
 #include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/mpc/schedule.hpp"
 #include "ffmpc/ocp/problem.hpp"
+#include "ffmpc/solver/csqp.hpp"
 #include "ffmpc/solver/sqp.hpp"
 
 namespace ffmpc::mpc {
 
 enum class CommandMode { hold, riccati };
 enum class InitialStateFilter { average, newest };
+// sqp: SqpSolver (the nodes must have no constraints); csqp: CsqpSolver (enforces them).
+enum class SolverKind { sqp, csqp };
 
 struct ControllerSettings {
   double rate_hz = 500.0;
   solver::SqpOptions solver;  // max_iterations 8, kkt_tolerance 1e-4 in the study
+  SolverKind solver_kind = SolverKind::sqp;
+  solver::CsqpOptions qp;  // csqp only
   CommandMode command = CommandMode::hold;
   InitialStateFilter x0 = InitialStateFilter::average;
   int offline_iterations = 100;
@@ -38,7 +43,9 @@ struct ControllerSettings {
 };
 
 // Reads [controller] rate_hz, max_iterations, kkt_tolerance, filter_size, command, x0,
-// offline_iterations, offline_disable (the formulation reads its own keys).
+// offline_iterations, offline_disable, solver = "sqp" | "csqp" (default "sqp") and, for csqp,
+// [controller.csqp] qp_max_iterations (100), qp_tolerance (1e-5, absolute and relative),
+// rho (10) (the formulation reads its own keys; read_constraints the constraints').
 [[nodiscard]] Result<ControllerSettings> read_controller_settings(const ConfigView& controller);
 
 class Controller {
@@ -49,7 +56,8 @@ class Controller {
 
  public:
   // The problem's nodes must carry the schedule's cost terms by name (a term of the schedule
-  // that no node has is an error; a node may lack one, e.g. the terminal force cost).
+  // that no node has is an error; a node may lack one, e.g. the terminal force cost). Nodes with
+  // constraints need settings.solver_kind = csqp.
   [[nodiscard]] static Result<std::unique_ptr<Controller>> make(
       std::unique_ptr<Formulation> formulation, ocp::Problem problem, Schedule schedule,
       ControllerSettings settings);

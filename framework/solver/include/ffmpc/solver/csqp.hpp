@@ -8,20 +8,25 @@
 // Step: the QP of one SQP iteration,
 //     min  sum_k 1/2 dz_k^T L_zz,k dz_k + L_z,k^T dz_k   s.t. the linearised dynamics and
 //          S_k (w_k + dz_k) in C_k   (S_k selects the constrained components of w_k = (x_k, u_k))
-// is solved by ADMM (an OSQP-like splitting whose equality-constrained subproblem keeps the
-// stagewise structure): with the constrained values c = S w fixed,
-//   1. first the unconstrained step (one Riccati pass); if c + S dz is feasible it is the QP's
-//      solution (y = 0) and the QP stops there;
-//   2. otherwise, from z = proj_C(c + S dz) and the multipliers y of the last QP, repeat
-//        dz~  = Riccati step of the QP plus sigma/2 |dz - dz^j|^2 + rho/2 |c + S dz - z + y/rho|^2
-//               (extra diagonal sigma + rho S^T S on L_zz, extra linear term on L_z)
-//        c~   = c + S dz~,   c^ = a c~ + (1 - a) z   (over-relaxation a)
-//        z+   = proj_C(c^ + y / rho),   y+ = y + rho (c^ - z+)
-//      until the primal residual |c~ - z+|_inf and the dual residual (the QP's stationarity at
-//      (dz~, Riccati multipliers, y+), = |-sigma (dz~ - dz^j) + rho S^T((1-a)(z - c~) + z - z+)|)
-//      are below qp_tolerance_abs + qp_tolerance_rel * scale, or qp_max_iterations; rho is
-//      rescaled every rho_update_interval iterations by sqrt(relative primal / relative dual
-//      residual) when that changes it by more than 5x (OSQP's rule), within [rho_min, rho_max].
+// keeps the stagewise structure: every inner iteration is one Riccati pass of SqpSolver with
+// extra terms on the diagonal of L_zz and on L_z. With the constrained values c = S w fixed:
+//   1. first the unconstrained step; if c + S dz is feasible it is the QP's solution (y = 0) and
+//      the QP stops there (the usual case in MPC when no bound is active);
+//   2. otherwise an augmented-Lagrangian iteration (the splitting of mim_solvers' CSQP/OSQP with
+//      z = proj_C(c~ + y / rho), y+ = rho (c~ + y/rho - z), but penalising only the rows the
+//      projection moves, i.e. a semismooth active-set method of multipliers): from c~ and the
+//      multipliers y of the last QP,
+//        z    = proj_C(c~ + y / rho)     (rows with z != c~ + y/rho are the active ones)
+//        dz~  = Riccati step of the QP plus rho/2 |c + S dz - z + y/rho|^2_P on the active rows
+//               (P = I on a box row; on a cone, P = n n^T with n its normal at z: the
+//               tangential directions stay free, a semismooth Newton model of dist^2 to the cone)
+//        c~+  = c + S dz~,   z+ = proj_C(c~+ + y / rho),   y+ = rho (c~+ + y/rho - z+)
+//      until the primal residual |c~+ - z+|_inf and the dual residual (the QP's stationarity at
+//      (dz~, the Riccati multipliers, y+): rho P (c~+ + y/rho - z) - y+ on the active rows, -y+
+//      on the others) are below qp_tolerance_abs + qp_tolerance_rel * scale, or
+//      qp_max_iterations. On an active box row the multiplier update is the method of
+//      multipliers' y + rho (c~+ - bound); an active set that stops changing converges
+//      linearly, fast for rho well above the QP's curvature along the row.
 // Projection: the initial iterate and every line-search trial are projected onto the
 //   constraints (clip the boxes, project onto the cone), so a returned iterate never violates a
 //   bound (beyond rounding); the gaps this leaves are closed by the next iterations.
@@ -40,15 +45,10 @@
 namespace ffmpc::solver {
 
 struct CsqpOptions {
-  int qp_max_iterations = 100;  // ADMM iterations per SQP iteration
+  int qp_max_iterations = 100;  // inner (Riccati) iterations per SQP iteration
   double qp_tolerance_abs = 1e-5;
   double qp_tolerance_rel = 1e-5;
-  double rho_init = 0.1;
-  double rho_min = 1e-6;
-  double rho_max = 1e6;
-  double sigma = 1e-6;
-  double relaxation = 1.6;  // a in (0, 2)
-  int rho_update_interval = 10;
+  double rho = 10.0;  // penalty of the active rows
 };
 
 class CsqpSolver final : public SqpSolver {
@@ -64,7 +64,6 @@ class CsqpSolver final : public SqpSolver {
   // The largest violation of any node's constraints by (xs, us) (0 when feasible).
   [[nodiscard]] double constraint_violation(const std::vector<Eigen::VectorXd>& xs,
                                             const std::vector<Eigen::VectorXd>& us) const;
-  [[nodiscard]] double rho() const { return rho_; }
 
  protected:
   bool compute_step() override;
@@ -80,8 +79,11 @@ class CsqpSolver final : public SqpSolver {
     int cone = -1;                 // first cone row, or -1
     double mu = 0.0;
     Eigen::VectorXd c, ct, ct_new, chat, z, y, tmp;
-    Eigen::VectorXd Lz_saved, diag_saved;  // the node's model before the ADMM terms
-    Eigen::VectorXd residual;              // size nz
+    Eigen::VectorXd rho;        // per row penalty (qp.rho)
+    Eigen::VectorXd penalised;  // last pass: 0 free, 1 penalised, 2 cone normal only
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // the cone's normal at z (penalised 2)
+    Eigen::VectorXd Lz_saved, diag_saved;              // the node's model before the penalties
+    Eigen::VectorXd residual;                          // size nz
   };
 
   void project_rows(const Rows& rows, Eigen::Ref<Eigen::VectorXd> v) const;
@@ -95,7 +97,6 @@ class CsqpSolver final : public SqpSolver {
   CsqpOptions qp_;
   std::vector<Rows> rows_;  // one per node, terminal last
   int rows_total_ = 0;
-  double rho_;
   mutable Eigen::VectorXd values_;  // scratch of the largest row count
 };
 
