@@ -17,10 +17,11 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr int kNx = 4, kNu = 2, kNr = 3, kN = 6;
+constexpr int kN = 6;
 constexpr double kDt = 0.1;
 
 struct LqSetup {
+  int nx = 4, nu = 2, nr = 3;  // state, control and residual sizes
   std::shared_ptr<test::LinearDynamics> dynamics;
   std::vector<test::AffineSignalCost> running;  // one per node
   test::AffineSignalCost terminal{MatrixXd::Zero(1, 1), MatrixXd::Zero(1, 1), VectorXd::Zero(1)};
@@ -29,22 +30,25 @@ struct LqSetup {
   VectorXd x0;
 };
 
-LqSetup make_lq() {
+LqSetup make_lq(int nx = 4, int nu = 2, int nr = 3) {
   std::srand(7);
   LqSetup s;
-  const MatrixXd A = MatrixXd::Identity(kNx, kNx) + 0.1 * MatrixXd::Random(kNx, kNx);
-  s.dynamics = std::make_shared<test::LinearDynamics>(A, MatrixXd::Random(kNx, kNu),
-                                                      VectorXd::Random(kNx), kDt);
+  s.nx = nx;
+  s.nu = nu;
+  s.nr = nr;
+  const MatrixXd A = MatrixXd::Identity(s.nx, s.nx) + 0.1 * MatrixXd::Random(s.nx, s.nx);
+  s.dynamics = std::make_shared<test::LinearDynamics>(A, MatrixXd::Random(s.nx, s.nu),
+                                                      VectorXd::Random(s.nx), kDt);
   for (int k = 0; k < kN; ++k) {
-    s.running.emplace_back(MatrixXd::Random(kNr, kNx), MatrixXd::Random(kNr, kNu),
-                           VectorXd::Random(kNr));
+    s.running.emplace_back(MatrixXd::Random(s.nr, s.nx), MatrixXd::Random(s.nr, s.nu),
+                           VectorXd::Random(s.nr));
   }
-  s.terminal = test::AffineSignalCost(MatrixXd::Random(kNx, kNx), MatrixXd::Zero(kNx, kNu),
-                                      VectorXd::Random(kNx));
-  s.running_w = VectorXd::Random(kNr).cwiseAbs() + VectorXd::Constant(kNr, 0.5);
-  s.terminal_w = VectorXd::Random(kNx).cwiseAbs() + VectorXd::Constant(kNx, 0.5);
-  s.tau_w = VectorXd::Constant(kNu, 1.0);
-  s.x0 = VectorXd::Random(kNx);
+  s.terminal = test::AffineSignalCost(MatrixXd::Random(s.nx, s.nx), MatrixXd::Zero(s.nx, s.nu),
+                                      VectorXd::Random(s.nx));
+  s.running_w = VectorXd::Random(s.nr).cwiseAbs() + VectorXd::Constant(s.nr, 0.5);
+  s.terminal_w = VectorXd::Random(s.nx).cwiseAbs() + VectorXd::Constant(s.nx, 0.5);
+  s.tau_w = VectorXd::Constant(s.nu, 1.0);
+  s.x0 = VectorXd::Random(s.nx);
   return s;
 }
 
@@ -56,7 +60,7 @@ ocp::Problem make_lq_problem(const LqSetup& s) {
     cost->set_weight(s.c);
     cost->set_axes_weights(s.running_w);
     EXPECT_TRUE(a->add_cost("affine", std::move(cost)).has_value());
-    auto reg = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::tau, kNu);
+    auto reg = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::tau, s.nu);
     reg->set_weight(s.c_tau);
     EXPECT_TRUE(a->add_cost("tau", std::move(reg)).has_value());
     nodes.push_back(std::move(a));
@@ -78,9 +82,9 @@ struct DenseSolution {
 };
 
 DenseSolution dense_solve(const LqSetup& s, const VectorXd& x0) {
-  const int nz = (kN + 1) * kNx + kN * kNu;
-  auto xi = [](int k) { return k * (kNx + kNu); };
-  auto ui = [](int k) { return k * (kNx + kNu) + kNx; };
+  const int nz = (kN + 1) * s.nx + kN * s.nu;
+  auto xi = [&](int k) { return k * (s.nx + s.nu); };
+  auto ui = [&](int k) { return k * (s.nx + s.nu) + s.nx; };
   MatrixXd H = MatrixXd::Zero(nz, nz);
   VectorXd g = VectorXd::Zero(nz);
   auto add_residual = [&](const MatrixXd& Jr, const VectorXd& r0, const VectorXd& w, double c) {
@@ -90,29 +94,29 @@ DenseSolution dense_solve(const LqSetup& s, const VectorXd& x0) {
   };
   for (int k = 0; k < kN; ++k) {
     const auto& cost = s.running[static_cast<std::size_t>(k)];
-    MatrixXd Jr = MatrixXd::Zero(kNr, nz);
-    Jr.middleCols(xi(k), kNx) = cost.Aq;
-    Jr.middleCols(ui(k), kNu) = cost.Atau;
+    MatrixXd Jr = MatrixXd::Zero(s.nr, nz);
+    Jr.middleCols(xi(k), s.nx) = cost.Aq;
+    Jr.middleCols(ui(k), s.nu) = cost.Atau;
     add_residual(Jr, cost.b, s.running_w, kDt * s.c);
-    MatrixXd Ju = MatrixXd::Zero(kNu, nz);
-    Ju.middleCols(ui(k), kNu).setIdentity();
-    add_residual(Ju, VectorXd::Zero(kNu), s.tau_w, kDt * s.c_tau);
+    MatrixXd Ju = MatrixXd::Zero(s.nu, nz);
+    Ju.middleCols(ui(k), s.nu).setIdentity();
+    add_residual(Ju, VectorXd::Zero(s.nu), s.tau_w, kDt * s.c_tau);
   }
-  MatrixXd JT = MatrixXd::Zero(kNx, nz);
-  JT.middleCols(xi(kN), kNx) = s.terminal.Aq;
+  MatrixXd JT = MatrixXd::Zero(s.nx, nz);
+  JT.middleCols(xi(kN), s.nx) = s.terminal.Aq;
   add_residual(JT, s.terminal.b, s.terminal_w, s.c_terminal);
 
-  const int nc = (kN + 1) * kNx;
+  const int nc = (kN + 1) * s.nx;
   MatrixXd C = MatrixXd::Zero(nc, nz);
   VectorXd d = VectorXd::Zero(nc);
-  C.block(0, xi(0), kNx, kNx).setIdentity();
-  d.head(kNx) = x0;
+  C.block(0, xi(0), s.nx, s.nx).setIdentity();
+  d.head(s.nx) = x0;
   for (int k = 0; k < kN; ++k) {
-    const int row = (k + 1) * kNx;
-    C.block(row, xi(k + 1), kNx, kNx).setIdentity();
-    C.block(row, xi(k), kNx, kNx) = -s.dynamics->A;
-    C.block(row, ui(k), kNx, kNu) = -s.dynamics->B;
-    d.segment(row, kNx) = s.dynamics->c;
+    const int row = (k + 1) * s.nx;
+    C.block(row, xi(k + 1), s.nx, s.nx).setIdentity();
+    C.block(row, xi(k), s.nx, s.nx) = -s.dynamics->A;
+    C.block(row, ui(k), s.nx, s.nu) = -s.dynamics->B;
+    d.segment(row, s.nx) = s.dynamics->c;
   }
   MatrixXd KKT = MatrixXd::Zero(nz + nc, nz + nc);
   KKT.topLeftCorner(nz, nz) = H;
@@ -122,8 +126,8 @@ DenseSolution dense_solve(const LqSetup& s, const VectorXd& x0) {
   rhs << -g, d;
   const VectorXd sol = KKT.fullPivLu().solve(rhs);
   DenseSolution out;
-  for (int k = 0; k <= kN; ++k) out.xs.push_back(sol.segment(xi(k), kNx));
-  for (int k = 0; k < kN; ++k) out.us.push_back(sol.segment(ui(k), kNu));
+  for (int k = 0; k <= kN; ++k) out.xs.push_back(sol.segment(xi(k), s.nx));
+  for (int k = 0; k < kN; ++k) out.us.push_back(sol.segment(ui(k), s.nu));
   return out;
 }
 
@@ -135,30 +139,34 @@ solver::SqpOptions no_regularisation() {
   return options;
 }
 
+// At the sizes of sqp's fixed-size Riccati kernels (riccati.hpp) as well as at a dynamic one.
 TEST(Sqp, LqProblemIsSolvedInOneIterationAndMatchesADenseKktSolve) {
-  const LqSetup setup = make_lq();
-  ocp::Problem problem = make_lq_problem(setup);
-  solver::SqpSolver sqp(problem, no_regularisation());
-  const solver::SolveReport& report = sqp.solve();
-  EXPECT_TRUE(report.converged);
-  EXPECT_EQ(report.iterations, 1);
-  ASSERT_EQ(report.step_lengths.size(), 1u);
-  EXPECT_EQ(report.step_lengths[0], 1.0);
-  EXPECT_LT(report.kkt, 1e-9);
-  EXPECT_LT(report.gap_norm, 1e-10);
+  for (const auto& [nx, nu] : {std::pair{4, 2}, std::pair{14, 7}, std::pair{21, 7}}) {
+    SCOPED_TRACE(testing::Message() << "nx " << nx << ", nu " << nu);
+    const LqSetup setup = make_lq(nx, nu, 5);
+    ocp::Problem problem = make_lq_problem(setup);
+    solver::SqpSolver sqp(problem, no_regularisation());
+    const solver::SolveReport& report = sqp.solve();
+    EXPECT_TRUE(report.converged);
+    EXPECT_EQ(report.iterations, 1);
+    ASSERT_EQ(report.step_lengths.size(), 1u);
+    EXPECT_EQ(report.step_lengths[0], 1.0);
+    EXPECT_LT(report.kkt, 1e-9);
+    EXPECT_LT(report.gap_norm, 1e-10);
 
-  const DenseSolution dense = dense_solve(setup, setup.x0);
-  for (int k = 0; k <= kN; ++k) {
-    EXPECT_LT((sqp.xs()[static_cast<std::size_t>(k)] - dense.xs[static_cast<std::size_t>(k)])
-                  .lpNorm<Eigen::Infinity>(),
-              1e-10)
-        << "node " << k;
-  }
-  for (int k = 0; k < kN; ++k) {
-    EXPECT_LT((sqp.us()[static_cast<std::size_t>(k)] - dense.us[static_cast<std::size_t>(k)])
-                  .lpNorm<Eigen::Infinity>(),
-              1e-10)
-        << "node " << k;
+    const DenseSolution dense = dense_solve(setup, setup.x0);
+    for (int k = 0; k <= kN; ++k) {
+      EXPECT_LT((sqp.xs()[static_cast<std::size_t>(k)] - dense.xs[static_cast<std::size_t>(k)])
+                    .lpNorm<Eigen::Infinity>(),
+                1e-10)
+          << "node " << k;
+    }
+    for (int k = 0; k < kN; ++k) {
+      EXPECT_LT((sqp.us()[static_cast<std::size_t>(k)] - dense.us[static_cast<std::size_t>(k)])
+                    .lpNorm<Eigen::Infinity>(),
+                1e-10)
+          << "node " << k;
+    }
   }
 }
 
@@ -171,8 +179,8 @@ TEST(Sqp, FeedbackGainIsTheDerivativeOfTheFirstOptimalControlWithRespectToX0) {
   // The gain comes from the backward pass at the initial guess; in an LQ problem it does not
   // depend on the linearisation point.
   const DenseSolution base = dense_solve(setup, setup.x0);
-  MatrixXd slope(kNu, kNx);
-  for (int j = 0; j < kNx; ++j) {
+  MatrixXd slope(setup.nu, setup.nx);
+  for (int j = 0; j < setup.nx; ++j) {
     VectorXd x0 = setup.x0;
     x0[j] += 1.0;
     slope.col(j) = dense_solve(setup, x0).us[0] - base.us[0];

@@ -60,21 +60,29 @@ bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, Riccati
   const MatXX Qxx = L.template topLeftCorner<NX, NX>() + FxT.lazyProduct(W);
   MatUU Quu = L.template bottomRightCorner<NU, NU>() + FuT.lazyProduct(Y);
   Quu.diagonal().array() += in.mu;
-  Eigen::Matrix<double, NU, NX + 1> Z;
+  // Z is row-major: the substitutions below combine whole rows (vectorised, unrolled).
+  Eigen::Matrix<double, NU, NX + 1, Eigen::RowMajor> Z;
   Z.template leftCols<NX>() = L.template bottomLeftCorner<NU, NX>() + FuT.lazyProduct(W);
   Z.col(NX) = l.template tail<NU>() + FuT.lazyProduct(vplus);
 
   const Eigen::LLT<MatUU> llt(Quu);
   if (llt.info() != Eigen::Success) return false;
-  llt.matrixL().solveInPlace(Z);  // Z = L⁻¹ [Q_ux Q_u]
-  const Eigen::Matrix<double, NX + 1, NU> ZT = Z.transpose();
-  Eigen::Matrix<double, NU, NX + 1> G = Z;
-  llt.matrixU().solveInPlace(G);  // Q_uu⁻¹ [Q_ux Q_u]
+  const MatUU& C = llt.matrixLLT();  // L in the lower triangle
+  // Z = L⁻¹ [Q_ux Q_u] (forward substitution), then G = L⁻ᵀ Z = Q_uu⁻¹ [Q_ux Q_u].
+  for (int i = 0; i < NU; ++i) {
+    for (int j = 0; j < i; ++j) Z.row(i) -= C(i, j) * Z.row(j);
+    Z.row(i) /= C(i, i);
+  }
+  Eigen::Matrix<double, NU, NX + 1, Eigen::RowMajor> G = Z;
+  for (int i = NU - 1; i >= 0; --i) {
+    for (int j = i + 1; j < NU; ++j) G.row(i) -= C(j, i) * G.row(j);
+    G.row(i) /= C(i, i);
+  }
   Eigen::Map<MatUX>(out.K.data()) = -G.template leftCols<NX>();
   Eigen::Map<VecU>(out.k.data()) = -G.col(NX);
 
   const auto Zx = Z.template leftCols<NX>();
-  const auto ZxT = ZT.template topRows<NX>();
+  const auto ZxT = Zx.transpose();
   Eigen::Map<VecX>(out.v.data()) = Qx - ZxT.lazyProduct(Z.col(NX));
   MatXX V = Qxx - ZxT.lazyProduct(Zx);
   Eigen::Map<MatXX> Vout(out.V.data());
