@@ -168,7 +168,7 @@ void StaticTorqueRegularisation::calc(CostData& data, const Signals& signals) co
 void StaticTorqueRegularisation::calc_diff(CostData& data, const Signals& signals) const {
   auto& d = static_cast<StaticTorqueData&>(data);
   const multibody::Model& model = *model_;
-  compute_static_torque(model, *signals.kinematics, d, signals);
+  // calc at the same point (the Cost contract) left the per-joint terms in d.
   const std::size_t nj = model.njoints();
   const Vector3& gamma = model.gravity;
   const std::size_t c = d.contact_joint;
