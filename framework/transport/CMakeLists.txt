@@ -15,6 +15,7 @@ ffmpc_add_module(transport
     src/channel.cpp
     src/validation.cpp
     src/watchdog.cpp
+    src/deadline.cpp
     src/peer_monitor.cpp
     src/heartbeat.cpp
     src/plant_node.cpp

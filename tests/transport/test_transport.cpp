@@ -14,6 +14,8 @@
 
 #include "ffmpc/transport/channel.hpp"
 #include "ffmpc/transport/controller_node.hpp"
+#include "ffmpc/transport/deadline.hpp"
+#include "ffmpc/transport/heartbeat.hpp"
 #include "ffmpc/transport/plant_node.hpp"
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc/transport/validation.hpp"
@@ -276,6 +278,56 @@ TEST(TransportWatchdog, EntersSafeModeAfterOneTimeoutAndLeavesOnCommand) {
   EXPECT_FALSE(w.safe_mode());
 }
 
+TEST(TransportDeadlines, CountsLateCommandsMissedPeriodsAndOverruns) {
+  // 2 kHz plant (0.5 ms cycles), a command per 4 cycles (2 ms).
+  const std::int64_t cycle = 500'000;
+  DeadlineMonitor m(4, cycle, 16);
+  EXPECT_EQ(m.period_ns(), 2'000'000);
+  std::uint64_t seq = 0;
+  auto publish = [&] { m.state_published(seq, static_cast<std::int64_t>(seq) * cycle); };
+  // Cycles 0-3: the offline solve; no command yet, nothing counts as missed.
+  for (; seq < 12; ++seq) {
+    publish();
+    EXPECT_FALSE(m.cycle_done());
+  }
+  // A command for state 12 arrives 0.3 ms after it: on time.
+  publish();
+  EXPECT_EQ(m.command_arrived(12, 12 * cycle + 300'000), 300'000);
+  EXPECT_FALSE(m.last_was_late());
+  EXPECT_FALSE(m.cycle_done());
+  ++seq;
+  // Then nothing for 10 more cycles: one period may pass, the second full one without a command
+  // is a miss (at 8 cycles since the command; the next would be at 12).
+  int missed = 0;
+  for (int k = 0; k < 10; ++k, ++seq) {
+    publish();
+    missed += m.cycle_done() ? 1 : 0;
+  }
+  EXPECT_EQ(missed, 1);
+  // A command answering state 13 arrives now (cycle 23): 5.1 ms round trip, late.
+  publish();
+  EXPECT_EQ(m.command_arrived(13, 23 * cycle + 100'000), 10 * cycle + 100'000);
+  EXPECT_TRUE(m.last_was_late());
+  EXPECT_FALSE(m.cycle_done());
+  // Exactly one period is still on time; a state older than the remembered window is late.
+  EXPECT_EQ(m.command_arrived(23, 23 * cycle + 2'000'000), 2'000'000);
+  EXPECT_FALSE(m.last_was_late());
+  EXPECT_EQ(m.command_arrived(23 + 4096, 0), -1);  // not in the window: unknown round trip
+  EXPECT_TRUE(m.last_was_late());
+  m.overrun();
+  const DeadlineCounts c = m.counts();
+  EXPECT_EQ(c.commands, 4u);
+  EXPECT_EQ(c.late_commands, 2u);
+  EXPECT_EQ(c.missed_periods, 1u);
+  EXPECT_EQ(c.overruns, 1u);
+  EXPECT_EQ(c.cycles, 24u);
+  EXPECT_DOUBLE_EQ(c.period_ms, 2.0);
+  // Round trips 0.3, 5.1 and 2.0 ms: median 2.0, p99 and max 5.1.
+  EXPECT_DOUBLE_EQ(c.latency_median_ms, 2.0);
+  EXPECT_DOUBLE_EQ(c.latency_p99_ms, 5.1);
+  EXPECT_DOUBLE_EQ(c.latency_max_ms, 5.1);
+}
+
 TEST(TransportPeerMonitor, AppearsAndIsLost) {
   PeerMonitor p;
   EXPECT_EQ(p.state(), PeerState::never_seen);
@@ -453,6 +505,38 @@ TEST(TransportNodes, RealtimeControllerRejectsStaleStates) {
   ASSERT_TRUE(eventually([&] { return !accepted.empty(); },
                          [&] { ASSERT_TRUE((*controller)->take_states(accepted)); }));
   EXPECT_EQ(accepted.back().seq, 1u);
+}
+
+TEST(TransportHeartbeat, APeerOfAnotherProtocolVersionIsReportedOnce) {
+  const TransportSettings s = isolated(15, Mode::lockstep);
+  std::vector<std::string> lines;
+  auto controller = ControllerNode::create(
+      s, test_dims(), [&](LogLevel, std::string_view line) { lines.emplace_back(line); });
+  ASSERT_TRUE(controller);
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  auto hb = Writer<Heartbeat>::create(*p, heartbeat_topic_name(s), heartbeat_qos(s));
+  ASSERT_TRUE(hb);
+  Heartbeat beat;
+  beat.version = kProtocolVersion + 1;
+  beat.role = NodeRole::plant;
+  ASSERT_TRUE(hb->write(beat));
+  std::vector<RobotState> states;
+  ASSERT_TRUE(eventually([&] { return (*controller)->foreign_version().has_value(); },
+                         [&] { ASSERT_TRUE((*controller)->take_states(states)); }));
+  EXPECT_EQ(*(*controller)->foreign_version(), kProtocolVersion + 1);
+  beat.seq = 1;
+  ASSERT_TRUE(hb->write(beat));
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE((*controller)->take_states(states));
+  int reports = 0;
+  for (const std::string& l : lines) {
+    if (l.starts_with("protocol version mismatch: the plant speaks version 2, this controller "
+                      "version 1 (interfaces/ffmpc.idl)")) {
+      ++reports;
+    }
+  }
+  EXPECT_EQ(reports, 1);
+  EXPECT_FALSE((*controller)->plant_heartbeat().has_value()) << "a foreign heartbeat was taken";
 }
 
 }  // namespace

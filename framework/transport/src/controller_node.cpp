@@ -101,6 +101,10 @@ Status ControllerNode::update_peer() {
     log_(st == NodeStatus::safe_mode ? LogLevel::warning : LogLevel::info,
          fmt::format("plant reports status {}", to_string(st)));
   }
+  if (heartbeat_->take_new_foreign_version()) {
+    log_(LogLevel::error,
+         detail::version_mismatch_text("plant", "controller", *heartbeat_->foreign_version()));
+  }
   auto m = matched();
   if (!m) return std::unexpected(m.error());
   matched_ = *m;

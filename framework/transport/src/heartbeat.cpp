@@ -34,7 +34,12 @@ Result<bool> HeartbeatLink::take_peer() {
   if (!n) return std::unexpected(n.error());
   bool changed = false;
   for (const Heartbeat& hb : inbox_) {
-    if (hb.role == self_ || hb.version != kProtocolVersion) continue;
+    if (hb.role == self_) continue;
+    if (hb.version != kProtocolVersion) {
+      if (foreign_version_ != hb.version) new_foreign_ = true;
+      foreign_version_ = hb.version;
+      continue;
+    }
     changed = changed || !peer_ || peer_->status != hb.status;
     peer_ = hb;
   }

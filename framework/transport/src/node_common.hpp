@@ -5,8 +5,13 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
+#include <string_view>
+
+#include <fmt/format.h>
 
 #include "ffmpc/transport/dds.hpp"
+#include "ffmpc/transport/messages.hpp"
 #include "ffmpc/transport/qos.hpp"
 
 namespace ffmpc::transport::detail {
@@ -21,6 +26,17 @@ inline std::int64_t realtime_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
+}
+
+// The one line both sides log (and the plant's wait_for_controller fails with) when the peer's
+// heartbeat carries another protocol version.
+inline std::string version_mismatch_text(std::string_view peer, std::string_view self,
+                                         std::uint32_t peer_version) {
+  return fmt::format(
+      "protocol version mismatch: the {} speaks version {}, this {} version {} "
+      "(interfaces/ffmpc.idl); build both sides from the same ffmpc.idl. Its messages are "
+      "dropped",
+      peer, peer_version, self, kProtocolVersion);
 }
 
 // The domain (only with an explicit Cyclone config) and the participant of a node.

@@ -81,6 +81,9 @@ Result<bool> PlantNode::wait_for_controller(std::chrono::nanoseconds timeout) {
     if (auto ok = poll(); !ok) return std::unexpected(ok.error());
     const auto& peer = heartbeat_->peer();
     if (matched_ && peer && peer->peer_matched) return true;
+    if (const auto& v = heartbeat_->foreign_version(); v && !peer) {
+      return fail(ErrorKind::runtime, detail::version_mismatch_text("controller", "plant", *v));
+    }
     if (steady_now_ns() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
@@ -154,6 +157,10 @@ Status PlantNode::poll() {
   if (*changed) {
     log_(LogLevel::info,
          fmt::format("controller reports status {}", to_string(heartbeat_->peer()->status)));
+  }
+  if (heartbeat_->take_new_foreign_version()) {
+    log_(LogLevel::error,
+         detail::version_mismatch_text("controller", "plant", *heartbeat_->foreign_version()));
   }
   auto m = matched();
   if (!m) return std::unexpected(m.error());

@@ -74,6 +74,11 @@ class ControllerNode {
   }
   [[nodiscard]] const ControllerCounters& counters() const { return counters_; }
   [[nodiscard]] const TransportSettings& settings() const { return settings_; }
+  // The protocol version of the plant's heartbeat when it is not ours (logged once as an error:
+  // the two sides were built from different interfaces/ffmpc.idl), else nullopt.
+  [[nodiscard]] const std::optional<std::uint32_t>& foreign_version() const {
+    return heartbeat_->foreign_version();
+  }
 
  private:
   [[nodiscard]] Status open();

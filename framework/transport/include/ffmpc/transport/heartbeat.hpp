@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "ffmpc/core/error.hpp"
@@ -22,9 +23,17 @@ class HeartbeatLink {
   // changed.
   [[nodiscard]] Status update(std::int64_t now_ns, NodeStatus status, bool peer_matched);
   // Takes the heartbeats that arrived; returns whether the peer's status changed (or is new).
-  // Heartbeats of our own role or of another protocol version are ignored.
+  // Heartbeats of our own role are ignored; so are those of another protocol version, whose
+  // version is remembered (foreign_version) so that the node reports the mismatch once.
   [[nodiscard]] Result<bool> take_peer();
   [[nodiscard]] const std::optional<Heartbeat>& peer() const { return peer_; }
+  // The protocol version of the newest peer heartbeat that was not ours (a side built from
+  // another interfaces/ffmpc.idl), if any arrived.
+  [[nodiscard]] const std::optional<std::uint32_t>& foreign_version() const {
+    return foreign_version_;
+  }
+  // True once, the first time take_peer() saw a foreign version.
+  [[nodiscard]] bool take_new_foreign_version() { return std::exchange(new_foreign_, false); }
 
  private:
   HeartbeatLink(Writer<Heartbeat> writer, Reader<Heartbeat> reader, NodeRole self,
@@ -41,6 +50,8 @@ class HeartbeatLink {
   Heartbeat last_sent_;
   bool sent_any_ = false;
   std::optional<Heartbeat> peer_;
+  std::optional<std::uint32_t> foreign_version_;
+  bool new_foreign_ = false;
   std::vector<Heartbeat> inbox_;
 };
 

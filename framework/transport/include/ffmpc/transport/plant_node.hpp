@@ -88,6 +88,11 @@ class PlantNode {
   [[nodiscard]] const std::optional<JointCommand>& command() const { return command_; }
   [[nodiscard]] const PlantCounters& counters() const { return counters_; }
   [[nodiscard]] const TransportSettings& settings() const { return settings_; }
+  // The protocol version of the controller's heartbeat when it is not ours (logged once as an
+  // error: the two sides were built from different interfaces/ffmpc.idl), else nullopt.
+  [[nodiscard]] const std::optional<std::uint32_t>& foreign_version() const {
+    return heartbeat_->foreign_version();
+  }
 
  private:
   [[nodiscard]] Status open();
