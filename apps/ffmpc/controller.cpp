@@ -2,14 +2,19 @@
 // of the experiment of CONFIG, the plant being `ffmpc plant CONFIG` in another process (or on
 // another host) over Cyclone DDS. Lockstep: answers every state with the command of that cycle
 // (the calls of Experiment::run, in its order). Realtime: takes the states that arrived, plans at
-// its rate from them and publishes the plan's command. Ends when the plant has run the
-// configured duration, stops, or is lost.
+// its rate from them and publishes the plan's command (with controller.command = "riccati" also
+// the Riccati gain K0 and x0*, which the plant applies at its own rate). Ends when the plant has
+// run the configured duration or stops (exit 0), or when the plant is lost, silent for 5 s or
+// speaks another protocol version (exit 1, with the reason).
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+
+#include "ffmpc/core/log.hpp"
 
 #include "commands.hpp"
 #include "ffmpc/transport/controller_node.hpp"
@@ -30,7 +35,7 @@ int run_controller(const ControllerOptions& options) {
   auto session = open_checked_session(options.config, options.overrides);
   if (!session) return session.error();
   const ConfigView root = session->config.root();
-  auto split = read_split_settings(root, options.mode);
+  auto split = split::read_split_settings(root, options.mode);
   if (!split) return report(split.error());
   auto made = experiment::Experiment::from_config(root, session->registry);
   if (!made) return report(made.error());
@@ -38,13 +43,7 @@ int run_controller(const ControllerOptions& options) {
   mpc::Controller& controller = e.mutable_controller();
   const transport::TransportSettings& ts = split->transport;
   const bool lockstep = ts.mode == transport::Mode::lockstep;
-  if (!lockstep && controller.settings().command == mpc::CommandMode::riccati) {
-    return report(
-        Error(ErrorKind::config,
-              "controller.command = \"riccati\" in realtime mode needs K0 and x0* on the "
-              "wire, which ffmpc controller does not send yet; use \"hold\" or lockstep"));
-  }
-  auto node = transport::ControllerNode::create(ts, robot_dims(e));
+  auto node = transport::ControllerNode::create(ts, split::robot_dims(e));
   if (!node) return report(node.error());
   const auto connect = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::duration<double>(split->connect_timeout_s));
@@ -59,91 +58,117 @@ int run_controller(const ControllerOptions& options) {
   const double rate = e.plant().rate_hz();
   const int divider = e.plan_divider();
   const auto cycles = static_cast<std::int64_t>(std::llround(e.duration() * rate));
-  const int nv = e.nv();
+  const double period_ms = 1e3 * divider / rate;
 
+  // Experiment::run's controller half (the same object as in-process), fed by the states.
+  experiment::ControllerCycle cycle(controller, divider, rate);
   std::vector<transport::RobotState> states;
   transport::JointCommand command;
   command.feedback = transport::FeedbackState::none;
-  command.tau_ff = Eigen::VectorXd::Zero(nv);
+  command.tau_ff = Eigen::VectorXd::Zero(e.nv());
   bool started = false;
   std::int64_t last_plan_index = -1;  // realtime: seq / divider of the newest plan
-  std::uint64_t last_seq = 0;
-  int plans = 0;
-  double sum_ms = 0.0, max_ms = 0.0;
+  std::optional<std::uint64_t> last_seq;
+  std::uint64_t skipped = 0;  // realtime: states never seen (best-effort, keep-last 1)
+  int slow_plans = 0;         // plans whose solve took longer than the control period
   const auto idle_limit = std::chrono::seconds(5);
   auto last_state = Clock::now();
   std::string end = "the plant ran the configured duration";
+  int exit_code = 0;
+  const auto publish = [&] {
+    if (auto p = (*node)->publish_command(command); !p) report(p.error());
+  };
   for (;;) {
     auto waiting = (*node)->wait_for_state(std::chrono::milliseconds(20));
     if (!waiting) return report(waiting.error());
     auto n = (*node)->take_states(states);
     if (!n) return report(n.error());
+    if (const auto& v = (*node)->foreign_version()) {
+      end = fmt::format(
+          "protocol version mismatch (the plant speaks version {}, this controller "
+          "{}; see interfaces/ffmpc.idl)",
+          *v, transport::kProtocolVersion);
+      exit_code = 1;
+      break;
+    }
     if (*n == 0) {
-      if ((*node)->plant() == transport::PeerState::lost) {
-        end = "the plant was lost";
-        break;
-      }
+      // A plant that ends cleanly says so (heartbeat "stopping") before its writers go; one that
+      // dies is noticed through liveliness.
       const auto& hb = (*node)->plant_heartbeat();
       if (started && hb && hb->status == transport::NodeStatus::stopping) {
         end = "the plant stopped";
         break;
       }
+      if ((*node)->plant() == transport::PeerState::lost) {
+        end = last_seq
+                  ? fmt::format("the plant was lost after state seq {} of {}", *last_seq, cycles)
+                  : std::string("the plant was lost before its first state");
+        exit_code = 1;
+        break;
+      }
       if (started && Clock::now() - last_state > idle_limit) {
         end = "no state for 5 s";
+        exit_code = 1;
         break;
       }
       continue;
     }
     last_state = Clock::now();
-    const auto plan_at = [&](std::uint64_t seq) {
-      const auto t0 = Clock::now();
-      (void)controller.plan(static_cast<double>(seq) / rate);
-      const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
-      ++plans;
-      sum_ms += ms;
-      max_ms = std::max(max_ms, ms);
-    };
     for (std::size_t k = 0; k < *n; ++k) {
       const transport::RobotState& s = states[k];
-      const mpc::Measurement m = to_mpc(s);
+      const mpc::Measurement m = split::to_mpc(s);
       if (!started) {
-        controller.start(m);  // the offline solve, from the first state as in-process
+        (void)cycle.start(m);  // the offline solve, from the first state as in-process
         started = true;
       }
-      controller.observe(m);
+      if (last_seq && s.seq > *last_seq + 1) skipped += s.seq - *last_seq - 1;
       last_seq = s.seq;
       if (lockstep) {
-        // Experiment::run's controller half for cycle seq.
-        if (s.seq % static_cast<std::uint64_t>(divider) == 0) plan_at(s.seq);
-        controller.command(m, command.tau_ff);
+        // Experiment::run's controller half for cycle seq, answered at once.
+        cycle.cycle(static_cast<std::int64_t>(s.seq), m, command.tau_ff);
         command.state_seq = s.seq;
-        if (auto p = (*node)->publish_command(command); !p) report(p.error());
+        publish();
+      } else {
+        cycle.observe(m);
       }
     }
     if (!lockstep) {
       // Plan once per controller period of the plant's clock, from the samples observed since
-      // the last plan (their mean or the newest), and send the plan's command.
-      const auto index = static_cast<std::int64_t>(last_seq) / divider;
+      // the last plan (their mean or the newest), and send the plan's command: tau* and, with
+      // command = "riccati", K0 and x0* for the plant to apply at its rate.
+      const auto index = static_cast<std::int64_t>(*last_seq) / divider;
       if (index > last_plan_index) {
         last_plan_index = index;
-        plan_at(last_seq);
-        const mpc::Measurement m = to_mpc(states[*n - 1]);
-        controller.command(m, command.tau_ff);
-        command.state_seq = last_seq;
-        if (auto p = (*node)->publish_command(command); !p) report(p.error());
+        const auto t0 = Clock::now();
+        (void)cycle.plan(static_cast<double>(*last_seq) / rate);
+        const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
+        slow_plans += ms > period_ms ? 1 : 0;
+        split::wire_command(controller, command);
+        command.state_seq = *last_seq;
+        publish();
       }
     }
-    if (static_cast<std::int64_t>(last_seq) + 1 >= cycles) break;
+    if (static_cast<std::int64_t>(*last_seq) + 1 >= cycles) break;
   }
   const transport::ControllerCounters& c = (*node)->counters();
-  const std::string text = fmt::format(
-      "controller ({}, {}): {} states accepted, {} rejected, {} commands published, {} refused; "
-      "{} plans, solve {:.3f} ms mean, {:.3f} ms max; ended: {}\n",
-      e.formulation_name(), transport::to_string(ts.mode), c.states_accepted, c.states_rejected,
-      c.commands_published, c.commands_refused, plans, plans > 0 ? sum_ms / plans : 0.0, max_ms,
-      end);
+  const experiment::SolverStatistics st = cycle.statistics();
+  std::string text = fmt::format(
+      "controller ({}, {}, command {}): {} states accepted, {} rejected, {} commands published, "
+      "{} refused; {} plans, solve {:.3f} ms mean, {:.3f} ms max",
+      e.formulation_name(), transport::to_string(ts.mode),
+      controller.settings().command == mpc::CommandMode::riccati ? "riccati" : "hold",
+      c.states_accepted, c.states_rejected, c.commands_published, c.commands_refused, st.plans,
+      st.mean_solve_ms, st.max_solve_ms);
+  if (!lockstep) {
+    text += fmt::format(
+        "; {} plans slower than the control period ({:.2f} ms), {} states "
+        "skipped (newer ones arrived first)",
+        slow_plans, period_ms, skipped);
+  }
+  text += fmt::format("; ended: {}\n", end);
   std::fwrite(text.data(), 1, text.size(), stdout);
-  return 0;
+  if (exit_code != 0) log_message(LogLevel::error, "[controller] {}", end);
+  return exit_code;
 }
 
 void add_controller_command(CLI::App& app, Context& ctx) {

@@ -5,8 +5,6 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +12,7 @@
 #include "commands.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
+#include "interrupt.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -22,30 +21,6 @@ struct RunOptions {
   std::string config;
   std::vector<std::string> overrides;
   std::string out;
-};
-
-std::atomic<bool> stop_requested{false};
-
-extern "C" void on_interrupt(int /*signal*/) {
-  stop_requested.store(true);
-}
-
-// Restores the previous SIGINT handler when the run ends.
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    stop_requested.store(false);
-    struct sigaction action {};
-    action.sa_handler = on_interrupt;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous_);
-  }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-  ~InterruptGuard() { sigaction(SIGINT, &previous_, nullptr); }
-
- private:
-  struct sigaction previous_ {};
 };
 
 void print(const std::string& text) {
@@ -84,7 +59,7 @@ int run_run(const RunOptions& options) {
   if (!log) return report(log.error());
 
   experiment::RunControl control;
-  control.stop = &stop_requested;
+  control.stop = &stop_flag();
   const bool tty = isatty(STDERR_FILENO) == 1;
   if (tty) control.progress = draw_progress;
   Result<experiment::RunSummary> summary;

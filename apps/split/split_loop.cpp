@@ -1,8 +1,13 @@
 #include "split_loop.hpp"
 
-#include "commands.hpp"
+#include <fmt/format.h>
 
-namespace ffmpc::app {
+#include <cmath>
+#include <thread>
+
+#include "ffmpc/core/log.hpp"
+
+namespace ffmpc::split {
 
 Result<SplitSettings> read_split_settings(const ConfigView& root, const std::string& mode) {
   SplitSettings out;
@@ -33,15 +38,218 @@ transport::RobotDims robot_dims(const experiment::Experiment& e) {
   return transport::RobotDims{e.nq(), e.nv(), e.nv(), 3};
 }
 
+void to_wire(const plant::Measurement& m, transport::RobotState& state) {
+  state.q = m.q;
+  state.v = m.v;
+  state.tau = m.tau;
+  state.contact_force = m.contact_force;
+}
+
+void wire_command(const mpc::Controller& c, transport::JointCommand& command) {
+  command.tau_ff = c.planned_command();
+  if (c.settings().command != mpc::CommandMode::riccati) {
+    command.feedback = transport::FeedbackState::none;
+    command.force_axes = 0;
+    command.gain.resize(0, 0);
+    command.x_ref.resize(0);
+    return;
+  }
+  const ocp::StateLayout& layout = c.formulation().state()->layout();
+  const int nqv = layout.nq + layout.nv;
+  const int nf = layout.nlambda;
+  const Eigen::MatrixXd& k0 = c.solver().K0();
+  const Eigen::VectorXd& x0 = c.solver().xs()[0];
+  const bool in_contact = c.problem().running(0).contact().active;
+  if (nf == 0 || !in_contact) {
+    // x = (q, v); out of contact the force state of x_hat is 0, so K_f (0 - x0*_f) is constant.
+    command.feedback = transport::FeedbackState::q_v;
+    command.force_axes = 0;
+    command.gain = k0.leftCols(nqv);
+    command.x_ref = x0.head(nqv);
+    if (nf > 0) command.tau_ff.noalias() -= k0.rightCols(nf) * x0.tail(nf);
+    return;
+  }
+  // x = (q, v, f) with f the formulation's force axes, in the wire's x, y, z order.
+  const ocp::ContactFrame& contact = c.formulation().contact();
+  std::uint8_t mask = 0;
+  for (int i = 0; i < contact.naxes; ++i) {
+    mask = static_cast<std::uint8_t>(mask | (1u << contact.axes[static_cast<std::size_t>(i)]));
+  }
+  command.feedback = transport::FeedbackState::q_v_force;
+  command.force_axes = mask;
+  command.gain.resize(k0.rows(), nqv + nf);
+  command.x_ref.resize(nqv + nf);
+  command.gain.leftCols(nqv) = k0.leftCols(nqv);
+  command.x_ref.head(nqv) = x0.head(nqv);
+  for (int i = 0; i < nf; ++i) {
+    const int axis = contact.axes[static_cast<std::size_t>(i)];
+    // The wire position of this axis: after the selected axes below it.
+    int position = nqv;
+    for (int below = 0; below < axis; ++below) position += (mask >> below) & 1u;
+    command.gain.col(position) = k0.col(nqv + i);
+    command.x_ref[position] = x0[nqv + i];
+  }
+}
+
+transport::LogSink EventLog::sink() {
+  return [this](LogLevel level, std::string_view line) {
+    log_message(level, "[plant] {}", line);
+    write(level, line);
+  };
+}
+
+void EventLog::write(LogLevel level, std::string_view line) {
+  const std::lock_guard lock(mutex_);
+  file_ << fmt::format("t={:.4f} {}: {}\n", time_,
+                       level >= LogLevel::error     ? "error"
+                       : level >= LogLevel::warning ? "warning"
+                                                    : "info",
+                       line);
+  file_.flush();
+}
+
 namespace {
-// `ffmpc check` (and every checked session) reads [transport], so its keys count as read.
-const ValidatorRegistration validator{ConfigValidator{
-    "the transport", {"transport"}, [](const ConfigView& root, const plugin::Registry&) -> Status {
-      if (!root.has("transport")) return {};
-      auto s = read_split_settings(root, "");
-      if (!s) return std::unexpected(std::move(s.error()));
-      return {};
-    }}};
+// Late commands and missed periods are logged one by one up to this many, then only counted.
+constexpr int kDeadlineLines = 10;
 }  // namespace
 
-}  // namespace ffmpc::app
+PlantChannel::PlantChannel(experiment::Experiment& e, transport::PlantNode& node,
+                           const SplitSettings& split, EventLog& events)
+    : follower_(e.mutable_controller()),
+      node_(node),
+      events_(events),
+      lockstep_(split.transport.mode == transport::Mode::lockstep),
+      divider_(e.plan_divider()),
+      connect_(std::chrono::duration_cast<std::chrono::nanoseconds>(
+          std::chrono::duration<double>(split.connect_timeout_s))),
+      timeout_(split.transport.command_timeout),
+      period_(std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(1.0 / e.plant().rate_hz()))),
+      monitor_(e.plan_divider(), static_cast<std::int64_t>(std::llround(1e9 / e.plant().rate_hz())),
+               static_cast<std::size_t>(std::llround(e.duration() * e.plant().rate_hz()))) {}
+
+Status PlantChannel::start(const plant::Measurement& m0) {
+  // The follower's schedule starts as the remote controller's does (its offline solve is only
+  // for the references' sake: node 0's anchor and phase come from the same x0).
+  (void)follower_.start(experiment::to_mpc(m0));
+  next_ = Clock::now();
+  return {};
+}
+
+void PlantChannel::log_deadline(std::string_view line) {
+  if (deadline_lines_ < kDeadlineLines) {
+    events_.sink()(LogLevel::warning, line);
+  } else if (deadline_lines_ == kDeadlineLines) {
+    events_.sink()(LogLevel::warning,
+                   "deadline: further misses are counted (summary.json, transport.deadlines), "
+                   "not logged");
+  }
+  ++deadline_lines_;
+}
+
+void PlantChannel::note_new_command(std::int64_t now_ns) {
+  const auto& c = node_.command();
+  if (!c || (last_command_seq_ && *last_command_seq_ == c->seq)) return;
+  last_command_seq_ = c->seq;
+  const std::int64_t latency = monitor_.command_arrived(c->state_seq, now_ns);
+  if (!lockstep_ && monitor_.last_was_late()) {
+    log_deadline(
+        fmt::format("deadline: command seq {} answering state seq {} arrived {} after that state "
+                    "(limit {:.2f} ms, one control period)",
+                    c->seq, c->state_seq,
+                    latency >= 0 ? fmt::format("{:.3f} ms", static_cast<double>(latency) / 1e6)
+                                 : std::string("more than 4096 cycles"),
+                    static_cast<double>(monitor_.period_ns()) / 1e6));
+  }
+}
+
+Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement& m,
+                              Eigen::Ref<Eigen::VectorXd> tau) {
+  events_.set_time(t);
+  to_wire(m, state_);
+  state_.awaits_command = lockstep_;
+  const auto now = Clock::now();
+  // Lockstep stamps the simulation time (the run must not depend on the wall clock); realtime
+  // the steady clock, as a robot driver would.
+  state_.stamp_ns =
+      lockstep_
+          ? static_cast<std::int64_t>(std::llround(t * 1e9))
+          : std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count();
+  auto seq = node_.publish_state(state_);
+  if (!seq) return std::unexpected(seq.error());
+  seq_ = *seq;
+  monitor_.state_published(
+      seq_, std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count());
+  follower_.observe(experiment::to_mpc(m));
+  if (i % divider_ == 0) follower_.follow(t);
+  if (lockstep_) {
+    // Wait for the answer; without one within the timeout the watchdog decides (safe torque).
+    // The first answer follows the controller's offline solve: wait as long as for connecting.
+    auto answered = node_.wait_for_command(seq_, i == 0 ? connect_ : timeout_);
+    if (!answered) return std::unexpected(answered.error());
+    if (!*answered) ++counts_.unanswered_states;
+  } else {
+    if (auto s = node_.poll(); !s) return s;
+  }
+  note_new_command(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+          .count());
+  node_.torque(state_, tau);
+  if (node_.safe_mode()) ++counts_.safe_mode_cycles;
+  return {};
+}
+
+Result<bool> PlantChannel::after_step(std::int64_t /*i*/) {
+  if (monitor_.cycle_done() && !lockstep_) {
+    log_deadline(fmt::format("deadline: no new command for {} plant cycles ({:.2f} ms)",
+                             2 * divider_, 2.0 * static_cast<double>(monitor_.period_ns()) / 1e6));
+  }
+  if (node_.controller() == transport::PeerState::lost) {
+    counts_.controller_lost = true;
+    // Lockstep cannot go on without the controller: end the run (the log says why). Realtime
+    // goes on in safe mode until commands resume.
+    if (lockstep_) return false;
+  }
+  if (!lockstep_) {
+    next_ += period_;
+    if (Clock::now() > next_) monitor_.overrun();
+    std::this_thread::sleep_until(next_);
+  }
+  return true;
+}
+
+PlantChannelCounts PlantChannel::counts() const {
+  PlantChannelCounts c = counts_;
+  c.controller_lost = c.controller_lost || node_.controller() == transport::PeerState::lost;
+  c.deadlines = monitor_.counts();
+  return c;
+}
+
+experiment::JsonObject transport_json(const transport::TransportSettings& ts,
+                                      const transport::PlantCounters& c,
+                                      const PlantChannelCounts& counts) {
+  const transport::DeadlineCounts& d = counts.deadlines;
+  experiment::JsonObject deadlines;
+  deadlines.add("control_period_ms", d.period_ms)
+      .add("commands", static_cast<long long>(d.commands))
+      .add("late_commands", static_cast<long long>(d.late_commands))
+      .add("missed_periods", static_cast<long long>(d.missed_periods))
+      .add("plant_overruns", static_cast<long long>(d.overruns))
+      .add("round_trip_median_ms", d.latency_median_ms)
+      .add("round_trip_p99_ms", d.latency_p99_ms)
+      .add("round_trip_max_ms", d.latency_max_ms);
+  experiment::JsonObject tj;
+  tj.add("mode", transport::to_string(ts.mode))
+      .add("domain", static_cast<long long>(ts.domain))
+      .add("states_published", static_cast<long long>(c.states_published))
+      .add("commands_accepted", static_cast<long long>(c.commands_accepted))
+      .add("commands_rejected", static_cast<long long>(c.commands_rejected))
+      .add("safe_mode_entries", static_cast<long long>(c.safe_mode_entries))
+      .add("safe_mode_cycles", static_cast<long long>(counts.safe_mode_cycles))
+      .add("unanswered_states", static_cast<long long>(counts.unanswered_states))
+      .add("controller_lost", counts.controller_lost)
+      .add("deadlines", deadlines);
+  return tj;
+}
+
+}  // namespace ffmpc::split

@@ -1,23 +1,36 @@
 #pragma once
 // The closed loop of `ffmpc run` split over two processes (`ffmpc plant`, `ffmpc controller`)
 // that talk over Cyclone DDS (framework/transport). Both build the whole Experiment from the same
-// config; each drives its half with the same calls, in the same order, as Experiment::run:
+// config; the plant side runs experiment::run_closed_loop with a PlantChannel (DDS in place of
+// the in-process controller), the controller side drives experiment::ControllerCycle from the
+// states it receives:
 //   controller: start(m0) once, then per plant cycle i: observe(m_i); plan(i / rate) when
 //               i % plan_divider == 0; command(m_i) -> tau_i;
 //   plant:      step(tau_i), one log row and one metrics sample per cycle.
 // In lockstep every state is delivered (reliable, keep-all) and answered before the plant steps,
 // so the split run is the in-process run. In realtime the plant steps on its own clock and the
-// controller plans from the states that arrived (their mean, or the newest, as configured).
+// controller plans from the states that arrived (their mean, or the newest, as configured) and
+// sends the plan's command; with controller.command = "riccati" the command carries the Riccati
+// gain K0 and x0*, and the plant applies tau* + K0 (x - x0*) at its own rate.
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
 #include <string>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
+#include "ffmpc/mpc/controller.hpp"
 #include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/transport/deadline.hpp"
 #include "ffmpc/transport/messages.hpp"
+#include "ffmpc/transport/plant_node.hpp"
 #include "ffmpc/transport/qos.hpp"
 
-namespace ffmpc::app {
+namespace ffmpc::split {
 
 struct SplitSettings {
   transport::TransportSettings transport;
@@ -37,4 +50,86 @@ struct SplitSettings {
   return mpc::Measurement{s.q, s.v, s.tau, Eigen::Vector3d(s.contact_force.head<3>())};
 }
 
-}  // namespace ffmpc::app
+// The plant's measurement as a RobotState (stamp, seq and awaits_command left as they are).
+void to_wire(const plant::Measurement& m, transport::RobotState& state);
+
+// The newest plan of `controller` as a JointCommand: tau_ff = the held command; with
+// controller.command = "riccati" also the Riccati gain K0 and x0* in the wire's convention, so
+// that transport::command_torque(command, state) equals controller.command(state) at every
+// plant cycle until the next plan:
+//   classical:       feedback q_v, K0 and x0* as the solver has them;
+//   force_feedback:  in contact at node 0, feedback q_v_force with the formulation's force axes
+//                    (columns put in the wire's x, y, z order); out of contact the force state
+//                    is 0 whatever the sensor says, so the force columns are folded into tau_ff
+//                    (tau_ff - K_f x0*_f) and the feedback is q_v.
+// A formulation with joint torques in its state (torque_feedback) has no Riccati command (the
+// controller refuses that config); its command goes with FEEDBACK_NONE.
+void wire_command(const mpc::Controller& controller, transport::JointCommand& command);
+
+// The transport's log lines go to stderr (core log) and to `transport.log`, prefixed with the
+// plant time, so that the result folder says when the watchdog tripped.
+class EventLog {
+ public:
+  explicit EventLog(const std::filesystem::path& path) : file_(path) {}
+  [[nodiscard]] transport::LogSink sink();
+  void set_time(double t) { time_ = t; }
+  void write(LogLevel level, std::string_view line);
+
+ private:
+  std::mutex mutex_;
+  std::ofstream file_;
+  double time_ = 0.0;
+};
+
+// What the plant side counted, for summary.json and the printout.
+struct PlantChannelCounts {
+  std::int64_t safe_mode_cycles = 0;
+  std::int64_t unanswered_states = 0;  // lockstep: no answer within the timeout
+  bool controller_lost = false;
+  transport::DeadlineCounts deadlines;
+};
+
+// The plant side's CommandChannel: publishes each cycle's measurement, lets the follower (the
+// experiment's own controller object, which never solves) track the task references the remote
+// controller plans with, then (lockstep) waits for the command answering the state or (realtime)
+// polls, and applies PlantNode::torque. Realtime: paces the loop at the plant rate on the
+// steady clock and counts deadline misses (transport::DeadlineMonitor), logging the first few.
+class PlantChannel final : public experiment::CommandChannel {
+ public:
+  PlantChannel(experiment::Experiment& e, transport::PlantNode& node, const SplitSettings& split,
+               EventLog& events);
+  [[nodiscard]] Status start(const plant::Measurement& m0) override;
+  [[nodiscard]] Status exchange(std::int64_t i, double t, const plant::Measurement& m,
+                                Eigen::Ref<Eigen::VectorXd> tau) override;
+  [[nodiscard]] Result<bool> after_step(std::int64_t i) override;
+  [[nodiscard]] const mpc::Controller& references() const override { return follower_; }
+  [[nodiscard]] PlantChannelCounts counts() const;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void note_new_command(std::int64_t now_ns);
+  void log_deadline(std::string_view line);
+
+  mpc::Controller& follower_;
+  transport::PlantNode& node_;
+  EventLog& events_;
+  bool lockstep_;
+  int divider_;
+  std::chrono::nanoseconds connect_;
+  std::chrono::nanoseconds timeout_;
+  Clock::duration period_;
+  Clock::time_point next_{};
+  transport::RobotState state_;
+  transport::DeadlineMonitor monitor_;
+  std::optional<std::uint64_t> last_command_seq_;
+  std::uint64_t seq_ = 0;
+  int deadline_lines_ = 0;
+  PlantChannelCounts counts_;
+};
+
+// JSON of the plant side's transport figures (summary.json's "transport").
+[[nodiscard]] experiment::JsonObject transport_json(const transport::TransportSettings& settings,
+                                                    const transport::PlantCounters& node,
+                                                    const PlantChannelCounts& counts);
+
+}  // namespace ffmpc::split

@@ -157,22 +157,78 @@ Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& ro
   return std::make_unique<Experiment>(std::move(parts));
 }
 
-Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
+ControllerCycle::ControllerCycle(mpc::Controller& controller, int plan_divider,
+                                 double plant_rate_hz, RunLog* timing)
+    : controller_(controller), plan_divider_(plan_divider), rate_(plant_rate_hz), timing_(timing) {}
+
+const solver::SolveReport& ControllerCycle::start(const mpc::Measurement& m) {
+  const solver::SolveReport& offline = controller_.start(m);
+  st_.offline_iterations = offline.iterations;
+  st_.offline_kkt = offline.kkt;
+  return offline;
+}
+
+const solver::SolveReport& ControllerCycle::plan(double t) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const solver::SolveReport& report = controller_.plan(t);
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  iterations_ = report.iterations;
+  kkt_ = report.kkt;
+  if (timing_ != nullptr) timing_->write_timing(t, seconds, iterations_, kkt_);
+  ++st_.plans;
+  st_.converged += report.converged ? 1 : 0;
+  sum_iterations_ += iterations_;
+  st_.max_iterations = std::max(st_.max_iterations, iterations_);
+  sum_kkt_ += kkt_;
+  st_.max_kkt = std::max(st_.max_kkt, kkt_);
+  sum_ms_ += 1e3 * seconds;
+  st_.max_solve_ms = std::max(st_.max_solve_ms, 1e3 * seconds);
+  return report;
+}
+
+void ControllerCycle::cycle(std::int64_t i, const mpc::Measurement& m,
+                            Eigen::Ref<Eigen::VectorXd> tau) {
+  controller_.observe(m);
+  if (plans_at(i)) (void)plan(static_cast<double>(i) / rate_);
+  controller_.command(m, tau);
+}
+
+SolverStatistics ControllerCycle::statistics() const {
+  SolverStatistics st = st_;
+  if (st.plans > 0) {
+    st.mean_iterations = sum_iterations_ / st.plans;
+    st.mean_kkt = sum_kkt_ / st.plans;
+    st.mean_solve_ms = sum_ms_ / st.plans;
+  }
+  return st;
+}
+
+Status InProcessChannel::start(const plant::Measurement& m0) {
+  (void)cycle_.start(to_mpc(m0));
+  return {};
+}
+
+Status InProcessChannel::exchange(std::int64_t i, double /*t*/, const plant::Measurement& m,
+                                  Eigen::Ref<Eigen::VectorXd> tau) {
+  cycle_.cycle(i, to_mpc(m), tau);
+  return {};
+}
+
+Result<RunSummary> run_closed_loop(Experiment& e, CommandChannel& channel, RunLog& log,
+                                   const RunControl& control) {
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
-  if (auto s = plant_->reset(robot_.q0, robot_.v0, seed_); !s) return std::unexpected(s.error());
+  plant::ImperfectPlant& plant = e.plant();
+  if (auto s = plant.reset(e.robot().q0, e.robot().v0, e.seed()); !s) {
+    return std::unexpected(s.error());
+  }
   RunSummary summary;
-  summary.duration = duration_;
-  const int nv = plant_->nv();
-  const double rate = plant_->rate_hz();
-  const auto cycles = static_cast<std::int64_t>(std::llround(duration_ * rate));
-
-  const auto to_mpc = [](const plant::Measurement& m) {
-    return mpc::Measurement{m.q, m.v, m.tau, m.contact_force};
-  };
-  const solver::SolveReport& offline = controller_->start(to_mpc(plant_->measurement()));
-  summary.solver.offline_iterations = offline.iterations;
-  summary.solver.offline_kkt = offline.kkt;
+  summary.duration = e.duration();
+  const int nv = plant.nv();
+  const double rate = plant.rate_hz();
+  const auto cycles = static_cast<std::int64_t>(std::llround(e.duration() * rate));
+  if (auto s = channel.start(plant.measurement()); !s) return std::unexpected(s.error());
 
   MetricsAccumulator metrics(nv);
   MetricsSample sample;
@@ -180,51 +236,36 @@ Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
   sample.tau_des = Eigen::VectorXd::Zero(nv);
   LogRow row;
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(nv);
-  SolverStatistics& st = summary.solver;
-  double sum_iterations = 0.0, sum_kkt = 0.0, sum_ms = 0.0;
-  int iterations = 0;
-  double kkt = 0.0;
   const std::int64_t progress_every = std::max<std::int64_t>(1, cycles / 100);
 
   std::int64_t i = 0;
-  for (; i < cycles; ++i) {
-    if (control.stop != nullptr && control.stop->load(std::memory_order_relaxed)) break;
-    const double t = static_cast<double>(i) / rate;
-    const mpc::Measurement m = to_mpc(plant_->measurement());
-    controller_->observe(m);
-    if (i % plan_divider_ == 0) {
-      const auto t0 = Clock::now();
-      const solver::SolveReport& report = controller_->plan(t);
-      const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-      iterations = report.iterations;
-      kkt = report.kkt;
-      log.write_timing(t, seconds, iterations, kkt);
-      ++st.plans;
-      st.converged += report.converged ? 1 : 0;
-      sum_iterations += iterations;
-      st.max_iterations = std::max(st.max_iterations, iterations);
-      sum_kkt += kkt;
-      st.max_kkt = std::max(st.max_kkt, kkt);
-      sum_ms += 1e3 * seconds;
-      st.max_solve_ms = std::max(st.max_solve_ms, 1e3 * seconds);
+  while (i < cycles) {
+    if (control.stop != nullptr && control.stop->load(std::memory_order_relaxed)) {
+      summary.interrupted = true;
+      break;
     }
-    controller_->command(m, tau);
-    plant_->step(tau);
+    const double t = static_cast<double>(i) / rate;
+    if (auto s = channel.exchange(i, t, plant.measurement(), tau); !s) {
+      (void)log.flush();  // what ran stays readable
+      return std::unexpected(s.error());
+    }
+    plant.step(tau);
 
-    const plant::PlantState& s = plant_->true_state();
-    const plant::Measurement& sensed = plant_->measurement();
+    const plant::PlantState& s = plant.true_state();
+    const plant::Measurement& sensed = plant.measurement();
+    const mpc::Controller& refs = channel.references();
     row.t = s.time;
     row.q = s.q;
     row.v = s.v;
     row.tau_des = tau;
-    row.tau_meas = plant_->applied_torque();
+    row.tau_meas = plant.applied_torque();
     row.lambda_true_z = s.normal_force;
     row.lambda_meas_z = sensed.normal_force;
-    row.lambda_ref_z = controller_->force_reference();
+    row.lambda_ref_z = refs.force_reference();
     row.p = s.contact_position;
-    row.p_ref = controller_->translation_reference();
-    row.sqp_iterations = iterations;
-    row.kkt = kkt;
+    row.p_ref = refs.translation_reference();
+    row.sqp_iterations = channel.iterations();
+    row.kkt = channel.kkt();
     log.write(row);
 
     sample.t = s.time;
@@ -235,20 +276,30 @@ Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
     sample.tau_meas = row.tau_meas;
     sample.tau_des = tau;
     metrics.add(sample);
-    if (control.progress && (i + 1) % progress_every == 0) control.progress(s.time, duration_);
+    ++i;
+    if (control.progress && i % progress_every == 0) control.progress(s.time, e.duration());
+    auto go_on = channel.after_step(i - 1);
+    if (!go_on) {
+      (void)log.flush();
+      return std::unexpected(go_on.error());
+    }
+    if (!*go_on) break;
   }
   if (auto f = log.flush(); !f) return std::unexpected(f.error());
   summary.plant_cycles = i;
   summary.t_end = static_cast<double>(i) / rate;
   summary.completed = i == cycles;
   summary.metrics = metrics.result();
-  if (st.plans > 0) {
-    st.mean_iterations = sum_iterations / st.plans;
-    st.mean_kkt = sum_kkt / st.plans;
-    st.mean_solve_ms = sum_ms / st.plans;
-  }
   summary.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   summary.real_time_factor = summary.wall_seconds > 0 ? summary.t_end / summary.wall_seconds : 0;
+  return summary;
+}
+
+Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
+  InProcessChannel channel(*controller_, plan_divider_, plant_->rate_hz(), &log);
+  auto summary = run_closed_loop(*this, channel, log, control);
+  if (!summary) return summary;
+  summary->solver = channel.cycle().statistics();
   return summary;
 }
 
@@ -268,6 +319,7 @@ JsonObject summary_json(const RunSummary& s, const Experiment& e) {
   o.add("formulation", e.formulation_name())
       .add("seed", static_cast<long long>(e.seed()))
       .add("completed", s.completed)
+      .add("interrupted", s.interrupted)
       .add("duration_s", s.duration)
       .add("t_end_s", s.t_end)
       .add("plant_cycles", static_cast<long long>(s.plant_cycles))

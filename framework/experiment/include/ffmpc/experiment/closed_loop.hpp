@@ -4,6 +4,13 @@
 // imperfections. Experiment::from_config builds and checks every piece (plugins, frames, sizes,
 // keys) before anything runs; run() then steps the plant at its rate (2 kHz), re-plans at the
 // controller's rate (500 Hz), logs one row per plant cycle and accumulates the metrics.
+//
+// The loop itself is run_closed_loop(): the plant's half (reset, measure, step, log, metrics)
+// around a CommandChannel that turns each cycle's measurement into the torque to apply. The
+// in-process channel (Experiment::run) calls the controller through ControllerCycle; `ffmpc
+// plant` passes a channel that publishes the measurement over DDS and applies the command that
+// `ffmpc controller` (ControllerCycle again, in the other process) sends back. One sequence of
+// calls for both, so that a lockstep split run is the in-process run.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -52,13 +59,99 @@ struct SolverStatistics {
 struct RunSummary {
   Metrics metrics;
   SolverStatistics solver;
-  bool completed = false;  // false: stopped before the configured duration
-  double duration = 0.0;   // configured
-  double t_end = 0.0;      // simulated time reached
+  bool completed = false;    // false: stopped before the configured duration
+  bool interrupted = false;  // stopped by RunControl::stop (SIGINT in the CLI)
+  double duration = 0.0;     // configured
+  double t_end = 0.0;        // simulated time reached
   std::int64_t plant_cycles = 0;
   double wall_seconds = 0.0;
   double real_time_factor = 0.0;  // simulated time / wall time
 };
+
+// The controller's half of one plant cycle, in Experiment::run's order:
+//   start(m0) once (the offline solve), then per cycle i: observe(m_i); plan(i / rate) when
+//   i % plan_divider == 0; command(m_i) -> tau_i.
+// Times each plan (wall clock), keeps the solver statistics and, with a RunLog, writes timing.csv.
+// Used by the in-process loop and by `ffmpc controller` (lockstep: cycle() per received state;
+// realtime: observe() every state, plan() once per control period, command()).
+class ControllerCycle {
+ public:
+  ControllerCycle(mpc::Controller& controller, int plan_divider, double plant_rate_hz,
+                  RunLog* timing = nullptr);
+  const solver::SolveReport& start(const mpc::Measurement& m);
+  void cycle(std::int64_t i, const mpc::Measurement& m, Eigen::Ref<Eigen::VectorXd> tau);
+  void observe(const mpc::Measurement& m) { controller_.observe(m); }
+  const solver::SolveReport& plan(double t);
+  void command(const mpc::Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) {
+    controller_.command(m, tau);
+  }
+  [[nodiscard]] bool plans_at(std::int64_t i) const { return i % plan_divider_ == 0; }
+  [[nodiscard]] int iterations() const { return iterations_; }  // of the newest plan
+  [[nodiscard]] double kkt() const { return kkt_; }
+  [[nodiscard]] SolverStatistics statistics() const;
+  [[nodiscard]] const mpc::Controller& controller() const { return controller_; }
+
+ private:
+  mpc::Controller& controller_;
+  int plan_divider_;
+  double rate_;
+  RunLog* timing_;
+  SolverStatistics st_;
+  double sum_iterations_ = 0.0, sum_kkt_ = 0.0, sum_ms_ = 0.0;
+  int iterations_ = 0;
+  double kkt_ = 0.0;
+};
+
+// What the plant's half of the loop talks to: the controller, here or in another process.
+class CommandChannel {
+ public:
+  virtual ~CommandChannel() = default;
+  // Before the first cycle, with the plant's first measurement.
+  [[nodiscard]] virtual Status start(const plant::Measurement& m0) = 0;
+  // Cycle i (time t): hands over the measurement and writes the torque to apply (size nv).
+  [[nodiscard]] virtual Status exchange(std::int64_t i, double t, const plant::Measurement& m,
+                                        Eigen::Ref<Eigen::VectorXd> tau) = 0;
+  // After cycle i was stepped and logged; false ends the run (e.g. the peer was lost). A
+  // realtime channel paces the loop here.
+  [[nodiscard]] virtual Result<bool> after_step(std::int64_t /*i*/) { return true; }
+  // The task references of the plan in use (node 0), for the log.
+  [[nodiscard]] virtual const mpc::Controller& references() const = 0;
+  // The solver figures of the plan in use, for the log (0 when they are not known here).
+  [[nodiscard]] virtual int iterations() const { return 0; }
+  [[nodiscard]] virtual double kkt() const { return 0.0; }
+};
+
+// The controller in this process.
+class InProcessChannel final : public CommandChannel {
+ public:
+  InProcessChannel(mpc::Controller& controller, int plan_divider, double plant_rate_hz,
+                   RunLog* timing)
+      : cycle_(controller, plan_divider, plant_rate_hz, timing) {}
+  [[nodiscard]] Status start(const plant::Measurement& m0) override;
+  [[nodiscard]] Status exchange(std::int64_t i, double t, const plant::Measurement& m,
+                                Eigen::Ref<Eigen::VectorXd> tau) override;
+  [[nodiscard]] const mpc::Controller& references() const override { return cycle_.controller(); }
+  [[nodiscard]] int iterations() const override { return cycle_.iterations(); }
+  [[nodiscard]] double kkt() const override { return cycle_.kkt(); }
+  [[nodiscard]] const ControllerCycle& cycle() const { return cycle_; }
+
+ private:
+  ControllerCycle cycle_;
+};
+
+// The measurement as the controller sees it (no copies).
+[[nodiscard]] inline mpc::Measurement to_mpc(const plant::Measurement& m) {
+  return mpc::Measurement{m.q, m.v, m.tau, m.contact_force};
+}
+
+class Experiment;
+
+// The plant's half: resets the plant to the robot's q0, v0 with the experiment's seed, calls
+// channel.start, then per cycle exchange -> step -> log row -> metrics -> after_step, until the
+// configured duration, control.stop, or after_step says stop. Flushes the log. The summary's
+// solver statistics are left empty (the caller knows them, if anyone here does).
+[[nodiscard]] Result<RunSummary> run_closed_loop(Experiment& experiment, CommandChannel& channel,
+                                                 RunLog& log, const RunControl& control = {});
 
 class Experiment {
  public:

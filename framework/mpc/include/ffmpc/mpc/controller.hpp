@@ -81,6 +81,9 @@ class Controller {
   [[nodiscard]] const Eigen::Vector3d& translation_reference() const { return p_ref_; }
   [[nodiscard]] double force_reference() const { return force_ref_; }
   [[nodiscard]] int plans() const { return plans_; }
+  // The newest plan's command before any Riccati correction (u0* for classical and
+  // force_feedback, eq. 15 for torque_feedback): what command() holds between plans.
+  [[nodiscard]] const Eigen::VectorXd& planned_command() const { return tau_plan_; }
 
  private:
   [[nodiscard]] Status bind_costs();
