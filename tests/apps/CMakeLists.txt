@@ -2,7 +2,14 @@
 ffmpc_add_test(test_apps_cli SOURCES test_cli.cpp DEPS ffmpc::core)
 target_compile_definitions(test_apps_cli PRIVATE
   FFMPC_BINARY="$<TARGET_FILE:ffmpc>"
-  FFMPC_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins")
+  FFMPC_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins"
+  FFMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET ffmpc_plugin_sim_bullet)
+  target_compile_definitions(test_apps_cli PRIVATE FFMPC_TEST_HAVE_BULLET)
+  add_dependencies(test_apps_cli ffmpc_plugin_sim_bullet ffmpc_plugin_classical)
+endif()
+# The child-process helper (header only) of the transport tests.
+target_include_directories(test_apps_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
 add_dependencies(test_apps_cli ffmpc ffmpc_test_plugins)
 
 # Install into a temporary prefix, build examples/hello_plugin against the installed package,

@@ -1,11 +1,20 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
+
+#include "child_process.hpp"
 
 namespace {
 
@@ -204,6 +213,69 @@ TEST_F(Cli, PluginsReportsBrokenPluginsAndFails) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("example 1.2.3"), std::string::npos) << r.out;
+}
+
+// `ffmpc run` as a child process, stopped by SIGINT mid-run: exit 1, a log.csv of complete rows
+// up to the stop, and a summary.json that says it was interrupted and how far it got.
+TEST_F(Cli, SigintEndsARunWithAFlushedLogAndASummaryOfWhatRan) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
+#endif
+  using namespace std::chrono_literals;
+  const fs::path out = dir_ / "interrupted";
+  auto run = ffmpc::transport::testing::ChildProcess::spawn(
+      {FFMPC_BINARY, "run", FFMPC_SOURCE_DIR "/configs/polishing_classical.toml", "--set",
+       "plant.duration=30", "--out", out.string()},
+      (dir_ / "run.txt").string());
+  ASSERT_TRUE(run);
+  // Rows reach log.csv in blocks once the loop runs (the header alone is a few hundred bytes):
+  // then the run is under way, with its SIGINT handler installed.
+  const auto until = std::chrono::steady_clock::now() + 120s;
+  const auto size = [&] {
+    std::error_code ec;
+    const auto n = fs::file_size(out / "log.csv", ec);
+    return ec ? std::uintmax_t{0} : n;
+  };
+  while (size() < 4096 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GE(size(), 4096u) << slurp(dir_ / "run.txt");
+  EXPECT_EQ(run->stop(SIGINT, 30s), std::optional<int>(1)) << slurp(dir_ / "run.txt");
+  const std::string printed = slurp(dir_ / "run.txt");
+  EXPECT_NE(printed.find("interrupted at t = "), std::string::npos) << printed;
+
+  const std::string summary = slurp(out / "summary.json");
+  ASSERT_FALSE(summary.empty()) << "no summary.json: " << printed;
+  const auto number = [&](const std::string& key) {
+    const std::regex re("\"" + key + "\": *([-+0-9.eE]+|true|false)");
+    std::smatch m;
+    if (!std::regex_search(summary, m, re)) {
+      ADD_FAILURE() << "no " << key << " in " << summary;
+      return std::nan("");
+    }
+    if (m[1] == "true") return 1.0;
+    if (m[1] == "false") return 0.0;
+    return std::stod(m[1]);
+  };
+  EXPECT_EQ(number("completed"), 0.0);
+  EXPECT_EQ(number("interrupted"), 1.0);
+  const double t_end = number("t_end_s");
+  EXPECT_GT(t_end, 0.0);
+  EXPECT_LT(t_end, 30.0);
+  // Every row complete (as many fields as the header), as many rows as cycles, the last at t_end.
+  std::istringstream log(slurp(out / "log.csv"));
+  std::string header, line, last;
+  ASSERT_TRUE(std::getline(log, header));
+  const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+  long rows = 0;
+  while (std::getline(log, line)) {
+    ++rows;
+    ASSERT_EQ(fields(line), fields(header)) << "row " << rows << " is incomplete: " << line;
+    last = line;
+  }
+  EXPECT_GT(rows, 0);
+  EXPECT_EQ(static_cast<double>(rows), number("plant_cycles"));
+  EXPECT_NEAR(std::stod(last.substr(0, last.find(','))), t_end, 1e-9);
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 # The experiment split over two processes (ffmpc plant, ffmpc controller) over Cyclone DDS, on
-# the loopback config only, in DDS domains 40-49 (the transport tests use others).
+# the loopback config only, in DDS domains 40-59 (the transport tests use others).
 if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
   return()
 endif()
 add_executable(test_dds_loop test_dds_loop.cpp)
-target_link_libraries(test_dds_loop PRIVATE GTest::gtest_main)
+target_link_libraries(test_dds_loop PRIVATE ffmpc::transport GTest::gtest_main)
 target_include_directories(test_dds_loop PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
 target_compile_definitions(test_dds_loop PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>"
                                                  FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}")
@@ -14,3 +14,12 @@ ffmpc_set_warnings(test_dds_loop)
 gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT
   "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300)
+
+# The split loop's pieces in one process (apps/split): the Riccati command on the wire.
+add_executable(test_split_loop test_split_loop.cpp)
+target_link_libraries(test_split_loop PRIVATE ffmpc_split GTest::gtest_main)
+add_dependencies(test_split_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical
+                 ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
+ffmpc_set_warnings(test_split_loop)
+gtest_discover_tests(test_split_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300)

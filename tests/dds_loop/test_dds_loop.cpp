@@ -1,12 +1,18 @@
 // `ffmpc plant` + `ffmpc controller` as two processes over Cyclone DDS (loopback config, domains
-// 40-49): lockstep equals `ffmpc run`; realtime keeps contact; a killed controller puts the plant
-// into safe mode within one watchdog timeout, and transport.log says so.
+// 40-59): lockstep equals `ffmpc run`; realtime keeps contact, with the held and with the Riccati
+// command, and reports its deadline misses; a killed controller puts the plant into safe mode
+// within one timeout, and transport.log says so; a killed plant ends the controller with exit 1.
+// Rejections through the real binaries: this test plays the other side with raw DDS writers
+// (non-finite and stale states, a foreign protocol version). SIGINT ends `ffmpc plant` with a
+// flushed log and a summary that says so (`ffmpc run`'s SIGINT test is in tests/apps).
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <limits>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -14,6 +20,8 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "ffmpc/transport/channel.hpp"
+#include "ffmpc/transport/qos.hpp"
 
 namespace {
 
@@ -203,6 +211,419 @@ TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
   EXPECT_GT(std::stod(last[1]), 0.5) << "the trip is the kill, not the start: " << log;
   EXPECT_NE(log.find("controller lost"), std::string::npos) << log;
   EXPECT_GE(json_number(read_file(out + "/summary.json"), "safe_mode_entries"), 1.0);
+}
+
+// --- Realtime with the Riccati command, and its deadline figures ---------------------------------
+
+TEST(Realtime, RiccatiCommandKeepsContactWithTheGainAppliedByThePlant) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
+#endif
+  const std::string config = "configs/polishing_force_feedback.toml";
+  const std::string out = out_dir("realtime_riccati");
+  const std::vector<std::string> sets = {"--set", "plant.duration=2.5",
+                                         "--set", "transport.domain=46",
+                                         "--set", "controller.command=\"riccati\""};
+  std::vector<std::string> c = {kExe, "controller", config, "--mode", "realtime"};
+  c.insert(c.end(), sets.begin(), sets.end());
+  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  ASSERT_TRUE(controller);
+  std::vector<std::string> p = {kExe, "plant", config, "--mode", "realtime", "--out", out};
+  p.insert(p.end(), sets.begin(), sets.end());
+  const int rc = run_to_end(p, out + "/plant.txt");
+  ASSERT_EQ(rc, 0) << read_file(out + "/plant.txt");
+  EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(out + "/controller.txt");
+  EXPECT_NE(read_file(out + "/controller.txt").find("command riccati"), std::string::npos);
+  const auto t = column(out + "/log.csv", "t");
+  const auto f = column(out + "/log.csv", "lambda_true_z");
+  ASSERT_EQ(t.size(), 5000u);
+  int pressing = 0, counted = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < 1.5) continue;
+    ++counted;
+    pressing += f[i] > 1.0 ? 1 : 0;
+  }
+  EXPECT_GT(counted, 0);
+  EXPECT_EQ(pressing, counted) << read_file(out + "/plant.txt");
+  // Between two commands the plant applied tau* + K0 (x - x0*) to each new measurement: the
+  // desired torque changes within a control period (a held command would repeat it 4 times).
+  const auto tau = column(out + "/log.csv", "tau_des_1");
+  int changed_within = 0, within = 0;
+  for (std::size_t i = 3000; i + 1 < tau.size(); ++i) {
+    ++within;
+    changed_within += tau[i + 1] != tau[i] ? 1 : 0;
+  }
+  EXPECT_GT(changed_within, within * 9 / 10) << "the plant held the command";
+  const std::string summary = read_file(out + "/summary.json");
+  EXPECT_EQ(json_number(summary, "controller_lost"), 0.0);
+  EXPECT_GT(json_number(summary, "commands"), 500.0) << summary;  // deadlines.commands
+  for (const char* key :
+       {"late_commands", "missed_periods", "plant_overruns", "round_trip_p99_ms"}) {
+    EXPECT_GE(json_number(summary, key), 0.0) << key;
+  }
+  EXPECT_NE(read_file(out + "/transport.log").find("deadlines: "), std::string::npos);
+}
+
+// --- Rejections through the real binaries
+// ---------------------------------------------------------
+
+using ffmpc::transport::Heartbeat;
+using ffmpc::transport::JointCommand;
+using ffmpc::transport::NodeRole;
+using ffmpc::transport::NodeStatus;
+using ffmpc::transport::Participant;
+using ffmpc::transport::Reader;
+using ffmpc::transport::RobotState;
+using ffmpc::transport::TransportSettings;
+using ffmpc::transport::Writer;
+
+std::string prefix() {
+  return "ffmpc_app_" + std::to_string(::getpid()) + "_";
+}
+
+TransportSettings settings_for(std::uint32_t domain, ffmpc::transport::Mode mode) {
+  TransportSettings s;
+  s.domain = domain;
+  s.mode = mode;
+  s.topic_prefix = prefix();
+  return s;
+}
+
+std::vector<std::string> split_sets(std::uint32_t domain, const std::string& duration) {
+  return {"--set", "plant.duration=" + duration,
+          "--set", "transport.domain=" + std::to_string(domain),
+          "--set", "transport.topic_prefix=\"" + prefix() + "\"",
+          "--set", "transport.connect_timeout_s=20"};
+}
+
+// A fake side with raw writers and readers, which stamp nothing themselves.
+struct FakeSide {
+  std::optional<Participant> participant;
+  std::optional<Writer<RobotState>> states;
+  std::optional<Reader<JointCommand>> commands;
+  std::optional<Writer<JointCommand>> command_writer;
+  std::optional<Reader<RobotState>> state_reader;
+  std::optional<Writer<Heartbeat>> heartbeat;
+};
+
+FakeSide fake_plant(const TransportSettings& s) {
+  FakeSide f;
+  auto p = Participant::create(s.domain);
+  EXPECT_TRUE(p);
+  f.participant.emplace(std::move(*p));
+  auto w = Writer<RobotState>::create(*f.participant, ffmpc::transport::state_topic_name(s),
+                                      ffmpc::transport::state_qos(s));
+  auto r = Reader<JointCommand>::create(*f.participant, ffmpc::transport::command_topic_name(s),
+                                        ffmpc::transport::command_qos(s));
+  EXPECT_TRUE(w && r);
+  f.states.emplace(std::move(*w));
+  f.commands.emplace(std::move(*r));
+  return f;
+}
+
+template <class Done>
+bool wait_until(Done done, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(2ms);
+  }
+  return false;
+}
+
+// Waits (30 s at most) until the controller says, in its heartbeat, that it matches our writer
+// and reader both ways: only then is a first sample sure to reach it (volatile durability).
+bool controller_matched(FakeSide& f, const TransportSettings& s) {
+  auto r = Reader<Heartbeat>::create(*f.participant, ffmpc::transport::heartbeat_topic_name(s),
+                                     ffmpc::transport::heartbeat_qos(s));
+  EXPECT_TRUE(r);
+  std::vector<Heartbeat> beats;
+  return wait_until(
+      [&] {
+        EXPECT_TRUE(r->take(beats));
+        for (const Heartbeat& b : beats) {
+          if (b.role == NodeRole::controller && b.peer_matched) return true;
+        }
+        return false;
+      },
+      30s);
+}
+
+// The robot at q0 of the configs, at rest.
+RobotState rest_state(std::uint64_t seq) {
+  RobotState st;
+  st.seq = seq;
+  st.awaits_command = true;
+  st.stamp_ns = static_cast<std::int64_t>(seq) * 500'000;
+  st.q = Eigen::VectorXd(6);
+  st.q << 0.0, 1.0471975511965976, 0.0, -1.1344640137963142, 0.2, 0.7853981633974483;
+  st.v = Eigen::VectorXd::Zero(6);
+  st.tau = Eigen::VectorXd::Zero(6);
+  st.contact_force = Eigen::VectorXd::Zero(3);
+  return st;
+}
+
+// Takes every command until `count` arrived or 30 s passed.
+std::vector<JointCommand> take_commands(FakeSide& f, std::size_t count) {
+  std::vector<JointCommand> all, got;
+  wait_until(
+      [&] {
+        EXPECT_TRUE(f.commands->take(got));
+        all.insert(all.end(), got.begin(), got.end());
+        return all.size() >= count;
+      },
+      30s);
+  return all;
+}
+
+bool all_finite(const JointCommand& c) {
+  return c.tau_ff.allFinite() && c.gain.allFinite() && c.x_ref.allFinite();
+}
+
+TEST(AppRejections, ControllerRefusesNonFiniteStatesAndPublishesNoNonFiniteCommand) {
+  const TransportSettings s = settings_for(47, ffmpc::transport::Mode::lockstep);
+  const std::string out = out_dir("reject_nonfinite");
+  FakeSide plant = fake_plant(s);
+  // 10 plant cycles: the controller ends after state seq 9.
+  std::vector<std::string> argv = {kExe, "controller", "configs/polishing_classical.toml", "--mode",
+                                   "lockstep"};
+  for (const std::string& a : split_sets(47, "0.005")) argv.push_back(a);
+  auto controller = ChildProcess::spawn(argv, out + "/controller.txt");
+  ASSERT_TRUE(controller);
+  ASSERT_TRUE(controller_matched(plant, s)) << read_file(out + "/controller.txt");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::uint64_t seq = 0; seq < 10; ++seq) {
+    RobotState st = rest_state(seq);
+    if (seq == 2) st.v[3] = nan;
+    if (seq == 5) st.q[1] = inf;
+    if (seq == 7) st.contact_force[2] = -inf;
+    ASSERT_TRUE(plant.states->write(st));
+  }
+  const auto commands = take_commands(plant, 7);
+  EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(out + "/controller.txt");
+  std::vector<std::uint64_t> answered;
+  for (const JointCommand& c : commands) {
+    answered.push_back(c.state_seq);
+    EXPECT_TRUE(all_finite(c)) << "command answering state " << c.state_seq;
+  }
+  EXPECT_EQ(answered, (std::vector<std::uint64_t>{0, 1, 3, 4, 6, 8, 9}));
+  const std::string text = read_file(out + "/controller.txt");
+  EXPECT_NE(text.find("state seq 2 rejected: v has a non-finite value"), std::string::npos) << text;
+  EXPECT_NE(text.find("state seq 5 rejected: q has a non-finite value"), std::string::npos) << text;
+  EXPECT_NE(text.find("state seq 7 rejected: contact_force has a non-finite value"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("7 states accepted, 3 rejected, 7 commands published, 0 refused"),
+            std::string::npos)
+      << text;
+}
+
+TEST(AppRejections, RealtimeControllerRefusesStaleStates) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "real-time test: a sanitizer build cannot take the states within their age limit";
+#endif
+  const TransportSettings s = settings_for(48, ffmpc::transport::Mode::realtime);
+  const std::string out = out_dir("reject_stale");
+  FakeSide plant = fake_plant(s);
+  std::vector<std::string> argv = {
+      kExe,       "controller", "configs/polishing_classical.toml", "--mode",
+      "realtime", "--set",      "transport.max_state_age_ms=100"};
+  for (const std::string& a : split_sets(48, "0.01")) argv.push_back(a);
+  auto controller = ChildProcess::spawn(argv, out + "/controller.txt");
+  ASSERT_TRUE(controller);
+  ASSERT_TRUE(controller_matched(plant, s)) << read_file(out + "/controller.txt");
+  const auto wall_ns = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+  // State 0 was measured 1 s ago: stale. The controller must plan from state 1 instead.
+  RobotState old = rest_state(0);
+  old.awaits_command = false;
+  ASSERT_TRUE(plant.states->write_at(old, wall_ns() - 1'000'000'000));
+  std::this_thread::sleep_for(50ms);
+  // Then a plant at 2 kHz in its own time, each state written fresh, one at a time: the
+  // controller takes 20 states (0.01 s) and ends.
+  std::vector<JointCommand> commands, got;
+  for (std::uint64_t seq = 1; seq < 20; ++seq) {
+    RobotState st = rest_state(seq);
+    st.awaits_command = false;
+    ASSERT_TRUE(plant.states->write(st));
+    // Realtime is best-effort keep-last 1: give the controller time to take each (the first
+    // waits for the offline solve).
+    std::this_thread::sleep_for(seq == 1 ? 1500ms : 20ms);
+    ASSERT_TRUE(plant.commands->take(got));
+    commands.insert(commands.end(), got.begin(), got.end());
+  }
+  EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(out + "/controller.txt");
+  ASSERT_TRUE(plant.commands->take(got));
+  commands.insert(commands.end(), got.begin(), got.end());
+  ASSERT_FALSE(commands.empty()) << read_file(out + "/controller.txt");
+  for (const JointCommand& c : commands) {
+    EXPECT_NE(c.state_seq, 0u) << "a command answered the stale state";
+    EXPECT_TRUE(all_finite(c));
+  }
+  const std::string text = read_file(out + "/controller.txt");
+  EXPECT_NE(text.find("state seq 0 rejected: stale, "), std::string::npos) << text;
+  EXPECT_NE(text.find("ms old (limit 100.00 ms)"), std::string::npos) << text;
+}
+
+TEST(AppRejections, ControllerReportsAPlantOfAnotherProtocolVersionAndExits) {
+  const TransportSettings s = settings_for(49, ffmpc::transport::Mode::lockstep);
+  const std::string out = out_dir("version_controller");
+  FakeSide plant = fake_plant(s);
+  auto hb = Writer<Heartbeat>::create(*plant.participant, ffmpc::transport::heartbeat_topic_name(s),
+                                      ffmpc::transport::heartbeat_qos(s));
+  ASSERT_TRUE(hb);
+  Heartbeat beat;
+  beat.version = ffmpc::transport::kProtocolVersion + 1;
+  beat.role = NodeRole::plant;
+  beat.status = NodeStatus::starting;
+  ASSERT_TRUE(hb->write(beat));  // transient-local: a late joiner gets it too
+  std::vector<std::string> argv = {kExe, "controller", "configs/polishing_classical.toml"};
+  for (const std::string& a : split_sets(49, "1.0")) argv.push_back(a);
+  auto controller = ChildProcess::spawn(argv, out + "/controller.txt");
+  ASSERT_TRUE(controller);
+  RobotState st = rest_state(0);
+  st.version = ffmpc::transport::kProtocolVersion + 1;
+  ASSERT_TRUE(wait_until([&] { return plant.states->matched_readers().value_or(0) == 1; }, 30s));
+  ASSERT_TRUE(plant.states->write(st));
+  EXPECT_EQ(controller->wait(30s), std::optional<int>(1)) << read_file(out + "/controller.txt");
+  const std::string text = read_file(out + "/controller.txt");
+  EXPECT_NE(text.find("protocol version mismatch: the plant speaks version 2, this controller "
+                      "version 1 (interfaces/ffmpc.idl)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("ended: protocol version mismatch"), std::string::npos) << text;
+  std::vector<JointCommand> got;
+  ASSERT_TRUE(plant.commands->take(got));
+  EXPECT_TRUE(got.empty()) << "a command answered a state of another protocol version";
+}
+
+TEST(AppRejections, PlantReportsAControllerOfAnotherProtocolVersionAndExits) {
+  const TransportSettings s = settings_for(50, ffmpc::transport::Mode::lockstep);
+  const std::string out = out_dir("version_plant");
+  FakeSide controller;
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  controller.participant.emplace(std::move(*p));
+  auto cw =
+      Writer<JointCommand>::create(*controller.participant, ffmpc::transport::command_topic_name(s),
+                                   ffmpc::transport::command_qos(s));
+  auto sr =
+      Reader<RobotState>::create(*controller.participant, ffmpc::transport::state_topic_name(s),
+                                 ffmpc::transport::state_qos(s));
+  auto hb =
+      Writer<Heartbeat>::create(*controller.participant, ffmpc::transport::heartbeat_topic_name(s),
+                                ffmpc::transport::heartbeat_qos(s));
+  ASSERT_TRUE(cw && sr && hb);
+  Heartbeat beat;
+  beat.version = ffmpc::transport::kProtocolVersion + 1;
+  beat.role = NodeRole::controller;
+  beat.status = NodeStatus::running;
+  beat.peer_matched = true;
+  ASSERT_TRUE(hb->write(beat));
+  std::vector<std::string> argv = {kExe, "plant", "configs/polishing_classical.toml", "--out", out};
+  for (const std::string& a : split_sets(50, "1.0")) argv.push_back(a);
+  auto plant = ChildProcess::spawn(argv, out + "/plant.txt");
+  ASSERT_TRUE(plant);
+  EXPECT_EQ(plant->wait(30s), std::optional<int>(1)) << read_file(out + "/plant.txt");
+  const std::string text = read_file(out + "/plant.txt");
+  EXPECT_NE(text.find("protocol version mismatch: the controller speaks version 2, this plant "
+                      "version 1 (interfaces/ffmpc.idl)"),
+            std::string::npos)
+      << text;
+  std::vector<RobotState> states;
+  ASSERT_TRUE(sr->take(states));
+  EXPECT_TRUE(states.empty()) << "the plant ran against a controller of another version";
+}
+
+// --- The death of either side, and SIGINT
+// -----------------------------------------------------------
+
+TEST(AppPeers, KilledPlantEndsTheControllerWithExitOne) {
+  const std::string config = "configs/polishing_classical.toml";
+  const std::string out = out_dir("killed_plant");
+  std::vector<std::string> sets = split_sets(51, "30.0");
+  sets.insert(sets.end(), {"--set", "transport.liveliness_ms=300"});
+  std::vector<std::string> c = {kExe, "controller", config, "--mode", "lockstep"};
+  c.insert(c.end(), sets.begin(), sets.end());
+  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  ASSERT_TRUE(controller);
+  std::vector<std::string> p = {kExe, "plant", config, "--mode", "lockstep", "--out", out};
+  p.insert(p.end(), sets.begin(), sets.end());
+  auto plant = ChildProcess::spawn(p, out + "/plant.txt");
+  ASSERT_TRUE(plant);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return read_file(out + "/transport.log").find("leaving safe mode") != std::string::npos;
+      },
+      60s))
+      << read_file(out + "/plant.txt");
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(plant->stop(SIGKILL), std::optional<int>(-SIGKILL));
+  const auto killed = std::chrono::steady_clock::now();
+  EXPECT_EQ(controller->wait(20s), std::optional<int>(1)) << read_file(out + "/controller.txt");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  const std::string text = read_file(out + "/controller.txt");
+  EXPECT_NE(text.find("plant lost: its state writer's liveliness lease (300 ms) expired"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("ended: the plant was lost after state seq"), std::string::npos) << text;
+  EXPECT_LT(seconds, 10.0) << "noticed through the 300 ms lease, not a 5 s silence";
+}
+
+// The log's rows up to the stop, complete, and a summary that says the run was interrupted.
+void expect_interrupted_run(const std::string& out) {
+  const std::string summary = read_file(out + "/summary.json");
+  ASSERT_FALSE(summary.empty()) << "no summary.json";
+  EXPECT_EQ(json_number(summary, "completed"), 0.0) << summary;
+  EXPECT_EQ(json_number(summary, "interrupted"), 1.0) << summary;
+  const double t_end = json_number(summary, "t_end_s");
+  const double cycles = json_number(summary, "plant_cycles");
+  EXPECT_GT(t_end, 0.0);
+  EXPECT_LT(t_end, json_number(summary, "duration_s"));
+  const auto rows = lines(out + "/log.csv");
+  ASSERT_GE(rows.size(), 2u);
+  const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+  const auto width = fields(rows[0]);
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    ASSERT_EQ(fields(rows[r]), width) << "row " << r << " is incomplete: " << rows[r];
+  }
+  EXPECT_EQ(static_cast<double>(rows.size() - 1), cycles);
+  const auto t = column(out + "/log.csv", "t");
+  ASSERT_FALSE(t.empty());
+  EXPECT_NEAR(t.back(), t_end, 1e-9);
+}
+
+TEST(AppPeers, SigintEndsThePlantWithAFlushedLogAndASummary) {
+  const std::string config = "configs/polishing_classical.toml";
+  const std::string out = out_dir("sigint_plant");
+  const std::vector<std::string> sets = split_sets(52, "30.0");
+  std::vector<std::string> c = {kExe, "controller", config, "--mode", "lockstep"};
+  c.insert(c.end(), sets.begin(), sets.end());
+  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  ASSERT_TRUE(controller);
+  std::vector<std::string> p = {kExe, "plant", config, "--mode", "lockstep", "--out", out};
+  p.insert(p.end(), sets.begin(), sets.end());
+  auto plant = ChildProcess::spawn(p, out + "/plant.txt");
+  ASSERT_TRUE(plant);
+  ASSERT_TRUE(wait_until(
+      [&] {
+        return read_file(out + "/transport.log").find("leaving safe mode") != std::string::npos;
+      },
+      60s))
+      << read_file(out + "/plant.txt");
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(plant->stop(SIGINT, 30s), std::optional<int>(1)) << read_file(out + "/plant.txt");
+  EXPECT_NE(read_file(out + "/plant.txt").find("interrupted at t = "), std::string::npos);
+  expect_interrupted_run(out);
+  // The controller sees the plant stop (its heartbeat) and ends normally.
+  EXPECT_EQ(controller->wait(20s), std::optional<int>(0)) << read_file(out + "/controller.txt");
+  EXPECT_NE(read_file(out + "/controller.txt").find("ended: the plant stopped"), std::string::npos)
+      << read_file(out + "/controller.txt");
 }
 
 }  // namespace
