@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -139,6 +140,48 @@ TEST(ClosedLoopRun, StopLeavesAFlushedLogOfWhatRan) {
   EXPECT_NEAR(rows.back().first, r.summary.t_end, 1e-12);
 }
 
+// Force feedback with the constrained solver, lambda_z >= 0 and a torque limit below the peak
+// the unconstrained run commands on its most loaded joint: the commanded torque keeps within
+// the limit (the command is u_0*, a bounded control) and contact is kept from 1.4 s on.
+TEST(ClosedLoopRun, ForceFeedbackWithTorqueLimitsKeepsWithinThemAndKeepsContact) {
+  const RunResult free = run("force_feedback", "unlimited", {"plant.duration=1.5"});
+  int joint = 0;
+  double peak = 0.0;
+  for (int j = 0; j < 6; ++j) {
+    for (const auto& [t, tau] : column(free.dir / "log.csv", "tau_des_" + std::to_string(j))) {
+      if (std::abs(tau) > peak) {
+        peak = std::abs(tau);
+        joint = j;
+      }
+    }
+  }
+  const double limit = 0.85 * peak;
+  std::string limits = "controller.constraints.torque_limit=[";
+  for (int j = 0; j < 6; ++j) {
+    limits += (j == joint ? std::to_string(limit) : std::string("300.0")) + (j < 5 ? "," : "]");
+  }
+  const RunResult r =
+      run("force_feedback", "limited",
+          {"plant.duration=1.5", "controller.solver=\"csqp\"", "controller.constraints.torque=true",
+           "controller.constraints.normal_force=true", limits});
+  EXPECT_TRUE(r.summary.completed);
+  const double parsed = std::stod(std::to_string(limit));
+  int at_limit = 0;
+  for (int j = 0; j < 6; ++j) {
+    const double bound = j == joint ? parsed : 300.0;
+    for (const auto& [t, tau] : column(r.dir / "log.csv", "tau_des_" + std::to_string(j))) {
+      ASSERT_LE(std::abs(tau), bound + 1e-9) << "joint " << j << " at t = " << t;
+      if (j == joint && std::abs(tau) > bound - 1e-6) ++at_limit;
+    }
+  }
+  EXPECT_GT(at_limit, 0) << "the limit never bound";
+  double min_force = 1e9;
+  for (const auto& [t, f] : column(r.dir / "log.csv", "lambda_true_z")) {
+    if (t >= 1.4) min_force = std::min(min_force, f);
+  }
+  EXPECT_GT(min_force, 1.0) << "contact lost between 1.4 s and 1.5 s";
+}
+
 Error refusal(const std::string& override_text) {
   Loaded l = load("force_feedback", {override_text});
   auto e = Experiment::from_config(l.config.root(), l.registry);
@@ -157,6 +200,12 @@ TEST(ClosedLoopRun, RefusesAMissingPluginAnUnknownFrameAndAnUnknownKey) {
   const Error frame = refusal("robot.contact_frame=\"contactt\"");
   EXPECT_EQ(frame.exit_code(), 2);
   EXPECT_NE(frame.to_string().find("contactt"), std::string::npos) << frame.to_string();
+  const Error solver = refusal("controller.solver=\"cqsp\"");
+  EXPECT_EQ(solver.exit_code(), 2);
+  EXPECT_NE(solver.to_string().find("csqp"), std::string::npos) << solver.to_string();
+  const Error unenforced = refusal("controller.constraints.torque=true");
+  EXPECT_EQ(unenforced.exit_code(), 2);
+  EXPECT_NE(unenforced.to_string().find("csqp"), std::string::npos) << unenforced.to_string();
   const Error key = refusal("controller.horizonn=5");
   EXPECT_EQ(key.exit_code(), 2);
   EXPECT_NE(key.to_string().find("horizonn"), std::string::npos) << key.to_string();
