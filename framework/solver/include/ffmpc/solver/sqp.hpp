@@ -12,7 +12,7 @@
 //          Q_x = L_x + F_x^T v+,  Q_u = L_u + F_u^T v+,  Q_xx = L_xx + F_x^T V_{k+1} F_x,
 //          Q_ux = L_ux + F_u^T V_{k+1} F_x,  Q_uu = L_uu + F_u^T V_{k+1} F_u + mu I,
 //          K_k = -Q_uu^-1 Q_ux,  k_k = -Q_uu^-1 Q_u,  V_k = Q_xx + Q_ux^T K_k,  v_k = Q_x + Q_ux^T
-//          k_k
+//          k_k  (one step: riccati.hpp, fixed-size kernels for the common sizes)
 //   fwd    dx_0 = f_0, du_k = k_k + K_k dx_k, dx_{k+1} = F_x dx_k + F_u du_k + f_{k+1}
 //   mult.  lambda_k = v_k + V_k dx_k (the multipliers of x_{k+1} = f_k(x_k, u_k) and of x_0)
 //   KKT    max( |L_x,k + F_x^T lambda_{k+1} - lambda_k|_inf, |L_u,k + F_u^T lambda_{k+1}|_inf,
@@ -36,11 +36,11 @@
 #include <span>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "ffmpc/ocp/action.hpp"
 #include "ffmpc/ocp/problem.hpp"
+#include "ffmpc/solver/riccati.hpp"
 
 namespace ffmpc::solver {
 
@@ -68,6 +68,7 @@ struct SolveReport {
   double kkt = 0.0;
   double cost = 0.0;
   double gap_norm = 0.0;  // sum of ||f_k||_1
+  int qp_iterations = 0;  // inner QP iterations summed over the solve (CsqpSolver; 0 for SqpSolver)
   double regularisation = 0.0;
   std::vector<double> step_lengths;  // capacity max_iterations; size() == iterations
   double time_derivatives = 0.0;     // problem calc_diff (and the initial calc)
@@ -81,6 +82,9 @@ class SqpSolver {
   // The problem must outlive the solver; its structure (horizon, cost terms) is fixed from now
   // on, its x0, weights, references, switches and contact modes may change between solves.
   explicit SqpSolver(ocp::Problem& problem, SqpOptions options = {});
+  virtual ~SqpSolver() = default;
+  SqpSolver(const SqpSolver&) = delete;
+  SqpSolver& operator=(const SqpSolver&) = delete;
 
   // Solves from the current iterate (zeros at first, then the previous solution, or what
   // set_initial_guess / shift left).
@@ -105,14 +109,25 @@ class SqpSolver {
     return *data_[static_cast<std::size_t>(k)];
   }
 
- private:
+ protected:
+  // Hooks of a constrained solver (CsqpSolver); the defaults are the unconstrained SQP.
+  // The step (dx_, du_) and multipliers (lambda_) at the current model (data_, gaps_): Riccati
+  // with mu_ grown until Q_uu is positive definite, then the rollout; false when mu_ exceeded
+  // reg_max.
+  virtual bool compute_step();
+  // The KKT residual of the current iterate with the multipliers of the last step.
+  virtual double kkt();
+  // Maps an iterate onto the set of the nodes' simple constraints (the initial iterate and every
+  // line-search trial); the default has none.
+  virtual void project(std::vector<Eigen::VectorXd>& /*xs*/,
+                       std::vector<Eigen::VectorXd>& /*us*/) const {}
+
   // Evaluates cost and gaps of (xs, us) into data_ and `gaps`; returns the cost.
   double calc(const std::vector<Eigen::VectorXd>& xs, const std::vector<Eigen::VectorXd>& us,
               std::vector<Eigen::VectorXd>& gaps);
   void calc_diff();
   bool backward_pass();  // false when Q_uu is not positive definite
   void forward_rollout();
-  double kkt();
   static double gap_norm_1(const std::vector<Eigen::VectorXd>& gaps);
   [[nodiscard]] bool filter_accepts(double cost, double gap) const;
   void filter_push(double cost, double gap);
@@ -128,10 +143,10 @@ class SqpSolver {
   std::vector<Eigen::VectorXd> dx_, du_, lambda_;
   std::vector<Eigen::MatrixXd> Vxx_, K_;
   std::vector<Eigen::VectorXd> Vx_, k_;
-  // Backward-pass workspaces.
-  Eigen::MatrixXd Qxx_, Qux_, Quu_, FxTV_, FuTV_, gains_;
-  Eigen::VectorXd Qx_, Qu_, vplus_, tmp_x_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  // The backward pass's kernel (fixed-size for the common sizes, riccati.hpp) and workspaces.
+  RiccatiStep riccati_step_;
+  RiccatiWorkspace riccati_ws_;
+  Eigen::VectorXd tmp_x_, tmp_u_;
   std::vector<double> filter_cost_, filter_gap_;
   int filter_count_ = 0;
   int filter_next_ = 0;
