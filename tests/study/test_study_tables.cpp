@@ -141,6 +141,40 @@ TEST_F(StudyConfig, RefusesAMissingConfigEmptySeedsAndNonBooleanPid) {
   EXPECT_NE(pid.error().to_string().find("boolean"), std::string::npos) << pid.error().to_string();
 }
 
+TEST_F(StudyConfig, ReadsTheTunedStudy) {
+  auto config = Config::load("configs/study_tuned.toml");
+  ASSERT_TRUE(config) << config.error().to_string();
+  auto plan = read_study(config->root());
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  EXPECT_EQ(plan->overrides_for.size(), 3U);
+  auto runs = expand_study(*plan);
+  ASSERT_TRUE(runs) << runs.error().to_string();
+  EXPECT_EQ(runs->size(), 420U);
+  // The `cost.N` / `task.phase.N` indices point at the terms the tuning scaled (an index off by
+  // one would silently retune another term).
+  for (const StudyRun& run : {runs->front(), (*runs)[140], runs->back()}) {
+    auto c = Config::load(run.config);
+    ASSERT_TRUE(c) << c.error().to_string();
+    auto costs = c->root().tables("cost");
+    auto phases = c->root().table("task").and_then([](const ConfigView& t) { return t.tables("phase"); });
+    ASSERT_TRUE(costs && phases);
+    for (const std::string& o : plan->overrides_for.at(run.formulation)) {
+      const auto index = [&](std::size_t from) { return std::stoul(o.substr(from)); };
+      if (o.starts_with("cost.")) {
+        auto name = (*costs)[index(5)].get_string("name");
+        ASSERT_TRUE(name);
+        EXPECT_TRUE(*name == "force" || *name == "torque_reg") << run.formulation << ": " << o;
+      } else {
+        ASSERT_TRUE(o.starts_with("task.phase.")) << o;
+        auto name = (*phases)[index(11)].get_string("name");
+        ASSERT_TRUE(name);
+        EXPECT_EQ(*name, "circle") << run.formulation << ": " << o;
+      }
+    }
+  }
+  EXPECT_TRUE(config->check_unknown_keys());
+}
+
 TEST_F(StudyConfig, SetForOverridesOneFormulationsRunsOnly) {
   auto plan = read(R"(
 [study]
