@@ -156,8 +156,10 @@ TEST_F(StudyConfig, ReadsTheTunedStudy) {
     auto c = Config::load(run.config);
     ASSERT_TRUE(c) << c.error().to_string();
     auto costs = c->root().tables("cost");
-    auto phases = c->root().table("task").and_then([](const ConfigView& t) { return t.tables("phase"); });
-    ASSERT_TRUE(costs && phases);
+    auto task = c->root().table("task");
+    ASSERT_TRUE(costs && task);
+    auto phases = task->tables("phase");
+    ASSERT_TRUE(phases);
     for (const std::string& o : plan->overrides_for.at(run.formulation)) {
       const auto index = [&](std::size_t from) { return std::stoul(o.substr(from)); };
       if (o.starts_with("cost.")) {
