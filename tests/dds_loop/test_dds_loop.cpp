@@ -97,12 +97,15 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
       << read_file(in + "/out.txt");
 
   const std::string dom = "transport.domain=" + std::to_string(domain);
-  auto controller = ChildProcess::spawn(
-      {kExe, "controller", config, "--mode", "lockstep", "--set", duration, "--set", dom},
-      split + "/controller.txt");
+  // A generous watchdog: a slow solve (a sanitizer build, a loaded machine) must not put the
+  // plant into safe mode, which would end the equality this test is about.
+  const std::string timeout = "transport.timeout_ms=5000";
+  auto controller = ChildProcess::spawn({kExe, "controller", config, "--mode", "lockstep", "--set",
+                                         duration, "--set", dom, "--set", timeout},
+                                        split + "/controller.txt");
   ASSERT_TRUE(controller);
   ASSERT_EQ(run_to_end({kExe, "plant", config, "--mode", "lockstep", "--set", duration, "--set",
-                        dom, "--out", split},
+                        dom, "--set", timeout, "--out", split},
                        split + "/plant.txt"),
             0)
       << read_file(split + "/plant.txt") << read_file(split + "/controller.txt");
