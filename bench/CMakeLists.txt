@@ -10,6 +10,11 @@ function(ffmpc_add_bench topic)
   ffmpc_set_warnings(bench_${topic})
 endfunction()
 
+# The problem builders shared with the tests (tests/support), also when the tests are not built.
+if(NOT TARGET ffmpc_test_support)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_BINARY_DIR}/bench/support)
+endif()
+
 # One file per topic: bench/<topic>.cmake declares bench_<topic>.
 file(GLOB FFMPC_BENCH_FILES ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 list(SORT FFMPC_BENCH_FILES)

@@ -27,12 +27,12 @@
 #include <string>
 #include <utility>
 
-#include "contact_ocp.hpp"
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/multibody/multibody.hpp"
 #include "ffmpc/plugin/loader.hpp"
 #include "ffmpc/solver/csqp.hpp"
 #include "ffmpc/solver/sqp.hpp"
+#include "ffmpc_test/contact_ocp.hpp"
 
 namespace {
 
@@ -165,8 +165,6 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
   auto f = make(name, robot);
   auto ocp = test::make_contact_ocp(*f, robot.model, robot.q0, 5, 50.0);
   if (bounds != Bounds::off) add_bounds(*ocp.problem, *f, bounds);
-  const int nq = f->state()->nq(), nv = f->state()->nv();
-  const int nl = f->state()->layout().nlambda;
   solver::SqpOptions offline;
   offline.max_iterations = 100;
   offline.kkt_tolerance = 1e-4;
@@ -189,10 +187,7 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
     VectorXd x0(f->nx());
     state.ResumeTiming();
     for (int i = 0; i < 2000; ++i) {
-      x0 = sqp.xs()[1];
-      for (int j = 0; j < nq; ++j) x0[j] += 1e-3 * noise(rng);
-      for (int j = 0; j < nv; ++j) x0[nq + j] += 1e-2 * noise(rng);
-      for (int j = 0; j < nl; ++j) x0[nq + nv + j] += 0.5 * noise(rng);
+      test::noisy_next_state(*f, sqp.xs()[1], rng, noise, x0);
       ocp.problem->set_x0(x0);
       sqp.shift();
       const double t0 = thread_seconds();

@@ -1,5 +1,5 @@
 # The `ffmpc` command, run as a user runs it: exit codes, stdout, stderr.
-ffmpc_add_test(test_apps_cli SOURCES test_cli.cpp DEPS ffmpc::core)
+ffmpc_add_test(test_apps_cli SOURCES test_cli.cpp DEPS ffmpc::core ffmpc_test_process)
 target_compile_definitions(test_apps_cli PRIVATE
   FFMPC_BINARY="$<TARGET_FILE:ffmpc>"
   FFMPC_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins"
@@ -8,8 +8,6 @@ if(TARGET ffmpc_plugin_sim_bullet)
   target_compile_definitions(test_apps_cli PRIVATE FFMPC_TEST_HAVE_BULLET)
   add_dependencies(test_apps_cli ffmpc_plugin_sim_bullet ffmpc_plugin_classical)
 endif()
-# The child-process helper (header only) of the transport tests.
-target_include_directories(test_apps_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
 add_dependencies(test_apps_cli ffmpc ffmpc_test_plugins)
 
 # Install into a temporary prefix, build examples/hello_plugin against the installed package,

@@ -14,7 +14,7 @@
 #include <string>
 #include <thread>
 
-#include "child_process.hpp"
+#include "ffmpc_test/child_process.hpp"
 
 namespace {
 
@@ -223,7 +223,7 @@ TEST_F(Cli, SigintEndsARunWithAFlushedLogAndASummaryOfWhatRan) {
 #endif
   using namespace std::chrono_literals;
   const fs::path out = dir_ / "interrupted";
-  auto run = ffmpc::transport::testing::ChildProcess::spawn(
+  auto run = ffmpc::test::ChildProcess::spawn(
       {FFMPC_BINARY, "run", FFMPC_SOURCE_DIR "/configs/polishing_classical.toml", "--set",
        "plant.duration=30", "--out", out.string()},
       (dir_ / "run.txt").string());

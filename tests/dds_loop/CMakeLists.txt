@@ -4,8 +4,7 @@ if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
   return()
 endif()
 add_executable(test_dds_loop test_dds_loop.cpp)
-target_link_libraries(test_dds_loop PRIVATE ffmpc::transport GTest::gtest_main)
-target_include_directories(test_dds_loop PRIVATE ${PROJECT_SOURCE_DIR}/tests/transport)
+target_link_libraries(test_dds_loop PRIVATE ffmpc::transport ffmpc_test_process GTest::gtest_main)
 target_compile_definitions(test_dds_loop PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>"
                                                  FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}")
 add_dependencies(test_dds_loop ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
@@ -17,7 +16,7 @@ gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCO
 
 # The split loop's pieces in one process (apps/split): the Riccati command on the wire.
 add_executable(test_split_loop test_split_loop.cpp)
-target_link_libraries(test_split_loop PRIVATE ffmpc_split GTest::gtest_main)
+target_link_libraries(test_split_loop PRIVATE ffmpc_split ffmpc_test_polishing GTest::gtest_main)
 add_dependencies(test_split_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical
                  ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
 ffmpc_set_warnings(test_split_loop)

@@ -19,14 +19,14 @@
 #include <thread>
 #include <vector>
 
-#include "child_process.hpp"
 #include "ffmpc/transport/channel.hpp"
 #include "ffmpc/transport/qos.hpp"
+#include "ffmpc_test/child_process.hpp"
 
 namespace {
 
-using ffmpc::transport::testing::ChildProcess;
-using ffmpc::transport::testing::read_file;
+using ffmpc::test::ChildProcess;
+using ffmpc::test::read_file;
 using namespace std::chrono_literals;
 
 const std::string kExe = FFMPC_EXE;
@@ -58,6 +58,49 @@ int run_to_end(const std::vector<std::string>& argv, const std::string& output) 
   return rc ? *rc : -1001;
 }
 
+// `ffmpc controller|plant CONFIG [--mode MODE] [--out OUT] SETS...` (`--out` for the plant).
+std::vector<std::string> side_args(const std::string& side, const std::string& config,
+                                   const std::string& mode, const std::vector<std::string>& sets,
+                                   const std::string& out) {
+  std::vector<std::string> argv = {kExe, side, config};
+  if (!mode.empty()) argv.insert(argv.end(), {"--mode", mode});
+  if (side == "plant") argv.insert(argv.end(), {"--out", out});
+  argv.insert(argv.end(), sets.begin(), sets.end());
+  return argv;
+}
+
+// Starts one side; its output goes to OUT/<side>.txt.
+std::optional<ChildProcess> start(const std::string& side, const std::string& config,
+                                  const std::string& mode, const std::vector<std::string>& sets,
+                                  const std::string& out) {
+  return ChildProcess::spawn(side_args(side, config, mode, sets, out), out + "/" + side + ".txt");
+}
+
+// Runs the plant to its end (240 s at most): its exit code.
+int run_plant(const std::string& config, const std::string& mode,
+              const std::vector<std::string>& sets, const std::string& out) {
+  return run_to_end(side_args("plant", config, mode, sets, out), out + "/plant.txt");
+}
+
+template <class Done>
+bool wait_until(Done done, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(2ms);
+  }
+  return false;
+}
+
+// Waits (60 s at most) until the plant leaves its first safe mode: it is being commanded.
+bool commanded(const std::string& out) {
+  return wait_until(
+      [&] {
+        return read_file(out + "/transport.log").find("leaving safe mode") != std::string::npos;
+      },
+      60s);
+}
+
 // Columns of log.csv (the header, then the rows), as text.
 std::vector<std::string> lines(const std::string& path) {
   std::istringstream in(read_file(path));
@@ -85,6 +128,22 @@ std::vector<double> column(const std::string& path, const std::string& name) {
   return out;
 }
 
+// A 2.5 s realtime run (5000 plant cycles): contact is made in the first second (the approach
+// phase); from 1.5 s on the end effector presses on the table in every cycle.
+void expect_contact_kept(const std::string& out) {
+  const auto t = column(out + "/log.csv", "t");
+  const auto f = column(out + "/log.csv", "lambda_true_z");
+  ASSERT_EQ(t.size(), 5000u);
+  int pressing = 0, counted = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < 1.5) continue;
+    ++counted;
+    pressing += f[i] > 1.0 ? 1 : 0;
+  }
+  EXPECT_GT(counted, 0);
+  EXPECT_EQ(pressing, counted) << read_file(out + "/plant.txt");
+}
+
 class Lockstep : public ::testing::TestWithParam<std::pair<std::string, int>> {};
 
 TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
@@ -100,14 +159,10 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
   // A generous watchdog: a slow solve (a sanitizer build, a loaded machine) must not put the
   // plant into safe mode, which would end the equality this test is about.
   const std::string timeout = "transport.timeout_ms=5000";
-  auto controller = ChildProcess::spawn({kExe, "controller", config, "--mode", "lockstep", "--set",
-                                         duration, "--set", dom, "--set", timeout},
-                                        split + "/controller.txt");
+  const std::vector<std::string> sets = {"--set", duration, "--set", dom, "--set", timeout};
+  auto controller = start("controller", config, "lockstep", sets, split);
   ASSERT_TRUE(controller);
-  ASSERT_EQ(run_to_end({kExe, "plant", config, "--mode", "lockstep", "--set", duration, "--set",
-                        dom, "--set", timeout, "--out", split},
-                       split + "/plant.txt"),
-            0)
+  ASSERT_EQ(run_plant(config, "lockstep", sets, split), 0)
       << read_file(split + "/plant.txt") << read_file(split + "/controller.txt");
   EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(split + "/controller.txt");
 
@@ -143,28 +198,11 @@ TEST(Realtime, KeepsContact) {
   const std::string out = out_dir("realtime");
   const std::vector<std::string> sets = {"--set", "plant.duration=2.5", "--set",
                                          "transport.domain=44"};
-  std::vector<std::string> c = {kExe, "controller", config, "--mode", "realtime"};
-  c.insert(c.end(), sets.begin(), sets.end());
-  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  auto controller = start("controller", config, "realtime", sets, out);
   ASSERT_TRUE(controller);
-  std::vector<std::string> p = {kExe, "plant", config, "--mode", "realtime", "--out", out};
-  p.insert(p.end(), sets.begin(), sets.end());
-  const int rc = run_to_end(p, out + "/plant.txt");
-  ASSERT_EQ(rc, 0) << read_file(out + "/plant.txt");
+  ASSERT_EQ(run_plant(config, "realtime", sets, out), 0) << read_file(out + "/plant.txt");
   controller->wait(30s);
-  // Contact is made in the first second (the approach phase); from 1.5 s on the end effector
-  // presses on the table in every cycle.
-  const auto t = column(out + "/log.csv", "t");
-  const auto f = column(out + "/log.csv", "lambda_true_z");
-  ASSERT_EQ(t.size(), 5000u);
-  int pressing = 0, counted = 0;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] < 1.5) continue;
-    ++counted;
-    pressing += f[i] > 1.0 ? 1 : 0;
-  }
-  EXPECT_GT(counted, 0);
-  EXPECT_EQ(pressing, counted) << read_file(out + "/plant.txt");
+  expect_contact_kept(out);
   EXPECT_EQ(json_number(read_file(out + "/summary.json"), "controller_lost"), 0.0);
 }
 
@@ -177,20 +215,12 @@ TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
   const std::vector<std::string> sets = {"--set", "plant.duration=3.0",
                                          "--set", "transport.domain=45",
                                          "--set", "transport.timeout_ms=50"};
-  std::vector<std::string> c = {kExe, "controller", config, "--mode", "realtime"};
-  c.insert(c.end(), sets.begin(), sets.end());
-  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  auto controller = start("controller", config, "realtime", sets, out);
   ASSERT_TRUE(controller);
-  std::vector<std::string> p = {kExe, "plant", config, "--mode", "realtime", "--out", out};
-  p.insert(p.end(), sets.begin(), sets.end());
-  auto plant = ChildProcess::spawn(p, out + "/plant.txt");
+  auto plant = start("plant", config, "realtime", sets, out);
   ASSERT_TRUE(plant);
   // Kill the controller once the plant has been commanded for a while.
-  const auto until = std::chrono::steady_clock::now() + 60s;
-  while (read_file(out + "/transport.log").find("leaving safe mode") == std::string::npos &&
-         std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(20ms);
-  }
+  ASSERT_TRUE(commanded(out)) << read_file(out + "/plant.txt");
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(controller->stop(SIGKILL), std::optional<int>(-SIGKILL));
   plant->wait(60s);
@@ -227,27 +257,12 @@ TEST(Realtime, RiccatiCommandKeepsContactWithTheGainAppliedByThePlant) {
   const std::vector<std::string> sets = {"--set", "plant.duration=2.5",
                                          "--set", "transport.domain=46",
                                          "--set", "controller.command=\"riccati\""};
-  std::vector<std::string> c = {kExe, "controller", config, "--mode", "realtime"};
-  c.insert(c.end(), sets.begin(), sets.end());
-  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  auto controller = start("controller", config, "realtime", sets, out);
   ASSERT_TRUE(controller);
-  std::vector<std::string> p = {kExe, "plant", config, "--mode", "realtime", "--out", out};
-  p.insert(p.end(), sets.begin(), sets.end());
-  const int rc = run_to_end(p, out + "/plant.txt");
-  ASSERT_EQ(rc, 0) << read_file(out + "/plant.txt");
+  ASSERT_EQ(run_plant(config, "realtime", sets, out), 0) << read_file(out + "/plant.txt");
   EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(out + "/controller.txt");
   EXPECT_NE(read_file(out + "/controller.txt").find("command riccati"), std::string::npos);
-  const auto t = column(out + "/log.csv", "t");
-  const auto f = column(out + "/log.csv", "lambda_true_z");
-  ASSERT_EQ(t.size(), 5000u);
-  int pressing = 0, counted = 0;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] < 1.5) continue;
-    ++counted;
-    pressing += f[i] > 1.0 ? 1 : 0;
-  }
-  EXPECT_GT(counted, 0);
-  EXPECT_EQ(pressing, counted) << read_file(out + "/plant.txt");
+  expect_contact_kept(out);
   // Between two commands the plant applied tau* + K0 (x - x0*) to each new measurement: the
   // desired torque changes within a control period (a held command would repeat it 4 times).
   const auto tau = column(out + "/log.csv", "tau_des_1");
@@ -324,16 +339,6 @@ FakeSide fake_plant(const TransportSettings& s) {
   return f;
 }
 
-template <class Done>
-bool wait_until(Done done, std::chrono::milliseconds limit) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(2ms);
-  }
-  return false;
-}
-
 // Waits (30 s at most) until the controller says, in its heartbeat, that it matches our writer
 // and reader both ways: only then is a first sample sure to reach it (volatile durability).
 bool controller_matched(FakeSide& f, const TransportSettings& s) {
@@ -388,10 +393,8 @@ TEST(AppRejections, ControllerRefusesNonFiniteStatesAndPublishesNoNonFiniteComma
   const std::string out = out_dir("reject_nonfinite");
   FakeSide plant = fake_plant(s);
   // 10 plant cycles: the controller ends after state seq 9.
-  std::vector<std::string> argv = {kExe, "controller", "configs/polishing_classical.toml", "--mode",
-                                   "lockstep"};
-  for (const std::string& a : split_sets(47, "0.005")) argv.push_back(a);
-  auto controller = ChildProcess::spawn(argv, out + "/controller.txt");
+  auto controller = start("controller", "configs/polishing_classical.toml", "lockstep",
+                          split_sets(47, "0.005"), out);
   ASSERT_TRUE(controller);
   ASSERT_TRUE(controller_matched(plant, s)) << read_file(out + "/controller.txt");
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -429,11 +432,9 @@ TEST(AppRejections, RealtimeControllerRefusesStaleStates) {
   const TransportSettings s = settings_for(48, ffmpc::transport::Mode::realtime);
   const std::string out = out_dir("reject_stale");
   FakeSide plant = fake_plant(s);
-  std::vector<std::string> argv = {
-      kExe,       "controller", "configs/polishing_classical.toml", "--mode",
-      "realtime", "--set",      "transport.max_state_age_ms=100"};
-  for (const std::string& a : split_sets(48, "0.01")) argv.push_back(a);
-  auto controller = ChildProcess::spawn(argv, out + "/controller.txt");
+  std::vector<std::string> sets = split_sets(48, "0.01");
+  sets.insert(sets.end(), {"--set", "transport.max_state_age_ms=100"});
+  auto controller = start("controller", "configs/polishing_classical.toml", "realtime", sets, out);
   ASSERT_TRUE(controller);
   ASSERT_TRUE(controller_matched(plant, s)) << read_file(out + "/controller.txt");
   const auto wall_ns = [] {
@@ -484,9 +485,8 @@ TEST(AppRejections, ControllerReportsAPlantOfAnotherProtocolVersionAndExits) {
   beat.role = NodeRole::plant;
   beat.status = NodeStatus::starting;
   ASSERT_TRUE(hb->write(beat));  // transient-local: a late joiner gets it too
-  std::vector<std::string> argv = {kExe, "controller", "configs/polishing_classical.toml"};
-  for (const std::string& a : split_sets(49, "1.0")) argv.push_back(a);
-  auto controller = ChildProcess::spawn(argv, out + "/controller.txt");
+  auto controller =
+      start("controller", "configs/polishing_classical.toml", "", split_sets(49, "1.0"), out);
   ASSERT_TRUE(controller);
   RobotState st = rest_state(0);
   st.version = ffmpc::transport::kProtocolVersion + 1;
@@ -527,9 +527,7 @@ TEST(AppRejections, PlantReportsAControllerOfAnotherProtocolVersionAndExits) {
   beat.status = NodeStatus::running;
   beat.peer_matched = true;
   ASSERT_TRUE(hb->write(beat));
-  std::vector<std::string> argv = {kExe, "plant", "configs/polishing_classical.toml", "--out", out};
-  for (const std::string& a : split_sets(50, "1.0")) argv.push_back(a);
-  auto plant = ChildProcess::spawn(argv, out + "/plant.txt");
+  auto plant = start("plant", "configs/polishing_classical.toml", "", split_sets(50, "1.0"), out);
   ASSERT_TRUE(plant);
   EXPECT_EQ(plant->wait(30s), std::optional<int>(1)) << read_file(out + "/plant.txt");
   const std::string text = read_file(out + "/plant.txt");
@@ -550,20 +548,11 @@ TEST(AppPeers, KilledPlantEndsTheControllerWithExitOne) {
   const std::string out = out_dir("killed_plant");
   std::vector<std::string> sets = split_sets(51, "30.0");
   sets.insert(sets.end(), {"--set", "transport.liveliness_ms=300"});
-  std::vector<std::string> c = {kExe, "controller", config, "--mode", "lockstep"};
-  c.insert(c.end(), sets.begin(), sets.end());
-  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  auto controller = start("controller", config, "lockstep", sets, out);
   ASSERT_TRUE(controller);
-  std::vector<std::string> p = {kExe, "plant", config, "--mode", "lockstep", "--out", out};
-  p.insert(p.end(), sets.begin(), sets.end());
-  auto plant = ChildProcess::spawn(p, out + "/plant.txt");
+  auto plant = start("plant", config, "lockstep", sets, out);
   ASSERT_TRUE(plant);
-  ASSERT_TRUE(wait_until(
-      [&] {
-        return read_file(out + "/transport.log").find("leaving safe mode") != std::string::npos;
-      },
-      60s))
-      << read_file(out + "/plant.txt");
+  ASSERT_TRUE(commanded(out)) << read_file(out + "/plant.txt");
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(plant->stop(SIGKILL), std::optional<int>(-SIGKILL));
   const auto killed = std::chrono::steady_clock::now();
@@ -605,20 +594,11 @@ TEST(AppPeers, SigintEndsThePlantWithAFlushedLogAndASummary) {
   const std::string config = "configs/polishing_classical.toml";
   const std::string out = out_dir("sigint_plant");
   const std::vector<std::string> sets = split_sets(52, "30.0");
-  std::vector<std::string> c = {kExe, "controller", config, "--mode", "lockstep"};
-  c.insert(c.end(), sets.begin(), sets.end());
-  auto controller = ChildProcess::spawn(c, out + "/controller.txt");
+  auto controller = start("controller", config, "lockstep", sets, out);
   ASSERT_TRUE(controller);
-  std::vector<std::string> p = {kExe, "plant", config, "--mode", "lockstep", "--out", out};
-  p.insert(p.end(), sets.begin(), sets.end());
-  auto plant = ChildProcess::spawn(p, out + "/plant.txt");
+  auto plant = start("plant", config, "lockstep", sets, out);
   ASSERT_TRUE(plant);
-  ASSERT_TRUE(wait_until(
-      [&] {
-        return read_file(out + "/transport.log").find("leaving safe mode") != std::string::npos;
-      },
-      60s))
-      << read_file(out + "/plant.txt");
+  ASSERT_TRUE(commanded(out)) << read_file(out + "/plant.txt");
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(plant->stop(SIGINT, 30s), std::optional<int>(1)) << read_file(out + "/plant.txt");
   EXPECT_NE(read_file(out + "/plant.txt").find("interrupted at t = "), std::string::npos);

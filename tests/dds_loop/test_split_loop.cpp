@@ -7,28 +7,14 @@
 #include <cmath>
 
 #include "ffmpc/experiment/closed_loop.hpp"
-#include "ffmpc/ocp/standard_costs.hpp"
-#include "ffmpc/plugin/loader.hpp"
+#include "ffmpc_test/polishing_config.hpp"
 #include "split_loop.hpp"
 
 namespace ffmpc::split {
 namespace {
 
-struct Loaded {
-  Config config;
-  plugin::Registry registry;
-};
-
-Loaded load(const std::string& formulation, const std::vector<std::string>& overrides) {
-  auto config = Config::load("configs/polishing_" + formulation + ".toml");
-  EXPECT_TRUE(config) << config.error().to_string();
-  EXPECT_TRUE(config->apply_overrides(overrides));
-  Loaded l{std::move(*config), {}};
-  ocp::register_standard_costs(l.registry);
-  const auto plugins = plugin::load_plugins(plugin::default_search_path(), l.registry);
-  EXPECT_TRUE(plugin::first_error(plugins));
-  return l;
-}
+using test::load_polishing;
+using test::LoadedConfig;
 
 // The in-process channel, plus at each cycle: the command the newest plan puts on the wire,
 // applied by the plant-side law to the cycle's measurement, against the in-process torque.
@@ -70,7 +56,8 @@ class RiccatiOnTheWire : public ::testing::TestWithParam<const char*> {};
 TEST_P(RiccatiOnTheWire, PlantSideLawEqualsTheInProcessCommand) {
   const std::string formulation = GetParam();
   // 1.3 s: out of contact, then contact on at 1.0 s (force_feedback's force state in x).
-  Loaded l = load(formulation, {"plant.duration=1.3", "controller.command=\"riccati\""});
+  LoadedConfig l =
+      load_polishing(formulation, {"plant.duration=1.3", "controller.command=\"riccati\""});
   auto e = experiment::Experiment::from_config(l.config.root(), l.registry);
   ASSERT_TRUE(e) << e.error().to_string();
   const auto dir = std::filesystem::temp_directory_path() / ("ffmpc_riccati_wire_" + formulation);
@@ -97,7 +84,7 @@ INSTANTIATE_TEST_SUITE_P(Formulations, RiccatiOnTheWire,
                          ::testing::Values("classical", "force_feedback"));
 
 TEST(WireCommand, HoldSendsNoGain) {
-  Loaded l = load("torque_feedback", {});
+  LoadedConfig l = load_polishing("torque_feedback", {});
   auto e = experiment::Experiment::from_config(l.config.root(), l.registry);
   ASSERT_TRUE(e) << e.error().to_string();
   transport::JointCommand c;

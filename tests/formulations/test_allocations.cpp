@@ -7,9 +7,9 @@
 #include <string>
 #include <tuple>
 
-#include "contact_ocp.hpp"
 #include "ffmpc/solver/sqp.hpp"
 #include "ffmpc_test/allocation_counter.hpp"
+#include "ffmpc_test/contact_ocp.hpp"
 #include "fixture.hpp"
 
 namespace ffmpc::test {
@@ -77,8 +77,6 @@ TEST_P(FormulationAllocations, WarmStartedSolvesAllocateNothing) {
   solver::SqpSolver sqp(*ocp.problem, options);
   sqp.set_initial_guess(ocp.xs, ocp.us);
   sqp.solve();
-  const int nq = (*f)->state()->nq(), nv = (*f)->state()->nv();
-  const int nl = (*f)->state()->layout().nlambda;
   std::mt19937 rng(19);
   std::normal_distribution<double> noise(0.0, 1.0);
   VectorXd x0((*f)->nx());
@@ -86,10 +84,7 @@ TEST_P(FormulationAllocations, WarmStartedSolvesAllocateNothing) {
   reset_allocation_count();
   for (int cycle = 0; cycle < 20; ++cycle) {
     // The benchmark's MPC cycle: x0 = previous x₁ + noise, shift, re-solve warm-started.
-    x0 = sqp.xs()[1];
-    for (int j = 0; j < nq; ++j) x0[j] += 1e-3 * noise(rng);
-    for (int j = 0; j < nv; ++j) x0[nq + j] += 1e-2 * noise(rng);
-    for (int j = 0; j < nl; ++j) x0[nq + nv + j] += 0.5 * noise(rng);
+    noisy_next_state(**f, sqp.xs()[1], rng, noise, x0);
     ocp.problem->set_x0(x0);
     sqp.shift();
     iterations += sqp.solve().iterations;

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "contact_ocp.hpp"
 #include "ffmpc/solver/sqp.hpp"
+#include "ffmpc_test/contact_ocp.hpp"
 #include "fixture.hpp"
 
 namespace ffmpc::test {

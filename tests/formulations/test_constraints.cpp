@@ -6,10 +6,10 @@
 #include <cmath>
 #include <string>
 
-#include "contact_ocp.hpp"
 #include "ffmpc/mpc/constraints.hpp"
 #include "ffmpc/mpc/controller.hpp"
 #include "ffmpc/solver/csqp.hpp"
+#include "ffmpc_test/contact_ocp.hpp"
 #include "ffmpc_test/dense_qp.hpp"
 #include "fixture.hpp"
 

@@ -13,6 +13,7 @@
 #include "ffmpc/solver/csqp.hpp"
 #include "ffmpc_test/dense_qp.hpp"
 #include "ffmpc_test/linear_dynamics.hpp"
+#include "ffmpc_test/pendulum_swing_up.hpp"
 
 namespace ffmpc {
 namespace {
@@ -194,37 +195,8 @@ TEST(Csqp, EveryReturnedIterateRespectsTheBounds) {
 
 // A pendulum swing-up whose unconstrained torque exceeds the limit: the constrained solve stops
 // at the KKT tolerance (the multipliers enter the test) with the limit active.
-ocp::Problem pendulum_problem(double limit) {
-  auto dynamics = std::make_shared<test::PendulumDynamics>(0.02);
-  ocp::Action running(dynamics, false);
-  VectorXd upright(1);
-  upright << std::numbers::pi;
-  auto tau = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::tau, 1);
-  tau->set_weight(1e-2);
-  EXPECT_TRUE(running.add_cost("tau", std::move(tau)).has_value());
-  auto q = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::q, 1);
-  q->set_weight(1e-1);
-  q->set_reference(upright);
-  EXPECT_TRUE(running.add_cost("q", std::move(q)).has_value());
-  ocp::NodeConstraints limits;
-  limits.bounds.push_back(
-      bound(ocp::Signal::tau, VectorXd::Constant(1, -limit), VectorXd::Constant(1, limit)));
-  EXPECT_TRUE(running.set_constraints(limits).has_value());
-  auto terminal = std::make_unique<ocp::Action>(dynamics, true);
-  auto qT = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::q, 1);
-  qT->set_weight(1e3);
-  qT->set_reference(upright);
-  EXPECT_TRUE(terminal->add_cost("q", std::move(qT)).has_value());
-  auto vT = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::v, 1);
-  vT->set_weight(1e2);
-  EXPECT_TRUE(terminal->add_cost("v", std::move(vT)).has_value());
-  auto problem = ocp::Problem::make(VectorXd::Zero(2), running, 100, std::move(terminal));
-  EXPECT_TRUE(problem.has_value());
-  return std::move(*problem);
-}
-
 TEST(Csqp, PendulumWithAnActiveTorqueLimitConvergesToTheKktTolerance) {
-  ocp::Problem free = pendulum_problem(kInf);
+  ocp::Problem free = test::make_pendulum_swing_up(VectorXd::Zero(2), kInf);
   solver::SqpOptions o;
   o.kkt_tolerance = 1e-6;
   o.max_iterations = 200;
@@ -234,7 +206,7 @@ TEST(Csqp, PendulumWithAnActiveTorqueLimitConvergesToTheKktTolerance) {
   for (const VectorXd& u : sqp.us()) peak = std::max(peak, std::abs(u[0]));
   const double limit = 0.7 * peak;
 
-  ocp::Problem problem = pendulum_problem(limit);
+  ocp::Problem problem = test::make_pendulum_swing_up(VectorXd::Zero(2), limit);
   solver::CsqpOptions qp;
   qp.qp_tolerance_abs = 1e-8;
   qp.qp_tolerance_rel = 1e-8;

@@ -10,6 +10,7 @@
 #include "ffmpc/ocp/problem.hpp"
 #include "ffmpc/solver/sqp.hpp"
 #include "ffmpc_test/linear_dynamics.hpp"
+#include "ffmpc_test/pendulum_swing_up.hpp"
 
 namespace ffmpc {
 namespace {
@@ -203,38 +204,8 @@ TEST(Sqp, LqSolutionWithRegularisationOnStillConvergesToTheDenseSolution) {
   EXPECT_LT((sqp.us()[0] - dense.us[0]).lpNorm<Eigen::Infinity>(), 1e-7);
 }
 
-struct Pendulum {
-  std::shared_ptr<test::PendulumDynamics> dynamics = std::make_shared<test::PendulumDynamics>(0.02);
-  static constexpr int N = 100;
-
-  ocp::Problem make(const VectorXd& x0) const {
-    ocp::Action running(dynamics, false);
-    VectorXd upright(1);
-    upright << std::numbers::pi;
-    auto tau = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::tau, 1);
-    tau->set_weight(1e-2);
-    EXPECT_TRUE(running.add_cost("tau", std::move(tau)).has_value());
-    auto q = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::q, 1);
-    q->set_weight(1e-1);
-    q->set_reference(upright);
-    EXPECT_TRUE(running.add_cost("q", std::move(q)).has_value());
-    auto terminal = std::make_unique<ocp::Action>(dynamics, true);
-    auto qT = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::q, 1);
-    qT->set_weight(1e3);
-    qT->set_reference(upright);
-    EXPECT_TRUE(terminal->add_cost("q", std::move(qT)).has_value());
-    auto vT = std::make_unique<ocp::SignalRegularisation>(ocp::Signal::v, 1);
-    vT->set_weight(1e2);
-    EXPECT_TRUE(terminal->add_cost("v", std::move(vT)).has_value());
-    auto problem = ocp::Problem::make(x0, running, N, std::move(terminal));
-    EXPECT_TRUE(problem.has_value());
-    return std::move(*problem);
-  }
-};
-
 TEST(Sqp, PendulumSwingUpConvergesToKkt1e6) {
-  const Pendulum pendulum;
-  ocp::Problem problem = pendulum.make(VectorXd::Zero(2));
+  ocp::Problem problem = test::make_pendulum_swing_up(VectorXd::Zero(2));
   solver::SqpOptions options;
   options.kkt_tolerance = 1e-6;
   solver::SqpSolver sqp(problem, options);
@@ -248,8 +219,7 @@ TEST(Sqp, PendulumSwingUpConvergesToKkt1e6) {
 }
 
 TEST(Sqp, WarmStartedResolveAfterASmallChangeOfX0NeedsFewerIterations) {
-  const Pendulum pendulum;
-  ocp::Problem problem = pendulum.make(VectorXd::Zero(2));
+  ocp::Problem problem = test::make_pendulum_swing_up(VectorXd::Zero(2));
   solver::SqpOptions options;
   options.kkt_tolerance = 1e-6;
   solver::SqpSolver warm(problem, options);
@@ -261,7 +231,7 @@ TEST(Sqp, WarmStartedResolveAfterASmallChangeOfX0NeedsFewerIterations) {
   const solver::SolveReport warm_report = warm.solve();
   ASSERT_TRUE(warm_report.converged);
 
-  ocp::Problem cold_problem = pendulum.make(x0);
+  ocp::Problem cold_problem = test::make_pendulum_swing_up(x0);
   solver::SqpSolver cold(cold_problem, options);
   const solver::SolveReport cold_report = cold.solve();
   ASSERT_TRUE(cold_report.converged);
@@ -272,26 +242,24 @@ TEST(Sqp, WarmStartedResolveAfterASmallChangeOfX0NeedsFewerIterations) {
 }
 
 TEST(Sqp, ShiftMovesTheSolutionOneNodeEarlier) {
-  const Pendulum pendulum;
-  ocp::Problem problem = pendulum.make(VectorXd::Zero(2));
+  ocp::Problem problem = test::make_pendulum_swing_up(VectorXd::Zero(2));
   solver::SqpSolver sqp(problem);
   sqp.solve();
   const std::vector<VectorXd> xs = sqp.xs();
   const std::vector<VectorXd> us = sqp.us();
   sqp.shift();
-  for (int k = 0; k < Pendulum::N; ++k) {
+  for (int k = 0; k < test::pendulum_swing_up_horizon; ++k) {
     EXPECT_EQ(sqp.xs()[static_cast<std::size_t>(k)], xs[static_cast<std::size_t>(k) + 1]);
   }
   EXPECT_EQ(sqp.xs().back(), xs.back());
-  for (int k = 0; k + 1 < Pendulum::N; ++k) {
+  for (int k = 0; k + 1 < test::pendulum_swing_up_horizon; ++k) {
     EXPECT_EQ(sqp.us()[static_cast<std::size_t>(k)], us[static_cast<std::size_t>(k) + 1]);
   }
   EXPECT_EQ(sqp.us().back(), us.back());
 }
 
 TEST(Sqp, ReportSplitsTheTimeAndStopsAtTheIterationLimit) {
-  const Pendulum pendulum;
-  ocp::Problem problem = pendulum.make(VectorXd::Zero(2));
+  ocp::Problem problem = test::make_pendulum_swing_up(VectorXd::Zero(2));
   solver::SqpOptions options;
   options.max_iterations = 2;
   options.kkt_tolerance = 1e-12;

@@ -13,7 +13,7 @@ ffmpc_set_warnings(transport_peer)
 
 function(ffmpc_add_transport_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE ffmpc::transport GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ffmpc::transport ffmpc_test_process GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     FFMPC_TRANSPORT_PEER="$<TARGET_FILE:transport_peer>"
     FFMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

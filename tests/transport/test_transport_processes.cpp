@@ -15,17 +15,17 @@
 #include <thread>
 #include <vector>
 
-#include "child_process.hpp"
 #include "ffmpc/transport/channel.hpp"
 #include "ffmpc/transport/controller_node.hpp"
 #include "ffmpc/transport/plant_node.hpp"
+#include "ffmpc_test/child_process.hpp"
 #include "peer_protocol.hpp"
 
 namespace ffmpc::transport {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::ChildProcess;
+using test::ChildProcess;
 
 // Each test has its own domain and topic names, so parallel ctest runs never meet.
 TransportSettings isolated(std::uint32_t domain, Mode mode) {
@@ -91,12 +91,12 @@ TEST(TransportProcesses, LockstepRoundTripAnswersEveryState) {
   CapturedLog log;
   auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
   ASSERT_TRUE(plant) << plant.error().to_string();
-  const std::string out = testing::temp_log_path("lockstep_controller");
+  const std::string out = test::temp_log_path("lockstep_controller");
   auto controller = ChildProcess::spawn(peer_args("controller", s), out);
   ASSERT_TRUE(controller);
 
   auto matched = (*plant)->wait_for_controller(20s);
-  ASSERT_TRUE(matched && *matched) << testing::read_file(out);
+  ASSERT_TRUE(matched && *matched) << test::read_file(out);
   const RobotDims d = test_dims();
   Eigen::VectorXd tau(d.nu);
   constexpr long kStates = 300;
@@ -109,7 +109,7 @@ TEST(TransportProcesses, LockstepRoundTripAnswersEveryState) {
     auto got = (*plant)->wait_for_command(*seq, 2s);
     ASSERT_TRUE(got) << got.error().to_string();
     ASSERT_TRUE(*got) << "no command for state " << k << "; controller log:\n"
-                      << testing::read_file(out);
+                      << test::read_file(out);
     const JointCommand& c = *(*plant)->command();
     ASSERT_EQ(c.state_seq, *seq);
     ASSERT_EQ(c.seq, static_cast<std::uint64_t>(k));
@@ -122,9 +122,9 @@ TEST(TransportProcesses, LockstepRoundTripAnswersEveryState) {
   EXPECT_EQ((*plant)->counters().commands_accepted, static_cast<std::uint64_t>(kStates));
   EXPECT_EQ((*plant)->counters().commands_rejected, 0u);
   EXPECT_EQ(controller->stop(SIGTERM), 0);
-  EXPECT_NE(testing::read_file(out).find("controller: accepted 300 rejected 0 published 300"),
+  EXPECT_NE(test::read_file(out).find("controller: accepted 300 rejected 0 published 300"),
             std::string::npos)
-      << testing::read_file(out);
+      << test::read_file(out);
 }
 
 // The 2 kHz plant / 500 Hz controller pattern: only every 4th state waits for a command, and
@@ -134,11 +134,11 @@ TEST(TransportProcesses, LockstepDeliversEveryStateBetweenPlans) {
   CapturedLog log;
   auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
   ASSERT_TRUE(plant);
-  const std::string out = testing::temp_log_path("lockstep_every_state");
+  const std::string out = test::temp_log_path("lockstep_every_state");
   auto controller = ChildProcess::spawn(peer_args("controller", s), out);
   ASSERT_TRUE(controller);
   auto matched = (*plant)->wait_for_controller(20s);
-  ASSERT_TRUE(matched && *matched) << testing::read_file(out);
+  ASSERT_TRUE(matched && *matched) << test::read_file(out);
   // States 0..400: the last one waits too, so that every state has been taken when the
   // controller is stopped.
   for (long k = 0; k <= 400; ++k) {
@@ -153,9 +153,9 @@ TEST(TransportProcesses, LockstepDeliversEveryStateBetweenPlans) {
   }
   EXPECT_EQ((*plant)->counters().commands_accepted, 101u);
   EXPECT_EQ(controller->stop(SIGTERM), 0);
-  EXPECT_NE(testing::read_file(out).find("controller: accepted 401 rejected 0 published 101"),
+  EXPECT_NE(test::read_file(out).find("controller: accepted 401 rejected 0 published 101"),
             std::string::npos)
-      << testing::read_file(out);
+      << test::read_file(out);
 }
 
 TEST(TransportProcesses, RealtimeCommandsAnswerRecentStates) {
@@ -163,7 +163,7 @@ TEST(TransportProcesses, RealtimeCommandsAnswerRecentStates) {
   CapturedLog log;
   auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
   ASSERT_TRUE(plant);
-  const std::string out = testing::temp_log_path("realtime_controller");
+  const std::string out = test::temp_log_path("realtime_controller");
   auto controller = ChildProcess::spawn(peer_args("controller", s), out);
   ASSERT_TRUE(controller);
 
@@ -202,7 +202,7 @@ TEST(TransportProcesses, MalformedStatesAreRejectedWithALogLineAndNoCommand) {
   auto writer = Writer<RobotState>::create(*p, state_topic_name(s), state_qos(s));
   auto reader = Reader<JointCommand>::create(*p, command_topic_name(s), command_qos(s));
   ASSERT_TRUE(writer && reader);
-  const std::string out = testing::temp_log_path("rejecting_controller");
+  const std::string out = test::temp_log_path("rejecting_controller");
   auto controller = ChildProcess::spawn(peer_args("controller", s), out);
   ASSERT_TRUE(controller);
   ASSERT_TRUE(eventually(
@@ -247,7 +247,7 @@ TEST(TransportProcesses, MalformedStatesAreRejectedWithALogLineAndNoCommand) {
   EXPECT_EQ(all[1].state_seq, 5u);
   EXPECT_EQ(all[2].state_seq, 6u);
   EXPECT_EQ(controller->stop(SIGTERM), 0);
-  const std::string text = testing::read_file(out);
+  const std::string text = test::read_file(out);
   EXPECT_NE(text.find("state seq 1 rejected: protocol version 2, expected 1"), std::string::npos)
       << text;
   EXPECT_NE(text.find("state seq 2 rejected: q has 6 entries, the model has nq = 7"),
@@ -291,7 +291,7 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
   ASSERT_TRUE(plant);
   PlantLoop loop(**plant);
   std::uint64_t entries_before_kill = 0;
-  const std::string out = testing::temp_log_path("killed_controller");
+  const std::string out = test::temp_log_path("killed_controller");
   {
     auto controller = ChildProcess::spawn(peer_args("controller", s), out);
     ASSERT_TRUE(controller);
@@ -351,7 +351,7 @@ TEST(TransportProcesses, ControllerNoticesAKilledPlant) {
   CapturedLog log;
   auto controller = ControllerNode::create(s, test_dims(), log.sink());
   ASSERT_TRUE(controller);
-  const std::string out = testing::temp_log_path("killed_plant");
+  const std::string out = test::temp_log_path("killed_plant");
   auto plant =
       ChildProcess::spawn(peer_args("plant", s, {"--count", "60000", "--rate-hz", "1000"}), out);
   ASSERT_TRUE(plant);

@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "child_process.hpp"
+#include "ffmpc_test/child_process.hpp"
 
 namespace ffmpc::transport {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::ChildProcess;
+using test::ChildProcess;
 
 // Runs a command to completion (bounded); its exit code, or -1 when it could not run in time.
 int run(const std::vector<std::string>& argv, const std::string& log) {
@@ -107,13 +107,13 @@ class NamespacePair {
 TEST(TransportTwoHosts, PlantAndControllerInTwoNetworkNamespaces) {
   const std::string ip = ip_binary();
   if (ip.empty()) GTEST_SKIP() << "skipped: no `ip` command (iproute2) on this machine";
-  const std::string setup_log = testing::temp_log_path("two_hosts_setup");
+  const std::string setup_log = test::temp_log_path("two_hosts_setup");
   NamespacePair pair(ip, setup_log);
   if (!pair.probe()) {
     GTEST_SKIP() << "skipped: cannot create network namespaces (needs root, CAP_SYS_ADMIN): "
-                 << testing::read_file(setup_log);
+                 << test::read_file(setup_log);
   }
-  ASSERT_TRUE(pair.build()) << "veth set-up failed:\n" << testing::read_file(setup_log);
+  ASSERT_TRUE(pair.build()) << "veth set-up failed:\n" << test::read_file(setup_log);
 
   const std::vector<std::string> common{"--domain",         "31",     "--prefix",
                                         "ffmpc_two_hosts_", "--mode", "lockstep"};
@@ -123,8 +123,8 @@ TEST(TransportTwoHosts, PlantAndControllerInTwoNetworkNamespaces) {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  const std::string controller_log = testing::temp_log_path("two_hosts_controller");
-  const std::string plant_log = testing::temp_log_path("two_hosts_plant");
+  const std::string controller_log = test::temp_log_path("two_hosts_controller");
+  const std::string plant_log = test::temp_log_path("two_hosts_plant");
   auto controller = ChildProcess::spawn(
       pair.in_namespace(1, peer("controller", {"--max-seconds", "60"})), controller_log);
   ASSERT_TRUE(controller);
@@ -133,8 +133,8 @@ TEST(TransportTwoHosts, PlantAndControllerInTwoNetworkNamespaces) {
   ASSERT_TRUE(plant);
   const auto plant_rc = plant->wait(60s);
   const auto controller_rc = controller->stop(SIGTERM);
-  const std::string plant_text = testing::read_file(plant_log);
-  const std::string controller_text = testing::read_file(controller_log);
+  const std::string plant_text = test::read_file(plant_log);
+  const std::string controller_text = test::read_file(controller_log);
   std::cerr << "--- plant (10.77.0.1):\n"
             << plant_text << "--- controller (10.77.0.2):\n"
             << controller_text;

@@ -1,25 +1,15 @@
 #include "ffmpc_test/iiwa_reach.hpp"
 
-#include <cstdlib>
-#include <iostream>
 #include <numbers>
 
 #include "ffmpc/ocp/costs/frame_costs.hpp"
 #include "ffmpc/ocp/costs/signal_regularisation.hpp"
 #include "ffmpc/ocp/costs/static_torque_regularisation.hpp"
+#include "value_or_abort.hpp"
 
 namespace ffmpc::test {
 
 namespace {
-
-template <class T>
-T value_or_abort(Result<T> r) {
-  if (!r) {
-    std::cerr << r.error().to_string() << "\n";
-    std::abort();
-  }
-  return std::move(*r);
-}
 
 void add(ocp::Action& action, const char* name, std::unique_ptr<ocp::Cost> cost, double weight) {
   cost->set_weight(weight);

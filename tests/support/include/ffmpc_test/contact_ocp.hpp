@@ -3,8 +3,10 @@
 // study's posture (every node in contact, the anchor at the contact point of q0), with the
 // reference's cost terms (polishing settings: posture, velocity, torque around τ_g, end-effector
 // translation in the plane and velocity, contact force; w around τ_g for torque_feedback; the force
-// rate for force_feedback). Used by the tests and bench_formulations.
+// rate for force_feedback). And the MPC loop's noisy measurements on it. Used by the tests and
+// bench_formulations (header only: its users link ffmpc::mpc).
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -91,6 +93,20 @@ inline ContactOcp make_contact_ocp(const mpc::Formulation& f,
   out.xs.assign(static_cast<std::size_t>(horizon + 1), x0);
   out.us.assign(static_cast<std::size_t>(horizon), u0);
   return out;
+}
+
+// The MPC loop's next measurement (bench_formulations' protocol): the previous plan's x₁ plus
+// Gaussian noise, σ 1e-3 on q, 1e-2 on v, 0.5 N on λ (τ of torque_feedback unperturbed).
+// Allocates nothing when x0 has the state's size.
+inline void noisy_next_state(const mpc::Formulation& f, const Eigen::VectorXd& x1,
+                             std::mt19937& rng, std::normal_distribution<double>& noise,
+                             Eigen::VectorXd& x0) {
+  const int nq = f.state()->nq(), nv = f.state()->nv();
+  const int nl = f.state()->layout().nlambda;
+  x0 = x1;
+  for (int j = 0; j < nq; ++j) x0[j] += 1e-3 * noise(rng);
+  for (int j = 0; j < nv; ++j) x0[nq + j] += 1e-2 * noise(rng);
+  for (int j = 0; j < nl; ++j) x0[nq + nv + j] += 0.5 * noise(rng);
 }
 
 }  // namespace ffmpc::test

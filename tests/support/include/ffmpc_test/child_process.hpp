@@ -20,7 +20,7 @@
 
 extern char** environ;
 
-namespace ffmpc::transport::testing {
+namespace ffmpc::test {
 
 class ChildProcess {
  public:
@@ -94,4 +94,4 @@ inline std::string temp_log_path(const std::string& name) {
       .string();
 }
 
-}  // namespace ffmpc::transport::testing
+}  // namespace ffmpc::test
