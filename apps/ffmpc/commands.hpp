@@ -90,12 +90,15 @@ struct Session {
 // default search path and of `[plugins] paths`. Any failure is refused (input errors exit 2).
 [[nodiscard]] Result<Session> open_session(const std::filesystem::path& config,
                                            std::span<const std::string> overrides);
+// The same for a config already parsed, its overrides applied (e.g. a study's snapshot of one).
+[[nodiscard]] Result<Session> open_session(Config config);
 // Runs every registered validator, then reports keys nobody read. Returns every error found.
 [[nodiscard]] std::vector<Error> validate(const Session& session);
 // open_session() + validate(): what a command that runs something calls first. Prints the errors
 // and returns their exit code, or the session.
 [[nodiscard]] std::expected<Session, int> open_checked_session(
     const std::filesystem::path& config, std::span<const std::string> overrides);
+[[nodiscard]] std::expected<Session, int> open_checked_session(Config config);
 
 // Prints `error` to stderr; returns its exit code.
 int report(const Error& error);

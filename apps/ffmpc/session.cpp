@@ -84,7 +84,11 @@ Result<Session> open_session(const std::filesystem::path& config,
   auto loaded = Config::load(config);
   if (!loaded) return std::unexpected(std::move(loaded.error()));
   if (auto s = loaded->apply_overrides(overrides); !s) return std::unexpected(std::move(s.error()));
-  Session session{std::move(*loaded), {}, plugin::default_search_path(), {}};
+  return open_session(std::move(*loaded));
+}
+
+Result<Session> open_session(Config config) {
+  Session session{std::move(config), {}, plugin::default_search_path(), {}};
   for (RegisterBuiltins add : registered_builtins()) add(session.registry);
   if (auto errors = session.registry.take_errors(); !errors.empty()) {
     return std::unexpected(std::move(errors.front()));
@@ -122,9 +126,9 @@ std::vector<Error> validate(const Session& session) {
   return session.config.unknown_keys();
 }
 
-std::expected<Session, int> open_checked_session(const std::filesystem::path& config,
-                                                 std::span<const std::string> overrides) {
-  auto session = open_session(config, overrides);
+namespace {
+
+std::expected<Session, int> checked(Result<Session> session) {
   if (!session) return std::unexpected(report(session.error()));
   const std::vector<Error> errors = validate(*session);
   if (!errors.empty()) {
@@ -133,6 +137,17 @@ std::expected<Session, int> open_checked_session(const std::filesystem::path& co
     return std::unexpected(code);
   }
   return std::move(*session);
+}
+
+}  // namespace
+
+std::expected<Session, int> open_checked_session(const std::filesystem::path& config,
+                                                 std::span<const std::string> overrides) {
+  return checked(open_session(config, overrides));
+}
+
+std::expected<Session, int> open_checked_session(Config config) {
+  return checked(open_session(std::move(config)));
 }
 
 }  // namespace ffmpc::app

@@ -2,7 +2,9 @@
 // randomized polishing study of section VI-C. Every run of [study] (configs x pid x seeds x
 // tilts) is one closed-loop experiment, run on a pool of threads; a failing run is reported and
 // the study goes on. Writes study.json (Tables II-IV and every run's metrics), tables.md (ours
-// beside the paper's) and runs/<run>/summary.json into the result folder.
+// beside the paper's) and runs/<run>/summary.json into the result folder, and before any run
+// study.toml, snapshot.json and configs/ (what the runs are built from: each config is read once,
+// when the study is expanded, so that editing a config while the study runs changes nothing).
 //
 // `--set study.*` changes the study config; any other `--set` applies to every run's config
 // (e.g. `--set plant.duration=3.5`), after the study's own `set` list.
@@ -84,17 +86,17 @@ int run_study_command(const StudyOptions& options) {
   auto runs = experiment::expand_study(*plan);
   if (!runs) return report(runs.error());
 
-  // Each config is opened and checked once, as its first run will be configured, so that a bad
-  // config or override is refused before anything runs; its session's Registry serves its runs.
+  // Each config is opened and checked once, from its snapshot as its first run will be
+  // configured, so that a bad config or override is refused before anything runs; its
+  // session's Registry serves its runs.
   std::vector<std::string> all_overrides = plan->overrides;
   all_overrides.insert(all_overrides.end(), run_overrides.begin(), run_overrides.end());
   std::map<fs::path, Session> sessions;
   for (const experiment::StudyRun& run : *runs) {
     if (sessions.contains(run.config)) continue;
-    std::vector<std::string> first = plan->overrides_of(run.formulation);
-    first.insert(first.end(), run_overrides.begin(), run_overrides.end());
-    for (std::string& o : run.overrides()) first.push_back(std::move(o));
-    auto s = open_checked_session(run.config, first);
+    auto config = run.snapshot->load(plan->overrides_of(run, run_overrides));
+    if (!config) return report(config.error());
+    auto s = open_checked_session(std::move(*config));
     if (!s) return s.error();
     sessions.emplace(run.config, std::move(*s));
   }
@@ -106,9 +108,12 @@ int run_study_command(const StudyOptions& options) {
     return report(Error(ErrorKind::io, fmt::format("cannot create the result folder '{}': {}",
                                                    out.string(), ec.message())));
   }
-  {
-    std::ofstream saved(out / "study.toml", std::ios::binary);
-    saved << session->config.to_toml();
+  // What every run is built from, written before any runs: the study is reproducible.
+  if (auto s = write_text(out / "study.toml", session->config.to_toml()); !s) {
+    return report(s.error());
+  }
+  if (auto s = experiment::write_study_snapshot(out, *runs, *plan, run_overrides); !s) {
+    return report(s.error());
   }
 
   experiment::StudyOptions study;
@@ -176,9 +181,9 @@ int run_study_command(const StudyOptions& options) {
     std::fputs(fmt::format("failed: {}: {}\n", o.run.name(), o.error).c_str(), stderr);
   }
   print(markdown);
-  print(fmt::format("\n{} runs, {} failed, {:.1f} s; files:\n  {}\n  {}\n", outcomes.size(), failed,
-                    info.wall_seconds, (out / "study.json").string(),
-                    (out / "tables.md").string()));
+  print(fmt::format("\n{} runs, {} failed, {:.1f} s; files:\n  {}\n  {}\n  {}\n", outcomes.size(),
+                    failed, info.wall_seconds, (out / "study.json").string(),
+                    (out / "tables.md").string(), (out / "snapshot.json").string()));
   // Failed runs do not stop the study, but a script must see them.
   return failed == 0 ? 0 : 1;
 }

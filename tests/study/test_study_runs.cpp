@@ -1,12 +1,14 @@
 // `ffmpc study` as a user runs it, on a small study (2 seeds x 2 tilts x 3 controllers x
 // {with, without PID} = 24 short runs): study.json and tables.md are well formed, and the tables
-// recomputed here from study.json's `runs` match its tables. And a failing run is reported
-// without ending the study.
+// recomputed here from study.json's `runs` match its tables. A failing run is reported without
+// ending the study. A config edited or deleted after the study was expanded changes none of its
+// runs (they are built from the snapshot), and the study's folder records that snapshot.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,10 +16,11 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "ffmpc/experiment/study.hpp"
-#include "ffmpc/ocp/standard_costs.hpp"
-#include "ffmpc/plugin/loader.hpp"
+#include "ffmpc_test/child_process.hpp"
+#include "ffmpc_test/polishing_config.hpp"
 #include "json_reader.hpp"
 
 namespace ffmpc::experiment {
@@ -30,6 +33,39 @@ std::string slurp(const fs::path& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// `text` with its first `from` replaced by `to` (which must be there).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// configs/polishing_force_feedback.toml, to be written into another folder (its URDF made
+// absolute).
+std::string polishing_text() {
+  return replaced(slurp("configs/polishing_force_feedback.toml"), "\"../robots/",
+                  "\"" + fs::absolute("robots").string() + "/");
+}
+
+// The same config with a plant plugin that does not exist: a run built from it fails.
+std::string broken_plant(const std::string& text) {
+  return replaced(text, "plugin = \"sim_bullet\"", "plugin = \"sim_bulet\"");
+}
+
+fs::path fresh_directory(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> strings(const test::Json& array) {
+  std::vector<std::string> out;
+  for (const test::Json& s : array.array()) out.push_back(s.string());
+  return out;
 }
 
 struct Cell {
@@ -128,23 +164,11 @@ TEST(StudyCommand, SmallStudyWritesTablesComputedFromItsRuns) {
 }
 
 TEST(StudyRuns, AFailingRunIsReportedAndTheOthersRun) {
-  plugin::Registry registry;
-  ocp::register_standard_costs(registry);
-  const auto plugins = plugin::load_plugins(plugin::default_search_path(), registry);
-  ASSERT_TRUE(plugin::first_error(plugins));
+  const plugin::Registry registry = test::project_registry();
   // The second config names a plant plugin that does not exist: its run fails when built.
-  const fs::path dir =
-      fs::temp_directory_path() / ("ffmpc-test-study-fail-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory("ffmpc-test-study-fail");
   const fs::path broken = dir / "broken.toml";
-  {
-    std::string text = slurp("configs/polishing_force_feedback.toml");
-    const std::string from = "plugin = \"sim_bullet\"";
-    text.replace(text.find(from), from.size(), "plugin = \"sim_bulet\"");
-    const std::string urdf = "\"../robots/";
-    text.replace(text.find(urdf), urdf.size(), "\"" + fs::absolute("robots").string() + "/");
-    std::ofstream(broken) << text;
-  }
+  std::ofstream(broken) << broken_plant(polishing_text());
   StudyPlan plan;
   plan.configs = {fs::absolute("configs/polishing_force_feedback.toml"), broken};
   plan.pid = {true};
@@ -173,6 +197,115 @@ TEST(StudyRuns, AFailingRunIsReportedAndTheOthersRun) {
   const StudyTables tables = compute_tables(outcomes);
   EXPECT_EQ(tables.with_pid.at("force_feedback").runs, 1U);
   EXPECT_EQ(tables.with_pid.at("force_feedback").failed, 1U);
+  fs::remove_all(dir);
+}
+
+TEST(StudyRuns, AConfigEditedOrDeletedDuringTheStudyChangesNoRun) {
+  const plugin::Registry registry = test::project_registry();
+  const fs::path dir = fresh_directory("ffmpc-test-study-snapshot");
+  const fs::path config = dir / "tiny.toml";
+  const std::string original = polishing_text();
+  std::ofstream(config) << original;
+  StudyPlan plan;
+  plan.configs = {config};
+  plan.pid = {true};
+  plan.seeds = {19, 71};
+  plan.tilts_deg = {0.0};
+  plan.overrides = {"plant.duration=3.2"};
+  auto runs = expand_study(plan);
+  ASSERT_TRUE(runs) << runs.error().to_string();
+  ASSERT_EQ(runs->size(), 2U);
+  ASSERT_NE((*runs)[0].snapshot, nullptr);
+  EXPECT_EQ((*runs)[0].snapshot, (*runs)[1].snapshot);  // read once
+  EXPECT_EQ((*runs)[0].snapshot->text, original);
+  EXPECT_EQ((*runs)[0].snapshot->formulation, "force_feedback");
+  const std::string hash = (*runs)[0].snapshot->hash();
+
+  // After the expansion the file names a plant plugin that does not exist; after the first
+  // run it is gone. A run that read it again would fail.
+  const std::string broken = broken_plant(original);
+  std::ofstream(config) << broken;
+  EXPECT_NE(hash, (ConfigSnapshot{config, broken, "force_feedback"}.hash()));
+  StudyOptions options;
+  options.threads = 1;
+  options.run_overrides = {"plant.duration=3.05"};  // after study.set: it wins
+  options.progress = [&](std::size_t done, std::size_t, std::size_t) {
+    if (done == 1) fs::remove(config);
+  };
+  const auto outcomes = run_study(
+      *runs, plan, [&](const fs::path&) -> const plugin::Registry& { return registry; }, options);
+  ASSERT_EQ(outcomes.size(), 2U);
+  for (const RunOutcome& o : outcomes) {
+    EXPECT_TRUE(o.ok) << o.run.name() << ": " << o.error;
+    // 3.05 s at 2 kHz: 100 cycles from t = 3 s on (3.2 s would give 400).
+    EXPECT_NEAR(static_cast<double>(o.metrics.cycles), 100.0, 2.0) << o.run.name();
+  }
+  EXPECT_FALSE(fs::exists(config));
+
+  // The record: each config's text as read and every run's overrides in the order applied.
+  const fs::path out = dir / "out";
+  const std::vector<std::string> extra = options.run_overrides;
+  ASSERT_TRUE(write_study_snapshot(out, *runs, plan, extra));
+  EXPECT_EQ(slurp(out / "configs" / "tiny.toml"), original);
+  const test::Json json = test::parse_json(slurp(out / "snapshot.json"));
+  ASSERT_EQ(json["configs"].array().size(), 1U);
+  const test::Json& c = json["configs"].array()[0];
+  EXPECT_EQ(c["file"].string(), config.string());
+  EXPECT_EQ(c["copy"].string(), "configs/tiny.toml");
+  EXPECT_EQ(c["formulation"].string(), "force_feedback");
+  EXPECT_EQ(c["fnv1a64"].string(), hash);
+  EXPECT_EQ(c["bytes"].number(), static_cast<double>(original.size()));
+  ASSERT_EQ(json["runs"].array().size(), 2U);
+  const test::Json& second = json["runs"].array()[1];
+  EXPECT_EQ(second["name"].string(), "force_feedback-pid-s71-t0");
+  EXPECT_EQ(second["config"].string(), "configs/tiny.toml");
+  EXPECT_EQ(strings(second["overrides"]),
+            (std::vector<std::string>{"plant.duration=3.2", "plant.duration=3.05",
+                                      "plant.pid.enabled=true", "plant.seed=71",
+                                      "plant.table.tilt_deg=0.0"}));
+  fs::remove_all(dir);
+}
+
+TEST(StudyCommand, RecordsItsSnapshotAndIgnoresAConfigEditedWhileItRuns) {
+  const fs::path dir = fresh_directory("ffmpc-test-study-command-snapshot");
+  const std::string original = polishing_text();
+  std::ofstream(dir / "tiny.toml") << original;
+  std::ofstream(dir / "tiny_study.toml") << "[study]\nconfigs = [\"tiny.toml\"]\npid = [true]\n"
+                                            "seeds = [19, 71]\ntilts_deg = [0.0]\n"
+                                            "set = [\"plant.duration=3.05\"]\n";
+  const fs::path out = dir / "out";
+  auto study = test::ChildProcess::spawn({FFMPC_BINARY, "study", (dir / "tiny_study.toml").string(),
+                                          "--out", out.string(), "--threads", "1"},
+                                         (dir / "study.txt").string());
+  ASSERT_TRUE(study);
+  // snapshot.json is written before the first run: break the config as soon as it appears (the
+  // second run starts seconds later; built from the file, it would fail).
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out / "snapshot.json") && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(fs::exists(out / "snapshot.json")) << slurp(dir / "study.txt");
+  std::ofstream(dir / "tiny.toml") << broken_plant(original);
+  EXPECT_EQ(study->wait(std::chrono::seconds(300)), std::optional<int>(0))
+      << slurp(dir / "study.txt");
+
+  const test::Json result = test::parse_json(slurp(out / "study.json"));
+  ASSERT_EQ(result["runs"].array().size(), 2U);
+  EXPECT_EQ(result["study"]["failed"].number(), 0.0) << slurp(dir / "study.txt");
+  const test::Json snapshot = test::parse_json(slurp(out / "snapshot.json"));
+  ASSERT_EQ(snapshot["configs"].array().size(), 1U);
+  EXPECT_EQ(snapshot["configs"].array()[0]["fnv1a64"].string(),
+            (ConfigSnapshot{dir / "tiny.toml", original, "force_feedback"}.hash()));
+  EXPECT_EQ(slurp(out / "configs" / "tiny.toml"), original);
+  ASSERT_EQ(snapshot["runs"].array().size(), 2U);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(snapshot["runs"].array()[i]["name"].string(),
+              result["runs"].array()[i]["name"].string());
+  }
+  EXPECT_EQ(strings(snapshot["runs"].array()[0]["overrides"]),
+            (std::vector<std::string>{"plant.duration=3.05", "plant.pid.enabled=true",
+                                      "plant.seed=19", "plant.table.tilt_deg=0.0"}));
+  EXPECT_TRUE(fs::exists(out / "study.toml"));
   fs::remove_all(dir);
 }
 

@@ -215,6 +215,42 @@ set_for.force_feedbak = ["cost.6.weight=0.03"]
   EXPECT_NE(message.find("study.set_for.force_feedbak"), std::string::npos) << message;
   EXPECT_NE(message.find("did you mean 'force_feedback'"), std::string::npos) << message;
 
+  // An override that does not apply to a config is reported where the study wrote it.
+  auto out_of_range = read(R"(
+[study]
+configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
+pid = [true]
+seeds = [1]
+tilts_deg = [0.0]
+set_for.force_feedback = ["cost.20.weight=0.03"]
+)");
+  ASSERT_TRUE(out_of_range) << out_of_range.error().to_string();
+  auto refused = expand_study(*out_of_range);
+  ASSERT_FALSE(refused);
+  const std::string where = refused.error().to_string();
+  EXPECT_NE(where.find("study_test_tmp.toml:7:"), std::string::npos) << where;
+  EXPECT_NE(where.find("'cost' has 8 entries, '20' is not one of them"), std::string::npos)
+      << where;
+  EXPECT_NE(where.find("while applying study.set_for.force_feedback to"), std::string::npos)
+      << where;
+  EXPECT_NE(where.find("polishing_force_feedback.toml"), std::string::npos) << where;
+  auto malformed = read(R"(
+[study]
+configs = ["polishing_classical.toml"]
+pid = [true]
+seeds = [1]
+tilts_deg = [0.0]
+set = ["plant.duration"]
+)");
+  ASSERT_TRUE(malformed) << malformed.error().to_string();
+  auto unapplied = expand_study(*malformed);
+  ASSERT_FALSE(unapplied);
+  EXPECT_TRUE(unapplied.error().to_string().starts_with(
+      (std::filesystem::current_path() / "configs" / "study_test_tmp.toml").string() + ":7:7: "))
+      << unapplied.error().to_string();
+  EXPECT_NE(unapplied.error().to_string().find("while applying study.set to"), std::string::npos)
+      << unapplied.error().to_string();
+
   auto wrong_type = read(R"(
 [study]
 configs = ["polishing_classical.toml"]

@@ -9,8 +9,10 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <fstream>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <tuple>
 #include <utility>
@@ -37,6 +39,14 @@ std::string number(double value) {
 
 std::string stat_json(const Stat& s) {
   return fmt::format("{{\"mean\": {}, \"std\": {}}}", number(s.mean), number(s.std));
+}
+
+Status write_file(const fs::path& path, std::string_view text) {
+  std::ofstream file(path, std::ios::binary);
+  file << text;
+  file.close();
+  if (!file) return fail(ErrorKind::io, fmt::format("cannot write '{}'", path.string()));
+  return {};
 }
 
 std::string tilt_text(double tilt) {
@@ -83,6 +93,7 @@ Result<StudyPlan> read_study(const ConfigView& root) {
   auto overrides = study->get_strings("set", {});
   if (!overrides) return std::unexpected(std::move(overrides.error()));
   plan.overrides = *overrides;
+  plan.set_position = study->position("set");
   auto set_for = study->optional_table("set_for");
   if (!set_for) return std::unexpected(std::move(set_for.error()));
   if (*set_for) {
@@ -90,6 +101,7 @@ Result<StudyPlan> read_study(const ConfigView& root) {
       auto list = (*set_for)->get_strings(formulation);
       if (!list) return std::unexpected(std::move(list.error()));
       plan.overrides_for[formulation] = std::move(*list);
+      plan.set_for_positions[formulation] = (*set_for)->position(formulation);
     }
   }
   auto threads = study->get_int("threads", 0, in(0, 1024));
@@ -119,32 +131,95 @@ std::vector<std::string> StudyRun::overrides() const {
           fmt::format("plant.seed={}", seed), fmt::format("plant.table.tilt_deg={}", tilt)};
 }
 
+std::vector<std::string> StudyPlan::overrides_of(const StudyRun& run,
+                                                 std::span<const std::string> extra) const {
+  std::vector<std::string> out = overrides_of(run.formulation);
+  out.insert(out.end(), extra.begin(), extra.end());
+  for (std::string& o : run.overrides()) out.push_back(std::move(o));
+  return out;
+}
+
+Result<Config> ConfigSnapshot::load(std::span<const std::string> overrides) const {
+  auto config = Config::parse(text, file.string());
+  if (!config) return std::unexpected(std::move(config.error()));
+  if (auto s = config->apply_overrides(overrides); !s) return std::unexpected(std::move(s.error()));
+  return config;
+}
+
+std::string ConfigSnapshot::hash() const {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+namespace {
+
+// An override of the study's that does not apply to `config`, reported where the study wrote it.
+Error study_override_error(Error error, const SourcePosition& where, const std::string& key,
+                           const fs::path& config) {
+  return std::move(error)
+      .at(where.file, where.line, where.column)
+      .key(key)
+      .note(fmt::format("while applying {} to '{}'", key, config.string()));
+}
+
+// Reads `file` once, and its controller.formulation after study.set (which may change it).
+Result<ConfigSnapshot> read_snapshot(const fs::path& file, const StudyPlan& plan) {
+  ConfigSnapshot snapshot;
+  snapshot.file = file;
+  {
+    std::ifstream in(file, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!in) {
+      return std::unexpected(Error(ErrorKind::io, "cannot read the config").at(file.string()));
+    }
+    snapshot.text = std::move(text).str();
+  }
+  // A parse of its own: overrides must precede any read, and set_for follows from this one.
+  auto config = snapshot.load({});
+  if (!config) return std::unexpected(std::move(config.error()));
+  if (auto s = config->apply_overrides(plan.overrides); !s) {
+    return std::unexpected(
+        study_override_error(std::move(s.error()), plan.set_position, "study.set", file));
+  }
+  auto controller = config->root().table("controller");
+  if (!controller) return std::unexpected(std::move(controller.error()));
+  auto formulation = controller->get_string("formulation");
+  if (!formulation) return std::unexpected(std::move(formulation.error()));
+  snapshot.formulation = std::move(*formulation);
+  return snapshot;
+}
+
+}  // namespace
+
 Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan) {
   std::vector<StudyRun> runs;
   std::vector<std::string> formulations;
   for (const fs::path& config : plan.configs) {
-    auto loaded = Config::load(config);
-    if (!loaded) return std::unexpected(std::move(loaded.error()));
-    if (auto s = loaded->apply_overrides(plan.overrides); !s) {
-      return std::unexpected(std::move(s.error()));
-    }
-    auto controller = loaded->root().table("controller");
-    if (!controller) return std::unexpected(std::move(controller.error()));
-    auto formulation = controller->get_string("formulation");
-    if (!formulation) return std::unexpected(std::move(formulation.error()));
-    formulations.push_back(*formulation);
-    if (plan.overrides_for.contains(*formulation)) {
-      // Its study.set_for overrides must apply too (overrides go before any read: load again).
-      auto again = Config::load(config);
-      if (!again) return std::unexpected(std::move(again.error()));
-      if (auto s = again->apply_overrides(plan.overrides_of(*formulation)); !s) {
-        return std::unexpected(std::move(s.error()));
+    auto read = read_snapshot(config, plan);
+    if (!read) return std::unexpected(std::move(read.error()));
+    const auto snapshot = std::make_shared<const ConfigSnapshot>(std::move(*read));
+    const std::string& formulation = snapshot->formulation;
+    formulations.push_back(formulation);
+    if (plan.overrides_for.contains(formulation)) {
+      // Its study.set_for overrides must apply too (e.g. its `cost.N` exists); the text parses
+      // and study.set applies (read_snapshot).
+      if (auto checked = snapshot->load(plan.overrides_of(formulation)); !checked) {
+        const auto where = plan.set_for_positions.find(formulation);
+        return std::unexpected(study_override_error(
+            std::move(checked.error()),
+            where == plan.set_for_positions.end() ? SourcePosition{} : where->second,
+            "study.set_for." + formulation, config));
       }
     }
     for (const bool pid : plan.pid) {
       for (const std::int64_t seed : plan.seeds) {
         for (const double tilt : plan.tilts_deg) {
-          runs.push_back(StudyRun{runs.size(), config, *formulation, pid, seed, tilt});
+          runs.push_back(StudyRun{runs.size(), config, formulation, pid, seed, tilt, snapshot});
         }
       }
     }
@@ -160,9 +235,54 @@ Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan) {
   return runs;
 }
 
+Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
+                            const StudyPlan& plan, std::span<const std::string> extra) {
+  std::error_code ec;
+  fs::create_directories(dir / "configs", ec);
+  if (ec) {
+    return fail(ErrorKind::io,
+                fmt::format("cannot create '{}': {}", (dir / "configs").string(), ec.message()));
+  }
+  // Each snapshot once, under its file name (prefixed by its number when two files share one).
+  std::map<const ConfigSnapshot*, std::string> copies;
+  std::set<std::string> names;
+  std::string configs_json;
+  for (const StudyRun& run : runs) {
+    if (run.snapshot == nullptr) {
+      return fail(ErrorKind::invalid_argument,
+                  fmt::format("study run {} has no config snapshot", run.name()));
+    }
+    if (copies.contains(run.snapshot.get())) continue;
+    std::string name = run.snapshot->file.filename().string();
+    if (names.contains(name)) name = fmt::format("{}-{}", copies.size() + 1, name);
+    names.insert(name);
+    const std::string copy = "configs/" + name;
+    copies[run.snapshot.get()] = copy;
+    if (auto s = write_file(dir / copy, run.snapshot->text); !s) return s;
+    configs_json += fmt::format(
+        "{}\n    {{\"file\": {}, \"copy\": {}, \"formulation\": {}, \"bytes\": {}, "
+        "\"fnv1a64\": {}}}",
+        configs_json.empty() ? "" : ",", json_string(run.snapshot->file.string()),
+        json_string(copy), json_string(run.snapshot->formulation), run.snapshot->text.size(),
+        json_string(run.snapshot->hash()));
+  }
+  std::string out = "{\n  \"configs\": [" + configs_json + "\n  ],\n  \"runs\": [";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    std::string overrides;
+    for (const std::string& o : plan.overrides_of(runs[i], extra)) {
+      overrides += (overrides.empty() ? "" : ", ") + json_string(o);
+    }
+    out += fmt::format("{}\n    {{\"name\": {}, \"config\": {}, \"overrides\": [{}]}}",
+                       i > 0 ? "," : "", json_string(runs[i].name()),
+                       json_string(copies.at(runs[i].snapshot.get())), overrides);
+  }
+  out += "\n  ]\n}\n";
+  return write_file(dir / "snapshot.json", out);
+}
+
 namespace {
 
-// One run from its config file: load, overrides, build (all keys checked), run, summary.
+// One run from its config's snapshot: overrides, build (all keys checked), run, summary.
 RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Registry& registry,
                    const StudyOptions& options) {
   RunOutcome outcome;
@@ -175,13 +295,12 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return outcome;
   };
-  auto config = Config::load(run.config);
-  if (!config) return fail_with(config.error());
-  const std::vector<std::string> plan_overrides = plan.overrides_of(run.formulation);
-  for (const auto* list : {&plan_overrides, &options.run_overrides}) {
-    if (auto s = config->apply_overrides(*list); !s) return fail_with(s.error());
+  if (run.snapshot == nullptr) {
+    return fail_with(Error(ErrorKind::invalid_argument,
+                           "the run has no config snapshot (runs come from expand_study)"));
   }
-  if (auto s = config->apply_overrides(run.overrides()); !s) return fail_with(s.error());
+  auto config = run.snapshot->load(plan.overrides_of(run, options.run_overrides));
+  if (!config) return fail_with(config.error());
   auto experiment = Experiment::from_config(config->root(), registry);
   if (!experiment) return fail_with(experiment.error());
   if (auto s = config->check_unknown_keys(); !s) return fail_with(s.error());

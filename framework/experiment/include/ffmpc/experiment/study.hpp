@@ -12,6 +12,10 @@
 //   set_for.force_feedback = ["cost.6.weight=0.03"]  # overrides of one formulation's runs
 //   threads = 0                                   # 0: std::thread::hardware_concurrency()
 //
+// The study reads each config file once, when it is expanded (a ConfigSnapshot): every run is
+// built from that text, so that editing or merging a config while a study runs changes none of
+// its runs; write_study_snapshot() records the expanded study in its result folder.
+//
 // Statistics follow the reference's numpy analysis: mean and population standard deviation
 // (ddof = 0) over the runs of a controller and setting; lambda_max and t_break are maxima over
 // the runs. Table IV's changes pair the runs of one seed and tilt (without minus with the PID).
@@ -21,6 +25,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -33,6 +38,8 @@
 
 namespace ffmpc::experiment {
 
+struct StudyRun;
+
 struct StudyPlan {
   std::vector<std::filesystem::path> configs;  // resolved against the study config's folder
   std::vector<bool> pid;
@@ -43,13 +50,33 @@ struct StudyPlan {
   // (e.g. tuned weights, whose `cost.N` indices differ between the configs).
   std::map<std::string, std::vector<std::string>> overrides_for;
   int threads = 0;  // 0: hardware concurrency
+  // Where study.set and each study.set_for list were written: an override that does not apply
+  // to a config is reported there.
+  SourcePosition set_position;
+  std::map<std::string, SourcePosition> set_for_positions;
 
   // study.set, then study.set_for.<formulation>.
   [[nodiscard]] std::vector<std::string> overrides_of(std::string_view formulation) const;
+  // Every override of one run, in the order applied: overrides_of(run.formulation), then
+  // `extra` (the command line's `--set`), then run.overrides() (pid, seed, tilt).
+  [[nodiscard]] std::vector<std::string> overrides_of(const StudyRun& run,
+                                                      std::span<const std::string> extra) const;
 };
 
 // Reads and checks [study] of `root` (every config file must exist).
 [[nodiscard]] Result<StudyPlan> read_study(const ConfigView& root);
+
+// A config of study.configs as read once, when the study was expanded.
+struct ConfigSnapshot {
+  std::filesystem::path file;  // where it was read; error positions and relative paths refer to it
+  std::string text;
+  std::string formulation;  // controller.formulation, after study.set
+
+  // The text parsed as if loaded from `file`, with `overrides` applied (nothing read yet).
+  [[nodiscard]] Result<Config> load(std::span<const std::string> overrides) const;
+  // FNV-1a (64 bits) of the text, 16 hex digits: tells whether the file still holds it.
+  [[nodiscard]] std::string hash() const;
+};
 
 struct StudyRun {
   std::size_t index = 0;
@@ -58,6 +85,9 @@ struct StudyRun {
   bool pid = true;
   std::int64_t seed = 0;
   double tilt_deg = 0.0;
+  // What the run is built from (shared by the runs of one config); run_study refuses a run
+  // without one.
+  std::shared_ptr<const ConfigSnapshot> snapshot;
 
   // "force_feedback-pid-s19-t+4": the run's folder name.
   [[nodiscard]] std::string name() const;
@@ -65,8 +95,18 @@ struct StudyRun {
   [[nodiscard]] std::vector<std::string> overrides() const;
 };
 
-// configs x pid x seeds x tilts, in that order; reads controller.formulation of each config.
+// configs x pid x seeds x tilts, in that order. Reads each config file once (its snapshot) and
+// checks that its study.set and study.set_for overrides apply.
 [[nodiscard]] Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan);
+
+// Records the expanded study in `dir`, before it runs: configs/<file name> holds each config's
+// text as snapshot, and snapshot.json each config's file, copy, formulation and hash(), and
+// every run's name, config copy and overrides in the order applied (`extra`: the command
+// line's). Together with the study config, this is all the study's runs were built from (the
+// URDFs and meshes they name are read by each run).
+[[nodiscard]] Status write_study_snapshot(const std::filesystem::path& dir,
+                                          std::span<const StudyRun> runs, const StudyPlan& plan,
+                                          std::span<const std::string> extra);
 
 struct RunOutcome {
   StudyRun run;
