@@ -153,6 +153,24 @@ gains = [1.0, 2.5]
   EXPECT_TRUE(ctl.get_doubles("gains", in(0.0, 2.5)).has_value());
 }
 
+TEST(Config, NanIsRefusedWithPositionAndKeyEvenWithoutBounds) {
+  const Config c = parse(R"([plant.table]
+position = [0.65, nan, 0.01]
+damping = nan
+stiffness = 1e4
+)");
+  const auto table = c.root().table("plant").value().table("table").value();
+  const auto position = table.get_doubles("position");
+  ASSERT_FALSE(position);
+  EXPECT_EQ(position.error().to_string(),
+            "configs/x.toml:2:19: error: 'plant.table.position[1]' must be a number, got nan");
+  const auto damping = table.get_double("damping", 500.0);
+  ASSERT_FALSE(damping);
+  EXPECT_EQ(damping.error().to_string(),
+            "configs/x.toml:3:11: error: 'plant.table.damping' must be a number, got nan");
+  EXPECT_TRUE(table.get_double("stiffness").has_value());
+}
+
 TEST(Config, ChoiceSuggestsClosest) {
   const Config c = parse(R"(command = "ricati")");
   const std::array<std::string_view, 2> commands{"hold", "riccati"};

@@ -7,29 +7,15 @@
 #include <fstream>
 #include <sstream>
 
-#include "ffmpc/ocp/standard_costs.hpp"
-#include "ffmpc/plugin/loader.hpp"
+#include "ffmpc_test/polishing_config.hpp"
 
 namespace ffmpc::experiment {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Loaded {
-  Config config;
-  plugin::Registry registry;
-};
-
-Loaded load(const std::string& formulation, std::vector<std::string> overrides) {
-  auto config = Config::load("configs/polishing_" + formulation + ".toml");
-  EXPECT_TRUE(config) << config.error().to_string();
-  EXPECT_TRUE(config->apply_overrides(overrides));
-  Loaded l{std::move(*config), {}};
-  ocp::register_standard_costs(l.registry);
-  const auto plugins = plugin::load_plugins(plugin::default_search_path(), l.registry);
-  EXPECT_TRUE(plugin::first_error(plugins));
-  return l;
-}
+using test::load_polishing;
+using test::LoadedConfig;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("ffmpc_test_closed_loop_" + name);
@@ -51,8 +37,8 @@ struct RunResult {
 };
 
 RunResult run(const std::string& formulation, const std::string& tag,
-              std::vector<std::string> overrides, const RunControl& control = {}) {
-  Loaded l = load(formulation, std::move(overrides));
+              const std::vector<std::string>& overrides, const RunControl& control = {}) {
+  LoadedConfig l = load_polishing(formulation, overrides);
   auto e = Experiment::from_config(l.config.root(), l.registry);
   EXPECT_TRUE(e) << e.error().to_string();
   EXPECT_TRUE(l.config.check_unknown_keys()) << l.config.check_unknown_keys().error().to_string();
@@ -183,7 +169,7 @@ TEST(ClosedLoopRun, ForceFeedbackWithTorqueLimitsKeepsWithinThemAndKeepsContact)
 }
 
 Error refusal(const std::string& override_text) {
-  Loaded l = load("force_feedback", {override_text});
+  LoadedConfig l = load_polishing("force_feedback", {override_text});
   auto e = Experiment::from_config(l.config.root(), l.registry);
   if (!e) return e.error();
   auto unknown = l.config.check_unknown_keys();
@@ -209,6 +195,21 @@ TEST(ClosedLoopRun, RefusesAMissingPluginAnUnknownFrameAndAnUnknownKey) {
   const Error key = refusal("controller.horizonn=5");
   EXPECT_EQ(key.exit_code(), 2);
   EXPECT_NE(key.to_string().find("horizonn"), std::string::npos) << key.to_string();
+}
+
+TEST(ClosedLoopRun, ABadPlantSettingNamesWhereItWasWritten) {
+  const Error rate = refusal("plant.low_level_rate_hz=3000.0");
+  EXPECT_EQ(rate.exit_code(), 2);
+  EXPECT_TRUE(rate.to_string().starts_with("--set plant.low_level_rate_hz=3000.0: error: "))
+      << rate.to_string();
+  EXPECT_NE(rate.to_string().find("must divide the plant rate"), std::string::npos)
+      << rate.to_string();
+  // NaN, which no bound would refuse, is refused where it was written.
+  const Error nan = refusal("plant.table.position=[0.65, nan, 0.01]");
+  EXPECT_EQ(nan.exit_code(), 2);
+  EXPECT_NE(nan.to_string().find("'plant.table.position[1]' must be a number, got nan"),
+            std::string::npos)
+      << nan.to_string();
 }
 
 }  // namespace

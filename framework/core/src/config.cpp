@@ -422,6 +422,12 @@ struct Access {
               p)
         .key(view.key_path(key));
   }
+  Error not_a_number(const toml::node& n, std::string_view sub = {}) const {
+    const std::string path = view.key_path(key) + std::string(sub);
+    const SourcePosition p = to_position(n.source(), view.file());
+    return at(Error(ErrorKind::config, fmt::format("'{}' must be a number, got nan", path)), p)
+        .key(view.key_path(key));
+  }
   Error out_of_range(const toml::node& n, double value, const Bounds& b,
                      std::string_view sub = {}) const {
     const std::string path = view.key_path(key) + std::string(sub);
@@ -457,6 +463,8 @@ Result<double> as_double(const Access& a, const toml::node& n, const Bounds& b,
   } else {
     return std::unexpected(a.wrong_type(n, "a number", sub));
   }
+  // NaN is no value any key can mean (and passes no bound): refused everywhere.
+  if (std::isnan(x)) return std::unexpected(a.not_a_number(n, sub));
   if (!b.contains(x)) return std::unexpected(a.out_of_range(n, x, b, sub));
   return x;
 }

@@ -31,6 +31,16 @@ Result<Eigen::VectorXd> read_vector(const ConfigView& view, std::string_view key
   return Eigen::Map<const Eigen::VectorXd>(values->data(), std::ssize(*values));
 }
 
+// ImperfectPlant::create names the key of a bad setting (`plant.low_level_rate_hz`, ...) but has
+// no view to say where it was written: the position of its entry of [plant].
+Error at_plant_key(const ConfigView& plant, Error error) {
+  std::string_view key;
+  if (!error.context().empty()) key = error.context().front().key_path;
+  if (key.starts_with("plant.")) key.remove_prefix(6);
+  const SourcePosition p = plant.position(key.substr(0, key.find('.')));
+  return std::move(error).at(p.file, p.line, p.column);
+}
+
 }  // namespace
 
 Result<RobotSetup> read_robot(const ConfigView& robot) {
@@ -145,7 +155,7 @@ Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& ro
   auto imperfections = plant::read_imperfections(*pv, (*plant)->nv());
   if (!imperfections) return std::unexpected(imperfections.error());
   auto imperfect = plant::ImperfectPlant::create(std::move(*plant), *imperfections);
-  if (!imperfect) return std::unexpected(imperfect.error());
+  if (!imperfect) return std::unexpected(at_plant_key(*pv, std::move(imperfect.error())));
   const double ratio = plant_rate / (*controller)->settings().rate_hz;
   const int divider = static_cast<int>(std::lround(ratio));
   if (divider < 1 || std::abs(ratio - divider) > 1e-9) {
