@@ -262,7 +262,7 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
     configs_json += fmt::format(
         "{}\n    {{\"file\": {}, \"copy\": {}, \"formulation\": {}, \"bytes\": {}, "
         "\"fnv1a64\": {}}}",
-        configs_json.empty() ? "" : ",", json_string(run.snapshot->file.string()),
+        configs_json.empty() ? "" : ",", json_string(fs::absolute(run.snapshot->file).string()),
         json_string(copy), json_string(run.snapshot->formulation), run.snapshot->text.size(),
         json_string(run.snapshot->hash()));
   }

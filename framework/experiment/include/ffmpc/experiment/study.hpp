@@ -100,10 +100,10 @@ struct StudyRun {
 [[nodiscard]] Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan);
 
 // Records the expanded study in `dir`, before it runs: configs/<file name> holds each config's
-// text as snapshot, and snapshot.json each config's file, copy, formulation and hash(), and
-// every run's name, config copy and overrides in the order applied (`extra`: the command
-// line's). Together with the study config, this is all the study's runs were built from (the
-// URDFs and meshes they name are read by each run).
+// text as snapshot, and snapshot.json each config's file (absolute), copy, formulation and
+// hash(), and every run's name, config copy and overrides in the order applied (`extra`: the
+// command line's). Together with the study config, this is all the study's runs were built
+// from (the URDFs and meshes they name are read by each run).
 [[nodiscard]] Status write_study_snapshot(const std::filesystem::path& dir,
                                           std::span<const StudyRun> runs, const StudyPlan& plan,
                                           std::span<const std::string> extra);
