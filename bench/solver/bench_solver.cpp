@@ -128,11 +128,15 @@ void BM_AbaDerivatives(benchmark::State& state) {
 }
 BENCHMARK(BM_AbaDerivatives)->Unit(benchmark::kMicrosecond);
 
-// One backward Riccati step at the reach's sizes (ndx = 14, nu = 7) on random data: the fixed-size
-// kernel the solver selects (arg 1) against the dynamic-size one (arg 0), in the same process.
+// One backward Riccati step on random data at (ndx, nu) = (args 1, 2): the reach's (14, 7), the
+// 6-DoF formulations' (12, 6), (13, 6), (15, 6), (18, 6) and the 7-DoF (q, v, λ) and (q, v, τ)
+// ones: the fixed-size kernel (arg 0 = 1) against the dynamic-size one (arg 0 = 0), in the same
+// process; sizes without a fixed kernel run the dynamic one in both (riccati.hpp).
 void BM_RiccatiStep(benchmark::State& state) {
-  const bool fixed = state.range(0) == 1;
-  constexpr int ndx = 14, nu = 7;
+  const bool fixed = state.range(0) == 1 &&
+                     solver::riccati_step_fixed(static_cast<int>(state.range(1)),
+                                                static_cast<int>(state.range(2))) != nullptr;
+  const int ndx = static_cast<int>(state.range(1)), nu = static_cast<int>(state.range(2));
   std::srand(1);
   const Eigen::MatrixXd A = Eigen::MatrixXd::Random(ndx + nu, ndx + nu);
   const Eigen::MatrixXd Lzz = A * A.transpose() + Eigen::MatrixXd::Identity(ndx + nu, ndx + nu);
@@ -157,7 +161,10 @@ void BM_RiccatiStep(benchmark::State& state) {
   }
   state.SetLabel(fixed ? "fixed-size" : "dynamic-size");
 }
-BENCHMARK(BM_RiccatiStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RiccatiStep)
+    ->ArgsProduct({{0, 1}, {12, 13, 15, 18}, {6}})
+    ->ArgsProduct({{0, 1}, {14, 15, 17, 21}, {7}})
+    ->Unit(benchmark::kMicrosecond);
 
 // The torque term's tau_g(q) and d tau_g / dq for one node: the cost's own calc + calc_diff on the
 // dynamics' kinematics (arg 1) against the multibody RNEA route it replaced, static_torque +

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <set>
+#include <utility>
 
 #include "ffmpc/solver/riccati.hpp"
 
@@ -89,14 +91,17 @@ TEST(Riccati, DynamicStepMatchesTheFormulasWithDenseInverses) {
 
 TEST(Riccati, FixedSizeStepsMatchTheDynamicOne) {
   std::srand(5);
-  int compiled = 0;
+  // The sizes of riccati.hpp: (q, v), (q, v, λ) 1D and 3D, of the 6- and 7-DoF robots (up to 16
+  // states).
+  const std::set<std::pair<int, int>> expected = {{12, 6}, {13, 6}, {15, 6}, {14, 7}, {15, 7}};
+  std::set<std::pair<int, int>> compiled;
   for (int ndx = 1; ndx <= 24; ++ndx) {
     for (int nu = 1; nu <= 8; ++nu) {
       const solver::RiccatiStep fixed = solver::riccati_step_fixed(ndx, nu);
       EXPECT_EQ(solver::select_riccati_step(ndx, nu),
                 fixed != nullptr ? fixed : &solver::riccati_step_dynamic);
       if (fixed == nullptr) continue;
-      ++compiled;
+      compiled.insert({ndx, nu});
       for (int trial = 0; trial < 5; ++trial) {
         const RandomStep p(ndx, nu);
         const double mu = trial == 0 ? 0.0 : 1e-6;
@@ -111,12 +116,12 @@ TEST(Riccati, FixedSizeStepsMatchTheDynamicOne) {
       }
     }
   }
-  EXPECT_EQ(compiled, 4);  // 14, 15, 17 and 21 states with 7 controls
+  EXPECT_EQ(compiled, expected);
 }
 
 TEST(Riccati, BothKernelsReportAnIndefiniteQuu) {
   std::srand(9);
-  for (const auto& [ndx, nu] : {std::pair{14, 7}, std::pair{4, 2}}) {
+  for (const auto& [ndx, nu] : {std::pair{14, 7}, std::pair{13, 6}, std::pair{4, 2}}) {
     RandomStep p(ndx, nu);
     p.Lzz.bottomRightCorner(nu, nu) -= 1e3 * MatrixXd::Identity(nu, nu);
     StepResult r(ndx, nu);

@@ -139,9 +139,11 @@ solver::SqpOptions no_regularisation() {
   return options;
 }
 
-// At the sizes of sqp's fixed-size Riccati kernels (riccati.hpp) as well as at a dynamic one.
+// At every size of sqp's fixed-size Riccati kernels (riccati.hpp) as well as at dynamic ones.
 TEST(Sqp, LqProblemIsSolvedInOneIterationAndMatchesADenseKktSolve) {
-  for (const auto& [nx, nu] : {std::pair{4, 2}, std::pair{14, 7}, std::pair{21, 7}}) {
+  for (const auto& [nx, nu] :
+       {std::pair{4, 2}, std::pair{14, 7}, std::pair{21, 7}, std::pair{12, 6}, std::pair{13, 6},
+        std::pair{15, 6}, std::pair{18, 6}, std::pair{15, 7}}) {
     SCOPED_TRACE(testing::Message() << "nx " << nx << ", nu " << nu);
     const LqSetup setup = make_lq(nx, nu, 5);
     ocp::Problem problem = make_lq_problem(setup);

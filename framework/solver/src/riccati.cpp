@@ -1,6 +1,8 @@
 #include "ffmpc/solver/riccati.hpp"
 
+#include <array>
 #include <cassert>
+#include <utility>
 
 #include <Eigen/Cholesky>
 
@@ -31,39 +33,58 @@ void check_sizes(const RiccatiInput& in, const RiccatiOutput& out, int ndx, int 
 }
 
 // Fixed sizes: every product is Eigen's coefficient-based (lazy) product, unrolled for the sizes;
-// transposed factors are copied first so that each product reads column-major operands.
+// transposed factors are copied first so that each product reads column-major operands. The state
+// dimension is padded with zeros to PX, a multiple of 4: a column is then whole SIMD packets, which
+// Eigen's unrolled products need to vectorise (unpadded, 13 and 15 states took twice the time of 16
+// and hardly less than the dynamic kernel). The zero rows and columns change no entry of the NX x
+// NX results.
+constexpr int padded_states(int nx) {
+  return (nx + 3) / 4 * 4;
+}
+
 template <int NX, int NU>
 bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, RiccatiWorkspace& /*ws*/) {
   constexpr int NZ = NX + NU;
-  using MatXX = Eigen::Matrix<double, NX, NX>;
-  using MatXU = Eigen::Matrix<double, NX, NU>;
-  using MatUX = Eigen::Matrix<double, NU, NX>;
+  constexpr int PX = padded_states(NX);
+  using MatXX = Eigen::Matrix<double, PX, PX>;
+  using MatXU = Eigen::Matrix<double, PX, NU>;
+  using MatUX = Eigen::Matrix<double, NU, PX>;
   using MatUU = Eigen::Matrix<double, NU, NU>;
-  using VecX = Eigen::Matrix<double, NX, 1>;
-  using VecU = Eigen::Matrix<double, NU, 1>;
+  using VecX = Eigen::Matrix<double, PX, 1>;
   check_sizes(in, out, NX, NU);
 
   const Eigen::Map<const Eigen::Matrix<double, NZ, NZ>> L(in.Lzz.data());
   const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> l(in.Lz.data());
-  const Eigen::Map<const MatXX> Fx(in.Fx.data());
-  const Eigen::Map<const MatXU> Fu(in.Fu.data());
-  const Eigen::Map<const MatXX> Vn(in.V_next.data());
-  const Eigen::Map<const VecX> vn(in.v_next.data());
-  const Eigen::Map<const VecX> f(in.f_next.data());
+  // The padded inputs: F_x, F_u, V_{k+1}, v_{k+1}, f_{k+1} with zeros beyond NX.
+  MatXX Fx = MatXX::Zero();
+  Fx.template topLeftCorner<NX, NX>() =
+      Eigen::Map<const Eigen::Matrix<double, NX, NX>>(in.Fx.data());
+  MatXU Fu = MatXU::Zero();
+  Fu.template topRows<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, NU>>(in.Fu.data());
+  MatXX Vn = MatXX::Zero();
+  Vn.template topLeftCorner<NX, NX>() =
+      Eigen::Map<const Eigen::Matrix<double, NX, NX>>(in.V_next.data());
+  VecX vn = VecX::Zero();
+  vn.template head<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, 1>>(in.v_next.data());
+  VecX f = VecX::Zero();
+  f.template head<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, 1>>(in.f_next.data());
 
   const VecX vplus = vn + Vn.lazyProduct(f);
   const MatXX FxT = Fx.transpose();
   const MatUX FuT = Fu.transpose();
   const MatXX W = Vn.lazyProduct(Fx);  // V F_x
   const MatXU Y = Vn.lazyProduct(Fu);  // V F_u
-  const VecX Qx = l.template head<NX>() + FxT.lazyProduct(vplus);
-  const MatXX Qxx = L.template topLeftCorner<NX, NX>() + FxT.lazyProduct(W);
+  VecX Qx = FxT.lazyProduct(vplus);
+  Qx.template head<NX>() += l.template head<NX>();
+  MatXX Qxx = FxT.lazyProduct(W);
+  Qxx.template topLeftCorner<NX, NX>() += L.template topLeftCorner<NX, NX>();
   MatUU Quu = L.template bottomRightCorner<NU, NU>() + FuT.lazyProduct(Y);
   Quu.diagonal().array() += in.mu;
   // Z is row-major: the substitutions below combine whole rows (vectorised, unrolled).
-  Eigen::Matrix<double, NU, NX + 1, Eigen::RowMajor> Z;
-  Z.template leftCols<NX>() = L.template bottomLeftCorner<NU, NX>() + FuT.lazyProduct(W);
-  Z.col(NX) = l.template tail<NU>() + FuT.lazyProduct(vplus);
+  Eigen::Matrix<double, NU, PX + 1, Eigen::RowMajor> Z;
+  Z.template leftCols<PX>() = FuT.lazyProduct(W);
+  Z.template leftCols<NX>() += L.template bottomLeftCorner<NU, NX>();
+  Z.col(PX) = l.template tail<NU>() + FuT.lazyProduct(vplus);
 
   const Eigen::LLT<MatUU> llt(Quu);
   if (llt.info() != Eigen::Success) return false;
@@ -73,23 +94,66 @@ bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, Riccati
     for (int j = 0; j < i; ++j) Z.row(i) -= C(i, j) * Z.row(j);
     Z.row(i) /= C(i, i);
   }
-  Eigen::Matrix<double, NU, NX + 1, Eigen::RowMajor> G = Z;
+  Eigen::Matrix<double, NU, PX + 1, Eigen::RowMajor> G = Z;
   for (int i = NU - 1; i >= 0; --i) {
     for (int j = i + 1; j < NU; ++j) G.row(i) -= C(j, i) * G.row(j);
     G.row(i) /= C(i, i);
   }
-  Eigen::Map<MatUX>(out.K.data()) = -G.template leftCols<NX>();
-  Eigen::Map<VecU>(out.k.data()) = -G.col(NX);
+  Eigen::Map<Eigen::Matrix<double, NU, NX>>(out.K.data()) = -G.template leftCols<NX>();
+  Eigen::Map<Eigen::Matrix<double, NU, 1>>(out.k.data()) = -G.col(PX);
 
-  const auto Zx = Z.template leftCols<NX>();
+  const auto Zx = Z.template leftCols<PX>();
   const auto ZxT = Zx.transpose();
-  Eigen::Map<VecX>(out.v.data()) = Qx - ZxT.lazyProduct(Z.col(NX));
-  MatXX V = Qxx - ZxT.lazyProduct(Zx);
-  Eigen::Map<MatXX> Vout(out.V.data());
-  Vout = 0.5 * (V + V.transpose());
+  const VecX v = Qx - ZxT.lazyProduct(Z.col(PX));
+  Eigen::Map<Eigen::Matrix<double, NX, 1>>(out.v.data()) = v.template head<NX>();
+  const MatXX V = Qxx - ZxT.lazyProduct(Zx);
+  const auto Vx = V.template topLeftCorner<NX, NX>();
+  Eigen::Map<Eigen::Matrix<double, NX, NX>> Vout(out.V.data());
+  Vout = 0.5 * (Vx + Vx.transpose());
   Vout.diagonal().array() += in.mu;
   return true;
 }
+
+// The fixed-size kernels compiled: for each robot size nv of kFixedDofs (nu = nv), the state sizes
+// of the three formulations, (q, v), (q, v, λ) with a 1D or a 3D force and (q, v, τ), when the
+// padded state size is at most kMaxPaddedStates. Beyond it Eigen no longer unrolls the products
+// (EIGEN_UNROLLING_LIMIT) and the fixed kernels measured slower than the dynamic one (18, 17, 21
+// states: docs/performance.md), so those sizes run the dynamic kernel.
+constexpr std::array kFixedDofs{6, 7};
+constexpr int kMaxPaddedStates = 16;
+
+constexpr std::array<int, 4> formulation_state_sizes(int nv) {
+  return {2 * nv, 2 * nv + 1, 2 * nv + 3, 3 * nv};
+}
+
+struct FixedKernel {
+  int ndx;
+  int nu;
+  RiccatiStep step;  // nullptr: not compiled
+};
+
+template <int NX, int NU>
+constexpr FixedKernel fixed_kernel() {
+  if constexpr (padded_states(NX) <= kMaxPaddedStates) {
+    return {NX, NU, &riccati_step_fixed_impl<NX, NU>};
+  } else {
+    return {NX, NU, nullptr};
+  }
+}
+
+template <int NV>
+constexpr std::array<FixedKernel, 4> fixed_kernels_of_dof() {
+  constexpr std::array<int, 4> s = formulation_state_sizes(NV);
+  return {fixed_kernel<s[0], NV>(), fixed_kernel<s[1], NV>(), fixed_kernel<s[2], NV>(),
+          fixed_kernel<s[3], NV>()};
+}
+
+template <std::size_t... I>
+constexpr auto fixed_kernel_table(std::index_sequence<I...>) {
+  return std::array{fixed_kernels_of_dof<kFixedDofs[I]>()...};
+}
+
+constexpr auto kFixedKernels = fixed_kernel_table(std::make_index_sequence<kFixedDofs.size()>{});
 
 }  // namespace
 
@@ -131,13 +195,9 @@ bool riccati_step_dynamic(const RiccatiInput& in, RiccatiOutput& out, RiccatiWor
 }
 
 RiccatiStep riccati_step_fixed(int ndx, int nu) {
-  if (nu == 7) {
-    switch (ndx) {
-      case 14: return &riccati_step_fixed_impl<14, 7>;
-      case 15: return &riccati_step_fixed_impl<15, 7>;
-      case 17: return &riccati_step_fixed_impl<17, 7>;
-      case 21: return &riccati_step_fixed_impl<21, 7>;
-      default: break;
+  for (const auto& of_dof : kFixedKernels) {
+    for (const FixedKernel& kernel : of_dof) {
+      if (kernel.ndx == ndx && kernel.nu == nu) return kernel.step;
     }
   }
   return nullptr;

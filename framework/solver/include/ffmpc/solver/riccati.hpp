@@ -56,9 +56,11 @@ using RiccatiStep = bool (*)(const RiccatiInput&, RiccatiOutput&, RiccatiWorkspa
 
 // The dynamic-size kernel (any ndx, nu >= 0).
 bool riccati_step_dynamic(const RiccatiInput& in, RiccatiOutput& out, RiccatiWorkspace& ws);
-// The fixed-size kernel for (ndx, nu), or nullptr when none is compiled for these sizes. Compiled
-// sizes: nu = 7 with ndx = 14 (the 7-DoF robot's (q, v)), 15 and 17 ((q, v, λ) with a 1D or 3D
-// force), 21 ((q, v, τ)).
+// The fixed-size kernel for (ndx, nu), or nullptr when none is compiled for these sizes. Compiled:
+// for robots of nv = 6 and 7 joints (nu = nv), the formulations' state sizes 2 nv ((q, v)),
+// 2 nv + 1 and 2 nv + 3 ((q, v, λ), 1D or 3D force) and 3 nv ((q, v, τ)) up to 16 states, i.e.
+// (12, 6), (13, 6), (15, 6), (14, 7), (15, 7); the larger ones measured faster with the dynamic
+// kernel (riccati.cpp).
 [[nodiscard]] RiccatiStep riccati_step_fixed(int ndx, int nu);
 // The fixed-size kernel when there is one, else the dynamic one.
 [[nodiscard]] RiccatiStep select_riccati_step(int ndx, int nu);
