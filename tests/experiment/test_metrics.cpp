@@ -75,7 +75,30 @@ TEST(Metrics, FiltersMeasuredSignalsCausallyBeforeComparing) {
   EXPECT_NEAR(m.force_error_n, (30.0 + 10.0) / 2.0, 1e-12);
   EXPECT_DOUBLE_EQ(m.force_max_n, 40.0);
   EXPECT_DOUBLE_EQ(m.break_pct, 0.0);
-  EXPECT_NEAR(m.torque_error_nm, 1.0 / 2.0, 1e-12);  // tau_des_1 = 1 vs 0; tau_des is not filtered
+  EXPECT_NEAR(m.torque_error_nm, 1.0 / 2.0, 1e-12);  // tau_des_1 = 1 vs 0 throughout
+}
+
+// E_tau filters the desired torque as it filters the measured one: a measured torque that follows
+// a stepping command exactly has no error (comparing it with the raw command would count the
+// filter's lag), and a one-cycle lag is counted once, through the filtered signals.
+TEST(Metrics, FiltersTheDesiredTorqueLikeTheMeasuredOne) {
+  const MetricsSettings settings{.start = 3.0, .filter_window = 2, .break_threshold = 1e-3};
+  MetricsAccumulator exact(1, settings);
+  MetricsAccumulator lagged(1, settings);
+  const double command[] = {0.0, 0.0, 4.0, 4.0, 8.0, 8.0};
+  for (int i = 0; i < 6; ++i) {
+    MetricsSample s = sample(2.99 + 0.01 * i, 0.0, 0.0, 50.0, 0.0);
+    s.tau_des = Eigen::VectorXd::Constant(1, command[i]);
+    s.tau_meas = s.tau_des;
+    exact.add(s);
+    s.tau_meas[0] = i > 0 ? command[i - 1] : 0.0;
+    lagged.add(s);
+  }
+  EXPECT_EQ(exact.result().cycles, 5u);
+  EXPECT_NEAR(exact.result().torque_error_nm, 0.0, 1e-12);
+  // Filtered command (window 2): 0, 2, 4, 6, 8 from t = 3 s; filtered lagged torque: 0, 0, 2, 4,
+  // 6. Errors 0, 2, 2, 2, 2.
+  EXPECT_NEAR(lagged.result().torque_error_nm, 8.0 / 5.0, 1e-12);
 }
 
 TEST(Metrics, AreZeroWhenNothingReachedTheStart) {

@@ -35,6 +35,7 @@ MetricsAccumulator::MetricsAccumulator(int nu, MetricsSettings settings)
       position_(3, settings.filter_window),
       force_(1, settings.filter_window),
       torque_(nu, settings.filter_window),
+      torque_des_(nu, settings.filter_window),
       scratch_(1),
       nu_(nu) {}
 
@@ -44,13 +45,14 @@ void MetricsAccumulator::add(const MetricsSample& s) {
   scratch_[0] = s.lambda_z;
   const double lambda = force_.push(scratch_)[0];
   const Eigen::VectorXd& tau = torque_.push(s.tau_meas);
+  const Eigen::VectorXd& tau_des = torque_des_.push(s.tau_des);
   if (s.t < settings_.start) return;
   ++cycles_;
   sum_position_ += std::abs(p.x() - s.p_ref.x()) + std::abs(p.y() - s.p_ref.y());
   sum_force_ += std::abs(lambda - s.lambda_ref_z);
   max_force_ = std::max(max_force_, std::abs(lambda));
   if (lambda <= settings_.break_threshold) ++broken_;
-  sum_torque_ += (tau - s.tau_des).cwiseAbs().sum();
+  sum_torque_ += (tau - tau_des).cwiseAbs().sum();
 }
 
 Metrics MetricsAccumulator::result() const {

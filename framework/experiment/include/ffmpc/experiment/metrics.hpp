@@ -1,13 +1,14 @@
 #pragma once
 // The polishing study's metrics (section VI, eq. 34-35), computed as the reference implementation
 // did: over the plant cycles with t >= start (3 s, the circle), on the plant's true contact force,
-// after a 20-sample causal moving average of the measured signals (position, force, torque);
-// references are not filtered.
+// after a 20-sample causal moving average of the measured signals (position, force, torque) and
+// of the desired torque (so that E_tau compares two signals with the same filter lag); the
+// position and force references are not filtered.
 //   E_P     mean over time and over the x, y axes of |p - p_ref|, in mm (per-axis, not a norm)
 //   E_lambda mean |lambda_z - lambda_ref_z| (N)
 //   lambda_max max |lambda_z| (N)
 //   t_break  % of plant cycles with lambda_z <= 1e-3 N (contact lost)
-//   E_tau   mean over time and joints of |tau_meas - tau_des| (N m)
+//   E_tau   mean over time and joints of |MA(tau_meas) - MA(tau_des)| (N m)
 // Streaming: samples are added one plant cycle at a time, so that a run stopped early (SIGINT)
 // still reports the metrics of what ran.
 #include <cstddef>
@@ -70,6 +71,7 @@ class MetricsAccumulator {
   MovingAverage position_;
   MovingAverage force_;
   MovingAverage torque_;
+  MovingAverage torque_des_;
   Eigen::VectorXd scratch_;
   std::size_t cycles_ = 0;
   int nu_;
