@@ -3,6 +3,7 @@
 // problem says why and aborts.
 #include <cstdlib>
 #include <iostream>
+#include <type_traits>
 
 #include "ffmpc/core/error.hpp"
 
@@ -14,7 +15,7 @@ T value_or_abort(Result<T> r) {
     std::cerr << r.error().to_string() << "\n";
     std::abort();
   }
-  return std::move(*r);
+  if constexpr (!std::is_void_v<T>) return std::move(*r);
 }
 
 }  // namespace ffmpc::test
