@@ -91,9 +91,9 @@ TEST(Riccati, DynamicStepMatchesTheFormulasWithDenseInverses) {
 
 TEST(Riccati, FixedSizeStepsMatchTheDynamicOne) {
   std::srand(5);
-  // The sizes of riccati.hpp: (q, v), (q, v, λ) 1D and 3D, of the 6- and 7-DoF robots (up to 16
-  // states).
-  const std::set<std::pair<int, int>> expected = {{12, 6}, {13, 6}, {15, 6}, {14, 7}, {15, 7}};
+  // The sizes of riccati.hpp: (q, v), (q, v, λ) 1D and 3D, (q, v, τ) of the 6- and 7-DoF robots.
+  const std::set<std::pair<int, int>> expected = {{12, 6}, {13, 6}, {15, 6}, {18, 6},
+                                                  {14, 7}, {15, 7}, {17, 7}, {21, 7}};
   std::set<std::pair<int, int>> compiled;
   for (int ndx = 1; ndx <= 24; ++ndx) {
     for (int nu = 1; nu <= 8; ++nu) {
@@ -121,7 +121,8 @@ TEST(Riccati, FixedSizeStepsMatchTheDynamicOne) {
 
 TEST(Riccati, BothKernelsReportAnIndefiniteQuu) {
   std::srand(9);
-  for (const auto& [ndx, nu] : {std::pair{14, 7}, std::pair{13, 6}, std::pair{4, 2}}) {
+  for (const auto& [ndx, nu] :
+       {std::pair{14, 7}, std::pair{13, 6}, std::pair{18, 6}, std::pair{21, 7}, std::pair{4, 2}}) {
     RandomStep p(ndx, nu);
     p.Lzz.bottomRightCorner(nu, nu) -= 1e3 * MatrixXd::Identity(nu, nu);
     StepResult r(ndx, nu);

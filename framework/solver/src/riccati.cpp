@@ -32,20 +32,40 @@ void check_sizes(const RiccatiInput& in, const RiccatiOutput& out, int ndx, int 
   (void)nu;
 }
 
-// Fixed sizes: every product is Eigen's coefficient-based (lazy) product, unrolled for the sizes;
-// transposed factors are copied first so that each product reads column-major operands. The state
-// dimension is padded with zeros to PX, a multiple of 4: a column is then whole SIMD packets, which
-// Eigen's unrolled products need to vectorise (unpadded, 13 and 15 states took twice the time of 16
-// and hardly less than the dynamic kernel). The zero rows and columns change no entry of the NX x
-// NX results.
+// Fixed sizes. The state dimension is padded with zeros to PX, a multiple of 4, so that a column
+// is whole SIMD packets (unpadded, 13 and 15 states took twice the time of 16 and hardly less than
+// the dynamic kernel); the zero rows and columns change no entry of the NX x NX results. Up to
+// kMaxUnrolledStates padded states every product is Eigen's coefficient-based (lazy) product,
+// unrolled for the sizes; above, Eigen no longer unrolls it (EIGEN_UNROLLING_LIMIT) and evaluates
+// it coefficient by coefficient, slower than the dynamic kernel (17, 18, 21 states), so the
+// products are sums of whole columns instead (`product`). Transposed factors are copied first so
+// that each product reads column-major operands.
 constexpr int padded_states(int nx) {
   return (nx + 3) / 4 * 4;
+}
+constexpr int kMaxUnrolledStates = 16;
+
+// a b: Eigen's lazy product when `Unrolled`, else column j of the result is sum_k a.col(k) b(k, j),
+// one vectorised column operation per term.
+template <bool Unrolled, class A, class B>
+auto product(const A& a, const B& b) {
+  if constexpr (Unrolled) {
+    return a.lazyProduct(b);
+  } else {
+    Eigen::Matrix<double, A::RowsAtCompileTime, B::ColsAtCompileTime> c;
+    for (int j = 0; j < B::ColsAtCompileTime; ++j) {
+      c.col(j) = a.col(0) * b(0, j);
+      for (int k = 1; k < A::ColsAtCompileTime; ++k) c.col(j) += a.col(k) * b(k, j);
+    }
+    return c;
+  }
 }
 
 template <int NX, int NU>
 bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, RiccatiWorkspace& /*ws*/) {
   constexpr int NZ = NX + NU;
   constexpr int PX = padded_states(NX);
+  constexpr bool U = PX <= kMaxUnrolledStates;
   using MatXX = Eigen::Matrix<double, PX, PX>;
   using MatXU = Eigen::Matrix<double, PX, NU>;
   using MatUX = Eigen::Matrix<double, NU, PX>;
@@ -69,22 +89,22 @@ bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, Riccati
   VecX f = VecX::Zero();
   f.template head<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, 1>>(in.f_next.data());
 
-  const VecX vplus = vn + Vn.lazyProduct(f);
+  const VecX vplus = vn + product<U>(Vn, f);
   const MatXX FxT = Fx.transpose();
   const MatUX FuT = Fu.transpose();
-  const MatXX W = Vn.lazyProduct(Fx);  // V F_x
-  const MatXU Y = Vn.lazyProduct(Fu);  // V F_u
-  VecX Qx = FxT.lazyProduct(vplus);
+  const MatXX W = product<U>(Vn, Fx);  // V F_x
+  const MatXU Y = product<U>(Vn, Fu);  // V F_u
+  VecX Qx = product<U>(FxT, vplus);
   Qx.template head<NX>() += l.template head<NX>();
-  MatXX Qxx = FxT.lazyProduct(W);
+  MatXX Qxx = product<U>(FxT, W);
   Qxx.template topLeftCorner<NX, NX>() += L.template topLeftCorner<NX, NX>();
-  MatUU Quu = L.template bottomRightCorner<NU, NU>() + FuT.lazyProduct(Y);
+  MatUU Quu = L.template bottomRightCorner<NU, NU>() + product<U>(FuT, Y);
   Quu.diagonal().array() += in.mu;
   // Z is row-major: the substitutions below combine whole rows (vectorised, unrolled).
   Eigen::Matrix<double, NU, PX + 1, Eigen::RowMajor> Z;
-  Z.template leftCols<PX>() = FuT.lazyProduct(W);
+  Z.template leftCols<PX>() = product<U>(FuT, W);
   Z.template leftCols<NX>() += L.template bottomLeftCorner<NU, NX>();
-  Z.col(PX) = l.template tail<NU>() + FuT.lazyProduct(vplus);
+  Z.col(PX) = l.template tail<NU>() + product<U>(FuT, vplus);
 
   const Eigen::LLT<MatUU> llt(Quu);
   if (llt.info() != Eigen::Success) return false;
@@ -104,9 +124,9 @@ bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, Riccati
 
   const auto Zx = Z.template leftCols<PX>();
   const auto ZxT = Zx.transpose();
-  const VecX v = Qx - ZxT.lazyProduct(Z.col(PX));
+  const VecX v = Qx - product<U>(ZxT, Z.col(PX));
   Eigen::Map<Eigen::Matrix<double, NX, 1>>(out.v.data()) = v.template head<NX>();
-  const MatXX V = Qxx - ZxT.lazyProduct(Zx);
+  const MatXX V = Qxx - product<U>(ZxT, Zx);
   const auto Vx = V.template topLeftCorner<NX, NX>();
   Eigen::Map<Eigen::Matrix<double, NX, NX>> Vout(out.V.data());
   Vout = 0.5 * (Vx + Vx.transpose());
@@ -115,12 +135,8 @@ bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, Riccati
 }
 
 // The fixed-size kernels compiled: for each robot size nv of kFixedDofs (nu = nv), the state sizes
-// of the three formulations, (q, v), (q, v, λ) with a 1D or a 3D force and (q, v, τ), when the
-// padded state size is at most kMaxPaddedStates. Beyond it Eigen no longer unrolls the products
-// (EIGEN_UNROLLING_LIMIT) and the fixed kernels measured slower than the dynamic one (18, 17, 21
-// states: docs/performance.md), so those sizes run the dynamic kernel.
+// of the three formulations, (q, v), (q, v, λ) with a 1D or a 3D force and (q, v, τ).
 constexpr std::array kFixedDofs{6, 7};
-constexpr int kMaxPaddedStates = 16;
 
 constexpr std::array<int, 4> formulation_state_sizes(int nv) {
   return {2 * nv, 2 * nv + 1, 2 * nv + 3, 3 * nv};
@@ -129,16 +145,12 @@ constexpr std::array<int, 4> formulation_state_sizes(int nv) {
 struct FixedKernel {
   int ndx;
   int nu;
-  RiccatiStep step;  // nullptr: not compiled
+  RiccatiStep step;
 };
 
 template <int NX, int NU>
 constexpr FixedKernel fixed_kernel() {
-  if constexpr (padded_states(NX) <= kMaxPaddedStates) {
-    return {NX, NU, &riccati_step_fixed_impl<NX, NU>};
-  } else {
-    return {NX, NU, nullptr};
-  }
+  return {NX, NU, &riccati_step_fixed_impl<NX, NU>};
 }
 
 template <int NV>

@@ -58,9 +58,8 @@ using RiccatiStep = bool (*)(const RiccatiInput&, RiccatiOutput&, RiccatiWorkspa
 bool riccati_step_dynamic(const RiccatiInput& in, RiccatiOutput& out, RiccatiWorkspace& ws);
 // The fixed-size kernel for (ndx, nu), or nullptr when none is compiled for these sizes. Compiled:
 // for robots of nv = 6 and 7 joints (nu = nv), the formulations' state sizes 2 nv ((q, v)),
-// 2 nv + 1 and 2 nv + 3 ((q, v, λ), 1D or 3D force) and 3 nv ((q, v, τ)) up to 16 states, i.e.
-// (12, 6), (13, 6), (15, 6), (14, 7), (15, 7); the larger ones measured faster with the dynamic
-// kernel (riccati.cpp).
+// 2 nv + 1 and 2 nv + 3 ((q, v, λ), 1D or 3D force) and 3 nv ((q, v, τ)): (12, 13, 15, 18; 6) and
+// (14, 15, 17, 21; 7).
 [[nodiscard]] RiccatiStep riccati_step_fixed(int ndx, int nu);
 // The fixed-size kernel when there is one, else the dynamic one.
 [[nodiscard]] RiccatiStep select_riccati_step(int ndx, int nu);
