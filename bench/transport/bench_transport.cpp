@@ -1,28 +1,57 @@
-// Round-trip latency state -> command between two processes over loopback DDS, at 2 kHz.
+// Round-trip latency state -> command between two processes over loopback, at 2 kHz: Cyclone DDS
+// beside the platform's floor, in one run.
 //
-// This process is the plant (a PlantNode); it re-executes itself as the controller
-// (`--transport-peer ...`, a ControllerNode that answers each state at once, so the figure is
-// the transport's own cost, without a solve). On each 2 kHz tick the plant publishes a state and
-// waits for the command answering it; the round trip is the time from just before the write to
-// the return of wait_for_command. Counters: median, p99 and max round trip; `late`: answers that
-// took longer than one period (500 us); `lost`: no answer within 5 ms; `skipped_ticks`: ticks
-// passed while a round trip overran.
+// This process is the plant; it re-executes itself as the controller (`--transport-peer ...`),
+// which answers each state at once (no solve: the figure is the transport's own cost). On each
+// 2 kHz tick the plant sends a state and blocks until the answer; the round trip is the time from
+// just before the send to the return of the wait.
 //
-// Bounded: kSamples states per mode (2 s at 2 kHz) after a bounded warm-up. Uses
-// configs/cyclonedds/loopback.xml unless CYCLONEDDS_URI is already set.
+// * BM_RoundTrip2kHz/0, /1: DDS, lockstep and realtime QoS (a PlantNode and a ControllerNode;
+//   the wait is PlantNode::wait_for_command).
+// * BM_Floor2kHz/0: raw UDP over 127.0.0.1 between the same two processes, the same payload sizes
+//   (the CDR sizes of the two samples), blocking receive on both sides: the platform's floor.
+// * BM_Floor2kHz/1: the same UDP, but each process receives on a thread of its own and hands the
+//   message to its main thread through a mutex and condition variable, as Cyclone does (its
+//   receive thread delivers into the reader and wakes the waitset): the floor of DDS's thread
+//   structure, four thread wake-ups per round trip instead of two.
+// * BM_PlantPoll: one PlantNode::poll() with nothing to take (the bookkeeping the plant does
+//   around every wait), in process, no peer.
+//
+// Counters: median, p99 and max round trip; `late`: answers that took longer than one period
+// (500 us); `lost`: no answer within 5 ms; `skipped_ticks`: ticks passed while a round trip
+// overran. Bounded: kSamples states per mode (2 s at 2 kHz) after a bounded warm-up. Uses
+// configs/cyclonedds/loopback.xml unless CYCLONEDDS_URI is already set; UDP binds 127.0.0.1 only.
 //
 //   build/bench/bench_transport
+//   build/bench/bench_transport --benchmark_repetitions=3
+//   --benchmark_enable_random_interleaving=true
 
+#include <arpa/inet.h>
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -42,6 +71,11 @@ constexpr long kSamples = 4000;
 constexpr auto kPeriod = 500us;  // 2 kHz
 constexpr auto kLost = 5ms;      // a command not back by then is counted lost
 constexpr std::uint32_t kDomain = 60;
+// XCDR1 sizes of the samples (4-byte encapsulation header included) for nq = nv = nu = 7, one
+// contact point, and a command with a 7 x 14 gain and x0*: the UDP floor sends these.
+constexpr std::size_t kStateBytes = 252;
+constexpr std::size_t kCommandBytes = 1020;
+constexpr double kPeerSeconds = 30.0;
 
 RobotDims dims() {
   return RobotDims{.nq = 7, .nv = 7, .nu = 7, .n_force = 3};
@@ -62,9 +96,11 @@ LogSink quiet() {
   };
 }
 
-// The controller side: answers every state (lockstep) or the newest (realtime) with a
-// feed-forward torque and a Riccati gain of the size a 7-joint arm sends.
-int run_controller(TransportSettings s, double max_seconds) {
+// ---- the controller processes -------------------------------------------------------------------
+
+// DDS: answers every state (lockstep) or the newest (realtime) with a feed-forward torque and a
+// Riccati gain of the size a 7-joint arm sends.
+int run_dds_controller(TransportSettings s, double max_seconds) {
   auto node = ControllerNode::create(s, dims(), quiet());
   if (!node) return 1;
   const auto end = Clock::now() + std::chrono::duration<double>(max_seconds);
@@ -86,11 +122,131 @@ int run_controller(TransportSettings s, double max_seconds) {
   return 0;
 }
 
+// A UDP socket bound to 127.0.0.1 (port 0: any free one).
+int udp_socket(std::uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return -1;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+std::uint16_t local_port(int fd) {
+  sockaddr_in a{};
+  socklen_t n = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  return ntohs(a.sin_port);
+}
+
+sockaddr_in loopback(std::uint16_t port) {
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  return a;
+}
+
+// Blocking receive with a timeout (poll, then recv); the byte count (the first 8 bytes in
+// `head`), or -1 on timeout or error.
+long receive(int fd, std::span<char> buffer, std::chrono::nanoseconds timeout, std::int64_t& head) {
+  pollfd p{fd, POLLIN, 0};
+  const auto ms = std::chrono::ceil<std::chrono::milliseconds>(timeout).count();
+  if (::poll(&p, 1, static_cast<int>(ms)) <= 0) return -1;
+  const long n = ::recv(fd, buffer.data(), buffer.size(), 0);
+  if (n >= static_cast<long>(sizeof head)) std::memcpy(&head, buffer.data(), sizeof head);
+  return n;
+}
+
+// A message handed from a receive thread to the main thread, as Cyclone's receive thread hands a
+// sample to the reader and wakes the waitset.
+class Handoff {
+ public:
+  explicit Handoff(int fd) : fd_(fd), thread_([this] { run(); }) {}
+  Handoff(const Handoff&) = delete;
+  Handoff& operator=(const Handoff&) = delete;
+  ~Handoff() {
+    stop_ = true;
+    ::shutdown(fd_, SHUT_RDWR);  // unblocks recv
+    thread_.join();
+  }
+  // The newest message's size (and its first 8 bytes in `head`), or -1 after `timeout` without
+  // one.
+  long wait(std::chrono::nanoseconds timeout, std::int64_t& head) {
+    std::unique_lock lock(mutex_);
+    if (!cv_.wait_for(lock, timeout, [this] { return size_ >= 0; })) return -1;
+    head = head_;
+    return std::exchange(size_, -1);
+  }
+
+ private:
+  void run() {
+    std::array<char, 2048> buffer{};
+    while (!stop_) {
+      const long n = ::recv(fd_, buffer.data(), buffer.size(), 0);
+      if (n <= 0) {
+        if (stop_) return;
+        continue;
+      }
+      {
+        const std::lock_guard lock(mutex_);
+        size_ = n;
+        std::memcpy(&head_, buffer.data(), sizeof head_);
+      }
+      cv_.notify_one();
+    }
+  }
+
+  int fd_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  long size_ = -1;
+  std::int64_t head_ = 0;
+  std::atomic<bool> stop_ = false;
+  std::thread thread_;
+};
+
+// UDP: the plant's port is argv; the peer says hello from its own socket, then answers each state
+// with a command-sized datagram that starts with the state's stamp.
+int run_udp_controller(std::uint16_t plant_port, bool handoff, double max_seconds) {
+  const int fd = udp_socket(0);
+  if (fd < 0) return 1;
+  const sockaddr_in plant = loopback(plant_port);
+  std::array<char, kCommandBytes> command{};
+  std::array<char, 2048> buffer{};
+  const auto send = [&] {
+    return ::sendto(fd, command.data(), command.size(), 0,
+                    reinterpret_cast<const sockaddr*>(&plant),
+                    sizeof plant) == static_cast<long>(command.size());
+  };
+  const auto end = Clock::now() + std::chrono::duration<double>(max_seconds);
+  std::optional<Handoff> mailbox;
+  if (handoff) mailbox.emplace(fd);
+  if (!send()) return 1;  // hello
+  while (Clock::now() < end) {
+    std::int64_t stamp = 0;
+    const long n = mailbox ? mailbox->wait(20ms, stamp) : receive(fd, buffer, 20ms, stamp);
+    if (n < 0) continue;
+    if (n == 1) break;  // the plant says goodbye
+    std::memcpy(command.data(), &stamp, sizeof stamp);
+    if (!send()) return 1;
+  }
+  mailbox.reset();
+  ::close(fd);
+  return 0;
+}
+
+// ---- the plant side -----------------------------------------------------------------------------
+
 class Peer {
  public:
-  explicit Peer(const TransportSettings& s) {
-    std::vector<std::string> args{"/proc/self/exe", "--transport-peer",
-                                  std::string(to_string(s.mode)), s.topic_prefix};
+  explicit Peer(std::vector<std::string> args) {
+    args.insert(args.begin(), {"/proc/self/exe", "--transport-peer"});
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -109,15 +265,111 @@ class Peer {
     ::waitpid(pid_, &status, 0);
   }
   [[nodiscard]] bool running() const { return pid_ > 0; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
 
  private:
   pid_t pid_ = 0;
 };
 
+// Voluntary context switches (the times a thread blocked, so the times it was woken) of each
+// thread of a process, summed by thread name, from /proc.
+std::map<std::string, long> blocked_counts(pid_t pid) {
+  std::map<std::string, long> out;
+  std::error_code ec;
+  const std::filesystem::path tasks = "/proc/" + std::to_string(pid) + "/task";
+  for (const auto& task : std::filesystem::directory_iterator(tasks, ec)) {
+    std::string name;
+    std::ifstream(task.path() / "comm") >> name;
+    std::ifstream status(task.path() / "status");
+    for (std::string line; std::getline(status, line);) {
+      if (line.starts_with("voluntary_ctxt_switches:")) {
+        out[name] += std::stol(line.substr(line.find(':') + 1));
+      }
+    }
+  }
+  return out;
+}
+
+// Wake-ups per round trip between two snapshots, in total and (with FFMPC_BENCH_WAKEUPS=1 in the
+// environment) per thread name on stderr.
+double wakeups(const std::map<std::string, long>& before, const std::map<std::string, long>& after,
+               double round_trips, const std::string& who) {
+  long total = 0;
+  for (const auto& [name, n] : after) {
+    const auto it = before.find(name);
+    const long d = n - (it == before.end() ? 0 : it->second);
+    total += d;
+    if (std::getenv("FFMPC_BENCH_WAKEUPS") != nullptr && d > 0) {
+      std::fprintf(stderr, "  %s thread %-14s %.2f wake-ups per round trip\n", who.c_str(),
+                   name.c_str(), static_cast<double>(d) / round_trips);
+    }
+  }
+  return static_cast<double>(total) / round_trips;
+}
+
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   const auto i = static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5);
   return v[std::min(i, v.size() - 1)];
+}
+
+// One round trip: sends a state and waits up to `timeout` for its answer; whether it came.
+using RoundTrip = std::function<bool(std::int64_t stamp_ns, std::chrono::nanoseconds timeout)>;
+
+// The 2 kHz pattern, the same for every transport: a bounded warm-up, then kSamples ticks.
+void measure(benchmark::State& state, const RoundTrip& round_trip, const std::string& label,
+             pid_t peer) {
+  std::map<std::string, long> plant_before, peer_before, plant_after, peer_after;
+  std::vector<double> rtt_us;
+  rtt_us.reserve(kSamples);
+  long late = 0;     // answered, but after more than one period
+  long lost = 0;     // no answer within kLost (a best-effort state can be dropped)
+  long skipped = 0;  // ticks skipped because the previous round trip overran
+  for (auto _ : state) {
+    // Warm-up (not recorded): bounded, until 200 answers came back.
+    for (int i = 0, ok = 0; i < 2000 && ok < 200; ++i) {
+      if (round_trip(-1 - i, kPeriod)) ++ok;
+      std::this_thread::sleep_for(kPeriod);
+    }
+    plant_before = blocked_counts(::getpid());
+    peer_before = blocked_counts(peer);
+    const auto start = Clock::now();
+    long tick = 0;
+    for (long k = 0; k < kSamples; ++k) {
+      // The next 2 kHz tick not yet past: a round trip longer than a period skips ticks.
+      const auto now = Clock::now();
+      const long due = (now - start) / kPeriod + 1;
+      if (due > tick + 1) skipped += due - tick - 1;
+      tick = std::max(tick + 1, due);
+      std::this_thread::sleep_until(start + tick * kPeriod);
+      const auto t0 = Clock::now();
+      const bool got = round_trip((tick * kPeriod).count() * 1000, kLost);
+      const auto t1 = Clock::now();
+      if (!got) {
+        ++lost;
+        continue;
+      }
+      rtt_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      if (t1 - t0 > kPeriod) ++late;
+    }
+    plant_after = blocked_counts(::getpid());
+    peer_after = blocked_counts(peer);
+  }
+  if (rtt_us.empty()) {
+    state.SkipWithError("no answer came back");
+    return;
+  }
+  state.counters["rtt_median_us"] = percentile(rtt_us, 0.5);
+  state.counters["rtt_p99_us"] = percentile(rtt_us, 0.99);
+  state.counters["rtt_max_us"] = *std::max_element(rtt_us.begin(), rtt_us.end());
+  state.counters["samples"] = static_cast<double>(rtt_us.size());
+  state.counters["late"] = static_cast<double>(late);
+  state.counters["lost"] = static_cast<double>(lost);
+  state.counters["skipped_ticks"] = static_cast<double>(skipped);
+  if (std::getenv("FFMPC_BENCH_WAKEUPS") != nullptr) std::fprintf(stderr, "%s:\n", label.c_str());
+  state.counters["wakeups_plant"] = wakeups(plant_before, plant_after, kSamples, "plant");
+  state.counters["wakeups_peer"] = wakeups(peer_before, peer_after, kSamples, "controller");
+  state.SetLabel(label);
 }
 
 void BM_RoundTrip2kHz(benchmark::State& state) {
@@ -130,7 +382,7 @@ void BM_RoundTrip2kHz(benchmark::State& state) {
     state.SkipWithError(plant.error().to_string().c_str());
     return;
   }
-  Peer peer(s);
+  Peer peer({"dds", std::string(to_string(s.mode)), s.topic_prefix});
   if (!peer.running()) {
     state.SkipWithError("cannot spawn the controller process");
     return;
@@ -145,62 +397,93 @@ void BM_RoundTrip2kHz(benchmark::State& state) {
   x.v = Eigen::VectorXd::Zero(7);
   x.tau = Eigen::VectorXd::Zero(7);
   x.contact_force = Eigen::VectorXd::Zero(3);
-  std::vector<double> rtt_us;
-  rtt_us.reserve(kSamples);
-  long late = 0;     // answered, but after more than one period
-  long lost = 0;     // no answer within kLost (a best-effort state can be dropped)
-  long skipped = 0;  // ticks skipped because the previous round trip overran
-  for (auto _ : state) {
-    // Warm-up (not recorded): bounded, until 200 commands came back.
-    for (int i = 0, ok = 0; i < 2000 && ok < 200; ++i) {
-      x.awaits_command = true;
-      auto seq = (*plant)->publish_state(x);
-      if (seq && (*plant)->wait_for_command(*seq, kPeriod).value_or(false)) ++ok;
-      std::this_thread::sleep_for(kPeriod);
-    }
-    const auto start = Clock::now();
-    long tick = 0;
-    for (long k = 0; k < kSamples; ++k) {
-      // The next 2 kHz tick not yet past: a round trip longer than a period skips ticks.
-      const auto now = Clock::now();
-      const long due = (now - start) / kPeriod + 1;
-      if (due > tick + 1) skipped += due - tick - 1;
-      tick = std::max(tick + 1, due);
-      std::this_thread::sleep_until(start + tick * kPeriod);
-      x.stamp_ns = (tick * kPeriod).count() * 1000;
-      x.awaits_command = true;
-      const auto t0 = Clock::now();
-      auto seq = (*plant)->publish_state(x);
-      if (!seq) {
-        state.SkipWithError(seq.error().to_string().c_str());
-        return;
-      }
-      auto got = (*plant)->wait_for_command(*seq, kLost);
-      const auto t1 = Clock::now();
-      if (!got || !*got) {
-        ++lost;
-        continue;
-      }
-      const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
-      rtt_us.push_back(us);
-      if (t1 - t0 > kPeriod) ++late;
-    }
-  }
-  if (rtt_us.empty()) {
-    state.SkipWithError("no command came back");
-    return;
-  }
-  state.counters["rtt_median_us"] = percentile(rtt_us, 0.5);
-  state.counters["rtt_p99_us"] = percentile(rtt_us, 0.99);
-  state.counters["rtt_max_us"] = *std::max_element(rtt_us.begin(), rtt_us.end());
-  state.counters["samples"] = static_cast<double>(rtt_us.size());
-  state.counters["late"] = static_cast<double>(late);
-  state.counters["lost"] = static_cast<double>(lost);
-  state.counters["skipped_ticks"] = static_cast<double>(skipped);
-  state.SetLabel(std::string(to_string(mode)));
+  x.awaits_command = true;
+  std::string error;
+  measure(
+      state,
+      [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout) {
+        x.stamp_ns = stamp_ns;
+        auto seq = (*plant)->publish_state(x);
+        if (!seq) {
+          error = seq.error().to_string();
+          return false;
+        }
+        return (*plant)->wait_for_command(*seq, timeout).value_or(false);
+      },
+      "dds " + std::string(to_string(mode)), peer.pid());
+  if (!error.empty()) state.SkipWithError(error.c_str());
 }
 
+void BM_Floor2kHz(benchmark::State& state) {
+  const bool handoff = state.range(0) == 1;
+  const int fd = udp_socket(0);
+  if (fd < 0) {
+    state.SkipWithError("cannot bind a UDP socket to 127.0.0.1");
+    return;
+  }
+  std::optional<Peer> peer;
+  peer.emplace(
+      std::vector<std::string>{"udp", std::to_string(local_port(fd)), handoff ? "1" : "0"});
+  std::array<char, 2048> buffer{};
+  // The hello tells the peer's address.
+  sockaddr_in controller{};
+  socklen_t len = sizeof controller;
+  pollfd p{fd, POLLIN, 0};
+  if (!peer->running() || ::poll(&p, 1, 20000) <= 0 ||
+      ::recvfrom(fd, buffer.data(), buffer.size(), 0, reinterpret_cast<sockaddr*>(&controller),
+                 &len) <= 0) {
+    ::close(fd);
+    state.SkipWithError("the UDP controller process did not say hello within 20 s");
+    return;
+  }
+  std::array<char, kStateBytes> message{};
+  const auto send = [&](std::size_t n) {
+    return ::sendto(fd, message.data(), n, 0, reinterpret_cast<const sockaddr*>(&controller),
+                    sizeof controller) == static_cast<long>(n);
+  };
+  {
+    std::optional<Handoff> mailbox;
+    if (handoff) mailbox.emplace(fd);
+    measure(
+        state,
+        [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout) {
+          std::memcpy(message.data(), &stamp_ns, sizeof stamp_ns);
+          if (!send(message.size())) return false;
+          // An answer that comes after its timeout is counted lost and dropped here, later.
+          const auto deadline = Clock::now() + timeout;
+          for (;;) {
+            const auto left = deadline - Clock::now();
+            if (left <= 0ns) return false;
+            std::int64_t stamp = -1;
+            const long n = mailbox ? mailbox->wait(left, stamp) : receive(fd, buffer, left, stamp);
+            if (n < 0) return false;
+            if (n == static_cast<long>(kCommandBytes) && stamp == stamp_ns) return true;
+          }
+        },
+        handoff ? "udp, receive thread + condvar handoff" : "udp, blocking recv", peer->pid());
+    send(1);  // goodbye
+  }
+  peer.reset();
+  ::close(fd);
+}
+
+void BM_PlantPoll(benchmark::State& state) {
+  auto plant = PlantNode::create(
+      settings(Mode::realtime), dims(),
+      [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); }, quiet());
+  if (!plant) {
+    state.SkipWithError(plant.error().to_string().c_str());
+    return;
+  }
+  for (auto _ : state) {
+    auto ok = (*plant)->poll();
+    benchmark::DoNotOptimize(ok);
+  }
+}
+
+BENCHMARK(BM_Floor2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RoundTrip2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlantPoll)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace ffmpc::transport
@@ -208,12 +491,20 @@ BENCHMARK(BM_RoundTrip2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMil
 int main(int argc, char** argv) {
   // Network discipline: loopback only, unless the caller chose a Cyclone config on purpose.
   setenv("CYCLONEDDS_URI", "file://" FFMPC_SOURCE_DIR "/configs/cyclonedds/loopback.xml", 0);
-  if (argc == 4 && std::string(argv[1]) == "--transport-peer") {
-    auto mode = ffmpc::transport::parse_mode(argv[2]);
-    if (!mode) return 2;
-    auto s = ffmpc::transport::settings(*mode);
-    s.topic_prefix = argv[3];
-    return ffmpc::transport::run_controller(s, 30.0);
+  using namespace ffmpc::transport;
+  if (argc >= 2 && std::string(argv[1]) == "--transport-peer") {
+    if (argc == 5 && std::string(argv[2]) == "dds") {
+      auto mode = parse_mode(argv[3]);
+      if (!mode) return 2;
+      auto s = settings(*mode);
+      s.topic_prefix = argv[4];
+      return run_dds_controller(s, kPeerSeconds);
+    }
+    if (argc == 5 && std::string(argv[2]) == "udp") {
+      return run_udp_controller(static_cast<std::uint16_t>(std::stoi(argv[3])),
+                                std::string(argv[4]) == "1", kPeerSeconds);
+    }
+    return 2;
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
