@@ -372,6 +372,46 @@ TEST(TransportWaitSet, GuardConditionWakesAWait) {
   EXPECT_NE(bad.error().message().find("cannot attach to a DDS waitset"), std::string::npos);
 }
 
+// The node's wake-up: wait() times out while nothing arrives, returns at once for a sample that
+// arrived after the generation it was given (even before the wait began), and wakes a thread
+// sleeping in it when a sample arrives.
+TEST(TransportDataNotifier, WakesOnArrivalAndTimesOutOtherwise) {
+  const TransportSettings s = isolated(16, Mode::lockstep);
+  auto a = Participant::create(s.domain);
+  auto b = Participant::create(s.domain);
+  ASSERT_TRUE(a && b);
+  auto writer = Writer<JointCommand>::create(*a, command_topic_name(s), command_qos(s));
+  auto reader = Reader<JointCommand>::create(*b, command_topic_name(s), command_qos(s));
+  ASSERT_TRUE(writer && reader);
+  auto notifier = DataNotifier::attach(reader->entity().handle());
+  ASSERT_TRUE(notifier) << notifier.error().to_string();
+  ASSERT_TRUE(eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {}));
+
+  std::uint32_t seen = (*notifier)->generation();
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE((*notifier)->wait(seen, std::chrono::milliseconds(20)));
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(20));
+
+  // Arrived before the wait: no sleep.
+  ASSERT_TRUE(writer->write(good_command(test_dims(), 0, 0)));
+  EXPECT_TRUE((*notifier)->wait(seen, std::chrono::seconds(10)));
+  std::vector<JointCommand> got;
+  ASSERT_TRUE(reader->take(got));
+  EXPECT_EQ(got.size(), 1u);  // the listener does not consume the sample
+
+  // Arrives while the waiting thread sleeps.
+  seen = (*notifier)->generation();
+  std::thread later([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    (void)writer->write(good_command(test_dims(), 1, 1));
+  });
+  EXPECT_TRUE((*notifier)->wait(seen, std::chrono::seconds(10)));
+  later.join();
+  ASSERT_TRUE(eventually([&] { return got.size() == 1; }, [&] { ASSERT_TRUE(reader->take(got)); }));
+  EXPECT_EQ(got.front().seq, 1u);
+  EXPECT_FALSE(DataNotifier::attach(dds_entity_t{123456789}));
+}
+
 TEST(TransportChannel, CarriesEveryFieldBetweenParticipants) {
   const TransportSettings s = isolated(11, Mode::lockstep);
   auto a = Participant::create(s.domain);

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <array>
 #include <thread>
 #include <utility>
 
@@ -42,11 +41,10 @@ Status ControllerNode::open() {
   heartbeat_.emplace(std::move(*hb));
   auto rc = ReadCondition::create(state_reader_->entity().handle());
   if (!rc) return std::unexpected(rc.error());
-  state_arrived_.emplace(std::move(*rc));
-  auto ws = WaitSet::create(*participant_);
-  if (!ws) return std::unexpected(ws.error());
-  waitset_.emplace(std::move(*ws));
-  if (auto ok = waitset_->attach(*state_arrived_, 1); !ok) return ok;
+  states_waiting_.emplace(std::move(*rc));
+  auto notifier = DataNotifier::attach(state_reader_->entity().handle());
+  if (!notifier) return std::unexpected(notifier.error());
+  state_arrived_ = std::move(*notifier);
   log_(LogLevel::info, fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'",
                                    settings_.domain, to_string(settings_.mode),
                                    state_topic_name(settings_), command_topic_name(settings_)));
@@ -72,10 +70,19 @@ Result<bool> ControllerNode::wait_for_plant(std::chrono::nanoseconds timeout) {
 }
 
 Result<bool> ControllerNode::wait_for_state(std::chrono::nanoseconds timeout) {
-  std::array<dds_attach_t, 1> triggered{};
-  auto n = waitset_->wait(timeout, triggered);
-  if (!n) return std::unexpected(n.error());
-  return *n > 0;
+  const std::int64_t deadline = steady_now_ns() + timeout.count();
+  for (;;) {
+    const std::uint32_t seen = state_arrived_->generation();
+    const dds_return_t waiting = dds_triggered(states_waiting_->handle());
+    if (auto ok = check(waiting, "cannot read a DDS read condition"); !ok) {
+      return std::unexpected(ok.error());
+    }
+    if (waiting > 0) return true;
+    const std::int64_t left = deadline - steady_now_ns();
+    if (left <= 0) return false;
+    // Sleep until a state arrives after the check above (at once if one already has).
+    (void)state_arrived_->wait(seen, std::chrono::nanoseconds(left));
+  }
 }
 
 Status ControllerNode::update_peer() {

@@ -1,6 +1,12 @@
 #include "ffmpc/transport/dds.hpp"
 
 #include <fmt/format.h>
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <climits>
+#include <ctime>
 
 namespace ffmpc::transport {
 
@@ -126,6 +132,58 @@ Result<std::size_t> WaitSet::wait(std::chrono::nanoseconds timeout,
                                           timeout.count() > 0 ? timeout.count() : 0);
   if (auto ok = check(n, "DDS waitset wait failed"); !ok) return std::unexpected(ok.error());
   return static_cast<std::size_t>(n);
+}
+
+Result<std::unique_ptr<DataNotifier>> DataNotifier::attach(dds_entity_t reader) {
+  std::unique_ptr<DataNotifier> n(new DataNotifier(reader));
+  dds_listener_t* listener = dds_create_listener(n.get());
+  dds_lset_data_available(listener, &DataNotifier::on_data_available);
+  const dds_return_t rc = dds_set_listener(reader, listener);
+  dds_delete_listener(listener);
+  if (auto ok = check(rc, "cannot set a DDS reader's data-available listener"); !ok) {
+    n->reader_ = 0;
+    return std::unexpected(ok.error());
+  }
+  return n;
+}
+
+DataNotifier::~DataNotifier() {
+  // Fails harmlessly when the reader is already gone (then no callback can run either).
+  if (reader_ > 0) (void)dds_set_listener(reader_, nullptr);
+}
+
+namespace {
+
+long futex(std::atomic<std::uint32_t>& word, int op, std::uint32_t value, const timespec* timeout) {
+  static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t));
+  return ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), op, value, timeout, nullptr,
+                   0);
+}
+
+}  // namespace
+
+void DataNotifier::on_data_available(dds_entity_t /*reader*/, void* self) {
+  auto& n = *static_cast<DataNotifier*>(self);
+  n.generation_.fetch_add(1);
+  // Sequentially consistent with wait(): either the sleeper sees the new generation before it
+  // sleeps, or this sees the sleeper and wakes it.
+  if (n.sleepers_.load() > 0) futex(n.generation_, FUTEX_WAKE_PRIVATE, INT_MAX, nullptr);
+}
+
+bool DataNotifier::wait(std::uint32_t seen, std::chrono::nanoseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    if (generation_.load() != seen) return true;
+    const auto left = deadline - std::chrono::steady_clock::now();
+    if (left <= std::chrono::nanoseconds(0)) return false;
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
+    const timespec ts{static_cast<time_t>(ns / 1'000'000'000),
+                      static_cast<long>(ns % 1'000'000'000)};
+    sleepers_.fetch_add(1);
+    // Returns at once (EAGAIN) if the generation moved on since the check above.
+    futex(generation_, FUTEX_WAIT_PRIVATE, seen, &ts);
+    sleepers_.fetch_sub(1);
+  }
 }
 
 }  // namespace ffmpc::transport

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <array>
 #include <cassert>
 #include <thread>
 
@@ -48,13 +47,9 @@ Status PlantNode::open() {
   auto hb = HeartbeatLink::create(*participant_, settings_, NodeRole::plant);
   if (!hb) return std::unexpected(hb.error());
   heartbeat_.emplace(std::move(*hb));
-  auto rc = ReadCondition::create(command_reader_->entity().handle());
-  if (!rc) return std::unexpected(rc.error());
-  command_arrived_.emplace(std::move(*rc));
-  auto ws = WaitSet::create(*participant_);
-  if (!ws) return std::unexpected(ws.error());
-  waitset_.emplace(std::move(*ws));
-  if (auto ok = waitset_->attach(*command_arrived_, 1); !ok) return ok;
+  auto notifier = DataNotifier::attach(command_reader_->entity().handle());
+  if (!notifier) return std::unexpected(notifier.error());
+  command_arrived_ = std::move(*notifier);
   log_(LogLevel::info,
        fmt::format("plant node up: domain {}, {} mode, topics '{}' and '{}', watchdog {} ms",
                    settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
@@ -172,13 +167,13 @@ Result<bool> PlantNode::wait_for_command(std::uint64_t state_seq,
                                          std::chrono::nanoseconds timeout) {
   const std::int64_t deadline = steady_now_ns() + timeout.count();
   for (;;) {
+    const std::uint32_t seen = command_arrived_->generation();
     if (auto ok = poll(); !ok) return std::unexpected(ok.error());
     if (command_ && command_->state_seq >= state_seq) return true;
     const std::int64_t left = deadline - steady_now_ns();
     if (left <= 0) return false;
-    std::array<dds_attach_t, 1> triggered{};
-    auto w = waitset_->wait(std::chrono::nanoseconds(left), triggered);
-    if (!w) return std::unexpected(w.error());
+    // Sleep until a command arrives after the take above (at once if one already has).
+    (void)command_arrived_->wait(seen, std::chrono::nanoseconds(left));
   }
 }
 

@@ -94,8 +94,10 @@ class ControllerNode {
   std::optional<Reader<RobotState>> state_reader_;
   std::optional<Writer<JointCommand>> command_writer_;
   std::optional<HeartbeatLink> heartbeat_;
-  std::optional<ReadCondition> state_arrived_;
-  std::optional<WaitSet> waitset_;
+  // Whether states are waiting, and the wake-up when one arrives (after the reader: removed
+  // first).
+  std::optional<ReadCondition> states_waiting_;
+  std::unique_ptr<DataNotifier> state_arrived_;
 
   StateValidator validator_;
   PeerMonitor peer_;

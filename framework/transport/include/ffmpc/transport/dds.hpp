@@ -8,6 +8,7 @@
 
 #include <dds/dds.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -126,6 +127,39 @@ class WaitSet : public Entity {
 
  private:
   explicit WaitSet(dds_entity_t handle) : Entity(handle) {}
+};
+
+// Wakes a thread when a reader receives data, without a waitset. Cyclone's receive thread calls
+// the reader's data-available listener after it has stored the sample and released the reader's
+// locks; the listener bumps a generation counter and, only if a thread sleeps on it, wakes it
+// (a futex: one system call on each side, none when the data came before the wait). A waitset
+// instead is signalled under its own mutex, which the woken thread must take while the receive
+// thread may still hold it: one more sleep and wake-up on the critical path
+// (docs/performance.md, "Transport"). Linux only. Not movable: the listener holds its address.
+//
+// Use: g = generation(); take what is there; if it was not enough, wait(g, timeout).
+class DataNotifier {
+ public:
+  // Installs the listener on `reader` (replacing any other listener of that reader).
+  [[nodiscard]] static Result<std::unique_ptr<DataNotifier>> attach(dds_entity_t reader);
+  DataNotifier(const DataNotifier&) = delete;
+  DataNotifier& operator=(const DataNotifier&) = delete;
+  // Removes the listener (Cyclone waits for a running callback to return).
+  ~DataNotifier();
+
+  // Counts the samples that arrived (mod 2^32).
+  [[nodiscard]] std::uint32_t generation() const { return generation_.load(); }
+  // Blocks while generation() == `seen` and `timeout` has not passed; whether data arrived (a
+  // sample after `seen` was read, even if already taken).
+  [[nodiscard]] bool wait(std::uint32_t seen, std::chrono::nanoseconds timeout);
+
+ private:
+  explicit DataNotifier(dds_entity_t reader) : reader_(reader) {}
+  static void on_data_available(dds_entity_t reader, void* self);
+
+  dds_entity_t reader_;
+  std::atomic<std::uint32_t> generation_{0};
+  std::atomic<std::uint32_t> sleepers_{0};
 };
 
 }  // namespace ffmpc::transport

@@ -111,8 +111,8 @@ class PlantNode {
   std::optional<Writer<RobotState>> state_writer_;
   std::optional<Reader<JointCommand>> command_reader_;
   std::optional<HeartbeatLink> heartbeat_;
-  std::optional<ReadCondition> command_arrived_;
-  std::optional<WaitSet> waitset_;
+  // Wakes wait_for_command when a command arrives (declared after the reader: removed first).
+  std::unique_ptr<DataNotifier> command_arrived_;
 
   CommandValidator validator_;
   CommandWatchdog watchdog_;
