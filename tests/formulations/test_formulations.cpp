@@ -123,6 +123,33 @@ TEST_P(FormulationDerivatives, MatchCentralFiniteDifferences) {
   }
 }
 
+// The calc / calc_diff contract (ocp/dynamics.hpp): calc_diff reuses what calc computed at its
+// point. On a data that last held another point (and the other contact mode's derivatives),
+// calc then calc_diff, twice, equals calc then calc_diff on a fresh data: nothing stale is used.
+TEST_P(FormulationDerivatives, CalcDiffReusesOnlyTheLastCalc) {
+  const auto& [name, axes, active] = GetParam();
+  auto f = make_formulation(name, controller_toml(name, axes));
+  ASSERT_TRUE(f.has_value()) << f.error().to_string();
+  const ocp::Dynamics& dyn = *(*f)->dynamics();
+  const Point p = random_point(**f, active, 7);
+  const Point other = random_point(**f, !active, 11);
+  auto fresh = dyn.make_data();
+  dyn.calc(*fresh, p.mode, p.x, p.u);
+  dyn.calc_diff(*fresh, p.mode, p.x, p.u);
+  auto used = dyn.make_data();
+  dyn.calc(*used, other.mode, other.x, other.u);
+  dyn.calc_diff(*used, other.mode, other.x, other.u);
+  dyn.calc(*used, p.mode, p.x, p.u);
+  const Signal dense = name == "force_feedback" ? Signal::lambda_rate : Signal::lambda;
+  for (int call = 0; call < 2; ++call) {
+    dyn.calc_diff(*used, p.mode, p.x, p.u);
+    EXPECT_LT(rel_error(used->Fx, fresh->Fx), 1e-12);
+    EXPECT_LT(rel_error(used->Fu, fresh->Fu), 1e-12);
+    EXPECT_LT(rel_error(used->signals.jacobian(dense), fresh->signals.jacobian(dense)), 1e-12);
+    EXPECT_LT(rel_error(used->xnext, fresh->xnext), 1e-12);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllCases, FormulationDerivatives,
                          ::testing::Combine(::testing::Values("classical", "torque_feedback",
                                                               "force_feedback"),

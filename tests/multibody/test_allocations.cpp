@@ -81,6 +81,10 @@ TEST(MultibodyAllocations, AlgorithmsAllocateNothingAfterData) {
     compute_rnea_derivatives(m, d, q, v, a, local);
     compute_aba_derivatives(m, d, q, v, a);
     compute_aba_derivatives(m, d, q, v, a, lwa);
+    aba(m, d, q, v, a, lwa);
+    compute_aba_derivatives_after_aba(m, d, lwa);
+    aba(m, d, q, v, a);
+    compute_aba_derivatives_after_aba(m, d);
     compute_kinematics_derivatives(m, d, q, v, a);
     frame_acceleration_derivatives(m, d, f, ReferenceFrame::local_world_aligned, A, B, C, D, E);
     frame_classical_acceleration_derivatives(m, d, f, ReferenceFrame::local_world_aligned, c1, c2,

@@ -152,6 +152,61 @@ TEST(MultibodyDerivatives, Aba) {
   }
 }
 
+// compute_aba_derivatives_after_aba (the fast path the Dynamics use after calc's aba) against the
+// full compute_aba_derivatives at the same point, to rounding, with and without a force, on a data
+// that last held another point; and a second call without a new aba gives the same result.
+TEST(MultibodyDerivatives, AbaAfterAbaEqualsTheFullDerivatives) {
+  auto rel = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return (a - b).lpNorm<Eigen::Infinity>() / std::max(1.0, b.lpNorm<Eigen::Infinity>());
+  };
+  for (Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    const Model& m = c.model;
+    Data d(m), ref(m);
+    std::mt19937 rng(5);
+    for (int t = 0; t < trials; ++t) {
+      const State other = random_state(rng, m);
+      const State s = random_state(rng, m);
+      for (int with_force = 0; with_force <= 2; ++with_force) {
+        SCOPED_TRACE(with_force);
+        const ReferenceFrame rf =
+            with_force == 1 ? ReferenceFrame::local : ReferenceFrame::local_world_aligned;
+        const ExternalForce f{last_frame(m), rf, s.lambda};
+        compute_aba_derivatives(m, d, other.q, other.v, other.tau);  // stale content
+        if (with_force == 0) {
+          compute_aba_derivatives(m, ref, s.q, s.v, s.tau);
+          aba(m, d, s.q, s.v, s.tau);
+        } else {
+          compute_aba_derivatives(m, ref, s.q, s.v, s.tau, f);
+          aba(m, d, s.q, s.v, s.tau, f);
+        }
+        for (int call = 0; call < 2; ++call) {
+          if (with_force == 0) {
+            compute_aba_derivatives_after_aba(m, d);
+          } else {
+            compute_aba_derivatives_after_aba(m, d, f);
+          }
+          EXPECT_LT(rel(d.ddq, ref.ddq), 1e-12);
+          EXPECT_LT(rel(d.ddq_dq, ref.ddq_dq), 1e-12);
+          EXPECT_LT(rel(d.ddq_dv, ref.ddq_dv), 1e-12);
+          EXPECT_LT(rel(d.Minv, ref.Minv), 1e-12);
+          EXPECT_LT(rel(d.dtau_dq, ref.dtau_dq), 1e-12);
+          EXPECT_LT(rel(d.dtau_dv, ref.dtau_dv), 1e-12);
+          EXPECT_LT(rel(d.J, ref.J), 1e-12);
+          EXPECT_LT(rel(d.dJ, ref.dJ), 1e-12);
+          for (std::size_t i = 1; i < m.njoints(); ++i) {
+            EXPECT_LT(rel(d.oa[i], ref.oa[i]), 1e-12);
+            EXPECT_LT(rel(d.ov[i], ref.ov[i]), 1e-12);
+          }
+          if (with_force != 0) {
+            EXPECT_LT(rel(d.ddq_dforce, ref.ddq_dforce), 1e-12);
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(MultibodyDerivatives, FrameVelocityAndAcceleration) {
   for (Case& c : cases()) {
     SCOPED_TRACE(c.name);

@@ -74,6 +74,33 @@ TEST(Action, GaussNewtonModelEqualsTheDenseSumOverTheTerms) {
   EXPECT_EQ(identity_terms, 5);  // joint configuration and velocity twice, the torque term once
 }
 
+// calc_diff reuses calc's results (action.hpp): after calc at another point it runs calc at its
+// own point first, so its model equals calc-then-calc_diff on a fresh data; called twice after
+// one calc it gives the same model.
+TEST(Action, CalcDiffAtAnotherPointThanTheLastCalcEqualsCalcThenCalcDiff) {
+  ocp::Problem problem = test::make_iiwa_reach(test::load_iiwa(), 2, 0.01);
+  std::srand(9);
+  for (const ocp::Action* action : {&problem.running(0), &problem.terminal()}) {
+    const Eigen::VectorXd x = Eigen::VectorXd::Random(14);
+    const Eigen::VectorXd u = 10.0 * Eigen::VectorXd::Random(7);
+    const Eigen::VectorXd x2 = Eigen::VectorXd::Random(14);
+    const Eigen::VectorXd u2 = 10.0 * Eigen::VectorXd::Random(7);
+    auto fresh = action->make_data();
+    action->calc(*fresh, x, u);
+    action->calc_diff(*fresh, x, u);
+    auto stale = action->make_data();
+    action->calc(*stale, x2, u2);
+    action->calc_diff(*stale, x, u);  // no calc at (x, u) before
+    EXPECT_EQ((stale->Lzz - fresh->Lzz).lpNorm<Eigen::Infinity>(), 0.0);
+    EXPECT_EQ((stale->Lz - fresh->Lz).lpNorm<Eigen::Infinity>(), 0.0);
+    EXPECT_EQ((stale->Fx() - fresh->Fx()).lpNorm<Eigen::Infinity>(), 0.0);
+    EXPECT_EQ(stale->cost, fresh->cost);
+    action->calc_diff(*stale, x, u);  // again after the same calc
+    EXPECT_EQ((stale->Lzz - fresh->Lzz).lpNorm<Eigen::Infinity>(), 0.0);
+    EXPECT_EQ((stale->Fu() - fresh->Fu()).lpNorm<Eigen::Infinity>(), 0.0);
+  }
+}
+
 TEST(Action, RunningCostsAreScaledByDtAndTerminalOnesAreNot) {
   ocp::Problem problem = test::make_iiwa_reach(test::load_iiwa(), 1, 0.01);
   const Eigen::VectorXd x = problem.x0();

@@ -23,8 +23,11 @@ void aba_into(const Model& model, Data& data, const ConstVectorRef& q, const Con
     data.J.col(ci) = s;
     const std::size_t p = model.joints[i].parent.value;
     data.ov[i] = data.ov[p] + s * v[ci];
-    data.oa_gf[i] = cross_motion(data.ov[i], s) * v[ci];  // bias acceleration c_i (for now)
-    world_inertia_matrix(model.inertias[i], data.oMi[i], data.IA[i]);
+    // ψ_i = v_i × S_i (= v_parent × S_i), kept for compute_aba_derivatives_after_aba.
+    data.psi.col(ci) = cross_motion(data.ov[i], s);
+    data.oa_gf[i] = data.psi.col(ci) * v[ci];  // bias acceleration c_i (for now)
+    world_inertia_matrix(model.inertias[i], data.oMi[i], data.oYb[i]);
+    data.IA[i] = data.oYb[i];
     data.pA[i] = cross_force(data.ov[i], data.IA[i] * data.ov[i]);
   }
   if (force != nullptr) {

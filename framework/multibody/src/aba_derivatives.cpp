@@ -26,6 +26,27 @@ void neg_product(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::Matr
   }
 }
 
+// 4. RNEA derivatives at (q, v, q̈) and the products with M⁻¹, once sweeps 1-3 (below) left
+// the body quantities, forces, columns ψ, φ and M⁻¹ in data.
+void finish_derivatives(const Model& model, Data& data, const ExternalForce* force) {
+  if (!model.is_chain) {
+    data.dtau_dq.setZero();  // entries of unrelated branches stay zero
+    data.dtau_dv.setZero();
+  }
+  detail::rnea_derivatives_backward(model, data, false);
+  if (force != nullptr && force->reference == ReferenceFrame::local_world_aligned) {
+    detail::add_lwa_force_term(model, data, *force);
+  }
+
+  neg_product(data.Minv, data.dtau_dq, data.ddq_dq);
+  neg_product(data.Minv, data.dtau_dv, data.ddq_dv);
+  if (force != nullptr) {
+    // Eq. (22): ∂q̈/∂λ = M⁻¹ Jᵀ with J the frame Jacobian in the force's frame.
+    frame_jacobian(model, data, force->frame, force->reference, data.dF);
+    data.ddq_dforce.noalias() = data.Minv * data.dF.transpose();
+  }
+}
+
 // ∂q̈/∂x = -M⁻¹ ∂τ_RNEA(q, v, q̈)/∂x (Carpentier & Mansard 2018), in four sweeps that share the
 // kinematics and the body inertias (after Pinocchio's computeABADerivatives):
 //  1. forward: placements, S_i, twists, each body's world inertia Y_i, its momentum h_i = Y_i v_i
@@ -138,23 +159,74 @@ void neg_product(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::Matr
     for (Eigen::Index c = 0; c < r; ++c) data.Minv(r, c) = data.Minv(c, r);
   }
 
-  // 4. RNEA derivatives at (q, v, q̈).
-  if (!model.is_chain) {
-    data.dtau_dq.setZero();  // entries of unrelated branches stay zero
-    data.dtau_dv.setZero();
+  finish_derivatives(model, data, force);
+}
+
+// Sweeps 1-3 from the results of aba(q, v, τ[, force]) on `data` (its placements, S_i, twists,
+// ψ_i, body inertias Y_i, articulated factors U_i, D_i⁻¹, q̈ and accelerations): only what
+// aba does not leave behind is formed here, the body momenta and B_i, the RNEA forces, φ_i and
+// M⁻¹ (whose recursion needs only U_i and D_i⁻¹, not the articulated inertias themselves).
+[[gnu::flatten]] void aba_derivatives_after_aba(const Model& model, Data& data,
+                                                const ExternalForce* force) {
+  const std::size_t n = model.njoints();
+  const auto nv = static_cast<Eigen::Index>(model.nv);
+
+  // 1. Body quantities on aba's kinematics.
+  for (std::size_t i = 1; i < n; ++i) {
+    const auto ci = static_cast<Eigen::Index>(i - 1);
+    data.dJ.col(ci) = data.psi.col(ci);
+    const Matrix6& Y = data.oYb[i];
+    data.oYcrb[i] = Y;
+    const Force h = Y * data.ov[i];
+    data.of[i] = detail::xf(data.ov[i], h);
+    detail::b_right_half_of(Y, data.ov[i], h, data.oB[i]);
   }
-  detail::rnea_derivatives_backward(model, data, false);
-  if (force != nullptr && force->reference == ReferenceFrame::local_world_aligned) {
-    detail::add_lwa_force_term(model, data, *force);
+  if (force != nullptr) {
+    const std::size_t contact = model.frames[force->frame.value].parent.value;
+    data.of[contact] -=
+        detail::world_wrench(model, data, force->frame, force->reference, force->wrench);
   }
 
-  neg_product(data.Minv, data.dtau_dq, data.ddq_dq);
-  neg_product(data.Minv, data.dtau_dv, data.ddq_dv);
-  if (force != nullptr) {
-    // Eq. (22): ∂q̈/∂λ = M⁻¹ Jᵀ with J the frame Jacobian in the force's frame.
-    frame_jacobian(model, data, force->frame, force->reference, data.dF);
-    data.ddq_dforce.noalias() = data.Minv * data.dF.transpose();
+  // 2. The backward half of M⁻¹ with aba's U_i and D_i⁻¹.
+  data.Minv.setZero();
+  data.dF.setZero();
+  for (std::size_t i = n - 1; i > 0; --i) {
+    const auto ci = static_cast<Eigen::Index>(i - 1);
+    const Eigen::Index w = static_cast<Eigen::Index>(model.subtree_end[i] - i);
+    const auto s = data.J.col(ci);
+    const double dinv = data.Dinv[ci];
+    auto row = data.Minv.row(ci).segment(ci, w);
+    row.noalias() = -dinv * (s.transpose() * data.dF.middleCols(ci, w));
+    data.Minv(ci, ci) += dinv;
+    const std::size_t p = model.joints[i].parent.value;
+    if (p > 0) data.dF.middleCols(ci, w).noalias() += data.U.col(ci) * row;
   }
+
+  // 3. Forward: φ_i, the RNEA forces at aba's accelerations, the forward half of M⁻¹.
+  for (std::size_t i = 1; i < n; ++i) {
+    const auto ci = static_cast<Eigen::Index>(i - 1);
+    const std::size_t p = model.joints[i].parent.value;
+    const Motion s = data.J.col(ci);
+    const Motion psi = data.psi.col(ci);
+    data.phi.col(ci) = detail::xm(data.oa_gf[p], s) - detail::xm(psi, data.ov[p]);
+    data.of[i].noalias() += data.oYcrb[i] * data.oa_gf[i];
+
+    const Eigen::Index w = nv - ci;
+    auto row = data.Minv.row(ci).segment(ci, w);
+    auto P = data.Fcrb[i].middleCols(ci, w);
+    if (p > 0) {
+      const auto Pp = data.Fcrb[p].middleCols(ci, w);
+      row.noalias() -= data.Dinv[ci] * (data.U.col(ci).transpose() * Pp);
+      P.noalias() = s * row;
+      P += Pp;
+    } else {
+      P.noalias() = s * row;
+    }
+  }
+  for (Eigen::Index r = 1; r < nv; ++r) {
+    for (Eigen::Index c = 0; c < r; ++c) data.Minv(r, c) = data.Minv(c, r);
+  }
+  finish_derivatives(model, data, force);
 }
 
 }  // namespace
@@ -168,6 +240,14 @@ void compute_aba_derivatives(const Model& model, Data& data, const ConstVectorRe
                              const ConstVectorRef& v, const ConstVectorRef& tau,
                              const ExternalForce& force) {
   aba_derivatives(model, data, q, v, tau, &force);
+}
+
+void compute_aba_derivatives_after_aba(const Model& model, Data& data) {
+  aba_derivatives_after_aba(model, data, nullptr);
+}
+
+void compute_aba_derivatives_after_aba(const Model& model, Data& data, const ExternalForce& force) {
+  aba_derivatives_after_aba(model, data, &force);
 }
 
 }  // namespace ffmpc::multibody

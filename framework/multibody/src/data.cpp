@@ -24,6 +24,7 @@ Data::Data(const Model& model)
       ddq_dforce(Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), 6)),
       oa_gf(model.njoints(), Motion::Zero()),
       oYcrb(model.njoints(), Matrix6::Zero()),
+      oYb(model.njoints(), Matrix6::Zero()),
       oB(model.njoints(), Matrix6::Zero()),
       of(model.njoints(), Force::Zero()),
       pA(model.njoints(), Force::Zero()),

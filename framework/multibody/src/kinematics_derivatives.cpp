@@ -90,12 +90,25 @@ void frame_velocity_derivatives(const Model& model, const Data& data, FrameId fr
   dv_dv.setZero();
   for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
     const auto ck = static_cast<Eigen::Index>(k - 1);
-    const Columns c = world_columns(model, data, st, k);
-    const Motion s = c.dv_dv;
+    // The velocity columns of world_columns only: ∂v_i/∂q_k = S_k × (v_i - v_λ(k)), ∂v_i/∂v_k =
+    // S_k.
+    const Motion s = data.J.col(ck);
+    const Motion dvq = cross_motion(s, st.v - data.ov[model.joints[k].parent.value]);
     // LOCAL: X⁻¹ (∂v - S_k × v) since the frame itself moves with S_k.
-    put(dv_dq, ck, rf, st.oMf, c.dv_dq, lwa_q(c.dv_dq, st.v, s, p),
-        c.dv_dq - cross_motion(s, st.v));
-    put(dv_dv, ck, rf, st.oMf, c.dv_dv, lwa(c.dv_dv, p), c.dv_dv);
+    switch (rf) {
+      case ReferenceFrame::world:
+        dv_dq.col(ck).head<6>() = dvq;
+        dv_dv.col(ck).head<6>() = s;
+        break;
+      case ReferenceFrame::local_world_aligned:
+        dv_dq.col(ck).head<6>() = lwa_q(dvq, st.v, s, p);
+        dv_dv.col(ck).head<6>() = lwa(s, p);
+        break;
+      case ReferenceFrame::local:
+        dv_dq.col(ck).head<6>() = st.oMf.act_inv_motion(dvq - cross_motion(s, st.v));
+        dv_dv.col(ck).head<6>() = st.oMf.act_inv_motion(s);
+        break;
+    }
   }
 }
 

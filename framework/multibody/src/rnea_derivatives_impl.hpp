@@ -56,9 +56,10 @@ struct WorldInertia {
 // B = v×* Y - Y v× + (ψ ↦ ψ ×* h), h = Y v:
 //   top-right    = -2 [h_l]×,
 //   bottom-right = -m ([v_l]×[c]× + [c]×[v_l]×) + [ω]× C - C [ω]× - [h_ω]×,
-// and [a]×[b]× + [b]×[a]× = a bᵀ + b aᵀ - 2 (aᵀb) I.
-[[gnu::always_inline]] inline void b_right_half(const WorldInertia& w, const Motion& v,
-                                                const Force& h, Matrix6& B) {
+// and [a]×[b]× + [b]×[a]× = a bᵀ + b aᵀ - 2 (aᵀb) I. Only the first moment mc = m c of the body
+// and C enter, so B can also be formed from the 6x6 Y alone (b_right_half_of).
+[[gnu::always_inline]] inline void b_right_half(const Vector3& mc, const Matrix3& C,
+                                                const Motion& v, const Force& h, Matrix6& B) {
   const Vector3 vl = v.head<3>();
   const Vector3 om = v.tail<3>();
   const Vector3 hl = h.head<3>();
@@ -73,14 +74,13 @@ struct WorldInertia {
   B(1, 5) = 2.0 * hl.x();
   B(2, 3) = 2.0 * hl.y();
   B(2, 4) = -2.0 * hl.x();
-  // bottom-right: WC + WCᵀ - m (vl cᵀ + c vlᵀ) + 2 m (vl·c) I - [h_ω]×, WC = [ω]× C.
+  // bottom-right: WC + WCᵀ - (vl (mc)ᵀ + mc vlᵀ) + 2 (vl·mc) I - [h_ω]×, WC = [ω]× C.
   Matrix3 WC;
-  for (int j = 0; j < 3; ++j) WC.col(j) = om.cross(w.C.col(j));
-  const Vector3 mv = w.m * vl;
-  const double d = 2.0 * mv.dot(w.c);
+  for (int j = 0; j < 3; ++j) WC.col(j) = om.cross(C.col(j));
+  const double d = 2.0 * vl.dot(mc);
   for (int j = 0; j < 3; ++j) {
     for (int r = 0; r < 3; ++r) {
-      B(3 + r, 3 + j) = WC(r, j) + WC(j, r) - mv[r] * w.c[j] - w.c[r] * mv[j];
+      B(3 + r, 3 + j) = WC(r, j) + WC(j, r) - vl[r] * mc[j] - mc[r] * vl[j];
     }
     B(3 + j, 3 + j) += d;
   }
@@ -90,6 +90,18 @@ struct WorldInertia {
   B(4, 5) += ha.x();
   B(5, 3) += ha.y();
   B(5, 4) -= ha.x();
+}
+
+[[gnu::always_inline]] inline void b_right_half(const WorldInertia& w, const Motion& v,
+                                                const Force& h, Matrix6& B) {
+  b_right_half(Vector3(w.m * w.c), w.C, v, h, B);
+}
+
+// The same from a world spatial inertia Y = [m I, -[mc]×; [mc]×, C] (world_inertia's layout).
+[[gnu::always_inline]] inline void b_right_half_of(const Matrix6& Y, const Motion& v,
+                                                   const Force& h, Matrix6& B) {
+  const Vector3 mc(Y(5, 1), Y(3, 2), Y(4, 0));  // the lower-left block is [mc]×
+  b_right_half(mc, Y.bottomRightCorner<3, 3>(), v, h, B);
 }
 
 // Backward pass of the RNEA derivatives: data.oYcrb[i] holds body i's world inertia, the right

@@ -50,18 +50,25 @@ std::unique_ptr<ActionData> Action::make_data() const {
   data->Lz = Eigen::VectorXd::Zero(layout.nz());
   data->Lzz = Eigen::MatrixXd::Zero(layout.nz(), layout.nz());
   data->u_terminal = Eigen::VectorXd::Zero(dynamics_->nu());
+  data->x_calc = Eigen::VectorXd::Zero(dynamics_->nx());
+  data->u_calc = Eigen::VectorXd::Zero(dynamics_->nu());
   return data;
 }
 
 void Action::calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                   const Eigen::Ref<const Eigen::VectorXd>& u) const {
   assert(data.costs.size() == costs_.size() && "make_data after the last add_cost");
+  assert(x.size() == data.x_calc.size());
+  data.x_calc = x;
   if (terminal_) {
+    data.u_calc = data.u_terminal;
     dynamics_->calc(*data.dynamics, contact_, x, data.u_terminal);
   } else {
     assert(u.size() == nu());
+    data.u_calc = u;
     dynamics_->calc(*data.dynamics, contact_, x, u);
   }
+  data.calc_done = true;
   const Signals& signals = data.dynamics->signals;
   double total = 0.0;
   for (std::size_t i = 0; i < costs_.size(); ++i) {
@@ -73,8 +80,43 @@ void Action::calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
   data.cost = cost_scale() * total;
 }
 
+namespace {
+
+// The Gauss-Newton terms of one residual block A (nr x n, column-major, leading dimension lda):
+// out (n x n, leading dimension ldo) += Aᵀ diag(w2) A and g (n) += Aᵀ wr, with S (n x nr, packed)
+// left holding diag(w2) A transposed. Written out: at these sizes (nr <= 7, n <= 3 nv) Eigen's
+// GEMM path spends more in packing than in the product; here each column of out is a sum of nr
+// contiguous axpys, which the compiler vectorises.
+void add_gauss_newton(const double* A, Eigen::Index lda, Eigen::Index nr, Eigen::Index n,
+                      const double* w2, const double* wr, double* S, double* out, Eigen::Index ldo,
+                      double* g) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double* a = A + i * lda;
+    double gi = 0.0;
+    for (Eigen::Index k = 0; k < nr; ++k) {
+      S[k * n + i] = w2[k] * a[k];
+      gi += a[k] * wr[k];
+    }
+    g[i] += gi;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* o = out + j * ldo;
+    const double* a = A + j * lda;
+    for (Eigen::Index k = 0; k < nr; ++k) {
+      const double akj = a[k];
+      const double* s = S + k * n;
+      for (Eigen::Index i = 0; i < n; ++i) o[i] += s[i] * akj;
+    }
+  }
+}
+
+}  // namespace
+
 void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                        const Eigen::Ref<const Eigen::VectorXd>& u) const {
+  // The contract (action.hpp): the dynamics and the costs reuse calc's results at this point.
+  const bool same_point = data.calc_done && data.x_calc == x && (terminal_ || data.u_calc == u);
+  if (!same_point) calc(data, x, u);
   if (terminal_) {
     dynamics_->calc_diff(*data.dynamics, contact_, x, data.u_terminal);
   } else {
@@ -83,6 +125,7 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
   const Signals& signals = data.dynamics->signals;
   data.Lz.setZero();
   data.Lzz.setZero();
+  const Eigen::Index ldo = data.Lzz.rows();
   for (std::size_t i = 0; i < costs_.size(); ++i) {
     const Cost& cost = *costs_[i].cost;
     if (!cost.active()) continue;
@@ -90,6 +133,7 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
     cost.calc_diff(d, signals);
     // Gauss-Newton: gradient c R^T W^2 r, Hessian c R^T W^2 R, on the nonzero columns of R only.
     const double c = cost_scale() * cost.weight();
+    const int nr = cost.nr();
     d.scaled_w2 = c * cost.axes_weights().array().square();
     d.weighted_r = d.scaled_w2.cwiseProduct(d.r);
     int b = d.col_begin;
@@ -98,27 +142,31 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
       // R = [A on dense_begin..dense_end) + [I on identity_col..): R^T W^2 R has the blocks
       // A^T W^2 A, W^2 A (and its transpose) and the diagonal W^2.
       const int ci = d.identity_col;
-      const int nr = cost.nr();
       assert(d.dense_end <= ci || ci + nr <= d.dense_begin);
       data.Lz.segment(ci, nr) += d.weighted_r;
       data.Lzz.diagonal().segment(ci, nr) += d.scaled_w2;
       b = d.dense_begin;
       n = d.dense_end - d.dense_begin;
       if (n <= 0) continue;
-      const auto A = d.R.middleCols(b, n);
-      auto WA = d.weighted_R.middleCols(b, n);
-      WA.noalias() = d.scaled_w2.asDiagonal() * A;
-      data.Lzz.block(ci, b, nr, n) += WA;
-      data.Lzz.block(b, ci, n, nr) += WA.transpose();
-      data.Lz.segment(b, n).noalias() += A.transpose() * d.weighted_r;
-      data.Lzz.block(b, b, n, n).noalias() += A.transpose() * WA;
+      double* S = d.weighted_R.data();  // (W^2 A)^T, n x nr packed
+      add_gauss_newton(d.R.data() + b * d.R.rows(), d.R.rows(), nr, n, d.scaled_w2.data(),
+                       d.weighted_r.data(), S, data.Lzz.data() + b * ldo + b, ldo,
+                       data.Lz.data() + b);
+      // The cross blocks W^2 A (rows ci.., columns b..) and its transpose.
+      for (int k = 0; k < nr; ++k) {
+        const double* s = S + static_cast<Eigen::Index>(k) * n;
+        double* col = data.Lzz.data() + (ci + k) * ldo + b;  // Lzz(b.., ci + k)
+        for (int j = 0; j < n; ++j) {
+          col[j] += s[j];
+          data.Lzz(ci + k, b + j) += s[j];
+        }
+      }
       continue;
     }
     if (n <= 0) continue;
-    d.weighted_R.middleCols(b, n).noalias() = d.scaled_w2.asDiagonal() * d.R.middleCols(b, n);
-    data.Lz.segment(b, n).noalias() += d.R.middleCols(b, n).transpose() * d.weighted_r;
-    data.Lzz.block(b, b, n, n).noalias() +=
-        d.R.middleCols(b, n).transpose() * d.weighted_R.middleCols(b, n);
+    add_gauss_newton(d.R.data() + b * d.R.rows(), d.R.rows(), nr, n, d.scaled_w2.data(),
+                     d.weighted_r.data(), d.weighted_R.data(), data.Lzz.data() + b * ldo + b, ldo,
+                     data.Lz.data() + b);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "ffmpc/ocp/signals.hpp"
 
+#include "ffmpc/multibody/jacobian.hpp"
+
 namespace ffmpc::ocp {
 
 Signals::Signals(const SignalLayout& layout) : layout_(layout) {
@@ -13,6 +15,22 @@ Signals::Signals(const SignalLayout& layout) : layout_(layout) {
       jacobians_[i] = Eigen::MatrixXd::Zero(shape.dim, layout.nz());
     }
   }
+  const int nv = layout[Signal::q].dim;  // the q signal is the robot's configuration (nq = nv)
+  frame_J_ = multibody::Matrix6X::Zero(6, nv);
+  frame_q_ = Eigen::VectorXd::Zero(nv);
+}
+
+const multibody::Matrix6X& Signals::frame_jacobian_lwa(multibody::FrameId frame) const {
+  assert(model != nullptr && kinematics != nullptr && has(Signal::q));
+  const Eigen::VectorXd& q = value(Signal::q);
+  if (!frame_valid_ || frame_id_ != frame || frame_q_ != q) {
+    multibody::frame_jacobian(*model, *kinematics, frame,
+                              multibody::ReferenceFrame::local_world_aligned, frame_J_);
+    frame_q_ = q;
+    frame_id_ = frame;
+    frame_valid_ = true;
+  }
+  return frame_J_;
 }
 
 void Signals::chain(Signal s, const Eigen::Ref<const Eigen::MatrixXd>& dr_ds,

@@ -109,7 +109,8 @@ class ClassicalDynamics final : public ocp::Dynamics {
       dlambda.middleCols(nq, nv) = d.rigid.dlambda_dv;
       dlambda.rightCols(nv) = d.rigid.dlambda_dtau;
     } else {
-      multibody::compute_aba_derivatives(*model_, d.robot, q, v, u);
+      // calc ran aba at this (x, u) (the Dynamics contract, ocp/dynamics.hpp): reuse it.
+      multibody::compute_aba_derivatives_after_aba(*model_, d.robot);
       d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
       d.ddq_dx.rightCols(nv) = d.robot.ddq_dv;
       mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);

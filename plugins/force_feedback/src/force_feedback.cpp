@@ -50,7 +50,6 @@ struct ForceFeedbackData final : ocp::DynamicsData {
     const auto nv = static_cast<Eigen::Index>(model.nv);
     const Eigen::Index nc = contact_model.dim();
     ddq_dx = MatrixXd::Zero(nv, dynamics.ndx());
-    J6 = MatrixXd::Zero(6, nv);
     dvel_dq = MatrixXd::Zero(3, nv);
     dacc_dq = MatrixXd::Zero(3, nv);
     dacc_dv = MatrixXd::Zero(3, nv);
@@ -62,7 +61,6 @@ struct ForceFeedbackData final : ocp::DynamicsData {
   multibody::ExternalForce force;
   mpc::ContactKinematics kinematics;
   MatrixXd ddq_dx;            // [∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂λ]
-  MatrixXd J6;                // contact frame Jacobian, LOCAL_WORLD_ALIGNED
   MatrixXd dvel_dq;           // ∂ṗ/∂q (3 x nv)
   MatrixXd dacc_dq, dacc_dv;  // ∂p̈/∂q, ∂p̈/∂v at fixed q̈ (3 x nv)
   MatrixXd G;                 // ∂λ̇/∂p̈ J (nc x nv): λ̇'s dependence through q̈
@@ -125,17 +123,17 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
 
   void calc_diff(ocp::DynamicsData& data, const ocp::ContactMode& mode,
                  const Eigen::Ref<const VectorXd>& x,
-                 const Eigen::Ref<const VectorXd>& u) const override {
+                 const Eigen::Ref<const VectorXd>& /*u*/) const override {
     auto& d = static_cast<ForceFeedbackData&>(data);
     const int nq = state().nq();
     const int nv = state().nv();
     const int nc = contact_model_->dim();
-    const auto q = x.head(nq);
-    const auto v = x.segment(nq, nv);
     const auto lambda = x.tail(nc);
     auto& drate = d.signals.jacobian(Signal::lambda_rate);
+    // calc ran at this (x, u) (the Dynamics contract, ocp/dynamics.hpp): its aba, the force it
+    // applied and the contact kinematics are in d; the derivatives reuse them.
     if (!mode.active) {
-      multibody::compute_aba_derivatives(*model_, d.robot, q, v, u);
+      multibody::compute_aba_derivatives_after_aba(*model_, d.robot);
       d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
       d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
       d.ddq_dx.rightCols(nc).setZero();
@@ -146,9 +144,8 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
       drate.setZero();
       return;
     }
-    set_force(d, lambda);
     // ∂q̈/∂q, ∂q̈/∂v with λ fixed in world axes; ∂q̈/∂τ = M⁻¹; ∂q̈/∂λ = M⁻¹Jᵀ (eq. 22).
-    multibody::compute_aba_derivatives(*model_, d.robot, q, v, u, d.force);
+    multibody::compute_aba_derivatives_after_aba(*model_, d.robot, d.force);
     d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
     d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
     const auto& axes = contact_model_->contact().axes;
@@ -156,16 +153,14 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
       d.ddq_dx.col(nq + nv + i) = d.robot.ddq_dforce.col(axes[static_cast<std::size_t>(i)]);
     }
     mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
-    // Contact kinematics at (q, v, q̈): the ABA derivatives left oMi, ov, oa (at q̈) and J.
-    contact_kinematics(d, mode.anchor);
+    // d.kinematics: the contact kinematics at (q, v, q̈) that calc computed.
     contact_model_->calc_diff(*d.contact, d.kinematics, lambda);
     const auto frame = contact_model_->contact().frame;
-    multibody::frame_jacobian(*model_, d.robot, frame,
-                              multibody::ReferenceFrame::local_world_aligned, d.J6);
     multibody::frame_point_derivatives(*model_, d.robot, frame, d.dvel_dq, d.dacc_dq, d.dacc_dv);
     // Eq. 23 with the errata: p̈ = p̈(q, v, q̈) and q̈ = q̈(q, v, λ, τ), so λ̇'s total derivatives
     // get G ∂q̈/∂x with G = ∂λ̇/∂p̈ J; ∂q̈/∂τ = M⁻¹ gives ∂λ̇/∂τ = G M⁻¹.
-    const auto J = d.J6.topRows(3);
+    // The contact frame's LOCAL_WORLD_ALIGNED Jacobian, shared with the node's frame costs.
+    const auto J = d.signals.frame_jacobian_lwa(frame).topRows<3>();
     const auto& c = *d.contact;
     d.G.noalias() = c.drate_dacceleration * J;
     auto drate_dq = drate.leftCols(nq);

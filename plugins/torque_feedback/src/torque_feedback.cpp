@@ -123,7 +123,8 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
       dlambda.middleCols(nq, nv) = d.rigid.dlambda_dv;
       dlambda.middleCols(nq + nv, nv) = d.rigid.dlambda_dtau;
     } else {
-      multibody::compute_aba_derivatives(*model_, d.robot, q, v, tau);
+      // calc ran aba at this (x, u) (the Dynamics contract, ocp/dynamics.hpp): reuse it.
+      multibody::compute_aba_derivatives_after_aba(*model_, d.robot);
       d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
       d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
       d.ddq_dx.rightCols(nv) = d.robot.Minv;

@@ -62,11 +62,12 @@ void FreeDynamics::calc(ocp::DynamicsData& d, const ocp::ContactMode&,
 }
 
 void FreeDynamics::calc_diff(ocp::DynamicsData& d, const ocp::ContactMode&,
-                             const Eigen::Ref<const Eigen::VectorXd>& x,
-                             const Eigen::Ref<const Eigen::VectorXd>& u) const {
+                             const Eigen::Ref<const Eigen::VectorXd>& /*x*/,
+                             const Eigen::Ref<const Eigen::VectorXd>& /*u*/) const {
   auto& fd = static_cast<FreeDynamicsData&>(d);
   const int n = nu();
-  multibody::compute_aba_derivatives(*model_, fd.data, x.head(n), x.tail(n), u);
+  // calc ran aba at this (x, u) on fd.data (the Dynamics contract): reuse it.
+  multibody::compute_aba_derivatives_after_aba(*model_, fd.data);
   const double h = dt();
   const multibody::Data& md = fd.data;
   // v+ = v + h a(q, v, tau); q+ = q + h v+.

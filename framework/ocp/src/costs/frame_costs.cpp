@@ -88,14 +88,12 @@ void FrameTranslation::calc(CostData& data, const Signals& signals) const {
 }
 
 void FrameTranslation::calc_diff(CostData& data, const Signals& signals) const {
-  auto& d = static_cast<FrameCostData&>(data);
-  // dp/dq = the linear rows of the LOCAL_WORLD_ALIGNED Jacobian.
-  multibody::frame_jacobian(*signals.model, *signals.kinematics, frame_,
-                            multibody::ReferenceFrame::local_world_aligned, d.J);
-  d.R.setZero();
-  signals.chain(Signal::q, d.J.topRows<3>(), d.R);
-  d.col_begin = signals.col_begin(Signal::q);
-  d.col_end = signals.col_end(Signal::q);
+  // dp/dq = the linear rows of the LOCAL_WORLD_ALIGNED Jacobian (the node's shared one).
+  const multibody::Matrix6X& J = signals.frame_jacobian_lwa(frame_);
+  data.R.setZero();
+  signals.chain(Signal::q, J.topRows<3>(), data.R);
+  data.col_begin = signals.col_begin(Signal::q);
+  data.col_end = signals.col_end(Signal::q);
 }
 
 std::unique_ptr<Cost> FrameTranslation::clone() const {
@@ -131,11 +129,14 @@ void FrameRotation::calc(CostData& data, const Signals& signals) const {
 
 void FrameRotation::calc_diff(CostData& data, const Signals& signals) const {
   auto& d = static_cast<FrameCostData&>(data);
-  // R(q + dq) = R(q) exp(J_local,angular dq): dr/dq = jlog3(r) J_local,angular.
-  multibody::frame_jacobian(*signals.model, *signals.kinematics, frame_,
-                            multibody::ReferenceFrame::local, d.J);
+  // R(q + dq) = R(q) exp(J_local,angular dq): dr/dq = jlog3(r) J_local,angular, and the LOCAL
+  // angular rows are Rᵀ times the LOCAL_WORLD_ALIGNED ones (the node's shared Jacobian).
+  const multibody::Matrix6X& J = signals.frame_jacobian_lwa(frame_);
+  const Eigen::Matrix3d& rotation =
+      multibody::update_frame_placement(*signals.model, *signals.kinematics, frame_).rotation;
   const Eigen::Vector3d r = d.r.head<3>();
-  d.Jr.noalias() = jlog3(r) * d.J.bottomRows<3>();
+  const Eigen::Matrix3d A = jlog3(r) * rotation.transpose();
+  d.Jr.noalias() = A * J.bottomRows<3>();
   d.R.setZero();
   signals.chain(Signal::q, d.Jr, d.R);
   d.col_begin = signals.col_begin(Signal::q);

@@ -20,4 +20,14 @@ void compute_aba_derivatives(const Model& model, Data& data, const ConstVectorRe
                              const ConstVectorRef& v, const ConstVectorRef& tau,
                              const ExternalForce& force);
 
+// The same outputs from the aba(model, data, q, v, τ[, force]) that ran last on `data`, at the
+// point where the derivatives are wanted (the Dynamics contract of ocp/dynamics.hpp: calc_diff
+// follows calc at the same (x, u)): it reuses that pass's kinematics, body inertias, articulated
+// factors and q̈ instead of running the articulated-body recursion again. Precondition, not
+// checked: no other algorithm wrote to `data` since that aba, and `force` is the one it was given
+// (without a force here after an aba with one, or the reverse, the result is wrong). Calling it
+// again without a new aba gives the same result.
+void compute_aba_derivatives_after_aba(const Model& model, Data& data);
+void compute_aba_derivatives_after_aba(const Model& model, Data& data, const ExternalForce& force);
+
 }  // namespace ffmpc::multibody

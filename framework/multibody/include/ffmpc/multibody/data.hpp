@@ -42,6 +42,7 @@ struct Data {
   // --- Workspace (internal to the algorithms; sized by the constructor) -----------------------
   std::vector<Motion> oa_gf;   // ov-space accelerations including the gravity offset
   std::vector<Matrix6> oYcrb;  // world composite inertia of each subtree
+  std::vector<Matrix6> oYb;    // world inertia of each body alone (aba, for the derivatives)
   std::vector<Matrix6> oB;     // world composite "velocity variation" matrices (derivatives)
   std::vector<Force> of;       // world force transmitted by each joint
   std::vector<Force> pA;       // ABA bias forces

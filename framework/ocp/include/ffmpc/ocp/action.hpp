@@ -31,6 +31,10 @@ struct ActionData {
   Eigen::VectorXd Lz;
   Eigen::MatrixXd Lzz;
   Eigen::VectorXd u_terminal;  // zeros, the u of a terminal node
+  // The (x, u) of the last calc (u_terminal for a terminal node), for calc_diff's check.
+  Eigen::VectorXd x_calc;
+  Eigen::VectorXd u_calc;
+  bool calc_done = false;
 
   [[nodiscard]] const Eigen::VectorXd& xnext() const { return dynamics->xnext; }
   [[nodiscard]] const Eigen::MatrixXd& Fx() const { return dynamics->Fx; }
@@ -75,7 +79,13 @@ class Action {
   // l_k and f(x, u). For a terminal node u is ignored (pass an empty vector).
   void calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
             const Eigen::Ref<const Eigen::VectorXd>& u) const;
-  // Lz, Lzz, Fx, Fu; after calc at the same (x, u).
+  // Lz, Lzz, Fx, Fu at (x, u). The contract (Crocoddyl's): calc_diff follows calc at the same
+  // (x, u) on the same data, and reuses what calc computed there: the forward dynamics, the
+  // kinematics and the cost residuals (Dynamics::calc_diff and Cost::calc_diff rely on it). The
+  // solvers honour it (their calc_diff runs at the iterate whose calc was the last one on each
+  // node). Called at another point than the last calc's, it runs calc there first (a comparison
+  // of 2 vectors, so that a caller who forgets gets the right derivatives, only slower); calling
+  // it twice after one calc gives the same result.
   void calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                  const Eigen::Ref<const Eigen::VectorXd>& u) const;
 

@@ -62,7 +62,7 @@ struct CostData {
   // Workspaces of the Action's Gauss-Newton accumulation.
   Eigen::VectorXd scaled_w2;   // c * w^2 (c with the node's dt)
   Eigen::VectorXd weighted_r;  // c * w^2 . r
-  Eigen::MatrixXd weighted_R;  // c * diag(w^2) R
+  Eigen::MatrixXd weighted_R;  // storage for (c * diag(w^2) R)ᵀ on the nonzero columns, packed
 };
 
 class Cost {

@@ -12,9 +12,14 @@
 //   };
 // - calc writes d.xnext = f(x, u), every present signal's value, and sets
 //   d.signals.model / d.signals.kinematics (kinematics at (q, v), see signals.hpp).
-// - calc_diff is called after calc at the same (x, u) and may reuse what calc computed. It writes
-//   d.Fx = df/dx (ndx x ndx), d.Fu = df/du (ndx x nu), the Jacobian of every dense signal, and
-//   completes the kinematics (joint Jacobians, kinematic derivatives).
+// - calc_diff is called after calc at the same (x, u) on the same data, and reuses what calc
+//   computed (Crocoddyl's contract; the formulations reuse calc's aba through
+//   multibody::compute_aba_derivatives_after_aba, and its contact kinematics). Every caller
+//   honours it: Action::calc_diff (which runs calc first when the point differs), the solvers
+//   through it, and tests and benchmarks that call a Dynamics directly call calc first. It may be
+//   called again after the same calc with the same result. It writes d.Fx = df/dx (ndx x ndx),
+//   d.Fu = df/du (ndx x nu), the Jacobian of every dense signal, and completes the kinematics
+//   (joint Jacobians, kinematic derivatives).
 // - Both run in the solver's hot loop: they must not allocate (all workspaces come from
 //   make_data) and must not fail; sizes are checked by asserts.
 // - The terminal node calls the same functions with u = 0 and uses the x-derivatives only.

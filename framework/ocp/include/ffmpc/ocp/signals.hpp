@@ -127,12 +127,24 @@ class Signals {
   const multibody::Model* model = nullptr;
   multibody::Data* kinematics = nullptr;
 
+  // The LOCAL_WORLD_ALIGNED Jacobian (6 x nv) of `frame` at this node's q, from the joint
+  // Jacobians in `kinematics` (so in calc_diff, after the Dynamics' calc_diff), computed once and
+  // shared by every reader of the node (the frame costs, a Dynamics at its contact frame): the
+  // cache remembers the frame and the q signal it was formed at and is formed again when either
+  // differs. Needs the q signal.
+  [[nodiscard]] const multibody::Matrix6X& frame_jacobian_lwa(multibody::FrameId frame) const;
+
  private:
   static std::size_t index(Signal s) { return static_cast<std::size_t>(s); }
 
   SignalLayout layout_;
   std::array<Eigen::VectorXd, kSignalCount> values_;
   std::array<Eigen::MatrixXd, kSignalCount> jacobians_;
+  // frame_jacobian_lwa's cache (one frame).
+  mutable multibody::Matrix6X frame_J_;
+  mutable Eigen::VectorXd frame_q_;
+  mutable multibody::FrameId frame_id_{};
+  mutable bool frame_valid_ = false;
 };
 
 }  // namespace ffmpc::ocp
