@@ -6,7 +6,7 @@
 //   noise (σ 1e-3 q, 1e-2 v, 0.5 N λ; τ of torque_feedback unperturbed) and re-solve warm-started
 //   (shifted), ≤ 8 iterations, KKT tolerance 1e-4. Counters: mean solve time, iterations,
 //   derivative passes (calc_diff of the whole problem) per solve, time per pass, and the backward
-//   pass (Riccati + rollout + KKT) per iteration.
+//   pass (Riccati + rollout + KKT) per iteration and per pass (one per derivative pass).
 // - MpcLoopChain/<formulation>/<dof>: the same loop on serial 6- and 12-DoF chains: how the cost
 //   grows with the state size (nx = 2n, 3n, 2n + 1).
 // - MpcLoopBounds/force_feedback/<bounds>: the MpcLoop of force_feedback solved by CsqpSolver
@@ -222,6 +222,9 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
   state.counters["passes"] = passes / n;
   state.counters["us_per_pass"] = 1e6 * derivative_time / passes;
   state.counters["backward_us_per_iter"] = 1e6 * backward_time / std::max(1.0, iterations);
+  // A solve runs one backward pass more than it takes steps (the last one, at the converged
+  // iterate, feeds only the KKT test): per pass, the figure to compare with one Riccati step.
+  state.counters["cpu_backward_us_per_pass"] = 1e6 * cpu_share * backward_time / passes;
   state.counters["converged"] = converged / n;
   state.counters["nx"] = f->nx();
   if (bounds != Bounds::off) state.counters["qp_iterations"] = qp_iterations / n;
