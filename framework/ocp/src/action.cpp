@@ -83,10 +83,10 @@ void Action::calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
 namespace {
 
 // The Gauss-Newton terms of one residual block A (nr x n, column-major, leading dimension lda):
-// out (n x n, leading dimension ldo) += Aᵀ diag(w2) A and g (n) += Aᵀ wr, with S (n x nr, packed)
-// left holding diag(w2) A transposed. Written out: at these sizes (nr <= 7, n <= 3 nv) Eigen's
-// GEMM path spends more in packing than in the product; here each column of out is a sum of nr
-// contiguous axpys, which the compiler vectorises.
+// out (n x n, leading dimension ldo; its lower triangle) += Aᵀ diag(w2) A and g (n) += Aᵀ wr, with
+// S (n x nr, packed) left holding diag(w2) A transposed. Written out: at these sizes (nr <= 7, n <=
+// 3 nv) Eigen's GEMM path spends more in packing than in the product; here each column of out is a
+// sum of nr contiguous axpys, which the compiler vectorises.
 void add_gauss_newton(const double* A, Eigen::Index lda, Eigen::Index nr, Eigen::Index n,
                       const double* w2, const double* wr, double* S, double* out, Eigen::Index ldo,
                       double* g) {
@@ -99,13 +99,14 @@ void add_gauss_newton(const double* A, Eigen::Index lda, Eigen::Index nr, Eigen:
     }
     g[i] += gi;
   }
+  // The lower triangle only (out is a diagonal block of the symmetric Lzz, mirrored at the end).
   for (Eigen::Index j = 0; j < n; ++j) {
     double* o = out + j * ldo;
     const double* a = A + j * lda;
     for (Eigen::Index k = 0; k < nr; ++k) {
       const double akj = a[k];
       const double* s = S + k * n;
-      for (Eigen::Index i = 0; i < n; ++i) o[i] += s[i] * akj;
+      for (Eigen::Index i = j; i < n; ++i) o[i] += s[i] * akj;
     }
   }
 }
@@ -167,6 +168,10 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
     add_gauss_newton(d.R.data() + b * d.R.rows(), d.R.rows(), nr, n, d.scaled_w2.data(),
                      d.weighted_r.data(), d.weighted_R.data(), data.Lzz.data() + b * ldo + b, ldo,
                      data.Lz.data() + b);
+  }
+  // The products above filled the lower triangle: mirror it.
+  for (Eigen::Index j = 1; j < ldo; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) data.Lzz(i, j) = data.Lzz(j, i);
   }
 }
 

@@ -70,15 +70,24 @@ void FreeDynamics::calc_diff(ocp::DynamicsData& d, const ocp::ContactMode&,
   multibody::compute_aba_derivatives_after_aba(*model_, fd.data);
   const double h = dt();
   const multibody::Data& md = fd.data;
-  // v+ = v + h a(q, v, tau); q+ = q + h v+.
-  d.Fx.bottomLeftCorner(n, n) = h * md.ddq_dq;
-  d.Fx.bottomRightCorner(n, n) = h * md.ddq_dv;
-  d.Fx.bottomRightCorner(n, n).diagonal().array() += 1.0;
-  d.Fx.topLeftCorner(n, n) = h * d.Fx.bottomLeftCorner(n, n);
-  d.Fx.topLeftCorner(n, n).diagonal().array() += 1.0;
-  d.Fx.topRightCorner(n, n) = h * d.Fx.bottomRightCorner(n, n);
-  d.Fu.bottomRows(n) = h * md.Minv;
-  d.Fu.topRows(n) = h * d.Fu.bottomRows(n);
+  // v+ = v + h a(q, v, tau); q+ = q + h v+: column by column (7-row blocks), then the identities.
+  const double h2 = h * h;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double aq = md.ddq_dq(i, j), av = md.ddq_dv(i, j), au = md.Minv(i, j);
+      d.Fx(n + i, j) = h * aq;
+      d.Fx(i, j) = h2 * aq;
+      d.Fx(n + i, n + j) = h * av;
+      d.Fx(i, n + j) = h2 * av;
+      d.Fu(n + i, j) = h * au;
+      d.Fu(i, j) = h2 * au;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    d.Fx(n + i, n + i) += 1.0;
+    d.Fx(i, n + i) += h;
+    d.Fx(i, i) += 1.0;
+  }
 }
 
 std::shared_ptr<const multibody::Model> load_iiwa(const char* path) {

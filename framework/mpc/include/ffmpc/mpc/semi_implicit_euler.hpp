@@ -22,15 +22,33 @@ inline void semi_implicit_euler_derivatives(double dt,
                                             const Eigen::Ref<const Eigen::MatrixXd>& ddq_du,
                                             Eigen::Ref<Eigen::MatrixXd> Fx,
                                             Eigen::Ref<Eigen::MatrixXd> Fu) {
+  // One pass per column (these blocks are a few rows high: Eigen's block assignments cost more
+  // in set-up than in arithmetic), then the identities: ∂v'/∂v += I, ∂q'/∂v += Δt I, ∂q'/∂q += I.
   const Eigen::Index nv = ddq_dx.rows();
-  auto Fv_x = Fx.middleRows(nv, nv);
-  Fv_x = dt * ddq_dx;
-  Fv_x.diagonal(nv).array() += 1.0;
-  auto Fq_x = Fx.topRows(nv);
-  Fq_x = dt * Fv_x;
-  Fq_x.diagonal().array() += 1.0;
-  Fu.middleRows(nv, nv) = dt * ddq_du;
-  Fu.topRows(nv) = (dt * dt) * ddq_du;
+  const double dt2 = dt * dt;
+  for (Eigen::Index j = 0; j < ddq_dx.cols(); ++j) {
+    const double* a = ddq_dx.data() + j * ddq_dx.outerStride();
+    double* fq = Fx.data() + j * Fx.outerStride();
+    double* fv = fq + nv;
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      fv[i] = dt * a[i];
+      fq[i] = dt2 * a[i];
+    }
+  }
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    Fx(nv + i, nv + i) += 1.0;
+    Fx(i, nv + i) += dt;
+    Fx(i, i) += 1.0;
+  }
+  for (Eigen::Index j = 0; j < ddq_du.cols(); ++j) {
+    const double* a = ddq_du.data() + j * ddq_du.outerStride();
+    double* fq = Fu.data() + j * Fu.outerStride();
+    double* fv = fq + nv;
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      fv[i] = dt * a[i];
+      fq[i] = dt2 * a[i];
+    }
+  }
 }
 
 }  // namespace ffmpc::mpc
