@@ -26,6 +26,32 @@ void neg_product(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::Matr
   }
 }
 
+// The forward half of the M⁻¹ recursion for joint i (parent p, axis s), once the backward half
+// left row ci's upper part in data.Minv: subtract the parent's propagated rows through U_i and
+// D_i⁻¹, then propagate S_i times the row to the children (data.Fcrb as scratch).
+inline void minv_forward_row(Data& data, std::size_t i, std::size_t p, const Motion& s) {
+  const auto ci = static_cast<Eigen::Index>(i - 1);
+  const Eigen::Index w = data.Minv.cols() - ci;
+  auto row = data.Minv.row(ci).segment(ci, w);
+  auto P = data.Fcrb[i].middleCols(ci, w);
+  if (p > 0) {
+    const auto Pp = data.Fcrb[p].middleCols(ci, w);
+    row.noalias() -= data.Dinv[ci] * (data.U.col(ci).transpose() * Pp);
+    P.noalias() = s * row;
+    P += Pp;
+  } else {
+    P.noalias() = s * row;
+  }
+}
+
+// The recursion fills M⁻¹'s upper triangle: mirror it into the lower one.
+inline void mirror_minv(Data& data) {
+  const Eigen::Index nv = data.Minv.rows();
+  for (Eigen::Index r = 1; r < nv; ++r) {
+    for (Eigen::Index c = 0; c < r; ++c) data.Minv(r, c) = data.Minv(c, r);
+  }
+}
+
 // 4. RNEA derivatives at (q, v, q̈) and the products with M⁻¹, once sweeps 1-3 (below) left
 // the body quantities, forces, columns ψ, φ and M⁻¹ in data.
 void finish_derivatives(const Model& model, Data& data, const ExternalForce* force) {
@@ -66,7 +92,6 @@ void finish_derivatives(const Model& model, Data& data, const ExternalForce* for
   assert(static_cast<std::size_t>(v.size()) == model.nv);
   assert(static_cast<std::size_t>(tau.size()) == model.nv);
   const std::size_t n = model.njoints();
-  const auto nv = static_cast<Eigen::Index>(model.nv);
 
   // 1. Kinematics and body quantities.
   for (std::size_t i = 1; i < n; ++i) {
@@ -143,21 +168,9 @@ void finish_derivatives(const Model& model, Data& data, const ExternalForce* for
     data.oa[i] = ai - data.oa_gf[0];
     data.of[i].noalias() += data.oYcrb[i] * ai;
 
-    const Eigen::Index w = nv - ci;
-    auto row = data.Minv.row(ci).segment(ci, w);
-    auto P = data.Fcrb[i].middleCols(ci, w);
-    if (p > 0) {
-      const auto Pp = data.Fcrb[p].middleCols(ci, w);
-      row.noalias() -= data.Dinv[ci] * (data.U.col(ci).transpose() * Pp);
-      P.noalias() = s * row;
-      P += Pp;
-    } else {
-      P.noalias() = s * row;
-    }
+    minv_forward_row(data, i, p, s);
   }
-  for (Eigen::Index r = 1; r < nv; ++r) {
-    for (Eigen::Index c = 0; c < r; ++c) data.Minv(r, c) = data.Minv(c, r);
-  }
+  mirror_minv(data);
 
   finish_derivatives(model, data, force);
 }
@@ -169,7 +182,6 @@ void finish_derivatives(const Model& model, Data& data, const ExternalForce* for
 [[gnu::flatten]] void aba_derivatives_after_aba(const Model& model, Data& data,
                                                 const ExternalForce* force) {
   const std::size_t n = model.njoints();
-  const auto nv = static_cast<Eigen::Index>(model.nv);
 
   // 1. Body quantities on aba's kinematics.
   for (std::size_t i = 1; i < n; ++i) {
@@ -211,21 +223,9 @@ void finish_derivatives(const Model& model, Data& data, const ExternalForce* for
     data.phi.col(ci) = detail::xm(data.oa_gf[p], s) - detail::xm(psi, data.ov[p]);
     data.of[i].noalias() += data.oYcrb[i] * data.oa_gf[i];
 
-    const Eigen::Index w = nv - ci;
-    auto row = data.Minv.row(ci).segment(ci, w);
-    auto P = data.Fcrb[i].middleCols(ci, w);
-    if (p > 0) {
-      const auto Pp = data.Fcrb[p].middleCols(ci, w);
-      row.noalias() -= data.Dinv[ci] * (data.U.col(ci).transpose() * Pp);
-      P.noalias() = s * row;
-      P += Pp;
-    } else {
-      P.noalias() = s * row;
-    }
+    minv_forward_row(data, i, p, s);
   }
-  for (Eigen::Index r = 1; r < nv; ++r) {
-    for (Eigen::Index c = 0; c < r; ++c) data.Minv(r, c) = data.Minv(c, r);
-  }
+  mirror_minv(data);
   finish_derivatives(model, data, force);
 }
 
