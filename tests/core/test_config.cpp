@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 
 #include "ffmpc/core/config.hpp"
 
@@ -169,6 +171,28 @@ stiffness = 1e4
   EXPECT_EQ(damping.error().to_string(),
             "configs/x.toml:3:11: error: 'plant.table.damping' must be a number, got nan");
   EXPECT_TRUE(table.get_double("stiffness").has_value());
+}
+
+TEST(Config, InfinityPassesNoBoundButAnUnboundedKeyTakesIt) {
+  const Config c = parse(R"([plant]
+rate_hz = inf
+bias = -inf
+upper = inf
+)");
+  const auto plant = c.root().table("plant").value();
+  const auto rate = plant.get_double("rate_hz", positive());
+  ASSERT_FALSE(rate);
+  EXPECT_EQ(rate.error().to_string(),
+            "configs/x.toml:2:11: error: 'plant.rate_hz' must be positive and finite, got inf");
+  const auto bias = plant.get_double("bias", at_most(0.0));
+  ASSERT_FALSE(bias);
+  EXPECT_EQ(bias.error().to_string(),
+            "configs/x.toml:3:8: error: 'plant.bias' must be <= 0 and finite, got -inf");
+  const auto upper = plant.get_double("upper");
+  ASSERT_TRUE(upper.has_value());
+  EXPECT_TRUE(std::isinf(*upper));
+  EXPECT_FALSE(positive().contains(std::numeric_limits<double>::infinity()));
+  EXPECT_TRUE(positive().contains(1e300));
 }
 
 TEST(Config, ChoiceSuggestsClosest) {

@@ -116,6 +116,8 @@ std::optional<std::size_t> parse_index(std::string_view s) {
 
 bool Bounds::contains(double value) const {
   if (std::isnan(value)) return !min && !max;
+  // A bounded key takes a finite number: "positive" means (0, inf), not inf itself.
+  if (std::isinf(value) && (min || max) && !infinity_allowed) return false;
   if (min && (min_exclusive ? value <= *min : value < *min)) return false;
   if (max && (max_exclusive ? value >= *max : value > *max)) return false;
   return true;
@@ -133,19 +135,19 @@ std::string Bounds::describe() const {
 }
 
 Bounds positive() {
-  return Bounds{0.0, std::nullopt, true, false};
+  return Bounds{0.0, std::nullopt, true, false, false};
 }
 Bounds non_negative() {
-  return Bounds{0.0, std::nullopt, false, false};
+  return Bounds{0.0, std::nullopt, false, false, false};
 }
 Bounds at_least(double min) {
-  return Bounds{min, std::nullopt, false, false};
+  return Bounds{min, std::nullopt, false, false, false};
 }
 Bounds at_most(double max) {
-  return Bounds{std::nullopt, max, false, false};
+  return Bounds{std::nullopt, max, false, false, false};
 }
 Bounds in(double min, double max) {
-  return Bounds{min, max, false, false};
+  return Bounds{min, max, false, false, false};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -432,8 +434,9 @@ struct Access {
                      std::string_view sub = {}) const {
     const std::string path = view.key_path(key) + std::string(sub);
     const SourcePosition p = to_position(n.source(), view.file());
-    return at(Error(ErrorKind::config, fmt::format("'{}' must be {}, got {}", path, b.describe(),
-                                                   format_number(value))),
+    const char* finite = std::isinf(value) ? " and finite" : "";
+    return at(Error(ErrorKind::config, fmt::format("'{}' must be {}{}, got {}", path, b.describe(),
+                                                   finite, format_number(value))),
               p)
         .key(view.key_path(key));
   }

@@ -201,7 +201,9 @@ Result<std::unique_ptr<mpc::Formulation>> make_torque_feedback(
   auto actuation = controller.table("actuation");
   if (!actuation) return std::unexpected(std::move(actuation.error()));
   // f_c is bounded by the Nyquist frequency 1 / (2 Δt) (section IV-C); infinity means α = 0.
-  auto cutoff = actuation->get_double("cutoff_hz", positive());
+  Bounds cutoff_bounds = positive();
+  cutoff_bounds.infinity_allowed = true;
+  auto cutoff = actuation->get_double("cutoff_hz", cutoff_bounds);
   if (!cutoff) return std::unexpected(std::move(cutoff.error()));
   if (auto done = actuation->finish(); !done) return std::unexpected(std::move(done.error()));
   const double alpha = std::exp(-2.0 * std::numbers::pi * *cutoff * context.dt);

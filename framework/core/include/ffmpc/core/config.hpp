@@ -31,12 +31,15 @@ struct SourcePosition {
   int column = 0;
 };
 
-// Accepted range of a number; `must_be` describes it in an error ("must be positive").
+// Accepted range of a number; `must_be` describes it in an error ("must be positive"). A range
+// with any bound holds finite numbers only (inf passes no bound; an unbounded key accepts it),
+// unless `infinity_allowed` says that inf means something for the key (a cutoff of inf: no filter).
 struct Bounds {
   std::optional<double> min;
   std::optional<double> max;
   bool min_exclusive = false;
   bool max_exclusive = false;
+  bool infinity_allowed = false;
 
   [[nodiscard]] bool contains(double value) const;
   [[nodiscard]] std::string describe() const;  // "positive", "in [0, 1]", ">= 2", ...
