@@ -98,7 +98,10 @@ struct Session {
 // and returns their exit code, or the session.
 [[nodiscard]] std::expected<Session, int> open_checked_session(
     const std::filesystem::path& config, std::span<const std::string> overrides);
-[[nodiscard]] std::expected<Session, int> open_checked_session(Config config);
+// `annotate` may add context to each error before it is printed (e.g. where a study wrote an
+// override).
+[[nodiscard]] std::expected<Session, int> open_checked_session(
+    Config config, const std::function<Error(Error)>& annotate = {});
 
 // Prints `error` to stderr; returns its exit code.
 int report(const Error& error);

@@ -128,12 +128,14 @@ std::vector<Error> validate(const Session& session) {
 
 namespace {
 
-std::expected<Session, int> checked(Result<Session> session) {
-  if (!session) return std::unexpected(report(session.error()));
-  const std::vector<Error> errors = validate(*session);
+std::expected<Session, int> checked(Result<Session> session,
+                                    const std::function<Error(Error)>& annotate = {}) {
+  const auto annotated = [&](Error e) { return annotate ? annotate(std::move(e)) : std::move(e); };
+  if (!session) return std::unexpected(report(annotated(std::move(session.error()))));
+  std::vector<Error> errors = validate(*session);
   if (!errors.empty()) {
     int code = 0;
-    for (const Error& e : errors) code = std::max(code, report(e));
+    for (Error& e : errors) code = std::max(code, report(annotated(std::move(e))));
     return std::unexpected(code);
   }
   return std::move(*session);
@@ -146,8 +148,9 @@ std::expected<Session, int> open_checked_session(const std::filesystem::path& co
   return checked(open_session(config, overrides));
 }
 
-std::expected<Session, int> open_checked_session(Config config) {
-  return checked(open_session(std::move(config)));
+std::expected<Session, int> open_checked_session(Config config,
+                                                 const std::function<Error(Error)>& annotate) {
+  return checked(open_session(std::move(config)), annotate);
 }
 
 }  // namespace ffmpc::app

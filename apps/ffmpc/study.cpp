@@ -95,8 +95,9 @@ int run_study_command(const StudyOptions& options) {
   for (const experiment::StudyRun& run : *runs) {
     if (sessions.contains(run.config)) continue;
     auto config = run.snapshot->load(plan->overrides_of(run, run_overrides));
-    if (!config) return report(config.error());
-    auto s = open_checked_session(std::move(*config));
+    if (!config) return report(plan->locate(std::move(config.error())));
+    auto s = open_checked_session(std::move(*config),
+                                  [&](Error e) { return plan->locate(std::move(e)); });
     if (!s) return s.error();
     sessions.emplace(run.config, std::move(*s));
   }

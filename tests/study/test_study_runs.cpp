@@ -5,6 +5,7 @@
 // runs (they are built from the snapshot), and the study's folder records that snapshot.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -306,6 +307,32 @@ TEST(StudyCommand, RecordsItsSnapshotAndIgnoresAConfigEditedWhileItRuns) {
             (std::vector<std::string>{"plant.duration=3.05", "plant.pid.enabled=true",
                                       "plant.seed=19", "plant.table.tilt_deg=0.0"}));
   EXPECT_TRUE(fs::exists(out / "study.toml"));
+  fs::remove_all(dir);
+}
+
+TEST(StudyCommand, AnUnknownKeyFromStudySetIsRefusedNamingTheStudyFileBeforeAnyRun) {
+  const fs::path dir = fresh_directory("ffmpc-test-study-command-unknown-key");
+  std::ofstream(dir / "tiny.toml") << polishing_text();
+  std::ofstream(dir / "tiny_study.toml")
+      << "[study]\nconfigs = [\"tiny.toml\"]\npid = [true]\n"
+         "seeds = [19]\ntilts_deg = [0.0]\n"
+         "set = [\"plant.duration=3.05\", \"plant.rate_hx=1e3\"]\n";
+  const fs::path out = dir / "out";
+  const std::string cmd = std::string(FFMPC_BINARY) + " study " +
+                          (dir / "tiny_study.toml").string() + " --out " + out.string() + " > " +
+                          (dir / "study.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2) << slurp(dir / "study.txt");
+  const std::string text = slurp(dir / "study.txt");
+  EXPECT_NE(text.find("--set plant.rate_hx=1e3: error: unknown key 'rate_hx' in [plant]"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("note: 'plant.rate_hx=1e3' is an entry of study.set in " +
+                      (dir / "tiny_study.toml").string() + ":6:7"),
+            std::string::npos)
+      << text;
+  EXPECT_FALSE(fs::exists(out / "study.json"));  // refused before anything ran
   fs::remove_all(dir);
 }
 

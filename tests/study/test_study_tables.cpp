@@ -199,6 +199,51 @@ force_feedback = ["cost.6.weight=0.03", "cost.7.weight=1e-6"]
   EXPECT_TRUE(config_->check_unknown_keys());
 }
 
+TEST_F(StudyConfig, AnErrorAboutAnOverrideNamesWhereTheStudyWroteIt) {
+  auto plan = read(R"(
+[study]
+configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
+pid = [true]
+seeds = [1]
+tilts_deg = [0.0]
+set = ["plant.duration=3.0",
+       "controller.horizn=10"]
+[study.set_for]
+force_feedback = ["cost.6.wieght=0.03"]
+)");
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  // The error a run's config gives for an unknown key an override added.
+  const auto unknown_key_of = [](const std::string& assignment) {
+    auto config = Config::parse("[controller]\nhorizon = 5\n", "c.toml");
+    EXPECT_TRUE(config);
+    EXPECT_TRUE(config->apply_override(assignment));
+    (void)config->root().table("controller")->get_int("horizon");
+    auto s = config->check_unknown_keys();
+    EXPECT_FALSE(s);
+    return s.error();
+  };
+  const std::string study_file =
+      (std::filesystem::current_path() / "configs" / "study_test_tmp.toml").string();
+  const std::string set = plan->locate(unknown_key_of("controller.horizn=10")).to_string();
+  EXPECT_TRUE(set.starts_with("--set controller.horizn=10: error: unknown key 'horizn'")) << set;
+  EXPECT_NE(
+      set.find("note: 'controller.horizn=10' is an entry of study.set in " + study_file + ":7:7"),
+      std::string::npos)
+      << set;
+  // A command line's --set is not the study's.
+  const std::string own = plan->locate(unknown_key_of("controller.horizonn=3")).to_string();
+  EXPECT_EQ(own.find("is an entry of"), std::string::npos) << own;
+  const Error in_set_for =
+      Error(ErrorKind::config, "unknown key 'wieght'").at("--set cost.6.wieght=0.03");
+  const std::string ff = plan->locate(in_set_for).to_string();
+  EXPECT_NE(ff.find("is an entry of study.set_for.force_feedback in " + study_file + ":10:18"),
+            std::string::npos)
+      << ff;
+  // An error from elsewhere is left as it was.
+  const Error other = Error(ErrorKind::config, "bad").at("c.toml", 3, 1);
+  EXPECT_EQ(plan->locate(other).to_string(), other.to_string());
+}
+
 TEST_F(StudyConfig, SetForRefusesAFormulationNoConfigHas) {
   auto plan = read(R"(
 [study]

@@ -118,6 +118,30 @@ std::vector<std::string> StudyPlan::overrides_of(std::string_view formulation) c
   return out;
 }
 
+Error StudyPlan::locate(Error error) const {
+  constexpr std::string_view set_prefix = "--set ";
+  if (error.context().empty() || !error.context().front().file.starts_with(set_prefix)) {
+    return error;
+  }
+  const std::string assignment = error.context().front().file.substr(set_prefix.size());
+  const auto written = [&](const SourcePosition& p, std::string_view list) {
+    std::string where = p.file;
+    if (p.line > 0) where += fmt::format(":{}:{}", p.line, p.column);
+    return fmt::format("'{}' is an entry of {} in {}", assignment, list, where);
+  };
+  if (std::find(overrides.begin(), overrides.end(), assignment) != overrides.end()) {
+    return std::move(error).note(written(set_position, "study.set"));
+  }
+  for (const auto& [formulation, list] : overrides_for) {
+    if (std::find(list.begin(), list.end(), assignment) == list.end()) continue;
+    const auto p = set_for_positions.find(formulation);
+    return std::move(error).note(
+        written(p == set_for_positions.end() ? SourcePosition{} : p->second,
+                "study.set_for." + formulation));
+  }
+  return error;
+}
+
 std::string StudyRun::name() const {
   return fmt::format("{}-{}-s{}-t{}", formulation, pid ? "pid" : "nopid", seed,
                      tilt_text(tilt_deg));

@@ -61,6 +61,10 @@ struct StudyPlan {
   // `extra` (the command line's `--set`), then run.overrides() (pid, seed, tilt).
   [[nodiscard]] std::vector<std::string> overrides_of(const StudyRun& run,
                                                       std::span<const std::string> extra) const;
+  // `error` with a note of where the study wrote the override it names, when it comes from one
+  // of study.set or study.set_for (an override's own position is the `--set <assignment>` it is
+  // applied as, e.g. for an unknown key it adds); otherwise `error` unchanged.
+  [[nodiscard]] Error locate(Error error) const;
 };
 
 // Reads and checks [study] of `root` (every config file must exist).
