@@ -201,11 +201,16 @@ TEST(StudyRuns, AFailingRunIsReportedAndTheOthersRun) {
   fs::remove_all(dir);
 }
 
-TEST(StudyRuns, AConfigEditedOrDeletedDuringTheStudyChangesNoRun) {
+TEST(StudyRuns, AConfigOrURDFEditedOrDeletedDuringTheStudyChangesNoRun) {
   const plugin::Registry registry = test::project_registry();
   const fs::path dir = fresh_directory("ffmpc-test-study-snapshot");
   const fs::path config = dir / "tiny.toml";
-  const std::string original = polishing_text();
+  // Its robot is a URDF of its own, which will break too.
+  const fs::path urdf = dir / "iiwa.urdf";
+  const std::string robot = slurp("robots/iiwa14_ft_shell.urdf");
+  std::ofstream(urdf) << robot;
+  const std::string original = replaced(
+      polishing_text(), fs::absolute("robots/iiwa14_ft_shell.urdf").string(), urdf.string());
   std::ofstream(config) << original;
   StudyPlan plan;
   plan.configs = {config};
@@ -221,12 +226,16 @@ TEST(StudyRuns, AConfigEditedOrDeletedDuringTheStudyChangesNoRun) {
   EXPECT_EQ((*runs)[0].snapshot->text, original);
   EXPECT_EQ((*runs)[0].snapshot->formulation, "force_feedback");
   const std::string hash = (*runs)[0].snapshot->hash();
+  ASSERT_EQ((*runs)[0].snapshot->files.size(), 1U);
+  EXPECT_EQ((*runs)[0].snapshot->files.begin()->first, urdf);
+  EXPECT_EQ((*runs)[0].snapshot->files.begin()->second, robot);
 
   // After the expansion the file names a plant plugin that does not exist; after the first
   // run it is gone. A run that read it again would fail.
   const std::string broken = broken_plant(original);
   std::ofstream(config) << broken;
-  EXPECT_NE(hash, (ConfigSnapshot{config, broken, "force_feedback"}.hash()));
+  std::ofstream(urdf) << "<robot name=\"broken\">";
+  EXPECT_NE(hash, ConfigSnapshot::hash(broken));
   StudyOptions options;
   options.threads = 1;
   options.run_overrides = {"plant.duration=3.05"};  // after study.set: it wins
@@ -242,6 +251,8 @@ TEST(StudyRuns, AConfigEditedOrDeletedDuringTheStudyChangesNoRun) {
     EXPECT_NEAR(static_cast<double>(o.metrics.cycles), 100.0, 2.0) << o.run.name();
   }
   EXPECT_FALSE(fs::exists(config));
+  ASSERT_FALSE(Experiment::from_config(Config::parse(original, config.string())->root(), registry))
+      << "the broken URDF must fail a run that reads the file";
 
   // The record: each config's text as read and every run's overrides in the order applied.
   const fs::path out = dir / "out";
@@ -256,6 +267,12 @@ TEST(StudyRuns, AConfigEditedOrDeletedDuringTheStudyChangesNoRun) {
   EXPECT_EQ(c["formulation"].string(), "force_feedback");
   EXPECT_EQ(c["fnv1a64"].string(), hash);
   EXPECT_EQ(c["bytes"].number(), static_cast<double>(original.size()));
+  ASSERT_EQ(c["files"].array().size(), 1U);
+  const test::Json& f = c["files"].array()[0];
+  EXPECT_EQ(f["file"].string(), urdf.string());
+  EXPECT_EQ(f["copy"].string(), "robots/iiwa.urdf");
+  EXPECT_EQ(f["fnv1a64"].string(), ConfigSnapshot::hash(robot));
+  EXPECT_EQ(slurp(out / "robots" / "iiwa.urdf"), robot);
   ASSERT_EQ(json["runs"].array().size(), 2U);
   const test::Json& second = json["runs"].array()[1];
   EXPECT_EQ(second["name"].string(), "force_feedback-pid-s71-t0");
@@ -295,8 +312,7 @@ TEST(StudyCommand, RecordsItsSnapshotAndIgnoresAConfigEditedWhileItRuns) {
   EXPECT_EQ(result["study"]["failed"].number(), 0.0) << slurp(dir / "study.txt");
   const test::Json snapshot = test::parse_json(slurp(out / "snapshot.json"));
   ASSERT_EQ(snapshot["configs"].array().size(), 1U);
-  EXPECT_EQ(snapshot["configs"].array()[0]["fnv1a64"].string(),
-            (ConfigSnapshot{dir / "tiny.toml", original, "force_feedback"}.hash()));
+  EXPECT_EQ(snapshot["configs"].array()[0]["fnv1a64"].string(), ConfigSnapshot::hash(original));
   EXPECT_EQ(slurp(out / "configs" / "tiny.toml"), original);
   ASSERT_EQ(snapshot["runs"].array().size(), 2U);
   for (std::size_t i = 0; i < 2; ++i) {

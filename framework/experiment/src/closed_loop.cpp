@@ -43,7 +43,7 @@ Error at_plant_key(const ConfigView& plant, Error error) {
 
 }  // namespace
 
-Result<RobotSetup> read_robot(const ConfigView& robot) {
+Result<RobotSetup> read_robot(const ConfigView& robot, const FileTexts* texts) {
   auto urdf = robot.get_existing_path("urdf");
   if (!urdf) return std::unexpected(urdf.error());
   multibody::LockedJoints locked;
@@ -56,7 +56,12 @@ Result<RobotSetup> read_robot(const ConfigView& robot) {
       locked.emplace(joint, *value);
     }
   }
-  auto model = multibody::load_urdf(urdf->string(), locked);
+  const auto text = texts != nullptr
+                        ? texts->find(std::filesystem::absolute(*urdf).lexically_normal())
+                        : FileTexts::const_iterator{};
+  auto model = texts != nullptr && text != texts->end()
+                   ? multibody::parse_urdf(text->second, urdf->string(), locked)
+                   : multibody::load_urdf(urdf->string(), locked);
   if (!model) return std::unexpected(robot.locate(std::move(model.error()), "urdf"));
   RobotSetup setup;
   setup.model = std::make_shared<const multibody::Model>(std::move(*model));
@@ -86,10 +91,11 @@ Experiment::Experiment(Parts parts)
       formulation_name_(std::move(parts.formulation_name)) {}
 
 Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& root,
-                                                            const plugin::Registry& registry) {
+                                                            const plugin::Registry& registry,
+                                                            const FileTexts* texts) {
   auto robot_view = root.table("robot");
   if (!robot_view) return std::unexpected(robot_view.error());
-  auto robot = read_robot(*robot_view);
+  auto robot = read_robot(*robot_view, texts);
   if (!robot) return std::unexpected(robot.error());
 
   // [controller]: the formulation and the solver.

@@ -171,6 +171,10 @@ Result<Config> ConfigSnapshot::load(std::span<const std::string> overrides) cons
 }
 
 std::string ConfigSnapshot::hash() const {
+  return hash(text);
+}
+
+std::string ConfigSnapshot::hash(std::string_view text) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   for (const char c : text) {
     h ^= static_cast<unsigned char>(c);
@@ -215,6 +219,16 @@ Result<ConfigSnapshot> read_snapshot(const fs::path& file, const StudyPlan& plan
   auto formulation = controller->get_string("formulation");
   if (!formulation) return std::unexpected(std::move(formulation.error()));
   snapshot.formulation = std::move(*formulation);
+  // The URDF too, so that every run builds the same robot. A missing or bad robot.urdf is left to
+  // the run's own checks, which say where it was written.
+  if (auto robot = config->root().table("robot")) {
+    if (auto urdf = robot->get_existing_path("urdf")) {
+      std::ifstream in(*urdf, std::ios::binary);
+      std::stringstream text;
+      text << in.rdbuf();
+      if (in) snapshot.files[fs::absolute(*urdf).lexically_normal()] = std::move(text).str();
+    }
+  }
   return snapshot;
 }
 
@@ -270,6 +284,8 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
   // Each snapshot once, under its file name (prefixed by its number when two files share one).
   std::map<const ConfigSnapshot*, std::string> copies;
   std::set<std::string> names;
+  std::map<fs::path, std::string> file_copies;  // a URDF that several configs name: one copy
+  std::set<std::string> file_names;
   std::string configs_json;
   for (const StudyRun& run : runs) {
     if (run.snapshot == nullptr) {
@@ -283,12 +299,32 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
     const std::string copy = "configs/" + name;
     copies[run.snapshot.get()] = copy;
     if (auto s = write_file(dir / copy, run.snapshot->text); !s) return s;
+    // Its URDF beside it (robots/, same naming), as the runs read it.
+    std::string files_json;
+    for (const auto& [path, text] : run.snapshot->files) {
+      auto [known, added] = file_copies.try_emplace(path);
+      if (added) {
+        std::string file_name = path.filename().string();
+        if (file_names.contains(file_name)) {
+          file_name = fmt::format("{}-{}", file_copies.size(), file_name);
+        }
+        file_names.insert(file_name);
+        known->second = "robots/" + file_name;
+        fs::create_directories(dir / "robots", ec);
+        if (auto s = write_file(dir / known->second, text); !s) return s;
+      }
+      const std::string& file_copy = known->second;
+      files_json +=
+          fmt::format("{}{{\"file\": {}, \"copy\": {}, \"bytes\": {}, \"fnv1a64\": {}}}",
+                      files_json.empty() ? "" : ", ", json_string(path.string()),
+                      json_string(file_copy), text.size(), json_string(ConfigSnapshot::hash(text)));
+    }
     configs_json += fmt::format(
         "{}\n    {{\"file\": {}, \"copy\": {}, \"formulation\": {}, \"bytes\": {}, "
-        "\"fnv1a64\": {}}}",
+        "\"fnv1a64\": {}, \"files\": [{}]}}",
         configs_json.empty() ? "" : ",", json_string(fs::absolute(run.snapshot->file).string()),
         json_string(copy), json_string(run.snapshot->formulation), run.snapshot->text.size(),
-        json_string(run.snapshot->hash()));
+        json_string(run.snapshot->hash()), files_json);
   }
   std::string out = "{\n  \"configs\": [" + configs_json + "\n  ],\n  \"runs\": [";
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -325,7 +361,7 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
   }
   auto config = run.snapshot->load(plan.overrides_of(run, options.run_overrides));
   if (!config) return fail_with(config.error());
-  auto experiment = Experiment::from_config(config->root(), registry);
+  auto experiment = Experiment::from_config(config->root(), registry, &run.snapshot->files);
   if (!experiment) return fail_with(experiment.error());
   if (auto s = config->check_unknown_keys(); !s) return fail_with(s.error());
 

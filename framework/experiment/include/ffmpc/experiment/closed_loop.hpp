@@ -13,7 +13,9 @@
 // calls for both, so that a lockstep split run is the in-process run.
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -36,7 +38,12 @@ struct RobotSetup {
   multibody::FrameId contact_frame{};
   Eigen::VectorXd q0, v0;
 };
-[[nodiscard]] Result<RobotSetup> read_robot(const ConfigView& robot);
+// Texts to read instead of the files they name, by absolute path (a study's snapshot of its
+// URDFs: a file edited while the study runs changes no run).
+using FileTexts = std::map<std::filesystem::path, std::string>;
+// The URDF is read from `texts` when it holds robot.urdf's path, else from the file.
+[[nodiscard]] Result<RobotSetup> read_robot(const ConfigView& robot,
+                                            const FileTexts* texts = nullptr);
 
 struct RunControl {
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to end the run early
@@ -155,8 +162,9 @@ class Experiment;
 
 class Experiment {
  public:
+  // `texts`: see read_robot.
   [[nodiscard]] static Result<std::unique_ptr<Experiment>> from_config(
-      const ConfigView& root, const plugin::Registry& registry);
+      const ConfigView& root, const plugin::Registry& registry, const FileTexts* texts = nullptr);
 
   // Runs to the configured duration or until control.stop; writes the log rows and timing.
   [[nodiscard]] Result<RunSummary> run(RunLog& log, const RunControl& control = {});

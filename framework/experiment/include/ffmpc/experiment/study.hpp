@@ -29,10 +29,12 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/experiment/metrics.hpp"
 #include "ffmpc/plugin/registry.hpp"
 
@@ -75,11 +77,14 @@ struct ConfigSnapshot {
   std::filesystem::path file;  // where it was read; error positions and relative paths refer to it
   std::string text;
   std::string formulation;  // controller.formulation, after study.set
+  // robot.urdf (after study.set) as read with the config: the runs parse this text, not the file.
+  FileTexts files;
 
   // The text parsed as if loaded from `file`, with `overrides` applied (nothing read yet).
   [[nodiscard]] Result<Config> load(std::span<const std::string> overrides) const;
   // FNV-1a (64 bits) of the text, 16 hex digits: tells whether the file still holds it.
   [[nodiscard]] std::string hash() const;
+  [[nodiscard]] static std::string hash(std::string_view text);
 };
 
 struct StudyRun {
