@@ -91,6 +91,13 @@ TEST(StudyTables, MeanPopulationStdAndMaxima) {
   EXPECT_NE(md.find("classical-pid-s2-t+2: broken"), std::string::npos) << md;
 }
 
+// A study of one seed, one tilt and the PID over `configs` (the inside of a TOML array), with
+// `rest` from line 7 on (line 1 is empty, as in a raw string that starts with a newline).
+std::string one_seed_study(const std::string& configs, const std::string& rest) {
+  return "\n[study]\nconfigs = [" + configs + "]\npid = [true]\nseeds = [1]\ntilts_deg = [0.0]\n" +
+         rest;
+}
+
 class StudyConfig : public ::testing::Test {
  protected:
   Result<StudyPlan> read(const std::string& body) {
@@ -178,16 +185,11 @@ TEST_F(StudyConfig, ReadsTheTunedStudy) {
 }
 
 TEST_F(StudyConfig, SetForOverridesOneFormulationsRunsOnly) {
-  auto plan = read(R"(
-[study]
-configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
-pid = [true]
-seeds = [1]
-tilts_deg = [0.0]
-set = ["plant.duration=3.0"]
+  auto plan = read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
+                                  R"(set = ["plant.duration=3.0"]
 [study.set_for]
 force_feedback = ["cost.6.weight=0.03", "cost.7.weight=1e-6"]
-)");
+)"));
   ASSERT_TRUE(plan) << plan.error().to_string();
   EXPECT_EQ(
       plan->overrides_of("force_feedback"),
@@ -200,17 +202,12 @@ force_feedback = ["cost.6.weight=0.03", "cost.7.weight=1e-6"]
 }
 
 TEST_F(StudyConfig, AnErrorAboutAnOverrideNamesWhereTheStudyWroteIt) {
-  auto plan = read(R"(
-[study]
-configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
-pid = [true]
-seeds = [1]
-tilts_deg = [0.0]
-set = ["plant.duration=3.0",
+  auto plan = read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
+                                  R"(set = ["plant.duration=3.0",
        "controller.horizn=10"]
 [study.set_for]
 force_feedback = ["cost.6.wieght=0.03"]
-)");
+)"));
   ASSERT_TRUE(plan) << plan.error().to_string();
   // The error a run's config gives for an unknown key an override added.
   const auto unknown_key_of = [](const std::string& assignment) {
@@ -245,14 +242,9 @@ force_feedback = ["cost.6.wieght=0.03"]
 }
 
 TEST_F(StudyConfig, SetForRefusesAFormulationNoConfigHas) {
-  auto plan = read(R"(
-[study]
-configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
-pid = [true]
-seeds = [1]
-tilts_deg = [0.0]
-set_for.force_feedbak = ["cost.6.weight=0.03"]
-)");
+  auto plan = read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
+                                  R"(set_for.force_feedbak = ["cost.6.weight=0.03"]
+)"));
   ASSERT_TRUE(plan) << plan.error().to_string();
   auto runs = expand_study(*plan);
   ASSERT_FALSE(runs);
@@ -261,14 +253,10 @@ set_for.force_feedbak = ["cost.6.weight=0.03"]
   EXPECT_NE(message.find("did you mean 'force_feedback'"), std::string::npos) << message;
 
   // An override that does not apply to a config is reported where the study wrote it.
-  auto out_of_range = read(R"(
-[study]
-configs = ["polishing_classical.toml", "polishing_force_feedback.toml"]
-pid = [true]
-seeds = [1]
-tilts_deg = [0.0]
-set_for.force_feedback = ["cost.20.weight=0.03"]
-)");
+  auto out_of_range =
+      read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
+                          R"(set_for.force_feedback = ["cost.20.weight=0.03"]
+)"));
   ASSERT_TRUE(out_of_range) << out_of_range.error().to_string();
   auto refused = expand_study(*out_of_range);
   ASSERT_FALSE(refused);
@@ -279,14 +267,8 @@ set_for.force_feedback = ["cost.20.weight=0.03"]
   EXPECT_NE(where.find("while applying study.set_for.force_feedback to"), std::string::npos)
       << where;
   EXPECT_NE(where.find("polishing_force_feedback.toml"), std::string::npos) << where;
-  auto malformed = read(R"(
-[study]
-configs = ["polishing_classical.toml"]
-pid = [true]
-seeds = [1]
-tilts_deg = [0.0]
-set = ["plant.duration"]
-)");
+  auto malformed = read(one_seed_study(R"("polishing_classical.toml")", R"(set = ["plant.duration"]
+)"));
   ASSERT_TRUE(malformed) << malformed.error().to_string();
   auto unapplied = expand_study(*malformed);
   ASSERT_FALSE(unapplied);
@@ -296,14 +278,9 @@ set = ["plant.duration"]
   EXPECT_NE(unapplied.error().to_string().find("while applying study.set to"), std::string::npos)
       << unapplied.error().to_string();
 
-  auto wrong_type = read(R"(
-[study]
-configs = ["polishing_classical.toml"]
-pid = [true]
-seeds = [1]
-tilts_deg = [0.0]
-set_for.classical = "cost.6.weight=3"
-)");
+  auto wrong_type =
+      read(one_seed_study(R"("polishing_classical.toml")", R"(set_for.classical = "cost.6.weight=3"
+)"));
   ASSERT_FALSE(wrong_type);
   EXPECT_NE(wrong_type.error().to_string().find("set_for.classical"), std::string::npos)
       << wrong_type.error().to_string();
