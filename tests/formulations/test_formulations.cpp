@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "ffmpc/ocp/dynamics.hpp"
+#include "ffmpc_test/contact_ocp.hpp"
 #include "fixture.hpp"
 
 namespace ffmpc::test {
@@ -147,6 +148,40 @@ TEST_P(FormulationDerivatives, CalcDiffReusesOnlyTheLastCalc) {
     EXPECT_LT(rel_error(used->Fu, fresh->Fu), 1e-12);
     EXPECT_LT(rel_error(used->signals.jacobian(dense), fresh->signals.jacobian(dense)), 1e-12);
     EXPECT_LT(rel_error(used->xnext, fresh->xnext), 1e-12);
+  }
+}
+
+// The Action's Gauss-Newton accumulation (its identity blocks, dense spans and unrolled kernels,
+// cost.hpp) equals the dense sums c Rᵀ W² r and c Rᵀ W² R over the study's contact-phase terms,
+// from each term's own R, on running and terminal nodes.
+TEST_P(FormulationDerivatives, GaussNewtonModelEqualsTheDenseSumOverTheTerms) {
+  const auto& [name, axes, active] = GetParam();
+  auto f = make_formulation(name, controller_toml(name, axes));
+  ASSERT_TRUE(f.has_value()) << f.error().to_string();
+  auto ocp = make_contact_ocp(**f, robot().model, study_q0(), 2, 50.0);
+  const Point p = random_point(**f, active, 13);
+  for (ocp::Action* action : {&ocp.problem->running(0), &ocp.problem->terminal()}) {
+    action->contact() = p.mode;
+    auto data = action->make_data();
+    const VectorXd u = action->terminal() ? VectorXd() : p.u;
+    action->calc(*data, p.x, u);
+    action->calc_diff(*data, p.x, u);
+    const int nz = action->ndx() + action->nu();
+    VectorXd Lz = VectorXd::Zero(nz);
+    MatrixXd Lzz = MatrixXd::Zero(nz, nz);
+    for (std::size_t i = 0; i < action->cost_count(); ++i) {
+      const ocp::Cost& cost = action->cost(i);
+      const ocp::CostData& d = *data->costs[i];
+      const VectorXd w2 =
+          action->cost_scale() * cost.weight() * cost.axes_weights().array().square();
+      Lz += d.R.transpose() * w2.cwiseProduct(d.r);
+      Lzz += d.R.transpose() * w2.asDiagonal() * d.R;
+    }
+    EXPECT_LT((data->Lz - Lz).lpNorm<Eigen::Infinity>(),
+              1e-12 * std::max(1.0, Lz.lpNorm<Eigen::Infinity>()));
+    EXPECT_LT((data->Lzz - Lzz).lpNorm<Eigen::Infinity>(),
+              1e-12 * std::max(1.0, Lzz.lpNorm<Eigen::Infinity>()));
+    EXPECT_GT(Lzz.lpNorm<Eigen::Infinity>(), 0.0);
   }
 }
 

@@ -61,7 +61,7 @@ TEST(Action, GaussNewtonModelEqualsTheDenseSumOverTheTerms) {
     for (std::size_t i = 0; i < action->cost_count(); ++i) {
       const ocp::Cost& cost = action->cost(i);
       const ocp::CostData& d = *data->costs[i];
-      if (d.identity_col >= 0) ++identity_terms;
+      if (d.identity_col() >= 0) ++identity_terms;
       const Eigen::VectorXd w2 =
           action->cost_scale() * cost.weight() * cost.axes_weights().array().square();
       Lz += d.R.transpose() * w2.cwiseProduct(d.r);

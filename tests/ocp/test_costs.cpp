@@ -136,13 +136,24 @@ void expect_jacobian_matches_finite_differences(const ocp::Dynamics& dynamics,
       EXPECT_EQ(R.col(j).lpNorm<Eigen::Infinity>(), 0.0) << "column " << j;
     }
   }
-  // The optional identity-block structure (cost.hpp), when declared, must be exact.
-  if (cd->identity_col >= 0) {
-    const int ic = cd->identity_col;
-    EXPECT_EQ((R.middleCols(ic, cost.nr()) - MatrixXd::Identity(cost.nr(), cost.nr())).norm(), 0.0);
+  // The optional structure (cost.hpp), when declared, must be exact: the identity block is the
+  // identity, the dense spans are ascending and disjoint from it, and every other column is zero.
+  if (cd->columns_declared()) {
+    const int ic = cd->identity_col();
+    if (ic >= 0) {
+      EXPECT_EQ((R.middleCols(ic, cost.nr()) - MatrixXd::Identity(cost.nr(), cost.nr())).norm(),
+                0.0);
+    }
+    int previous_end = -1;
+    for (const auto& span : cd->dense_spans()) {
+      EXPECT_LT(previous_end, span.begin);
+      EXPECT_LT(span.begin, span.end);
+      previous_end = span.end;
+    }
     for (int j = 0; j < layout.nz(); ++j) {
-      const bool identity = j >= ic && j < ic + cost.nr();
-      const bool dense = j >= cd->dense_begin && j < cd->dense_end;
+      const bool identity = ic >= 0 && j >= ic && j < ic + cost.nr();
+      bool dense = false;
+      for (const auto& span : cd->dense_spans()) dense = dense || (j >= span.begin && j < span.end);
       EXPECT_FALSE(identity && dense) << "column " << j;
       if (!identity && !dense) {
         EXPECT_EQ(R.col(j).lpNorm<Eigen::Infinity>(), 0.0) << "column " << j;
@@ -229,6 +240,22 @@ TEST_F(CostJacobians, TorqueAroundStaticTorque) {
   ocp::StaticTorqueRegularisation cost(model, Signal::tau);
   check_everywhere(cost);
   expect_jacobian_matches_finite_differences(*soft1, cost, random_x(*soft1), random_u());
+  // With the force in the state after (q, v), R's q and λ columns are two dense spans apart (the
+  // v columns between them are zero) beside the identity on τ.
+  const ocp::SignalLayout& layout = soft1->signal_layout();
+  auto dd = soft1->make_data();
+  auto cd = cost.make_data(layout);
+  const VectorXd x = random_x(*soft1), u = random_u();
+  soft1->calc(*dd, {}, x, u);
+  cost.calc(*cd, dd->signals);
+  soft1->calc_diff(*dd, {}, x, u);
+  cost.calc_diff(*cd, dd->signals);
+  ASSERT_EQ(cd->dense_spans().size(), 2u);
+  EXPECT_EQ(cd->dense_spans()[0].begin, 0);
+  EXPECT_EQ(cd->dense_spans()[0].end, n);
+  EXPECT_EQ(cd->dense_spans()[1].begin, 2 * n);
+  EXPECT_EQ(cd->dense_spans()[1].end, 2 * n + 1);
+  EXPECT_EQ(cd->identity_col(), layout.ndx);
 }
 
 TEST_F(CostJacobians, ControlAroundStaticTorque) {

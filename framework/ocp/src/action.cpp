@@ -1,6 +1,8 @@
 #include "ffmpc/ocp/action.hpp"
 
+#include <array>
 #include <cassert>
+#include <span>
 
 namespace ffmpc::ocp {
 
@@ -82,32 +84,78 @@ void Action::calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
 
 namespace {
 
-// The Gauss-Newton terms of one residual block A (nr x n, column-major, leading dimension lda):
-// out (n x n, leading dimension ldo; its lower triangle) += Aᵀ diag(w2) A and g (n) += Aᵀ wr, with
-// S (n x nr, packed) left holding diag(w2) A transposed. Written out: at these sizes (nr <= 7, n <=
-// 3 nv) Eigen's GEMM path spends more in packing than in the product; here each column of out is a
-// sum of nr contiguous axpys, which the compiler vectorises.
-void add_gauss_newton(const double* A, Eigen::Index lda, Eigen::Index nr, Eigen::Index n,
-                      const double* w2, const double* wr, double* S, double* out, Eigen::Index ldo,
-                      double* g) {
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double* a = A + i * lda;
-    double gi = 0.0;
-    for (Eigen::Index k = 0; k < nr; ++k) {
-      S[k * n + i] = w2[k] * a[k];
-      gi += a[k] * wr[k];
+using ColumnSpan = CostData::ColumnSpan;
+
+// o[0, n) += sum_k S_k[0, n) a[k], S_k = S + k * lds: one column of a product Aᵀ (W² A) on a
+// pair of column spans. NR > 0 fixes the residual size at compile time (the k-sum unrolled, one
+// pass over o); NR = 0 is the general size nr.
+template <int NR>
+void add_column(const double* __restrict S, Eigen::Index lds, Eigen::Index nr,
+                const double* __restrict a, double* __restrict o, Eigen::Index n) {
+  if constexpr (NR > 0) {
+    std::array<double, NR> ak;
+    for (int k = 0; k < NR; ++k) ak[static_cast<std::size_t>(k)] = a[k];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double sum = o[i];
+      for (int k = 0; k < NR; ++k) sum += S[k * lds + i] * ak[static_cast<std::size_t>(k)];
+      o[i] = sum;
     }
-    g[i] += gi;
+  } else {
+    for (Eigen::Index k = 0; k < nr; ++k) {
+      const double* sk = S + k * lds;
+      const double ak = a[k];
+      for (Eigen::Index i = 0; i < n; ++i) o[i] += sk[i] * ak;
+    }
   }
-  // The lower triangle only (out is a diagonal block of the symmetric Lzz, mirrored at the end).
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* o = out + j * ldo;
-    const double* a = A + j * lda;
-    for (Eigen::Index k = 0; k < nr; ++k) {
-      const double akj = a[k];
-      const double* s = S + k * n;
-      for (Eigen::Index i = j; i < n; ++i) o[i] += s[i] * akj;
+}
+
+// The Gauss-Newton terms of one residual block R (nr x nz, column-major) whose nonzero columns
+// (besides an identity block) lie in `spans`: Lzz += Rᵀ diag(w2) R and Lz += Rᵀ wr over the
+// spans, every block in full (both triangles: no mirror), with S (nr x nz storage, row k at k *
+// nz) left holding diag(w2) R on the spans' columns. Written out: at these sizes (nr <= 7, nz <=
+// 3 nv) Eigen's GEMM path spends more in packing than in the product; here each column of a
+// block is one pass of nr fused multiply-adds, which the compiler vectorises.
+template <int NR>
+void add_gauss_newton(const Eigen::MatrixXd& R, std::span<const ColumnSpan> spans, const double* w2,
+                      const double* wr, double* S, Eigen::MatrixXd& Lzz, Eigen::VectorXd& Lz) {
+  const Eigen::Index nr = NR > 0 ? NR : R.rows();
+  const Eigen::Index nz = R.cols();
+  assert(NR == 0 || NR == R.rows());
+  for (const ColumnSpan& span : spans) {
+    for (Eigen::Index j = span.begin; j < span.end; ++j) {
+      const double* a = R.data() + j * nr;
+      double gj = 0.0;
+      for (Eigen::Index k = 0; k < nr; ++k) {
+        S[k * nz + j] = w2[k] * a[k];
+        gj += a[k] * wr[k];
+      }
+      Lz[j] += gj;
     }
+  }
+  for (const ColumnSpan& cols : spans) {
+    for (Eigen::Index j = cols.begin; j < cols.end; ++j) {
+      const double* a = R.data() + j * nr;
+      double* o = Lzz.data() + j * Lzz.rows();
+      for (const ColumnSpan& rows : spans) {
+        add_column<NR>(S + rows.begin, nz, nr, a, o + rows.begin, rows.end - rows.begin);
+      }
+    }
+  }
+}
+
+using GaussNewtonKernel = void (*)(const Eigen::MatrixXd&, std::span<const ColumnSpan>,
+                                   const double*, const double*, double*, Eigen::MatrixXd&,
+                                   Eigen::VectorXd&);
+
+// The kernel for a residual of size nr: unrolled for the common sizes (a force or a rate, a
+// translation, a twist or a 6-DoF joint vector, the iiwa's 7 joints).
+GaussNewtonKernel gauss_newton_kernel(Eigen::Index nr) {
+  switch (nr) {
+    case 1: return &add_gauss_newton<1>;
+    case 3: return &add_gauss_newton<3>;
+    case 6: return &add_gauss_newton<6>;
+    case 7: return &add_gauss_newton<7>;
+    default: return &add_gauss_newton<0>;
   }
 }
 
@@ -126,7 +174,6 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
   const Signals& signals = data.dynamics->signals;
   data.Lz.setZero();
   data.Lzz.setZero();
-  const Eigen::Index ldo = data.Lzz.rows();
   for (std::size_t i = 0; i < costs_.size(); ++i) {
     const Cost& cost = *costs_[i].cost;
     if (!cost.active()) continue;
@@ -137,41 +184,30 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
     const int nr = cost.nr();
     d.scaled_w2 = c * cost.axes_weights().array().square();
     d.weighted_r = d.scaled_w2.cwiseProduct(d.r);
-    int b = d.col_begin;
-    int n = d.col_end - d.col_begin;
-    if (d.identity_col >= 0) {
-      // R = [A on dense_begin..dense_end) + [I on identity_col..): R^T W^2 R has the blocks
-      // A^T W^2 A, W^2 A (and its transpose) and the diagonal W^2.
-      const int ci = d.identity_col;
-      assert(d.dense_end <= ci || ci + nr <= d.dense_begin);
-      data.Lz.segment(ci, nr) += d.weighted_r;
-      data.Lzz.diagonal().segment(ci, nr) += d.scaled_w2;
-      b = d.dense_begin;
-      n = d.dense_end - d.dense_begin;
-      if (n <= 0) continue;
-      double* S = d.weighted_R.data();  // (W^2 A)^T, n x nr packed
-      add_gauss_newton(d.R.data() + b * d.R.rows(), d.R.rows(), nr, n, d.scaled_w2.data(),
-                       d.weighted_r.data(), S, data.Lzz.data() + b * ldo + b, ldo,
-                       data.Lz.data() + b);
-      // The cross blocks W^2 A (rows ci.., columns b..) and its transpose.
-      for (int k = 0; k < nr; ++k) {
-        const double* s = S + static_cast<Eigen::Index>(k) * n;
-        double* col = data.Lzz.data() + (ci + k) * ldo + b;  // Lzz(b.., ci + k)
-        for (int j = 0; j < n; ++j) {
+    const std::array<ColumnSpan, 1> whole{ColumnSpan{d.col_begin, d.col_end}};
+    const std::span<const ColumnSpan> spans =
+        d.columns_declared() ? d.dense_spans() : std::span<const ColumnSpan>(whole);
+    double* S = d.weighted_R.data();
+    gauss_newton_kernel(nr)(d.R, spans, d.scaled_w2.data(), d.weighted_r.data(), S, data.Lzz,
+                            data.Lz);
+    const int ci = d.identity_col();
+    if (ci < 0) continue;
+    // R = [A on the dense spans] + [I on ci..ci + nr): Rᵀ W² R adds the diagonal W² and the cross
+    // blocks W² A (rows ci..) and its transpose.
+    const Eigen::Index nz = d.R.cols();
+    data.Lz.segment(ci, nr) += d.weighted_r;
+    data.Lzz.diagonal().segment(ci, nr) += d.scaled_w2;
+    for (int k = 0; k < nr; ++k) {
+      const double* s = S + k * nz;
+      double* col = data.Lzz.data() + (ci + k) * data.Lzz.rows();  // Lzz(.., ci + k)
+      for (const ColumnSpan& span : spans) {
+        assert(span.end <= ci || ci + nr <= span.begin);
+        for (int j = span.begin; j < span.end; ++j) {
           col[j] += s[j];
-          data.Lzz(ci + k, b + j) += s[j];
+          data.Lzz(ci + k, j) += s[j];
         }
       }
-      continue;
     }
-    if (n <= 0) continue;
-    add_gauss_newton(d.R.data() + b * d.R.rows(), d.R.rows(), nr, n, d.scaled_w2.data(),
-                     d.weighted_r.data(), d.weighted_R.data(), data.Lzz.data() + b * ldo + b, ldo,
-                     data.Lz.data() + b);
-  }
-  // The products above filled the lower triangle: mirror it.
-  for (Eigen::Index j = 1; j < ldo; ++j) {
-    for (Eigen::Index i = 0; i < j; ++i) data.Lzz(i, j) = data.Lzz(j, i);
   }
 }
 

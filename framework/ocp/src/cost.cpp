@@ -1,5 +1,6 @@
 #include "ffmpc/ocp/cost.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <string>
 
@@ -13,6 +14,34 @@ CostData::CostData(const Cost& cost, const SignalLayout& layout)
       scaled_w2(Eigen::VectorXd::Zero(cost.nr())),
       weighted_r(Eigen::VectorXd::Zero(cost.nr())),
       weighted_R(Eigen::MatrixXd::Zero(cost.nr(), layout.nz())) {}
+
+void CostData::add_dense_columns(int begin, int end) {
+  assert(ndense_ >= 0 && "clear_columns first");
+  assert(0 <= begin && begin <= end && end <= R.cols());
+  if (begin == end) return;
+  // Merge with every span that overlaps or touches [begin, end), keep the others in order.
+  std::array<ColumnSpan, kMaxDenseSpans + 1> out{};
+  int n = 0;
+  bool placed = false;
+  for (int i = 0; i < ndense_; ++i) {
+    const ColumnSpan s = dense_[static_cast<std::size_t>(i)];
+    if (s.end < begin) {
+      out[static_cast<std::size_t>(n++)] = s;
+    } else if (end < s.begin) {
+      if (!placed) out[static_cast<std::size_t>(n++)] = {begin, end};
+      placed = true;
+      out[static_cast<std::size_t>(n++)] = s;
+    } else {
+      begin = std::min(begin, s.begin);
+      end = std::max(end, s.end);
+    }
+  }
+  if (!placed) out[static_cast<std::size_t>(n++)] = {begin, end};
+  assert(n <= kMaxDenseSpans && "more disjoint dense spans than kMaxDenseSpans");
+  for (int i = 0; i < n; ++i)
+    dense_[static_cast<std::size_t>(i)] = out[static_cast<std::size_t>(i)];
+  ndense_ = n;
+}
 
 Cost::Cost(int nr, int reference_size)
     : nr_(nr),

@@ -5,6 +5,8 @@
 // errata: eq. 23a's last product is J ∂q̈/∂q, and λ fixed in world axes has its own q-derivative).
 // Semi-implicit Euler for (q, v), explicit Euler for λ (eq. 24). Command u₀*.
 // Out of contact: free dynamics, λ' = λ, λ̇ = 0 (measurement_to_state puts 0 in the force state).
+#include <array>
+#include <cassert>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -29,6 +31,53 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using ocp::Signal;
 using ocp::SignalShape;
+
+// out (=, +=) A B for the contact's few rows (A is nc x k with nc = NC rows, k <= nv): at these
+// sizes Eigen's dynamic-size product, and loops of a run-time length over the rows, cost more in
+// set-up than in arithmetic; here each entry is one k-long sum with the rows unrolled.
+template <int NC, bool Accumulate>
+void small_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
+                   Eigen::Ref<MatrixXd> out) {
+  assert(A.rows() == NC && A.cols() == B.rows() && out.rows() == NC && out.cols() == B.cols());
+  const Eigen::Index depth = A.cols();
+  const double* a = A.data();
+  const Eigen::Index lda = A.outerStride();
+  for (Eigen::Index j = 0; j < B.cols(); ++j) {
+    const double* b = B.data() + j * B.outerStride();
+    std::array<double, NC> sum{};
+    for (Eigen::Index k = 0; k < depth; ++k) {
+      for (int r = 0; r < NC; ++r) sum[static_cast<std::size_t>(r)] += a[k * lda + r] * b[k];
+    }
+    double* o = out.data() + j * out.outerStride();
+    for (int r = 0; r < NC; ++r) {
+      o[r] =
+          Accumulate ? o[r] + sum[static_cast<std::size_t>(r)] : sum[static_cast<std::size_t>(r)];
+    }
+  }
+}
+
+template <bool Accumulate>
+void small_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
+                   Eigen::Ref<MatrixXd> out) {
+  switch (A.rows()) {
+    case 1: small_product<1, Accumulate>(A, B, out); break;
+    case 3: small_product<3, Accumulate>(A, B, out); break;
+    default:
+      if constexpr (Accumulate) {
+        out.noalias() += A * B;
+      } else {
+        out.noalias() = A * B;
+      }
+  }
+}
+void set_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
+                 Eigen::Ref<MatrixXd> out) {
+  small_product<false>(A, B, out);
+}
+void add_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
+                 Eigen::Ref<MatrixXd> out) {
+  small_product<true>(A, B, out);
+}
 
 ocp::SignalLayout force_feedback_layout(int nq, int nv, int nc, const ocp::ContactFrame& contact) {
   ocp::SignalLayout layout;
@@ -162,23 +211,20 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
     // The contact frame's LOCAL_WORLD_ALIGNED Jacobian, shared with the node's frame costs.
     const auto J = d.signals.frame_jacobian_lwa(frame).topRows<3>();
     const auto& c = *d.contact;
-    d.G.noalias() = c.drate_dacceleration * J;
+    set_product(c.drate_dacceleration, J, d.G);
+    // Through q̈: [∂λ̇/∂q ∂λ̇/∂v ∂λ̇/∂λ] = G ∂q̈/∂x, ∂λ̇/∂τ = G M⁻¹; then the kinematic terms
+    // (∂Δp/∂q = J, ∂ṗ/∂q, ∂ṗ/∂v = J, ∂p̈/∂q, ∂p̈/∂v) and ∂λ̇/∂λ of the model itself.
     auto drate_dq = drate.leftCols(nq);
     auto drate_dv = drate.middleCols(nq, nv);
-    auto drate_dlambda = drate.middleCols(nq + nv, nc);
-    auto drate_du = drate.rightCols(nv);
-    // ∂Δp/∂q = J, ∂ṗ/∂q, ∂ṗ/∂v = J.
-    drate_dq.noalias() = c.drate_ddeflection * J;
-    drate_dq.noalias() += c.drate_dvelocity * d.dvel_dq;
-    drate_dq.noalias() += c.drate_dacceleration * d.dacc_dq;
-    drate_dq.noalias() += d.G * d.robot.ddq_dq;
-    drate_dv.noalias() = c.drate_dvelocity * J;
-    drate_dv.noalias() += c.drate_dacceleration * d.dacc_dv;
-    drate_dv.noalias() += d.G * d.robot.ddq_dv;
-    d.GMinv.noalias() = d.G * d.robot.Minv;
-    drate_dlambda = c.drate_dlambda;
-    drate_dlambda.noalias() += d.G * d.ddq_dx.rightCols(nc);
-    drate_du = d.GMinv;
+    set_product(d.G, d.ddq_dx, drate.leftCols(nq + nv + nc));
+    set_product(d.G, d.robot.Minv, d.GMinv);
+    add_product(c.drate_ddeflection, J, drate_dq);
+    add_product(c.drate_dvelocity, d.dvel_dq, drate_dq);
+    add_product(c.drate_dacceleration, d.dacc_dq, drate_dq);
+    add_product(c.drate_dvelocity, J, drate_dv);
+    add_product(c.drate_dacceleration, d.dacc_dv, drate_dv);
+    drate.middleCols(nq + nv, nc) += c.drate_dlambda;
+    drate.rightCols(nv) = d.GMinv;
     // λ' = λ + Δt λ̇ (eq. 24).
     d.Fx.bottomRows(nc) = dt() * drate.leftCols(nq + nv + nc);
     d.Fx.bottomRightCorner(nc, nc).diagonal().array() += 1.0;

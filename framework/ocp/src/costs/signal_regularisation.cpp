@@ -23,14 +23,21 @@ void SignalRegularisation::calc(CostData& data, const Signals& signals) const {
 }
 
 void SignalRegularisation::calc_diff(CostData& data, const Signals& signals) const {
+  const SignalShape& shape = signals.layout()[signal_];
+  // A selection signal's R is constant: formed at the first calc_diff on this data (made for
+  // this layout), then kept.
+  if (shape.structure == SignalStructure::selection && data.identity_col() == shape.offset) return;
   data.R.setZero();
   signals.chain_identity(signal_, 1.0, data.R);
   data.col_begin = signals.col_begin(signal_);
   data.col_end = signals.col_end(signal_);
   // A selection signal's R is the identity on its columns.
-  const SignalShape& shape = signals.layout()[signal_];
-  data.identity_col = shape.structure == SignalStructure::selection ? shape.offset : -1;
-  data.dense_begin = data.dense_end = 0;
+  data.clear_columns();
+  if (shape.structure == SignalStructure::selection) {
+    data.declare_identity(shape.offset);
+  } else {
+    data.add_dense_columns(data.col_begin, data.col_end);
+  }
 }
 
 std::unique_ptr<Cost> SignalRegularisation::clone() const {

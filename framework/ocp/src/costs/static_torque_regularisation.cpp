@@ -215,17 +215,23 @@ void StaticTorqueRegularisation::calc_diff(CostData& data, const Signals& signal
   d.col_begin = 0;
   d.col_end = signals.layout().nz();
   // R = [I on the torque signal's columns] + [the q (and lambda) columns]: declare the identity
-  // block when the signal is a selection disjoint from the q and lambda columns.
-  const SignalLayout& layout = signals.layout();
-  const SignalShape& shape = layout[signal_];
-  d.dense_begin = signals.col_begin(Signal::q);
-  d.dense_end = signals.col_end(Signal::q);
+  // block when the signal is a selection disjoint from the q and lambda columns, and the q and
+  // lambda spans apart (in force_feedback the v columns between them are zero).
+  const SignalShape& shape = signals.layout()[signal_];
+  d.clear_columns();
+  d.add_dense_columns(signals.col_begin(Signal::q), signals.col_end(Signal::q));
   if (d.has_force) {
-    d.dense_begin = std::min(d.dense_begin, signals.col_begin(Signal::lambda));
-    d.dense_end = std::max(d.dense_end, signals.col_end(Signal::lambda));
+    d.add_dense_columns(signals.col_begin(Signal::lambda), signals.col_end(Signal::lambda));
   }
-  const bool disjoint = d.dense_end <= shape.offset || shape.offset + nr() <= d.dense_begin;
-  d.identity_col = shape.structure == SignalStructure::selection && disjoint ? shape.offset : -1;
+  const auto dense = d.dense_spans();
+  const bool disjoint = std::ranges::all_of(dense, [&](const CostData::ColumnSpan& span) {
+    return span.end <= shape.offset || shape.offset + nr() <= span.begin;
+  });
+  if (shape.structure == SignalStructure::selection && disjoint) {
+    d.declare_identity(shape.offset);
+  } else {
+    d.add_dense_columns(signals.col_begin(signal_), signals.col_end(signal_));
+  }
 }
 
 std::unique_ptr<Cost> StaticTorqueRegularisation::clone() const {

@@ -9,14 +9,19 @@
 //     void calc(CostData&, const Signals&) const override;       // d.r
 //     void calc_diff(CostData&, const Signals&) const override;  // d.R (after calc), via
 //                                     // Signals::chain / chain_identity; set d.col_begin/end
-//                                     // (and, optionally, d.identity_col, dense_begin/end)
+//                                     // (and, optionally, declare the identity block and the
+//                                     // dense spans: d.clear_columns(),
+//                                     // d.declare_identity, d.add_dense_columns)
 //     std::unique_ptr<Cost> clone() const override;  // a copy, for another node
 //   };
 // The weight c, the axes weights w, the on/off switch and the reference are per node: each node
 // (Action) holds its own Cost objects, which the task schedule changes between solves without
 // allocating (set_weight, set_reference with a vector of the same size, set_active).
+#include <array>
+#include <cassert>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -51,18 +56,44 @@ struct CostData {
   Eigen::MatrixXd R;  // dr/dz, nr x nz; zero outside [col_begin, col_end)
   int col_begin = 0;
   int col_end = 0;
-  // Optional structure of R for the Action's Gauss-Newton accumulation, set by calc_diff (or
-  // left at -1: none): identity_col >= 0 declares that the columns [identity_col, identity_col +
-  // nr) of R are exactly the identity and that R's other nonzero columns lie in [dense_begin,
-  // dense_end), a span disjoint from them (empty when R is a pure selection). The Action then adds
-  // the identity's blocks of Rᵀ W R as a diagonal and a copy instead of a product.
-  int identity_col = -1;
-  int dense_begin = 0;
-  int dense_end = 0;
+  // Optional structure of R for the Action's Gauss-Newton accumulation, declared by calc_diff
+  // (undeclared: [col_begin, col_end) is one dense block): clear_columns(), then optionally
+  // declare_identity(c), that the columns [c, c + nr) of R are exactly the identity, and
+  // add_dense_columns for the spans that hold R's other nonzero columns (disjoint from the
+  // identity; none when R is a pure selection). The Action then adds the identity's blocks of
+  // Rᵀ W R as a diagonal and a copy, and forms products over the dense spans only, skipping the
+  // zero columns between them (e.g. the v columns of a term on q and λ).
+  struct ColumnSpan {
+    int begin = 0;
+    int end = 0;
+  };
+  static constexpr int kMaxDenseSpans = 3;
+  void clear_columns() {
+    identity_col_ = -1;
+    ndense_ = 0;
+  }
+  void declare_identity(int col) {
+    assert(ndense_ >= 0 && "clear_columns first");
+    identity_col_ = col;
+  }
+  // Adds [begin, end) to the dense spans (ascending, disjoint), merged with the spans it
+  // overlaps or touches; an empty span adds nothing. At most kMaxDenseSpans disjoint spans.
+  void add_dense_columns(int begin, int end);
+  [[nodiscard]] bool columns_declared() const { return ndense_ >= 0; }
+  // -1: no identity block.
+  [[nodiscard]] int identity_col() const { return identity_col_; }
+  [[nodiscard]] std::span<const ColumnSpan> dense_spans() const {
+    return {dense_.data(), static_cast<std::size_t>(ndense_ < 0 ? 0 : ndense_)};
+  }
   // Workspaces of the Action's Gauss-Newton accumulation.
   Eigen::VectorXd scaled_w2;   // c * w^2 (c with the node's dt)
   Eigen::VectorXd weighted_r;  // c * w^2 . r
-  Eigen::MatrixXd weighted_R;  // storage for (c * diag(w^2) R)ᵀ on the nonzero columns, packed
+  Eigen::MatrixXd weighted_R;  // c * diag(w^2) R on the dense columns, row k at k * nz (packed)
+
+ private:
+  int identity_col_ = -1;
+  std::array<ColumnSpan, kMaxDenseSpans> dense_{};
+  int ndense_ = -1;  // -1: undeclared
 };
 
 class Cost {
