@@ -26,6 +26,22 @@ void neg_product(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::Matr
   }
 }
 
+// data.ddq_dforce = M⁻¹ dFᵀ (nv x 6), column by column as a sum of M⁻¹'s columns (the dynamic
+// product of these small operands went through Eigen's coefficient-based path).
+void minv_times_jacobian_transpose(Data& data) {
+  const Eigen::Index n = data.Minv.rows();
+  const double* m = data.Minv.data();
+  for (Eigen::Index a = 0; a < 6; ++a) {
+    double* o = data.ddq_dforce.data() + a * n;
+    for (Eigen::Index i = 0; i < n; ++i) o[i] = 0.0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double jk = data.dF(a, k);
+      const double* mk = m + k * n;
+      for (Eigen::Index i = 0; i < n; ++i) o[i] += mk[i] * jk;
+    }
+  }
+}
+
 // The forward half of the M⁻¹ recursion for joint i (parent p, axis s), once the backward half
 // left row ci's upper part in data.Minv: subtract the parent's propagated rows through U_i and
 // D_i⁻¹, then propagate S_i times the row to the children (data.Fcrb as scratch).
@@ -69,7 +85,7 @@ void finish_derivatives(const Model& model, Data& data, const ExternalForce* for
   if (force != nullptr) {
     // Eq. (22): ∂q̈/∂λ = M⁻¹ Jᵀ with J the frame Jacobian in the force's frame.
     frame_jacobian(model, data, force->frame, force->reference, data.dF);
-    data.ddq_dforce.noalias() = data.Minv * data.dF.transpose();
+    minv_times_jacobian_transpose(data);
   }
 }
 

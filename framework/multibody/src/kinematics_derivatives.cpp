@@ -80,8 +80,11 @@ void compute_kinematics_derivatives(const Model& model, Data& data, const ConstV
   }
 }
 
-void frame_velocity_derivatives(const Model& model, const Data& data, FrameId frame,
-                                ReferenceFrame rf, MatrixRef dv_dq, MatrixRef dv_dv) {
+// Flattened (here and in frame_point_derivatives): g++ otherwise calls the small column helpers
+// above out of line, once per joint, passing each 6-vector through memory.
+[[gnu::flatten]] void frame_velocity_derivatives(const Model& model, const Data& data,
+                                                 FrameId frame, ReferenceFrame rf, MatrixRef dv_dq,
+                                                 MatrixRef dv_dv) {
   assert(dv_dq.rows() == 6 && static_cast<std::size_t>(dv_dq.cols()) == model.nv);
   assert(dv_dv.rows() == 6 && static_cast<std::size_t>(dv_dv.cols()) == model.nv);
   const FrameState st = frame_state(model, data, frame);
@@ -175,8 +178,9 @@ void frame_classical_acceleration_derivatives(const Model& model, const Data& da
   }
 }
 
-void frame_point_derivatives(const Model& model, const Data& data, FrameId frame, MatrixRef dvel_dq,
-                             MatrixRef dacc_dq, MatrixRef dacc_dv) {
+[[gnu::flatten]] void frame_point_derivatives(const Model& model, const Data& data, FrameId frame,
+                                              MatrixRef dvel_dq, MatrixRef dacc_dq,
+                                              MatrixRef dacc_dv) {
   assert(dvel_dq.rows() == 3 && static_cast<std::size_t>(dvel_dq.cols()) == model.nv);
   assert(dacc_dq.rows() == 3 && static_cast<std::size_t>(dacc_dq.cols()) == model.nv);
   assert(dacc_dv.rows() == 3 && static_cast<std::size_t>(dacc_dv.cols()) == model.nv);

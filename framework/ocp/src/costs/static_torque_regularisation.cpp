@@ -180,16 +180,23 @@ void StaticTorqueRegularisation::calc_diff(CostData& data, const Signals& signal
   }
   for (std::size_t i = 1; i < nj; ++i) {
     const auto ci = static_cast<Eigen::Index>(i - 1);
-    const bool force_on_i = d.has_force && supports(model, i, c);
+    // For k an ancestor of i or i, the triple products (a × b) · c = a · (b × c) split the
+    // value into ω_k · A_i + s_k · B_i with, for g_i = ω_i × γ and t_i = f × ω_i,
+    //   A_i = s_i × F_lin,i + ω_i × F_ang,i + h_i × g_i - [c in subtree(i)] p × t_i,
+    //   B_i = ω_i × F_lin,i + M_i g_i - [c in subtree(i)] t_i.
+    const Vector3 g = d.omega[i].cross(gamma);
+    Vector3 A = d.s[i].cross(d.F_lin[i]) + d.omega[i].cross(d.F_ang[i]) + d.h[i].cross(g);
+    Vector3 B = d.omega[i].cross(d.F_lin[i]) + d.mass[i] * g;
+    if (d.has_force && supports(model, i, c)) {
+      const Vector3 t = d.f.cross(d.omega[i]);
+      A -= d.p.cross(t);
+      B -= t;
+    }
     for (std::size_t k = 1; k < nj; ++k) {
       const auto ck = static_cast<Eigen::Index>(k - 1);
       double value = 0.0;
       if (supports(model, k, i)) {
-        const Vector3 ds_lin = d.omega[k].cross(d.s[i]) + d.s[k].cross(d.omega[i]);
-        const Vector3 ds_ang = d.omega[k].cross(d.omega[i]);
-        Vector3 e = gamma.cross(d.mass[i] * d.s[k] + d.omega[k].cross(d.h[i]));
-        if (force_on_i) e -= (d.s[k] + d.omega[k].cross(d.p)).cross(d.f);
-        value = ds_lin.dot(d.F_lin[i]) + ds_ang.dot(d.F_ang[i]) + d.omega[i].dot(e);
+        value = d.omega[k].dot(A) + d.s[k].dot(B);
       } else if (supports(model, i, k)) {
         value = d.omega[i].dot(d.e[k]);
       }
