@@ -11,19 +11,8 @@ namespace {
 constexpr double tol = 1e-6;
 constexpr int trials = 5;
 
-struct Case {
-  std::string name;
-  Model model;
-};
-
 std::vector<Case> cases() {
-  std::vector<Case> c;
-  c.push_back({"iiwa7", iiwa()});
-  c.push_back({"iiwa6", iiwa({{"A7", 0.0}})});
-  for (int n = 1; n <= 12; ++n)
-    c.push_back({"chain" + std::to_string(n), random_model(n, 200u + n)});
-  c.push_back({"tree9", random_model(9, 11u, true)});
-  return c;
+  return model_cases(200u, {{9, 11u}});
 }
 
 const ReferenceFrame all_frames[] = {ReferenceFrame::local, ReferenceFrame::world,

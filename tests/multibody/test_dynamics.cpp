@@ -9,20 +9,8 @@
 namespace ffmpc::multibody::test {
 namespace {
 
-struct Case {
-  std::string name;
-  Model model;
-};
-
 std::vector<Case> cases() {
-  std::vector<Case> c;
-  c.push_back({"iiwa7", iiwa()});
-  c.push_back({"iiwa6", iiwa({{"A7", 0.0}})});
-  for (int n = 1; n <= 12; ++n)
-    c.push_back({"chain" + std::to_string(n), random_model(n, 100u + n)});
-  c.push_back({"tree8", random_model(8, 7u, true)});
-  c.push_back({"tree12", random_model(12, 8u, true)});
-  return c;
+  return model_cases(100u, {{8, 7u}, {12, 8u}});
 }
 
 TEST(MultibodyDynamics, GravityOfTheIiwaMatchesTheReference) {

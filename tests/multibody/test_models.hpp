@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "ffmpc/multibody/multibody.hpp"
 
@@ -107,6 +110,26 @@ Eigen::MatrixXd finite_differences(F&& f, const Eigen::VectorXd& x, double h = 1
     J.col(i) = (8.0 * (at(h) - at(-h)) - (at(2 * h) - at(-2 * h))) / (12.0 * h);
   }
   return J;
+}
+
+// The models every identity and derivative test runs on: the iiwa (7 DoF, and 6 with A7
+// locked), random chains of 1..12 DoF (seeds chain_seed + n) and random trees (DoF, seed).
+struct Case {
+  std::string name;
+  Model model;
+};
+inline std::vector<Case> model_cases(unsigned chain_seed,
+                                     std::initializer_list<std::pair<int, unsigned>> trees) {
+  std::vector<Case> c;
+  c.push_back({"iiwa7", iiwa()});
+  c.push_back({"iiwa6", iiwa({{"A7", 0.0}})});
+  for (int n = 1; n <= 12; ++n) {
+    c.push_back({"chain" + std::to_string(n), random_model(n, chain_seed + n)});
+  }
+  for (const auto& [n, seed] : trees) {
+    c.push_back({"tree" + std::to_string(n), random_model(n, seed, true)});
+  }
+  return c;
 }
 
 // The last frame of the model (a tip frame on the deepest body in the random models).
