@@ -130,6 +130,22 @@ void expect_jacobian_matches_finite_differences(const ocp::Dynamics& dynamics,
   const MatrixXd R = cd->R;
   const VectorXd r0 = cd->r;
   ASSERT_TRUE(R.allFinite());
+  // A data that last held another point's R gives the same R (the terms that assign their blocks
+  // in place, on disjoint selections, leave nothing stale).
+  {
+    auto cd2 = cost.make_data(layout);
+    const VectorXd x2 = x + VectorXd::Constant(x.size(), 0.1);
+    const VectorXd u2 = u + VectorXd::Constant(u.size(), 1.0);
+    dynamics.calc(*dd, contact, x2, u2);
+    cost.calc(*cd2, dd->signals);
+    dynamics.calc_diff(*dd, contact, x2, u2);
+    cost.calc_diff(*cd2, dd->signals);
+    dynamics.calc(*dd, contact, x, u);
+    cost.calc(*cd2, dd->signals);
+    dynamics.calc_diff(*dd, contact, x, u);
+    cost.calc_diff(*cd2, dd->signals);
+    EXPECT_EQ((cd2->R - R).lpNorm<Eigen::Infinity>(), 0.0);
+  }
   // Columns outside the declared span must be zero.
   for (int j = 0; j < layout.nz(); ++j) {
     if (j < cd->col_begin || j >= cd->col_end) {
@@ -349,6 +365,22 @@ TEST_F(CostJacobians, ContactForceTracking) {
 TEST_F(CostJacobians, ForceRate) {
   ocp::SignalRegularisation cost(Signal::lambda_rate, 3);
   expect_jacobian_matches_finite_differences(*soft3, cost, random_x(*soft3), random_u());
+}
+
+TEST(Signals, DisjointSelections) {
+  ocp::SignalLayout l;
+  l.ndx = 12;
+  l.nu = 6;
+  l[Signal::q] = ocp::SignalShape::selection(6, 0);
+  l[Signal::v] = ocp::SignalShape::selection(6, 6);
+  l[Signal::tau] = ocp::SignalShape::selection(6, 12);
+  l[Signal::w] = ocp::SignalShape::selection(6, 12);  // aliases tau
+  l[Signal::lambda] = ocp::SignalShape::dense(1, 0, 18);
+  EXPECT_TRUE(ocp::disjoint_selections(l, {Signal::q, Signal::v, Signal::tau}));
+  EXPECT_TRUE(ocp::disjoint_selections(l, {Signal::w, Signal::q}));
+  EXPECT_FALSE(ocp::disjoint_selections(l, {Signal::tau, Signal::w}));
+  EXPECT_FALSE(ocp::disjoint_selections(l, {Signal::q, Signal::lambda}));
+  EXPECT_FALSE(ocp::disjoint_selections(l, {Signal::lambda_rate}));  // absent
 }
 
 TEST(Log3, InvertsTheExponentialIncludingNearPi) {

@@ -4,6 +4,18 @@
 
 namespace ffmpc::ocp {
 
+bool disjoint_selections(const SignalLayout& layout, std::initializer_list<Signal> signals) {
+  for (auto a = signals.begin(); a != signals.end(); ++a) {
+    const SignalShape& sa = layout[*a];
+    if (sa.structure != SignalStructure::selection) return false;
+    for (auto b = signals.begin(); b != a; ++b) {
+      const SignalShape& sb = layout[*b];
+      if (sa.offset < sb.offset + sb.dim && sb.offset < sa.offset + sa.dim) return false;
+    }
+  }
+  return true;
+}
+
 Signals::Signals(const SignalLayout& layout) : layout_(layout) {
   for (std::size_t i = 0; i < kSignalCount; ++i) {
     const SignalShape& shape = layout.shapes[i];

@@ -90,8 +90,13 @@ void FrameTranslation::calc(CostData& data, const Signals& signals) const {
 void FrameTranslation::calc_diff(CostData& data, const Signals& signals) const {
   // dp/dq = the linear rows of the LOCAL_WORLD_ALIGNED Jacobian (the node's shared one).
   const multibody::Matrix6X& J = signals.frame_jacobian_lwa(frame_);
-  data.R.setZero();
-  signals.chain(Signal::q, J.topRows<3>(), data.R);
+  const SignalLayout& layout = signals.layout();
+  if (disjoint_selections(layout, {Signal::q})) {
+    data.R.middleCols(layout[Signal::q].offset, J.cols()) = J.topRows<3>();
+  } else {
+    data.R.setZero();
+    signals.chain(Signal::q, J.topRows<3>(), data.R);
+  }
   data.col_begin = signals.col_begin(Signal::q);
   data.col_end = signals.col_end(Signal::q);
 }
@@ -137,8 +142,13 @@ void FrameRotation::calc_diff(CostData& data, const Signals& signals) const {
   const Eigen::Vector3d r = d.r.head<3>();
   const Eigen::Matrix3d A = jlog3(r) * rotation.transpose();
   d.Jr.noalias() = A * J.bottomRows<3>();
-  d.R.setZero();
-  signals.chain(Signal::q, d.Jr, d.R);
+  const SignalLayout& layout = signals.layout();
+  if (disjoint_selections(layout, {Signal::q})) {
+    d.R.middleCols(layout[Signal::q].offset, d.Jr.cols()) = d.Jr;
+  } else {
+    d.R.setZero();
+    signals.chain(Signal::q, d.Jr, d.R);
+  }
   d.col_begin = signals.col_begin(Signal::q);
   d.col_end = signals.col_end(Signal::q);
 }
@@ -170,9 +180,15 @@ void FrameVelocity::calc_diff(CostData& data, const Signals& signals) const {
   auto& d = static_cast<FrameCostData&>(data);
   multibody::frame_velocity_derivatives(*signals.model, *signals.kinematics, frame_, rf_, d.J,
                                         d.dJ);
-  d.R.setZero();
-  signals.chain(Signal::q, d.J, d.R);
-  signals.chain(Signal::v, d.dJ, d.R);
+  const SignalLayout& layout = signals.layout();
+  if (disjoint_selections(layout, {Signal::q, Signal::v})) {
+    d.R.middleCols(layout[Signal::q].offset, d.J.cols()) = d.J;
+    d.R.middleCols(layout[Signal::v].offset, d.dJ.cols()) = d.dJ;
+  } else {
+    d.R.setZero();
+    signals.chain(Signal::q, d.J, d.R);
+    signals.chain(Signal::v, d.dJ, d.R);
+  }
   d.col_begin = std::min(signals.col_begin(Signal::q), signals.col_begin(Signal::v));
   d.col_end = std::max(signals.col_end(Signal::q), signals.col_end(Signal::v));
 }

@@ -203,9 +203,6 @@ void StaticTorqueRegularisation::calc_diff(CostData& data, const Signals& signal
       d.dr_dq(ci, ck) = -value;
     }
   }
-  d.R.setZero();
-  signals.chain_identity(signal_, 1.0, d.R);
-  signals.chain(Signal::q, d.dr_dq, d.R);
   if (d.has_force) {
     // dr/dlambda = -d tau_g / d lambda = J_c^T S.
     d.dr_dlambda.setZero();
@@ -217,7 +214,22 @@ void StaticTorqueRegularisation::calc_diff(CostData& data, const Signals& signal
             axis < 3 ? (d.s[i] + d.omega[i].cross(d.p))[axis] : d.omega[i][axis - 3];
       }
     }
-    signals.chain(Signal::lambda, d.dr_dlambda, d.R);
+  }
+  const SignalLayout& layout = signals.layout();
+  const bool in_place = d.has_force
+                            ? disjoint_selections(layout, {signal_, Signal::q, Signal::lambda})
+                            : disjoint_selections(layout, {signal_, Signal::q});
+  if (in_place) {
+    d.R.middleCols(layout[signal_].offset, nr()).setIdentity();
+    d.R.middleCols(layout[Signal::q].offset, d.dr_dq.cols()) = d.dr_dq;
+    if (d.has_force) {
+      d.R.middleCols(layout[Signal::lambda].offset, d.dr_dlambda.cols()) = d.dr_dlambda;
+    }
+  } else {
+    d.R.setZero();
+    signals.chain_identity(signal_, 1.0, d.R);
+    signals.chain(Signal::q, d.dr_dq, d.R);
+    if (d.has_force) signals.chain(Signal::lambda, d.dr_dlambda, d.R);
   }
   d.col_begin = 0;
   d.col_end = signals.layout().nz();

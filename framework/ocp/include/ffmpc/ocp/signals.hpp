@@ -35,6 +35,7 @@
 #include <array>
 #include <cassert>
 #include <cstdint>
+#include <initializer_list>
 
 #include <Eigen/Core>
 
@@ -93,6 +94,12 @@ struct SignalLayout {
     return (*this)[s].structure != SignalStructure::absent && (*this)[s].dim > 0;
   }
 };
+
+// Whether the signals are all selections with pairwise disjoint columns: a residual whose
+// Jacobian comes from them alone may assign its blocks in place (its other columns keep the zeros
+// of make_data) instead of zeroing R and accumulating chain()s.
+[[nodiscard]] bool disjoint_selections(const SignalLayout& layout,
+                                       std::initializer_list<Signal> signals);
 
 class Signals {
  public:
