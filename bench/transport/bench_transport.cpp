@@ -7,7 +7,12 @@
 // just before the send to the return of the wait.
 //
 // * BM_RoundTrip2kHz/0, /1: DDS, lockstep and realtime QoS (a PlantNode and a ControllerNode;
-//   the wait is PlantNode::wait_for_command).
+//   the wait is PlantNode::wait_for_command), with the shipped defaults of where the controller
+//   answers (transport.controller_dispatch) and how long the plant spins before it sleeps
+//   (transport.wait_spin_us). `reader_*_us`: the same round trip to the answer's arrival in the
+//   plant's reader (stamped by the listener on Cyclone's receive thread), before the plant's
+//   main thread has seen it: what a realtime plant, which does not wait, gets.
+// * BM_RoundTripVariant/mode/dispatch/spin_us: the same with each choice set explicitly.
 // * BM_Floor2kHz/0: raw UDP over 127.0.0.1 between the same two processes, the same payload sizes
 //   (the CDR sizes of the two samples), blocking receive on both sides: the platform's floor.
 // * BM_Floor2kHz/1: the same UDP, but each process receives on a thread of its own and hands the
@@ -29,6 +34,7 @@
 #include <arpa/inet.h>
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <spawn.h>
@@ -100,6 +106,8 @@ LogSink quiet() {
 
 // DDS: answers every state (lockstep) or the newest (realtime) with a feed-forward torque and a
 // Riccati gain of the size a 7-joint arm sends.
+// With transport.controller_dispatch = receive_thread (ControllerNode::serve) it answers inside
+// the state reader's listener and the main thread only does the bookkeeping every 20 ms.
 int run_dds_controller(TransportSettings s, double max_seconds) {
   auto node = ControllerNode::create(s, dims(), quiet());
   if (!node) return 1;
@@ -108,6 +116,23 @@ int run_dds_controller(TransportSettings s, double max_seconds) {
   JointCommand c;
   c.feedback = FeedbackState::q_v;
   c.gain = RowMajorMatrixXd::Constant(7, 14, -1.0);
+  if (dispatch_of(s) == Dispatch::receive_thread) {
+    auto served = (*node)->serve(
+        [](const RobotState& state, JointCommand& command) {
+          command.state_seq = state.seq;
+          command.tau_ff = -state.q;
+          command.x_ref.resize(14);
+          command.x_ref << state.q, state.v;
+          return true;
+        },
+        c);
+    if (!served) return 1;
+    while (Clock::now() < end) {
+      std::this_thread::sleep_for(20ms);
+      if (!(*node)->service()) return 1;
+    }
+    return 0;
+  }
   while (Clock::now() < end) {
     if (!(*node)->wait_for_state(20ms)) return 1;
     if (!(*node)->take_states(states)) return 1;
@@ -314,21 +339,27 @@ double percentile(std::vector<double> v, double p) {
 }
 
 // One round trip: sends a state and waits up to `timeout` for its answer; whether it came.
-using RoundTrip = std::function<bool(std::int64_t stamp_ns, std::chrono::nanoseconds timeout)>;
+// `arrival` is set to when the answer was in the plant's reader (stamped on the receive thread)
+// where the transport tells it, else left as it is.
+using RoundTrip = std::function<bool(std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
+                                     std::optional<Clock::time_point>& arrival)>;
 
 // The 2 kHz pattern, the same for every transport: a bounded warm-up, then kSamples ticks.
 void measure(benchmark::State& state, const RoundTrip& round_trip, const std::string& label,
              pid_t peer) {
   std::map<std::string, long> plant_before, peer_before, plant_after, peer_after;
   std::vector<double> rtt_us;
+  std::vector<double> reader_us;  // to the answer's arrival in the plant's reader
   rtt_us.reserve(kSamples);
+  reader_us.reserve(kSamples);
   long late = 0;     // answered, but after more than one period
   long lost = 0;     // no answer within kLost (a best-effort state can be dropped)
   long skipped = 0;  // ticks skipped because the previous round trip overran
   for (auto _ : state) {
     // Warm-up (not recorded): bounded, until 200 answers came back.
     for (int i = 0, ok = 0; i < 2000 && ok < 200; ++i) {
-      if (round_trip(-1 - i, kPeriod)) ++ok;
+      std::optional<Clock::time_point> ignored;
+      if (round_trip(-1 - i, kPeriod, ignored)) ++ok;
       std::this_thread::sleep_for(kPeriod);
     }
     plant_before = blocked_counts(::getpid());
@@ -342,14 +373,18 @@ void measure(benchmark::State& state, const RoundTrip& round_trip, const std::st
       if (due > tick + 1) skipped += due - tick - 1;
       tick = std::max(tick + 1, due);
       std::this_thread::sleep_until(start + tick * kPeriod);
+      std::optional<Clock::time_point> arrival;
       const auto t0 = Clock::now();
-      const bool got = round_trip((tick * kPeriod).count() * 1000, kLost);
+      const bool got = round_trip((tick * kPeriod).count() * 1000, kLost, arrival);
       const auto t1 = Clock::now();
       if (!got) {
         ++lost;
         continue;
       }
       rtt_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      if (arrival) {
+        reader_us.push_back(std::chrono::duration<double, std::micro>(*arrival - t0).count());
+      }
       if (t1 - t0 > kPeriod) ++late;
     }
     plant_after = blocked_counts(::getpid());
@@ -362,6 +397,10 @@ void measure(benchmark::State& state, const RoundTrip& round_trip, const std::st
   state.counters["rtt_median_us"] = percentile(rtt_us, 0.5);
   state.counters["rtt_p99_us"] = percentile(rtt_us, 0.99);
   state.counters["rtt_max_us"] = *std::max_element(rtt_us.begin(), rtt_us.end());
+  if (!reader_us.empty()) {
+    state.counters["reader_median_us"] = percentile(reader_us, 0.5);
+    state.counters["reader_p99_us"] = percentile(reader_us, 0.99);
+  }
   state.counters["samples"] = static_cast<double>(rtt_us.size());
   state.counters["late"] = static_cast<double>(late);
   state.counters["lost"] = static_cast<double>(lost);
@@ -372,9 +411,8 @@ void measure(benchmark::State& state, const RoundTrip& round_trip, const std::st
   state.SetLabel(label);
 }
 
-void BM_RoundTrip2kHz(benchmark::State& state) {
-  const Mode mode = state.range(0) == 0 ? Mode::lockstep : Mode::realtime;
-  const TransportSettings s = settings(mode);
+// DDS with the given settings; the controller process answers with the same dispatch.
+void dds_round_trips(benchmark::State& state, const TransportSettings& s) {
   auto plant = PlantNode::create(
       s, dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); },
       quiet());
@@ -382,7 +420,8 @@ void BM_RoundTrip2kHz(benchmark::State& state) {
     state.SkipWithError(plant.error().to_string().c_str());
     return;
   }
-  Peer peer({"dds", std::string(to_string(s.mode)), s.topic_prefix});
+  Peer peer({"dds", std::string(to_string(s.mode)), s.topic_prefix,
+             std::string(to_string(s.controller_dispatch))});
   if (!peer.running()) {
     state.SkipWithError("cannot spawn the controller process");
     return;
@@ -399,19 +438,42 @@ void BM_RoundTrip2kHz(benchmark::State& state) {
   x.contact_force = Eigen::VectorXd::Zero(3);
   x.awaits_command = true;
   std::string error;
+  const std::string label =
+      fmt::format("dds {}, controller on the {}, plant spin {} us", to_string(s.mode),
+                  dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread",
+                  s.wait_spin.count() / 1000);
   measure(
       state,
-      [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout) {
+      [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
+          std::optional<Clock::time_point>& arrival) {
         x.stamp_ns = stamp_ns;
         auto seq = (*plant)->publish_state(x);
         if (!seq) {
           error = seq.error().to_string();
           return false;
         }
-        return (*plant)->wait_for_command(*seq, timeout).value_or(false);
+        const bool got = (*plant)->wait_for_command(*seq, timeout).value_or(false);
+        if (got) {
+          arrival = Clock::time_point(std::chrono::nanoseconds((*plant)->command_arrival_ns()));
+        }
+        return got;
       },
-      "dds " + std::string(to_string(mode)), peer.pid());
+      label, peer.pid());
   if (!error.empty()) state.SkipWithError(error.c_str());
+}
+
+// The defaults of TransportSettings (controller_dispatch auto, wait_spin_us as shipped).
+void BM_RoundTrip2kHz(benchmark::State& state) {
+  dds_round_trips(state, settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime));
+}
+
+// Variants: mode (0 lockstep, 1 realtime), controller dispatch (0 main thread, 1 receive
+// thread), plant spin in us.
+void BM_RoundTripVariant(benchmark::State& state) {
+  TransportSettings s = settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime);
+  s.controller_dispatch = state.range(1) == 0 ? Dispatch::main_thread : Dispatch::receive_thread;
+  s.wait_spin = std::chrono::microseconds(state.range(2));
+  dds_round_trips(state, s);
 }
 
 void BM_Floor2kHz(benchmark::State& state) {
@@ -446,7 +508,8 @@ void BM_Floor2kHz(benchmark::State& state) {
     if (handoff) mailbox.emplace(fd);
     measure(
         state,
-        [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout) {
+        [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
+            std::optional<Clock::time_point>& /*arrival*/) {
           std::memcpy(message.data(), &stamp_ns, sizeof stamp_ns);
           if (!send(message.size())) return false;
           // An answer that comes after its timeout is counted lost and dropped here, later.
@@ -483,6 +546,12 @@ void BM_PlantPoll(benchmark::State& state) {
 
 BENCHMARK(BM_Floor2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RoundTrip2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+// The hand-offs one at a time: the old configuration (main thread, no spin), the controller on
+// the receive thread, the plant spinning, both; realtime alike.
+BENCHMARK(BM_RoundTripVariant)
+    ->ArgsProduct({{0, 1}, {0, 1}, {0, 100, 300}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlantPoll)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
@@ -493,11 +562,13 @@ int main(int argc, char** argv) {
   setenv("CYCLONEDDS_URI", "file://" FFMPC_SOURCE_DIR "/configs/cyclonedds/loopback.xml", 0);
   using namespace ffmpc::transport;
   if (argc >= 2 && std::string(argv[1]) == "--transport-peer") {
-    if (argc == 5 && std::string(argv[2]) == "dds") {
+    if (argc == 6 && std::string(argv[2]) == "dds") {
       auto mode = parse_mode(argv[3]);
-      if (!mode) return 2;
+      auto dispatch = parse_dispatch(argv[5]);
+      if (!mode || !dispatch) return 2;
       auto s = settings(*mode);
       s.topic_prefix = argv[4];
+      s.controller_dispatch = *dispatch;
       return run_dds_controller(s, kPeerSeconds);
     }
     if (argc == 5 && std::string(argv[2]) == "udp") {

@@ -16,6 +16,8 @@ ControllerNode::ControllerNode(Key, const TransportSettings& settings, const Rob
     : settings_(settings), dims_(dims), log_(std::move(log)), validator_(dims) {}
 
 ControllerNode::~ControllerNode() {
+  // The listener first (Cyclone waits for a running call): it uses the members below.
+  state_arrived_.reset();
   if (heartbeat_) (void)heartbeat_->update(steady_now_ns(), NodeStatus::stopping, false);
 }
 
@@ -42,7 +44,8 @@ Status ControllerNode::open() {
   auto rc = ReadCondition::create(state_reader_->entity().handle());
   if (!rc) return std::unexpected(rc.error());
   states_waiting_.emplace(std::move(*rc));
-  auto notifier = DataNotifier::attach(state_reader_->entity().handle());
+  auto notifier =
+      DataNotifier::attach(state_reader_->entity().handle(), [this] { on_states_arrived(); });
   if (!notifier) return std::unexpected(notifier.error());
   state_arrived_ = std::move(*notifier);
   log_(LogLevel::info, fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'",
@@ -62,14 +65,20 @@ Result<bool> ControllerNode::matched() const {
 Result<bool> ControllerNode::wait_for_plant(std::chrono::nanoseconds timeout) {
   const std::int64_t deadline = steady_now_ns() + timeout.count();
   for (;;) {
-    if (auto ok = update_peer(); !ok) return std::unexpected(ok.error());
-    if (matched_) return true;
+    {
+      const std::lock_guard lock(mutex_);
+      if (auto ok = update_peer(); !ok) return std::unexpected(ok.error());
+      if (matched_) return true;
+    }
     if (steady_now_ns() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
 }
 
 Result<bool> ControllerNode::wait_for_state(std::chrono::nanoseconds timeout) {
+  if (serving_) {
+    return fail(ErrorKind::runtime, "wait_for_state: the states are answered by serve()");
+  }
   const std::int64_t deadline = steady_now_ns() + timeout.count();
   for (;;) {
     const std::uint32_t seen = state_arrived_->generation();
@@ -119,9 +128,17 @@ Status ControllerNode::update_peer() {
 }
 
 Result<std::size_t> ControllerNode::take_states(std::vector<RobotState>& accepted) {
+  if (serving_) {
+    return fail(ErrorKind::runtime, "take_states: the states are answered by serve()");
+  }
+  const std::lock_guard lock(mutex_);
   // Peer bookkeeping first: our heartbeat must say "matched" as soon as we are, because a
   // lockstep plant waits for it before its first state.
   if (auto ok = update_peer(); !ok) return std::unexpected(ok.error());
+  return take_accepted(accepted);
+}
+
+Result<std::size_t> ControllerNode::take_accepted(std::vector<RobotState>& accepted) {
   auto n = state_reader_->take(inbox_, &inbox_meta_);
   if (!n) return std::unexpected(n.error());
   const bool check_age = settings_.mode == Mode::realtime && settings_.max_state_age.count() > 0;
@@ -154,6 +171,14 @@ Result<std::size_t> ControllerNode::take_states(std::vector<RobotState>& accepte
 }
 
 Status ControllerNode::publish_command(JointCommand& command) {
+  if (serving_) {
+    return fail(ErrorKind::runtime, "publish_command: the states are answered by serve()");
+  }
+  const std::lock_guard lock(mutex_);
+  return publish_locked(command);
+}
+
+Status ControllerNode::publish_locked(JointCommand& command) {
   command.version = kProtocolVersion;
   command.seq = command_seq_;
   command.stamp_ns = steady_now_ns();
@@ -167,6 +192,53 @@ Status ControllerNode::publish_command(JointCommand& command) {
   }
   ++command_seq_;
   ++counters_.commands_published;
+  return {};
+}
+
+Status ControllerNode::serve(StateHandler handler, JointCommand command) {
+  const std::lock_guard lock(mutex_);
+  if (!handler) {
+    serving_ = false;
+    handler_ = {};
+    return {};
+  }
+  handler_ = std::move(handler);
+  served_command_ = std::move(command);
+  serving_ = true;
+  // What came before the listener could answer it.
+  answer_waiting_states();
+  if (serve_error_) return std::unexpected(*std::exchange(serve_error_, std::nullopt));
+  return {};
+}
+
+void ControllerNode::on_states_arrived() {
+  if (!serving_.load()) return;
+  const std::lock_guard lock(mutex_);
+  if (!serving_.load()) return;  // stopped while this call waited for the lock
+  answer_waiting_states();
+}
+
+void ControllerNode::answer_waiting_states() {
+  const auto failed = [this](Error e) {
+    log_(LogLevel::error, e.message());
+    if (!serve_error_) serve_error_ = std::move(e);
+  };
+  auto n = take_accepted(served_states_);
+  if (!n) return failed(n.error());
+  for (const RobotState& s : served_states_) {
+    if (!handler_(s, served_command_)) continue;
+    // A refused command is logged and counted by publish_locked; only a failed write is an error.
+    const std::uint64_t refused = counters_.commands_refused;
+    if (auto ok = publish_locked(served_command_); !ok && counters_.commands_refused == refused) {
+      failed(ok.error());
+    }
+  }
+}
+
+Status ControllerNode::service() {
+  const std::lock_guard lock(mutex_);
+  if (auto ok = update_peer(); !ok) return ok;
+  if (serve_error_) return std::unexpected(*std::exchange(serve_error_, std::nullopt));
   return {};
 }
 

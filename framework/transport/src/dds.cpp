@@ -5,6 +5,7 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <climits>
 #include <ctime>
 
@@ -134,8 +135,8 @@ Result<std::size_t> WaitSet::wait(std::chrono::nanoseconds timeout,
   return static_cast<std::size_t>(n);
 }
 
-Result<std::unique_ptr<DataNotifier>> DataNotifier::attach(dds_entity_t reader) {
-  std::unique_ptr<DataNotifier> n(new DataNotifier(reader));
+Result<std::unique_ptr<DataNotifier>> DataNotifier::attach(dds_entity_t reader, Hook hook) {
+  std::unique_ptr<DataNotifier> n(new DataNotifier(reader, std::move(hook)));
   dds_listener_t* listener = dds_create_listener(n.get());
   dds_lset_data_available(listener, &DataNotifier::on_data_available);
   const dds_return_t rc = dds_set_listener(reader, listener);
@@ -160,18 +161,47 @@ long futex(std::atomic<std::uint32_t>& word, int op, std::uint32_t value, const 
                    0);
 }
 
+std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
 }  // namespace
 
 void DataNotifier::on_data_available(dds_entity_t /*reader*/, void* self) {
   auto& n = *static_cast<DataNotifier*>(self);
+  const std::int64_t arrival = steady_ns();
+  if (n.hook_) n.hook_();
+  n.last_arrival_ns_.store(arrival);
   n.generation_.fetch_add(1);
   // Sequentially consistent with wait(): either the sleeper sees the new generation before it
   // sleeps, or this sees the sleeper and wakes it.
   if (n.sleepers_.load() > 0) futex(n.generation_, FUTEX_WAKE_PRIVATE, INT_MAX, nullptr);
 }
 
-bool DataNotifier::wait(std::uint32_t seen, std::chrono::nanoseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+bool DataNotifier::wait(std::uint32_t seen, std::chrono::nanoseconds timeout,
+                        std::chrono::nanoseconds spin) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + timeout;
+  // Spin first (bounded by the timeout): the receive thread's store is seen at once, no sleep.
+  if (spin.count() > 0) {
+    const auto spin_end = start + std::min(spin, timeout);
+    do {
+      for (int i = 0; i < 16; ++i) {
+        if (generation_.load(std::memory_order_acquire) != seen) return true;
+        cpu_relax();
+      }
+    } while (std::chrono::steady_clock::now() < spin_end);
+  }
   for (;;) {
     if (generation_.load() != seen) return true;
     const auto left = deadline - std::chrono::steady_clock::now();

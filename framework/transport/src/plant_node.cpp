@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cassert>
 #include <thread>
 
@@ -115,6 +116,7 @@ Status PlantNode::poll() {
   auto n = command_reader_->take(inbox_);
   if (!n) return std::unexpected(n.error());
   const std::int64_t now = steady_now_ns();
+  const std::int64_t arrival = inbox_.empty() ? 0 : command_arrived_->last_arrival_ns();
   for (JointCommand& c : inbox_) {
     if (auto ok = validator_.admit(c, last_state_seq_); !ok) {
       ++counters_.commands_rejected;
@@ -122,6 +124,7 @@ Status PlantNode::poll() {
       continue;
     }
     ++counters_.commands_accepted;
+    command_arrival_ns_ = arrival;
     if (command_) {
       std::swap(*command_, c);
     } else {
@@ -165,15 +168,22 @@ Status PlantNode::poll() {
 
 Result<bool> PlantNode::wait_for_command(std::uint64_t state_seq,
                                          std::chrono::nanoseconds timeout) {
-  const std::int64_t deadline = steady_now_ns() + timeout.count();
+  const std::int64_t start = steady_now_ns();
+  const std::int64_t deadline = start + timeout.count();
+  // The spin is for the whole call, not per command that arrives.
+  const std::int64_t spin_end = start + settings_.wait_spin.count();
   for (;;) {
     const std::uint32_t seen = command_arrived_->generation();
     if (auto ok = poll(); !ok) return std::unexpected(ok.error());
     if (command_ && command_->state_seq >= state_seq) return true;
-    const std::int64_t left = deadline - steady_now_ns();
+    const std::int64_t now = steady_now_ns();
+    const std::int64_t left = deadline - now;
     if (left <= 0) return false;
-    // Sleep until a command arrives after the take above (at once if one already has).
-    (void)command_arrived_->wait(seen, std::chrono::nanoseconds(left));
+    // Spin, then sleep, until a command arrives after the take above (at once if one already
+    // has).
+    (void)command_arrived_->wait(
+        seen, std::chrono::nanoseconds(left),
+        std::chrono::nanoseconds(std::max<std::int64_t>(0, spin_end - now)));
   }
 }
 

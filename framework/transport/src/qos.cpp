@@ -20,6 +20,30 @@ Result<Mode> parse_mode(std::string_view text) {
                           did_you_mean(text, {"lockstep", "realtime"})));
 }
 
+std::string_view to_string(Dispatch dispatch) {
+  switch (dispatch) {
+    case Dispatch::automatic: return "auto";
+    case Dispatch::receive_thread: return "receive_thread";
+    case Dispatch::main_thread: return "main_thread";
+  }
+  return "?";
+}
+
+Result<Dispatch> parse_dispatch(std::string_view text) {
+  if (text == "auto") return Dispatch::automatic;
+  if (text == "receive_thread") return Dispatch::receive_thread;
+  if (text == "main_thread") return Dispatch::main_thread;
+  return fail(ErrorKind::config,
+              fmt::format("transport.controller_dispatch: unknown value '{}'; expected 'auto', "
+                          "'receive_thread' or 'main_thread'{}",
+                          text, did_you_mean(text, {"auto", "receive_thread", "main_thread"})));
+}
+
+Dispatch dispatch_of(const TransportSettings& s) {
+  if (s.controller_dispatch != Dispatch::automatic) return s.controller_dispatch;
+  return s.mode == Mode::lockstep ? Dispatch::receive_thread : Dispatch::main_thread;
+}
+
 Status validate(const TransportSettings& s) {
   auto bad = [](std::string_view key, std::string_view why) {
     return fail(ErrorKind::config, fmt::format("transport.{} {}", key, why));
@@ -32,6 +56,9 @@ Status validate(const TransportSettings& s) {
   if (s.max_state_age.count() < 0) return bad("max_state_age_ms", "must not be negative");
   if (s.heartbeat_period.count() <= 0) return bad("heartbeat_ms", "must be positive");
   if (s.topic_prefix.empty()) return bad("topic_prefix", "must not be empty");
+  if (s.wait_spin.count() < 0 || s.wait_spin > TransportSettings::kMaxWaitSpin) {
+    return bad("wait_spin_us", "must be in 0..1000 (microseconds)");
+  }
   return {};
 }
 

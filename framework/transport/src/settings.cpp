@@ -35,6 +35,16 @@ Result<TransportSettings> read_transport_settings(const ConfigView& t) {
   if (!prefix) return std::unexpected(prefix.error());
   if (prefix->empty()) return std::unexpected(t.error("topic_prefix", "must not be empty"));
   s.topic_prefix = *prefix;
+  constexpr std::array<std::string_view, 3> dispatches{"auto", "receive_thread", "main_thread"};
+  auto dispatch = t.get_choice("controller_dispatch", dispatches,
+                               std::string(to_string(s.controller_dispatch)));
+  if (!dispatch) return std::unexpected(dispatch.error());
+  s.controller_dispatch = *parse_dispatch(*dispatch);
+  auto spin =
+      t.get_double("wait_spin_us", static_cast<double>(s.wait_spin.count()) / 1e3,
+                   in(0.0, static_cast<double>(TransportSettings::kMaxWaitSpin.count()) / 1e3));
+  if (!spin) return std::unexpected(spin.error());
+  s.wait_spin = nanoseconds(static_cast<std::int64_t>(*spin * 1e3));
   struct Duration {
     std::string_view key;
     nanoseconds* value;

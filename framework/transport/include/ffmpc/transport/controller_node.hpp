@@ -10,10 +10,19 @@
 //   plan(states) -> command;         // states.back()
 //   command.state_seq = states.back().seq;
 //   node.publish_command(command);
+//
+// Or, answering on Cyclone's receive thread (transport.controller_dispatch; the default in
+// lockstep): node.serve(handler) once, then node.service() every few ms on the main thread for
+// the peer bookkeeping (liveliness, heartbeats); the handler runs inside the state reader's
+// data-available listener for each accepted state, in order, and its command is published from
+// there, so the main thread is not woken per state.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -34,6 +43,10 @@ struct ControllerCounters {
   std::uint64_t commands_published = 0;
   std::uint64_t commands_refused = 0;  // non-finite or wrong-sized, never published
 };
+
+// Answers one accepted state on Cyclone's receive thread: fills `command` (the node's own, kept
+// between calls: set what changes, state_seq included) and returns whether to publish it.
+using StateHandler = std::function<bool(const RobotState& state, JointCommand& command)>;
 
 class ControllerNode {
  private:
@@ -67,12 +80,33 @@ class ControllerNode {
   // non-finite value or wrong sizes is refused with an error and not published.
   [[nodiscard]] Status publish_command(JointCommand& command);
 
+  // From now on answers every accepted state on Cyclone's receive thread: the state reader's
+  // listener takes the states, checks them (as take_states), calls `handler` for each accepted
+  // one, oldest first, and publishes its command when it returns true (as publish_command). The
+  // states waiting already are answered here, on the calling thread. `command` is the initial
+  // command the handler fills. While serving, wait_for_state/take_states/publish_command are
+  // errors and the main thread calls service() for the bookkeeping; a failure on the receive
+  // thread is logged and returned by the next service(). The handler must be quick (it holds
+  // Cyclone's receive thread: no other sample of this participant is processed meanwhile) and
+  // must not call this node. serve({}) stops (waits for a running handler to return).
+  [[nodiscard]] Status serve(StateHandler handler, JointCommand command = {});
+  [[nodiscard]] bool serving() const { return serving_.load(); }
+
+  // The peer bookkeeping of take_states without taking states (liveliness, the plant's
+  // heartbeat, our heartbeat and match status), and, while serving, the first failure of the
+  // receive thread's handling since the last call. Never blocks for long.
+  [[nodiscard]] Status service();
+
   [[nodiscard]] PeerState plant() const { return peer_.state(); }
   // The plant's newest heartbeat (its status: starting, running, safe_mode, stopping).
   [[nodiscard]] const std::optional<Heartbeat>& plant_heartbeat() const {
     return heartbeat_->peer();
   }
-  [[nodiscard]] const ControllerCounters& counters() const { return counters_; }
+  // A snapshot (the receive thread updates them while serving).
+  [[nodiscard]] ControllerCounters counters() const {
+    const std::lock_guard lock(mutex_);
+    return counters_;
+  }
   [[nodiscard]] const TransportSettings& settings() const { return settings_; }
   // The protocol version of the plant's heartbeat when it is not ours (logged once as an error:
   // the two sides were built from different interfaces/ffmpc.idl), else nullopt.
@@ -84,6 +118,12 @@ class ControllerNode {
   [[nodiscard]] Status open();
   [[nodiscard]] Status update_peer();
   [[nodiscard]] Result<bool> matched() const;
+  // take_states without the peer bookkeeping; mutex_ held.
+  [[nodiscard]] Result<std::size_t> take_accepted(std::vector<RobotState>& accepted);
+  [[nodiscard]] Status publish_locked(JointCommand& command);
+  // The listener's hook while serving (receive thread), and the answering itself (mutex_ held).
+  void on_states_arrived();
+  void answer_waiting_states();
 
   TransportSettings settings_;
   RobotDims dims_;
@@ -106,6 +146,15 @@ class ControllerNode {
   std::uint64_t command_seq_ = 0;
   bool matched_ = false;
   ControllerCounters counters_;
+
+  // Serving on the receive thread: mutex_ guards the reader, the validator, the command writer
+  // and the counters against the main thread's calls.
+  mutable std::mutex mutex_;
+  std::atomic<bool> serving_{false};
+  StateHandler handler_;
+  JointCommand served_command_;
+  std::vector<RobotState> served_states_;
+  std::optional<Error> serve_error_;
 };
 
 }  // namespace ffmpc::transport

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -131,35 +132,49 @@ class WaitSet : public Entity {
 
 // Wakes a thread when a reader receives data, without a waitset. Cyclone's receive thread calls
 // the reader's data-available listener after it has stored the sample and released the reader's
-// locks; the listener bumps a generation counter and, only if a thread sleeps on it, wakes it
-// (a futex: one system call on each side, none when the data came before the wait). A waitset
-// instead is signalled under its own mutex, which the woken thread must take while the receive
-// thread may still hold it: one more sleep and wake-up on the critical path
+// locks; the listener runs the optional hook (e.g. a controller that answers on the receive
+// thread), stamps the arrival (steady clock) and bumps a generation counter and, only if a thread
+// sleeps on it, wakes it (a futex: one system call on each side, none when the data came before
+// the wait). A waitset instead is signalled under its own mutex, which the woken thread must take
+// while the receive thread may still hold it: one more sleep and wake-up on the critical path
 // (docs/performance.md, "Transport"). Linux only. Not movable: the listener holds its address.
 //
-// Use: g = generation(); take what is there; if it was not enough, wait(g, timeout).
+// Use: g = generation(); take what is there; if it was not enough, wait(g, timeout, spin).
 class DataNotifier {
  public:
+  // Runs in the listener, on Cyclone's receive thread, before the generation moves on.
+  using Hook = std::function<void()>;
+
   // Installs the listener on `reader` (replacing any other listener of that reader).
-  [[nodiscard]] static Result<std::unique_ptr<DataNotifier>> attach(dds_entity_t reader);
+  [[nodiscard]] static Result<std::unique_ptr<DataNotifier>> attach(dds_entity_t reader,
+                                                                    Hook hook = {});
   DataNotifier(const DataNotifier&) = delete;
   DataNotifier& operator=(const DataNotifier&) = delete;
   // Removes the listener (Cyclone waits for a running callback to return).
   ~DataNotifier();
 
-  // Counts the samples that arrived (mod 2^32).
+  // Counts the listener calls, i.e. the samples that arrived (mod 2^32).
   [[nodiscard]] std::uint32_t generation() const { return generation_.load(); }
+  // The steady-clock time (ns since its epoch) at which the newest listener call began, i.e. when
+  // the newest sample was in the reader; 0 before the first. Written before the generation moves
+  // on: after seeing generation() change, this is at least that sample's arrival.
+  [[nodiscard]] std::int64_t last_arrival_ns() const { return last_arrival_ns_.load(); }
   // Blocks while generation() == `seen` and `timeout` has not passed; whether data arrived (a
-  // sample after `seen` was read, even if already taken).
-  [[nodiscard]] bool wait(std::uint32_t seen, std::chrono::nanoseconds timeout);
+  // sample after `seen` was read, even if already taken). The first `spin` of the wait (at most
+  // `timeout`) polls the counter on this thread instead of sleeping: an answer within it costs
+  // no sleep and no wake-up, at the price of a core busy for that long.
+  [[nodiscard]] bool wait(std::uint32_t seen, std::chrono::nanoseconds timeout,
+                          std::chrono::nanoseconds spin = std::chrono::nanoseconds(0));
 
  private:
-  explicit DataNotifier(dds_entity_t reader) : reader_(reader) {}
+  DataNotifier(dds_entity_t reader, Hook hook) : reader_(reader), hook_(std::move(hook)) {}
   static void on_data_available(dds_entity_t reader, void* self);
 
   dds_entity_t reader_;
+  Hook hook_;
   std::atomic<std::uint32_t> generation_{0};
   std::atomic<std::uint32_t> sleepers_{0};
+  std::atomic<std::int64_t> last_arrival_ns_{0};
 };
 
 }  // namespace ffmpc::transport

@@ -70,7 +70,9 @@ class PlantNode {
   [[nodiscard]] Status poll();
 
   // Blocks until a valid command answering `state_seq` (or a later state) has arrived, or until
-  // `timeout`; returns whether it arrived. Polls meanwhile.
+  // `timeout`; returns whether it arrived. Polls meanwhile. The first transport.wait_spin_us of
+  // each wait poll the listener's counter on this thread (no sleep, no wake-up when the answer
+  // comes within it), then the thread sleeps until the listener wakes it.
   [[nodiscard]] Result<bool> wait_for_command(std::uint64_t state_seq,
                                               std::chrono::nanoseconds timeout);
 
@@ -84,6 +86,12 @@ class PlantNode {
   [[nodiscard]] const std::optional<Heartbeat>& controller_heartbeat() const {
     return heartbeat_->peer();
   }
+  // When the newest accepted command arrived in the reader: the steady-clock time (ns since its
+  // epoch) stamped by the data-available listener on Cyclone's receive thread, before this
+  // thread was woken or took it (0 before the first). A sample whose listener call has not run
+  // yet when poll() takes it gets the previous call's stamp: exact when one command is awaited at
+  // a time (lockstep, the benchmark), possibly early by one arrival otherwise.
+  [[nodiscard]] std::int64_t command_arrival_ns() const { return command_arrival_ns_; }
   // The newest valid command, if any arrived.
   [[nodiscard]] const std::optional<JointCommand>& command() const { return command_; }
   [[nodiscard]] const PlantCounters& counters() const { return counters_; }
@@ -121,6 +129,7 @@ class PlantNode {
   std::vector<JointCommand> inbox_;
   Eigen::VectorXd x_scratch_;
   std::optional<std::uint64_t> last_state_seq_;
+  std::int64_t command_arrival_ns_ = 0;
   bool matched_ = false;
   PlantCounters counters_;
 };

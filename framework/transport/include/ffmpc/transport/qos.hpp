@@ -30,6 +30,17 @@ enum class Mode { lockstep, realtime };
 
 using std::chrono::nanoseconds;
 
+// Where a controller answers the states (transport.controller_dispatch): on Cyclone's receive
+// thread, inside the reader's data-available listener (no wake-up of the controller's main
+// thread; every state answered in order), or on the main thread after a wake-up. `automatic`:
+// the receive thread in lockstep, the main thread in realtime (a solve in the listener would hold
+// the receive thread while newer states queue behind it; docs/dds.md, "How the nodes wait").
+enum class Dispatch { automatic, receive_thread, main_thread };
+
+[[nodiscard]] std::string_view to_string(Dispatch dispatch);
+// "auto", "receive_thread" or "main_thread"; anything else is an error naming the key.
+[[nodiscard]] Result<Dispatch> parse_dispatch(std::string_view text);
+
 struct TransportSettings {
   std::uint32_t domain = 0;
   Mode mode = Mode::lockstep;
@@ -49,11 +60,23 @@ struct TransportSettings {
   nanoseconds max_state_age{0};
   // Period of the Heartbeat each node publishes.
   nanoseconds heartbeat_period = std::chrono::milliseconds(200);
+  // Controller side: where states are answered (see Dispatch; resolve with dispatch_of).
+  Dispatch controller_dispatch = Dispatch::automatic;
+  // Plant side: how long PlantNode::wait_for_command polls for the answer before it sleeps (a
+  // core busy for at most this long per wait; saves the plant's wake-up when the answer comes
+  // within it). 0 to 1000 us.
+  nanoseconds wait_spin = kDefaultWaitSpin;
+  static constexpr nanoseconds kDefaultWaitSpin = std::chrono::microseconds(300);
+  static constexpr nanoseconds kMaxWaitSpin = std::chrono::microseconds(1000);
 };
+
+// The dispatch in effect: `automatic` resolved by the mode.
+[[nodiscard]] Dispatch dispatch_of(const TransportSettings& settings);
 
 // Reads the [transport] table: domain, mode, timeout_ms, cyclone_config (a file, relative to the
 // config's directory; becomes a file:// URI), liveliness_ms, state_deadline_ms,
-// command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix. Every key is optional (the
+// command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix, controller_dispatch,
+// wait_spin_us. Every key is optional (the
 // defaults above); errors carry the file position and key path.
 [[nodiscard]] Result<TransportSettings> read_transport_settings(const ConfigView& table);
 
