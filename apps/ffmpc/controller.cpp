@@ -9,10 +9,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <thread>
 
 #include "ffmpc/core/log.hpp"
 
@@ -78,77 +80,114 @@ int run_controller(const ControllerOptions& options) {
   const auto publish = [&] {
     if (auto p = (*node)->publish_command(command); !p) report(p.error());
   };
-  for (;;) {
-    auto waiting = (*node)->wait_for_state(std::chrono::milliseconds(20));
-    if (!waiting) return report(waiting.error());
-    auto n = (*node)->take_states(states);
-    if (!n) return report(n.error());
+  // One state: the controller half of Experiment::run for cycle seq. Lockstep: answered at once.
+  // Realtime (a batch, or one state at a time on the receive thread): observed; the newest state
+  // of a new control period of the plant's seq plans, from the samples observed since the last
+  // plan (their mean or the newest), and the plan's command goes out: tau* and, with command =
+  // "riccati", K0 and x0* for the plant to apply at its rate. Returns whether to publish.
+  std::atomic<std::int64_t> newest_seq{-1};
+  std::atomic<bool> finished{false};
+  const auto observe = [&](const transport::RobotState& s, transport::JointCommand& out) {
+    const mpc::Measurement m = split::to_mpc(s);
+    if (!started) {
+      (void)cycle.start(m);  // the offline solve, from the first state as in-process
+      started = true;
+    }
+    if (last_seq && s.seq > *last_seq + 1) skipped += s.seq - *last_seq - 1;
+    last_seq = s.seq;
+    newest_seq = static_cast<std::int64_t>(s.seq);
+    if (static_cast<std::int64_t>(s.seq) + 1 >= cycles) finished = true;
+    if (lockstep) {
+      cycle.cycle(static_cast<std::int64_t>(s.seq), m, out.tau_ff);
+      out.state_seq = s.seq;
+      return true;
+    }
+    cycle.observe(m);
+    return false;
+  };
+  const auto plan_if_due = [&](transport::JointCommand& out) {
+    const auto index = static_cast<std::int64_t>(*last_seq) / divider;
+    if (index <= last_plan_index) return false;
+    last_plan_index = index;
+    const auto t0 = Clock::now();
+    (void)cycle.plan(static_cast<double>(*last_seq) / rate);
+    const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
+    slow_plans += ms > period_ms ? 1 : 0;
+    split::wire_command(controller, out);
+    out.state_seq = *last_seq;
+    return true;
+  };
+  // transport.controller_dispatch (docs/dds.md, "How the nodes wait"): after the first state,
+  // whose offline solve stays on this thread, the receive thread may answer the states itself
+  // (the default in lockstep), and this thread only keeps the books.
+  const bool on_receive_thread = transport::dispatch_of(ts) == transport::Dispatch::receive_thread;
+  const auto ended = [&](bool idle) {
     if (const auto& v = (*node)->foreign_version()) {
       end = fmt::format(
           "protocol version mismatch (the plant speaks version {}, this controller "
           "{}; see interfaces/ffmpc.idl)",
           *v, transport::kProtocolVersion);
       exit_code = 1;
-      break;
+      return true;
     }
-    if (*n == 0) {
-      // A plant that ends cleanly says so (heartbeat "stopping") before its writers go; one that
-      // dies is noticed through liveliness.
-      const auto& hb = (*node)->plant_heartbeat();
-      if (started && hb && hb->status == transport::NodeStatus::stopping) {
-        end = "the plant stopped";
-        break;
-      }
-      if ((*node)->plant() == transport::PeerState::lost) {
-        end = last_seq
-                  ? fmt::format("the plant was lost after state seq {} of {}", *last_seq, cycles)
-                  : std::string("the plant was lost before its first state");
-        exit_code = 1;
-        break;
-      }
-      if (started && Clock::now() - last_state > idle_limit) {
-        end = "no state for 5 s";
-        exit_code = 1;
-        break;
-      }
+    if (finished) return true;
+    if (!idle) return false;
+    // A plant that ends cleanly says so (heartbeat "stopping") before its writers go; one that
+    // dies is noticed through liveliness.
+    const auto& hb = (*node)->plant_heartbeat();
+    if (started && hb && hb->status == transport::NodeStatus::stopping) {
+      end = "the plant stopped";
+      return true;
+    }
+    if ((*node)->plant() == transport::PeerState::lost) {
+      end = newest_seq >= 0 ? fmt::format("the plant was lost after state seq {} of {}",
+                                          newest_seq.load(), cycles)
+                            : std::string("the plant was lost before its first state");
+      exit_code = 1;
+      return true;
+    }
+    if (started && Clock::now() - last_state > idle_limit) {
+      end = "no state for 5 s";
+      exit_code = 1;
+      return true;
+    }
+    return false;
+  };
+  bool serving = false;
+  for (;;) {
+    if (serving) {
+      // The receive thread answers; wake up now and then for the bookkeeping and the ends.
+      const std::int64_t seen = newest_seq;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (auto ok = (*node)->service(); !ok) return report(ok.error());
+      if (newest_seq != seen) last_state = Clock::now();
+      if (ended(newest_seq == seen)) break;
       continue;
     }
+    auto waiting = (*node)->wait_for_state(std::chrono::milliseconds(20));
+    if (!waiting) return report(waiting.error());
+    auto n = (*node)->take_states(states);
+    if (!n) return report(n.error());
+    if (ended(*n == 0)) break;
+    if (*n == 0) continue;
     last_state = Clock::now();
     for (std::size_t k = 0; k < *n; ++k) {
-      const transport::RobotState& s = states[k];
-      const mpc::Measurement m = split::to_mpc(s);
-      if (!started) {
-        (void)cycle.start(m);  // the offline solve, from the first state as in-process
-        started = true;
-      }
-      if (last_seq && s.seq > *last_seq + 1) skipped += s.seq - *last_seq - 1;
-      last_seq = s.seq;
-      if (lockstep) {
-        // Experiment::run's controller half for cycle seq, answered at once.
-        cycle.cycle(static_cast<std::int64_t>(s.seq), m, command.tau_ff);
-        command.state_seq = s.seq;
-        publish();
-      } else {
-        cycle.observe(m);
-      }
+      if (observe(states[k], command)) publish();
     }
-    if (!lockstep) {
-      // Plan once per controller period of the plant's clock, from the samples observed since
-      // the last plan (their mean or the newest), and send the plan's command: tau* and, with
-      // command = "riccati", K0 and x0* for the plant to apply at its rate.
-      const auto index = static_cast<std::int64_t>(*last_seq) / divider;
-      if (index > last_plan_index) {
-        last_plan_index = index;
-        const auto t0 = Clock::now();
-        (void)cycle.plan(static_cast<double>(*last_seq) / rate);
-        const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
-        slow_plans += ms > period_ms ? 1 : 0;
-        split::wire_command(controller, command);
-        command.state_seq = *last_seq;
-        publish();
-      }
+    if (!lockstep && plan_if_due(command)) publish();
+    if (finished) break;
+    if (on_receive_thread && started) {
+      auto served = (*node)->serve(
+          [&](const transport::RobotState& s, transport::JointCommand& out) {
+            return observe(s, out) || (!lockstep && plan_if_due(out));
+          },
+          command);
+      if (!served) return report(served.error());
+      serving = true;
     }
-    if (static_cast<std::int64_t>(*last_seq) + 1 >= cycles) break;
+  }
+  if (serving) {
+    if (auto ok = (*node)->serve({}); !ok) return report(ok.error());
   }
   const transport::ControllerCounters& c = (*node)->counters();
   const experiment::SolverStatistics st = cycle.statistics();

@@ -91,7 +91,10 @@ TransportSettings settings(Mode mode) {
   TransportSettings s;
   s.domain = kDomain;
   s.mode = mode;
-  s.topic_prefix = "ffmpc_bench_" + std::to_string(::getpid()) + "_";
+  // A prefix of its own per run: the killed controller of the previous run stays matched (its
+  // participant's lease has not expired), and must not answer or block this one.
+  static int run = 0;
+  s.topic_prefix = "ffmpc_bench_" + std::to_string(::getpid()) + "_" + std::to_string(run++) + "_";
   s.command_timeout = 20ms;
   return s;
 }

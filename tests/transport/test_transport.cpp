@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -97,6 +98,49 @@ cyclone_config = "configs/cyclonedds/loopback.xml"
   ASSERT_FALSE(e);
   EXPECT_NE(e.error().to_string().find("bad.toml:2:"), std::string::npos) << e.error().to_string();
   EXPECT_NE(e.error().to_string().find("realtime"), std::string::npos) << e.error().to_string();
+}
+
+TEST(TransportSettings, DispatchAndSpinKeys) {
+  EXPECT_EQ(parse_dispatch("auto").value(), Dispatch::automatic);
+  EXPECT_EQ(parse_dispatch("receive_thread").value(), Dispatch::receive_thread);
+  EXPECT_EQ(parse_dispatch("main_thread").value(), Dispatch::main_thread);
+  TransportSettings s;
+  EXPECT_EQ(s.controller_dispatch, Dispatch::automatic);
+  EXPECT_EQ(dispatch_of(s), Dispatch::receive_thread);  // lockstep
+  s.mode = Mode::realtime;
+  EXPECT_EQ(dispatch_of(s), Dispatch::main_thread);
+  s.controller_dispatch = Dispatch::receive_thread;
+  EXPECT_EQ(dispatch_of(s), Dispatch::receive_thread);
+  s.wait_spin = std::chrono::microseconds(1001);
+  ASSERT_FALSE(validate(s));
+  EXPECT_NE(validate(s).error().message().find("transport.wait_spin_us"), std::string::npos);
+
+  auto config = Config::parse(
+      "[transport]\ncontroller_dispatch = \"main_thread\"\nwait_spin_us = 150\n", "inline.toml");
+  ASSERT_TRUE(config) << config.error().to_string();
+  auto read = read_transport_settings(*config->root().table("transport"));
+  ASSERT_TRUE(read) << read.error().to_string();
+  EXPECT_EQ(read->controller_dispatch, Dispatch::main_thread);
+  EXPECT_EQ(read->wait_spin, std::chrono::microseconds(150));
+  EXPECT_TRUE(config->check_unknown_keys());
+  auto defaults = Config::parse("[transport]\n", "inline.toml");
+  ASSERT_TRUE(defaults);
+  EXPECT_EQ(read_transport_settings(*defaults->root().table("transport"))->wait_spin,
+            TransportSettings::kDefaultWaitSpin);
+
+  for (const char* text :
+       {"[transport]\ncontroller_dispatch = \"recieve_thread\"\n",
+        "[transport]\nwait_spin_us = 5000\n", "[transport]\nwait_spin_us = -1\n"}) {
+    auto bad = Config::parse(text, "bad.toml");
+    ASSERT_TRUE(bad);
+    const auto e = read_transport_settings(*bad->root().table("transport"));
+    ASSERT_FALSE(e) << text;
+    const std::string key = std::string(text).find("dispatch") != std::string::npos
+                                ? "controller_dispatch"
+                                : "wait_spin_us";
+    EXPECT_NE(e.error().to_string().find(key), std::string::npos) << e.error().to_string();
+    EXPECT_NE(e.error().to_string().find("bad.toml:2"), std::string::npos) << e.error().to_string();
+  }
 }
 
 TEST(TransportQos, ProfilesFollowTheMode) {
@@ -412,6 +456,62 @@ TEST(TransportDataNotifier, WakesOnArrivalAndTimesOutOtherwise) {
   EXPECT_FALSE(DataNotifier::attach(dds_entity_t{123456789}));
 }
 
+// The bounded spin: a wait that spins longer than its timeout still ends at the timeout, one
+// that spins and sleeps ends at the timeout, a sample during the spin ends it at once; the hook
+// runs once per sample before the generation moves, and the arrival is stamped.
+TEST(TransportDataNotifier, SpinEndsAtTheTimeoutOrTheSampleAndTheHookRunsFirst) {
+  const TransportSettings s = isolated(17, Mode::lockstep);
+  auto a = Participant::create(s.domain);
+  auto b = Participant::create(s.domain);
+  ASSERT_TRUE(a && b);
+  auto writer = Writer<JointCommand>::create(*a, command_topic_name(s), command_qos(s));
+  auto reader = Reader<JointCommand>::create(*b, command_topic_name(s), command_qos(s));
+  ASSERT_TRUE(writer && reader);
+  std::atomic<int> hook_calls{0};
+  std::atomic<int> generation_at_hook{-1};
+  DataNotifier* self = nullptr;
+  auto notifier = DataNotifier::attach(reader->entity().handle(), [&] {
+    ++hook_calls;
+    generation_at_hook = static_cast<int>(self->generation());
+  });
+  ASSERT_TRUE(notifier) << notifier.error().to_string();
+  self = notifier->get();
+  ASSERT_TRUE(eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {}));
+  using std::chrono::milliseconds;
+  using Clock = std::chrono::steady_clock;
+  EXPECT_EQ((*notifier)->last_arrival_ns(), 0);
+
+  std::uint32_t seen = (*notifier)->generation();
+  auto t0 = Clock::now();
+  EXPECT_FALSE((*notifier)->wait(seen, milliseconds(5), milliseconds(500)));  // spin > timeout
+  auto waited = Clock::now() - t0;
+  EXPECT_GE(waited, milliseconds(5));
+  EXPECT_LT(waited, milliseconds(400)) << "the spin must end at the timeout";
+  t0 = Clock::now();
+  EXPECT_FALSE((*notifier)->wait(seen, milliseconds(30), milliseconds(2)));  // spin, then sleep
+  EXPECT_GE(Clock::now() - t0, milliseconds(30));
+
+  // A sample while the waiting thread spins (a spin of 5 s that must end at the sample).
+  seen = (*notifier)->generation();
+  const auto before =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+  std::thread later([&] {
+    std::this_thread::sleep_for(milliseconds(20));
+    (void)writer->write(good_command(test_dims(), 0, 0));
+  });
+  t0 = Clock::now();
+  EXPECT_TRUE((*notifier)->wait(seen, std::chrono::seconds(10), std::chrono::seconds(5)));
+  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(4));
+  later.join();
+  const std::int64_t arrival = (*notifier)->last_arrival_ns();
+  EXPECT_GT(arrival, before);
+  EXPECT_LE(arrival,
+            std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+                .count());
+  EXPECT_EQ(hook_calls.load(), 1);
+  EXPECT_EQ(generation_at_hook.load(), static_cast<int>(seen));  // before it moved on
+}
+
 TEST(TransportChannel, CarriesEveryFieldBetweenParticipants) {
   const TransportSettings s = isolated(11, Mode::lockstep);
   auto a = Participant::create(s.domain);
@@ -510,6 +610,122 @@ TEST(TransportNodes, ExplicitCycloneConfigSharedByTwoNodesOfOneProcess) {
   auto got = (*plant)->wait_for_command(*seq, std::chrono::seconds(5));
   ASSERT_TRUE(got && *got);
   EXPECT_EQ((*plant)->command()->tau_ff, -state.q);
+}
+
+// ControllerNode::serve: the controller answers on Cyclone's receive thread, every state in
+// order (lockstep), including the ones that came before serve(); a handler that returns false
+// publishes nothing; the main-thread calls are refused meanwhile; serve({}) stops. The plant
+// waits with a spin and stamps the arrival of each command in its reader. (In one process Cyclone
+// delivers on the writing thread, so here the handler runs in the plant's publish_state; across
+// processes it runs on the receive thread: TransportProcesses.* with transport_peer, which
+// serves in lockstep.)
+TEST(TransportNodes, ServingControllerAnswersEveryStateInOrder) {
+  TransportSettings s = isolated(18, Mode::lockstep);
+  s.wait_spin = std::chrono::microseconds(200);
+  auto plant = PlantNode::create(
+      s, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  auto controller = ControllerNode::create(s, test_dims());
+  ASSERT_TRUE(controller) << controller.error().to_string();
+  ASSERT_TRUE(eventually(
+      [&] { return (*controller)->wait_for_plant(std::chrono::milliseconds(1)).value_or(false); },
+      [] {}));
+  ASSERT_TRUE((*plant)->wait_for_controller(std::chrono::seconds(10)).value_or(false));
+
+  // Published before serve(): serve() answers it on this thread.
+  RobotState state = test_state(test_dims(), 0);
+  state.awaits_command = true;
+  ASSERT_TRUE((*plant)->publish_state(state));
+  ASSERT_TRUE(eventually(
+      [&] { return (*controller)->wait_for_state(std::chrono::milliseconds(1)).value_or(false); },
+      [] {}));
+
+  std::vector<std::uint64_t> answered;  // written on the receive thread, read after serve({})
+  ASSERT_TRUE((*controller)->serve([&](const RobotState& st, JointCommand& c) {
+    answered.push_back(st.seq);
+    if (st.seq == 7) return false;  // not answered: the plant's wait times out
+    answer_state(st, c);
+    return true;
+  }));
+  EXPECT_TRUE((*controller)->serving());
+  auto first = (*plant)->wait_for_command(0, std::chrono::seconds(5));
+  ASSERT_TRUE(first && *first);
+
+  std::vector<RobotState> states;
+  JointCommand c;
+  EXPECT_FALSE((*controller)->take_states(states));
+  EXPECT_FALSE((*controller)->wait_for_state(std::chrono::milliseconds(1)));
+  EXPECT_FALSE((*controller)->publish_command(c));
+
+  constexpr int kStates = 200;
+  int timed_out = 0;
+  for (int k = 1; k < kStates; ++k) {
+    state = test_state(test_dims(), k);
+    state.awaits_command = true;
+    const auto sent = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count();
+    auto seq = (*plant)->publish_state(state);
+    ASSERT_TRUE(seq);
+    auto got = (*plant)->wait_for_command(
+        *seq, k == 7 ? std::chrono::milliseconds(20) : std::chrono::seconds(5));
+    ASSERT_TRUE(got);
+    if (!*got) {
+      ++timed_out;
+      continue;
+    }
+    const auto back = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count();
+    EXPECT_EQ((*plant)->command()->state_seq, *seq);
+    EXPECT_EQ((*plant)->command()->tau_ff, -state.q);
+    EXPECT_GE((*plant)->command_arrival_ns(), sent);
+    EXPECT_LE((*plant)->command_arrival_ns(), back);
+    if (k % 50 == 0) {
+      ASSERT_TRUE((*controller)->service());
+    }
+  }
+  EXPECT_EQ(timed_out, 1);  // seq 7
+  ASSERT_TRUE((*controller)->serve({}));
+  EXPECT_FALSE((*controller)->serving());
+  ASSERT_EQ(answered.size(), static_cast<std::size_t>(kStates));
+  for (int k = 0; k < kStates; ++k) EXPECT_EQ(answered[k], static_cast<std::uint64_t>(k));
+  const ControllerCounters counters = (*controller)->counters();
+  EXPECT_EQ(counters.states_accepted, static_cast<std::uint64_t>(kStates));
+  EXPECT_EQ(counters.commands_published, static_cast<std::uint64_t>(kStates - 1));
+  EXPECT_EQ((*plant)->counters().commands_accepted, static_cast<std::uint64_t>(kStates - 1));
+
+  // Stopped: the main-thread calls work again.
+  state = test_state(test_dims(), kStates);
+  state.awaits_command = true;
+  auto seq = (*plant)->publish_state(state);
+  ASSERT_TRUE(seq);
+  ASSERT_TRUE(eventually([&] { return !states.empty(); },
+                         [&] { ASSERT_TRUE((*controller)->take_states(states)); }));
+  EXPECT_EQ(states.back().seq, *seq);
+  EXPECT_EQ(answered.size(), static_cast<std::size_t>(kStates));
+}
+
+// The plant's spin ends at the wait's timeout when no answer comes.
+TEST(TransportNodes, PlantSpinEndsAtTheTimeoutWithoutAnAnswer) {
+  TransportSettings s = isolated(19, Mode::lockstep);
+  s.wait_spin = TransportSettings::kMaxWaitSpin;
+  auto plant = PlantNode::create(
+      s, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  RobotState state = test_state(test_dims(), 0);
+  auto seq = (*plant)->publish_state(state);
+  ASSERT_TRUE(seq);
+  for (const auto timeout : {std::chrono::microseconds(300), std::chrono::microseconds(20'000)}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto got = (*plant)->wait_for_command(*seq, timeout);
+    const auto waited = std::chrono::steady_clock::now() - t0;
+    ASSERT_TRUE(got);
+    EXPECT_FALSE(*got);
+    EXPECT_GE(waited, timeout);
+    EXPECT_LT(waited, timeout + std::chrono::milliseconds(500));
+  }
+  EXPECT_EQ((*plant)->command_arrival_ns(), 0);
 }
 
 TEST(TransportNodes, RealtimeControllerRejectsStaleStates) {

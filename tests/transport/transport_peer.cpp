@@ -4,6 +4,7 @@
 // and print a one-line summary on stdout.
 //
 //   transport_peer controller --domain D --prefix P --mode lockstep|realtime [--max-seconds S]
+//                             [--dispatch auto|receive_thread|main_thread]
 //   transport_peer plant --domain D --prefix P --mode M --count N [--rate-hz R] [--max-seconds S]
 //
 // The controller's command for a state s is tau_ff = -q, with the feedback gain K0 = [-I, -I] on
@@ -65,6 +66,10 @@ std::optional<Args> parse(int argc, char** argv) {
       a.rate_hz = std::stod(value);
     } else if (key == "--max-seconds") {
       a.max_seconds = std::stod(value);
+    } else if (key == "--dispatch") {
+      auto d = parse_dispatch(value);
+      if (!d) return std::nullopt;
+      a.settings.controller_dispatch = *d;
     } else if (key == "--lease-ms") {
       a.settings.liveliness_lease = std::chrono::milliseconds(std::stol(value));
     } else {
@@ -80,6 +85,21 @@ int run_controller(const Args& a) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.max_seconds);
   std::vector<RobotState> states;
   JointCommand command;
+  if (dispatch_of(a.settings) == Dispatch::receive_thread) {
+    // Answered on Cyclone's receive thread (ControllerNode::serve); this thread keeps the books.
+    const bool lockstep = a.settings.mode == Mode::lockstep;
+    auto served = (*node)->serve([lockstep](const RobotState& s, JointCommand& c) {
+      if (lockstep && !s.awaits_command) return false;
+      answer_state(s, c);
+      return true;
+    });
+    if (!served) return usage(served.error().to_string());
+    while (!g_stop && std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (auto ok = (*node)->service(); !ok) return usage(ok.error().to_string());
+    }
+    if (auto ok = (*node)->serve({}); !ok) return usage(ok.error().to_string());
+  }
   while (!g_stop && std::chrono::steady_clock::now() < end) {
     auto waiting = (*node)->wait_for_state(std::chrono::milliseconds(20));
     if (!waiting) return usage(waiting.error().to_string());

@@ -35,7 +35,7 @@ Status ControllerNode::open() {
   if (!sr) return std::unexpected(sr.error());
   state_reader_.emplace(std::move(*sr));
   auto cw = Writer<JointCommand>::create(*participant_, command_topic_name(settings_),
-                                         command_qos(settings_));
+                                         command_writer_qos(settings_));
   if (!cw) return std::unexpected(cw.error());
   command_writer_.emplace(std::move(*cw));
   auto hb = HeartbeatLink::create(*participant_, settings_, NodeRole::controller);

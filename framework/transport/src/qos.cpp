@@ -108,6 +108,14 @@ Qos command_qos(const TransportSettings& s) {
   return qos;
 }
 
+Qos command_writer_qos(const TransportSettings& s) {
+  Qos qos = command_qos(s);
+  if (s.mode == Mode::lockstep) {
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kLockstepCommandWriterDepth);
+  }
+  return qos;
+}
+
 Qos heartbeat_qos(const TransportSettings& s) {
   Qos qos;
   dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));

@@ -90,6 +90,17 @@ struct TransportSettings {
 // QoS for both the writer and the reader of a topic (DDS matches them when equal).
 [[nodiscard]] Qos state_qos(const TransportSettings& settings);
 [[nodiscard]] Qos command_qos(const TransportSettings& settings);
+// The controller's command writer: command_qos, except that in lockstep it keeps the last
+// kLockstepCommandWriterDepth commands instead of all (history is not matched between writer and
+// reader: the plant's reader stays keep-all). A keep-all writer blocks in dds_write while its
+// unacknowledged data exceeds Cyclone's high-water mark (30 kB at first), until acknowledgements
+// arrive; they are processed by the receive thread, so a controller answering on the receive
+// thread (Dispatch::receive_thread) would wait for itself until max_blocking_time (1 s) and drop
+// the command (seen in bench_transport: "DDS write failed: Timeout"). A keep-last writer holds at
+// most that many commands (a few kB), never blocks, and can still resend each of them; in
+// lockstep one command is in flight at a time.
+[[nodiscard]] Qos command_writer_qos(const TransportSettings& settings);
+inline constexpr int kLockstepCommandWriterDepth = 8;
 [[nodiscard]] Qos heartbeat_qos(const TransportSettings& settings);
 
 }  // namespace ffmpc::transport
