@@ -29,10 +29,12 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/experiment/metrics.hpp"
 #include "ffmpc/plugin/registry.hpp"
 
@@ -61,6 +63,10 @@ struct StudyPlan {
   // `extra` (the command line's `--set`), then run.overrides() (pid, seed, tilt).
   [[nodiscard]] std::vector<std::string> overrides_of(const StudyRun& run,
                                                       std::span<const std::string> extra) const;
+  // `error` with a note of where the study wrote the override it names, when it comes from one
+  // of study.set or study.set_for (an override's own position is the `--set <assignment>` it is
+  // applied as, e.g. for an unknown key it adds); otherwise `error` unchanged.
+  [[nodiscard]] Error locate(Error error) const;
 };
 
 // Reads and checks [study] of `root` (every config file must exist).
@@ -71,11 +77,14 @@ struct ConfigSnapshot {
   std::filesystem::path file;  // where it was read; error positions and relative paths refer to it
   std::string text;
   std::string formulation;  // controller.formulation, after study.set
+  // robot.urdf (after study.set) as read with the config: the runs parse this text, not the file.
+  FileTexts files;
 
   // The text parsed as if loaded from `file`, with `overrides` applied (nothing read yet).
   [[nodiscard]] Result<Config> load(std::span<const std::string> overrides) const;
   // FNV-1a (64 bits) of the text, 16 hex digits: tells whether the file still holds it.
   [[nodiscard]] std::string hash() const;
+  [[nodiscard]] static std::string hash(std::string_view text);
 };
 
 struct StudyRun {
