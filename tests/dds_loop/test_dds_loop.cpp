@@ -132,13 +132,21 @@ std::vector<double> column(const std::string& path, const std::string& name) {
   return out;
 }
 
-class Lockstep : public ::testing::TestWithParam<std::pair<std::string, int>> {};
+// The formulation, the DDS domain and the controller's transport.controller_dispatch ("auto":
+// the receive thread in lockstep; "main_thread": the wake-up of the controller's main thread).
+struct LockstepCase {
+  std::string formulation;
+  int domain = 0;
+  std::string dispatch = "auto";
+};
+
+class Lockstep : public ::testing::TestWithParam<LockstepCase> {};
 
 TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
-  const auto& [formulation, domain] = GetParam();
+  const auto& [formulation, domain, dispatch] = GetParam();
   const std::string config = "configs/polishing_" + formulation + ".toml";
   const std::string in = out_dir("lockstep_in_" + formulation);
-  const std::string split = out_dir("lockstep_split_" + formulation);
+  const std::string split = out_dir("lockstep_split_" + formulation + "_" + dispatch);
   const std::string duration = "plant.duration=1.5";
   ASSERT_EQ(run_to_end({kExe, "run", config, "--set", duration, "--out", in}, in + "/out.txt"), 0)
       << read_file(in + "/out.txt");
@@ -147,7 +155,9 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
   // A generous watchdog: a slow solve (a sanitizer build, a loaded machine) must not put the
   // plant into safe mode, which would end the equality this test is about.
   const std::string timeout = "transport.timeout_ms=5000";
-  const std::vector<std::string> sets = {"--set", duration, "--set", dom, "--set", timeout};
+  const std::vector<std::string> sets = {
+      "--set", duration, "--set", dom,
+      "--set", timeout,  "--set", "transport.controller_dispatch=\"" + dispatch + "\""};
   auto controller = start("controller", config, "lockstep", sets, split);
   ASSERT_TRUE(controller);
   ASSERT_EQ(run_plant(config, "lockstep", sets, split), 0)
@@ -173,10 +183,14 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Formulations, Lockstep,
-                         ::testing::Values(std::pair<std::string, int>{"classical", 41},
-                                           std::pair<std::string, int>{"torque_feedback", 42},
-                                           std::pair<std::string, int>{"force_feedback", 43}),
-                         [](const auto& info) { return info.param.first; });
+                         ::testing::Values(LockstepCase{"classical", 41},
+                                           LockstepCase{"torque_feedback", 42},
+                                           LockstepCase{"force_feedback", 43},
+                                           LockstepCase{"force_feedback", 54, "main_thread"}),
+                         [](const auto& info) {
+                           return info.param.formulation +
+                                  (info.param.dispatch == "auto" ? "" : "_" + info.param.dispatch);
+                         });
 
 // One realtime run of the polishing experiment (force feedback, 2.5 s) with `command` ("hold" or
 // "riccati"), both processes spawned here; what the plant logged.
@@ -187,13 +201,16 @@ struct RealtimeRun {
   std::vector<double> t, lambda_z;
 };
 
-RealtimeRun run_realtime(const std::string& name, int domain, const std::string& command) {
+RealtimeRun run_realtime(const std::string& name, int domain, const std::string& command,
+                         const std::string& dispatch = "auto") {
   RealtimeRun r;
   const std::string config = "configs/polishing_force_feedback.toml";
   r.out = out_dir(name);
-  const std::vector<std::string> sets = {"--set", "plant.duration=2.5",
-                                         "--set", "transport.domain=" + std::to_string(domain),
-                                         "--set", "controller.command=\"" + command + "\""};
+  const std::vector<std::string> sets = {
+      "--set", "plant.duration=2.5",
+      "--set", "transport.domain=" + std::to_string(domain),
+      "--set", "controller.command=\"" + command + "\"",
+      "--set", "transport.controller_dispatch=\"" + dispatch + "\""};
   auto controller = start("controller", config, "realtime", sets, r.out);
   if (!controller) {
     r.plant_rc = -1002;
@@ -259,6 +276,24 @@ TEST(Realtime, KeepsContact) {
       EXPECT_EQ(pressing, counted) << figures << "\n" << read_file(r.out + "/plant.txt");
     }
   }
+}
+
+// transport.controller_dispatch = "receive_thread" in realtime (not the default: docs/dds.md, "How
+// the nodes wait"): the controller observes and plans inside the state reader's listener; the run
+// ends cleanly and, with the Riccati command, keeps contact whatever the load.
+TEST(Realtime, ControllerOnTheReceiveThreadRunsAndKeepsContact) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
+#endif
+  const RealtimeRun r = run_realtime("realtime_receive_thread", 55, "riccati", "receive_thread");
+  ASSERT_EQ(r.plant_rc, 0) << read_file(r.out + "/plant.txt");
+  EXPECT_EQ(r.controller_rc, std::optional<int>(0)) << read_file(r.out + "/controller.txt");
+  ASSERT_EQ(r.t.size(), 5000u);
+  EXPECT_EQ(json_number(r.summary, "controller_lost"), 0.0);
+  EXPECT_GT(json_number(r.summary, "commands"), 100.0) << r.summary;
+  const auto [pressing, counted] = pressing_from_1_5_s(r);
+  ASSERT_GT(counted, 0);
+  EXPECT_EQ(pressing, counted) << read_file(r.out + "/plant.txt");
 }
 
 TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {

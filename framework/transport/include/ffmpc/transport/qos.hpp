@@ -66,7 +66,7 @@ struct TransportSettings {
   // core busy for at most this long per wait; saves the plant's wake-up when the answer comes
   // within it). 0 to 1000 us.
   nanoseconds wait_spin = kDefaultWaitSpin;
-  static constexpr nanoseconds kDefaultWaitSpin = std::chrono::microseconds(300);
+  static constexpr nanoseconds kDefaultWaitSpin = std::chrono::microseconds(100);
   static constexpr nanoseconds kMaxWaitSpin = std::chrono::microseconds(1000);
 };
 
