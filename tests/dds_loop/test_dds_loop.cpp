@@ -145,7 +145,7 @@ class Lockstep : public ::testing::TestWithParam<LockstepCase> {};
 TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
   const auto& [formulation, domain, dispatch] = GetParam();
   const std::string config = "configs/polishing_" + formulation + ".toml";
-  const std::string in = out_dir("lockstep_in_" + formulation);
+  const std::string in = out_dir("lockstep_in_" + formulation + "_" + dispatch);
   const std::string split = out_dir("lockstep_split_" + formulation + "_" + dispatch);
   const std::string duration = "plant.duration=1.5";
   ASSERT_EQ(run_to_end({kExe, "run", config, "--set", duration, "--out", in}, in + "/out.txt"), 0)
