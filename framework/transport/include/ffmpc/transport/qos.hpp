@@ -30,6 +30,17 @@ enum class Mode { lockstep, realtime };
 
 using std::chrono::nanoseconds;
 
+// Where a controller answers the states (transport.controller_dispatch): on Cyclone's receive
+// thread, inside the reader's data-available listener (no wake-up of the controller's main
+// thread; every state answered in order), or on the main thread after a wake-up. `automatic`:
+// the receive thread in lockstep, the main thread in realtime (a solve in the listener would hold
+// the receive thread while newer states queue behind it; docs/dds.md, "How the nodes wait").
+enum class Dispatch { automatic, receive_thread, main_thread };
+
+[[nodiscard]] std::string_view to_string(Dispatch dispatch);
+// "auto", "receive_thread" or "main_thread"; anything else is an error naming the key.
+[[nodiscard]] Result<Dispatch> parse_dispatch(std::string_view text);
+
 struct TransportSettings {
   std::uint32_t domain = 0;
   Mode mode = Mode::lockstep;
@@ -49,11 +60,23 @@ struct TransportSettings {
   nanoseconds max_state_age{0};
   // Period of the Heartbeat each node publishes.
   nanoseconds heartbeat_period = std::chrono::milliseconds(200);
+  // Controller side: where states are answered (see Dispatch; resolve with dispatch_of).
+  Dispatch controller_dispatch = Dispatch::automatic;
+  // Plant side: how long PlantNode::wait_for_command polls for the answer before it sleeps (a
+  // core busy for at most this long per wait; saves the plant's wake-up when the answer comes
+  // within it). 0 to 1000 us.
+  nanoseconds wait_spin = kDefaultWaitSpin;
+  static constexpr nanoseconds kDefaultWaitSpin = std::chrono::microseconds(100);
+  static constexpr nanoseconds kMaxWaitSpin = std::chrono::microseconds(1000);
 };
+
+// The dispatch in effect: `automatic` resolved by the mode.
+[[nodiscard]] Dispatch dispatch_of(const TransportSettings& settings);
 
 // Reads the [transport] table: domain, mode, timeout_ms, cyclone_config (a file, relative to the
 // config's directory; becomes a file:// URI), liveliness_ms, state_deadline_ms,
-// command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix. Every key is optional (the
+// command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix, controller_dispatch,
+// wait_spin_us. Every key is optional (the
 // defaults above); errors carry the file position and key path.
 [[nodiscard]] Result<TransportSettings> read_transport_settings(const ConfigView& table);
 
@@ -67,6 +90,17 @@ struct TransportSettings {
 // QoS for both the writer and the reader of a topic (DDS matches them when equal).
 [[nodiscard]] Qos state_qos(const TransportSettings& settings);
 [[nodiscard]] Qos command_qos(const TransportSettings& settings);
+// The controller's command writer: command_qos, except that in lockstep it keeps the last
+// kLockstepCommandWriterDepth commands instead of all (history is not matched between writer and
+// reader: the plant's reader stays keep-all). A keep-all writer blocks in dds_write while its
+// unacknowledged data exceeds Cyclone's high-water mark (30 kB at first), until acknowledgements
+// arrive; they are processed by the receive thread, so a controller answering on the receive
+// thread (Dispatch::receive_thread) would wait for itself until max_blocking_time (1 s) and drop
+// the command (seen in bench_transport: "DDS write failed: Timeout"). A keep-last writer holds at
+// most that many commands (a few kB), never blocks, and can still resend each of them; in
+// lockstep one command is in flight at a time.
+[[nodiscard]] Qos command_writer_qos(const TransportSettings& settings);
+inline constexpr int kLockstepCommandWriterDepth = 8;
 [[nodiscard]] Qos heartbeat_qos(const TransportSettings& settings);
 
 }  // namespace ffmpc::transport
