@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <linux/futex.h>
-#include <sched.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -194,25 +193,14 @@ bool DataNotifier::wait(std::uint32_t seen, std::chrono::nanoseconds timeout,
   const auto start = std::chrono::steady_clock::now();
   const auto deadline = start + timeout;
   // Spin first (bounded by the timeout): the receive thread's store is seen at once, no sleep.
-  // Every kYieldEvery the spinner yields its core, so that a thread waiting for it (this
-  // process's receive thread, on a machine whose other cores are busy) is not held off by the
-  // spin it is meant to end.
   if (spin.count() > 0) {
-    constexpr auto kYieldEvery = std::chrono::microseconds(10);
     const auto spin_end = start + std::min(spin, timeout);
-    auto next_yield = start + kYieldEvery;
-    for (;;) {
+    do {
       for (int i = 0; i < 16; ++i) {
         if (generation_.load(std::memory_order_acquire) != seen) return true;
         cpu_relax();
       }
-      const auto now = std::chrono::steady_clock::now();
-      if (now >= spin_end) break;
-      if (now >= next_yield) {
-        sched_yield();
-        next_yield = now + kYieldEvery;
-      }
-    }
+    } while (std::chrono::steady_clock::now() < spin_end);
   }
   for (;;) {
     if (generation_.load() != seen) return true;

@@ -162,8 +162,7 @@ class DataNotifier {
   // Blocks while generation() == `seen` and `timeout` has not passed; whether data arrived (a
   // sample after `seen` was read, even if already taken). The first `spin` of the wait (at most
   // `timeout`) polls the counter on this thread instead of sleeping: an answer within it costs
-  // no sleep and no wake-up, at the price of a core busy for that long. The spin yields the core
-  // every 10 us (sched_yield), so that it cannot hold off the receive thread that would end it.
+  // no sleep and no wake-up, at the price of a core busy for that long.
   [[nodiscard]] bool wait(std::uint32_t seen, std::chrono::nanoseconds timeout,
                           std::chrono::nanoseconds spin = std::chrono::nanoseconds(0));
 
