@@ -1,7 +1,9 @@
 // `ffmpc controller CONFIG [--mode lockstep|realtime] [--set key=value ...]`: the controller half
 // of the experiment of CONFIG, the plant being `ffmpc plant CONFIG` in another process (or on
 // another host) over Cyclone DDS. Lockstep: answers every state with the command of that cycle
-// (the calls of Experiment::run, in its order). Realtime: takes the states that arrived, plans at
+// (the calls of Experiment::run, in its order), from the second state on inside the state
+// reader's listener on Cyclone's receive thread (transport.controller_dispatch; the main thread
+// then only keeps the books every 10 ms). Realtime: takes the states that arrived, plans at
 // its rate from them and publishes the plan's command (with controller.command = "riccati" also
 // the Riccati gain K0 and x0*, which the plant applies at its own rate). Ends when the plant has
 // run the configured duration or stops (exit 0), or when the plant is lost, silent for 5 s or
