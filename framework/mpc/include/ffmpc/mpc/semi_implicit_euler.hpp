@@ -15,6 +15,26 @@ inline void semi_implicit_euler(double dt, const Eigen::Ref<const Eigen::VectorX
   q_next = q + dt * v_next;
 }
 
+namespace detail {
+// Rows [0, nv) and [nv, 2 nv) of each column of `F` set to Δt² a and Δt a, a that column of `ddq`
+// (one pass per column: these blocks are a few rows high, and Eigen's block assignments cost
+// more in set-up than in arithmetic).
+inline void semi_implicit_euler_columns(double dt, const Eigen::Ref<const Eigen::MatrixXd>& ddq,
+                                        Eigen::Ref<Eigen::MatrixXd> F) {
+  const Eigen::Index nv = ddq.rows();
+  const double dt2 = dt * dt;
+  for (Eigen::Index j = 0; j < ddq.cols(); ++j) {
+    const double* a = ddq.data() + j * ddq.outerStride();
+    double* fq = F.data() + j * F.outerStride();
+    double* fv = fq + nv;
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      fv[i] = dt * a[i];
+      fq[i] = dt2 * a[i];
+    }
+  }
+}
+}  // namespace detail
+
 // The (q, v) rows of F_x and F_u from ∂q̈/∂x (nv x ndx) and ∂q̈/∂u (nv x nu); q and v are the
 // first two blocks of x: ∂v'/∂· = [0 I 0] + Δt ∂q̈/∂·, ∂q'/∂· = [I 0 0] + Δt ∂v'/∂·.
 inline void semi_implicit_euler_derivatives(double dt,
@@ -22,33 +42,15 @@ inline void semi_implicit_euler_derivatives(double dt,
                                             const Eigen::Ref<const Eigen::MatrixXd>& ddq_du,
                                             Eigen::Ref<Eigen::MatrixXd> Fx,
                                             Eigen::Ref<Eigen::MatrixXd> Fu) {
-  // One pass per column (these blocks are a few rows high: Eigen's block assignments cost more
-  // in set-up than in arithmetic), then the identities: ∂v'/∂v += I, ∂q'/∂v += Δt I, ∂q'/∂q += I.
+  detail::semi_implicit_euler_columns(dt, ddq_dx, Fx);
+  // The identities: ∂v'/∂v += I, ∂q'/∂v += Δt I, ∂q'/∂q += I.
   const Eigen::Index nv = ddq_dx.rows();
-  const double dt2 = dt * dt;
-  for (Eigen::Index j = 0; j < ddq_dx.cols(); ++j) {
-    const double* a = ddq_dx.data() + j * ddq_dx.outerStride();
-    double* fq = Fx.data() + j * Fx.outerStride();
-    double* fv = fq + nv;
-    for (Eigen::Index i = 0; i < nv; ++i) {
-      fv[i] = dt * a[i];
-      fq[i] = dt2 * a[i];
-    }
-  }
   for (Eigen::Index i = 0; i < nv; ++i) {
     Fx(nv + i, nv + i) += 1.0;
     Fx(i, nv + i) += dt;
     Fx(i, i) += 1.0;
   }
-  for (Eigen::Index j = 0; j < ddq_du.cols(); ++j) {
-    const double* a = ddq_du.data() + j * ddq_du.outerStride();
-    double* fq = Fu.data() + j * Fu.outerStride();
-    double* fv = fq + nv;
-    for (Eigen::Index i = 0; i < nv; ++i) {
-      fv[i] = dt * a[i];
-      fq[i] = dt2 * a[i];
-    }
-  }
+  detail::semi_implicit_euler_columns(dt, ddq_du, Fu);
 }
 
 }  // namespace ffmpc::mpc
