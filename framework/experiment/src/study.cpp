@@ -194,19 +194,24 @@ Error study_override_error(Error error, const SourcePosition& where, const std::
       .note(fmt::format("while applying {} to '{}'", key, config.string()));
 }
 
+// The whole of `file`, or nothing if it cannot be read.
+std::optional<std::string> read_whole(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) return std::nullopt;
+  return std::move(text).str();
+}
+
 // Reads `file` once, and its controller.formulation after study.set (which may change it).
 Result<ConfigSnapshot> read_snapshot(const fs::path& file, const StudyPlan& plan) {
   ConfigSnapshot snapshot;
   snapshot.file = file;
-  {
-    std::ifstream in(file, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    if (!in) {
-      return std::unexpected(Error(ErrorKind::io, "cannot read the config").at(file.string()));
-    }
-    snapshot.text = std::move(text).str();
+  auto text = read_whole(file);
+  if (!text) {
+    return std::unexpected(Error(ErrorKind::io, "cannot read the config").at(file.string()));
   }
+  snapshot.text = std::move(*text);
   // A parse of its own: overrides must precede any read, and set_for follows from this one.
   auto config = snapshot.load({});
   if (!config) return std::unexpected(std::move(config.error()));
@@ -223,10 +228,9 @@ Result<ConfigSnapshot> read_snapshot(const fs::path& file, const StudyPlan& plan
   // the run's own checks, which say where it was written.
   if (auto robot = config->root().table("robot")) {
     if (auto urdf = robot->get_existing_path("urdf")) {
-      std::ifstream in(*urdf, std::ios::binary);
-      std::stringstream text;
-      text << in.rdbuf();
-      if (in) snapshot.files[fs::absolute(*urdf).lexically_normal()] = std::move(text).str();
+      if (auto xml = read_whole(*urdf)) {
+        snapshot.files[fs::absolute(*urdf).lexically_normal()] = std::move(*xml);
+      }
     }
   }
   return snapshot;
