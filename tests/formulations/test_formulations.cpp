@@ -6,6 +6,9 @@
 #include <random>
 #include <string>
 #include <tuple>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 #include "ffmpc/ocp/dynamics.hpp"
 #include "ffmpc_test/contact_ocp.hpp"
@@ -182,6 +185,92 @@ TEST_P(FormulationDerivatives, GaussNewtonModelEqualsTheDenseSumOverTheTerms) {
     EXPECT_LT((data->Lzz - Lzz).lpNorm<Eigen::Infinity>(),
               1e-12 * std::max(1.0, Lzz.lpNorm<Eigen::Infinity>()));
     EXPECT_GT(Lzz.lpNorm<Eigen::Infinity>(), 0.0);
+  }
+}
+
+// The terminal node asks its Dynamics only for what its terms read (Action::calc_diff,
+// Dynamics::calc_diff_terminal, Cost::derivative_needs). Its terms' residuals, R and the
+// Gauss-Newton model equal those on the full calc_diff, and each R matches central finite
+// differences of its residual over x: first with the study's terminal terms and a frame
+// rotation (no dense signal: F_x is not computed and keeps make_data's zeros), then with a term
+// on the dense signal too (λʳ in classical and torque_feedback, λ̇ in force_feedback), which
+// needs the full derivatives.
+TEST_P(FormulationDerivatives, TerminalNodeCostModelEqualsTheFullDerivativesPath) {
+  const auto& [name, axes, active] = GetParam();
+  auto f = make_formulation(name, controller_toml(name, axes));
+  ASSERT_TRUE(f.has_value()) << f.error().to_string();
+  auto ocp = make_contact_ocp(**f, robot().model, study_q0(), 2, 50.0);
+  const Point p = random_point(**f, active, 17);
+  ocp::Action& terminal = ocp.problem->terminal();
+  terminal.contact() = p.mode;
+  const ocp::Dynamics& dyn = terminal.dynamics();
+  const ocp::SignalLayout& layout = dyn.signal_layout();
+  auto rotation = std::make_unique<ocp::FrameRotation>(layout.contact.frame);
+  rotation->set_rotation_reference(
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(1.0, 2.0, -0.5).normalized()).toRotationMatrix());
+  rotation->set_weight(3.0);
+  ASSERT_TRUE(terminal.add_cost("rotation", std::move(rotation)).has_value());
+  const Signal dense = name == "force_feedback" ? Signal::lambda_rate : Signal::lambda;
+  const int ndx = dyn.ndx();
+  const double h = 1e-6;
+  for (const bool dense_term : {false, true}) {
+    SCOPED_TRACE(dense_term ? "with a term on the dense signal" : "frame and selection terms");
+    if (dense_term) {
+      auto term = std::make_unique<ocp::SignalRegularisation>(dense, layout[dense].dim);
+      term->set_reference(VectorXd::Constant(layout[dense].dim, 10.0));
+      term->set_weight(0.5);
+      ASSERT_TRUE(terminal.add_cost("dense", std::move(term)).has_value());
+    }
+    auto data = terminal.make_data();
+    terminal.calc(*data, p.x, VectorXd());
+    terminal.calc_diff(*data, p.x, VectorXd());
+    // The full path: calc and calc_diff of the dynamics, then each term on its signals.
+    auto full = dyn.make_data();
+    const VectorXd u0 = VectorXd::Zero(dyn.nu());
+    dyn.calc(*full, p.mode, p.x, u0);
+    dyn.calc_diff(*full, p.mode, p.x, u0);
+    VectorXd Lz = VectorXd::Zero(layout.nz());
+    MatrixXd Lzz = MatrixXd::Zero(layout.nz(), layout.nz());
+    for (std::size_t i = 0; i < terminal.cost_count(); ++i) {
+      SCOPED_TRACE(terminal.cost_name(i));
+      const ocp::Cost& cost = terminal.cost(i);
+      auto cd = cost.make_data(layout);
+      cost.calc(*cd, full->signals);
+      cost.calc_diff(*cd, full->signals);
+      const ocp::CostData& mine = *data->costs[i];
+      EXPECT_LT(rel_error(mine.r, cd->r), 1e-12);
+      EXPECT_LT(rel_error(mine.R, cd->R), 1e-12) << mine.R - cd->R;
+      const VectorXd w2 = cost.weight() * cost.axes_weights().array().square();
+      Lz += cd->R.transpose() * w2.cwiseProduct(cd->r);
+      Lzz += cd->R.transpose() * w2.asDiagonal() * cd->R;
+    }
+    EXPECT_LT(rel_error(data->Lz, Lz), 1e-12);
+    EXPECT_LT(rel_error(data->Lzz, Lzz), 1e-12);
+    // Each term's R over x against central differences of its residual.
+    auto dp = terminal.make_data();
+    auto dm = terminal.make_data();
+    std::vector<MatrixXd> fd(terminal.cost_count());
+    for (std::size_t i = 0; i < fd.size(); ++i) fd[i] = MatrixXd::Zero(terminal.cost(i).nr(), ndx);
+    for (int j = 0; j < ndx; ++j) {
+      VectorXd xp = p.x, xm = p.x;
+      xp[j] += h;
+      xm[j] -= h;
+      terminal.calc(*dp, xp, VectorXd());
+      terminal.calc(*dm, xm, VectorXd());
+      for (std::size_t i = 0; i < fd.size(); ++i) {
+        fd[i].col(j) = (dp->costs[i]->r - dm->costs[i]->r) / (2 * h);
+      }
+    }
+    for (std::size_t i = 0; i < fd.size(); ++i) {
+      SCOPED_TRACE(terminal.cost_name(i));
+      const MatrixXd Rx = data->costs[i]->R.leftCols(ndx);
+      EXPECT_LT(rel_error(Rx, fd[i]), 1e-6) << Rx - fd[i];
+    }
+    if (dense_term) {
+      EXPECT_GT(data->Fx().cwiseAbs().maxCoeff(), 0.0);
+    } else {
+      EXPECT_EQ(data->Fx().cwiseAbs().maxCoeff(), 0.0) << "the terminal node computed F_x";
+    }
   }
 }
 

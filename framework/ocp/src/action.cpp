@@ -167,7 +167,11 @@ void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>
   const bool same_point = data.calc_done && data.x_calc == x && (terminal_ || data.u_calc == u);
   if (!same_point) calc(data, x, u);
   if (terminal_) {
-    dynamics_->calc_diff(*data.dynamics, contact_, x, data.u_terminal);
+    DerivativeNeeds needs;
+    for (const NamedCost& c : costs_) {
+      if (c.cost->active()) needs |= c.cost->derivative_needs();
+    }
+    dynamics_->calc_diff_terminal(*data.dynamics, contact_, x, data.u_terminal, needs);
   } else {
     dynamics_->calc_diff(*data.dynamics, contact_, x, u);
   }

@@ -11,6 +11,7 @@
 #include "ffmpc/multibody/aba.hpp"
 #include "ffmpc/multibody/aba_derivatives.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
+#include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
@@ -115,6 +116,19 @@ class ClassicalDynamics final : public ocp::Dynamics {
       d.ddq_dx.rightCols(nv) = d.robot.ddq_dv;
       mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
       dlambda.setZero();
+    }
+  }
+
+  // The terminal node (ocp/dynamics.hpp): only the Jacobian of the force λʳ needs the dynamics
+  // derivatives; the frame costs read calc's kinematics at (q, v) and the joint Jacobians.
+  void calc_diff_terminal(ocp::DynamicsData& data, const ocp::ContactMode& mode,
+                          const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& u,
+                          const ocp::DerivativeNeeds& needs) const override {
+    if (needs.dense_jacobian(signal_layout())) {
+      calc_diff(data, mode, x, u);
+    } else if (needs.kinematics) {
+      multibody::compute_joint_jacobians(*model_, static_cast<ClassicalData&>(data).robot,
+                                         x.head(state().nq()));
     }
   }
 

@@ -231,6 +231,15 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
     d.Fu.bottomRows(nc) = dt() * d.GMinv;
   }
 
+  // The terminal node (ocp/dynamics.hpp): only the Jacobian of the force rate λ̇ needs the
+  // dynamics derivatives; calc's aba left the kinematics at (q, v) with the joint Jacobians
+  // (multibody/aba.hpp), all that the frame costs read.
+  void calc_diff_terminal(ocp::DynamicsData& data, const ocp::ContactMode& mode,
+                          const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& u,
+                          const ocp::DerivativeNeeds& needs) const override {
+    if (needs.dense_jacobian(signal_layout())) calc_diff(data, mode, x, u);
+  }
+
  private:
   void set_force(ForceFeedbackData& d, const Eigen::Ref<const VectorXd>& lambda) const {
     d.force.wrench.setZero();

@@ -15,6 +15,7 @@
 #include "ffmpc/multibody/aba.hpp"
 #include "ffmpc/multibody/aba_derivatives.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
+#include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
@@ -135,6 +136,19 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
     d.Fx.bottomRightCorner(nv, nv).diagonal().setConstant(alpha_);
     d.Fu.bottomRows(nv).setZero();
     d.Fu.bottomRows(nv).diagonal().setConstant(1.0 - alpha_);
+  }
+
+  // The terminal node (ocp/dynamics.hpp): only the Jacobian of the force λʳ needs the dynamics
+  // derivatives; the frame costs read calc's kinematics at (q, v) and the joint Jacobians.
+  void calc_diff_terminal(ocp::DynamicsData& data, const ocp::ContactMode& mode,
+                          const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& u,
+                          const ocp::DerivativeNeeds& needs) const override {
+    if (needs.dense_jacobian(signal_layout())) {
+      calc_diff(data, mode, x, u);
+    } else if (needs.kinematics) {
+      multibody::compute_joint_jacobians(*model_, static_cast<TorqueFeedbackData&>(data).robot,
+                                         x.head(state().nq()));
+    }
   }
 
  private:

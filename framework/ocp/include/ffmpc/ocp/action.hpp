@@ -3,7 +3,9 @@
 // node's weighted Cost terms (each its own copy, switchable), and the node's contact mode.
 // calc gives l_k and f_k(x, u); calc_diff the Gauss-Newton quadratic model of l_k and F_x, F_u.
 // A running node's cost is multiplied by dt, a terminal node's is not (DESIGN.md "Config").
-// The terminal node is evaluated at u = 0 and only its x-derivatives are used. A node may carry
+// The terminal node is evaluated at u = 0 and only its cost's x-derivatives are used: its
+// calc_diff asks the Dynamics for what its active terms read (Dynamics::calc_diff_terminal with
+// the union of their Cost::derivative_needs), so its F_x, F_u are not computed. A node may carry
 // simple constraints (bounds, a friction cone) for the constrained solver.
 #include <memory>
 #include <string>
@@ -79,13 +81,14 @@ class Action {
   // l_k and f(x, u). For a terminal node u is ignored (pass an empty vector).
   void calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
             const Eigen::Ref<const Eigen::VectorXd>& u) const;
-  // Lz, Lzz, Fx, Fu at (x, u). The contract (Crocoddyl's): calc_diff follows calc at the same
-  // (x, u) on the same data, and reuses what calc computed there: the forward dynamics, the
-  // kinematics and the cost residuals (Dynamics::calc_diff and Cost::calc_diff rely on it). The
-  // solvers honour it (their calc_diff runs at the iterate whose calc was the last one on each
-  // node). Called at another point than the last calc's, it runs calc there first (a comparison
-  // of 2 vectors, so that a caller who forgets gets the right derivatives, only slower); calling
-  // it twice after one calc gives the same result.
+  // Lz, Lzz, Fx, Fu at (x, u) (a terminal node: Lz, Lzz only, see above). The contract
+  // (Crocoddyl's): calc_diff follows calc at the same (x, u) on the same data, and reuses what calc
+  // computed there: the forward dynamics, the kinematics and the cost residuals
+  // (Dynamics::calc_diff and Cost::calc_diff rely on it). The solvers honour it (their calc_diff
+  // runs at the iterate whose calc was the last one on each node). Called at another point than the
+  // last calc's, it runs calc there first (a comparison of 2 vectors, so that a caller who forgets
+  // gets the right derivatives, only slower); calling it twice after one calc gives the same
+  // result.
   void calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                  const Eigen::Ref<const Eigen::VectorXd>& u) const;
 

@@ -13,6 +13,7 @@
 //                                     // dense spans: d.clear_columns(),
 //                                     // d.declare_identity, d.add_dense_columns)
 //     std::unique_ptr<Cost> clone() const override;  // a copy, for another node
+//     DerivativeNeeds derivative_needs() const override;  // optional: what calc_diff reads
 //   };
 // The weight c, the axes weights w, the on/off switch and the reference are per node: each node
 // (Action) holds its own Cost objects, which the task schedule changes between solves without
@@ -128,6 +129,10 @@ class Cost {
   virtual void calc(CostData& data, const Signals& signals) const = 0;
   virtual void calc_diff(CostData& data, const Signals& signals) const = 0;
   [[nodiscard]] virtual std::unique_ptr<Cost> clone() const = 0;
+  // What calc_diff reads beyond calc's results (signals.hpp): the signals it chains through and
+  // whether it reads the kinematics' joint Jacobians. The default, everything, is always right; a
+  // term that declares less lets a terminal node skip the dynamics derivatives it does not need.
+  [[nodiscard]] virtual DerivativeNeeds derivative_needs() const { return DerivativeNeeds::all(); }
 
   // c * 1/2 * sum (w_i r_i)^2 of the residual in data (after calc).
   [[nodiscard]] double value(const CostData& data) const;

@@ -22,7 +22,8 @@
 //   (joint Jacobians, kinematic derivatives).
 // - Both run in the solver's hot loop: they must not allocate (all workspaces come from
 //   make_data) and must not fail; sizes are checked by asserts.
-// - The terminal node calls the same functions with u = 0 and uses the x-derivatives only.
+// - The terminal node calls calc with u = 0, then calc_diff_terminal (below), whose default is
+//   calc_diff: the solvers use the terminal node's cost model only, never its F_x, F_u.
 #include <memory>
 
 #include <Eigen/Core>
@@ -73,6 +74,18 @@ class Dynamics {
   virtual void calc_diff(DynamicsData& data, const ContactMode& contact,
                          const Eigen::Ref<const Eigen::VectorXd>& x,
                          const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
+  // The terminal node's derivatives, after calc at (x, u) on the same data (the contract of
+  // calc_diff): what its cost terms read (`needs`, the union of their derivative_needs): the
+  // Jacobians of the dense signals it lists and, with needs.kinematics, the kinematics calc_diff
+  // completes. F_x, F_u and the Jacobians it does not list may be left as they are. The default
+  // runs calc_diff, right for every Dynamics; a formulation overrides it to skip the dynamics
+  // derivatives that nothing reads there.
+  virtual void calc_diff_terminal(DynamicsData& data, const ContactMode& contact,
+                                  const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  const Eigen::Ref<const Eigen::VectorXd>& u,
+                                  const DerivativeNeeds& /*needs*/) const {
+    calc_diff(data, contact, x, u);
+  }
 
  private:
   std::shared_ptr<const State> state_;

@@ -95,6 +95,48 @@ struct SignalLayout {
   }
 };
 
+// What a cost term reads in calc_diff beyond what calc left on the node (the signals' values and
+// the forward kinematics at (q, v)): the Jacobians of some signals (only a dense signal's is
+// computed by the Dynamics; a selection's is the identity chain() places) and the kinematics that
+// calc_diff completes (the joint Jacobians at q in `Signals::kinematics`, header comment). A
+// terminal node asks its Dynamics for no more than the union over its active terms
+// (Dynamics::calc_diff_terminal); the default of a term is everything.
+struct DerivativeNeeds {
+  std::uint8_t jacobians = 0;  // bit i: the Jacobian of Signal(i)
+  bool kinematics = false;
+
+  [[nodiscard]] static constexpr DerivativeNeeds all() { return {0xff, true}; }
+  [[nodiscard]] static constexpr DerivativeNeeds none() { return {}; }
+  [[nodiscard]] static constexpr DerivativeNeeds of(std::initializer_list<Signal> signals,
+                                                    bool kinematics) {
+    DerivativeNeeds n{0, kinematics};
+    for (Signal s : signals) {
+      n.jacobians |= static_cast<std::uint8_t>(1u << static_cast<unsigned>(s));
+    }
+    return n;
+  }
+  [[nodiscard]] constexpr bool jacobian(Signal s) const {
+    return (jacobians >> static_cast<unsigned>(s)) & 1u;
+  }
+  // Whether it asks for the Jacobian of a signal that is dense in `layout` (one the Dynamics
+  // computes in calc_diff).
+  [[nodiscard]] bool dense_jacobian(const SignalLayout& layout) const {
+    for (std::size_t i = 0; i < kSignalCount; ++i) {
+      const auto s = static_cast<Signal>(i);
+      if (jacobian(s) && layout.has(s) && layout[s].structure == SignalStructure::dense) {
+        return true;
+      }
+    }
+    return false;
+  }
+  constexpr DerivativeNeeds& operator|=(const DerivativeNeeds& o) {
+    jacobians |= o.jacobians;
+    kinematics = kinematics || o.kinematics;
+    return *this;
+  }
+  constexpr bool operator==(const DerivativeNeeds&) const = default;
+};
+
 // Whether the signals are all selections with pairwise disjoint columns: a residual whose
 // Jacobian comes from them alone may assign its blocks in place (its other columns keep the zeros
 // of make_data) instead of zeroing R and accumulating chain()s.

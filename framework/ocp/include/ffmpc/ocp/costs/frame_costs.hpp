@@ -24,6 +24,10 @@ class FrameTranslation final : public Cost {
   void calc(CostData& data, const Signals& signals) const override;
   void calc_diff(CostData& data, const Signals& signals) const override;
   [[nodiscard]] std::unique_ptr<Cost> clone() const override;
+  // The q Jacobian chain and the kinematics' joint Jacobians (the frame Jacobian).
+  [[nodiscard]] DerivativeNeeds derivative_needs() const override {
+    return DerivativeNeeds::of({Signal::q}, true);
+  }
 
  private:
   multibody::FrameId frame_;
@@ -40,6 +44,10 @@ class FrameRotation final : public Cost {
   void calc(CostData& data, const Signals& signals) const override;
   void calc_diff(CostData& data, const Signals& signals) const override;
   [[nodiscard]] std::unique_ptr<Cost> clone() const override;
+  // The q Jacobian chain and the kinematics' joint Jacobians (the frame Jacobian).
+  [[nodiscard]] DerivativeNeeds derivative_needs() const override {
+    return DerivativeNeeds::of({Signal::q}, true);
+  }
 
  private:
   multibody::FrameId frame_;
@@ -57,6 +65,10 @@ class FrameVelocity final : public Cost {
   void calc(CostData& data, const Signals& signals) const override;
   void calc_diff(CostData& data, const Signals& signals) const override;
   [[nodiscard]] std::unique_ptr<Cost> clone() const override;
+  // The q and v chains and the kinematics' joint Jacobians (the velocity derivatives).
+  [[nodiscard]] DerivativeNeeds derivative_needs() const override {
+    return DerivativeNeeds::of({Signal::q, Signal::v}, true);
+  }
 
  private:
   multibody::FrameId frame_;

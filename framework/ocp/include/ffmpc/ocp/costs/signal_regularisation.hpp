@@ -19,6 +19,10 @@ class SignalRegularisation final : public Cost {
   void calc(CostData& data, const Signals& signals) const override;
   void calc_diff(CostData& data, const Signals& signals) const override;
   [[nodiscard]] std::unique_ptr<Cost> clone() const override;
+  // The signal's own Jacobian (stored when it is dense), nothing of the kinematics.
+  [[nodiscard]] DerivativeNeeds derivative_needs() const override {
+    return DerivativeNeeds::of({signal_}, false);
+  }
 
  private:
   Signal signal_;

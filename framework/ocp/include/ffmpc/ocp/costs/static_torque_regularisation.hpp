@@ -26,6 +26,10 @@ class StaticTorqueRegularisation final : public Cost {
   void calc(CostData& data, const Signals& signals) const override;
   void calc_diff(CostData& data, const Signals& signals) const override;
   [[nodiscard]] std::unique_ptr<Cost> clone() const override;
+  // Its signal, q and lambda chains (calc left the per-joint terms in its data).
+  [[nodiscard]] DerivativeNeeds derivative_needs() const override {
+    return DerivativeNeeds::of({signal_, Signal::q, Signal::lambda}, false);
+  }
 
  private:
   std::shared_ptr<const multibody::Model> model_;
