@@ -4,8 +4,9 @@
 // applies the newest command (or, after no fresh command within transport.timeout_ms, the safe
 // torque: gravity compensation with joint damping) and logs as `ffmpc run` does: log.csv,
 // summary.json, config.toml, plus transport.log with the transport's events (watchdog, peer,
-// realtime deadline misses). Ctrl-C (or SIGTERM) ends the run early with a flushed log and the
-// summary of what ran.
+// realtime deadline misses). In lockstep each cycle runs, by default, on Cyclone's receive thread
+// as its answer arrives (transport.plant_dispatch; docs/dds.md, "How the nodes wait"). Ctrl-C (or
+// SIGTERM) ends the run early with a flushed log and the summary of what ran.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -90,12 +91,27 @@ int run_plant(const PlantOptions& options) {
   Result<experiment::RunSummary> ran;
   {
     const InterruptGuard guard;
-    ran = experiment::run_closed_loop(e, channel, *log, control);
+    if (ts.mode == transport::Mode::lockstep &&
+        transport::plant_dispatch_of(ts) == transport::Dispatch::receive_thread) {
+      // transport.plant_dispatch (docs/dds.md, "How the nodes wait"): each cycle runs inside the
+      // command reader's listener on Cyclone's receive thread; this thread keeps the books.
+      experiment::ClosedLoop loop(e, channel, *log, control);
+      Status served = loop.start();
+      if (served) served = channel.serve(loop, control.stop);
+      if (served) {
+        ran = loop.finish();
+      } else {
+        loop.abandon();
+        ran = std::unexpected(served.error());
+      }
+    } else {
+      ran = experiment::run_closed_loop(e, channel, *log, control);
+    }
   }
   if (!ran) return report(ran.error());
   const experiment::RunSummary& summary = *ran;
   const split::PlantChannelCounts counts = channel.counts();
-  const transport::PlantCounters& c = (*node)->counters();
+  const transport::PlantCounters c = (*node)->counters();
   const transport::DeadlineCounts& d = counts.deadlines;
   if (ts.mode == transport::Mode::realtime) {
     events.set_time(summary.t_end);

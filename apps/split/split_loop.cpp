@@ -100,7 +100,7 @@ transport::LogSink EventLog::sink() {
 
 void EventLog::write(LogLevel level, std::string_view line) {
   const std::lock_guard lock(mutex_);
-  file_ << fmt::format("t={:.4f} {}: {}\n", time_,
+  file_ << fmt::format("t={:.4f} {}: {}\n", time_.load(std::memory_order_relaxed),
                        level >= LogLevel::error     ? "error"
                        : level >= LogLevel::warning ? "warning"
                                                     : "info",
@@ -163,25 +163,34 @@ void PlantChannel::note_new_command(std::int64_t now_ns) {
   }
 }
 
-Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement& m,
-                              Eigen::Ref<Eigen::VectorXd> tau) {
+std::int64_t PlantChannel::now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+void PlantChannel::fill_state(double t, const plant::Measurement& m, transport::RobotState& state) {
   events_.set_time(t);
-  to_wire(m, state_);
-  state_.awaits_command = lockstep_;
-  const auto now = Clock::now();
+  to_wire(m, state);
+  state.awaits_command = lockstep_;
   // Lockstep stamps the simulation time (the run must not depend on the wall clock); realtime
   // the steady clock, as a robot driver would.
-  state_.stamp_ns =
-      lockstep_
-          ? static_cast<std::int64_t>(std::llround(t * 1e9))
-          : std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count();
+  state.stamp_ns = lockstep_ ? static_cast<std::int64_t>(std::llround(t * 1e9)) : now_ns();
+}
+
+void PlantChannel::follow(std::int64_t i, double t, const plant::Measurement& m) {
+  follower_.observe(experiment::to_mpc(m));
+  if (i % divider_ == 0) follower_.follow(t);
+}
+
+Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement& m,
+                              Eigen::Ref<Eigen::VectorXd> tau) {
+  const std::int64_t now = now_ns();
+  fill_state(t, m, state_);
   auto seq = node_.publish_state(state_);
   if (!seq) return std::unexpected(seq.error());
   seq_ = *seq;
-  monitor_.state_published(
-      seq_, std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count());
-  follower_.observe(experiment::to_mpc(m));
-  if (i % divider_ == 0) follower_.follow(t);
+  monitor_.state_published(seq_, now);
+  follow(i, t, m);
   if (lockstep_) {
     // Wait for the answer; without one within the timeout the watchdog decides (safe torque).
     // The first answer follows the controller's offline solve: wait as long as for connecting.
@@ -191,11 +200,47 @@ Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement
   } else {
     if (auto s = node_.poll(); !s) return s;
   }
-  note_new_command(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
-          .count());
+  note_new_command(now_ns());
   node_.torque(state_, tau);
   if (node_.safe_mode()) ++counts_.safe_mode_cycles;
+  return {};
+}
+
+Status PlantChannel::serve(experiment::ClosedLoop& loop, const std::atomic<bool>* stop) {
+  if (!loop.running()) return {};
+  loop_ = &loop;
+  fill_state(loop.time(), loop.measurement(), state_);
+  publish_ns_ = now_ns();
+  // The first answer follows the controller's offline solve: wait as long as for connecting.
+  Status status = node_.serve(*this, state_, connect_);
+  while (status && !node_.serve_ended()) {
+    if (stop != nullptr && stop->load()) break;
+    node_.wait_serving(std::chrono::milliseconds(10));
+    status = node_.service();
+  }
+  node_.stop_serving();
+  loop_ = nullptr;
+  (void)loop.running();  // marks a run stopped by `stop` interrupted
+  return status;
+}
+
+Result<bool> PlantChannel::step(const transport::PlantStep& step,
+                                Eigen::Ref<const Eigen::VectorXd> tau,
+                                transport::RobotState& next) {
+  if (step.command == nullptr) ++counts_.unanswered_states;
+  note_new_command(now_ns());
+  if (step.safe_mode) ++counts_.safe_mode_cycles;
+  if (auto s = loop_->step(tau); !s) return std::unexpected(s.error());
+  if (!loop_->running()) return false;
+  fill_state(loop_->time(), loop_->measurement(), next);
+  publish_ns_ = now_ns();
+  return true;
+}
+
+Status PlantChannel::published(std::uint64_t seq) {
+  seq_ = seq;
+  monitor_.state_published(seq_, publish_ns_);
+  follow(loop_->cycle(), loop_->time(), loop_->measurement());
   return {};
 }
 

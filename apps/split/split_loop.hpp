@@ -12,6 +12,7 @@
 // controller plans from the states that arrived (their mean, or the newest, as configured) and
 // sends the plan's command; with controller.command = "riccati" the command carries the Riccati
 // gain K0 and x0*, and the plant applies tau* + K0 (x - x0*) at its own rate.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -72,13 +73,13 @@ class EventLog {
  public:
   explicit EventLog(const std::filesystem::path& path) : file_(path) {}
   [[nodiscard]] transport::LogSink sink();
-  void set_time(double t) { time_ = t; }
+  void set_time(double t) { time_.store(t, std::memory_order_relaxed); }
   void write(LogLevel level, std::string_view line);
 
  private:
   std::mutex mutex_;
   std::ofstream file_;
-  double time_ = 0.0;
+  std::atomic<double> time_ = 0.0;  // set by the thread that steps the plant
 };
 
 // What the plant side counted, for summary.json and the printout.
@@ -94,7 +95,14 @@ struct PlantChannelCounts {
 // controller plans with, then (lockstep) waits for the command answering the state or (realtime)
 // polls, and applies PlantNode::torque. Realtime: paces the loop at the plant rate on the
 // steady clock and counts deadline misses (transport::DeadlineMonitor), logging the first few.
-class PlantChannel final : public experiment::CommandChannel {
+//
+// Lockstep with transport.plant_dispatch on the receive thread, serve() runs the loop instead:
+// the channel is the node's PlantStepper, so each cycle (the torque of the answer, the step, the
+// log row, the next state and the follower) runs inside the command reader's listener, in the
+// order of exchange + ClosedLoop::step; this thread only services the node (liveliness,
+// heartbeats, the watchdog's safe-torque step of a state unanswered within the timeout) and
+// notices the end, SIGINT and errors.
+class PlantChannel final : public experiment::CommandChannel, public transport::PlantStepper {
  public:
   PlantChannel(experiment::Experiment& e, transport::PlantNode& node, const SplitSettings& split,
                EventLog& events);
@@ -105,10 +113,27 @@ class PlantChannel final : public experiment::CommandChannel {
   [[nodiscard]] const mpc::Controller& references() const override { return follower_; }
   [[nodiscard]] PlantChannelCounts counts() const;
 
+  // Lockstep on the receive thread: runs `loop` (started) to its end through node.serve and
+  // services the node on this thread meanwhile; ends early when `stop` is set. The caller then
+  // calls loop.finish().
+  [[nodiscard]] Status serve(experiment::ClosedLoop& loop, const std::atomic<bool>* stop);
+  // PlantStepper (receive thread, or this thread for an unanswered state).
+  [[nodiscard]] Result<bool> step(const transport::PlantStep& step,
+                                  Eigen::Ref<const Eigen::VectorXd> tau,
+                                  transport::RobotState& next) override;
+  [[nodiscard]] Status published(std::uint64_t seq) override;
+
  private:
   using Clock = std::chrono::steady_clock;
   void note_new_command(std::int64_t now_ns);
   void log_deadline(std::string_view line);
+  // exchange's parts: cycle i's state (stamped, not yet published), and the follower's cycle.
+  void fill_state(double t, const plant::Measurement& m, transport::RobotState& state);
+  void follow(std::int64_t i, double t, const plant::Measurement& m);
+  [[nodiscard]] static std::int64_t now_ns();
+
+  experiment::ClosedLoop* loop_ = nullptr;  // while serving
+  std::int64_t publish_ns_ = 0;             // serving: just before the state went out
 
   mpc::Controller& follower_;
   transport::PlantNode& node_;

@@ -4,8 +4,15 @@
 // and print a one-line summary on stdout.
 //
 //   transport_peer controller --domain D --prefix P --mode lockstep|realtime [--max-seconds S]
-//                             [--dispatch auto|receive_thread|main_thread]
+//                             [--dispatch auto|receive_thread|main_thread] [--malformed 1]
 //   transport_peer plant --domain D --prefix P --mode M --count N [--rate-hz R] [--max-seconds S]
+//                        [--plant-dispatch auto|receive_thread|main_thread]
+//
+// `--malformed 1` (lockstep, main-thread dispatch): before each answer, a raw writer of this
+// process sends four malformed commands for the same state (another protocol version, a tau of
+// the wrong length, a non-finite gain, an answer to a state not yet published), which the plant
+// must reject. A lockstep plant waits 2 s for each answer; on the receive thread (the default in
+// lockstep, PlantNode::serve) a state unanswered for 2 s is stepped with the safe torque.
 //
 // The controller's command for a state s is tau_ff = -q, with the feedback gain K0 = [-I, -I] on
 // x = (q, v) about x0* = (q, v): the tests check these values on the other side.
@@ -15,11 +22,14 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <thread>
 #include <vector>
 
+#include "ffmpc/transport/channel.hpp"
 #include "ffmpc/transport/controller_node.hpp"
 #include "ffmpc/transport/plant_node.hpp"
 #include "peer_protocol.hpp"
@@ -38,6 +48,7 @@ struct Args {
   long count = 100;
   double rate_hz = 1000.0;
   double max_seconds = 30.0;
+  bool malformed = false;
 };
 
 int usage(std::string_view why) {
@@ -70,6 +81,12 @@ std::optional<Args> parse(int argc, char** argv) {
       auto d = parse_dispatch(value);
       if (!d) return std::nullopt;
       a.settings.controller_dispatch = *d;
+    } else if (key == "--plant-dispatch") {
+      auto d = parse_dispatch(value, "--plant-dispatch");
+      if (!d) return std::nullopt;
+      a.settings.plant_dispatch = *d;
+    } else if (key == "--malformed") {
+      a.malformed = value == "1";
     } else if (key == "--lease-ms") {
       a.settings.liveliness_lease = std::chrono::milliseconds(std::stol(value));
     } else {
@@ -85,7 +102,34 @@ int run_controller(const Args& a) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.max_seconds);
   std::vector<RobotState> states;
   JointCommand command;
-  if (dispatch_of(a.settings) == Dispatch::receive_thread) {
+  // The malformed commands go out through a raw writer (the node stamps and checks its own).
+  std::optional<Participant> raw_participant;
+  std::optional<Writer<JointCommand>> raw;
+  std::uint64_t raw_seq = 1'000'000;
+  if (a.malformed) {
+    auto p = Participant::create(a.settings.domain);
+    if (!p) return usage(p.error().to_string());
+    raw_participant.emplace(std::move(*p));
+    auto w = Writer<JointCommand>::create(*raw_participant, command_topic_name(a.settings),
+                                          command_writer_qos(a.settings));
+    if (!w) return usage(w.error().to_string());
+    raw.emplace(std::move(*w));
+  }
+  const auto send_malformed = [&](const RobotState& s) {
+    JointCommand bad;
+    for (int kind = 0; kind < 4; ++kind) {
+      answer_state(s, bad);
+      bad.version = kProtocolVersion;
+      bad.seq = raw_seq++;
+      if (kind == 0) bad.version = kProtocolVersion + 1;
+      if (kind == 1) bad.tau_ff.resize(3);
+      if (kind == 2) bad.gain(2, 5) = std::numeric_limits<double>::quiet_NaN();
+      if (kind == 3) bad.state_seq = s.seq + 1000;
+      if (!raw->write(bad)) return false;
+    }
+    return true;
+  };
+  if (!a.malformed && dispatch_of(a.settings) == Dispatch::receive_thread) {
     // Answered on Cyclone's receive thread (ControllerNode::serve); this thread keeps the books.
     const bool lockstep = a.settings.mode == Mode::lockstep;
     auto served = (*node)->serve([lockstep](const RobotState& s, JointCommand& c) {
@@ -110,6 +154,7 @@ int run_controller(const Args& a) {
       const bool answer =
           a.settings.mode == Mode::lockstep ? states[i].awaits_command : i + 1 == states.size();
       if (!answer) continue;
+      if (a.malformed && !send_malformed(states[i])) return usage("cannot write a raw command");
       answer_state(states[i], command);
       if (auto ok = (*node)->publish_command(command); !ok) {
         return usage(ok.error().to_string());
@@ -122,8 +167,33 @@ int run_controller(const Args& a) {
   return 0;
 }
 
-int run_plant(const Args& a) {
+// The plant's cycle on the receive thread: counts the states answered, then the next state.
+class CountingStepper final : public PlantStepper {
+ public:
+  CountingStepper(const RobotDims& dims, long count) : dims_(dims), count_(count) {}
+  Result<bool> step(const PlantStep& step, Eigen::Ref<const Eigen::VectorXd> /*tau*/,
+                    RobotState& next) override {
+    if (step.command != nullptr && step.command->state_seq == step.state_seq) ++answered_;
+    if (++k_ >= count_ || g_stop) return false;
+    next = test_state(dims_, k_);
+    return true;
+  }
+  [[nodiscard]] long answered() const { return answered_; }
+  [[nodiscard]] long stepped() const { return k_; }
+
+ private:
+  RobotDims dims_;
+  long count_;
+  long k_ = 0;
+  long answered_ = 0;
+};
+
+int run_plant(Args a) {
   const RobotDims dims = test_dims();
+  const bool serve = a.settings.mode == Mode::lockstep &&
+                     plant_dispatch_of(a.settings) == Dispatch::receive_thread;
+  // As long as the main-thread loop below waits for each answer.
+  if (serve) a.settings.command_timeout = std::chrono::seconds(2);
   auto node = PlantNode::create(a.settings, dims, [](const RobotState& s, auto tau) {
     tau = -2.0 * s.v;  // damping only: the test model has no gravity
   });
@@ -142,7 +212,19 @@ int run_plant(const Args& a) {
   Eigen::VectorXd tau(dims.nu);
   long answered = 0;
   long k = 0;
-  for (; k < a.count && !g_stop && std::chrono::steady_clock::now() < end; ++k) {
+  if (serve && a.count > 0) {
+    CountingStepper stepper(dims, a.count);
+    Status ok = (*node)->serve(stepper, state, std::chrono::seconds(2));
+    while (ok && !(*node)->serve_ended() && !g_stop && std::chrono::steady_clock::now() < end) {
+      (*node)->wait_serving(std::chrono::milliseconds(10));
+      ok = (*node)->service();
+    }
+    (*node)->stop_serving();
+    if (!ok) return usage(ok.error().to_string());
+    answered = stepper.answered();
+    k = stepper.stepped();
+  }
+  for (; !serve && k < a.count && !g_stop && std::chrono::steady_clock::now() < end; ++k) {
     state = test_state(dims, k);
     state.awaits_command = a.settings.mode == Mode::lockstep;
     auto seq = (*node)->publish_state(state);
@@ -157,7 +239,7 @@ int run_plant(const Args& a) {
     }
     (*node)->torque(state, tau);
   }
-  const auto& c = (*node)->counters();
+  const PlantCounters c = (*node)->counters();
   fmt::print("plant: published {} answered {} accepted {} rejected {}\n", c.states_published,
              answered, c.commands_accepted, c.commands_rejected);
   return a.settings.mode == Mode::lockstep && answered != k ? 1 : 0;

@@ -236,84 +236,113 @@ Status InProcessChannel::exchange(std::int64_t i, double /*t*/, const plant::Mea
   return {};
 }
 
-Result<RunSummary> run_closed_loop(Experiment& e, CommandChannel& channel, RunLog& log,
-                                   const RunControl& control) {
-  using Clock = std::chrono::steady_clock;
-  const auto wall_start = Clock::now();
-  plant::ImperfectPlant& plant = e.plant();
-  if (auto s = plant.reset(e.robot().q0, e.robot().v0, e.seed()); !s) {
-    return std::unexpected(s.error());
+ClosedLoop::ClosedLoop(Experiment& e, CommandChannel& channel, RunLog& log,
+                       const RunControl& control)
+    : e_(e),
+      channel_(channel),
+      log_(log),
+      control_(control),
+      cycles_(static_cast<std::int64_t>(std::llround(e.duration() * e.plant().rate_hz()))),
+      progress_every_(std::max<std::int64_t>(1, cycles_ / 100)),
+      metrics_(e.plant().nv()) {
+  const int nv = e.plant().nv();
+  sample_.tau_meas = Eigen::VectorXd::Zero(nv);
+  sample_.tau_des = Eigen::VectorXd::Zero(nv);
+}
+
+Status ClosedLoop::start() {
+  wall_start_ = std::chrono::steady_clock::now();
+  plant::ImperfectPlant& plant = e_.plant();
+  if (auto s = plant.reset(e_.robot().q0, e_.robot().v0, e_.seed()); !s) return s;
+  return channel_.start(plant.measurement());
+}
+
+bool ClosedLoop::running() {
+  if (stopped_ || i_ >= cycles_) return false;
+  if (control_.stop != nullptr && control_.stop->load(std::memory_order_relaxed)) {
+    interrupted_ = true;
+    stopped_ = true;
+    return false;
   }
+  return true;
+}
+
+double ClosedLoop::time() const {
+  return static_cast<double>(i_) / e_.plant().rate_hz();
+}
+
+const plant::Measurement& ClosedLoop::measurement() const {
+  return e_.plant().measurement();
+}
+
+Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
+  plant::ImperfectPlant& plant = e_.plant();
+  plant.step(tau);
+
+  const plant::PlantState& s = plant.true_state();
+  const plant::Measurement& sensed = plant.measurement();
+  const mpc::Controller& refs = channel_.references();
+  row_.t = s.time;
+  row_.q = s.q;
+  row_.v = s.v;
+  row_.tau_des = tau;
+  row_.tau_meas = plant.applied_torque();
+  row_.lambda_true_z = s.normal_force;
+  row_.lambda_meas_z = sensed.normal_force;
+  row_.lambda_ref_z = refs.force_reference();
+  row_.p = s.contact_position;
+  row_.p_ref = refs.translation_reference();
+  row_.sqp_iterations = channel_.iterations();
+  row_.kkt = channel_.kkt();
+  log_.write(row_);
+
+  sample_.t = s.time;
+  sample_.p = s.contact_position;
+  sample_.p_ref = row_.p_ref;
+  sample_.lambda_z = s.normal_force;
+  sample_.lambda_ref_z = row_.lambda_ref_z;
+  sample_.tau_meas = row_.tau_meas;
+  sample_.tau_des = tau;
+  metrics_.add(sample_);
+  ++i_;
+  if (control_.progress && i_ % progress_every_ == 0) control_.progress(s.time, e_.duration());
+  auto go_on = channel_.after_step(i_ - 1);
+  if (!go_on) {
+    (void)log_.flush();
+    return std::unexpected(go_on.error());
+  }
+  if (!*go_on) stopped_ = true;
+  return {};
+}
+
+Result<RunSummary> ClosedLoop::finish() {
+  if (auto f = log_.flush(); !f) return std::unexpected(f.error());
   RunSummary summary;
-  summary.duration = e.duration();
-  const int nv = plant.nv();
-  const double rate = plant.rate_hz();
-  const auto cycles = static_cast<std::int64_t>(std::llround(e.duration() * rate));
-  if (auto s = channel.start(plant.measurement()); !s) return std::unexpected(s.error());
-
-  MetricsAccumulator metrics(nv);
-  MetricsSample sample;
-  sample.tau_meas = Eigen::VectorXd::Zero(nv);
-  sample.tau_des = Eigen::VectorXd::Zero(nv);
-  LogRow row;
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(nv);
-  const std::int64_t progress_every = std::max<std::int64_t>(1, cycles / 100);
-
-  std::int64_t i = 0;
-  while (i < cycles) {
-    if (control.stop != nullptr && control.stop->load(std::memory_order_relaxed)) {
-      summary.interrupted = true;
-      break;
-    }
-    const double t = static_cast<double>(i) / rate;
-    if (auto s = channel.exchange(i, t, plant.measurement(), tau); !s) {
-      (void)log.flush();  // what ran stays readable
-      return std::unexpected(s.error());
-    }
-    plant.step(tau);
-
-    const plant::PlantState& s = plant.true_state();
-    const plant::Measurement& sensed = plant.measurement();
-    const mpc::Controller& refs = channel.references();
-    row.t = s.time;
-    row.q = s.q;
-    row.v = s.v;
-    row.tau_des = tau;
-    row.tau_meas = plant.applied_torque();
-    row.lambda_true_z = s.normal_force;
-    row.lambda_meas_z = sensed.normal_force;
-    row.lambda_ref_z = refs.force_reference();
-    row.p = s.contact_position;
-    row.p_ref = refs.translation_reference();
-    row.sqp_iterations = channel.iterations();
-    row.kkt = channel.kkt();
-    log.write(row);
-
-    sample.t = s.time;
-    sample.p = s.contact_position;
-    sample.p_ref = row.p_ref;
-    sample.lambda_z = s.normal_force;
-    sample.lambda_ref_z = row.lambda_ref_z;
-    sample.tau_meas = row.tau_meas;
-    sample.tau_des = tau;
-    metrics.add(sample);
-    ++i;
-    if (control.progress && i % progress_every == 0) control.progress(s.time, e.duration());
-    auto go_on = channel.after_step(i - 1);
-    if (!go_on) {
-      (void)log.flush();
-      return std::unexpected(go_on.error());
-    }
-    if (!*go_on) break;
-  }
-  if (auto f = log.flush(); !f) return std::unexpected(f.error());
-  summary.plant_cycles = i;
-  summary.t_end = static_cast<double>(i) / rate;
-  summary.completed = i == cycles;
-  summary.metrics = metrics.result();
-  summary.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary.duration = e_.duration();
+  summary.interrupted = interrupted_;
+  summary.plant_cycles = i_;
+  summary.t_end = static_cast<double>(i_) / e_.plant().rate_hz();
+  summary.completed = i_ == cycles_;
+  summary.metrics = metrics_.result();
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   summary.real_time_factor = summary.wall_seconds > 0 ? summary.t_end / summary.wall_seconds : 0;
   return summary;
+}
+
+Result<RunSummary> run_closed_loop(Experiment& e, CommandChannel& channel, RunLog& log,
+                                   const RunControl& control) {
+  ClosedLoop loop(e, channel, log, control);
+  if (auto s = loop.start(); !s) return std::unexpected(s.error());
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(e.plant().nv());
+  while (loop.running()) {
+    if (auto s = channel.exchange(loop.cycle(), loop.time(), loop.measurement(), tau); !s) {
+      loop.abandon();
+      return std::unexpected(s.error());
+    }
+    if (auto s = loop.step(tau); !s) return std::unexpected(s.error());
+  }
+  return loop.finish();
 }
 
 Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {

@@ -12,6 +12,13 @@ namespace ffmpc::transport {
 
 using detail::steady_now_ns;
 
+namespace {
+// The serving node whose state this thread is publishing (lock held): in one process Cyclone
+// delivers to local readers on the writing thread, so a controller answering in its listener
+// (ControllerNode::serve) in this process would call our listener from inside that write.
+thread_local const PlantNode* t_publishing = nullptr;
+}  // namespace
+
 PlantNode::PlantNode(Key, const TransportSettings& settings, const RobotDims& dims,
                      SafeTorque safe_torque, LogSink log)
     : settings_(settings),
@@ -22,6 +29,8 @@ PlantNode::PlantNode(Key, const TransportSettings& settings, const RobotDims& di
       watchdog_(settings.command_timeout) {}
 
 PlantNode::~PlantNode() {
+  // The listener first (Cyclone waits for a running call): it uses the members below.
+  command_arrived_.reset();
   if (heartbeat_) (void)heartbeat_->update(steady_now_ns(), NodeStatus::stopping, false);
 }
 
@@ -37,8 +46,8 @@ Result<std::unique_ptr<PlantNode>> PlantNode::create(const TransportSettings& se
 
 Status PlantNode::open() {
   if (auto ok = detail::open_participant(settings_, domain_, participant_); !ok) return ok;
-  auto sw =
-      Writer<RobotState>::create(*participant_, state_topic_name(settings_), state_qos(settings_));
+  auto sw = Writer<RobotState>::create(*participant_, state_topic_name(settings_),
+                                       state_writer_qos(settings_));
   if (!sw) return std::unexpected(sw.error());
   state_writer_.emplace(std::move(*sw));
   auto cr = Reader<JointCommand>::create(*participant_, command_topic_name(settings_),
@@ -48,7 +57,8 @@ Status PlantNode::open() {
   auto hb = HeartbeatLink::create(*participant_, settings_, NodeRole::plant);
   if (!hb) return std::unexpected(hb.error());
   heartbeat_.emplace(std::move(*hb));
-  auto notifier = DataNotifier::attach(command_reader_->entity().handle());
+  auto notifier =
+      DataNotifier::attach(command_reader_->entity().handle(), [this] { on_commands_arrived(); });
   if (!notifier) return std::unexpected(notifier.error());
   command_arrived_ = std::move(*notifier);
   log_(LogLevel::info,
@@ -86,6 +96,11 @@ Result<bool> PlantNode::wait_for_controller(std::chrono::nanoseconds timeout) {
 }
 
 Result<std::uint64_t> PlantNode::publish_state(RobotState& state) {
+  if (serving_) return fail(ErrorKind::runtime, "publish_state: the plant is stepped by serve()");
+  return publish_locked(state);
+}
+
+Result<std::uint64_t> PlantNode::publish_locked(RobotState& state) {
   state.version = kProtocolVersion;
   state.seq = last_state_seq_ ? *last_state_seq_ + 1 : 0;
   if (auto ok = state_writer_->write(state); !ok) {
@@ -113,9 +128,15 @@ void PlantNode::on_watchdog(WatchdogEvent event) {
 }
 
 Status PlantNode::poll() {
+  if (serving_) return fail(ErrorKind::runtime, "poll: the plant is stepped by serve()");
+  const std::int64_t now = steady_now_ns();
+  if (auto ok = take_commands(now); !ok) return ok;
+  return update_peer(now);
+}
+
+Status PlantNode::take_commands(std::int64_t now) {
   auto n = command_reader_->take(inbox_);
   if (!n) return std::unexpected(n.error());
-  const std::int64_t now = steady_now_ns();
   const std::int64_t arrival = inbox_.empty() ? 0 : command_arrived_->last_arrival_ns();
   for (JointCommand& c : inbox_) {
     if (auto ok = validator_.admit(c, last_state_seq_); !ok) {
@@ -133,7 +154,10 @@ Status PlantNode::poll() {
     on_watchdog(watchdog_.command_arrived(now));
   }
   on_watchdog(watchdog_.update(now));
+  return {};
+}
 
+Status PlantNode::update_peer(std::int64_t now) {
   auto live = command_reader_->liveliness();
   if (!live) return std::unexpected(live.error());
   switch (peer_.update(*live)) {
@@ -168,6 +192,8 @@ Status PlantNode::poll() {
 
 Result<bool> PlantNode::wait_for_command(std::uint64_t state_seq,
                                          std::chrono::nanoseconds timeout) {
+  if (serving_)
+    return fail(ErrorKind::runtime, "wait_for_command: the plant is stepped by serve()");
   const std::int64_t start = steady_now_ns();
   const std::int64_t deadline = start + timeout.count();
   // The spin is for the whole call, not per command that arrives.
@@ -195,6 +221,131 @@ void PlantNode::torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> t
     return;
   }
   command_torque(*command_, measured, x_scratch_, tau);
+}
+
+Status PlantNode::serve(PlantStepper& stepper, RobotState first,
+                        std::chrono::nanoseconds first_timeout) {
+  if (settings_.mode != Mode::lockstep) {
+    return fail(ErrorKind::invalid_argument,
+                "serve: the plant steps on the receive thread in "
+                "lockstep only (transport.plant_dispatch)");
+  }
+  const std::lock_guard lock(mutex_);
+  if (serving_) return fail(ErrorKind::runtime, "serve: already serving");
+  stepper_ = &stepper;
+  served_state_ = std::move(first);
+  served_state_.awaits_command = true;
+  served_tau_.resize(dims_.nu);
+  serve_ended_ = false;
+  serve_error_.reset();
+  // Serving before the state goes out: its answer's listener call waits for this lock, then
+  // steps.
+  serving_ = true;
+  auto seq = publish_served();
+  if (!seq) {
+    serving_ = false;
+    stepper_ = nullptr;
+    return std::unexpected(seq.error());
+  }
+  awaiting_ = true;
+  awaited_since_ns_ = steady_now_ns();
+  awaited_timeout_ns_ = first_timeout.count();
+  if (auto ok = stepper_->published(*seq); !ok) {
+    end_serving(ok.error());
+    return std::unexpected(*std::exchange(serve_error_, std::nullopt));
+  }
+  step_deferred();
+  if (serve_error_) return std::unexpected(*std::exchange(serve_error_, std::nullopt));
+  return {};
+}
+
+Result<std::uint64_t> PlantNode::publish_served() {
+  t_publishing = this;
+  auto seq = publish_locked(served_state_);
+  t_publishing = nullptr;
+  return seq;
+}
+
+void PlantNode::step_deferred() {
+  while (deferred_ && serving_ && !serve_ended_) {
+    deferred_ = false;
+    if (auto ok = take_commands(steady_now_ns()); !ok) return end_serving(ok.error());
+    if (awaiting_ && command_ && command_->state_seq >= served_state_.seq) step_awaited(true);
+  }
+}
+
+void PlantNode::stop_serving() {
+  const std::lock_guard lock(mutex_);
+  serving_ = false;
+  awaiting_ = false;
+  stepper_ = nullptr;
+}
+
+bool PlantNode::serve_ended() const {
+  const std::lock_guard lock(mutex_);
+  return serve_ended_;
+}
+
+void PlantNode::end_serving(std::optional<Error> failure) {
+  awaiting_ = false;
+  serve_ended_ = true;
+  if (failure) {
+    log_(LogLevel::error, failure->message());
+    if (!serve_error_) serve_error_ = std::move(failure);
+  }
+  served_.notify_all();
+}
+
+void PlantNode::on_commands_arrived() {
+  if (!serving_.load()) return;
+  if (t_publishing == this) {
+    // Called from inside our own write (lock held): the writer steps it after the write.
+    deferred_ = true;
+    return;
+  }
+  const std::lock_guard lock(mutex_);
+  if (!serving_.load()) return;  // stopped while this call waited for the lock
+  if (auto ok = take_commands(steady_now_ns()); !ok) return end_serving(ok.error());
+  if (awaiting_ && command_ && command_->state_seq >= served_state_.seq) step_awaited(true);
+  step_deferred();
+}
+
+void PlantNode::step_awaited(bool answered) {
+  torque(served_state_, served_tau_);
+  const PlantStep step{served_state_.seq, answered ? &*command_ : nullptr, watchdog_.safe_mode(),
+                       command_arrival_ns_};
+  awaiting_ = false;
+  auto go_on = stepper_->step(step, served_tau_, served_state_);
+  if (!go_on) return end_serving(go_on.error());
+  if (!*go_on) return end_serving(std::nullopt);
+  served_state_.awaits_command = true;
+  auto seq = publish_served();
+  if (!seq) return end_serving(seq.error());
+  awaiting_ = true;
+  awaited_since_ns_ = steady_now_ns();
+  awaited_timeout_ns_ = settings_.command_timeout.count();
+  if (auto ok = stepper_->published(*seq); !ok) return end_serving(ok.error());
+}
+
+Status PlantNode::service() {
+  const std::lock_guard lock(mutex_);
+  const std::int64_t now = steady_now_ns();
+  if (serving_) {
+    on_watchdog(watchdog_.update(now));
+    if (awaiting_ && now - awaited_since_ns_ >= awaited_timeout_ns_) step_awaited(false);
+    step_deferred();
+  }
+  if (auto ok = update_peer(steady_now_ns()); !ok) return ok;
+  if (serve_error_) return std::unexpected(*std::exchange(serve_error_, std::nullopt));
+  return {};
+}
+
+void PlantNode::wait_serving(std::chrono::nanoseconds limit) {
+  std::unique_lock lock(mutex_);
+  std::int64_t until = steady_now_ns() + limit.count();
+  if (awaiting_) until = std::min(until, awaited_since_ns_ + awaited_timeout_ns_);
+  const auto deadline = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(until));
+  served_.wait_until(lock, deadline, [this] { return serve_ended_ || !serving_.load(); });
 }
 
 }  // namespace ffmpc::transport

@@ -29,18 +29,24 @@ std::string_view to_string(Dispatch dispatch) {
   return "?";
 }
 
-Result<Dispatch> parse_dispatch(std::string_view text) {
+Result<Dispatch> parse_dispatch(std::string_view text, std::string_view key) {
   if (text == "auto") return Dispatch::automatic;
   if (text == "receive_thread") return Dispatch::receive_thread;
   if (text == "main_thread") return Dispatch::main_thread;
-  return fail(ErrorKind::config,
-              fmt::format("transport.controller_dispatch: unknown value '{}'; expected 'auto', "
-                          "'receive_thread' or 'main_thread'{}",
-                          text, did_you_mean(text, {"auto", "receive_thread", "main_thread"})));
+  return fail(
+      ErrorKind::config,
+      fmt::format("{}: unknown value '{}'; expected 'auto', 'receive_thread' or "
+                  "'main_thread'{}",
+                  key, text, did_you_mean(text, {"auto", "receive_thread", "main_thread"})));
 }
 
 Dispatch dispatch_of(const TransportSettings& s) {
   if (s.controller_dispatch != Dispatch::automatic) return s.controller_dispatch;
+  return s.mode == Mode::lockstep ? Dispatch::receive_thread : Dispatch::main_thread;
+}
+
+Dispatch plant_dispatch_of(const TransportSettings& s) {
+  if (s.plant_dispatch != Dispatch::automatic) return s.plant_dispatch;
   return s.mode == Mode::lockstep ? Dispatch::receive_thread : Dispatch::main_thread;
 }
 
@@ -58,6 +64,11 @@ Status validate(const TransportSettings& s) {
   if (s.topic_prefix.empty()) return bad("topic_prefix", "must not be empty");
   if (s.wait_spin.count() < 0 || s.wait_spin > TransportSettings::kMaxWaitSpin) {
     return bad("wait_spin_us", "must be in 0..1000 (microseconds)");
+  }
+  if (s.mode == Mode::realtime && s.plant_dispatch == Dispatch::receive_thread) {
+    return bad("plant_dispatch",
+               "= 'receive_thread' needs transport.mode = 'lockstep' (a realtime plant steps on "
+               "its own clock); use 'auto' or 'main_thread'");
   }
   return {};
 }
@@ -112,6 +123,14 @@ Qos command_writer_qos(const TransportSettings& s) {
   Qos qos = command_qos(s);
   if (s.mode == Mode::lockstep) {
     dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kLockstepCommandWriterDepth);
+  }
+  return qos;
+}
+
+Qos state_writer_qos(const TransportSettings& s) {
+  Qos qos = state_qos(s);
+  if (s.mode == Mode::lockstep) {
+    dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kLockstepStateWriterDepth);
   }
   return qos;
 }

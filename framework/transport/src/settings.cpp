@@ -40,6 +40,10 @@ Result<TransportSettings> read_transport_settings(const ConfigView& t) {
                                std::string(to_string(s.controller_dispatch)));
   if (!dispatch) return std::unexpected(dispatch.error());
   s.controller_dispatch = *parse_dispatch(*dispatch);
+  auto plant_dispatch =
+      t.get_choice("plant_dispatch", dispatches, std::string(to_string(s.plant_dispatch)));
+  if (!plant_dispatch) return std::unexpected(plant_dispatch.error());
+  s.plant_dispatch = *parse_dispatch(*plant_dispatch, "transport.plant_dispatch");
   auto spin =
       t.get_double("wait_spin_us", static_cast<double>(s.wait_spin.count()) / 1e3,
                    in(0.0, static_cast<double>(TransportSettings::kMaxWaitSpin.count()) / 1e3));

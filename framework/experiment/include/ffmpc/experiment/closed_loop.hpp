@@ -12,6 +12,7 @@
 // `ffmpc controller` (ControllerCycle again, in the other process) sends back. One sequence of
 // calls for both, so that a lockstep split run is the in-process run.
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -159,6 +160,48 @@ class Experiment;
 // solver statistics are left empty (the caller knows them, if anyone here does).
 [[nodiscard]] Result<RunSummary> run_closed_loop(Experiment& experiment, CommandChannel& channel,
                                                  RunLog& log, const RunControl& control = {});
+
+// run_closed_loop one cycle at a time, for a loop driven from elsewhere (`ffmpc plant` in
+// lockstep steps inside the DDS command reader's listener, transport::PlantNode::serve):
+//   start(); while (running()) { tau = the torque for (cycle(), time(), measurement());
+//                                step(tau); }  finish();
+// is run_closed_loop with the channel's exchange in place of "tau = ...". step() calls the
+// channel's after_step; references(), iterations() and kkt() come from the channel as there.
+class ClosedLoop {
+ public:
+  ClosedLoop(Experiment& experiment, CommandChannel& channel, RunLog& log,
+             const RunControl& control = {});
+  // Resets the plant and calls channel.start.
+  [[nodiscard]] Status start();
+  // Whether another cycle is due: not at the configured duration, not stopped by control.stop
+  // (which marks the summary interrupted) or by after_step.
+  [[nodiscard]] bool running();
+  [[nodiscard]] std::int64_t cycle() const { return i_; }
+  [[nodiscard]] double time() const;
+  [[nodiscard]] const plant::Measurement& measurement() const;
+  // Steps cycle() with `tau`, logs its row and metrics sample, calls after_step. An error
+  // flushes the log first (what ran stays readable).
+  [[nodiscard]] Status step(Eigen::Ref<const Eigen::VectorXd> tau);
+  // Flushes the log after an error of the caller's (a failed exchange).
+  void abandon() { (void)log_.flush(); }
+  // Flushes the log and sums up the run.
+  [[nodiscard]] Result<RunSummary> finish();
+
+ private:
+  Experiment& e_;
+  CommandChannel& channel_;
+  RunLog& log_;
+  RunControl control_;
+  std::chrono::steady_clock::time_point wall_start_;
+  std::int64_t cycles_ = 0;
+  std::int64_t i_ = 0;
+  std::int64_t progress_every_ = 1;
+  bool stopped_ = false;
+  bool interrupted_ = false;
+  MetricsAccumulator metrics_;
+  MetricsSample sample_;
+  LogRow row_;
+};
 
 class Experiment {
  public:

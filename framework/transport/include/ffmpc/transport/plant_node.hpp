@@ -8,12 +8,23 @@
 //   node.publish_state(s);              wait_for_command(seq, timeout) before stepping.
 //   node.poll();
 //   node.torque(s, tau); step(tau);
+//
+// Or, lockstep, stepping on Cyclone's receive thread (transport.plant_dispatch; the default in
+// lockstep): node.serve(stepper, first_state, first_timeout) once, then node.wait_serving() and
+// node.service() on the main thread until node.serve_ended(); the command reader's listener
+// validates each command (as poll), and the one answering the awaited state gets its torque
+// computed (as torque) and handed to stepper.step, which steps the simulation and fills the next
+// state, published from there. Only a state left unanswered for its timeout is stepped on the
+// main thread (inside service(), with the safe torque).
 
 #include <Eigen/Core>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "ffmpc/core/error.hpp"
@@ -36,6 +47,33 @@ struct PlantCounters {
   std::uint64_t commands_accepted = 0;
   std::uint64_t commands_rejected = 0;
   std::uint64_t safe_mode_entries = 0;
+};
+
+// What the stepper gets for one cycle.
+struct PlantStep {
+  std::uint64_t state_seq = 0;  // the state stepped: the one published last
+  // The command that answered it (valid during the call), or nullptr when none came within its
+  // timeout (the step runs on the main thread then, and the torque is the safe torque).
+  const JointCommand* command = nullptr;
+  bool safe_mode = false;       // the torque is the safe torque
+  std::int64_t arrival_ns = 0;  // PlantNode::command_arrival_ns of `command`
+};
+
+// The plant's half of one lockstep cycle for PlantNode::serve.
+class PlantStepper {
+ public:
+  virtual ~PlantStepper() = default;
+  // Applies `tau` (the torque for the state published last: the command's, or the safe torque),
+  // steps the simulation and fills `next` with the next state (stamp_ns is the stepper's; seq,
+  // version and awaits_command the node's). Returns whether to publish it and wait for its
+  // answer; false ends serving (the run is over), an error ends it too and is returned by the
+  // main thread's next service(). Runs with the node's lock held: it must not call the node,
+  // except the getters that do not lock (controller(), safe_mode(), command(), watchdog()).
+  [[nodiscard]] virtual Result<bool> step(const PlantStep& step,
+                                          Eigen::Ref<const Eigen::VectorXd> tau,
+                                          RobotState& next) = 0;
+  // Right after `next` went out as state `seq`: work that may overlap the controller's answer.
+  [[nodiscard]] virtual Status published(std::uint64_t /*seq*/) { return {}; }
 };
 
 class PlantNode {
@@ -77,7 +115,33 @@ class PlantNode {
                                               std::chrono::nanoseconds timeout);
 
   // The torque to apply now for `measured` (sizes as the dims): evaluates the watchdog first.
+  // Not while serving.
   void torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau);
+
+  // Lockstep only. Publishes `first` (awaiting its answer) and from then on steps on Cyclone's
+  // receive thread: the command reader's listener takes the commands and checks them (as
+  // poll), and when an accepted one answers the awaited state, computes the torque (as torque,
+  // watchdog first) and calls stepper.step, then publishes the state it filled and calls
+  // stepper.published; the main thread is not woken. A state without a valid answer within its
+  // timeout (`first_timeout` for the first, which waits for the controller's offline solve,
+  // transport.timeout_ms for the others) is stepped by the main thread's service() with the safe
+  // torque, under the same lock. While serving, publish_state, poll and wait_for_command are
+  // errors. The stepper must outlive serving (stop_serving, or the node's destruction).
+  [[nodiscard]] Status serve(PlantStepper& stepper, RobotState first,
+                             std::chrono::nanoseconds first_timeout);
+  // Stops serving (waits for a running step to return); the main-thread calls work again.
+  void stop_serving();
+  [[nodiscard]] bool serving() const { return serving_.load(); }
+  // Serving has ended by itself: a step returned false or failed (service() returns the failure).
+  [[nodiscard]] bool serve_ended() const;
+  // The main thread's part while serving: poll's bookkeeping without taking commands (the
+  // watchdog, the controller's liveliness and heartbeat, our heartbeat and match status), the
+  // safe-torque step of a state unanswered for its timeout, and the first failure of a step
+  // since the last call. Never blocks for long.
+  [[nodiscard]] Status service();
+  // Sleeps until service() has something to do: the awaited state's timeout, the end of
+  // serving, or `limit`, whichever comes first.
+  void wait_serving(std::chrono::nanoseconds limit);
 
   [[nodiscard]] bool safe_mode() const { return watchdog_.safe_mode(); }
   [[nodiscard]] const CommandWatchdog& watchdog() const { return watchdog_; }
@@ -94,7 +158,11 @@ class PlantNode {
   [[nodiscard]] std::int64_t command_arrival_ns() const { return command_arrival_ns_; }
   // The newest valid command, if any arrived.
   [[nodiscard]] const std::optional<JointCommand>& command() const { return command_; }
-  [[nodiscard]] const PlantCounters& counters() const { return counters_; }
+  // A snapshot (the receive thread updates them while serving).
+  [[nodiscard]] PlantCounters counters() const {
+    const std::lock_guard lock(mutex_);
+    return counters_;
+  }
   [[nodiscard]] const TransportSettings& settings() const { return settings_; }
   // The protocol version of the controller's heartbeat when it is not ours (logged once as an
   // error: the two sides were built from different interfaces/ffmpc.idl), else nullopt.
@@ -107,6 +175,19 @@ class PlantNode {
   [[nodiscard]] Result<bool> matched() const;
   [[nodiscard]] NodeStatus status() const;
   void on_watchdog(WatchdogEvent event);
+  // poll's two halves: the commands, and the peer bookkeeping with the heartbeat.
+  [[nodiscard]] Status take_commands(std::int64_t now);
+  [[nodiscard]] Status update_peer(std::int64_t now);
+  [[nodiscard]] Result<std::uint64_t> publish_locked(RobotState& state);
+  // Serving (mutex_ held): the listener's hook, one step of the awaited state, and the end of
+  // serving with an optional failure.
+  void on_commands_arrived();
+  void step_awaited(bool answered);
+  // Publishes served_state_; an answer delivered inside the write (a serving controller in this
+  // process) is left to step_deferred, which steps it after the write, in a loop, not nested.
+  [[nodiscard]] Result<std::uint64_t> publish_served();
+  void step_deferred();
+  void end_serving(std::optional<Error> failure);
 
   TransportSettings settings_;
   RobotDims dims_;
@@ -132,6 +213,22 @@ class PlantNode {
   std::int64_t command_arrival_ns_ = 0;
   bool matched_ = false;
   PlantCounters counters_;
+
+  // Serving on the receive thread: mutex_ guards the reader, the validator, the watchdog, the
+  // command, the state writer and the counters against the main thread's calls (uncontended on
+  // the hot path: the main thread takes it every few ms). served_ wakes wait_serving at the end.
+  mutable std::mutex mutex_;
+  std::condition_variable served_;
+  std::atomic<bool> serving_{false};
+  PlantStepper* stepper_ = nullptr;
+  RobotState served_state_;  // the state published last, awaiting its answer
+  Eigen::VectorXd served_tau_;
+  bool awaiting_ = false;
+  std::int64_t awaited_since_ns_ = 0;
+  std::int64_t awaited_timeout_ns_ = 0;
+  bool serve_ended_ = false;
+  bool deferred_ = false;
+  std::optional<Error> serve_error_;
 };
 
 }  // namespace ffmpc::transport

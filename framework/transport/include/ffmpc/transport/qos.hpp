@@ -1,9 +1,11 @@
 #pragma once
 // Transport settings (the [transport] table of a config) and the QoS profiles of the three topics.
 //
-// lockstep: state and command reliable, keep-all. Every sample counts: the controller averages
-//           the states since its last plan and the plant waits for the command answering each
-//           state it marked `awaits_command`.
+// lockstep: state and command reliable, keep-all readers. Every sample counts: the controller
+//           averages the states since its last plan and the plant waits for the command
+//           answering each state it marked `awaits_command`. The writers keep the last few
+//           samples instead of all (state_writer_qos, command_writer_qos: a keep-all writer
+//           written from Cyclone's receive thread can deadlock).
 // realtime: state best-effort, keep-last 1 (a late measurement is worth less than the next one);
 //           command reliable, keep-last 1 (the newest plan must arrive, older ones are obsolete).
 // Both: volatile durability; automatic liveliness with the configured lease, so that a peer
@@ -38,8 +40,10 @@ using std::chrono::nanoseconds;
 enum class Dispatch { automatic, receive_thread, main_thread };
 
 [[nodiscard]] std::string_view to_string(Dispatch dispatch);
-// "auto", "receive_thread" or "main_thread"; anything else is an error naming the key.
-[[nodiscard]] Result<Dispatch> parse_dispatch(std::string_view text);
+// "auto", "receive_thread" or "main_thread"; anything else is an error naming `key` (the config
+// key the text came from).
+[[nodiscard]] Result<Dispatch> parse_dispatch(
+    std::string_view text, std::string_view key = "transport.controller_dispatch");
 
 struct TransportSettings {
   std::uint32_t domain = 0;
@@ -62,6 +66,13 @@ struct TransportSettings {
   nanoseconds heartbeat_period = std::chrono::milliseconds(200);
   // Controller side: where states are answered (see Dispatch; resolve with dispatch_of).
   Dispatch controller_dispatch = Dispatch::automatic;
+  // Plant side, lockstep: where the plant steps on the answer (transport.plant_dispatch; resolve
+  // with plant_dispatch_of). receive_thread: PlantNode::serve, the command reader's listener
+  // applies the command, steps the simulation and publishes the next state, so the plant's
+  // main thread is not woken per cycle; main_thread: wait_for_command on the main thread.
+  // `automatic`: the receive thread in lockstep, the main thread in realtime (a realtime plant
+  // steps on its own clock; receive_thread is an error there).
+  Dispatch plant_dispatch = Dispatch::automatic;
   // Plant side: how long PlantNode::wait_for_command polls for the answer before it sleeps (a
   // core busy for at most this long per wait; saves the plant's wake-up when the answer comes
   // within it). 0 to 1000 us.
@@ -70,17 +81,20 @@ struct TransportSettings {
   static constexpr nanoseconds kMaxWaitSpin = std::chrono::microseconds(1000);
 };
 
-// The dispatch in effect: `automatic` resolved by the mode.
+// The controller's dispatch in effect: `automatic` resolved by the mode.
 [[nodiscard]] Dispatch dispatch_of(const TransportSettings& settings);
+// The plant's dispatch in effect: `automatic` resolved by the mode.
+[[nodiscard]] Dispatch plant_dispatch_of(const TransportSettings& settings);
 
 // Reads the [transport] table: domain, mode, timeout_ms, cyclone_config (a file, relative to the
 // config's directory; becomes a file:// URI), liveliness_ms, state_deadline_ms,
 // command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix, controller_dispatch,
-// wait_spin_us. Every key is optional (the
+// plant_dispatch, wait_spin_us. Every key is optional (the
 // defaults above); errors carry the file position and key path.
 [[nodiscard]] Result<TransportSettings> read_transport_settings(const ConfigView& table);
 
-// Checks the values that make no sense (non-positive timeout or lease, negative deadlines).
+// Checks the values that make no sense (non-positive timeout or lease, negative deadlines, the
+// plant on the receive thread in realtime).
 [[nodiscard]] Status validate(const TransportSettings& settings);
 
 [[nodiscard]] std::string state_topic_name(const TransportSettings& settings);
@@ -101,6 +115,19 @@ struct TransportSettings {
 // lockstep one command is in flight at a time.
 [[nodiscard]] Qos command_writer_qos(const TransportSettings& settings);
 inline constexpr int kLockstepCommandWriterDepth = 8;
+// The plant's state writer: state_qos, except that in lockstep it keeps the last
+// kLockstepStateWriterDepth states instead of all, for the same reason: a plant stepping on the
+// receive thread (transport.plant_dispatch) publishes the next state from there, and a keep-all
+// writer would throttle waiting for acknowledgements only that thread processes. The
+// controller's reader stays keep-all. Nothing the loop counts can be lost: a reliable keep-last
+// writer drops a state from its history only once that many newer states were written, and the
+// reader has every state it was sent unless the network lost it and it had to be resent; a
+// lockstep plant writes the next state only after the answer to the one before (so that one has
+// arrived), or one command timeout later in safe mode, and the 2 kHz / 500 Hz pattern of
+// bench_transport and the tests has 4 states in flight at most. The history (8 states of about
+// 250 bytes) also stays below Cyclone's 30 kB high-water mark, so this writer never blocks.
+[[nodiscard]] Qos state_writer_qos(const TransportSettings& settings);
+inline constexpr int kLockstepStateWriterDepth = 8;
 [[nodiscard]] Qos heartbeat_qos(const TransportSettings& settings);
 
 }  // namespace ffmpc::transport
