@@ -7,12 +7,19 @@
 // just before the send to the return of the wait.
 //
 // * BM_RoundTrip2kHz/0, /1: DDS, lockstep and realtime QoS (a PlantNode and a ControllerNode;
-//   the wait is PlantNode::wait_for_command), with the shipped defaults of where the controller
-//   answers (transport.controller_dispatch) and how long the plant spins before it sleeps
-//   (transport.wait_spin_us). `reader_*_us`: the same round trip to the answer's arrival in the
-//   plant's reader (stamped by the listener on Cyclone's receive thread), before the plant's
-//   main thread has seen it: what a realtime plant, which does not wait, gets.
-// * BM_RoundTripVariant/mode/dispatch/spin_us: the same with each choice set explicitly.
+//   the plant on its main thread, the wait is PlantNode::wait_for_command; in lockstep `ffmpc
+//   plant` now steps on the receive thread instead: BM_RoundTripPlantDispatch/1), with the
+//   shipped defaults of where the controller answers (transport.controller_dispatch) and how long
+//   the plant spins before it sleeps (transport.wait_spin_us). `reader_*_us`: the same round trip
+//   to the answer's arrival in the plant's reader (stamped by the listener on Cyclone's receive
+//   thread), before the plant's main thread has seen it: what a realtime plant, which does not
+//   wait, gets.
+// * BM_RoundTripVariant/mode/dispatch/spin_us: the same with each choice set explicitly (the
+//   plant on its main thread).
+// * BM_RoundTripPlantDispatch/0, /1: lockstep with the plant on its main thread (0: publish, then
+//   wait_for_command) or stepping on Cyclone's receive thread (1: PlantNode::serve; the 2 kHz
+//   loop runs inside the command reader's listener, which sleeps to the next tick there). Run the
+//   two alternately (--benchmark_filter=PlantDispatch/0, then /1, ...) to compare them.
 // * BM_Floor2kHz/0: raw UDP over 127.0.0.1 between the same two processes, the same payload sizes
 //   (the CDR sizes of the two samples), blocking receive on both sides: the platform's floor.
 // * BM_Floor2kHz/1: the same UDP, but each process receives on a thread of its own and hands the
@@ -347,6 +354,41 @@ double percentile(std::vector<double> v, double p) {
 using RoundTrip = std::function<bool(std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
                                      std::optional<Clock::time_point>& arrival)>;
 
+// What one run measured.
+struct Samples {
+  std::vector<double> rtt_us;
+  std::vector<double> reader_us;  // to the answer's arrival in the plant's reader
+  long late = 0;                  // answered, but after more than one period
+  long lost = 0;                  // no answer within kLost (a best-effort state can be dropped)
+  long skipped = 0;               // ticks skipped because the previous round trip overran
+};
+
+void report(benchmark::State& state, const Samples& m,
+            const std::map<std::string, long>& plant_before,
+            const std::map<std::string, long>& plant_after,
+            const std::map<std::string, long>& peer_before,
+            const std::map<std::string, long>& peer_after, const std::string& label) {
+  if (m.rtt_us.empty()) {
+    state.SkipWithError("no answer came back");
+    return;
+  }
+  state.counters["rtt_median_us"] = percentile(m.rtt_us, 0.5);
+  state.counters["rtt_p99_us"] = percentile(m.rtt_us, 0.99);
+  state.counters["rtt_max_us"] = *std::max_element(m.rtt_us.begin(), m.rtt_us.end());
+  if (!m.reader_us.empty()) {
+    state.counters["reader_median_us"] = percentile(m.reader_us, 0.5);
+    state.counters["reader_p99_us"] = percentile(m.reader_us, 0.99);
+  }
+  state.counters["samples"] = static_cast<double>(m.rtt_us.size());
+  state.counters["late"] = static_cast<double>(m.late);
+  state.counters["lost"] = static_cast<double>(m.lost);
+  state.counters["skipped_ticks"] = static_cast<double>(m.skipped);
+  if (std::getenv("FFMPC_BENCH_WAKEUPS") != nullptr) std::fprintf(stderr, "%s:\n", label.c_str());
+  state.counters["wakeups_plant"] = wakeups(plant_before, plant_after, kSamples, "plant");
+  state.counters["wakeups_peer"] = wakeups(peer_before, peer_after, kSamples, "controller");
+  state.SetLabel(label);
+}
+
 // The 2 kHz pattern, the same for every transport: a bounded warm-up, then kSamples ticks.
 void measure(benchmark::State& state, const RoundTrip& round_trip, const std::string& label,
              pid_t peer) {
@@ -393,25 +435,8 @@ void measure(benchmark::State& state, const RoundTrip& round_trip, const std::st
     plant_after = blocked_counts(::getpid());
     peer_after = blocked_counts(peer);
   }
-  if (rtt_us.empty()) {
-    state.SkipWithError("no answer came back");
-    return;
-  }
-  state.counters["rtt_median_us"] = percentile(rtt_us, 0.5);
-  state.counters["rtt_p99_us"] = percentile(rtt_us, 0.99);
-  state.counters["rtt_max_us"] = *std::max_element(rtt_us.begin(), rtt_us.end());
-  if (!reader_us.empty()) {
-    state.counters["reader_median_us"] = percentile(reader_us, 0.5);
-    state.counters["reader_p99_us"] = percentile(reader_us, 0.99);
-  }
-  state.counters["samples"] = static_cast<double>(rtt_us.size());
-  state.counters["late"] = static_cast<double>(late);
-  state.counters["lost"] = static_cast<double>(lost);
-  state.counters["skipped_ticks"] = static_cast<double>(skipped);
-  if (std::getenv("FFMPC_BENCH_WAKEUPS") != nullptr) std::fprintf(stderr, "%s:\n", label.c_str());
-  state.counters["wakeups_plant"] = wakeups(plant_before, plant_after, kSamples, "plant");
-  state.counters["wakeups_peer"] = wakeups(peer_before, peer_after, kSamples, "controller");
-  state.SetLabel(label);
+  report(state, {rtt_us, reader_us, late, lost, skipped}, plant_before, plant_after, peer_before,
+         peer_after, label);
 }
 
 // DDS with the given settings; the controller process answers with the same dispatch.
@@ -441,10 +466,10 @@ void dds_round_trips(benchmark::State& state, const TransportSettings& s) {
   x.contact_force = Eigen::VectorXd::Zero(3);
   x.awaits_command = true;
   std::string error;
-  const std::string label =
-      fmt::format("dds {}, controller on the {}, plant spin {} us", to_string(s.mode),
-                  dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread",
-                  s.wait_spin.count() / 1000);
+  const std::string label = fmt::format(
+      "dds {}, controller on the {}, plant on its main thread, spin {} us", to_string(s.mode),
+      dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread",
+      s.wait_spin.count() / 1000);
   measure(
       state,
       [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
@@ -463,6 +488,132 @@ void dds_round_trips(benchmark::State& state, const TransportSettings& s) {
       },
       label, peer.pid());
   if (!error.empty()) state.SkipWithError(error.c_str());
+}
+
+// The plant stepping on Cyclone's receive thread (PlantNode::serve, transport.plant_dispatch =
+// receive_thread): the same 2 kHz pattern as measure(), run by the stepper inside the command
+// reader's listener. The round trip is from just before the state goes out (the end of the
+// previous step: the node publishes right after it) to the start of the step that answers it;
+// the stepper then sleeps to the next tick on the receive thread, as a plant stepping at 2 kHz
+// would, and hands back the next state. A state unanswered within kLost (the node's timeout
+// here) is stepped by the main thread's service() and counted lost.
+class TickStepper final : public PlantStepper {
+ public:
+  TickStepper(RobotState x, pid_t peer) : x_(std::move(x)), peer_(peer) {
+    m_.rtt_us.reserve(kSamples);
+    m_.reader_us.reserve(kSamples);
+  }
+  Result<bool> step(const PlantStep& step, Eigen::Ref<const Eigen::VectorXd> /*tau*/,
+                    RobotState& next) override {
+    const auto t1 = Clock::now();
+    const bool got = step.command != nullptr && step.command->state_seq == step.state_seq;
+    if (warming_) {
+      ok_ += got ? 1 : 0;
+      if (++warm_ >= 2000 || ok_ >= 200) {
+        warming_ = false;
+        plant_before = blocked_counts(::getpid());
+        peer_before = blocked_counts(peer_);
+        start_ = Clock::now();
+      } else {
+        std::this_thread::sleep_for(kPeriod);
+      }
+    } else {
+      if (!got) {
+        ++m_.lost;
+      } else {
+        m_.rtt_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0_).count());
+        const auto arrival = Clock::time_point(std::chrono::nanoseconds(step.arrival_ns));
+        m_.reader_us.push_back(std::chrono::duration<double, std::micro>(arrival - t0_).count());
+        if (t1 - t0_ > kPeriod) ++m_.late;
+      }
+      if (++k_ >= kSamples) {
+        plant_after = blocked_counts(::getpid());
+        peer_after = blocked_counts(peer_);
+        return false;
+      }
+    }
+    if (!warming_) {
+      // The next 2 kHz tick not yet past: a round trip longer than a period skips ticks.
+      const long due = (Clock::now() - start_) / kPeriod + 1;
+      if (due > tick_ + 1 && k_ > 0) m_.skipped += due - tick_ - 1;
+      tick_ = std::max(tick_ + 1, due);
+      std::this_thread::sleep_until(start_ + tick_ * kPeriod);
+    }
+    next = x_;
+    next.stamp_ns = warming_ ? -1 - warm_ : (tick_ * kPeriod).count() * 1000;
+    t0_ = Clock::now();
+    return true;
+  }
+  [[nodiscard]] const Samples& samples() const { return m_; }
+  std::map<std::string, long> plant_before, peer_before, plant_after, peer_after;
+
+ private:
+  RobotState x_;
+  pid_t peer_;
+  Samples m_;
+  bool warming_ = true;
+  long warm_ = 0, ok_ = 0, k_ = 0, tick_ = 0;
+  Clock::time_point start_{}, t0_{};
+};
+
+// Lockstep with the plant on the receive thread (1) or on its main thread (0, dds_round_trips),
+// the other settings as shipped; run the two alternately to compare them.
+void BM_RoundTripPlantDispatch(benchmark::State& state) {
+  TransportSettings s = settings(Mode::lockstep);
+  if (state.range(0) == 0) {
+    s.plant_dispatch = Dispatch::main_thread;
+    dds_round_trips(state, s);
+    return;
+  }
+  s.plant_dispatch = Dispatch::receive_thread;
+  s.command_timeout = kLost;
+  auto plant = PlantNode::create(
+      s, dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); },
+      quiet());
+  if (!plant) {
+    state.SkipWithError(plant.error().to_string().c_str());
+    return;
+  }
+  Peer peer({"dds", std::string(to_string(s.mode)), s.topic_prefix,
+             std::string(to_string(s.controller_dispatch))});
+  if (!peer.running()) {
+    state.SkipWithError("cannot spawn the controller process");
+    return;
+  }
+  auto matched = (*plant)->wait_for_controller(20s);
+  if (!matched || !*matched) {
+    state.SkipWithError("the controller process did not match within 20 s");
+    return;
+  }
+  RobotState x;
+  x.q = Eigen::VectorXd::LinSpaced(7, 0.1, 0.7);
+  x.v = Eigen::VectorXd::Zero(7);
+  x.tau = Eigen::VectorXd::Zero(7);
+  x.contact_force = Eigen::VectorXd::Zero(3);
+  std::optional<TickStepper> stepper;
+  std::string error;
+  for (auto _ : state) {
+    stepper.emplace(x, peer.pid());
+    RobotState first = x;
+    first.stamp_ns = -1;
+    Status ok = (*plant)->serve(*stepper, first, 5s);
+    const auto end = Clock::now() + 60s;
+    while (ok && !(*plant)->serve_ended() && Clock::now() < end) {
+      (*plant)->wait_serving(10ms);
+      ok = (*plant)->service();
+    }
+    (*plant)->stop_serving();
+    if (!ok) error = ok.error().to_string();
+  }
+  if (!error.empty()) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  report(
+      state, stepper->samples(), stepper->plant_before, stepper->plant_after, stepper->peer_before,
+      stepper->peer_after,
+      fmt::format("dds lockstep, controller on the {}, plant on the receive thread",
+                  dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread"));
 }
 
 // The defaults of TransportSettings (controller_dispatch auto, wait_spin_us as shipped).
@@ -555,6 +706,9 @@ BENCHMARK(BM_RoundTripVariant)
     ->ArgsProduct({{0, 1}, {0, 1}, {0, 100, 300}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+// The plant's dispatch in lockstep: 0 its main thread (as BM_RoundTrip2kHz/0 before
+// transport.plant_dispatch), 1 the receive thread (the default now).
+BENCHMARK(BM_RoundTripPlantDispatch)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlantPoll)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

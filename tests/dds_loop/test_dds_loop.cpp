@@ -1,10 +1,11 @@
 // `ffmpc plant` + `ffmpc controller` as two processes over Cyclone DDS (loopback config, domains
-// 40-59): lockstep equals `ffmpc run`; realtime keeps contact, with the held and with the Riccati
-// command, and reports its deadline misses; a killed controller puts the plant into safe mode
-// within one timeout, and transport.log says so; a killed plant ends the controller with exit 1.
-// Rejections through the real binaries: this test plays the other side with raw DDS writers
-// (non-finite and stale states, a foreign protocol version). SIGINT ends `ffmpc plant` with a
-// flushed log and a summary that says so (`ffmpc run`'s SIGINT test is in tests/apps).
+// 40-59): lockstep equals `ffmpc run`, with either side on its receive or main thread; realtime
+// keeps contact, with the held and with the Riccati command, and reports its deadline misses; a
+// killed controller puts the plant into safe mode within one timeout, and transport.log says so; a
+// killed plant ends the controller with exit 1. Rejections through the real binaries: this test
+// plays the other side with raw DDS writers (non-finite and stale states, a foreign protocol
+// version). SIGINT ends `ffmpc plant` with a flushed log and a summary that says so (`ffmpc run`'s
+// SIGINT test is in tests/apps).
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -132,21 +133,31 @@ std::vector<double> column(const std::string& path, const std::string& name) {
   return out;
 }
 
-// The formulation, the DDS domain and the controller's transport.controller_dispatch ("auto":
-// the receive thread in lockstep; "main_thread": the wake-up of the controller's main thread).
+// The formulation, the DDS domain, the controller's transport.controller_dispatch and the
+// plant's transport.plant_dispatch ("auto": the receive thread in lockstep; "main_thread": the
+// wake-up of that side's main thread per cycle).
 struct LockstepCase {
   std::string formulation;
   int domain = 0;
   std::string dispatch = "auto";
+  std::string plant_dispatch = "auto";
+  [[nodiscard]] std::string name() const {
+    return formulation + (dispatch == "auto" ? "" : "_" + dispatch) +
+           (plant_dispatch == "auto" ? "" : "_plant_" + plant_dispatch);
+  }
 };
+
+void PrintTo(const LockstepCase& c, std::ostream* os) {
+  *os << c.name() << " (domain " << c.domain << ")";
+}
 
 class Lockstep : public ::testing::TestWithParam<LockstepCase> {};
 
 TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
-  const auto& [formulation, domain, dispatch] = GetParam();
+  const auto& [formulation, domain, dispatch, plant_dispatch] = GetParam();
   const std::string config = "configs/polishing_" + formulation + ".toml";
-  const std::string in = out_dir("lockstep_in_" + formulation + "_" + dispatch);
-  const std::string split = out_dir("lockstep_split_" + formulation + "_" + dispatch);
+  const std::string in = out_dir("lockstep_in_" + GetParam().name());
+  const std::string split = out_dir("lockstep_split_" + GetParam().name());
   const std::string duration = "plant.duration=1.5";
   ASSERT_EQ(run_to_end({kExe, "run", config, "--set", duration, "--out", in}, in + "/out.txt"), 0)
       << read_file(in + "/out.txt");
@@ -156,8 +167,11 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
   // plant into safe mode, which would end the equality this test is about.
   const std::string timeout = "transport.timeout_ms=5000";
   const std::vector<std::string> sets = {
-      "--set", duration, "--set", dom,
-      "--set", timeout,  "--set", "transport.controller_dispatch=\"" + dispatch + "\""};
+      "--set", duration,
+      "--set", dom,
+      "--set", timeout,
+      "--set", "transport.controller_dispatch=\"" + dispatch + "\"",
+      "--set", "transport.plant_dispatch=\"" + plant_dispatch + "\""};
   auto controller = start("controller", config, "lockstep", sets, split);
   ASSERT_TRUE(controller);
   ASSERT_EQ(run_plant(config, "lockstep", sets, split), 0)
@@ -182,15 +196,15 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Formulations, Lockstep,
-                         ::testing::Values(LockstepCase{"classical", 41},
-                                           LockstepCase{"torque_feedback", 42},
-                                           LockstepCase{"force_feedback", 43},
-                                           LockstepCase{"force_feedback", 54, "main_thread"}),
-                         [](const auto& info) {
-                           return info.param.formulation +
-                                  (info.param.dispatch == "auto" ? "" : "_" + info.param.dispatch);
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Formulations, Lockstep,
+    ::testing::Values(LockstepCase{"classical", 41}, LockstepCase{"torque_feedback", 42},
+                      LockstepCase{"force_feedback", 43},
+                      LockstepCase{"force_feedback", 54, "main_thread"},
+                      LockstepCase{"classical", 56, "auto", "main_thread"},
+                      LockstepCase{"torque_feedback", 57, "auto", "main_thread"},
+                      LockstepCase{"force_feedback", 58, "auto", "main_thread"}),
+    [](const auto& info) { return info.param.name(); });
 
 // One realtime run of the polishing experiment (force feedback, 2.5 s) with `command` ("hold" or
 // "riccati"), both processes spawned here; what the plant logged.
@@ -296,24 +310,25 @@ TEST(Realtime, ControllerOnTheReceiveThreadRunsAndKeepsContact) {
   EXPECT_EQ(pressing, counted) << read_file(r.out + "/plant.txt");
 }
 
-TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
-#ifdef __SANITIZE_ADDRESS__
-  GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
-#endif
+// Kills the controller once the plant has been commanded for a while, then checks that the plant
+// went into safe mode within one timeout and that transport.log says so; the plant's exit code.
+int killed_controller_run(const std::string& name, const std::string& mode, int domain) {
   const std::string config = "configs/polishing_classical.toml";
-  const std::string out = out_dir("killed");
+  const std::string out = out_dir(name);
   const std::vector<std::string> sets = {"--set", "plant.duration=3.0",
-                                         "--set", "transport.domain=45",
+                                         "--set", "transport.domain=" + std::to_string(domain),
                                          "--set", "transport.timeout_ms=50"};
-  auto controller = start("controller", config, "realtime", sets, out);
-  ASSERT_TRUE(controller);
-  auto plant = start("plant", config, "realtime", sets, out);
-  ASSERT_TRUE(plant);
+  auto controller = start("controller", config, mode, sets, out);
+  EXPECT_TRUE(controller);
+  if (!controller) return -1003;
+  auto plant = start("plant", config, mode, sets, out);
+  EXPECT_TRUE(plant);
+  if (!plant) return -1004;
   // Kill the controller once the plant has been commanded for a while.
-  ASSERT_TRUE(commanded(out)) << read_file(out + "/plant.txt");
+  EXPECT_TRUE(commanded(out)) << read_file(out + "/plant.txt");
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(controller->stop(SIGKILL), std::optional<int>(-SIGKILL));
-  plant->wait(60s);
+  const std::optional<int> rc = plant->wait(60s);
   const std::string log = read_file(out + "/transport.log");
   // The safe mode before the first command is no trip (nothing to time out); this one is the kill.
   const std::regex trip(
@@ -324,7 +339,8 @@ TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
        ++it) {
     trips.push_back(*it);
   }
-  ASSERT_GE(trips.size(), 1u) << log;
+  EXPECT_GE(trips.size(), 1u) << log;
+  if (trips.empty()) return rc.value_or(-1005);
   const std::smatch& last = trips.back();
   const double age = std::stod(last[2]), timeout = std::stod(last[3]);
   EXPECT_DOUBLE_EQ(timeout, 50.0);
@@ -334,6 +350,28 @@ TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
   EXPECT_GT(std::stod(last[1]), 0.5) << "the trip is the kill, not the start: " << log;
   EXPECT_NE(log.find("controller lost"), std::string::npos) << log;
   EXPECT_GE(json_number(read_file(out + "/summary.json"), "safe_mode_entries"), 1.0);
+  return rc.value_or(-1006);
+}
+
+// Realtime goes on in safe mode to the configured duration: exit 0.
+TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
+#endif
+  EXPECT_EQ(killed_controller_run("killed", "realtime", 45), 0)
+      << read_file(std::string(FFMPC_TEST_OUT) + "/killed/plant.txt");
+}
+
+// Lockstep, the plant stepping on the receive thread (the default): the state left unanswered is
+// stepped in safe mode by the plant's main thread within one timeout; the run then ends when
+// liveliness reports the controller lost, incomplete: exit 1, and the summary says so.
+TEST(LockstepPlant, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
+  EXPECT_EQ(killed_controller_run("killed_lockstep", "lockstep", 59), 1)
+      << read_file(std::string(FFMPC_TEST_OUT) + "/killed_lockstep/plant.txt");
+  const std::string summary =
+      read_file(std::string(FFMPC_TEST_OUT) + "/killed_lockstep/summary.json");
+  EXPECT_EQ(json_number(summary, "completed"), 0.0) << summary;
+  EXPECT_EQ(json_number(summary, "controller_lost"), 1.0) << summary;
 }
 
 // --- Realtime with the Riccati command, and its deadline figures ---------------------------------

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -111,16 +112,35 @@ TEST(TransportSettings, DispatchAndSpinKeys) {
   EXPECT_EQ(dispatch_of(s), Dispatch::main_thread);
   s.controller_dispatch = Dispatch::receive_thread;
   EXPECT_EQ(dispatch_of(s), Dispatch::receive_thread);
+  // The plant: the receive thread in lockstep only.
+  EXPECT_EQ(plant_dispatch_of(s), Dispatch::main_thread);  // realtime
+  s.plant_dispatch = Dispatch::receive_thread;
+  ASSERT_FALSE(validate(s));
+  EXPECT_NE(validate(s).error().message().find("transport.plant_dispatch"), std::string::npos);
+  s.mode = Mode::lockstep;
+  EXPECT_TRUE(validate(s));
+  s.plant_dispatch = Dispatch::automatic;
+  EXPECT_EQ(plant_dispatch_of(s), Dispatch::receive_thread);
+  s.plant_dispatch = Dispatch::main_thread;
+  EXPECT_EQ(plant_dispatch_of(s), Dispatch::main_thread);
+  EXPECT_NE(parse_dispatch("x", "transport.plant_dispatch")
+                .error()
+                .message()
+                .find("transport.plant_dispatch: unknown value 'x'"),
+            std::string::npos);
   s.wait_spin = std::chrono::microseconds(1001);
   ASSERT_FALSE(validate(s));
   EXPECT_NE(validate(s).error().message().find("transport.wait_spin_us"), std::string::npos);
 
   auto config = Config::parse(
-      "[transport]\ncontroller_dispatch = \"main_thread\"\nwait_spin_us = 150\n", "inline.toml");
+      "[transport]\ncontroller_dispatch = \"main_thread\"\nplant_dispatch = \"main_thread\"\n"
+      "wait_spin_us = 150\n",
+      "inline.toml");
   ASSERT_TRUE(config) << config.error().to_string();
   auto read = read_transport_settings(*config->root().table("transport"));
   ASSERT_TRUE(read) << read.error().to_string();
   EXPECT_EQ(read->controller_dispatch, Dispatch::main_thread);
+  EXPECT_EQ(read->plant_dispatch, Dispatch::main_thread);
   EXPECT_EQ(read->wait_spin, std::chrono::microseconds(150));
   EXPECT_TRUE(config->check_unknown_keys());
   auto defaults = Config::parse("[transport]\n", "inline.toml");
@@ -130,14 +150,17 @@ TEST(TransportSettings, DispatchAndSpinKeys) {
 
   for (const char* text :
        {"[transport]\ncontroller_dispatch = \"recieve_thread\"\n",
-        "[transport]\nwait_spin_us = 5000\n", "[transport]\nwait_spin_us = -1\n"}) {
+        "[transport]\nplant_dispatch = \"main\"\n", "[transport]\nwait_spin_us = 5000\n",
+        "[transport]\nwait_spin_us = -1\n"}) {
     auto bad = Config::parse(text, "bad.toml");
     ASSERT_TRUE(bad);
     const auto e = read_transport_settings(*bad->root().table("transport"));
     ASSERT_FALSE(e) << text;
-    const std::string key = std::string(text).find("dispatch") != std::string::npos
+    const std::string t(text);
+    const std::string key = t.find("controller_dispatch") != std::string::npos
                                 ? "controller_dispatch"
-                                : "wait_spin_us";
+                            : t.find("plant_dispatch") != std::string::npos ? "plant_dispatch"
+                                                                            : "wait_spin_us";
     EXPECT_NE(e.error().to_string().find(key), std::string::npos) << e.error().to_string();
     EXPECT_NE(e.error().to_string().find("bad.toml:2"), std::string::npos) << e.error().to_string();
   }
@@ -395,6 +418,42 @@ bool eventually(Done done, Step step, std::chrono::milliseconds limit = std::chr
   return false;
 }
 
+// Two participants of one domain (lockstep QoS, this test's topic names), a command writer on the
+// first and a reader on the second, matched.
+struct CommandLink {
+  TransportSettings settings;
+  std::optional<Participant> a, b;
+  std::optional<Writer<JointCommand>> writer;
+  std::optional<Reader<JointCommand>> reader;
+
+  // Opens everything and waits (10 s at most) for the match; false, with the failure recorded,
+  // otherwise.
+  [[nodiscard]] bool open(std::uint32_t domain) {
+    settings = isolated(domain, Mode::lockstep);
+    auto pa = Participant::create(domain);
+    auto pb = Participant::create(domain);
+    if (!pa || !pb) {
+      ADD_FAILURE() << "cannot create the participants";
+      return false;
+    }
+    a.emplace(std::move(*pa));
+    b.emplace(std::move(*pb));
+    auto w = Writer<JointCommand>::create(*a, command_topic_name(settings), command_qos(settings));
+    auto r = Reader<JointCommand>::create(*b, command_topic_name(settings), command_qos(settings));
+    if (!w || !r) {
+      ADD_FAILURE() << (w ? r.error() : w.error()).to_string();
+      return false;
+    }
+    writer.emplace(std::move(*w));
+    reader.emplace(std::move(*r));
+    if (!eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {})) {
+      ADD_FAILURE() << "the command writer and reader did not match";
+      return false;
+    }
+    return true;
+  }
+};
+
 TEST(TransportWaitSet, GuardConditionWakesAWait) {
   auto p = Participant::create(14);
   ASSERT_TRUE(p);
@@ -420,16 +479,12 @@ TEST(TransportWaitSet, GuardConditionWakesAWait) {
 // arrived after the generation it was given (even before the wait began), and wakes a thread
 // sleeping in it when a sample arrives.
 TEST(TransportDataNotifier, WakesOnArrivalAndTimesOutOtherwise) {
-  const TransportSettings s = isolated(16, Mode::lockstep);
-  auto a = Participant::create(s.domain);
-  auto b = Participant::create(s.domain);
-  ASSERT_TRUE(a && b);
-  auto writer = Writer<JointCommand>::create(*a, command_topic_name(s), command_qos(s));
-  auto reader = Reader<JointCommand>::create(*b, command_topic_name(s), command_qos(s));
-  ASSERT_TRUE(writer && reader);
+  CommandLink link;
+  ASSERT_TRUE(link.open(16));
+  auto& writer = link.writer;
+  auto& reader = link.reader;
   auto notifier = DataNotifier::attach(reader->entity().handle());
   ASSERT_TRUE(notifier) << notifier.error().to_string();
-  ASSERT_TRUE(eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {}));
 
   std::uint32_t seen = (*notifier)->generation();
   const auto t0 = std::chrono::steady_clock::now();
@@ -460,13 +515,10 @@ TEST(TransportDataNotifier, WakesOnArrivalAndTimesOutOtherwise) {
 // that spins and sleeps ends at the timeout, a sample during the spin ends it at once; the hook
 // runs once per sample before the generation moves, and the arrival is stamped.
 TEST(TransportDataNotifier, SpinEndsAtTheTimeoutOrTheSampleAndTheHookRunsFirst) {
-  const TransportSettings s = isolated(17, Mode::lockstep);
-  auto a = Participant::create(s.domain);
-  auto b = Participant::create(s.domain);
-  ASSERT_TRUE(a && b);
-  auto writer = Writer<JointCommand>::create(*a, command_topic_name(s), command_qos(s));
-  auto reader = Reader<JointCommand>::create(*b, command_topic_name(s), command_qos(s));
-  ASSERT_TRUE(writer && reader);
+  CommandLink link;
+  ASSERT_TRUE(link.open(17));
+  auto& writer = link.writer;
+  auto& reader = link.reader;
   std::atomic<int> hook_calls{0};
   std::atomic<int> generation_at_hook{-1};
   DataNotifier* self = nullptr;
@@ -476,7 +528,6 @@ TEST(TransportDataNotifier, SpinEndsAtTheTimeoutOrTheSampleAndTheHookRunsFirst) 
   });
   ASSERT_TRUE(notifier) << notifier.error().to_string();
   self = notifier->get();
-  ASSERT_TRUE(eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {}));
   using std::chrono::milliseconds;
   using Clock = std::chrono::steady_clock;
   EXPECT_EQ((*notifier)->last_arrival_ns(), 0);
@@ -513,14 +564,10 @@ TEST(TransportDataNotifier, SpinEndsAtTheTimeoutOrTheSampleAndTheHookRunsFirst) 
 }
 
 TEST(TransportChannel, CarriesEveryFieldBetweenParticipants) {
-  const TransportSettings s = isolated(11, Mode::lockstep);
-  auto a = Participant::create(s.domain);
-  auto b = Participant::create(s.domain);
-  ASSERT_TRUE(a && b);
-  auto writer = Writer<JointCommand>::create(*a, command_topic_name(s), command_qos(s));
-  auto reader = Reader<JointCommand>::create(*b, command_topic_name(s), command_qos(s));
-  ASSERT_TRUE(writer && reader) << (writer ? reader.error() : writer.error()).to_string();
-  ASSERT_TRUE(eventually([&] { return writer->matched_readers().value_or(0) == 1; }, [] {}));
+  CommandLink link;
+  ASSERT_TRUE(link.open(11));
+  auto& writer = link.writer;
+  auto& reader = link.reader;
 
   JointCommand sent = good_command(test_dims(), 41, 40);
   sent.stamp_ns = -123;
@@ -704,6 +751,92 @@ TEST(TransportNodes, ServingControllerAnswersEveryStateInOrder) {
                          [&] { ASSERT_TRUE((*controller)->take_states(states)); }));
   EXPECT_EQ(states.back().seq, *seq);
   EXPECT_EQ(answered.size(), static_cast<std::size_t>(kStates));
+}
+
+// A stepper for the tests: records each step (the state, whether answered, the torque), then
+// publishes test_state(k) for the next cycle until `count` states were stepped.
+struct RecordingStepper final : PlantStepper {
+  explicit RecordingStepper(long n) : count(n) {}
+  long count;
+  std::vector<std::uint64_t> stepped;
+  std::vector<bool> answered;
+  std::vector<Eigen::VectorXd> taus;
+  Result<bool> step(const PlantStep& step, Eigen::Ref<const Eigen::VectorXd> tau,
+                    RobotState& next) override {
+    stepped.push_back(step.state_seq);
+    answered.push_back(step.command != nullptr && step.command->state_seq == step.state_seq);
+    taus.emplace_back(tau);
+    const auto k = static_cast<long>(stepped.size());
+    if (k >= count) return false;
+    next = test_state(test_dims(), k);
+    return true;
+  }
+};
+
+// PlantNode::serve with a serving controller in the same process: Cyclone delivers each answer
+// on the writing thread, i.e. inside the plant's own write of the state, so the plant steps it
+// after the write (not nested, not deadlocked). Every state is answered and stepped in order
+// with the command's torque; the main-thread calls are refused while serving; the stepper's
+// false ends serving; serve() refuses realtime.
+TEST(TransportNodes, ServingPlantStepsEveryAnswerWithAServingControllerInOneProcess) {
+  TransportSettings s = isolated(20, Mode::lockstep);
+  auto plant = PlantNode::create(
+      s, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  auto controller = ControllerNode::create(s, test_dims());
+  ASSERT_TRUE(controller) << controller.error().to_string();
+  ASSERT_TRUE(eventually(
+      [&] { return (*controller)->wait_for_plant(std::chrono::milliseconds(1)).value_or(false); },
+      [] {}));
+  ASSERT_TRUE((*plant)->wait_for_controller(std::chrono::seconds(10)).value_or(false));
+  ASSERT_TRUE((*controller)->serve([](const RobotState& st, JointCommand& c) {
+    answer_state(st, c);
+    return true;
+  }));
+  constexpr long kStates = 300;
+  RecordingStepper stepper(kStates);
+  ASSERT_TRUE((*plant)->serve(stepper, test_state(test_dims(), 0), std::chrono::seconds(5)));
+  RobotState other = test_state(test_dims(), 0);
+  EXPECT_FALSE((*plant)->publish_state(other));
+  EXPECT_FALSE((*plant)->poll());
+  EXPECT_FALSE((*plant)->wait_for_command(0, std::chrono::milliseconds(1)));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!(*plant)->serve_ended() && std::chrono::steady_clock::now() < end) {
+    (*plant)->wait_serving(std::chrono::milliseconds(10));
+    ASSERT_TRUE((*plant)->service());
+  }
+  ASSERT_TRUE((*plant)->serve_ended());
+  (*plant)->stop_serving();
+  EXPECT_FALSE((*plant)->serving());
+  ASSERT_TRUE((*controller)->serve({}));
+  ASSERT_EQ(stepper.stepped.size(), static_cast<std::size_t>(kStates));
+  for (long k = 0; k < kStates; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    EXPECT_EQ(stepper.stepped[i], static_cast<std::uint64_t>(k));
+    EXPECT_TRUE(stepper.answered[i]) << "state " << k;
+    // At the state it linearises about the feedback term vanishes: tau = tau_ff = -q (to the
+    // last bit of test_state's LinSpaced, which is evaluated in two places; the safe torque is 0).
+    const Eigen::VectorXd q = test_state(test_dims(), k).q;
+    EXPECT_LT((stepper.taus[i] + q).cwiseAbs().maxCoeff(), 1e-15) << "state " << k;
+  }
+  const PlantCounters c = (*plant)->counters();
+  EXPECT_EQ(c.states_published, static_cast<std::uint64_t>(kStates));
+  EXPECT_EQ(c.commands_accepted, static_cast<std::uint64_t>(kStates));
+  EXPECT_EQ(c.commands_rejected, 0u);
+  EXPECT_FALSE((*plant)->safe_mode());
+  // Stopped: the main-thread calls work again.
+  EXPECT_TRUE((*plant)->poll());
+
+  TransportSettings rt = isolated(20, Mode::realtime);
+  rt.topic_prefix += "rt_";
+  auto realtime = PlantNode::create(
+      rt, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
+  ASSERT_TRUE(realtime);
+  RecordingStepper unused(1);
+  const Status refused =
+      (*realtime)->serve(unused, test_state(test_dims(), 0), std::chrono::seconds(1));
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message().find("transport.plant_dispatch"), std::string::npos);
 }
 
 // The plant's spin ends at the wait's timeout when no answer comes.

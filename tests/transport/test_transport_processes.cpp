@@ -6,8 +6,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -343,6 +345,199 @@ TEST(TransportProcesses, KilledControllerPutsThePlantInSafeModeAndResumes) {
   ASSERT_TRUE(
       eventually([&] { return (*plant)->controller() == PeerState::alive; }, [&] { loop.step(); }));
   EXPECT_EQ(again->stop(SIGTERM), 0);
+}
+
+// --- A lockstep plant stepping on Cyclone's receive thread (PlantNode::serve)
+// ----------------------
+
+// Records each step: the thread, the state, the command's fields, the torque and, for a step
+// without an answer, how long after that state went out it ran. Ends after `count` states, or
+// (as ffmpc plant in lockstep) once the controller is lost.
+struct ServedSteps final : PlantStepper {
+  ServedSteps(PlantNode& n, long c) : node(n), count(c) {}
+  PlantNode& node;
+  long count;
+  std::atomic<long> steps{0};
+  std::vector<std::thread::id> threads;
+  std::vector<std::uint64_t> stepped;
+  std::vector<const char*> problems;  // of the answered commands
+  std::vector<bool> answered, safe;
+  std::vector<Eigen::VectorXd> taus;
+  std::vector<RobotState> states;
+  std::vector<std::int64_t> late_ns;  // unanswered steps: step time - state's publish time
+  std::int64_t published_ns = 0;
+  bool stop_when_lost = false;
+
+  static std::int64_t now() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+  Result<bool> step(const PlantStep& step, Eigen::Ref<const Eigen::VectorXd> tau,
+                    RobotState& next) override {
+    threads.push_back(std::this_thread::get_id());
+    stepped.push_back(step.state_seq);
+    answered.push_back(step.command != nullptr);
+    safe.push_back(step.safe_mode);
+    taus.emplace_back(tau);
+    states.push_back(next);  // still the state stepped
+    if (step.command == nullptr) {
+      late_ns.push_back(now() - published_ns);
+    } else {
+      const JointCommand& c = *step.command;
+      if (c.version != kProtocolVersion) problems.push_back("version");
+      if (c.tau_ff.size() != 7) problems.push_back("tau_ff size");
+      if (!c.gain.allFinite()) problems.push_back("non-finite gain");
+      if (c.state_seq != step.state_seq) problems.push_back("state_seq");
+    }
+    const long k = ++steps;
+    if (k >= count || (stop_when_lost && node.controller() == PeerState::lost)) return false;
+    next = test_state(test_dims(), k);
+    return true;
+  }
+  Status published(std::uint64_t) override {
+    published_ns = now();
+    return {};
+  }
+};
+
+// Serves until the stepper ends it or `limit` passes; whether it ended by itself.
+bool serve_to_end(PlantNode& plant, ServedSteps& steps, std::chrono::seconds limit,
+                  const std::function<void()>& each = {}) {
+  EXPECT_TRUE(plant.serve(steps, test_state(test_dims(), 0), 20s));
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (!plant.serve_ended() && std::chrono::steady_clock::now() < end) {
+    plant.wait_serving(10ms);
+    EXPECT_TRUE(plant.service());
+    if (each) each();
+  }
+  const bool ended = plant.serve_ended();
+  plant.stop_serving();
+  return ended;
+}
+
+// Each answer from the controller process is stepped on Cyclone's receive thread (not this one),
+// in order, with the command's torque; the main-thread calls are refused meanwhile.
+TEST(TransportProcesses, ServingPlantStepsEachAnswerOnTheReceiveThread) {
+  const TransportSettings s = isolated(27, Mode::lockstep);
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  const std::string out = test::temp_log_path("serving_plant_controller");
+  auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(controller);
+  ASSERT_TRUE((*plant)->wait_for_controller(20s).value_or(false)) << test::read_file(out);
+  constexpr long kStates = 300;
+  ServedSteps steps(**plant, kStates);
+  bool checked_refusals = false;
+  ASSERT_TRUE(serve_to_end(**plant, steps, 60s, [&] {
+    if (checked_refusals) return;
+    checked_refusals = true;
+    RobotState st = test_state(test_dims(), 0);
+    EXPECT_FALSE((*plant)->publish_state(st));
+    EXPECT_FALSE((*plant)->poll());
+    EXPECT_FALSE((*plant)->wait_for_command(0, 1ms));
+  })) << test::read_file(out);
+  ASSERT_EQ(steps.stepped.size(), static_cast<std::size_t>(kStates));
+  const auto main = std::this_thread::get_id();
+  for (std::size_t k = 0; k < steps.stepped.size(); ++k) {
+    EXPECT_EQ(steps.stepped[k], k);
+    EXPECT_TRUE(steps.answered[k]) << "state " << k;
+    EXPECT_NE(steps.threads[k], main) << "state " << k << " was stepped on the main thread";
+    EXPECT_EQ(steps.taus[k], -steps.states[k].q) << "state " << k;
+  }
+  EXPECT_TRUE(steps.problems.empty());
+  EXPECT_EQ((*plant)->counters().commands_accepted, static_cast<std::uint64_t>(kStates));
+  EXPECT_EQ(controller->stop(SIGTERM), 0);
+  EXPECT_NE(test::read_file(out).find("controller: accepted 300 rejected 0 published 300"),
+            std::string::npos)
+      << test::read_file(out);
+}
+
+// Malformed commands to a serving plant (another version, a tau of the wrong length, a
+// non-finite gain, an answer to a state not yet published: four before each good answer) are
+// rejected in the listener with a log line and step nothing; only the good answers step.
+TEST(TransportProcesses, ServingPlantRejectsMalformedCommandsAndStepsOnlyValidOnes) {
+  const TransportSettings s = isolated(28, Mode::lockstep);
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  const std::string out = test::temp_log_path("malformed_commands_controller");
+  auto controller = ChildProcess::spawn(
+      peer_args("controller", s, {"--dispatch", "main_thread", "--malformed", "1"}), out);
+  ASSERT_TRUE(controller);
+  ASSERT_TRUE((*plant)->wait_for_controller(20s).value_or(false)) << test::read_file(out);
+  constexpr long kStates = 50;
+  ServedSteps steps(**plant, kStates);
+  ASSERT_TRUE(serve_to_end(**plant, steps, 60s)) << test::read_file(out);
+  ASSERT_EQ(steps.stepped.size(), static_cast<std::size_t>(kStates));
+  for (std::size_t k = 0; k < steps.stepped.size(); ++k) {
+    EXPECT_TRUE(steps.answered[k]) << "state " << k;
+    EXPECT_EQ(steps.taus[k], -steps.states[k].q) << "state " << k;
+  }
+  EXPECT_TRUE(steps.problems.empty()) << steps.problems.front();
+  const PlantCounters c = (*plant)->counters();
+  EXPECT_EQ(c.commands_accepted, static_cast<std::uint64_t>(kStates));
+  EXPECT_EQ(c.commands_rejected, static_cast<std::uint64_t>(4 * kStates));
+  EXPECT_TRUE(log.contains("rejected: protocol version 2, expected 1"));
+  EXPECT_TRUE(log.contains("rejected: tau_ff has 3 entries"));
+  EXPECT_TRUE(log.contains("rejected: gain has a non-finite value"));
+  EXPECT_TRUE(log.contains("which this plant has not published yet"));
+  EXPECT_EQ(controller->stop(SIGTERM), 0);
+}
+
+// The controller process killed while the plant serves: the state left unanswered is stepped on
+// this thread (service()) with the safe torque within one timeout of its publication, the
+// watchdog logs it, and liveliness then reports the controller lost, which ends this run.
+TEST(TransportProcesses, KilledControllerPutsAServingPlantInSafeModeWithinOneTimeout) {
+  TransportSettings s = isolated(29, Mode::lockstep);
+  s.command_timeout = 50ms;
+  s.liveliness_lease = 300ms;
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  const std::string out = test::temp_log_path("killed_serving_controller");
+  auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+  ASSERT_TRUE(controller);
+  ASSERT_TRUE((*plant)->wait_for_controller(20s).value_or(false)) << test::read_file(out);
+  ServedSteps steps(**plant, 1'000'000);
+  steps.stop_when_lost = true;
+  std::optional<int> killed_rc;
+  long steps_at_kill = 0;
+  ASSERT_TRUE(serve_to_end(**plant, steps, 30s, [&] {
+    if (!killed_rc && steps.steps.load() >= 500) {
+      steps_at_kill = steps.steps.load();
+      killed_rc = controller->stop(SIGKILL);
+    }
+  })) << "the run did not end when the controller was lost";
+  EXPECT_EQ(killed_rc, std::optional<int>(-SIGKILL));
+  ASSERT_FALSE(steps.late_ns.empty()) << "no state was stepped without an answer";
+  const auto main = std::this_thread::get_id();
+  std::size_t first_unanswered = steps.answered.size();
+  for (std::size_t k = 0; k < steps.answered.size(); ++k) {
+    if (steps.answered[k]) continue;
+    if (first_unanswered == steps.answered.size()) first_unanswered = k;
+    EXPECT_EQ(steps.threads[k], main) << "an unanswered state is stepped by service()";
+    EXPECT_TRUE(steps.safe[k]);
+    EXPECT_EQ(steps.taus[k], -2.0 * steps.states[k].v) << "the safe torque";
+  }
+  EXPECT_GE(static_cast<long>(first_unanswered), steps_at_kill - 1);
+  // Stepped no earlier than one timeout after the state went out, and the watchdog saw a silence
+  // of one timeout plus that step's own lateness at most (one cycle before it, the last answer).
+  const std::int64_t timeout = s.command_timeout.count();
+  const std::int64_t late = steps.late_ns.front();
+  EXPECT_GE(late, timeout - 1'000'000);  // published() runs just after the node stamps the state
+  const std::int64_t silence = *(*plant)->watchdog().last_silence_ns();
+  EXPECT_GE(silence, timeout);
+  EXPECT_LE(silence, late + 5'000'000)
+      << silence / 1e6 << " ms, stepped " << late / 1e6 << " ms after the state went out";
+  std::cerr << "serving plant: safe mode after " << silence / 1e6
+            << " ms without a command, the unanswered state stepped " << late / 1e6
+            << " ms after it went out (timeout " << timeout / 1e6 << " ms)\n";
+  EXPECT_TRUE(log.contains("watchdog: no fresh command for")) << "no watchdog log line";
+  EXPECT_TRUE(log.contains("controller lost: its command writer's liveliness lease (300 ms)"));
+  EXPECT_EQ((*plant)->controller(), PeerState::lost);
+  EXPECT_GE((*plant)->counters().safe_mode_entries, 1u);
 }
 
 TEST(TransportProcesses, ControllerNoticesAKilledPlant) {
