@@ -179,9 +179,9 @@ void cpu_relax() {
 
 void DataNotifier::on_data_available(dds_entity_t /*reader*/, void* self) {
   auto& n = *static_cast<DataNotifier*>(self);
-  const std::int64_t arrival = steady_ns();
+  // The stamp before the hook, which may take the sample (PlantNode::serve) and read it.
+  n.last_arrival_ns_.store(steady_ns());
   if (n.hook_) n.hook_();
-  n.last_arrival_ns_.store(arrival);
   n.generation_.fetch_add(1);
   // Sequentially consistent with wait(): either the sleeper sees the new generation before it
   // sleeps, or this sees the sleeper and wakes it.

@@ -156,8 +156,9 @@ class DataNotifier {
   // Counts the listener calls, i.e. the samples that arrived (mod 2^32).
   [[nodiscard]] std::uint32_t generation() const { return generation_.load(); }
   // The steady-clock time (ns since its epoch) at which the newest listener call began, i.e. when
-  // the newest sample was in the reader; 0 before the first. Written before the generation moves
-  // on: after seeing generation() change, this is at least that sample's arrival.
+  // the newest sample was in the reader; 0 before the first. Written before the hook runs and
+  // before the generation moves on: after seeing generation() change, or inside the hook, this is
+  // at least that sample's arrival.
   [[nodiscard]] std::int64_t last_arrival_ns() const { return last_arrival_ns_.load(); }
   // Blocks while generation() == `seen` and `timeout` has not passed; whether data arrived (a
   // sample after `seen` was read, even if already taken). The first `spin` of the wait (at most
