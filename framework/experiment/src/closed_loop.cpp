@@ -56,12 +56,14 @@ Result<RobotSetup> read_robot(const ConfigView& robot, const FileTexts* texts) {
       locked.emplace(joint, *value);
     }
   }
-  const auto text = texts != nullptr
-                        ? texts->find(std::filesystem::absolute(*urdf).lexically_normal())
-                        : FileTexts::const_iterator{};
-  auto model = texts != nullptr && text != texts->end()
-                   ? multibody::parse_urdf(text->second, urdf->string(), locked)
-                   : multibody::load_urdf(urdf->string(), locked);
+  // The snapshot's text of this URDF, if the caller has one; else the file is read.
+  const std::string* text = nullptr;
+  if (texts != nullptr) {
+    const auto found = texts->find(std::filesystem::absolute(*urdf).lexically_normal());
+    if (found != texts->end()) text = &found->second;
+  }
+  auto model = text != nullptr ? multibody::parse_urdf(*text, urdf->string(), locked)
+                               : multibody::load_urdf(urdf->string(), locked);
   if (!model) return std::unexpected(robot.locate(std::move(model.error()), "urdf"));
   RobotSetup setup;
   setup.model = std::make_shared<const multibody::Model>(std::move(*model));
