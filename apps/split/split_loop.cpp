@@ -219,6 +219,8 @@ Status PlantChannel::serve(experiment::ClosedLoop& loop, const std::atomic<bool>
     status = node_.service();
   }
   node_.stop_serving();
+  // A step's failure after the last service() (it ended serving) is returned by this one.
+  if (status) status = node_.service();
   loop_ = nullptr;
   (void)loop.running();  // marks a run stopped by `stop` interrupted
   return status;

@@ -220,6 +220,7 @@ int run_plant(Args a) {
       ok = (*node)->service();
     }
     (*node)->stop_serving();
+    if (ok) ok = (*node)->service();  // a step's failure after the last call
     if (!ok) return usage(ok.error().to_string());
     answered = stepper.answered();
     k = stepper.stepped();
