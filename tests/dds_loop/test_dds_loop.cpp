@@ -312,10 +312,11 @@ TEST(Realtime, ControllerOnTheReceiveThreadRunsAndKeepsContact) {
 
 // Kills the controller once the plant has been commanded for a while, then checks that the plant
 // went into safe mode within one timeout and that transport.log says so; the plant's exit code.
-int killed_controller_run(const std::string& name, const std::string& mode, int domain) {
+int killed_controller_run(const std::string& name, const std::string& mode, int domain,
+                          const std::string& duration) {
   const std::string config = "configs/polishing_classical.toml";
   const std::string out = out_dir(name);
-  const std::vector<std::string> sets = {"--set", "plant.duration=3.0",
+  const std::vector<std::string> sets = {"--set", "plant.duration=" + duration,
                                          "--set", "transport.domain=" + std::to_string(domain),
                                          "--set", "transport.timeout_ms=50"};
   auto controller = start("controller", config, mode, sets, out);
@@ -358,15 +359,16 @@ TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
 #ifdef __SANITIZE_ADDRESS__
   GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
 #endif
-  EXPECT_EQ(killed_controller_run("killed", "realtime", 45), 0)
+  EXPECT_EQ(killed_controller_run("killed", "realtime", 45, "3.0"), 0)
       << read_file(std::string(FFMPC_TEST_OUT) + "/killed/plant.txt");
 }
 
 // Lockstep, the plant stepping on the receive thread (the default): the state left unanswered is
 // stepped in safe mode by the plant's main thread within one timeout; the run then ends when
-// liveliness reports the controller lost, incomplete: exit 1, and the summary says so.
+// liveliness reports the controller lost, incomplete: exit 1, and the summary says so. Lockstep
+// runs faster than real time, so the configured duration is long (the kill ends it early).
 TEST(LockstepPlant, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
-  EXPECT_EQ(killed_controller_run("killed_lockstep", "lockstep", 59), 1)
+  EXPECT_EQ(killed_controller_run("killed_lockstep", "lockstep", 59, "60.0"), 1)
       << read_file(std::string(FFMPC_TEST_OUT) + "/killed_lockstep/plant.txt");
   const std::string summary =
       read_file(std::string(FFMPC_TEST_OUT) + "/killed_lockstep/summary.json");
