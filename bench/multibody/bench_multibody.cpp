@@ -157,6 +157,70 @@ void BM_FrameAccelerationDerivatives(benchmark::State& state) {
   });
 }
 
+// force_feedback's per-node sequence: aba with the contact force held in LOCAL_WORLD_ALIGNED
+// (calc), then the derivatives from aba's results (calc_diff).
+ExternalForce contact_force(const Fixture& f) {
+  return {f.contact, ReferenceFrame::local_world_aligned,
+          (Force() << 1.0, -2.0, 50.0, 0.0, 0.0, 0.0).finished()};
+}
+
+void BM_ABAWithForce(benchmark::State& state) {
+  const ExternalForce force = contact_force(fixture(static_cast<int>(state.range(0))));
+  run(state, [&force](const Fixture& f, Data& d, std::size_t i) {
+    benchmark::DoNotOptimize(aba(f.model, d, f.q[i], f.v[i], f.tau[i], force).data());
+  });
+}
+
+void BM_ABADerivativesAfterABAWithForce(benchmark::State& state) {
+  const ExternalForce force = contact_force(fixture(static_cast<int>(state.range(0))));
+  run(state, [&force](const Fixture& f, Data& d, std::size_t i) {
+    aba(f.model, d, f.q[i], f.v[i], f.tau[i], force);
+    compute_aba_derivatives_after_aba(f.model, d, force);
+    benchmark::DoNotOptimize(d.ddq_dq.data());
+  });
+}
+
+// The contact point's and the frame velocity's derivatives on aba's kinematics (the Jacobian-
+// like sweeps of force_feedback's calc_diff and of the ee_velocity cost), after one aba.
+void BM_FramePointDerivatives(benchmark::State& state) {
+  const Fixture& fx = fixture(static_cast<int>(state.range(0)));
+  const auto n = static_cast<Eigen::Index>(fx.model.nv);
+  Eigen::MatrixXd p_q(3, n), a_q(3, n), a_v(3, n);
+  Data d(fx.model);
+  aba(fx.model, d, fx.q[0], fx.v[0], fx.tau[0]);
+  for (auto _ : state) {
+    frame_point_derivatives(fx.model, d, fx.contact, p_q, a_q, a_v);
+    benchmark::DoNotOptimize(a_q.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_FrameVelocityDerivatives(benchmark::State& state) {
+  const Fixture& fx = fixture(static_cast<int>(state.range(0)));
+  const auto n = static_cast<Eigen::Index>(fx.model.nv);
+  Eigen::MatrixXd v_q(6, n), v_v(6, n);
+  Data d(fx.model);
+  aba(fx.model, d, fx.q[0], fx.v[0], fx.tau[0]);
+  for (auto _ : state) {
+    frame_velocity_derivatives(fx.model, d, fx.contact, ReferenceFrame::local_world_aligned, v_q,
+                               v_v);
+    benchmark::DoNotOptimize(v_q.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_FrameJacobianOnly(benchmark::State& state) {
+  const Fixture& fx = fixture(static_cast<int>(state.range(0)));
+  Eigen::MatrixXd J(6, static_cast<Eigen::Index>(fx.model.nv));
+  Data d(fx.model);
+  aba(fx.model, d, fx.q[0], fx.v[0], fx.tau[0]);
+  for (auto _ : state) {
+    frame_jacobian(fx.model, d, fx.contact, ReferenceFrame::local_world_aligned, J);
+    benchmark::DoNotOptimize(J.data());
+    benchmark::ClobberMemory();
+  }
+}
+
 }  // namespace
 
 BENCHMARK(BM_FK)->Arg(6)->Arg(7);
@@ -169,5 +233,10 @@ BENCHMARK(BM_RNEADerivatives)->Arg(6)->Arg(7);
 BENCHMARK(BM_ABADerivatives)->Arg(6)->Arg(7);
 BENCHMARK(BM_ABADerivativesFiniteDiff)->Arg(6)->Arg(7);
 BENCHMARK(BM_FrameAccelerationDerivatives)->Arg(6)->Arg(7);
+BENCHMARK(BM_ABAWithForce)->Arg(6)->Arg(7);
+BENCHMARK(BM_ABADerivativesAfterABAWithForce)->Arg(6)->Arg(7);
+BENCHMARK(BM_FramePointDerivatives)->Arg(6)->Arg(7);
+BENCHMARK(BM_FrameVelocityDerivatives)->Arg(6)->Arg(7);
+BENCHMARK(BM_FrameJacobianOnly)->Arg(6)->Arg(7);
 
 BENCHMARK_MAIN();

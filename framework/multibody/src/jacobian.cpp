@@ -3,6 +3,7 @@
 #include <cassert>
 
 #include "joint_ops.hpp"
+#include "scalar3.hpp"
 
 namespace ffmpc::multibody {
 
@@ -28,26 +29,35 @@ void compute_joint_jacobians_time_variation(const Model& model, Data& data, cons
   }
 }
 
+// The columns in scalar 3-vectors (scalar3.hpp).
 void frame_jacobian(const Model& model, const Data& data, FrameId frame, ReferenceFrame rf,
                     MatrixRef J) {
   assert(J.rows() == 6 && static_cast<std::size_t>(J.cols()) == model.nv);
+  using namespace detail;
   const Frame& f = model.frames[frame.value];
   const SE3 oMf = data.oMi[f.parent.value] * f.placement;
-  J.setZero();
+  const S3 p = load3(oMf.translation);
+  if (model.is_chain) {
+    const auto nb = static_cast<Eigen::Index>(f.parent.value);
+    J.rightCols(J.cols() - nb).setZero();  // the columns past the frame's body
+  } else {
+    J.setZero();
+  }
   for (std::size_t k = f.parent.value; k > 0; k = model.joints[k].parent.value) {
     const auto c = static_cast<Eigen::Index>(k - 1);
-    const Motion s = data.J.col(c);
+    const S6 s = load6(data.J.col(c).data());
+    double* o = J.data() + c * J.outerStride();
     if (rf == ReferenceFrame::world) {
-      J.col(c).head<6>() = s;
+      store6(o, s);
       continue;
     }
-    const Vector3 lin = s.head<3>() + s.tail<3>().cross(oMf.translation);
+    const S3 lin = s.l + cross(s.w, p);
     if (rf == ReferenceFrame::local_world_aligned) {
-      J.col(c).head<3>() = lin;
-      J.col(c).tail<3>() = s.tail<3>();
+      store3(o, lin);
+      store3(o + 3, s.w);
     } else {
-      J.col(c).head<3>().noalias() = oMf.rotation.transpose() * lin;
-      J.col(c).tail<3>().noalias() = oMf.rotation.transpose() * s.tail<3>();
+      store3(o, mul_transpose(oMf.rotation, lin));
+      store3(o + 3, mul_transpose(oMf.rotation, s.w));
     }
   }
 }

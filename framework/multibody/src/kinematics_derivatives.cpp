@@ -3,6 +3,7 @@
 #include <cassert>
 
 #include "joint_ops.hpp"
+#include "scalar3.hpp"
 
 namespace ffmpc::multibody {
 namespace {
@@ -70,6 +71,17 @@ void put(MatrixRef out, Eigen::Index col, ReferenceFrame rf, const SE3& oMf, con
   }
 }
 
+// Zeroes the columns of out that the sweep over the frame's ancestors does not write: all of them
+// in a tree, the ones past the frame's body in a chain.
+void zero_unwritten(const Model& model, std::size_t body, MatrixRef out) {
+  if (!model.is_chain) {
+    out.setZero();
+  } else {
+    const auto nb = static_cast<Eigen::Index>(body);
+    out.rightCols(out.cols() - nb).setZero();
+  }
+}
+
 }  // namespace
 
 void compute_kinematics_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
@@ -80,37 +92,49 @@ void compute_kinematics_derivatives(const Model& model, Data& data, const ConstV
   }
 }
 
-// Flattened (here and in frame_point_derivatives): g++ otherwise calls the small column helpers
-// above out of line, once per joint, passing each 6-vector through memory.
-[[gnu::flatten]] void frame_velocity_derivatives(const Model& model, const Data& data,
-                                                 FrameId frame, ReferenceFrame rf, MatrixRef dv_dq,
-                                                 MatrixRef dv_dv) {
+// The world and LOCAL_WORLD_ALIGNED columns in scalar 3-vectors (scalar3.hpp: Eigen's small
+// temporaries stalled on store forwarding here); LOCAL keeps the 6-vector form.
+void frame_velocity_derivatives(const Model& model, const Data& data, FrameId frame,
+                                ReferenceFrame rf, MatrixRef dv_dq, MatrixRef dv_dv) {
   assert(dv_dq.rows() == 6 && static_cast<std::size_t>(dv_dq.cols()) == model.nv);
   assert(dv_dv.rows() == 6 && static_cast<std::size_t>(dv_dv.cols()) == model.nv);
   const FrameState st = frame_state(model, data, frame);
-  const Vector3& p = st.oMf.translation;
-  dv_dq.setZero();
-  dv_dv.setZero();
+  if (rf == ReferenceFrame::local) {
+    dv_dq.setZero();
+    dv_dv.setZero();
+    for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
+      const auto ck = static_cast<Eigen::Index>(k - 1);
+      const Motion s = data.J.col(ck);
+      const Motion dvq = cross_motion(s, st.v - data.ov[model.joints[k].parent.value]);
+      // LOCAL: X⁻¹ (∂v - S_k × v) since the frame itself moves with S_k.
+      dv_dq.col(ck).head<6>() = st.oMf.act_inv_motion(dvq - cross_motion(s, st.v));
+      dv_dv.col(ck).head<6>() = st.oMf.act_inv_motion(s);
+    }
+    return;
+  }
+  zero_unwritten(model, st.body, dv_dq);
+  zero_unwritten(model, st.body, dv_dv);
+  using namespace detail;
+  const bool lwa_frame = rf == ReferenceFrame::local_world_aligned;
+  const S3 p = load3(st.oMf.translation);
+  const S6 v = load6(st.v.data());
   for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
     const auto ck = static_cast<Eigen::Index>(k - 1);
-    // The velocity columns of world_columns only: ∂v_i/∂q_k = S_k × (v_i - v_λ(k)), ∂v_i/∂v_k =
-    // S_k.
-    const Motion s = data.J.col(ck);
-    const Motion dvq = cross_motion(s, st.v - data.ov[model.joints[k].parent.value]);
-    // LOCAL: X⁻¹ (∂v - S_k × v) since the frame itself moves with S_k.
-    switch (rf) {
-      case ReferenceFrame::world:
-        dv_dq.col(ck).head<6>() = dvq;
-        dv_dv.col(ck).head<6>() = s;
-        break;
-      case ReferenceFrame::local_world_aligned:
-        dv_dq.col(ck).head<6>() = lwa_q(dvq, st.v, s, p);
-        dv_dv.col(ck).head<6>() = lwa(s, p);
-        break;
-      case ReferenceFrame::local:
-        dv_dq.col(ck).head<6>() = st.oMf.act_inv_motion(dvq - cross_motion(s, st.v));
-        dv_dv.col(ck).head<6>() = st.oMf.act_inv_motion(s);
-        break;
+    // ∂v_i/∂q_k = S_k × (v_i - v_λ(k)), ∂v_i/∂v_k = S_k (world).
+    const S6 s = load6(data.J.col(ck).data());
+    const S6 dvq = cross_m(s, v - load6(data.ov[model.joints[k].parent.value].data()));
+    double* oq = dv_dq.data() + ck * dv_dq.outerStride();
+    double* ov = dv_dv.data() + ck * dv_dv.outerStride();
+    if (lwa_frame) {
+      // x_lwa = [x_l + x_ω × p; x_ω]; ∂p/∂q_k = s_l + s_ω × p.
+      const S3 jl = s.l + cross(s.w, p);
+      store3(oq, dvq.l + cross(dvq.w, p) + cross(v.w, jl));
+      store3(oq + 3, dvq.w);
+      store3(ov, jl);
+      store3(ov + 3, s.w);
+    } else {
+      store6(oq, dvq);
+      store6(ov, s);
     }
   }
 }
@@ -178,41 +202,43 @@ void frame_classical_acceleration_derivatives(const Model& model, const Data& da
   }
 }
 
-[[gnu::flatten]] void frame_point_derivatives(const Model& model, const Data& data, FrameId frame,
-                                              MatrixRef dvel_dq, MatrixRef dacc_dq,
-                                              MatrixRef dacc_dv) {
+// The columns of world_columns / lwa_q / lwa for the contact point, term by term, in scalar
+// 3-vectors (scalar3.hpp).
+void frame_point_derivatives(const Model& model, const Data& data, FrameId frame, MatrixRef dvel_dq,
+                             MatrixRef dacc_dq, MatrixRef dacc_dv) {
   assert(dvel_dq.rows() == 3 && static_cast<std::size_t>(dvel_dq.cols()) == model.nv);
   assert(dacc_dq.rows() == 3 && static_cast<std::size_t>(dacc_dq.cols()) == model.nv);
   assert(dacc_dv.rows() == 3 && static_cast<std::size_t>(dacc_dv.cols()) == model.nv);
+  using namespace detail;
   const FrameState st = frame_state(model, data, frame);
-  const Vector3& p = st.oMf.translation;
-  const Vector3 w = st.v.tail<3>();
-  const Vector3 vl = st.v.head<3>() + w.cross(p);
-  if (!model.is_chain) {
-    dvel_dq.setZero();
-    dacc_dq.setZero();
-    dacc_dv.setZero();
-  } else {
-    // A chain: the columns past the frame's body are zero.
-    const auto nb = static_cast<Eigen::Index>(st.body);
-    dvel_dq.rightCols(dvel_dq.cols() - nb).setZero();
-    dacc_dq.rightCols(dacc_dq.cols() - nb).setZero();
-    dacc_dv.rightCols(dacc_dv.cols() - nb).setZero();
-  }
+  const S3 p = load3(st.oMf.translation);
+  const S6 v = load6(st.v.data());
+  const S6 a = load6(st.a.data());
+  const S3 vl = v.l + cross(v.w, p);  // ṗ
+  zero_unwritten(model, st.body, dvel_dq);
+  zero_unwritten(model, st.body, dacc_dq);
+  zero_unwritten(model, st.body, dacc_dv);
   for (std::size_t k = st.body; k > 0; k = model.joints[k].parent.value) {
     const auto ck = static_cast<Eigen::Index>(k - 1);
-    const Columns c = world_columns(model, data, st, k);
-    const Motion s = c.da_da;
-    const Motion dvq = lwa_q(c.dv_dq, st.v, s, p);
-    const Motion daq = lwa_q(c.da_dq, st.a, s, p);
-    const Motion dvv = lwa(c.dv_dv, p);
-    const Motion dav = lwa(c.da_dv, p);
-    const Vector3 pv = dvq.head<3>();
-    const Vector3 dq = daq.head<3>() + dvq.tail<3>().cross(vl) + w.cross(dvq.head<3>());
-    const Vector3 dv = dav.head<3>() + dvv.tail<3>().cross(vl) + w.cross(dvv.head<3>());
-    dvel_dq.col(ck).head<3>() = pv;
-    dacc_dq.col(ck).head<3>() = dq;
-    dacc_dv.col(ck).head<3>() = dv;
+    const std::size_t pk = model.joints[k].parent.value;
+    const S6 s = load6(data.J.col(ck).data());
+    const S6 vp = load6(data.ov[pk].data());
+    const S6 ap = load6(data.oa[pk].data());
+    const S6 dv = v - vp;
+    // World columns: ∂v/∂q_k, ∂a/∂q_k, ∂a/∂v_k (world_columns).
+    const S6 dv_dq = cross_m(s, dv);
+    const S6 da_dq = cross_m(s, a - ap) - cross_m(cross_m(s, vp), dv);
+    const S6 da_dv = cross_m(s, v) + 2.0 * cross_m(vp, s);
+    // In LOCAL_WORLD_ALIGNED (lwa_q, lwa), jl = ∂p/∂q_k.
+    const S3 jl = s.l + cross(s.w, p);
+    const S3 dvq_l = dv_dq.l + cross(dv_dq.w, p) + cross(v.w, jl);
+    const S3 daq_l = da_dq.l + cross(da_dq.w, p) + cross(a.w, jl);
+    const S3 dav_l = da_dv.l + cross(da_dv.w, p);
+    // p̈ = a_l + ω × ṗ (LWA): its q- and v-columns.
+    store3(dvel_dq.data() + ck * dvel_dq.outerStride(), dvq_l);
+    store3(dacc_dq.data() + ck * dacc_dq.outerStride(),
+           daq_l + cross(dv_dq.w, vl) + cross(v.w, dvq_l));
+    store3(dacc_dv.data() + ck * dacc_dv.outerStride(), dav_l + cross(s.w, vl) + cross(v.w, jl));
   }
 }
 
