@@ -3,6 +3,7 @@
 
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/model.hpp"
+#include "scalar3.hpp"
 
 namespace ffmpc::multibody::detail {
 
@@ -68,6 +69,22 @@ inline Motion world_motion_subspace(const Model& model, const Data& data, std::s
     s.tail<3>() = a;
   }
   return s;
+}
+
+// The same in scalar 3-vectors (scalar3.hpp), for the sweeps that go on with S6 arithmetic.
+[[gnu::always_inline]] inline S6 world_motion_subspace_s6(const Model& model, const Data& data,
+                                                          std::size_t i) {
+  const Joint& j = model.joints[i];
+  const SE3& o = data.oMi[i];
+  S3 a;
+  switch (j.axis_kind) {
+    case AxisKind::x: a = load3(o.rotation.col(0).data()); break;
+    case AxisKind::y: a = load3(o.rotation.col(1).data()); break;
+    case AxisKind::z: a = load3(o.rotation.col(2).data()); break;
+    default: a = mul(o.rotation, load3(j.axis)); break;
+  }
+  if (j.type == JointType::prismatic) return {a, {0.0, 0.0, 0.0}};
+  return {cross(load3(o.translation), a), a};
 }
 
 // Spatial inertia of body i expressed in the world frame, as a 6x6 matrix.
