@@ -179,10 +179,21 @@ void neg_product(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, Eigen::Matr
   }
 }
 
-// data.ddq_dforce = M⁻¹ dFᵀ (nv x 6), column by column as a sum of M⁻¹'s columns (the dynamic
-// product of these small operands went through Eigen's coefficient-based path).
+// data.ddq_dforce = M⁻¹ dFᵀ (nv x 6): fixed-size kernels for nv = 6, 7, else column by column as
+// a sum of M⁻¹'s columns (the dynamic product of these small operands went through Eigen's
+// coefficient-based path).
+template <int N>
+void minv_times_jacobian_transpose_fixed(Data& data) {
+  const Eigen::Map<const Eigen::Matrix<double, N, N>> m(data.Minv.data());
+  const Eigen::Map<const Eigen::Matrix<double, 6, N>> j(data.dF.data());
+  Eigen::Map<Eigen::Matrix<double, N, 6>> o(data.ddq_dforce.data());
+  o.noalias() = m.lazyProduct(j.transpose());
+}
+
 void minv_times_jacobian_transpose(Data& data) {
   const Eigen::Index n = data.Minv.rows();
+  if (n == 6) return minv_times_jacobian_transpose_fixed<6>(data);
+  if (n == 7) return minv_times_jacobian_transpose_fixed<7>(data);
   const double* m = data.Minv.data();
   for (Eigen::Index a = 0; a < 6; ++a) {
     double* o = data.ddq_dforce.data() + a * n;
