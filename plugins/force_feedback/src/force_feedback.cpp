@@ -6,7 +6,6 @@
 // Semi-implicit Euler for (q, v), explicit Euler for λ (eq. 24). Command u₀*.
 // Out of contact: free dynamics, λ' = λ, λ̇ = 0 (measurement_to_state puts 0 in the force state).
 #include <array>
-#include <cassert>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -32,53 +31,6 @@ using Eigen::VectorXd;
 using ocp::Signal;
 using ocp::SignalShape;
 
-// out (=, +=) A B for the contact's few rows (A is nc x k with nc = NC rows, k <= nv): at these
-// sizes Eigen's dynamic-size product, and loops of a run-time length over the rows, cost more in
-// set-up than in arithmetic; here each entry is one k-long sum with the rows unrolled.
-template <int NC, bool Accumulate>
-void small_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
-                   Eigen::Ref<MatrixXd> out) {
-  assert(A.rows() == NC && A.cols() == B.rows() && out.rows() == NC && out.cols() == B.cols());
-  const Eigen::Index depth = A.cols();
-  const double* a = A.data();
-  const Eigen::Index lda = A.outerStride();
-  for (Eigen::Index j = 0; j < B.cols(); ++j) {
-    const double* b = B.data() + j * B.outerStride();
-    std::array<double, NC> sum{};
-    for (Eigen::Index k = 0; k < depth; ++k) {
-      for (int r = 0; r < NC; ++r) sum[static_cast<std::size_t>(r)] += a[k * lda + r] * b[k];
-    }
-    double* o = out.data() + j * out.outerStride();
-    for (int r = 0; r < NC; ++r) {
-      o[r] =
-          Accumulate ? o[r] + sum[static_cast<std::size_t>(r)] : sum[static_cast<std::size_t>(r)];
-    }
-  }
-}
-
-template <bool Accumulate>
-void small_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
-                   Eigen::Ref<MatrixXd> out) {
-  switch (A.rows()) {
-    case 1: small_product<1, Accumulate>(A, B, out); break;
-    case 3: small_product<3, Accumulate>(A, B, out); break;
-    default:
-      if constexpr (Accumulate) {
-        out.noalias() += A * B;
-      } else {
-        out.noalias() = A * B;
-      }
-  }
-}
-void set_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
-                 Eigen::Ref<MatrixXd> out) {
-  small_product<false>(A, B, out);
-}
-void add_product(const Eigen::Ref<const MatrixXd>& A, const Eigen::Ref<const MatrixXd>& B,
-                 Eigen::Ref<MatrixXd> out) {
-  small_product<true>(A, B, out);
-}
-
 ocp::SignalLayout force_feedback_layout(int nq, int nv, int nc, const ocp::ContactFrame& contact) {
   ocp::SignalLayout layout;
   layout.ndx = nq + nv + nc;
@@ -103,7 +55,6 @@ struct ForceFeedbackData final : ocp::DynamicsData {
     dacc_dq = MatrixXd::Zero(3, nv);
     dacc_dv = MatrixXd::Zero(3, nv);
     G = MatrixXd::Zero(nc, nv);
-    GMinv = MatrixXd::Zero(nc, nv);
   }
   multibody::Data robot;
   std::unique_ptr<mpc::ContactModelData> contact;
@@ -113,7 +64,6 @@ struct ForceFeedbackData final : ocp::DynamicsData {
   MatrixXd dvel_dq;           // ∂ṗ/∂q (3 x nv)
   MatrixXd dacc_dq, dacc_dv;  // ∂p̈/∂q, ∂p̈/∂v at fixed q̈ (3 x nv)
   MatrixXd G;                 // ∂λ̇/∂p̈ J (nc x nv): λ̇'s dependence through q̈
-  MatrixXd GMinv;             // G M⁻¹ = ∂λ̇/∂τ (nc x nv)
 };
 
 class ForceFeedbackDynamics final : public ocp::Dynamics {
@@ -209,29 +159,102 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
     // Eq. 23 with the errata: p̈ = p̈(q, v, q̈) and q̈ = q̈(q, v, λ, τ), so λ̇'s total derivatives
     // get G ∂q̈/∂x with G = ∂λ̇/∂p̈ J; ∂q̈/∂τ = M⁻¹ gives ∂λ̇/∂τ = G M⁻¹.
     // The contact frame's LOCAL_WORLD_ALIGNED Jacobian, shared with the node's frame costs.
-    const auto J = d.signals.frame_jacobian_lwa(frame).topRows<3>();
-    const auto& c = *d.contact;
-    set_product(c.drate_dacceleration, J, d.G);
-    // Through q̈: [∂λ̇/∂q ∂λ̇/∂v ∂λ̇/∂λ] = G ∂q̈/∂x, ∂λ̇/∂τ = G M⁻¹; then the kinematic terms
-    // (∂Δp/∂q = J, ∂ṗ/∂q, ∂ṗ/∂v = J, ∂p̈/∂q, ∂p̈/∂v) and ∂λ̇/∂λ of the model itself.
-    auto drate_dq = drate.leftCols(nq);
-    auto drate_dv = drate.middleCols(nq, nv);
-    set_product(d.G, d.ddq_dx, drate.leftCols(nq + nv + nc));
-    set_product(d.G, d.robot.Minv, d.GMinv);
-    add_product(c.drate_ddeflection, J, drate_dq);
-    add_product(c.drate_dvelocity, d.dvel_dq, drate_dq);
-    add_product(c.drate_dacceleration, d.dacc_dq, drate_dq);
-    add_product(c.drate_dvelocity, J, drate_dv);
-    add_product(c.drate_dacceleration, d.dacc_dv, drate_dv);
-    drate.middleCols(nq + nv, nc) += c.drate_dlambda;
-    drate.rightCols(nv) = d.GMinv;
+    const multibody::Matrix6X& J = d.signals.frame_jacobian_lwa(frame);
+    switch (nc) {
+      case 1: rate_derivatives<1>(d, J, nq, nv); break;
+      case 3: rate_derivatives<3>(d, J, nq, nv); break;
+      default: rate_derivatives_generic(d, J.topRows<3>(), nq, nv, nc); break;
+    }
     // λ' = λ + Δt λ̇ (eq. 24).
     d.Fx.bottomRows(nc) = dt() * drate.leftCols(nq + nv + nc);
     d.Fx.bottomRightCorner(nc, nc).diagonal().array() += 1.0;
-    d.Fu.bottomRows(nc) = dt() * d.GMinv;
+    d.Fu.bottomRows(nc) = dt() * drate.rightCols(nv);
   }
 
  private:
+  // λ̇'s Jacobian for NC force axes in one pass over the columns, every entry one short sum
+  // (NC = 1, 3; the few-row dynamic products cost more in set-up than in arithmetic):
+  //   G = ∂λ̇/∂p̈ J (λ̇'s dependence through q̈), then
+  //   ∂λ̇/∂q = G ∂q̈/∂q + ∂λ̇/∂Δp J + ∂λ̇/∂ṗ ∂ṗ/∂q + ∂λ̇/∂p̈ ∂p̈/∂q,
+  //   ∂λ̇/∂v = G ∂q̈/∂v + ∂λ̇/∂ṗ J + ∂λ̇/∂p̈ ∂p̈/∂v,
+  //   ∂λ̇/∂λ = G ∂q̈/∂λ + ∂λ̇/∂λ (model), ∂λ̇/∂τ = G M⁻¹.
+  template <int NC>
+  void rate_derivatives(ForceFeedbackData& d, const multibody::Matrix6X& Jf, int nq, int nv) const {
+    const auto& c = *d.contact;
+    auto& drate = d.signals.jacobian(Signal::lambda_rate);
+    const Eigen::Index ldr = drate.outerStride();
+    double Da[3][NC], Dv[3][NC], Dd[3][NC];  // [column k][row r] of the NC x 3 model blocks
+    for (int k = 0; k < 3; ++k) {
+      for (int r = 0; r < NC; ++r) {
+        Da[k][r] = c.drate_dacceleration(r, k);
+        Dv[k][r] = c.drate_dvelocity(r, k);
+        Dd[k][r] = c.drate_ddeflection(r, k);
+      }
+    }
+    // Applies the NC x 3 block A to the 3-vector x, accumulating into out.
+    auto apply = [](const double(&A)[3][NC], const double* x, std::array<double, NC>& out) {
+      for (int k = 0; k < 3; ++k) {
+        for (int r = 0; r < NC; ++r) out[static_cast<std::size_t>(r)] += A[k][r] * x[k];
+      }
+    };
+    double* G = d.G.data();  // NC x nv
+    for (int j = 0; j < nv; ++j) {
+      std::array<double, NC> g{};
+      apply(Da, Jf.data() + 6 * j, g);
+      for (int r = 0; r < NC; ++r) G[j * NC + r] = g[static_cast<std::size_t>(r)];
+    }
+    // G times the nv-long column x.
+    auto g_times = [&](const double* x) {
+      std::array<double, NC> out{};
+      for (int k = 0; k < nv; ++k) {
+        for (int r = 0; r < NC; ++r) out[static_cast<std::size_t>(r)] += G[k * NC + r] * x[k];
+      }
+      return out;
+    };
+    auto put = [&](int col, const std::array<double, NC>& v) {
+      double* o = drate.data() + col * ldr;
+      for (int r = 0; r < NC; ++r) o[r] = v[static_cast<std::size_t>(r)];
+    };
+    const auto& R = d.robot;
+    for (int j = 0; j < nv; ++j) {
+      std::array<double, NC> q = g_times(R.ddq_dq.data() + j * R.ddq_dq.outerStride());
+      apply(Dd, Jf.data() + 6 * j, q);
+      apply(Dv, d.dvel_dq.data() + 3 * j, q);
+      apply(Da, d.dacc_dq.data() + 3 * j, q);
+      put(j, q);
+      std::array<double, NC> v = g_times(R.ddq_dv.data() + j * R.ddq_dv.outerStride());
+      apply(Dv, Jf.data() + 6 * j, v);
+      apply(Da, d.dacc_dv.data() + 3 * j, v);
+      put(nq + j, v);
+      put(nq + nv + NC + j, g_times(R.Minv.data() + j * R.Minv.outerStride()));
+    }
+    const auto& axes = contact_model_->contact().axes;
+    for (int i = 0; i < NC; ++i) {
+      const auto a = static_cast<Eigen::Index>(axes[static_cast<std::size_t>(i)]);
+      std::array<double, NC> l = g_times(R.ddq_dforce.data() + a * R.ddq_dforce.outerStride());
+      for (int r = 0; r < NC; ++r) l[static_cast<std::size_t>(r)] += c.drate_dlambda(r, i);
+      put(nq + nv + i, l);
+    }
+  }
+
+  // The same with Eigen products, for other numbers of axes.
+  void rate_derivatives_generic(ForceFeedbackData& d, const Eigen::Ref<const MatrixXd>& J, int nq,
+                                int nv, int nc) const {
+    const auto& c = *d.contact;
+    auto& drate = d.signals.jacobian(Signal::lambda_rate);
+    d.G.noalias() = c.drate_dacceleration * J;
+    auto drate_dq = drate.leftCols(nq);
+    auto drate_dv = drate.middleCols(nq, nv);
+    drate.leftCols(nq + nv + nc).noalias() = d.G * d.ddq_dx;
+    drate_dq.noalias() += c.drate_ddeflection * J;
+    drate_dq.noalias() += c.drate_dvelocity * d.dvel_dq;
+    drate_dq.noalias() += c.drate_dacceleration * d.dacc_dq;
+    drate_dv.noalias() += c.drate_dvelocity * J;
+    drate_dv.noalias() += c.drate_dacceleration * d.dacc_dv;
+    drate.middleCols(nq + nv, nc) += c.drate_dlambda;
+    drate.rightCols(nv).noalias() = d.G * d.robot.Minv;
+  }
+
   void set_force(ForceFeedbackData& d, const Eigen::Ref<const VectorXd>& lambda) const {
     d.force.wrench.setZero();
     const auto& axes = contact_model_->contact().axes;
