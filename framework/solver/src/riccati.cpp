@@ -32,104 +32,120 @@ void check_sizes(const RiccatiInput& in, const RiccatiOutput& out, int ndx, int 
   (void)nu;
 }
 
-// Fixed sizes. The state dimension is padded with zeros to PX, a multiple of 4, so that a column
-// is whole SIMD packets (unpadded, 13 and 15 states took twice the time of 16 and hardly less than
-// the dynamic kernel); the zero rows and columns change no entry of the NX x NX results. Up to
-// kMaxUnrolledStates padded states every product is Eigen's coefficient-based (lazy) product,
-// unrolled for the sizes; above, Eigen no longer unrolls it (EIGEN_UNROLLING_LIMIT) and evaluates
-// it coefficient by coefficient, slower than the dynamic kernel (17, 18, 21 states), so the
-// products are sums of whole columns instead (`product`). Transposed factors are copied first so
-// that each product reads column-major operands.
-constexpr int padded_states(int nx) {
-  return (nx + 3) / 4 * 4;
-}
-constexpr int kMaxUnrolledStates = 16;
+// Fixed sizes. Every product is C = A B with A column-major and its rows padded with zeros to
+// whole SIMD packets (PX, PU), B read by coefficient: a column of C is a sum of whole-packet
+// multiply-adds over the (unpadded) inner dimension, and JB columns are formed together so that
+// their JB x (rows / packet) chains are independent. (Eigen's lazy product at these sizes forms
+// one column packet at a time, a chain of dependent multiply-adds as long as the inner
+// dimension: latency-bound, and it ran the padded 16 x 16 x 16 product for 13 states.) The
+// inner and column dimensions are the true NX and NU, so the padding costs only rows of zeros.
+constexpr int kPacket = Eigen::internal::packet_traits<double>::size;
 
-// a b: Eigen's lazy product when `Unrolled`, else column j of the result is sum_k a.col(k) b(k, j),
-// one vectorised column operation per term.
-template <bool Unrolled, class A, class B>
-auto product(const A& a, const B& b) {
-  if constexpr (Unrolled) {
-    return a.lazyProduct(b);
-  } else {
-    Eigen::Matrix<double, A::RowsAtCompileTime, B::ColsAtCompileTime> c;
-    for (int j = 0; j < B::ColsAtCompileTime; ++j) {
-      c.col(j) = a.col(0) * b(0, j);
-      for (int k = 1; k < A::ColsAtCompileTime; ++k) c.col(j) += a.col(k) * b(k, j);
-    }
-    return c;
+constexpr int padded_to(int n, int multiple) {
+  return (n + multiple - 1) / multiple * multiple;
+}
+
+// Columns [j, j + JB) of C = A[:, 0..K) B[0..K, :): JB columns formed together, so that the
+// JB x (M / packet) multiply-add chains are independent and overlap.
+template <int JB, int K, class MatA, class MatB, class MatC>
+inline void mul_block(const MatA& A, const MatB& B, MatC& C, int j) {
+  using Col = Eigen::Matrix<double, MatA::RowsAtCompileTime, 1>;
+  std::array<Col, JB> c;
+  for (int jj = 0; jj < JB; ++jj) c[jj] = A.col(0) * B(0, j + jj);
+  for (int k = 1; k < K; ++k) {
+    const Col a = A.col(k);
+    for (int jj = 0; jj < JB; ++jj) c[jj] += a * B(k, j + jj);
   }
+  for (int jj = 0; jj < JB; ++jj) C.col(j + jj) = c[jj];
+}
+
+// C[:, 0..N) = A[:, 0..K) B[0..K, 0..N), A column-major with M rows (padded to whole SIMD
+// packets), B read by coefficient.
+template <int K, int N, class MatA, class MatB, class MatC>
+inline void mul_into(const MatA& A, const MatB& B, MatC& C) {
+  constexpr int M = MatA::RowsAtCompileTime;
+  constexpr int JB = M <= 8 ? 8 : (M <= 16 ? 4 : (M <= 24 ? 3 : 2));
+  int j = 0;
+  for (; j + JB <= N; j += JB) mul_block<JB, K>(A, B, C, j);
+  if constexpr (N % JB != 0) mul_block<N % JB, K>(A, B, C, j);
 }
 
 template <int NX, int NU>
 bool riccati_step_fixed_impl(const RiccatiInput& in, RiccatiOutput& out, RiccatiWorkspace& /*ws*/) {
   constexpr int NZ = NX + NU;
-  constexpr int PX = padded_states(NX);
-  constexpr bool U = PX <= kMaxUnrolledStates;
-  using MatXX = Eigen::Matrix<double, PX, PX>;
-  using MatXU = Eigen::Matrix<double, PX, NU>;
-  using MatUX = Eigen::Matrix<double, NU, PX>;
-  using MatUU = Eigen::Matrix<double, NU, NU>;
-  using VecX = Eigen::Matrix<double, PX, 1>;
+  constexpr int PX = padded_to(NX, kPacket);  // rows of the state-side operands
+  constexpr int PU = padded_to(NU, kPacket);  // rows of the control-side operands
   check_sizes(in, out, NX, NU);
-
   const Eigen::Map<const Eigen::Matrix<double, NZ, NZ>> L(in.Lzz.data());
   const Eigen::Map<const Eigen::Matrix<double, NZ, 1>> l(in.Lz.data());
-  // The padded inputs: F_x, F_u, V_{k+1}, v_{k+1}, f_{k+1} with zeros beyond NX.
-  MatXX Fx = MatXX::Zero();
-  Fx.template topLeftCorner<NX, NX>() =
-      Eigen::Map<const Eigen::Matrix<double, NX, NX>>(in.Fx.data());
-  MatXU Fu = MatXU::Zero();
-  Fu.template topRows<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, NU>>(in.Fu.data());
-  MatXX Vn = MatXX::Zero();
-  Vn.template topLeftCorner<NX, NX>() =
-      Eigen::Map<const Eigen::Matrix<double, NX, NX>>(in.V_next.data());
-  VecX vn = VecX::Zero();
-  vn.template head<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, 1>>(in.v_next.data());
-  VecX f = VecX::Zero();
-  f.template head<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, 1>>(in.f_next.data());
+  const Eigen::Map<const Eigen::Matrix<double, NX, NX>> Fx(in.Fx.data());
+  const Eigen::Map<const Eigen::Matrix<double, NX, NU>> Fu(in.Fu.data());
+  const Eigen::Map<const Eigen::Matrix<double, NX, 1>> f(in.f_next.data());
 
-  const VecX vplus = vn + product<U>(Vn, f);
-  const MatXX FxT = Fx.transpose();
-  const MatUX FuT = Fu.transpose();
-  const MatXX W = product<U>(Vn, Fx);  // V F_x
-  const MatXU Y = product<U>(Vn, Fu);  // V F_u
-  VecX Qx = product<U>(FxT, vplus);
-  Qx.template head<NX>() += l.template head<NX>();
-  MatXX Qxx = product<U>(FxT, W);
-  Qxx.template topLeftCorner<NX, NX>() += L.template topLeftCorner<NX, NX>();
-  MatUU Quu = L.template bottomRightCorner<NU, NU>() + product<U>(FuT, Y);
+  // Left operands, rows padded with zeros: V_{k+1}, F_xᵀ, F_uᵀ.
+  Eigen::Matrix<double, PX, NX> Vn = Eigen::Matrix<double, PX, NX>::Zero();
+  Vn.template topRows<NX>() = Eigen::Map<const Eigen::Matrix<double, NX, NX>>(in.V_next.data());
+  Eigen::Matrix<double, PX, NX> FxT = Eigen::Matrix<double, PX, NX>::Zero();
+  FxT.template topRows<NX>() = Fx.transpose();
+  Eigen::Matrix<double, PU, NX> FuT = Eigen::Matrix<double, PU, NX>::Zero();
+  FuT.template topRows<NU>() = Fu.transpose();
+
+  // B = V_{k+1} [F_x F_u f] + [0 0 v_{k+1}] = [W Y v+].
+  Eigen::Matrix<double, PX, NX + NU + 1> B;
+  {
+    Eigen::Matrix<double, NX, NX + NU + 1> rhs;
+    rhs.template leftCols<NX>() = Fx;
+    rhs.template middleCols<NU>(NX) = Fu;
+    rhs.col(NX + NU) = f;
+    mul_into<NX, NX + NU + 1>(Vn, rhs, B);
+  }
+  B.col(NX + NU).template head<NX>() +=
+      Eigen::Map<const Eigen::Matrix<double, NX, 1>>(in.v_next.data());
+  // F_xᵀ B = [Q_xx  Q_uxᵀ  Q_x] - L terms, F_uᵀ [Y v+] = [Q_uu Q_u] - L terms.
+  Eigen::Matrix<double, PX, NX + NU + 1> Qx_all;
+  mul_into<NX, NX + NU + 1>(FxT, B, Qx_all);
+  Eigen::Matrix<double, PU, NU + 1> Qu_all;
+  const auto BY = B.template rightCols<NU + 1>();
+  mul_into<NX, NU + 1>(FuT, BY, Qu_all);
+
+  Eigen::Matrix<double, NU, NU> Quu =
+      L.template bottomRightCorner<NU, NU>() + Qu_all.template topLeftCorner<NU, NU>();
   Quu.diagonal().array() += in.mu;
-  // Z is row-major: the substitutions below combine whole rows (vectorised, unrolled).
-  Eigen::Matrix<double, NU, PX + 1, Eigen::RowMajor> Z;
-  Z.template leftCols<PX>() = product<U>(FuT, W);
-  Z.template leftCols<NX>() += L.template bottomLeftCorner<NU, NX>();
-  Z.col(PX) = l.template tail<NU>() + product<U>(FuT, vplus);
+  // Z = [Q_ux Q_u], row-major: row i is column i of Q_uxᵀ (then Q_u,i), and the substitutions
+  // below combine whole rows.
+  Eigen::Matrix<double, NU, NX + 1, Eigen::RowMajor> Z;
+  Z.template leftCols<NX>() =
+      Qx_all.template block<NX, NU>(0, NX).transpose() + L.template bottomLeftCorner<NU, NX>();
+  Z.col(NX) = l.template tail<NU>() + Qu_all.template block<NU, 1>(0, NU);
 
-  const Eigen::LLT<MatUU> llt(Quu);
+  const Eigen::LLT<Eigen::Matrix<double, NU, NU>> llt(Quu);
   if (llt.info() != Eigen::Success) return false;
-  const MatUU& C = llt.matrixLLT();  // L in the lower triangle
-  // Z = L⁻¹ [Q_ux Q_u] (forward substitution), then G = L⁻ᵀ Z = Q_uu⁻¹ [Q_ux Q_u].
+  const Eigen::Matrix<double, NU, NU>& C = llt.matrixLLT();  // L in the lower triangle
   for (int i = 0; i < NU; ++i) {
     for (int j = 0; j < i; ++j) Z.row(i) -= C(i, j) * Z.row(j);
     Z.row(i) /= C(i, i);
   }
-  Eigen::Matrix<double, NU, PX + 1, Eigen::RowMajor> G = Z;
+  Eigen::Matrix<double, NU, NX + 1, Eigen::RowMajor> G = Z;
   for (int i = NU - 1; i >= 0; --i) {
     for (int j = i + 1; j < NU; ++j) G.row(i) -= C(j, i) * G.row(j);
     G.row(i) /= C(i, i);
   }
   Eigen::Map<Eigen::Matrix<double, NU, NX>>(out.K.data()) = -G.template leftCols<NX>();
-  Eigen::Map<Eigen::Matrix<double, NU, 1>>(out.k.data()) = -G.col(PX);
+  Eigen::Map<Eigen::Matrix<double, NU, 1>>(out.k.data()) = -G.col(NX);
 
-  const auto Zx = Z.template leftCols<PX>();
-  const auto ZxT = Zx.transpose();
-  const VecX v = Qx - product<U>(ZxT, Z.col(PX));
-  Eigen::Map<Eigen::Matrix<double, NX, 1>>(out.v.data()) = v.template head<NX>();
-  const MatXX V = Qxx - product<U>(ZxT, Zx);
-  const auto Vx = V.template topLeftCorner<NX, NX>();
+  // Zxᵀ (rows padded) as the left operand of V = Q_xx - Zxᵀ Zx and v = Q_x - Zxᵀ z_u.
+  Eigen::Matrix<double, PX, NU> ZxT = Eigen::Matrix<double, PX, NU>::Zero();
+  ZxT.template topRows<NX>() = Z.template leftCols<NX>().transpose();
+  Eigen::Matrix<double, PX, NX + 1> ZZ;
+  mul_into<NU, NX + 1>(ZxT, Z, ZZ);
+  const auto Qxx = Qx_all.template topLeftCorner<NX, NX>();
+  Eigen::Map<Eigen::Matrix<double, NX, 1>>(out.v.data()) =
+      l.template head<NX>() + Qx_all.template block<NX, 1>(0, NX + NU) -
+      ZZ.template block<NX, 1>(0, NX);
+  const Eigen::Matrix<double, NX, NX> V =
+      L.template topLeftCorner<NX, NX>() + Qxx - ZZ.template topLeftCorner<NX, NX>();
   Eigen::Map<Eigen::Matrix<double, NX, NX>> Vout(out.V.data());
-  Vout = 0.5 * (Vx + Vx.transpose());
+  Vout = 0.5 * (V + V.transpose());
   Vout.diagonal().array() += in.mu;
   return true;
 }
