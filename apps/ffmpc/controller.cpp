@@ -49,16 +49,9 @@ int run_controller(const ControllerOptions& options) {
   const bool lockstep = ts.mode == transport::Mode::lockstep;
   auto node = transport::ControllerNode::create(ts, split::robot_dims(e));
   if (!node) return report(node.error());
-  const auto connect = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(split->connect_timeout_s));
-  auto found = (*node)->wait_for_plant(connect);
-  if (!found) return report(found.error());
-  if (!*found) {
-    return report(Error(ErrorKind::runtime,
-                        fmt::format("no plant on DDS domain {} within {} s (start `ffmpc plant` "
-                                    "with the same config)",
-                                    ts.domain, split->connect_timeout_s)));
-  }
+  const auto peer = split::await_peer(
+      *split, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_plant(t); }, "plant");
+  if (!peer) return report(peer.error());
   const double rate = e.plant().rate_hz();
   const int divider = e.plan_divider();
   const auto cycles = static_cast<std::int64_t>(std::llround(e.duration() * rate));

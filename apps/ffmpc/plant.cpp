@@ -73,16 +73,10 @@ int run_plant(const PlantOptions& options) {
   const transport::TransportSettings& ts = split->transport;
   auto node = transport::PlantNode::create(ts, split::robot_dims(e), safe, events.sink());
   if (!node) return report(node.error());
-  const auto connect = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(split->connect_timeout_s));
-  auto found = (*node)->wait_for_controller(connect);
-  if (!found) return report(found.error());
-  if (!*found) {
-    return report(Error(ErrorKind::runtime,
-                        fmt::format("no controller on DDS domain {} within {} s (start `ffmpc "
-                                    "controller` with the same config)",
-                                    ts.domain, split->connect_timeout_s)));
-  }
+  const auto peer = split::await_peer(
+      *split, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_controller(t); },
+      "controller");
+  if (!peer) return report(peer.error());
 
   // Experiment::run's loop with DDS in place of the in-process controller.
   split::PlantChannel channel(e, **node, *split, events);

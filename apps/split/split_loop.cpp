@@ -38,6 +38,23 @@ transport::RobotDims robot_dims(const experiment::Experiment& e) {
   return transport::RobotDims{e.nq(), e.nv(), e.nv(), 3};
 }
 
+std::chrono::nanoseconds connect_timeout(const SplitSettings& split) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(split.connect_timeout_s));
+}
+
+Status await_peer(const SplitSettings& split,
+                  const std::function<Result<bool>(std::chrono::nanoseconds)>& wait,
+                  std::string_view peer_command) {
+  auto found = wait(connect_timeout(split));
+  if (!found) return std::unexpected(found.error());
+  if (*found) return {};
+  return std::unexpected(Error(
+      ErrorKind::runtime,
+      fmt::format("no {} on DDS domain {} within {} s (start `ffmpc {}` with the same config)",
+                  peer_command, split.transport.domain, split.connect_timeout_s, peer_command)));
+}
+
 void to_wire(const plant::Measurement& m, transport::RobotState& state) {
   state.q = m.q;
   state.v = m.v;
@@ -120,8 +137,7 @@ PlantChannel::PlantChannel(experiment::Experiment& e, transport::PlantNode& node
       events_(events),
       lockstep_(split.transport.mode == transport::Mode::lockstep),
       divider_(e.plan_divider()),
-      connect_(std::chrono::duration_cast<std::chrono::nanoseconds>(
-          std::chrono::duration<double>(split.connect_timeout_s))),
+      connect_(connect_timeout(split)),
       timeout_(split.transport.command_timeout),
       period_(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(1.0 / e.plant().rate_hz()))),

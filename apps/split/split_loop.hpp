@@ -17,9 +17,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
@@ -45,6 +47,16 @@ struct SplitSettings {
                                                         const std::string& mode);
 
 [[nodiscard]] transport::RobotDims robot_dims(const experiment::Experiment& e);
+
+// `connect_timeout_s` as a duration.
+[[nodiscard]] std::chrono::nanoseconds connect_timeout(const SplitSettings& split);
+
+// Waits up to the connect timeout for the other side: `wait` is the node's wait_for_plant or
+// wait_for_controller. When it does not come, an error naming the domain and the `ffmpc`
+// command to start there (`peer_command`: "plant" or "controller").
+[[nodiscard]] Status await_peer(const SplitSettings& split,
+                                const std::function<Result<bool>(std::chrono::nanoseconds)>& wait,
+                                std::string_view peer_command);
 
 // The controller's view of a received state (no copies).
 [[nodiscard]] inline mpc::Measurement to_mpc(const transport::RobotState& s) {

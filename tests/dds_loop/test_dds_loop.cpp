@@ -22,6 +22,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "ffmpc/transport/channel.hpp"
@@ -670,6 +671,29 @@ TEST(AppRejections, PlantReportsAControllerOfAnotherProtocolVersionAndExits) {
 
 // --- The death of either side, and SIGINT
 // -----------------------------------------------------------
+
+// Either side started alone waits connect_timeout_s for the other, then exits 1 naming the
+// domain and the command to start.
+TEST(AppPeers, ASideWithoutItsPeerSaysWhatToStartAndExitsOne) {
+  const std::string config = "configs/polishing_classical.toml";
+  const std::string out = out_dir("no_peer");
+  std::vector<std::string> sets = split_sets(40, "1.0");
+  sets.insert(sets.end(), {"--set", "transport.connect_timeout_s=0.3"});
+  for (const auto& [side, peer] : {std::pair{"controller", "plant"}, {"plant", "controller"}}) {
+    const auto begin = std::chrono::steady_clock::now();
+    EXPECT_EQ(run_to_end(side_args(side, config, "lockstep", sets, out), out + "/alone.txt"), 1)
+        << side;
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    const std::string text = read_file(out + "/alone.txt");
+    EXPECT_NE(text.find(fmt::format("no {} on DDS domain 40 within 0.3 s (start `ffmpc {}` with "
+                                    "the same config)",
+                                    peer, peer)),
+              std::string::npos)
+        << text;
+    EXPECT_LT(seconds, 20.0) << side << " waited for its connect timeout only";
+  }
+}
 
 TEST(AppPeers, KilledPlantEndsTheControllerWithExitOne) {
   const std::string config = "configs/polishing_classical.toml";
