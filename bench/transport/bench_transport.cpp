@@ -6,11 +6,12 @@
 // 2 kHz tick the plant sends a state and blocks until the answer; the round trip is the time from
 // just before the send to the return of the wait.
 //
-// * BM_RoundTrip2kHz/0, /1: DDS, lockstep and realtime QoS (a PlantNode and a ControllerNode;
-//   the plant on its main thread, the wait is PlantNode::wait_for_command; in lockstep `ffmpc
-//   plant` now steps on the receive thread instead: BM_RoundTripPlantDispatch/1), with the
-//   shipped defaults of where the controller answers (transport.controller_dispatch) and how long
-//   the plant spins before it sleeps (transport.wait_spin_us). `reader_*_us`: the same round trip
+// * BM_RoundTrip2kHz/0, /1: DDS, lockstep and realtime QoS (a PlantNode and a ControllerNode),
+//   with the shipped defaults of where each side runs (transport.controller_dispatch and
+//   transport.plant_dispatch: in lockstep both answer on Cyclone's receive thread, as
+//   BM_RoundTripPlantDispatch/1; in realtime both use their main threads, the plant waiting in
+//   PlantNode::wait_for_command) and how long a waiting plant spins before it sleeps
+//   (transport.wait_spin_us). `reader_*_us`: the same round trip
 //   to the answer's arrival in the plant's reader (stamped by the listener on Cyclone's receive
 //   thread), before the plant's main thread has seen it: what a realtime plant, which does not
 //   wait, gets.
@@ -439,31 +440,54 @@ void measure(benchmark::State& state, const RoundTrip& round_trip, const std::st
          peer_after, label);
 }
 
-// DDS with the given settings; the controller process answers with the same dispatch.
-void dds_round_trips(benchmark::State& state, const TransportSettings& s) {
-  auto plant = PlantNode::create(
-      s, dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); },
-      quiet());
-  if (!plant) {
-    state.SkipWithError(plant.error().to_string().c_str());
-    return;
+// A plant node (its safe torque zero) and a controller process answering with the same
+// dispatch, matched; when that fails, the benchmark is skipped with the reason and `plant` is
+// null.
+struct PlantAndPeer {
+  std::unique_ptr<PlantNode> plant;
+  std::optional<Peer> peer;
+
+  PlantAndPeer(benchmark::State& state, const TransportSettings& s) {
+    auto made = PlantNode::create(
+        s, dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); },
+        quiet());
+    if (!made) {
+      state.SkipWithError(made.error().to_string().c_str());
+      return;
+    }
+    peer.emplace(std::vector<std::string>{"dds", std::string(to_string(s.mode)), s.topic_prefix,
+                                          std::string(to_string(s.controller_dispatch))});
+    if (!peer->running()) {
+      state.SkipWithError("cannot spawn the controller process");
+      return;
+    }
+    auto matched = (*made)->wait_for_controller(20s);
+    if (!matched || !*matched) {
+      state.SkipWithError("the controller process did not match within 20 s");
+      return;
+    }
+    plant = std::move(*made);
   }
-  Peer peer({"dds", std::string(to_string(s.mode)), s.topic_prefix,
-             std::string(to_string(s.controller_dispatch))});
-  if (!peer.running()) {
-    state.SkipWithError("cannot spawn the controller process");
-    return;
-  }
-  auto matched = (*plant)->wait_for_controller(20s);
-  if (!matched || !*matched) {
-    state.SkipWithError("the controller process did not match within 20 s");
-    return;
-  }
+  explicit operator bool() const { return plant != nullptr; }
+};
+
+// The state both DDS rows publish (7 joints, no force).
+RobotState sample_state() {
   RobotState x;
   x.q = Eigen::VectorXd::LinSpaced(7, 0.1, 0.7);
   x.v = Eigen::VectorXd::Zero(7);
   x.tau = Eigen::VectorXd::Zero(7);
   x.contact_force = Eigen::VectorXd::Zero(3);
+  return x;
+}
+
+// DDS with the plant on its main thread: publish, then wait_for_command.
+void dds_main_thread_round_trips(benchmark::State& state, const TransportSettings& s) {
+  const PlantAndPeer link(state, s);
+  if (!link) return;
+  PlantNode* plant = link.plant.get();
+  const Peer& peer = *link.peer;
+  RobotState x = sample_state();
   x.awaits_command = true;
   std::string error;
   const std::string label = fmt::format(
@@ -475,14 +499,14 @@ void dds_round_trips(benchmark::State& state, const TransportSettings& s) {
       [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
           std::optional<Clock::time_point>& arrival) {
         x.stamp_ns = stamp_ns;
-        auto seq = (*plant)->publish_state(x);
+        auto seq = plant->publish_state(x);
         if (!seq) {
           error = seq.error().to_string();
           return false;
         }
-        const bool got = (*plant)->wait_for_command(*seq, timeout).value_or(false);
+        const bool got = plant->wait_for_command(*seq, timeout).value_or(false);
         if (got) {
-          arrival = Clock::time_point(std::chrono::nanoseconds((*plant)->command_arrival_ns()));
+          arrival = Clock::time_point(std::chrono::nanoseconds(plant->command_arrival_ns()));
         }
         return got;
       },
@@ -556,53 +580,27 @@ class TickStepper final : public PlantStepper {
   Clock::time_point start_{}, t0_{};
 };
 
-// Lockstep with the plant on the receive thread (1) or on its main thread (0, dds_round_trips),
-// the other settings as shipped; run the two alternately to compare them.
-void BM_RoundTripPlantDispatch(benchmark::State& state) {
-  TransportSettings s = settings(Mode::lockstep);
-  if (state.range(0) == 0) {
-    s.plant_dispatch = Dispatch::main_thread;
-    dds_round_trips(state, s);
-    return;
-  }
-  s.plant_dispatch = Dispatch::receive_thread;
+// DDS lockstep with the plant stepping on the receive thread (PlantNode::serve).
+void dds_served_round_trips(benchmark::State& state, TransportSettings s) {
   s.command_timeout = kLost;
-  auto plant = PlantNode::create(
-      s, dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); },
-      quiet());
-  if (!plant) {
-    state.SkipWithError(plant.error().to_string().c_str());
-    return;
-  }
-  Peer peer({"dds", std::string(to_string(s.mode)), s.topic_prefix,
-             std::string(to_string(s.controller_dispatch))});
-  if (!peer.running()) {
-    state.SkipWithError("cannot spawn the controller process");
-    return;
-  }
-  auto matched = (*plant)->wait_for_controller(20s);
-  if (!matched || !*matched) {
-    state.SkipWithError("the controller process did not match within 20 s");
-    return;
-  }
-  RobotState x;
-  x.q = Eigen::VectorXd::LinSpaced(7, 0.1, 0.7);
-  x.v = Eigen::VectorXd::Zero(7);
-  x.tau = Eigen::VectorXd::Zero(7);
-  x.contact_force = Eigen::VectorXd::Zero(3);
+  const PlantAndPeer link(state, s);
+  if (!link) return;
+  PlantNode* plant = link.plant.get();
+  const Peer& peer = *link.peer;
+  RobotState x = sample_state();
   std::optional<TickStepper> stepper;
   std::string error;
   for (auto _ : state) {
     stepper.emplace(x, peer.pid());
     RobotState first = x;
     first.stamp_ns = -1;
-    Status ok = (*plant)->serve(*stepper, first, 5s);
+    Status ok = plant->serve(*stepper, first, 5s);
     const auto end = Clock::now() + 60s;
-    while (ok && !(*plant)->serve_ended() && Clock::now() < end) {
-      (*plant)->wait_serving(10ms);
-      ok = (*plant)->service();
+    while (ok && !plant->serve_ended() && Clock::now() < end) {
+      plant->wait_serving(10ms);
+      ok = plant->service();
     }
-    (*plant)->stop_serving();
+    plant->stop_serving();
     if (!ok) error = ok.error().to_string();
   }
   if (!error.empty()) {
@@ -616,6 +614,24 @@ void BM_RoundTripPlantDispatch(benchmark::State& state) {
                   dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread"));
 }
 
+// DDS with the given settings, the plant where transport.plant_dispatch says; the controller
+// process answers with the same controller dispatch.
+void dds_round_trips(benchmark::State& state, const TransportSettings& s) {
+  if (s.mode == Mode::lockstep && plant_dispatch_of(s) == Dispatch::receive_thread) {
+    dds_served_round_trips(state, s);
+  } else {
+    dds_main_thread_round_trips(state, s);
+  }
+}
+
+// Lockstep with the plant on its main thread (0) or on the receive thread (1), the other
+// settings as shipped; run the two alternately to compare them.
+void BM_RoundTripPlantDispatch(benchmark::State& state) {
+  TransportSettings s = settings(Mode::lockstep);
+  s.plant_dispatch = state.range(0) == 0 ? Dispatch::main_thread : Dispatch::receive_thread;
+  dds_round_trips(state, s);
+}
+
 // The defaults of TransportSettings (controller_dispatch auto, wait_spin_us as shipped).
 void BM_RoundTrip2kHz(benchmark::State& state) {
   dds_round_trips(state, settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime));
@@ -627,6 +643,7 @@ void BM_RoundTripVariant(benchmark::State& state) {
   TransportSettings s = settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime);
   s.controller_dispatch = state.range(1) == 0 ? Dispatch::main_thread : Dispatch::receive_thread;
   s.wait_spin = std::chrono::microseconds(state.range(2));
+  s.plant_dispatch = Dispatch::main_thread;  // the spin is the main thread's
   dds_round_trips(state, s);
 }
 
