@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "ffmpc/ocp/dynamics.hpp"
+#include "ffmpc/solver/sqp.hpp"
 #include "ffmpc_test/contact_ocp.hpp"
 #include "fixture.hpp"
 
@@ -271,6 +272,52 @@ TEST_P(FormulationDerivatives, TerminalNodeCostModelEqualsTheFullDerivativesPath
     } else {
       EXPECT_EQ(data->Fx().cwiseAbs().maxCoeff(), 0.0) << "the terminal node computed F_x";
     }
+  }
+}
+
+// SqpSolver::shift moves the nodes' dynamics data with the iterate, so that the next solve
+// evaluates the dynamics only where a node's point or contact mode changed
+// (ocp::ActionData::dynamics_point). The warm-started loop must take exactly the iterates of a
+// fresh solver started from the same shifted guess (which evaluates everything), also after a
+// node's contact anchor moved between two solves.
+TEST(WarmStart, ShiftedDynamicsDataGiveTheIteratesOfAFreshSolver) {
+  for (const std::string name : {"force_feedback", "classical", "torque_feedback"}) {
+    SCOPED_TRACE(name);
+    auto f = make_formulation(name, controller_toml(name, "z"));
+    ASSERT_TRUE(f.has_value()) << f.error().to_string();
+    auto ocp = make_contact_ocp(**f, robot().model, study_q0(), 5, 50.0);
+    solver::SqpOptions options;
+    options.max_iterations = 8;
+    options.kkt_tolerance = 1e-4;
+    solver::SqpSolver warm(*ocp.problem, options);
+    warm.set_initial_guess(ocp.xs, ocp.us);
+    warm.solve();
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    VectorXd x0((*f)->nx());
+    int steps = 0;
+    for (int i = 0; i < 12; ++i) {
+      noisy_next_state(**f, warm.xs()[1], rng, noise, x0);
+      ocp.problem->set_x0(x0);
+      if (i == 6) ocp.problem->running(2).contact().anchor += Eigen::Vector3d(0.0, 0.0, 1e-3);
+      warm.shift();
+      solver::SqpSolver fresh(*ocp.problem, options);
+      fresh.set_initial_guess(warm.xs(), warm.us());
+      const solver::SolveReport& rf = fresh.solve();
+      const solver::SolveReport& rw = warm.solve();
+      EXPECT_EQ(rw.iterations, rf.iterations);
+      EXPECT_EQ(rw.converged, rf.converged);
+      EXPECT_EQ(rw.kkt, rf.kkt);
+      EXPECT_EQ(rw.cost, rf.cost);
+      for (std::size_t k = 0; k < warm.xs().size(); ++k) {
+        EXPECT_EQ((warm.xs()[k] - fresh.xs()[k]).cwiseAbs().maxCoeff(), 0.0) << "x_" << k;
+      }
+      for (std::size_t k = 0; k < warm.us().size(); ++k) {
+        EXPECT_EQ((warm.us()[k] - fresh.us()[k]).cwiseAbs().maxCoeff(), 0.0) << "u_" << k;
+      }
+      steps += rw.iterations;
+    }
+    EXPECT_GT(steps, 0);
   }
 }
 

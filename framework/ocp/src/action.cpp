@@ -54,6 +54,8 @@ std::unique_ptr<ActionData> Action::make_data() const {
   data->u_terminal = Eigen::VectorXd::Zero(dynamics_->nu());
   data->x_calc = Eigen::VectorXd::Zero(dynamics_->nx());
   data->u_calc = Eigen::VectorXd::Zero(dynamics_->nu());
+  data->dynamics_point.x = data->x_calc;
+  data->dynamics_point.u = data->u_calc;
   return data;
 }
 
@@ -64,11 +66,18 @@ void Action::calc(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
   data.x_calc = x;
   if (terminal_) {
     data.u_calc = data.u_terminal;
-    dynamics_->calc(*data.dynamics, contact_, x, data.u_terminal);
   } else {
     assert(u.size() == nu());
     data.u_calc = u;
-    dynamics_->calc(*data.dynamics, contact_, x, u);
+  }
+  ActionData::DynamicsPoint& at = data.dynamics_point;
+  if (!at.calc || at.contact != contact_ || at.x != data.x_calc || at.u != data.u_calc) {
+    dynamics_->calc(*data.dynamics, contact_, data.x_calc, data.u_calc);
+    at.x = data.x_calc;
+    at.u = data.u_calc;
+    at.contact = contact_;
+    at.calc = true;
+    at.diff = false;
   }
   data.calc_done = true;
   const Signals& signals = data.dynamics->signals;
@@ -164,16 +173,25 @@ GaussNewtonKernel gauss_newton_kernel(Eigen::Index nr) {
 void Action::calc_diff(ActionData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
                        const Eigen::Ref<const Eigen::VectorXd>& u) const {
   // The contract (action.hpp): the dynamics and the costs reuse calc's results at this point.
-  const bool same_point = data.calc_done && data.x_calc == x && (terminal_ || data.u_calc == u);
+  // (calc_done: the dynamics data are at calc's point too.)
+  const bool same_point = data.calc_done && data.x_calc == x && (terminal_ || data.u_calc == u) &&
+                          data.dynamics_point.contact == contact_;
   if (!same_point) calc(data, x, u);
+  ActionData::DynamicsPoint& at = data.dynamics_point;
   if (terminal_) {
     DerivativeNeeds needs;
     for (const NamedCost& c : costs_) {
       if (c.cost->active()) needs |= c.cost->derivative_needs();
     }
-    dynamics_->calc_diff_terminal(*data.dynamics, contact_, x, data.u_terminal, needs);
-  } else {
+    if (!at.diff || (DerivativeNeeds(at.needs) |= needs) != at.needs) {
+      dynamics_->calc_diff_terminal(*data.dynamics, contact_, x, data.u_terminal, needs);
+      at.diff = true;
+      at.needs = needs;
+    }
+  } else if (!at.diff || at.needs != DerivativeNeeds::all()) {
     dynamics_->calc_diff(*data.dynamics, contact_, x, u);
+    at.diff = true;
+    at.needs = DerivativeNeeds::all();
   }
   const Signals& signals = data.dynamics->signals;
   data.Lz.setZero();

@@ -15,6 +15,15 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// The seconds since `t`, and t <- now: one clock read per boundary between the solve's phases (a
+// read costs 0.1-0.2 us on this kind of VM, whose kvm-clock is read through a system call).
+double lap(Clock::time_point& t) {
+  const Clock::time_point now = Clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+
 }  // namespace
 
 SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)
@@ -33,6 +42,11 @@ SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)
   data_.reserve(n + 1);
   for (int k = 0; k < N_; ++k) data_.push_back(problem.running(k).make_data());
   data_.push_back(problem.terminal().make_data());
+  shift_dynamics_ = true;
+  for (int k = 1; k < N_; ++k) {
+    shift_dynamics_ =
+        shift_dynamics_ && problem.running(k).dynamics_ptr() == problem.running(0).dynamics_ptr();
+  }
 
   auto vectors = [](std::size_t count, int size) {
     return std::vector<Eigen::VectorXd>(count, Eigen::VectorXd::Zero(size));
@@ -77,6 +91,12 @@ void SqpSolver::shift() {
   xs_[static_cast<std::size_t>(N_)] = xs_[static_cast<std::size_t>(N_) - 1];
   for (int k = 0; k + 1 < N_; ++k) us_[static_cast<std::size_t>(k)].swap(us_[k + 1u]);
   if (N_ >= 2) us_[static_cast<std::size_t>(N_) - 1] = us_[static_cast<std::size_t>(N_) - 2];
+  // Node k < N - 1 is now at node k + 1's old point: give it that node's dynamics data (node N - 1
+  // gets node 0's, at another point, evaluated again by the next calc).
+  if (shift_dynamics_) {
+    for (int k = 0; k + 1 < N_; ++k)
+      data_[static_cast<std::size_t>(k)]->swap_dynamics(*data_[k + 1u]);
+  }
 }
 
 double SqpSolver::calc(const std::vector<Eigen::VectorXd>& xs,
@@ -204,33 +224,30 @@ const SolveReport& SqpSolver::solve() {
 
   r.qp_iterations = 0;
   project(xs_, us_);
-  Clock::time_point t = Clock::now();
+  Clock::time_point t = start;
   cost_ = calc(xs_, us_, gaps_);
   gap_norm_ = gap_norm_1(gaps_);
-  r.time_derivatives += seconds_since(t);
+  r.time_derivatives += lap(t);
   filter_push(cost_, gap_norm_);
 
   bool need_diff = true;
   for (int iter = 0; iter < options_.max_iterations; ++iter) {
     if (need_diff) {
-      t = Clock::now();
       calc_diff();
-      r.time_derivatives += seconds_since(t);
+      r.time_derivatives += lap(t);
     }
-    t = Clock::now();
     if (!compute_step()) {
       r.failed = true;
-      r.time_backward_pass += seconds_since(t);
+      r.time_backward_pass += lap(t);
       break;
     }
     r.kkt = kkt();
-    r.time_backward_pass += seconds_since(t);
+    r.time_backward_pass += lap(t);
     if (r.kkt <= options_.kkt_tolerance) {
       r.converged = true;
       break;
     }
 
-    t = Clock::now();
     double alpha = 1.0;
     bool accepted = false;
     for (int n = 0; n < options_.line_search_steps; ++n, alpha *= 0.5) {
@@ -255,7 +272,7 @@ const SolveReport& SqpSolver::solve() {
       cost_ = calc(xs_, us_, gaps_);
       alpha = 0.0;
     }
-    r.time_line_search += seconds_since(t);
+    r.time_line_search += lap(t);
     need_diff = accepted;
     if (accepted) {
       ++r.iterations;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,6 +38,34 @@ struct ActionData {
   Eigen::VectorXd x_calc;
   Eigen::VectorXd u_calc;
   bool calc_done = false;
+  // Where `dynamics` was evaluated (the Action alone writes it): the (x, u) and contact mode of
+  // its last calc, and whether calc_diff followed there (`needs`: the full derivatives, or what
+  // a terminal node asked for). Action::calc and calc_diff evaluate the Dynamics only at another
+  // point (it is a function of (x, u) and the mode: the values would be the same), so dynamics
+  // data that move with the iterate (swap_dynamics, SqpSolver::shift) are not evaluated again.
+  struct DynamicsPoint {
+    Eigen::VectorXd x, u;
+    ContactMode contact;
+    bool calc = false;
+    bool diff = false;
+    DerivativeNeeds needs;
+  };
+  DynamicsPoint dynamics_point;
+
+  // Exchanges the dynamics data, with their point, with `other` (a data of a node with the same
+  // Dynamics). The costs of both must then be evaluated again (calc_done is cleared).
+  void swap_dynamics(ActionData& other) {
+    dynamics.swap(other.dynamics);
+    DynamicsPoint& a = dynamics_point;
+    DynamicsPoint& b = other.dynamics_point;
+    a.x.swap(b.x);
+    a.u.swap(b.u);
+    std::swap(a.contact, b.contact);
+    std::swap(a.calc, b.calc);
+    std::swap(a.diff, b.diff);
+    std::swap(a.needs, b.needs);
+    calc_done = other.calc_done = false;
+  }
 
   [[nodiscard]] const Eigen::VectorXd& xnext() const { return dynamics->xnext; }
   [[nodiscard]] const Eigen::MatrixXd& Fx() const { return dynamics->Fx; }

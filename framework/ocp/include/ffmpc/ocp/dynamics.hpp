@@ -38,6 +38,10 @@ namespace ffmpc::ocp {
 struct ContactMode {
   bool active = false;
   Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
+
+  [[nodiscard]] bool operator==(const ContactMode& o) const {
+    return active == o.active && anchor == o.anchor;
+  }
 };
 
 class Dynamics;

@@ -71,7 +71,7 @@ struct SolveReport {
   int qp_iterations = 0;  // inner QP iterations summed over the solve (CsqpSolver; 0 for SqpSolver)
   double regularisation = 0.0;
   std::vector<double> step_lengths;  // capacity max_iterations; size() == iterations
-  double time_derivatives = 0.0;     // problem calc_diff (and the initial calc)
+  double time_derivatives = 0.0;     // problem calc_diff (and the initial projection and calc)
   double time_backward_pass = 0.0;   // Riccati, rollout, multipliers and KKT
   double time_line_search = 0.0;     // trial rollouts (calc of every node)
   double time_total = 0.0;
@@ -92,7 +92,10 @@ class SqpSolver {
 
   void set_initial_guess(std::span<const Eigen::VectorXd> xs, std::span<const Eigen::VectorXd> us);
   // Warm start for the next MPC cycle: moves the solution one node earlier (x_k <- x_{k+1},
-  // u_k <- u_{k+1}); the last node keeps its value.
+  // u_k <- u_{k+1}); the last node keeps its value. The nodes' dynamics data move with it (when
+  // the running nodes share one Dynamics), so the next solve evaluates the dynamics of the
+  // nodes k < N - 1 and of the terminal node again only where their point or contact mode
+  // changed (ocp::ActionData::dynamics_point): the same values, without recomputing them.
   void shift();
 
   [[nodiscard]] const std::vector<Eigen::VectorXd>& xs() const { return xs_; }
@@ -138,6 +141,7 @@ class SqpSolver {
   int ndx_;
   int nu_;
   std::vector<std::unique_ptr<ocp::ActionData>> data_;
+  bool shift_dynamics_ = false;  // the running nodes share one Dynamics: shift() moves its data
   std::vector<Eigen::VectorXd> xs_, us_, xs_try_, us_try_;
   std::vector<Eigen::VectorXd> gaps_, gaps_try_;
   std::vector<Eigen::VectorXd> dx_, du_, lambda_;
