@@ -186,13 +186,16 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
     sqp.set_initial_guess(first->xs(), first->us());
     VectorXd x0(f->nx());
     state.ResumeTiming();
+    // The thread's CPU clock is read around the whole loop, not around each solve: a read is a
+    // system call in this VM (1.3-1.7 us idle, up to 5 us under load), and per solve about one
+    // read's worth fell inside the figure. The loop's other work is inside it now: the
+    // warm-start shift (part of every MPC cycle) and the noise and set_x0 (well under 1 us).
+    const double t0 = thread_seconds();
     for (int i = 0; i < 2000; ++i) {
       test::noisy_next_state(*f, sqp.xs()[1], rng, noise, x0);
       ocp.problem->set_x0(x0);
       sqp.shift();
-      const double t0 = thread_seconds();
       const auto& r = sqp.solve();
-      cpu_time += thread_seconds() - t0;
       solve_time += r.time_total;
       iterations += r.iterations;
       // One calc_diff per iteration, plus the one of the final KKT check when it converged.
@@ -204,6 +207,7 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
       qp_iterations += r.qp_iterations;
       ++solves;
     }
+    cpu_time += thread_seconds() - t0;
   }
   const double n = solves;
   state.counters["solve_us"] = 1e6 * solve_time / n;
