@@ -7,9 +7,8 @@
 #include <utility>
 
 #include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/mpc/rigid_dynamics.hpp"
 #include "ffmpc/mpc/semi_implicit_euler.hpp"
-#include "ffmpc/multibody/aba.hpp"
-#include "ffmpc/multibody/aba_derivatives.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
 #include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/static_torque.hpp"
@@ -39,11 +38,9 @@ struct ClassicalData final : ocp::DynamicsData {
   ClassicalData(const ocp::Dynamics& dynamics, const multibody::Model& model,
                 const multibody::RigidContact& contact)
       : DynamicsData(dynamics),
-        robot(model),
         rigid(model, contact),
         ddq_dx(MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), dynamics.ndx())) {}
-  multibody::Data robot;
-  multibody::RigidContactData rigid;
+  mpc::RigidDynamicsData rigid;
   MatrixXd ddq_dx;  // [∂q̈/∂q, ∂q̈/∂v]
 };
 
@@ -63,7 +60,7 @@ class ClassicalDynamics final : public ocp::Dynamics {
   [[nodiscard]] std::unique_ptr<ocp::DynamicsData> make_data() const override {
     auto d = std::make_unique<ClassicalData>(*this, *model_, contact_);
     d->signals.model = model_.get();
-    d->signals.kinematics = &d->robot;
+    d->signals.kinematics = &d->rigid.robot;
     return d;
   }
 
@@ -75,16 +72,9 @@ class ClassicalDynamics final : public ocp::Dynamics {
     const int nv = state().nv();
     const auto q = x.head(nq);
     const auto v = x.segment(nq, nv);
-    const VectorXd* ddq = nullptr;
-    if (mode.active) {
-      multibody::contact_dynamics(*model_, d.robot, d.rigid, contact_, q, v, u, mode.anchor);
-      ddq = &d.rigid.ddq;
-      d.signals.value(Signal::lambda) = d.rigid.lambda;
-    } else {
-      ddq = &multibody::aba(*model_, d.robot, q, v, u);
-      d.signals.value(Signal::lambda).setZero();
-    }
-    mpc::semi_implicit_euler(dt(), q, v, *ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
+    const VectorXd& ddq = mpc::rigid_dynamics(*model_, contact_, mode, d.rigid, q, v, u,
+                                              d.signals.value(Signal::lambda));
+    mpc::semi_implicit_euler(dt(), q, v, ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
     d.signals.value(Signal::q) = q;
     d.signals.value(Signal::v) = v;
     d.signals.value(Signal::tau) = u;
@@ -98,23 +88,18 @@ class ClassicalDynamics final : public ocp::Dynamics {
     const int nv = state().nv();
     const auto q = x.head(nq);
     const auto v = x.segment(nq, nv);
+    const mpc::RigidDynamicsDerivatives D =
+        mpc::rigid_dynamics_derivatives(*model_, contact_, mode, d.rigid, q, v, u);
+    d.ddq_dx.leftCols(nq) = D.ddq_dq;
+    d.ddq_dx.rightCols(nv) = D.ddq_dv;
+    mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, D.ddq_dtau, d.Fx, d.Fu);
     auto& dlambda = d.signals.jacobian(Signal::lambda);
-    if (mode.active) {
-      multibody::compute_contact_dynamics_derivatives(*model_, d.robot, d.rigid, contact_, q, v, u,
-                                                      mode.anchor);
-      d.ddq_dx.leftCols(nq) = d.rigid.ddq_dq;
-      d.ddq_dx.rightCols(nv) = d.rigid.ddq_dv;
-      mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.rigid.ddq_dtau, d.Fx, d.Fu);
+    if (D.dlambda_dq != nullptr) {
       // λʳ(x, u): eq. 5b's dual, ∂λ/∂u = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (DESIGN errata).
-      dlambda.leftCols(nq) = d.rigid.dlambda_dq;
-      dlambda.middleCols(nq, nv) = d.rigid.dlambda_dv;
-      dlambda.rightCols(nv) = d.rigid.dlambda_dtau;
+      dlambda.leftCols(nq) = *D.dlambda_dq;
+      dlambda.middleCols(nq, nv) = *D.dlambda_dv;
+      dlambda.rightCols(nv) = *D.dlambda_dtau;
     } else {
-      // calc ran aba at this (x, u) (the Dynamics contract, ocp/dynamics.hpp): reuse it.
-      multibody::compute_aba_derivatives_after_aba(*model_, d.robot);
-      d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
-      d.ddq_dx.rightCols(nv) = d.robot.ddq_dv;
-      mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
       dlambda.setZero();
     }
   }
@@ -127,7 +112,7 @@ class ClassicalDynamics final : public ocp::Dynamics {
     if (needs.dense_jacobian(signal_layout())) {
       calc_diff(data, mode, x, u);
     } else if (needs.kinematics) {
-      multibody::compute_joint_jacobians(*model_, static_cast<ClassicalData&>(data).robot,
+      multibody::compute_joint_jacobians(*model_, static_cast<ClassicalData&>(data).rigid.robot,
                                          x.head(state().nq()));
     }
   }

@@ -11,9 +11,8 @@
 #include <utility>
 
 #include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/mpc/rigid_dynamics.hpp"
 #include "ffmpc/mpc/semi_implicit_euler.hpp"
-#include "ffmpc/multibody/aba.hpp"
-#include "ffmpc/multibody/aba_derivatives.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
 #include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/static_torque.hpp"
@@ -44,12 +43,10 @@ struct TorqueFeedbackData final : ocp::DynamicsData {
   TorqueFeedbackData(const ocp::Dynamics& dynamics, const multibody::Model& model,
                      const multibody::RigidContact& contact)
       : DynamicsData(dynamics),
-        robot(model),
         rigid(model, contact),
         ddq_dx(MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), dynamics.ndx())),
         ddq_du(MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), dynamics.nu())) {}
-  multibody::Data robot;
-  multibody::RigidContactData rigid;
+  mpc::RigidDynamicsData rigid;
   MatrixXd ddq_dx;  // [∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂τ]
   MatrixXd ddq_du;  // zero: w acts through τ' only
 };
@@ -74,7 +71,7 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
   [[nodiscard]] std::unique_ptr<ocp::DynamicsData> make_data() const override {
     auto d = std::make_unique<TorqueFeedbackData>(*this, *model_, contact_);
     d->signals.model = model_.get();
-    d->signals.kinematics = &d->robot;
+    d->signals.kinematics = &d->rigid.robot;
     return d;
   }
 
@@ -87,16 +84,9 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
     const auto q = x.head(nq);
     const auto v = x.segment(nq, nv);
     const auto tau = x.segment(nq + nv, nv);
-    const VectorXd* ddq = nullptr;
-    if (mode.active) {
-      multibody::contact_dynamics(*model_, d.robot, d.rigid, contact_, q, v, tau, mode.anchor);
-      ddq = &d.rigid.ddq;
-      d.signals.value(Signal::lambda) = d.rigid.lambda;
-    } else {
-      ddq = &multibody::aba(*model_, d.robot, q, v, tau);
-      d.signals.value(Signal::lambda).setZero();
-    }
-    mpc::semi_implicit_euler(dt(), q, v, *ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
+    const VectorXd& ddq = mpc::rigid_dynamics(*model_, contact_, mode, d.rigid, q, v, tau,
+                                              d.signals.value(Signal::lambda));
+    mpc::semi_implicit_euler(dt(), q, v, ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
     d.xnext.tail(nv) = alpha_ * tau + (1.0 - alpha_) * u;  // eq. 13
     d.signals.value(Signal::q) = q;
     d.signals.value(Signal::v) = v;
@@ -113,22 +103,17 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
     const auto q = x.head(nq);
     const auto v = x.segment(nq, nv);
     const auto tau = x.segment(nq + nv, nv);
+    const mpc::RigidDynamicsDerivatives D =
+        mpc::rigid_dynamics_derivatives(*model_, contact_, mode, d.rigid, q, v, tau);
+    d.ddq_dx.leftCols(nq) = D.ddq_dq;
+    d.ddq_dx.middleCols(nq, nv) = D.ddq_dv;
+    d.ddq_dx.rightCols(nv) = D.ddq_dtau;
     auto& dlambda = d.signals.jacobian(Signal::lambda);
-    if (mode.active) {
-      multibody::compute_contact_dynamics_derivatives(*model_, d.robot, d.rigid, contact_, q, v,
-                                                      tau, mode.anchor);
-      d.ddq_dx.leftCols(nq) = d.rigid.ddq_dq;
-      d.ddq_dx.middleCols(nq, nv) = d.rigid.ddq_dv;
-      d.ddq_dx.rightCols(nv) = d.rigid.ddq_dtau;
-      dlambda.leftCols(nq) = d.rigid.dlambda_dq;
-      dlambda.middleCols(nq, nv) = d.rigid.dlambda_dv;
-      dlambda.middleCols(nq + nv, nv) = d.rigid.dlambda_dtau;
+    if (D.dlambda_dq != nullptr) {
+      dlambda.leftCols(nq) = *D.dlambda_dq;
+      dlambda.middleCols(nq, nv) = *D.dlambda_dv;
+      dlambda.middleCols(nq + nv, nv) = *D.dlambda_dtau;
     } else {
-      // calc ran aba at this (x, u) (the Dynamics contract, ocp/dynamics.hpp): reuse it.
-      multibody::compute_aba_derivatives_after_aba(*model_, d.robot);
-      d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
-      d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
-      d.ddq_dx.rightCols(nv) = d.robot.Minv;
       dlambda.setZero();
     }
     mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.ddq_du, d.Fx, d.Fu);
@@ -146,8 +131,8 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
     if (needs.dense_jacobian(signal_layout())) {
       calc_diff(data, mode, x, u);
     } else if (needs.kinematics) {
-      multibody::compute_joint_jacobians(*model_, static_cast<TorqueFeedbackData&>(data).robot,
-                                         x.head(state().nq()));
+      multibody::compute_joint_jacobians(
+          *model_, static_cast<TorqueFeedbackData&>(data).rigid.robot, x.head(state().nq()));
     }
   }
 
