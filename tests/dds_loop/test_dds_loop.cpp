@@ -349,7 +349,18 @@ int killed_controller_run(const std::string& name, const std::string& mode, int 
   // Tripped at the first plant cycle after the timeout (0.5 ms cycles, plus scheduling slack).
   EXPECT_GE(age, timeout);
   EXPECT_LE(age, timeout + 5.0) << log;
-  EXPECT_GT(std::stod(last[1]), 0.5) << "the trip is the kill, not the start: " << log;
+  // The trip is the kill, not the start: after the commands began, and in realtime (plant time
+  // is wall time there) after the 500 ms of commands before the kill. Lockstep's plant time runs
+  // at its own pace (slower than the wall in a sanitizer build), so only the order is checked.
+  const std::regex resumed("t=([0-9.]+) info: watchdog: commands resumed");
+  std::smatch first_command;
+  const bool commanded_once = std::regex_search(log, first_command, resumed);
+  EXPECT_TRUE(commanded_once) << log;
+  if (!commanded_once) return rc.value_or(-1007);
+  EXPECT_GT(std::stod(last[1]), std::stod(first_command[1])) << log;
+  if (mode == "realtime") {
+    EXPECT_GT(std::stod(last[1]), 0.5) << log;
+  }
   EXPECT_NE(log.find("controller lost"), std::string::npos) << log;
   EXPECT_GE(json_number(read_file(out + "/summary.json"), "safe_mode_entries"), 1.0);
   return rc.value_or(-1006);
