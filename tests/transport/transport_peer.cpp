@@ -100,13 +100,6 @@ int run_controller(const Args& a) {
   auto node = ControllerNode::create(a.settings, test_dims());
   if (!node) return usage(node.error().to_string());
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.max_seconds);
-  // As `ffmpc controller` (split::await_peer): nothing is answered before our command writer has
-  // matched the plant's reader. The states that come earlier wait in the keep-all reader; a
-  // command written before the match would be lost (volatile durability), and discovery is not
-  // symmetric: the plant's side may see us matched before we see it.
-  auto found = (*node)->wait_for_plant(std::chrono::seconds(20));
-  if (!found) return usage(found.error().to_string());
-  if (!*found) return usage("no plant matched within 20 s");
   std::vector<RobotState> states;
   JointCommand command;
   // The malformed commands go out through a raw writer (the node stamps and checks its own).
