@@ -70,6 +70,7 @@
 #include <thread>
 #include <vector>
 
+#include "ffmpc/transport/affinity.hpp"
 #include "ffmpc/transport/controller_node.hpp"
 #include "ffmpc/transport/plant_node.hpp"
 
@@ -359,9 +360,13 @@ using RoundTrip = std::function<bool(std::int64_t stamp_ns, std::chrono::nanosec
 struct Samples {
   std::vector<double> rtt_us;
   std::vector<double> reader_us;  // to the answer's arrival in the plant's reader
-  long late = 0;                  // answered, but after more than one period
-  long lost = 0;                  // no answer within kLost (a best-effort state can be dropped)
-  long skipped = 0;               // ticks skipped because the previous round trip overran
+  // The two legs of a lockstep round trip, where the command's stamp (the controller's steady
+  // clock just before its write; one clock on one host) is known: state write -> command write
+  // (the controller's wake-up and answer) and command write -> arrival in the plant's reader.
+  std::vector<double> out_us, back_us;
+  long late = 0;     // answered, but after more than one period
+  long lost = 0;     // no answer within kLost (a best-effort state can be dropped)
+  long skipped = 0;  // ticks skipped because the previous round trip overran
 };
 
 void report(benchmark::State& state, const Samples& m,
@@ -379,6 +384,12 @@ void report(benchmark::State& state, const Samples& m,
   if (!m.reader_us.empty()) {
     state.counters["reader_median_us"] = percentile(m.reader_us, 0.5);
     state.counters["reader_p99_us"] = percentile(m.reader_us, 0.99);
+  }
+  if (!m.out_us.empty()) {
+    state.counters["out_median_us"] = percentile(m.out_us, 0.5);
+    state.counters["out_p99_us"] = percentile(m.out_us, 0.99);
+    state.counters["back_median_us"] = percentile(m.back_us, 0.5);
+    state.counters["back_p99_us"] = percentile(m.back_us, 0.99);
   }
   state.counters["samples"] = static_cast<double>(m.rtt_us.size());
   state.counters["late"] = static_cast<double>(m.late);
@@ -436,8 +447,8 @@ void measure(benchmark::State& state, const RoundTrip& round_trip, const std::st
     plant_after = blocked_counts(::getpid());
     peer_after = blocked_counts(peer);
   }
-  report(state, {rtt_us, reader_us, late, lost, skipped}, plant_before, plant_after, peer_before,
-         peer_after, label);
+  report(state, {rtt_us, reader_us, {}, {}, late, lost, skipped}, plant_before, plant_after,
+         peer_before, peer_after, label);
 }
 
 // A plant node (its safe torque zero) and a controller process answering with the same
@@ -456,7 +467,8 @@ struct PlantAndPeer {
       return;
     }
     peer.emplace(std::vector<std::string>{"dds", std::string(to_string(s.mode)), s.topic_prefix,
-                                          std::string(to_string(s.controller_dispatch))});
+                                          std::string(to_string(s.controller_dispatch)),
+                                          s.cpus.empty() ? "-" : cpu_list(s.cpus)});
     if (!peer->running()) {
       state.SkipWithError("cannot spawn the controller process");
       return;
@@ -470,6 +482,11 @@ struct PlantAndPeer {
   }
   explicit operator bool() const { return plant != nullptr; }
 };
+
+// ", both on CPU 0" for the label of a pinned row.
+std::string pinned(const TransportSettings& s) {
+  return s.cpus.empty() ? std::string() : fmt::format(", both on CPU {}", cpu_list(s.cpus));
+}
 
 // The state both DDS rows publish (7 joints, no force).
 RobotState sample_state() {
@@ -491,9 +508,9 @@ void dds_main_thread_round_trips(benchmark::State& state, const TransportSetting
   x.awaits_command = true;
   std::string error;
   const std::string label = fmt::format(
-      "dds {}, controller on the {}, plant on its main thread, spin {} us", to_string(s.mode),
+      "dds {}, controller on the {}, plant on its main thread, spin {} us{}", to_string(s.mode),
       dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread",
-      s.wait_spin.count() / 1000);
+      plant->settings().wait_spin.count() / 1000, pinned(s));
   measure(
       state,
       [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
@@ -526,6 +543,8 @@ class TickStepper final : public PlantStepper {
   TickStepper(RobotState x, pid_t peer) : x_(std::move(x)), peer_(peer) {
     m_.rtt_us.reserve(kSamples);
     m_.reader_us.reserve(kSamples);
+    m_.out_us.reserve(kSamples);
+    m_.back_us.reserve(kSamples);
   }
   Result<bool> step(const PlantStep& step, Eigen::Ref<const Eigen::VectorXd> /*tau*/,
                     RobotState& next) override {
@@ -548,6 +567,9 @@ class TickStepper final : public PlantStepper {
         m_.rtt_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0_).count());
         const auto arrival = Clock::time_point(std::chrono::nanoseconds(step.arrival_ns));
         m_.reader_us.push_back(std::chrono::duration<double, std::micro>(arrival - t0_).count());
+        const auto written = Clock::time_point(std::chrono::nanoseconds(step.command->stamp_ns));
+        m_.out_us.push_back(std::chrono::duration<double, std::micro>(written - t0_).count());
+        m_.back_us.push_back(std::chrono::duration<double, std::micro>(arrival - written).count());
         if (t1 - t0_ > kPeriod) ++m_.late;
       }
       if (++k_ >= kSamples) {
@@ -607,11 +629,11 @@ void dds_served_round_trips(benchmark::State& state, TransportSettings s) {
     state.SkipWithError(error.c_str());
     return;
   }
-  report(
-      state, stepper->samples(), stepper->plant_before, stepper->plant_after, stepper->peer_before,
-      stepper->peer_after,
-      fmt::format("dds lockstep, controller on the {}, plant on the receive thread",
-                  dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread"));
+  report(state, stepper->samples(), stepper->plant_before, stepper->plant_after,
+         stepper->peer_before, stepper->peer_after,
+         fmt::format("dds lockstep, controller on the {}, plant on the receive thread{}",
+                     dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread",
+                     pinned(s)));
 }
 
 // DDS with the given settings, the plant where transport.plant_dispatch says; the controller
@@ -632,6 +654,27 @@ void BM_RoundTripPlantDispatch(benchmark::State& state) {
   dds_round_trips(state, s);
 }
 
+// Restores the process's CPU affinity when a pinned row ends (the node pinned the whole process,
+// and the next rows must run as shipped).
+class RestoreAffinity {
+ public:
+  RestoreAffinity() : cpus_(thread_affinity().value_or(std::vector<int>{})) {}
+  RestoreAffinity(const RestoreAffinity&) = delete;
+  RestoreAffinity& operator=(const RestoreAffinity&) = delete;
+  ~RestoreAffinity() { (void)pin_process(cpus_); }
+
+ private:
+  std::vector<int> cpus_;
+};
+
+// The defaults with transport.cpus = [0] on both sides: plant and controller on one core.
+void BM_RoundTripPinned(benchmark::State& state) {
+  const RestoreAffinity restore;
+  TransportSettings s = settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime);
+  s.cpus = {0};
+  dds_round_trips(state, s);
+}
+
 // The defaults of TransportSettings (controller_dispatch auto, wait_spin_us as shipped).
 void BM_RoundTrip2kHz(benchmark::State& state) {
   dds_round_trips(state, settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime));
@@ -649,6 +692,15 @@ void BM_RoundTripVariant(benchmark::State& state) {
 
 void BM_Floor2kHz(benchmark::State& state) {
   const bool handoff = state.range(0) == 1;
+  // 2: raw UDP with both processes on CPU 0 (the floor of BM_RoundTripPinned).
+  const RestoreAffinity restore;
+  if (state.range(0) == 2) {
+    const std::array<int, 1> cpu0{0};
+    if (auto ok = pin_process(cpu0); !ok) {
+      state.SkipWithError(ok.error().to_string().c_str());
+      return;
+    }
+  }
   const int fd = udp_socket(0);
   if (fd < 0) {
     state.SkipWithError("cannot bind a UDP socket to 127.0.0.1");
@@ -694,7 +746,10 @@ void BM_Floor2kHz(benchmark::State& state) {
             if (n == static_cast<long>(kCommandBytes) && stamp == stamp_ns) return true;
           }
         },
-        handoff ? "udp, receive thread + condvar handoff" : "udp, blocking recv", peer->pid());
+        handoff               ? "udp, receive thread + condvar handoff"
+        : state.range(0) == 2 ? "udp, blocking recv, both on CPU 0"
+                              : "udp, blocking recv",
+        peer->pid());
     send(1);  // goodbye
   }
   peer.reset();
@@ -715,8 +770,9 @@ void BM_PlantPoll(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_Floor2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Floor2kHz)->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RoundTrip2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RoundTripPinned)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 // The hand-offs one at a time: the old configuration (main thread, no spin), the controller on
 // the receive thread, the plant spinning, both; realtime alike.
 BENCHMARK(BM_RoundTripVariant)
@@ -736,13 +792,14 @@ int main(int argc, char** argv) {
   setenv("CYCLONEDDS_URI", "file://" FFMPC_SOURCE_DIR "/configs/cyclonedds/loopback.xml", 0);
   using namespace ffmpc::transport;
   if (argc >= 2 && std::string(argv[1]) == "--transport-peer") {
-    if (argc == 6 && std::string(argv[2]) == "dds") {
+    if (argc == 7 && std::string(argv[2]) == "dds") {
       auto mode = parse_mode(argv[3]);
       auto dispatch = parse_dispatch(argv[5]);
       if (!mode || !dispatch) return 2;
       auto s = settings(*mode);
       s.topic_prefix = argv[4];
       s.controller_dispatch = *dispatch;
+      if (std::string(argv[6]) != "-") s.cpus = {std::stoi(argv[6])};
       return run_dds_controller(s, kPeerSeconds);
     }
     if (argc == 5 && std::string(argv[2]) == "udp") {

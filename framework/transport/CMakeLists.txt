@@ -8,6 +8,7 @@ idlc_generate(TARGET ffmpc_wire FILES ${PROJECT_SOURCE_DIR}/interfaces/ffmpc.idl
 
 ffmpc_add_module(transport
   SOURCES
+    src/affinity.cpp
     src/dds.cpp
     src/qos.cpp
     src/settings.cpp

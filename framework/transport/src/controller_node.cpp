@@ -48,9 +48,10 @@ Status ControllerNode::open() {
       DataNotifier::attach(state_reader_->entity().handle(), [this] { on_states_arrived(); });
   if (!notifier) return std::unexpected(notifier.error());
   state_arrived_ = std::move(*notifier);
-  log_(LogLevel::info, fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'",
-                                   settings_.domain, to_string(settings_.mode),
-                                   state_topic_name(settings_), command_topic_name(settings_)));
+  log_(LogLevel::info,
+       fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'{}",
+                   settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
+                   command_topic_name(settings_), detail::pinned_note(settings_)));
   return heartbeat_->update(steady_now_ns(), NodeStatus::running, false);
 }
 

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "ffmpc/transport/affinity.hpp"
 #include "ffmpc/transport/dds.hpp"
 #include "ffmpc/transport/messages.hpp"
 #include "ffmpc/transport/qos.hpp"
@@ -39,11 +40,20 @@ inline std::string version_mismatch_text(std::string_view peer, std::string_view
       peer, peer_version, self, kProtocolVersion);
 }
 
+// ", pinned to CPU 0 (transport.cpus)" for a node's start-up line, or nothing.
+[[nodiscard]] inline std::string pinned_note(const TransportSettings& settings) {
+  if (settings.cpus.empty()) return {};
+  return fmt::format(", pinned to CPU {} (transport.cpus)", cpu_list(settings.cpus));
+}
+
 // The domain (only with an explicit Cyclone config) and the participant of a node.
 [[nodiscard]] inline Status open_participant(const TransportSettings& settings,
                                              std::shared_ptr<const Domain>& domain,
                                              std::optional<Participant>& participant) {
   if (auto ok = validate(settings); !ok) return ok;
+  // Before the domain exists, so that Cyclone's threads start pinned (pin_process moves the
+  // threads already running as well).
+  if (auto ok = pin_process(settings.cpus); !ok) return ok;
   if (!settings.cyclone_config.empty()) {
     auto d = shared_domain(settings.domain, settings.cyclone_config);
     if (!d) return std::unexpected(d.error());

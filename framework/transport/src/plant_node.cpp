@@ -46,6 +46,17 @@ Result<std::unique_ptr<PlantNode>> PlantNode::create(const TransportSettings& se
 
 Status PlantNode::open() {
   if (auto ok = detail::open_participant(settings_, domain_, participant_); !ok) return ok;
+  if (settings_.wait_spin.count() > 0) {
+    // On a single CPU the spin would hold off the very threads that deliver the answer (this
+    // process's receive thread, and a controller pinned to the same CPU).
+    auto cpus = thread_affinity();
+    if (cpus && cpus->size() == 1) {
+      log_(LogLevel::info, fmt::format("transport.wait_spin_us = {} not used: this process runs "
+                                       "on CPU {} only, where a spin holds off the answer",
+                                       settings_.wait_spin.count() / 1000, cpus->front()));
+      settings_.wait_spin = nanoseconds(0);
+    }
+  }
   auto sw = Writer<RobotState>::create(*participant_, state_topic_name(settings_),
                                        state_writer_qos(settings_));
   if (!sw) return std::unexpected(sw.error());
@@ -62,9 +73,10 @@ Status PlantNode::open() {
   if (!notifier) return std::unexpected(notifier.error());
   command_arrived_ = std::move(*notifier);
   log_(LogLevel::info,
-       fmt::format("plant node up: domain {}, {} mode, topics '{}' and '{}', watchdog {} ms",
+       fmt::format("plant node up: domain {}, {} mode, topics '{}' and '{}', watchdog {} ms{}",
                    settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
-                   command_topic_name(settings_), settings_.command_timeout.count() / 1e6));
+                   command_topic_name(settings_), settings_.command_timeout.count() / 1e6,
+                   detail::pinned_note(settings_)));
   return heartbeat_->update(steady_now_ns(), status(), false);
 }
 

@@ -65,6 +65,9 @@ Status validate(const TransportSettings& s) {
   if (s.wait_spin.count() < 0 || s.wait_spin > TransportSettings::kMaxWaitSpin) {
     return bad("wait_spin_us", "must be in 0..1000 (microseconds)");
   }
+  for (const int c : s.cpus) {
+    if (c < 0) return bad("cpus", fmt::format("lists CPU {}: CPU numbers start at 0", c));
+  }
   if (s.mode == Mode::realtime && s.plant_dispatch == Dispatch::receive_thread) {
     return bad("plant_dispatch",
                "= 'receive_thread' needs transport.mode = 'lockstep' (a realtime plant steps on "

@@ -1,3 +1,6 @@
+#include <fmt/format.h>
+#include <unistd.h>
+
 #include <array>
 #include <string_view>
 
@@ -49,6 +52,17 @@ Result<TransportSettings> read_transport_settings(const ConfigView& t) {
                    in(0.0, static_cast<double>(TransportSettings::kMaxWaitSpin.count()) / 1e3));
   if (!spin) return std::unexpected(spin.error());
   s.wait_spin = nanoseconds(static_cast<std::int64_t>(*spin * 1e3));
+  auto cpus = t.get_ints("cpus", {}, non_negative());
+  if (!cpus) return std::unexpected(cpus.error());
+  const long machine_cpus = ::sysconf(_SC_NPROCESSORS_CONF);
+  for (const std::int64_t c : *cpus) {
+    if (machine_cpus > 0 && c >= machine_cpus) {
+      return std::unexpected(t.error(
+          "cpus",
+          fmt::format("lists CPU {}, but this machine has CPUs 0-{}", c, machine_cpus - 1)));
+    }
+    s.cpus.push_back(static_cast<int>(c));
+  }
   struct Duration {
     std::string_view key;
     nanoseconds* value;

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
@@ -75,10 +76,15 @@ struct TransportSettings {
   Dispatch plant_dispatch = Dispatch::automatic;
   // Plant side: how long PlantNode::wait_for_command polls for the answer before it sleeps (a
   // core busy for at most this long per wait; saves the plant's wake-up when the answer comes
-  // within it). 0 to 1000 us.
+  // within it). 0 to 1000 us. Not used (0) when the plant's process may run on one CPU only
+  // (transport.cpus = [n], or taskset): the spin would keep the answer's receive thread off it.
   nanoseconds wait_spin = kDefaultWaitSpin;
   static constexpr nanoseconds kDefaultWaitSpin = std::chrono::microseconds(100);
   static constexpr nanoseconds kMaxWaitSpin = std::chrono::microseconds(1000);
+  // The CPUs the node's whole process runs on (transport.cpus, affinity.hpp); empty: the
+  // process's affinity is left alone. On one host, the same single CPU for the plant and the
+  // controller takes the cross-core wake-up out of each lockstep round trip.
+  std::vector<int> cpus;
 };
 
 // The controller's dispatch in effect: `automatic` resolved by the mode.
@@ -89,12 +95,12 @@ struct TransportSettings {
 // Reads the [transport] table: domain, mode, timeout_ms, cyclone_config (a file, relative to the
 // config's directory; becomes a file:// URI), liveliness_ms, state_deadline_ms,
 // command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix, controller_dispatch,
-// plant_dispatch, wait_spin_us. Every key is optional (the
+// plant_dispatch, wait_spin_us, cpus. Every key is optional (the
 // defaults above); errors carry the file position and key path.
 [[nodiscard]] Result<TransportSettings> read_transport_settings(const ConfigView& table);
 
 // Checks the values that make no sense (non-positive timeout or lease, negative deadlines, the
-// plant on the receive thread in realtime).
+// plant on the receive thread in realtime, a negative CPU).
 [[nodiscard]] Status validate(const TransportSettings& settings);
 
 [[nodiscard]] std::string state_topic_name(const TransportSettings& settings);
