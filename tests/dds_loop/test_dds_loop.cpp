@@ -134,17 +134,19 @@ std::vector<double> column(const std::string& path, const std::string& name) {
   return out;
 }
 
-// The formulation, the DDS domain, the controller's transport.controller_dispatch and the
+// The formulation, the DDS domain, the controller's transport.controller_dispatch, the
 // plant's transport.plant_dispatch ("auto": the receive thread in lockstep; "main_thread": the
-// wake-up of that side's main thread per cycle).
+// wake-up of that side's main thread per cycle) and transport.cpus for both (empty: not set).
 struct LockstepCase {
   std::string formulation;
   int domain = 0;
   std::string dispatch = "auto";
   std::string plant_dispatch = "auto";
+  std::string cpus{};
   [[nodiscard]] std::string name() const {
     return formulation + (dispatch == "auto" ? "" : "_" + dispatch) +
-           (plant_dispatch == "auto" ? "" : "_plant_" + plant_dispatch);
+           (plant_dispatch == "auto" ? "" : "_plant_" + plant_dispatch) +
+           (cpus.empty() ? "" : "_pinned");
   }
 };
 
@@ -155,7 +157,7 @@ void PrintTo(const LockstepCase& c, std::ostream* os) {
 class Lockstep : public ::testing::TestWithParam<LockstepCase> {};
 
 TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
-  const auto& [formulation, domain, dispatch, plant_dispatch] = GetParam();
+  const auto& [formulation, domain, dispatch, plant_dispatch, cpus] = GetParam();
   const std::string config = "configs/polishing_" + formulation + ".toml";
   const std::string in = out_dir("lockstep_in_" + GetParam().name());
   const std::string split = out_dir("lockstep_split_" + GetParam().name());
@@ -167,17 +169,24 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
   // A generous watchdog: a slow solve (a sanitizer build, a loaded machine) must not put the
   // plant into safe mode, which would end the equality this test is about.
   const std::string timeout = "transport.timeout_ms=5000";
-  const std::vector<std::string> sets = {
-      "--set", duration,
-      "--set", dom,
-      "--set", timeout,
-      "--set", "transport.controller_dispatch=\"" + dispatch + "\"",
-      "--set", "transport.plant_dispatch=\"" + plant_dispatch + "\""};
+  std::vector<std::string> sets = {"--set", duration,
+                                   "--set", dom,
+                                   "--set", timeout,
+                                   "--set", "transport.controller_dispatch=\"" + dispatch + "\"",
+                                   "--set", "transport.plant_dispatch=\"" + plant_dispatch + "\""};
+  if (!cpus.empty()) sets.insert(sets.end(), {"--set", "transport.cpus=" + cpus});
   auto controller = start("controller", config, "lockstep", sets, split);
   ASSERT_TRUE(controller);
   ASSERT_EQ(run_plant(config, "lockstep", sets, split), 0)
       << read_file(split + "/plant.txt") << read_file(split + "/controller.txt");
   EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(split + "/controller.txt");
+  if (!cpus.empty()) {
+    // Both sides say so at start-up (the node pins its process before DDS starts its threads).
+    for (const char* side : {"/plant.txt", "/controller.txt"}) {
+      EXPECT_NE(read_file(split + side).find("pinned to CPU 0 (transport.cpus)"), std::string::npos)
+          << side << ": " << read_file(split + side);
+    }
+  }
 
   const std::string a = read_file(in + "/summary.json");
   const std::string b = read_file(split + "/summary.json");
@@ -204,7 +213,9 @@ INSTANTIATE_TEST_SUITE_P(
                       LockstepCase{"force_feedback", 54, "main_thread"},
                       LockstepCase{"classical", 56, "auto", "main_thread"},
                       LockstepCase{"torque_feedback", 57, "auto", "main_thread"},
-                      LockstepCase{"force_feedback", 58, "auto", "main_thread"}),
+                      LockstepCase{"force_feedback", 58, "auto", "main_thread"},
+                      // Both processes on CPU 0: the same run, alternating on one core.
+                      LockstepCase{"force_feedback", 47, "auto", "auto", "[0]"}),
     [](const auto& info) { return info.param.name(); });
 
 // One realtime run of the polishing experiment (force feedback, 2.5 s) with `command` ("hold" or

@@ -24,5 +24,6 @@ function(ffmpc_add_transport_test name)
 endfunction()
 
 ffmpc_add_transport_test(test_transport test_transport.cpp)
+ffmpc_add_transport_test(test_transport_affinity test_affinity.cpp)
 ffmpc_add_transport_test(test_transport_processes test_transport_processes.cpp)
 ffmpc_add_transport_test(test_transport_two_hosts test_transport_two_hosts.cpp)
