@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
@@ -221,45 +222,85 @@ TEST(TransportProcesses, MalformedStatesAreRejectedWithALogLineAndNoCommand) {
     st.awaits_command = true;
     return st;
   };
-  std::vector<RobotState> sent;
-  sent.push_back(state(0));
-  sent.push_back(state(1));
-  sent.back().version = kProtocolVersion + 1;
-  sent.push_back(state(2));
-  sent.back().q.resize(6);
-  sent.push_back(state(3));
-  sent.back().v[4] = std::numeric_limits<double>::quiet_NaN();
-  sent.push_back(state(5));
-  sent.push_back(state(4));  // backwards
-  sent.push_back(state(6));
-  for (const RobotState& st : sent) ASSERT_TRUE(writer->write(st));
-
-  // Reliable, keep-all, one writer each way: commands come in the order of the states they
-  // answer, so receiving exactly 0, 5, 6 proves that none answered a rejected state.
   std::vector<JointCommand> got, all;
-  ASSERT_TRUE(eventually([&] { return all.size() >= 3; },
+  auto take_all = [&] {
+    ASSERT_TRUE(reader->take(got));
+    all.insert(all.end(), got.begin(), got.end());
+  };
+  // Matched as this process sees it is not matched as the peer sees it (discovery is not
+  // symmetric, and with volatile durability a sample written before the other side has matched
+  // is lost). So valid states go out, one per 50 ms, until one is answered: from then on both
+  // directions are matched on both sides.
+  std::uint64_t seq = 0;
+  for (; seq < 200 && all.empty(); ++seq) {
+    ASSERT_TRUE(writer->write(state(seq)));
+    const auto until = std::chrono::steady_clock::now() + 50ms;
+    while (all.empty() && std::chrono::steady_clock::now() < until) {
+      take_all();
+      std::this_thread::sleep_for(1ms);
+    }
+  }
+  ASSERT_FALSE(all.empty()) << "no answer to 200 states in 10 s";
+  // Answers to probes still in flight.
+  const std::uint64_t base = seq;
+  ASSERT_TRUE(eventually([&] { return !all.empty() && all.back().state_seq == base - 1; },
                          [&] {
-                           ASSERT_TRUE(reader->take(got));
-                           all.insert(all.end(), got.begin(), got.end());
+                           take_all();
                            std::this_thread::sleep_for(1ms);
                          },
                          10s));
+  all.clear();
+
+  std::vector<RobotState> sent;
+  sent.push_back(state(base));
+  sent.push_back(state(base + 1));
+  sent.back().version = kProtocolVersion + 1;
+  sent.push_back(state(base + 2));
+  sent.back().q.resize(6);
+  sent.push_back(state(base + 3));
+  sent.back().v[4] = std::numeric_limits<double>::quiet_NaN();
+  sent.push_back(state(base + 5));
+  sent.push_back(state(base + 4));  // backwards
+  sent.push_back(state(base + 6));
+  for (const RobotState& st : sent) ASSERT_TRUE(writer->write(st));
+
+  // Reliable, keep-all, one writer each way: commands come in the order of the states they
+  // answer, so receiving exactly base, base + 5, base + 6 proves that none answered a rejected
+  // state.
+  ASSERT_TRUE(eventually([&] { return all.size() >= 3; },
+                         [&] {
+                           take_all();
+                           std::this_thread::sleep_for(1ms);
+                         },
+                         10s));
+  std::this_thread::sleep_for(20ms);
+  take_all();
   ASSERT_EQ(all.size(), 3u);
-  EXPECT_EQ(all[0].state_seq, 0u);
-  EXPECT_EQ(all[1].state_seq, 5u);
-  EXPECT_EQ(all[2].state_seq, 6u);
+  EXPECT_EQ(all[0].state_seq, base);
+  EXPECT_EQ(all[1].state_seq, base + 5);
+  EXPECT_EQ(all[2].state_seq, base + 6);
   EXPECT_EQ(controller->stop(SIGTERM), 0);
   const std::string text = test::read_file(out);
-  EXPECT_NE(text.find("state seq 1 rejected: protocol version 2, expected 1"), std::string::npos)
+  auto expect_line = [&](const std::string& line) {
+    EXPECT_NE(text.find(line), std::string::npos) << line << "\n" << text;
+  };
+  auto seq_text = [&](std::uint64_t k) { return "state seq " + std::to_string(base + k); };
+  expect_line(seq_text(1) + " rejected: protocol version 2, expected 1");
+  expect_line(seq_text(2) + " rejected: q has 6 entries, the model has nq = 7");
+  expect_line(seq_text(3) + " rejected: v has a non-finite value");
+  expect_line(seq_text(4) + " rejected: seq does not increase (last accepted " +
+              std::to_string(base + 5) + ")");
+  // Every accepted state was answered (probes the peer never received count in neither).
+  const auto summary = text.find("controller: accepted ");
+  ASSERT_NE(summary, std::string::npos) << text;
+  unsigned accepted = 0, rejected = 0, published = 0;
+  ASSERT_EQ(std::sscanf(text.c_str() + summary, "controller: accepted %u rejected %u published %u",
+                        &accepted, &rejected, &published),
+            3)
       << text;
-  EXPECT_NE(text.find("state seq 2 rejected: q has 6 entries, the model has nq = 7"),
-            std::string::npos)
-      << text;
-  EXPECT_NE(text.find("state seq 3 rejected: v has a non-finite value"), std::string::npos) << text;
-  EXPECT_NE(text.find("state seq 4 rejected: seq does not increase (last accepted 5)"),
-            std::string::npos)
-      << text;
-  EXPECT_NE(text.find("controller: accepted 3 rejected 4 published 3"), std::string::npos) << text;
+  EXPECT_EQ(rejected, 4u);
+  EXPECT_EQ(accepted, published);
+  EXPECT_GE(accepted, 4u);
 }
 
 // The plant's loop at 1 kHz: publish, poll, torque.
