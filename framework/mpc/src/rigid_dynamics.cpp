@@ -2,6 +2,7 @@
 
 #include "ffmpc/multibody/aba.hpp"
 #include "ffmpc/multibody/aba_derivatives.hpp"
+#include "ffmpc/multibody/jacobian.hpp"
 
 namespace ffmpc::mpc {
 
@@ -36,6 +37,18 @@ RigidDynamicsDerivatives rigid_dynamics_derivatives(const multibody::Model& mode
   }
   multibody::compute_aba_derivatives_after_aba(model, data.robot);
   return {data.robot.ddq_dq, data.robot.ddq_dv, data.robot.Minv};
+}
+
+void rigid_dynamics_terminal(const ocp::Dynamics& dynamics, const multibody::Model& model,
+                             const ocp::ContactMode& mode, ocp::DynamicsData& data,
+                             RigidDynamicsData& rigid, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& u,
+                             const ocp::DerivativeNeeds& needs) {
+  if (needs.dense_jacobian(dynamics.signal_layout())) {
+    dynamics.calc_diff(data, mode, x, u);
+  } else if (needs.kinematics) {
+    multibody::compute_joint_jacobians(model, rigid.robot, x.head(dynamics.state().nq()));
+  }
 }
 
 }  // namespace ffmpc::mpc

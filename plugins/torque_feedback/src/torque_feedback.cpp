@@ -14,7 +14,6 @@
 #include "ffmpc/mpc/rigid_dynamics.hpp"
 #include "ffmpc/mpc/semi_implicit_euler.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
-#include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
@@ -123,17 +122,13 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
     d.Fu.bottomRows(nv).diagonal().setConstant(1.0 - alpha_);
   }
 
-  // The terminal node (ocp/dynamics.hpp): only the Jacobian of the force λʳ needs the dynamics
-  // derivatives; the frame costs read calc's kinematics at (q, v) and the joint Jacobians.
+  // The terminal node (ocp/dynamics.hpp): the dynamics derivatives only for the Jacobian of the
+  // force λʳ, otherwise the joint Jacobians the frame costs read (mpc/rigid_dynamics.hpp).
   void calc_diff_terminal(ocp::DynamicsData& data, const ocp::ContactMode& mode,
                           const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& u,
                           const ocp::DerivativeNeeds& needs) const override {
-    if (needs.dense_jacobian(signal_layout())) {
-      calc_diff(data, mode, x, u);
-    } else if (needs.kinematics) {
-      multibody::compute_joint_jacobians(
-          *model_, static_cast<TorqueFeedbackData&>(data).rigid.robot, x.head(state().nq()));
-    }
+    mpc::rigid_dynamics_terminal(*this, *model_, mode, data,
+                                 static_cast<TorqueFeedbackData&>(data).rigid, x, u, needs);
   }
 
  private:

@@ -46,4 +46,15 @@ struct RigidDynamicsDerivatives {
     const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
     const Eigen::Ref<const Eigen::VectorXd>& tau);
 
+// The terminal node's derivatives (Dynamics::calc_diff_terminal) of a formulation built on these
+// dynamics, after its calc at (x, u) on `data` (`rigid` is data's workspace, x starts with q):
+// only the Jacobian of the force λʳ, the dense signal, needs the dynamics derivatives, so when
+// `needs` asks for it this runs `dynamics.calc_diff`; otherwise the frame costs read calc's
+// kinematics at (q, v) and, with needs.kinematics, the joint Jacobians at q, computed here.
+void rigid_dynamics_terminal(const ocp::Dynamics& dynamics, const multibody::Model& model,
+                             const ocp::ContactMode& mode, ocp::DynamicsData& data,
+                             RigidDynamicsData& rigid, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& u,
+                             const ocp::DerivativeNeeds& needs);
+
 }  // namespace ffmpc::mpc
