@@ -9,6 +9,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
@@ -659,6 +660,45 @@ TEST(TransportNodes, ExplicitCycloneConfigSharedByTwoNodesOfOneProcess) {
   EXPECT_EQ((*plant)->command()->tau_ff, -state.q);
 }
 
+// A plant node (zero safe torque) and a controller node of this process on the given settings,
+// matched both ways: the controller has seen the plant and the plant the controller.
+struct MatchedNodes {
+  std::unique_ptr<PlantNode> plant;
+  std::unique_ptr<ControllerNode> controller;
+
+  // Creates both and waits (10 s at most each way) for the match; false, with the failure
+  // recorded, otherwise.
+  [[nodiscard]] bool open(const TransportSettings& settings) {
+    auto p = PlantNode::create(
+        settings, test_dims(),
+        [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
+    if (!p) {
+      ADD_FAILURE() << p.error().to_string();
+      return false;
+    }
+    plant = std::move(*p);
+    auto c = ControllerNode::create(settings, test_dims());
+    if (!c) {
+      ADD_FAILURE() << c.error().to_string();
+      return false;
+    }
+    controller = std::move(*c);
+    if (!eventually(
+            [&] {
+              return controller->wait_for_plant(std::chrono::milliseconds(1)).value_or(false);
+            },
+            [] {})) {
+      ADD_FAILURE() << "the controller did not see the plant";
+      return false;
+    }
+    if (!plant->wait_for_controller(std::chrono::seconds(10)).value_or(false)) {
+      ADD_FAILURE() << "the plant did not see the controller";
+      return false;
+    }
+    return true;
+  }
+};
+
 // ControllerNode::serve: the controller answers on Cyclone's receive thread, every state in
 // order (lockstep), including the ones that came before serve(); a handler that returns false
 // publishes nothing; the main-thread calls are refused meanwhile; serve({}) stops. The plant
@@ -669,40 +709,35 @@ TEST(TransportNodes, ExplicitCycloneConfigSharedByTwoNodesOfOneProcess) {
 TEST(TransportNodes, ServingControllerAnswersEveryStateInOrder) {
   TransportSettings s = isolated(18, Mode::lockstep);
   s.wait_spin = std::chrono::microseconds(200);
-  auto plant = PlantNode::create(
-      s, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
-  ASSERT_TRUE(plant) << plant.error().to_string();
-  auto controller = ControllerNode::create(s, test_dims());
-  ASSERT_TRUE(controller) << controller.error().to_string();
-  ASSERT_TRUE(eventually(
-      [&] { return (*controller)->wait_for_plant(std::chrono::milliseconds(1)).value_or(false); },
-      [] {}));
-  ASSERT_TRUE((*plant)->wait_for_controller(std::chrono::seconds(10)).value_or(false));
+  MatchedNodes nodes;
+  ASSERT_TRUE(nodes.open(s));
+  PlantNode& plant = *nodes.plant;
+  ControllerNode& controller = *nodes.controller;
 
   // Published before serve(): serve() answers it on this thread.
   RobotState state = test_state(test_dims(), 0);
   state.awaits_command = true;
-  ASSERT_TRUE((*plant)->publish_state(state));
+  ASSERT_TRUE(plant.publish_state(state));
   ASSERT_TRUE(eventually(
-      [&] { return (*controller)->wait_for_state(std::chrono::milliseconds(1)).value_or(false); },
+      [&] { return controller.wait_for_state(std::chrono::milliseconds(1)).value_or(false); },
       [] {}));
 
   std::vector<std::uint64_t> answered;  // written on the receive thread, read after serve({})
-  ASSERT_TRUE((*controller)->serve([&](const RobotState& st, JointCommand& c) {
+  ASSERT_TRUE(controller.serve([&](const RobotState& st, JointCommand& c) {
     answered.push_back(st.seq);
     if (st.seq == 7) return false;  // not answered: the plant's wait times out
     answer_state(st, c);
     return true;
   }));
-  EXPECT_TRUE((*controller)->serving());
-  auto first = (*plant)->wait_for_command(0, std::chrono::seconds(5));
+  EXPECT_TRUE(controller.serving());
+  auto first = plant.wait_for_command(0, std::chrono::seconds(5));
   ASSERT_TRUE(first && *first);
 
   std::vector<RobotState> states;
   JointCommand c;
-  EXPECT_FALSE((*controller)->take_states(states));
-  EXPECT_FALSE((*controller)->wait_for_state(std::chrono::milliseconds(1)));
-  EXPECT_FALSE((*controller)->publish_command(c));
+  EXPECT_FALSE(controller.take_states(states));
+  EXPECT_FALSE(controller.wait_for_state(std::chrono::milliseconds(1)));
+  EXPECT_FALSE(controller.publish_command(c));
 
   constexpr int kStates = 200;
   int timed_out = 0;
@@ -712,9 +747,9 @@ TEST(TransportNodes, ServingControllerAnswersEveryStateInOrder) {
     const auto sent = std::chrono::duration_cast<std::chrono::nanoseconds>(
                           std::chrono::steady_clock::now().time_since_epoch())
                           .count();
-    auto seq = (*plant)->publish_state(state);
+    auto seq = plant.publish_state(state);
     ASSERT_TRUE(seq);
-    auto got = (*plant)->wait_for_command(
+    auto got = plant.wait_for_command(
         *seq, k == 7 ? std::chrono::milliseconds(20) : std::chrono::seconds(5));
     ASSERT_TRUE(got);
     if (!*got) {
@@ -724,31 +759,31 @@ TEST(TransportNodes, ServingControllerAnswersEveryStateInOrder) {
     const auto back = std::chrono::duration_cast<std::chrono::nanoseconds>(
                           std::chrono::steady_clock::now().time_since_epoch())
                           .count();
-    EXPECT_EQ((*plant)->command()->state_seq, *seq);
-    EXPECT_EQ((*plant)->command()->tau_ff, -state.q);
-    EXPECT_GE((*plant)->command_arrival_ns(), sent);
-    EXPECT_LE((*plant)->command_arrival_ns(), back);
+    EXPECT_EQ(plant.command()->state_seq, *seq);
+    EXPECT_EQ(plant.command()->tau_ff, -state.q);
+    EXPECT_GE(plant.command_arrival_ns(), sent);
+    EXPECT_LE(plant.command_arrival_ns(), back);
     if (k % 50 == 0) {
-      ASSERT_TRUE((*controller)->service());
+      ASSERT_TRUE(controller.service());
     }
   }
   EXPECT_EQ(timed_out, 1);  // seq 7
-  ASSERT_TRUE((*controller)->serve({}));
-  EXPECT_FALSE((*controller)->serving());
+  ASSERT_TRUE(controller.serve({}));
+  EXPECT_FALSE(controller.serving());
   ASSERT_EQ(answered.size(), static_cast<std::size_t>(kStates));
   for (int k = 0; k < kStates; ++k) EXPECT_EQ(answered[k], static_cast<std::uint64_t>(k));
-  const ControllerCounters counters = (*controller)->counters();
+  const ControllerCounters counters = controller.counters();
   EXPECT_EQ(counters.states_accepted, static_cast<std::uint64_t>(kStates));
   EXPECT_EQ(counters.commands_published, static_cast<std::uint64_t>(kStates - 1));
-  EXPECT_EQ((*plant)->counters().commands_accepted, static_cast<std::uint64_t>(kStates - 1));
+  EXPECT_EQ(plant.counters().commands_accepted, static_cast<std::uint64_t>(kStates - 1));
 
   // Stopped: the main-thread calls work again.
   state = test_state(test_dims(), kStates);
   state.awaits_command = true;
-  auto seq = (*plant)->publish_state(state);
+  auto seq = plant.publish_state(state);
   ASSERT_TRUE(seq);
   ASSERT_TRUE(eventually([&] { return !states.empty(); },
-                         [&] { ASSERT_TRUE((*controller)->take_states(states)); }));
+                         [&] { ASSERT_TRUE(controller.take_states(states)); }));
   EXPECT_EQ(states.back().seq, *seq);
   EXPECT_EQ(answered.size(), static_cast<std::size_t>(kStates));
 }
@@ -780,35 +815,30 @@ struct RecordingStepper final : PlantStepper {
 // false ends serving; serve() refuses realtime.
 TEST(TransportNodes, ServingPlantStepsEveryAnswerWithAServingControllerInOneProcess) {
   TransportSettings s = isolated(20, Mode::lockstep);
-  auto plant = PlantNode::create(
-      s, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); });
-  ASSERT_TRUE(plant) << plant.error().to_string();
-  auto controller = ControllerNode::create(s, test_dims());
-  ASSERT_TRUE(controller) << controller.error().to_string();
-  ASSERT_TRUE(eventually(
-      [&] { return (*controller)->wait_for_plant(std::chrono::milliseconds(1)).value_or(false); },
-      [] {}));
-  ASSERT_TRUE((*plant)->wait_for_controller(std::chrono::seconds(10)).value_or(false));
-  ASSERT_TRUE((*controller)->serve([](const RobotState& st, JointCommand& c) {
+  MatchedNodes nodes;
+  ASSERT_TRUE(nodes.open(s));
+  PlantNode& plant = *nodes.plant;
+  ControllerNode& controller = *nodes.controller;
+  ASSERT_TRUE(controller.serve([](const RobotState& st, JointCommand& c) {
     answer_state(st, c);
     return true;
   }));
   constexpr long kStates = 300;
   RecordingStepper stepper(kStates);
-  ASSERT_TRUE((*plant)->serve(stepper, test_state(test_dims(), 0), std::chrono::seconds(5)));
+  ASSERT_TRUE(plant.serve(stepper, test_state(test_dims(), 0), std::chrono::seconds(5)));
   RobotState other = test_state(test_dims(), 0);
-  EXPECT_FALSE((*plant)->publish_state(other));
-  EXPECT_FALSE((*plant)->poll());
-  EXPECT_FALSE((*plant)->wait_for_command(0, std::chrono::milliseconds(1)));
+  EXPECT_FALSE(plant.publish_state(other));
+  EXPECT_FALSE(plant.poll());
+  EXPECT_FALSE(plant.wait_for_command(0, std::chrono::milliseconds(1)));
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (!(*plant)->serve_ended() && std::chrono::steady_clock::now() < end) {
-    (*plant)->wait_serving(std::chrono::milliseconds(10));
-    ASSERT_TRUE((*plant)->service());
+  while (!plant.serve_ended() && std::chrono::steady_clock::now() < end) {
+    plant.wait_serving(std::chrono::milliseconds(10));
+    ASSERT_TRUE(plant.service());
   }
-  ASSERT_TRUE((*plant)->serve_ended());
-  (*plant)->stop_serving();
-  EXPECT_FALSE((*plant)->serving());
-  ASSERT_TRUE((*controller)->serve({}));
+  ASSERT_TRUE(plant.serve_ended());
+  plant.stop_serving();
+  EXPECT_FALSE(plant.serving());
+  ASSERT_TRUE(controller.serve({}));
   ASSERT_EQ(stepper.stepped.size(), static_cast<std::size_t>(kStates));
   for (long k = 0; k < kStates; ++k) {
     const auto i = static_cast<std::size_t>(k);
@@ -819,13 +849,13 @@ TEST(TransportNodes, ServingPlantStepsEveryAnswerWithAServingControllerInOneProc
     const Eigen::VectorXd q = test_state(test_dims(), k).q;
     EXPECT_LT((stepper.taus[i] + q).cwiseAbs().maxCoeff(), 1e-15) << "state " << k;
   }
-  const PlantCounters c = (*plant)->counters();
+  const PlantCounters c = plant.counters();
   EXPECT_EQ(c.states_published, static_cast<std::uint64_t>(kStates));
   EXPECT_EQ(c.commands_accepted, static_cast<std::uint64_t>(kStates));
   EXPECT_EQ(c.commands_rejected, 0u);
-  EXPECT_FALSE((*plant)->safe_mode());
+  EXPECT_FALSE(plant.safe_mode());
   // Stopped: the main-thread calls work again.
-  EXPECT_TRUE((*plant)->poll());
+  EXPECT_TRUE(plant.poll());
 
   TransportSettings rt = isolated(20, Mode::realtime);
   rt.topic_prefix += "rt_";
