@@ -78,6 +78,14 @@ void add_out_option(CLI::App& cmd, std::string& out);
 // `out` when given, else `runs/<config name>-<UTC time>/`, e.g. runs/polishing-20261214T040501Z.
 [[nodiscard]] std::filesystem::path output_directory(const std::string& out,
                                                      const std::filesystem::path& config);
+// Creates the result folder `out` with the folder `inside` in it (when not empty); the error
+// names `out`.
+[[nodiscard]] Status create_result_folder(const std::filesystem::path& out,
+                                          const std::filesystem::path& inside = {});
+// The result folder of a command that runs one experiment: output_directory(out, config_path),
+// created, with config.toml in it (`config` as run, overrides applied).
+[[nodiscard]] Result<std::filesystem::path> create_run_folder(
+    const std::string& out, const std::filesystem::path& config_path, const Config& config);
 
 struct Session {
   Config config;

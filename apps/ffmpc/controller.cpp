@@ -38,19 +38,17 @@ using Clock = std::chrono::steady_clock;
 int run_controller(const ControllerOptions& options) {
   auto session = open_checked_session(options.config, options.overrides);
   if (!session) return session.error();
-  const ConfigView root = session->config.root();
-  auto split = split::read_split_settings(root, options.mode);
-  if (!split) return report(split.error());
-  auto made = experiment::Experiment::from_config(root, session->registry);
+  auto made = split::make_split_experiment(session->config.root(), session->registry, options.mode);
   if (!made) return report(made.error());
-  experiment::Experiment& e = **made;
+  experiment::Experiment& e = *made->experiment;
   mpc::Controller& controller = e.mutable_controller();
-  const transport::TransportSettings& ts = split->transport;
+  const transport::TransportSettings& ts = made->settings.transport;
   const bool lockstep = ts.mode == transport::Mode::lockstep;
   auto node = transport::ControllerNode::create(ts, split::robot_dims(e));
   if (!node) return report(node.error());
   const auto peer = split::await_peer(
-      *split, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_plant(t); }, "plant");
+      made->settings, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_plant(t); },
+      "plant");
   if (!peer) return report(peer.error());
   const double rate = e.plant().rate_hz();
   const int divider = e.plan_divider();

@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "commands.hpp"
 #include "ffmpc/core/log.hpp"
@@ -40,24 +39,14 @@ void print(const std::string& text) {
 int run_plant(const PlantOptions& options) {
   auto session = open_checked_session(options.config, options.overrides);
   if (!session) return session.error();
-  const ConfigView root = session->config.root();
-  auto split = split::read_split_settings(root, options.mode);
-  if (!split) return report(split.error());
-  auto made = experiment::Experiment::from_config(root, session->registry);
+  auto made = split::make_split_experiment(session->config.root(), session->registry, options.mode);
   if (!made) return report(made.error());
-  experiment::Experiment& e = **made;
+  experiment::Experiment& e = *made->experiment;
+  const split::SplitSettings& split = made->settings;
 
-  const std::filesystem::path out = output_directory(options.out, options.config);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) {
-    return report(Error(ErrorKind::io, fmt::format("cannot create the result folder '{}': {}",
-                                                   out.string(), ec.message())));
-  }
-  {
-    std::ofstream saved(out / "config.toml", std::ios::binary);
-    saved << session->config.to_toml();
-  }
+  auto folder = create_run_folder(options.out, options.config, session->config);
+  if (!folder) return report(folder.error());
+  const std::filesystem::path& out = *folder;
   auto log = experiment::RunLog::create(out, e.nq(), e.nv(), e.nv());
   if (!log) return report(log.error());
   split::EventLog events(out / "transport.log");
@@ -65,21 +54,21 @@ int run_plant(const PlantOptions& options) {
   // Safe torque: tau = g(q) - d v (gravity compensation with joint damping).
   const multibody::Model& model = *e.robot().model;
   multibody::Data data(model);
-  const double damping = split->safe_damping;
+  const double damping = split.safe_damping;
   auto safe = [&model, &data, damping](const transport::RobotState& s,
                                        Eigen::Ref<Eigen::VectorXd> tau) {
     tau = multibody::compute_generalized_gravity(model, data, s.q) - damping * s.v;
   };
-  const transport::TransportSettings& ts = split->transport;
+  const transport::TransportSettings& ts = split.transport;
   auto node = transport::PlantNode::create(ts, split::robot_dims(e), safe, events.sink());
   if (!node) return report(node.error());
   const auto peer = split::await_peer(
-      *split, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_controller(t); },
+      split, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_controller(t); },
       "controller");
   if (!peer) return report(peer.error());
 
   // Experiment::run's loop with DDS in place of the in-process controller.
-  split::PlantChannel channel(e, **node, *split, events);
+  split::PlantChannel channel(e, **node, split, events);
   experiment::RunControl control;
   control.stop = &stop_flag();
   Result<experiment::RunSummary> ran;

@@ -7,7 +7,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "commands.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
@@ -43,17 +42,9 @@ int run_run(const RunOptions& options) {
   auto experiment = experiment::Experiment::from_config(session->config.root(), session->registry);
   if (!experiment) return report(experiment.error());
 
-  const std::filesystem::path out = output_directory(options.out, options.config);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) {
-    return report(Error(ErrorKind::io, fmt::format("cannot create the result folder '{}': {}",
-                                                   out.string(), ec.message())));
-  }
-  {
-    std::ofstream saved(out / "config.toml", std::ios::binary);
-    saved << session->config.to_toml();
-  }
+  auto folder = create_run_folder(options.out, options.config, session->config);
+  if (!folder) return report(folder.error());
+  const std::filesystem::path& out = *folder;
   auto log = experiment::RunLog::create(out, (*experiment)->nq(), (*experiment)->nv(),
                                         (*experiment)->nv());
   if (!log) return report(log.error());

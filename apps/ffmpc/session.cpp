@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
+#include <fstream>
 
 #include "commands.hpp"
 #include "ffmpc/core/log.hpp"
@@ -71,6 +73,26 @@ std::filesystem::path output_directory(const std::string& out,
   std::array<char, 32> stamp{};
   std::strftime(stamp.data(), stamp.size(), "%Y%m%dT%H%M%SZ", &utc);
   return std::filesystem::path("runs") / (config.stem().string() + "-" + stamp.data());
+}
+
+Status create_result_folder(const std::filesystem::path& out, const std::filesystem::path& inside) {
+  std::error_code ec;
+  std::filesystem::create_directories(out / inside, ec);
+  if (ec) {
+    return fail(ErrorKind::io, fmt::format("cannot create the result folder '{}': {}", out.string(),
+                                           ec.message()));
+  }
+  return {};
+}
+
+Result<std::filesystem::path> create_run_folder(const std::string& out,
+                                                const std::filesystem::path& config_path,
+                                                const Config& config) {
+  std::filesystem::path folder = output_directory(out, config_path);
+  if (auto s = create_result_folder(folder); !s) return std::unexpected(std::move(s.error()));
+  std::ofstream saved(folder / "config.toml", std::ios::binary);
+  saved << config.to_toml();
+  return folder;
 }
 
 int report(const Error& error) {

@@ -103,12 +103,7 @@ int run_study_command(const StudyOptions& options) {
   }
 
   const fs::path out = output_directory(options.out, options.config);
-  std::error_code ec;
-  fs::create_directories(out / "runs", ec);
-  if (ec) {
-    return report(Error(ErrorKind::io, fmt::format("cannot create the result folder '{}': {}",
-                                                   out.string(), ec.message())));
-  }
+  if (auto s = create_result_folder(out, "runs"); !s) return report(s.error());
   // What every run is built from, written before any runs: the study is reproducible.
   if (auto s = write_text(out / "study.toml", session->config.to_toml()); !s) {
     return report(s.error());

@@ -34,6 +34,16 @@ Result<SplitSettings> read_split_settings(const ConfigView& root, const std::str
   return out;
 }
 
+Result<SplitExperiment> make_split_experiment(const ConfigView& root,
+                                              const plugin::Registry& registry,
+                                              const std::string& mode) {
+  auto settings = read_split_settings(root, mode);
+  if (!settings) return std::unexpected(std::move(settings.error()));
+  auto made = experiment::Experiment::from_config(root, registry);
+  if (!made) return std::unexpected(std::move(made.error()));
+  return SplitExperiment{std::move(*settings), std::move(*made)};
+}
+
 transport::RobotDims robot_dims(const experiment::Experiment& e) {
   return transport::RobotDims{e.nq(), e.nv(), e.nv(), 3};
 }

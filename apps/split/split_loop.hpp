@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -28,6 +29,7 @@
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/mpc/controller.hpp"
 #include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/plugin/registry.hpp"
 #include "ffmpc/transport/deadline.hpp"
 #include "ffmpc/transport/messages.hpp"
 #include "ffmpc/transport/plant_node.hpp"
@@ -45,6 +47,16 @@ struct SplitSettings {
 // `connect_timeout_s`; `mode`, when not empty, overrides transport.mode.
 [[nodiscard]] Result<SplitSettings> read_split_settings(const ConfigView& root,
                                                         const std::string& mode);
+
+// What both halves start from: the split settings of `root` (read_split_settings, `mode`
+// applied) and the whole Experiment it configures.
+struct SplitExperiment {
+  SplitSettings settings;
+  std::unique_ptr<experiment::Experiment> experiment;
+};
+[[nodiscard]] Result<SplitExperiment> make_split_experiment(const ConfigView& root,
+                                                            const plugin::Registry& registry,
+                                                            const std::string& mode);
 
 [[nodiscard]] transport::RobotDims robot_dims(const experiment::Experiment& e);
 
