@@ -13,7 +13,7 @@ using detail::steady_now_ns;
 
 ControllerNode::ControllerNode(Key, const TransportSettings& settings, const RobotDims& dims,
                                LogSink log)
-    : settings_(settings), dims_(dims), log_(std::move(log)), validator_(dims) {}
+    : NodeBase(settings, dims, std::move(log)), validator_(dims) {}
 
 ControllerNode::~ControllerNode() {
   // The listener first (Cyclone waits for a running call): it uses the members below.

@@ -21,10 +21,8 @@ thread_local const PlantNode* t_publishing = nullptr;
 
 PlantNode::PlantNode(Key, const TransportSettings& settings, const RobotDims& dims,
                      SafeTorque safe_torque, LogSink log)
-    : settings_(settings),
-      dims_(dims),
+    : NodeBase(settings, dims, std::move(log)),
       safe_torque_(std::move(safe_torque)),
-      log_(std::move(log)),
       validator_(dims),
       watchdog_(settings.command_timeout) {}
 

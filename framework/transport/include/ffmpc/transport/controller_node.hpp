@@ -17,7 +17,6 @@
 // data-available listener for each accepted state, in order, and its command is published from
 // there, so the main thread is not woken per state.
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -31,6 +30,7 @@
 #include "ffmpc/transport/heartbeat.hpp"
 #include "ffmpc/transport/log.hpp"
 #include "ffmpc/transport/messages.hpp"
+#include "ffmpc/transport/node_base.hpp"
 #include "ffmpc/transport/peer_monitor.hpp"
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc/transport/validation.hpp"
@@ -48,7 +48,7 @@ struct ControllerCounters {
 // between calls: set what changes, state_seq included) and returns whether to publish it.
 using StateHandler = std::function<bool(const RobotState& state, JointCommand& command)>;
 
-class ControllerNode {
+class ControllerNode : public NodeBase {
  private:
   struct Key {
     explicit Key() = default;
@@ -60,8 +60,6 @@ class ControllerNode {
       const TransportSettings& settings, const RobotDims& dims,
       LogSink log = core_log("controller"));
   ~ControllerNode();
-  ControllerNode(const ControllerNode&) = delete;
-  ControllerNode& operator=(const ControllerNode&) = delete;
 
   // Blocks until a plant is matched both ways (a writer of states, a reader of our commands) or
   // `timeout` passes; returns whether it is.
@@ -90,7 +88,7 @@ class ControllerNode {
   // Cyclone's receive thread: no other sample of this participant is processed meanwhile) and
   // must not call this node. serve({}) stops (waits for a running handler to return).
   [[nodiscard]] Status serve(StateHandler handler, JointCommand command = {});
-  [[nodiscard]] bool serving() const { return serving_.load(); }
+  // serving(), settings() and foreign_version() (the plant's): see NodeBase.
 
   // The peer bookkeeping of take_states without taking states (liveliness, the plant's
   // heartbeat, our heartbeat and match status), and, while serving, the first failure of the
@@ -107,12 +105,6 @@ class ControllerNode {
     const std::lock_guard lock(mutex_);
     return counters_;
   }
-  [[nodiscard]] const TransportSettings& settings() const { return settings_; }
-  // The protocol version of the plant's heartbeat when it is not ours (logged once as an error:
-  // the two sides were built from different interfaces/ffmpc.idl), else nullopt.
-  [[nodiscard]] const std::optional<std::uint32_t>& foreign_version() const {
-    return heartbeat_->foreign_version();
-  }
 
  private:
   [[nodiscard]] Status open();
@@ -125,36 +117,24 @@ class ControllerNode {
   void on_states_arrived();
   void answer_waiting_states();
 
-  TransportSettings settings_;
-  RobotDims dims_;
-  LogSink log_;
-  // Shared with the other nodes of this process on the same domain (see shared_domain).
-  std::shared_ptr<const Domain> domain_;
-  std::optional<Participant> participant_;
   std::optional<Reader<RobotState>> state_reader_;
   std::optional<Writer<JointCommand>> command_writer_;
-  std::optional<HeartbeatLink> heartbeat_;
   // Whether states are waiting, and the wake-up when one arrives (after the reader: removed
   // first).
   std::optional<ReadCondition> states_waiting_;
   std::unique_ptr<DataNotifier> state_arrived_;
 
   StateValidator validator_;
-  PeerMonitor peer_;
   std::vector<RobotState> inbox_;
   std::vector<SampleMeta> inbox_meta_;
   std::uint64_t command_seq_ = 0;
-  bool matched_ = false;
   ControllerCounters counters_;
 
-  // Serving on the receive thread: mutex_ guards the reader, the validator, the command writer
-  // and the counters against the main thread's calls.
-  mutable std::mutex mutex_;
-  std::atomic<bool> serving_{false};
+  // Serving on the receive thread: mutex_ (NodeBase's) guards the reader, the validator, the
+  // command writer and the counters against the main thread's calls.
   StateHandler handler_;
   JointCommand served_command_;
   std::vector<RobotState> served_states_;
-  std::optional<Error> serve_error_;
 };
 
 }  // namespace ffmpc::transport

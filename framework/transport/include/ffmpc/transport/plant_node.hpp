@@ -18,7 +18,6 @@
 // main thread (inside service(), with the safe torque).
 
 #include <Eigen/Core>
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -32,6 +31,7 @@
 #include "ffmpc/transport/heartbeat.hpp"
 #include "ffmpc/transport/log.hpp"
 #include "ffmpc/transport/messages.hpp"
+#include "ffmpc/transport/node_base.hpp"
 #include "ffmpc/transport/peer_monitor.hpp"
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc/transport/validation.hpp"
@@ -76,7 +76,7 @@ class PlantStepper {
   [[nodiscard]] virtual Status published(std::uint64_t /*seq*/) { return {}; }
 };
 
-class PlantNode {
+class PlantNode : public NodeBase {
  private:
   struct Key {
     explicit Key() = default;
@@ -90,8 +90,6 @@ class PlantNode {
                                                                  SafeTorque safe_torque,
                                                                  LogSink log = core_log("plant"));
   ~PlantNode();
-  PlantNode(const PlantNode&) = delete;
-  PlantNode& operator=(const PlantNode&) = delete;
 
   // Blocks until a controller is matched both ways, as seen from here (a reader of our states, a
   // writer of commands) and as its heartbeat reports, or until `timeout`; returns whether it is.
@@ -131,7 +129,7 @@ class PlantNode {
                              std::chrono::nanoseconds first_timeout);
   // Stops serving (waits for a running step to return); the main-thread calls work again.
   void stop_serving();
-  [[nodiscard]] bool serving() const { return serving_.load(); }
+  // serving(), settings() and foreign_version() (the controller's): see NodeBase.
   // Serving has ended by itself: a step returned false or failed (service() returns the failure).
   [[nodiscard]] bool serve_ended() const;
   // The main thread's part while serving: poll's bookkeeping without taking commands (the
@@ -163,12 +161,6 @@ class PlantNode {
     const std::lock_guard lock(mutex_);
     return counters_;
   }
-  [[nodiscard]] const TransportSettings& settings() const { return settings_; }
-  // The protocol version of the controller's heartbeat when it is not ours (logged once as an
-  // error: the two sides were built from different interfaces/ffmpc.idl), else nullopt.
-  [[nodiscard]] const std::optional<std::uint32_t>& foreign_version() const {
-    return heartbeat_->foreign_version();
-  }
 
  private:
   [[nodiscard]] Status open();
@@ -189,37 +181,26 @@ class PlantNode {
   void step_deferred();
   void end_serving(std::optional<Error> failure);
 
-  TransportSettings settings_;
-  RobotDims dims_;
   SafeTorque safe_torque_;
-  LogSink log_;
-  // Declaration order is destruction order in reverse: the domain outlives everything in it.
-  // Shared with the other nodes of this process on the same domain (see shared_domain).
-  std::shared_ptr<const Domain> domain_;
-  std::optional<Participant> participant_;
   std::optional<Writer<RobotState>> state_writer_;
   std::optional<Reader<JointCommand>> command_reader_;
-  std::optional<HeartbeatLink> heartbeat_;
   // Wakes wait_for_command when a command arrives (declared after the reader: removed first).
   std::unique_ptr<DataNotifier> command_arrived_;
 
   CommandValidator validator_;
   CommandWatchdog watchdog_;
-  PeerMonitor peer_;
   std::optional<JointCommand> command_;
   std::vector<JointCommand> inbox_;
   Eigen::VectorXd x_scratch_;
   std::optional<std::uint64_t> last_state_seq_;
   std::int64_t command_arrival_ns_ = 0;
-  bool matched_ = false;
   PlantCounters counters_;
 
-  // Serving on the receive thread: mutex_ guards the reader, the validator, the watchdog, the
-  // command, the state writer and the counters against the main thread's calls (uncontended on
-  // the hot path: the main thread takes it every few ms). served_ wakes wait_serving at the end.
-  mutable std::mutex mutex_;
+  // Serving on the receive thread: mutex_ (NodeBase's) guards the reader, the validator, the
+  // watchdog, the command, the state writer and the counters against the main thread's calls
+  // (uncontended on the hot path: the main thread takes it every few ms). served_ wakes
+  // wait_serving at the end.
   std::condition_variable served_;
-  std::atomic<bool> serving_{false};
   PlantStepper* stepper_ = nullptr;
   RobotState served_state_;  // the state published last, awaiting its answer
   Eigen::VectorXd served_tau_;
@@ -228,7 +209,6 @@ class PlantNode {
   std::int64_t awaited_timeout_ns_ = 0;
   bool serve_ended_ = false;
   bool deferred_ = false;
-  std::optional<Error> serve_error_;
 };
 
 }  // namespace ffmpc::transport
