@@ -13,6 +13,8 @@ import csv
 import os
 import sys
 
+import plotting
+
 
 def read_csv(path):
     with open(path, newline="") as f:
@@ -41,14 +43,11 @@ def moving_average(values, window=20):
 
 
 def main(argv):
-    if len(argv) != 2:
-        print("usage: plot_run.py DIR", file=sys.stderr)
+    directory = plotting.result_folder(argv, "plot_run.py")
+    if directory is None:
         return 2
-    directory = argv[1]
     try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = plotting.pyplot()
     except ImportError as e:
         print(f"error: matplotlib is not available to {sys.executable} ({e}); "
               "install it with `apt-get install python3-matplotlib`", file=sys.stderr)

@@ -14,19 +14,18 @@ import json
 import os
 import sys
 
+import plotting
+
 ORDER = ["classical", "torque_feedback", "force_feedback"]
 COLORS = {"classical": "tab:blue", "torque_feedback": "tab:green", "force_feedback": "tab:red"}
 
 
 def main(argv):
-    if len(argv) != 2:
-        print("usage: plot_study.py DIR", file=sys.stderr)
+    directory = plotting.result_folder(argv, "plot_study.py")
+    if directory is None:
         return 2
-    directory = argv[1]
     try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = plotting.pyplot()
     except ImportError as e:
         print(f"plot_study.py: {e}", file=sys.stderr)
         return 3
