@@ -80,7 +80,7 @@ Status pin_process(std::span<const int> cpus, std::string_view key) {
     }
     CPU_SET(c, &mask);
   }
-  // The calling thread first: when its cpuset (a cgroup, taskset) excludes every CPU asked for,
+  // The calling thread first: when its cpuset (its cgroup) excludes every CPU asked for,
   // the kernel refuses, and nothing has changed yet.
   const auto tids = own_threads();
   const auto self = static_cast<pid_t>(::syscall(SYS_gettid));

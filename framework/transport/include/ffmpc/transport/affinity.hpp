@@ -18,8 +18,9 @@
 namespace ffmpc::transport {
 
 // Pins every thread of the calling process to `cpus` (threads started later inherit it from
-// their creator). An empty list changes nothing. A CPU that does not exist, or that the
-// process's cpuset excludes, is an error naming `key`, and then nothing has changed.
+// their creator). An empty list changes nothing. A CPU that does not exist, or a list of which
+// the process's cpuset (its cgroup) allows no CPU, is an error naming `key`, and then
+// nothing has changed; of a list partly allowed, the kernel keeps the allowed part.
 [[nodiscard]] Status pin_process(std::span<const int> cpus,
                                  std::string_view key = "transport.cpus");
 
