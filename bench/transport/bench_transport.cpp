@@ -21,8 +21,12 @@
 //   wait_for_command) or stepping on Cyclone's receive thread (1: PlantNode::serve; the 2 kHz
 //   loop runs inside the command reader's listener, which sleeps to the next tick there). Run the
 //   two alternately (--benchmark_filter=PlantDispatch/0, then /1, ...) to compare them.
+// * BM_RoundTripPinned/0, /1: BM_RoundTrip2kHz/0, /1 with transport.cpus = [0] on both sides
+//   (both processes on CPU 0; the plant then does not spin). The process's affinity is restored
+//   after each pinned row.
 // * BM_Floor2kHz/0: raw UDP over 127.0.0.1 between the same two processes, the same payload sizes
 //   (the CDR sizes of the two samples), blocking receive on both sides: the platform's floor.
+//   BM_Floor2kHz/2: the same with both processes on CPU 0.
 // * BM_Floor2kHz/1: the same UDP, but each process receives on a thread of its own and hands the
 //   message to its main thread through a mutex and condition variable, as Cyclone does (its
 //   receive thread delivers into the reader and wakes the waitset): the floor of DDS's thread
@@ -30,7 +34,10 @@
 // * BM_PlantPoll: one PlantNode::poll() with nothing to take (the bookkeeping the plant does
 //   around every wait), in process, no peer.
 //
-// Counters: median, p99 and max round trip; `late`: answers that took longer than one period
+// Counters: median, p99 and max round trip; with the plant on the receive thread also the two
+// legs, `out_*` (state written -> command written: the controller's wake-up and answer) and
+// `back_*` (command written -> its arrival in the plant's reader), from the command's stamp on
+// the same steady clock; `late`: answers that took longer than one period
 // (500 us); `lost`: no answer within 5 ms; `skipped_ticks`: ticks passed while a round trip
 // overran. Bounded: kSamples states per mode (2 s at 2 kHz) after a bounded warm-up. Uses
 // configs/cyclonedds/loopback.xml unless CYCLONEDDS_URI is already set; UDP binds 127.0.0.1 only.
