@@ -61,4 +61,14 @@ Result<multibody::RigidContact> read_rigid_contact(const ConfigView& contact,
   return rigid;
 }
 
+Result<multibody::RigidContact> read_controller_rigid_contact(const ConfigView& controller,
+                                                              multibody::FrameId frame) {
+  auto contact = controller.table("contact");
+  if (!contact) return std::unexpected(std::move(contact.error()));
+  auto rigid = read_rigid_contact(*contact, frame);
+  if (!rigid) return std::unexpected(std::move(rigid.error()));
+  if (auto done = contact->finish(); !done) return std::unexpected(std::move(done.error()));
+  return rigid;
+}
+
 }  // namespace ffmpc::mpc

@@ -3,6 +3,7 @@
 #include "ffmpc/multibody/aba.hpp"
 #include "ffmpc/multibody/aba_derivatives.hpp"
 #include "ffmpc/multibody/jacobian.hpp"
+#include "ffmpc/multibody/static_torque.hpp"
 
 namespace ffmpc::mpc {
 
@@ -37,6 +38,36 @@ RigidDynamicsDerivatives rigid_dynamics_derivatives(const multibody::Model& mode
   }
   multibody::compute_aba_derivatives_after_aba(model, data.robot);
   return {data.robot.ddq_dq, data.robot.ddq_dv, data.robot.Minv};
+}
+
+void rigid_force_jacobian(const RigidDynamicsDerivatives& derivatives, Eigen::MatrixXd& dlambda) {
+  if (derivatives.dlambda_dq == nullptr) {
+    dlambda.setZero();
+    return;
+  }
+  // λʳ(x, u): eq. 5b's dual, ∂λ/∂τ = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (DESIGN errata).
+  const Eigen::Index nq = derivatives.dlambda_dq->cols();
+  const Eigen::Index nv = derivatives.dlambda_dv->cols();
+  dlambda.leftCols(nq) = *derivatives.dlambda_dq;
+  dlambda.middleCols(nq, nv) = *derivatives.dlambda_dv;
+  dlambda.middleCols(nq + nv, nv) = *derivatives.dlambda_dtau;
+}
+
+void rigid_initial_control(const Formulation& formulation, FormulationData& data,
+                           const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const ocp::ContactMode& contact, const Eigen::Vector3d& force,
+                           Eigen::Ref<Eigen::VectorXd> u) {
+  const ocp::ContactFrame& frame = formulation.contact();
+  multibody::ExternalForce f{frame.frame, multibody::ReferenceFrame::local_world_aligned,
+                             multibody::Force::Zero()};
+  if (contact.active) {
+    for (int i = 0; i < frame.naxes; ++i) {
+      const int a = frame.axes[static_cast<std::size_t>(i)];
+      f.wrench[a] = force[a];
+    }
+  }
+  u = multibody::static_torque(formulation.model(), data.robot, x.head(formulation.state()->nq()),
+                               f);
 }
 
 void rigid_dynamics_terminal(const ocp::Dynamics& dynamics, const multibody::Model& model,

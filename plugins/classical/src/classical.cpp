@@ -10,7 +10,6 @@
 #include "ffmpc/mpc/rigid_dynamics.hpp"
 #include "ffmpc/mpc/semi_implicit_euler.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
-#include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
 namespace ffmpc::formulations {
@@ -92,15 +91,7 @@ class ClassicalDynamics final : public ocp::Dynamics {
     d.ddq_dx.leftCols(nq) = D.ddq_dq;
     d.ddq_dx.rightCols(nv) = D.ddq_dv;
     mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, D.ddq_dtau, d.Fx, d.Fu);
-    auto& dlambda = d.signals.jacobian(Signal::lambda);
-    if (D.dlambda_dq != nullptr) {
-      // λʳ(x, u): eq. 5b's dual, ∂λ/∂u = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (DESIGN errata).
-      dlambda.leftCols(nq) = *D.dlambda_dq;
-      dlambda.middleCols(nq, nv) = *D.dlambda_dv;
-      dlambda.rightCols(nv) = *D.dlambda_dtau;
-    } else {
-      dlambda.setZero();
-    }
+    mpc::rigid_force_jacobian(D, d.signals.jacobian(Signal::lambda));  // columns (q, v, u = τ)
   }
 
   // The terminal node (ocp/dynamics.hpp): the dynamics derivatives only for the Jacobian of the
@@ -134,16 +125,7 @@ class Classical final : public mpc::Formulation {
   void initial_control(mpc::FormulationData& data, const Eigen::Ref<const VectorXd>& x,
                        const ocp::ContactMode& contact, const Eigen::Vector3d& force,
                        Eigen::Ref<VectorXd> u) const override {
-    multibody::ExternalForce f{this->contact().frame,
-                               multibody::ReferenceFrame::local_world_aligned,
-                               multibody::Force::Zero()};
-    if (contact.active) {
-      for (int i = 0; i < this->contact().naxes; ++i) {
-        const int a = this->contact().axes[static_cast<std::size_t>(i)];
-        f.wrench[a] = force[a];
-      }
-    }
-    u = multibody::static_torque(model(), data.robot, x.head(state()->nq()), f);
+    mpc::rigid_initial_control(*this, data, x, contact, force, u);
   }
 
   void command(mpc::FormulationData& /*data*/, std::span<const VectorXd> /*xs*/,
@@ -155,11 +137,8 @@ class Classical final : public mpc::Formulation {
 
 Result<std::unique_ptr<mpc::Formulation>> make_classical(const mpc::FormulationContext& context,
                                                          const ConfigView& controller) {
-  auto contact = controller.table("contact");
-  if (!contact) return std::unexpected(std::move(contact.error()));
-  auto rigid = mpc::read_rigid_contact(*contact, context.contact_frame);
+  auto rigid = mpc::read_controller_rigid_contact(controller, context.contact_frame);
   if (!rigid) return std::unexpected(std::move(rigid.error()));
-  if (auto done = contact->finish(); !done) return std::unexpected(std::move(done.error()));
   ocp::ContactFrame frame{context.contact_frame, rigid->naxes, rigid->axes};
   auto dynamics =
       std::make_shared<const ClassicalDynamics>(context.model, *rigid, frame, context.dt);

@@ -14,7 +14,6 @@
 #include "ffmpc/mpc/rigid_dynamics.hpp"
 #include "ffmpc/mpc/semi_implicit_euler.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
-#include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
 namespace ffmpc::formulations {
@@ -107,14 +106,7 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
     d.ddq_dx.leftCols(nq) = D.ddq_dq;
     d.ddq_dx.middleCols(nq, nv) = D.ddq_dv;
     d.ddq_dx.rightCols(nv) = D.ddq_dtau;
-    auto& dlambda = d.signals.jacobian(Signal::lambda);
-    if (D.dlambda_dq != nullptr) {
-      dlambda.leftCols(nq) = *D.dlambda_dq;
-      dlambda.middleCols(nq, nv) = *D.dlambda_dv;
-      dlambda.middleCols(nq + nv, nv) = *D.dlambda_dtau;
-    } else {
-      dlambda.setZero();
-    }
+    mpc::rigid_force_jacobian(D, d.signals.jacobian(Signal::lambda));  // columns x = (q, v, τ)
     mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.ddq_du, d.Fx, d.Fu);
     d.Fx.bottomRows(nv).setZero();
     d.Fx.bottomRightCorner(nv, nv).diagonal().setConstant(alpha_);
@@ -159,16 +151,7 @@ class TorqueFeedback final : public mpc::Formulation {
   void initial_control(mpc::FormulationData& data, const Eigen::Ref<const VectorXd>& x,
                        const ocp::ContactMode& contact, const Eigen::Vector3d& force,
                        Eigen::Ref<VectorXd> u) const override {
-    multibody::ExternalForce f{this->contact().frame,
-                               multibody::ReferenceFrame::local_world_aligned,
-                               multibody::Force::Zero()};
-    if (contact.active) {
-      for (int i = 0; i < this->contact().naxes; ++i) {
-        const int a = this->contact().axes[static_cast<std::size_t>(i)];
-        f.wrench[a] = force[a];
-      }
-    }
-    u = multibody::static_torque(model(), data.robot, x.head(state()->nq()), f);
+    mpc::rigid_initial_control(*this, data, x, contact, force, u);
   }
 
   // Eq. 15: τ̃ = τ̂ + ε (τ₁* - τ̂).
@@ -187,11 +170,8 @@ class TorqueFeedback final : public mpc::Formulation {
 
 Result<std::unique_ptr<mpc::Formulation>> make_torque_feedback(
     const mpc::FormulationContext& context, const ConfigView& controller) {
-  auto contact = controller.table("contact");
-  if (!contact) return std::unexpected(std::move(contact.error()));
-  auto rigid = mpc::read_rigid_contact(*contact, context.contact_frame);
+  auto rigid = mpc::read_controller_rigid_contact(controller, context.contact_frame);
   if (!rigid) return std::unexpected(std::move(rigid.error()));
-  if (auto done = contact->finish(); !done) return std::unexpected(std::move(done.error()));
   auto actuation = controller.table("actuation");
   if (!actuation) return std::unexpected(std::move(actuation.error()));
   // f_c is bounded by the Nyquist frequency 1 / (2 Δt) (section IV-C); infinity means α = 0.

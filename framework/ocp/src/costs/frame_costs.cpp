@@ -70,35 +70,46 @@ Eigen::Matrix3d jlog3(const Eigen::Vector3d& omega) {
 
 // ---------------------------------------------------------------------------------------------
 
-FrameTranslation::FrameTranslation(multibody::FrameId frame) : Cost(3, 3), frame_(frame) {}
+FramePlacementCost::FramePlacementCost(multibody::FrameId frame, int reference_size,
+                                       std::string_view who)
+    : Cost(3, reference_size), frame_(frame), who_(who) {}
 
-Status FrameTranslation::check(const SignalLayout& layout) const {
-  return require_kinematic(layout, "the frame translation cost", false);
+Status FramePlacementCost::check(const SignalLayout& layout) const {
+  return require_kinematic(layout, who_, false);
 }
 
-std::unique_ptr<CostData> FrameTranslation::make_data(const SignalLayout& layout) const {
+std::unique_ptr<CostData> FramePlacementCost::make_data(const SignalLayout& layout) const {
   return std::make_unique<FrameCostData>(*this, layout, nv_of(layout));
 }
+
+void FramePlacementCost::set_q_jacobian(CostData& data, const Signals& signals,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& dr_dq) {
+  const SignalLayout& layout = signals.layout();
+  if (disjoint_selections(layout, {Signal::q})) {
+    data.R.middleCols(layout[Signal::q].offset, dr_dq.cols()) = dr_dq;
+  } else {
+    data.R.setZero();
+    signals.chain(Signal::q, dr_dq, data.R);
+  }
+  data.col_begin = signals.col_begin(Signal::q);
+  data.col_end = signals.col_end(Signal::q);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+FrameTranslation::FrameTranslation(multibody::FrameId frame)
+    : FramePlacementCost(frame, 3, "the frame translation cost") {}
 
 void FrameTranslation::calc(CostData& data, const Signals& signals) const {
   assert(signals.model != nullptr && signals.kinematics != nullptr);
   const multibody::SE3& M =
-      multibody::update_frame_placement(*signals.model, *signals.kinematics, frame_);
+      multibody::update_frame_placement(*signals.model, *signals.kinematics, frame());
   data.r.head<3>() = M.translation - reference().head<3>();
 }
 
 void FrameTranslation::calc_diff(CostData& data, const Signals& signals) const {
   // dp/dq = the linear rows of the LOCAL_WORLD_ALIGNED Jacobian (the node's shared one).
-  const multibody::Matrix6X& J = signals.frame_jacobian_lwa(frame_);
-  const SignalLayout& layout = signals.layout();
-  if (disjoint_selections(layout, {Signal::q})) {
-    data.R.middleCols(layout[Signal::q].offset, J.cols()) = J.topRows<3>();
-  } else {
-    data.R.setZero();
-    signals.chain(Signal::q, J.topRows<3>(), data.R);
-  }
-  data.col_begin = signals.col_begin(Signal::q);
-  data.col_end = signals.col_end(Signal::q);
+  set_q_jacobian(data, signals, signals.frame_jacobian_lwa(frame()).topRows<3>());
 }
 
 std::unique_ptr<Cost> FrameTranslation::clone() const {
@@ -107,7 +118,8 @@ std::unique_ptr<Cost> FrameTranslation::clone() const {
 
 // ---------------------------------------------------------------------------------------------
 
-FrameRotation::FrameRotation(multibody::FrameId frame) : Cost(3, 9), frame_(frame) {
+FrameRotation::FrameRotation(multibody::FrameId frame)
+    : FramePlacementCost(frame, 9, "the frame rotation cost") {
   set_rotation_reference(Eigen::Matrix3d::Identity());
 }
 
@@ -115,18 +127,10 @@ void FrameRotation::set_rotation_reference(const Eigen::Matrix3d& R_bar) {
   set_reference(Eigen::Map<const Eigen::VectorXd>(R_bar.data(), 9));
 }
 
-Status FrameRotation::check(const SignalLayout& layout) const {
-  return require_kinematic(layout, "the frame rotation cost", false);
-}
-
-std::unique_ptr<CostData> FrameRotation::make_data(const SignalLayout& layout) const {
-  return std::make_unique<FrameCostData>(*this, layout, nv_of(layout));
-}
-
 void FrameRotation::calc(CostData& data, const Signals& signals) const {
   auto& d = static_cast<FrameCostData&>(data);
   const multibody::SE3& M =
-      multibody::update_frame_placement(*signals.model, *signals.kinematics, frame_);
+      multibody::update_frame_placement(*signals.model, *signals.kinematics, frame());
   const Eigen::Map<const Eigen::Matrix3d> R_bar(reference().data());
   d.relative.noalias() = R_bar.transpose() * M.rotation;
   d.r.head<3>() = log3(d.relative);
@@ -136,21 +140,13 @@ void FrameRotation::calc_diff(CostData& data, const Signals& signals) const {
   auto& d = static_cast<FrameCostData&>(data);
   // R(q + dq) = R(q) exp(J_local,angular dq): dr/dq = jlog3(r) J_local,angular, and the LOCAL
   // angular rows are Rᵀ times the LOCAL_WORLD_ALIGNED ones (the node's shared Jacobian).
-  const multibody::Matrix6X& J = signals.frame_jacobian_lwa(frame_);
+  const multibody::Matrix6X& J = signals.frame_jacobian_lwa(frame());
   const Eigen::Matrix3d& rotation =
-      multibody::update_frame_placement(*signals.model, *signals.kinematics, frame_).rotation;
+      multibody::update_frame_placement(*signals.model, *signals.kinematics, frame()).rotation;
   const Eigen::Vector3d r = d.r.head<3>();
   const Eigen::Matrix3d A = jlog3(r) * rotation.transpose();
   d.Jr.noalias() = A * J.bottomRows<3>();
-  const SignalLayout& layout = signals.layout();
-  if (disjoint_selections(layout, {Signal::q})) {
-    d.R.middleCols(layout[Signal::q].offset, d.Jr.cols()) = d.Jr;
-  } else {
-    d.R.setZero();
-    signals.chain(Signal::q, d.Jr, d.R);
-  }
-  d.col_begin = signals.col_begin(Signal::q);
-  d.col_end = signals.col_end(Signal::q);
+  set_q_jacobian(d, signals, d.Jr);
 }
 
 std::unique_ptr<Cost> FrameRotation::clone() const {

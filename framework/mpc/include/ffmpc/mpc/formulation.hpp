@@ -138,5 +138,9 @@ class Formulation {
 // `baumgarte` = [K_p, K_d] (>= 0, default [0, 10]).
 [[nodiscard]] Result<multibody::RigidContact> read_rigid_contact(const ConfigView& contact,
                                                                  multibody::FrameId frame);
+// The same from the [controller] table: reads its [controller.contact] table with
+// read_rigid_contact and rejects the keys left unread in it.
+[[nodiscard]] Result<multibody::RigidContact> read_controller_rigid_contact(
+    const ConfigView& controller, multibody::FrameId frame);
 
 }  // namespace ffmpc::mpc

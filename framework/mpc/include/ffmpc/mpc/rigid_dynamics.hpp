@@ -5,6 +5,7 @@
 // mode's anchor), out of contact the free dynamics (ABA) with λʳ = 0.
 #include <Eigen/Core>
 
+#include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/model.hpp"
@@ -45,6 +46,19 @@ struct RigidDynamicsDerivatives {
     const ocp::ContactMode& mode, RigidDynamicsData& data,
     const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
     const Eigen::Ref<const Eigen::VectorXd>& tau);
+
+// ∂λʳ/∂(q, v, τ) side by side in `dlambda` (λʳ's Jacobian, whose first columns are those of q, v
+// and τ in both formulations: z = (q, v, τ) for classical, x = (q, v, τ) for torque_feedback);
+// zero out of contact.
+void rigid_force_jacobian(const RigidDynamicsDerivatives& derivatives, Eigen::MatrixXd& dlambda);
+
+// The initial control of classical and torque_feedback (Formulation::initial_control, u = τ or w
+// its filtered target): the static torque τ_g(q, λ) at x's q with λ the components of `force`
+// (world axes) along the contact axes in a contact phase, λ = 0 otherwise.
+void rigid_initial_control(const Formulation& formulation, FormulationData& data,
+                           const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const ocp::ContactMode& contact, const Eigen::Vector3d& force,
+                           Eigen::Ref<Eigen::VectorXd> u);
 
 // The terminal node's derivatives (Dynamics::calc_diff_terminal) of a formulation built on these
 // dynamics, after its calc at (x, u) on `data` (`rigid` is data's workspace, x starts with q):

@@ -9,48 +9,58 @@
 //   FrameVelocity     r = v_frame(q, v) - v_bar          (6, [linear; angular] in
 //                                                         LOCAL_WORLD_ALIGNED or WORLD;
 //                                                         reference v_bar, 6, default 0)
+#include <memory>
+#include <string_view>
+
 #include "ffmpc/multibody/model.hpp"
 #include "ffmpc/ocp/cost.hpp"
 
 namespace ffmpc::ocp {
 
-class FrameTranslation final : public Cost {
+// What the two terms on the frame's placement, r(q) of size 3, share (in the manner of
+// Crocoddyl's residual models): the frame, the signal they read (q, through the node's shared
+// frame Jacobian) and their data. Each term adds its residual (calc) and dr/dq (calc_diff, with
+// set_q_jacobian).
+class FramePlacementCost : public Cost {
  public:
-  explicit FrameTranslation(multibody::FrameId frame);
   [[nodiscard]] multibody::FrameId frame() const { return frame_; }
 
-  [[nodiscard]] Status check(const SignalLayout& layout) const override;
-  [[nodiscard]] std::unique_ptr<CostData> make_data(const SignalLayout& layout) const override;
-  void calc(CostData& data, const Signals& signals) const override;
-  void calc_diff(CostData& data, const Signals& signals) const override;
-  [[nodiscard]] std::unique_ptr<Cost> clone() const override;
+  [[nodiscard]] Status check(const SignalLayout& layout) const final;
+  [[nodiscard]] std::unique_ptr<CostData> make_data(const SignalLayout& layout) const final;
   // The q Jacobian chain and the kinematics' joint Jacobians (the frame Jacobian).
-  [[nodiscard]] DerivativeNeeds derivative_needs() const override {
+  [[nodiscard]] DerivativeNeeds derivative_needs() const final {
     return DerivativeNeeds::of({Signal::q}, true);
   }
 
+ protected:
+  // `who` names the term in check's errors (a string literal).
+  FramePlacementCost(multibody::FrameId frame, int reference_size, std::string_view who);
+  // data.R = dr/dq (3 x nv) placed through the q signal, and the columns it spans.
+  static void set_q_jacobian(CostData& data, const Signals& signals,
+                             const Eigen::Ref<const Eigen::MatrixXd>& dr_dq);
+
  private:
   multibody::FrameId frame_;
+  std::string_view who_;
 };
 
-class FrameRotation final : public Cost {
+class FrameTranslation final : public FramePlacementCost {
  public:
-  explicit FrameRotation(multibody::FrameId frame);
-  [[nodiscard]] multibody::FrameId frame() const { return frame_; }
-  void set_rotation_reference(const Eigen::Matrix3d& R_bar);
+  explicit FrameTranslation(multibody::FrameId frame);
 
-  [[nodiscard]] Status check(const SignalLayout& layout) const override;
-  [[nodiscard]] std::unique_ptr<CostData> make_data(const SignalLayout& layout) const override;
   void calc(CostData& data, const Signals& signals) const override;
   void calc_diff(CostData& data, const Signals& signals) const override;
   [[nodiscard]] std::unique_ptr<Cost> clone() const override;
-  // The q Jacobian chain and the kinematics' joint Jacobians (the frame Jacobian).
-  [[nodiscard]] DerivativeNeeds derivative_needs() const override {
-    return DerivativeNeeds::of({Signal::q}, true);
-  }
+};
 
- private:
-  multibody::FrameId frame_;
+class FrameRotation final : public FramePlacementCost {
+ public:
+  explicit FrameRotation(multibody::FrameId frame);
+  void set_rotation_reference(const Eigen::Matrix3d& R_bar);
+
+  void calc(CostData& data, const Signals& signals) const override;
+  void calc_diff(CostData& data, const Signals& signals) const override;
+  [[nodiscard]] std::unique_ptr<Cost> clone() const override;
 };
 
 class FrameVelocity final : public Cost {
