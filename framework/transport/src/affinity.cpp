@@ -61,6 +61,11 @@ std::string cpu_list(std::span<const int> cpus) {
   return out;
 }
 
+int machine_cpus() {
+  const long n = ::sysconf(_SC_NPROCESSORS_CONF);
+  return n > 0 ? static_cast<int>(n) : 0;
+}
+
 Result<std::vector<int>> thread_affinity() {
   auto mask = mask_of(0);
   if (!mask) return std::unexpected(mask.error());
@@ -69,14 +74,14 @@ Result<std::vector<int>> thread_affinity() {
 
 Status pin_process(std::span<const int> cpus, std::string_view key) {
   if (cpus.empty()) return {};
-  const long online = ::sysconf(_SC_NPROCESSORS_CONF);
+  const int machine = machine_cpus();
   cpu_set_t mask;
   CPU_ZERO(&mask);
   for (const int c : cpus) {
-    if (c < 0 || c >= CPU_SETSIZE || (online > 0 && c >= online)) {
-      return fail(
-          ErrorKind::invalid_argument,
-          fmt::format("{}: CPU {} does not exist on this machine (CPUs 0-{})", key, c, online - 1));
+    if (c < 0 || c >= CPU_SETSIZE || (machine > 0 && c >= machine)) {
+      return fail(ErrorKind::invalid_argument,
+                  fmt::format("{}: CPU {} does not exist on this machine (CPUs 0-{})", key, c,
+                              machine - 1));
     }
     CPU_SET(c, &mask);
   }

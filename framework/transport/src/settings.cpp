@@ -1,9 +1,9 @@
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <array>
 #include <string_view>
 
+#include "ffmpc/transport/affinity.hpp"
 #include "ffmpc/transport/qos.hpp"
 
 namespace ffmpc::transport {
@@ -54,12 +54,11 @@ Result<TransportSettings> read_transport_settings(const ConfigView& t) {
   s.wait_spin = nanoseconds(static_cast<std::int64_t>(*spin * 1e3));
   auto cpus = t.get_ints("cpus", {}, non_negative());
   if (!cpus) return std::unexpected(cpus.error());
-  const long machine_cpus = ::sysconf(_SC_NPROCESSORS_CONF);
+  const int machine = machine_cpus();
   for (const std::int64_t c : *cpus) {
-    if (machine_cpus > 0 && c >= machine_cpus) {
+    if (machine > 0 && c >= machine) {
       return std::unexpected(t.error(
-          "cpus",
-          fmt::format("lists CPU {}, but this machine has CPUs 0-{}", c, machine_cpus - 1)));
+          "cpus", fmt::format("lists CPU {}, but this machine has CPUs 0-{}", c, machine - 1)));
     }
     s.cpus.push_back(static_cast<int>(c));
   }

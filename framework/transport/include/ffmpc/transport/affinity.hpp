@@ -24,6 +24,9 @@ namespace ffmpc::transport {
 [[nodiscard]] Status pin_process(std::span<const int> cpus,
                                  std::string_view key = "transport.cpus");
 
+// How many CPUs this machine has (numbered 0 to machine_cpus() - 1); 0 when it cannot tell.
+[[nodiscard]] int machine_cpus();
+
 // The CPUs the calling thread may run on, in increasing order.
 [[nodiscard]] Result<std::vector<int>> thread_affinity();
 
