@@ -50,6 +50,7 @@
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <spawn.h>
@@ -73,6 +74,7 @@
 #include <mutex>
 #include <optional>
 #include <span>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -473,9 +475,10 @@ struct PlantAndPeer {
       state.SkipWithError(made.error().to_string().c_str());
       return;
     }
-    peer.emplace(std::vector<std::string>{"dds", std::string(to_string(s.mode)), s.topic_prefix,
-                                          std::string(to_string(s.controller_dispatch)),
-                                          s.cpus.empty() ? "-" : cpu_list(s.cpus)});
+    peer.emplace(
+        std::vector<std::string>{"dds", std::string(to_string(s.mode)), s.topic_prefix,
+                                 std::string(to_string(s.controller_dispatch)),
+                                 s.cpus.empty() ? "-" : fmt::format("{}", fmt::join(s.cpus, ","))});
     if (!peer->running()) {
       state.SkipWithError("cannot spawn the controller process");
       return;
@@ -806,7 +809,9 @@ int main(int argc, char** argv) {
       auto s = settings(*mode);
       s.topic_prefix = argv[4];
       s.controller_dispatch = *dispatch;
-      if (std::string(argv[6]) != "-") s.cpus = {std::stoi(argv[6])};
+      // transport.cpus as "0,1" ("-": none).
+      std::istringstream cpus(std::string(argv[6]) == "-" ? "" : argv[6]);
+      for (std::string c; std::getline(cpus, c, ',');) s.cpus.push_back(std::stoi(c));
       return run_dds_controller(s, kPeerSeconds);
     }
     if (argc == 5 && std::string(argv[2]) == "udp") {
