@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 
 #include "commands.hpp"
+#include "ffmpc/core/atomic_file.hpp"
 #include "ffmpc/core/log.hpp"
 #include "registrations.hpp"
 
@@ -90,8 +90,9 @@ Result<std::filesystem::path> create_run_folder(const std::string& out,
                                                 const Config& config) {
   std::filesystem::path folder = output_directory(out, config_path);
   if (auto s = create_result_folder(folder); !s) return std::unexpected(std::move(s.error()));
-  std::ofstream saved(folder / "config.toml", std::ios::binary);
-  saved << config.to_toml();
+  if (auto s = write_file_atomically(folder / "config.toml", config.to_toml()); !s) {
+    return std::unexpected(std::move(s.error()));
+  }
   return folder;
 }
 

@@ -16,11 +16,11 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <thread>
 
 #include "commands.hpp"
+#include "ffmpc/core/atomic_file.hpp"
 #include "ffmpc/experiment/study.hpp"
 
 namespace ffmpc::app {
@@ -64,16 +64,6 @@ void print(const std::string& text) {
   std::fflush(stdout);
 }
 
-Status write_text(const fs::path& path, const std::string& text) {
-  std::ofstream file(path, std::ios::binary);
-  file << text;
-  file.close();
-  if (!file) {
-    return std::unexpected(Error(ErrorKind::io, fmt::format("cannot write '{}'", path.string())));
-  }
-  return {};
-}
-
 int run_study_command(const StudyOptions& options) {
   std::vector<std::string> study_overrides, run_overrides;
   for (const std::string& o : options.overrides) {
@@ -105,7 +95,7 @@ int run_study_command(const StudyOptions& options) {
   const fs::path out = output_directory(options.out, options.config);
   if (auto s = create_result_folder(out, "runs"); !s) return report(s.error());
   // What every run is built from, written before any runs: the study is reproducible.
-  if (auto s = write_text(out / "study.toml", session->config.to_toml()); !s) {
+  if (auto s = write_file_atomically(out / "study.toml", session->config.to_toml()); !s) {
     return report(s.error());
   }
   if (auto s = experiment::write_study_snapshot(out, *runs, *plan, run_overrides); !s) {
@@ -164,11 +154,13 @@ int run_study_command(const StudyOptions& options) {
       static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), runs->size()));
   info.overrides = all_overrides;
   const experiment::StudyTables tables = experiment::compute_tables(outcomes);
-  if (auto s = write_text(out / "study.json", experiment::study_json(info, tables, outcomes)); !s) {
+  if (auto s =
+          write_file_atomically(out / "study.json", experiment::study_json(info, tables, outcomes));
+      !s) {
     return report(s.error());
   }
   const std::string markdown = experiment::tables_markdown(info, tables, outcomes);
-  if (auto s = write_text(out / "tables.md", markdown); !s) return report(s.error());
+  if (auto s = write_file_atomically(out / "tables.md", markdown); !s) return report(s.error());
 
   std::size_t failed = 0;
   for (const experiment::RunOutcome& o : outcomes) {

@@ -1,7 +1,7 @@
 find_package(tomlplusplus REQUIRED)
 
 ffmpc_add_module(core
-  SOURCES src/error.cpp src/config.cpp src/log.cpp src/json.cpp
+  SOURCES src/error.cpp src/config.cpp src/log.cpp src/json.cpp src/atomic_file.cpp
   DEPS fmt::fmt
   # toml++ stays behind the ConfigView API: plugins and apps never include it.
   PRIVATE_DEPS tomlplusplus::tomlplusplus)

@@ -44,12 +44,14 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // Runs `ffmpc <args>` through the shell; `env` is prepended (e.g. "FFMPC_PLUGIN_PATH=x").
-  Outcome ffmpc(const std::string& args, const std::string& env = "") const {
+  // Runs `ffmpc <args>` through the shell; `env` is prepended (e.g. "FFMPC_PLUGIN_PATH=x"), and
+  // `shell` runs before it in the same shell (e.g. "ulimit -f 64;").
+  Outcome ffmpc(const std::string& args, const std::string& env = "",
+                const std::string& shell = "") const {
     const fs::path out = dir_ / "stdout";
     const fs::path err = dir_ / "stderr";
-    const std::string command = "env -u FFMPC_PLUGIN_PATH " + env + " " + FFMPC_BINARY + " " +
-                                args + " >" + out.string() + " 2>" + err.string();
+    const std::string command = shell + "env -u FFMPC_PLUGIN_PATH " + env + " " + FFMPC_BINARY +
+                                " " + args + " >" + out.string() + " 2>" + err.string();
     const int status = std::system(command.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
   }
@@ -276,6 +278,33 @@ TEST_F(Cli, SigintEndsARunWithAFlushedLogAndASummaryOfWhatRan) {
   EXPECT_GT(rows, 0);
   EXPECT_EQ(static_cast<double>(rows), number("plant_cycles"));
   EXPECT_NEAR(std::stod(last.substr(0, last.find(','))), t_end, 1e-9);
+}
+
+// `ffmpc run` with the file-size limit below log.csv's size (SIGXFSZ ignored, so a write fails
+// with EFBIG as on a full disk): the run stops with exit 1 at the failed write, naming log.csv
+// and the reason, and writes no summary of a run whose log lacks rows.
+TEST_F(Cli, AFailedLogWriteEndsTheRunWithExitOneNamingTheFile) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
+#endif
+  const fs::path out = dir_ / "limited";
+  // ulimit -f counts 512-byte blocks: 256 KiB, above config.toml, below a 1 s run's log.csv.
+  const Outcome r = ffmpc("run " FFMPC_SOURCE_DIR
+                          "/configs/polishing_classical.toml --set "
+                          "plant.duration=1 --out " +
+                              out.string(),
+                          "", "trap '' XFSZ; ulimit -f 512;");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("cannot write '" + (out / "log.csv").string() + "': File too large"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "config.toml"));
+  EXPECT_EQ(fs::file_size(out / "log.csv"), 512u * 512u);
+  // It stopped there: timing.csv (flushed as the run ended) has the plans of the first third of
+  // the second, not the 500 of a run that went on.
+  const std::string timing = slurp(out / "timing.csv");
+  EXPECT_LT(std::count(timing.begin(), timing.end(), '\n'), 300) << timing.size() << " bytes";
 }
 
 }  // namespace

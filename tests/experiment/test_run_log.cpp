@@ -72,6 +72,26 @@ TEST(RunLog, RefusesADirectoryThatDoesNotExist) {
   EXPECT_EQ(log.error().kind(), ErrorKind::io);
 }
 
+// /dev/full fails every write with ENOSPC: the first failed write (inside end_row, whose caller
+// cannot see it) is kept, and every later flush, status and sync returns it naming the file.
+TEST(CsvFile, AWriteErrorIsStickyAndNamesTheFile) {
+  auto csv = CsvFile::create("/dev/full", "a,b");
+  ASSERT_TRUE(csv) << csv.error().to_string();
+  EXPECT_TRUE(csv->status());
+  for (int i = 0; i < 10000; ++i) {
+    csv->row() += "0.123456789,0.987654321";
+    csv->end_row();
+  }
+  const auto first = csv->status();
+  ASSERT_FALSE(first) << "no write reached the file";
+  EXPECT_EQ(first.error().kind(), ErrorKind::io);
+  EXPECT_EQ(first.error().message(), "cannot write '/dev/full': No space left on device");
+  const auto again = csv->flush();
+  ASSERT_FALSE(again);
+  EXPECT_EQ(again.error().message(), first.error().message());
+  EXPECT_FALSE(csv->sync());
+}
+
 TEST(JsonObject, WritesInInsertionOrderWithNesting) {
   JsonObject inner;
   inner.add("plans", 10LL).add("ok", true);

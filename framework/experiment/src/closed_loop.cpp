@@ -297,6 +297,9 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   row_.sqp_iterations = channel_.iterations();
   row_.kkt = channel_.kkt();
   log_.write(row_);
+  // A row that cannot be written ends the run (the file named), rather than a run whose log
+  // silently lacks its end.
+  if (auto s = log_.status(); !s) return s;
 
   sample_.t = s.time;
   sample_.p = s.contact_position;
@@ -318,7 +321,7 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
 }
 
 Result<RunSummary> ClosedLoop::finish() {
-  if (auto f = log_.flush(); !f) return std::unexpected(f.error());
+  if (auto f = log_.sync(); !f) return std::unexpected(f.error());
   RunSummary summary;
   summary.duration = e_.duration();
   summary.interrupted = interrupted_;

@@ -1,11 +1,14 @@
 #include "ffmpc/experiment/run_log.hpp"
 
+#include <unistd.h>
+
 #include <array>
 #include <cassert>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 
+#include "ffmpc/core/atomic_file.hpp"
 #include "ffmpc/core/json.hpp"
 
 namespace ffmpc::experiment {
@@ -62,7 +65,8 @@ CsvFile::CsvFile(std::filesystem::path path, std::FILE* file)
 CsvFile::CsvFile(CsvFile&& other) noexcept
     : path_(std::move(other.path_)),
       file_(std::exchange(other.file_, nullptr)),
-      buffer_(std::move(other.buffer_)) {}
+      buffer_(std::move(other.buffer_)),
+      error_(std::move(other.error_)) {}
 
 CsvFile& CsvFile::operator=(CsvFile&& other) noexcept {
   if (this != &other) {
@@ -73,6 +77,7 @@ CsvFile& CsvFile::operator=(CsvFile&& other) noexcept {
     path_ = std::move(other.path_);
     file_ = std::exchange(other.file_, nullptr);
     buffer_ = std::move(other.buffer_);
+    error_ = std::move(other.error_);
   }
   return *this;
 }
@@ -85,9 +90,7 @@ CsvFile::~CsvFile() {
 
 Result<CsvFile> CsvFile::create(const std::filesystem::path& path, std::string_view header) {
   std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) {
-    return fail(ErrorKind::io, "cannot create '" + path.string() + "'");
-  }
+  if (file == nullptr) return std::unexpected(io_error("create", path, errno));
   CsvFile csv(path, file);
   csv.buffer_.append(header);
   csv.end_row();
@@ -101,11 +104,24 @@ void CsvFile::end_row() {
 
 Status CsvFile::flush() {
   assert(file_ != nullptr);
+  if (error_) return std::unexpected(*error_);
+  errno = 0;
   const bool ok = std::fwrite(buffer_.data(), 1, buffer_.size(), file_) == buffer_.size() &&
                   std::fflush(file_) == 0;
   buffer_.clear();
-  if (!ok) return fail(ErrorKind::io, "cannot write '" + path_.string() + "'");
+  if (!ok) error_ = io_error("write", path_, errno != 0 ? errno : EIO);
+  return status();
+}
+
+Status CsvFile::status() const {
+  if (error_) return std::unexpected(*error_);
   return {};
+}
+
+Status CsvFile::sync() {
+  if (auto s = flush(); !s) return s;
+  if (::fsync(::fileno(file_)) != 0) error_ = io_error("write", path_, errno);
+  return status();
 }
 
 Result<RunLog> RunLog::create(const std::filesystem::path& directory, int nq, int nv, int nu) {
@@ -152,6 +168,16 @@ Status RunLog::flush() {
   return timing_.flush();
 }
 
+Status RunLog::status() const {
+  if (auto s = log_.status(); !s) return s;
+  return timing_.status();
+}
+
+Status RunLog::sync() {
+  if (auto s = log_.sync(); !s) return s;
+  return timing_.sync();
+}
+
 JsonObject& JsonObject::add(std::string key, double value) {
   std::string text;
   if (std::isfinite(value)) {
@@ -195,10 +221,7 @@ std::string JsonObject::dump(int indent) const {
 }
 
 Status JsonObject::write(const std::filesystem::path& path) const {
-  std::ofstream file(path, std::ios::binary);
-  file << dump() << '\n';
-  if (!file) return fail(ErrorKind::io, "cannot write '" + path.string() + "'");
-  return {};
+  return write_file_atomically(path, dump() + '\n');
 }
 
 }  // namespace ffmpc::experiment

@@ -17,6 +17,7 @@
 #include <tuple>
 #include <utility>
 
+#include "ffmpc/core/atomic_file.hpp"
 #include "ffmpc/core/json.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/experiment/run_log.hpp"
@@ -39,14 +40,6 @@ std::string number(double value) {
 
 std::string stat_json(const Stat& s) {
   return fmt::format("{{\"mean\": {}, \"std\": {}}}", number(s.mean), number(s.std));
-}
-
-Status write_file(const fs::path& path, std::string_view text) {
-  std::ofstream file(path, std::ios::binary);
-  file << text;
-  file.close();
-  if (!file) return fail(ErrorKind::io, fmt::format("cannot write '{}'", path.string()));
-  return {};
 }
 
 std::string tilt_text(double tilt) {
@@ -302,7 +295,7 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
     names.insert(name);
     const std::string copy = "configs/" + name;
     copies[run.snapshot.get()] = copy;
-    if (auto s = write_file(dir / copy, run.snapshot->text); !s) return s;
+    if (auto s = write_file_atomically(dir / copy, run.snapshot->text); !s) return s;
     // Its URDF beside it (robots/, same naming), as the runs read it.
     std::string files_json;
     for (const auto& [path, text] : run.snapshot->files) {
@@ -315,7 +308,7 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
         file_names.insert(file_name);
         known->second = "robots/" + file_name;
         fs::create_directories(dir / "robots", ec);
-        if (auto s = write_file(dir / known->second, text); !s) return s;
+        if (auto s = write_file_atomically(dir / known->second, text); !s) return s;
       }
       const std::string& file_copy = known->second;
       files_json +=
@@ -341,7 +334,7 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
                        json_string(copies.at(runs[i].snapshot.get())), overrides);
   }
   out += "\n  ]\n}\n";
-  return write_file(dir / "snapshot.json", out);
+  return write_file_atomically(dir / "snapshot.json", out);
 }
 
 namespace {

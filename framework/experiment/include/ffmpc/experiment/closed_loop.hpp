@@ -180,11 +180,12 @@ class ClosedLoop {
   [[nodiscard]] double time() const;
   [[nodiscard]] const plant::Measurement& measurement() const;
   // Steps cycle() with `tau`, logs its row and metrics sample, calls after_step. An error
-  // flushes the log first (what ran stays readable).
+  // flushes the log first (what ran stays readable); a failed log write is an error naming the
+  // file.
   [[nodiscard]] Status step(Eigen::Ref<const Eigen::VectorXd> tau);
   // Flushes the log after an error of the caller's (a failed exchange).
   void abandon() { (void)log_.flush(); }
-  // Flushes the log and sums up the run.
+  // Flushes and fsyncs the log and sums up the run.
   [[nodiscard]] Result<RunSummary> finish();
 
  private:

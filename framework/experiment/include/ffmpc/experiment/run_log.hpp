@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -42,7 +43,9 @@ void append_number(std::string& out, double value);
 
 class CsvFile {
  public:
-  // Creates (truncates) `path`; fails with an io error naming it.
+  // Creates (truncates) `path`; fails with an io error naming it. Rows stream to `path` as they
+  // come (a crashed run keeps its rows); the first failed write is kept and returned by every
+  // later flush, status and sync, so that no row is silently lost.
   [[nodiscard]] static Result<CsvFile> create(const std::filesystem::path& path,
                                               std::string_view header);
   CsvFile(CsvFile&&) noexcept;
@@ -56,6 +59,10 @@ class CsvFile {
   void end_row();
   // Writes the buffer and flushes the file.
   [[nodiscard]] Status flush();
+  // The first write error, if any (set by end_row's writes too).
+  [[nodiscard]] Status status() const;
+  // flush, then fsync: the rows are on disk.
+  [[nodiscard]] Status sync();
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
 
  private:
@@ -63,6 +70,7 @@ class CsvFile {
   std::filesystem::path path_;
   std::FILE* file_ = nullptr;  // owned
   std::string buffer_;
+  std::optional<Error> error_;
 };
 
 // log.csv writer.
@@ -74,6 +82,10 @@ class RunLog {
   // Wall-clock time of one plan (timing.csv): plan time t, solve time, iterations, KKT.
   void write_timing(double t, double solve_seconds, int iterations, double kkt);
   [[nodiscard]] Status flush();
+  // The first write error of either file (the run stops on it).
+  [[nodiscard]] Status status() const;
+  // flush and fsync both files (the end of a run).
+  [[nodiscard]] Status sync();
   [[nodiscard]] const std::filesystem::path& log_path() const { return log_.path(); }
   [[nodiscard]] const std::filesystem::path& timing_path() const { return timing_.path(); }
 
