@@ -16,6 +16,7 @@ ffmpc_add_module(multibody
     src/model.cpp
     src/rnea.cpp
     src/rnea_derivatives.cpp
+    src/robot_setup.cpp
     src/static_torque.cpp
     src/urdf.cpp
   DEPS ffmpc::core Eigen3::Eigen

@@ -5,179 +5,39 @@
 #include <chrono>
 #include <cmath>
 
-#include "ffmpc/mpc/constraints.hpp"
-#include "ffmpc/mpc/formulation.hpp"
-#include "ffmpc/mpc/schedule.hpp"
-#include "ffmpc/multibody/urdf.hpp"
-#include "ffmpc/ocp/action.hpp"
-#include "ffmpc/ocp/problem.hpp"
-#include "ffmpc/ocp/standard_costs.hpp"
-#include "ffmpc/plant/imperfection_config.hpp"
+#include "ffmpc/mpc/build_controller.hpp"
 
 namespace ffmpc::experiment {
-namespace {
 
-Result<Eigen::VectorXd> read_vector(const ConfigView& view, std::string_view key, std::size_t size,
-                                    std::optional<Eigen::VectorXd> fallback) {
-  if (!view.has(key) && fallback) return *fallback;
-  auto values = view.get_doubles(key);
-  if (!values) return std::unexpected(values.error());
-  if (values->size() != size) {
-    return std::unexpected(
-        view.error(key, "needs " + std::to_string(size) +
-                            " values (one per joint of the reduced model), got " +
-                            std::to_string(values->size())));
-  }
-  return Eigen::Map<const Eigen::VectorXd>(values->data(), std::ssize(*values));
-}
-
-// ImperfectPlant::create names the key of a bad setting (`plant.low_level_rate_hz`, ...) but has
-// no view to say where it was written: the position of its entry of [plant].
-Error at_plant_key(const ConfigView& plant, Error error) {
-  std::string_view key;
-  if (!error.context().empty()) key = error.context().front().key_path;
-  if (key.starts_with("plant.")) key.remove_prefix(6);
-  const SourcePosition p = plant.position(key.substr(0, key.find('.')));
-  return std::move(error).at(p.file, p.line, p.column);
-}
-
-}  // namespace
-
-Result<RobotSetup> read_robot(const ConfigView& robot, const FileTexts* texts) {
-  auto urdf = robot.get_existing_path("urdf");
-  if (!urdf) return std::unexpected(urdf.error());
-  multibody::LockedJoints locked;
-  auto lock = robot.optional_table("lock");
-  if (!lock) return std::unexpected(lock.error());
-  if (lock->has_value()) {
-    for (const std::string& joint : (*lock)->keys()) {
-      auto value = (*lock)->get_double(joint);
-      if (!value) return std::unexpected(value.error());
-      locked.emplace(joint, *value);
-    }
-  }
-  // The snapshot's text of this URDF, if the caller has one; else the file is read.
-  const std::string* text = nullptr;
-  if (texts != nullptr) {
-    const auto found = texts->find(std::filesystem::absolute(*urdf).lexically_normal());
-    if (found != texts->end()) text = &found->second;
-  }
-  auto model = text != nullptr ? multibody::parse_urdf(*text, urdf->string(), locked)
-                               : multibody::load_urdf(urdf->string(), locked);
-  if (!model) return std::unexpected(robot.locate(std::move(model.error()), "urdf"));
-  RobotSetup setup;
-  setup.model = std::make_shared<const multibody::Model>(std::move(*model));
-  auto frame_name = robot.get_string("contact_frame", "contact");
-  if (!frame_name) return std::unexpected(frame_name.error());
-  auto frame = setup.model->frame_id(*frame_name);
-  if (!frame) return std::unexpected(robot.locate(std::move(frame.error()), "contact_frame"));
-  setup.contact_frame = *frame;
-  const auto nq = static_cast<std::size_t>(setup.model->nq);
-  const auto nv = static_cast<std::size_t>(setup.model->nv);
-  auto q0 = read_vector(robot, "q0", nq, std::nullopt);
-  if (!q0) return std::unexpected(q0.error());
-  auto v0 = read_vector(robot, "v0", nv, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nv)));
-  if (!v0) return std::unexpected(v0.error());
-  setup.q0 = std::move(*q0);
-  setup.v0 = std::move(*v0);
-  return setup;
-}
-
-Experiment::Experiment(Parts parts)
-    : robot_(std::move(parts.robot)),
-      controller_(std::move(parts.controller)),
-      plant_(std::move(parts.plant)),
-      duration_(parts.duration),
-      seed_(parts.seed),
-      plan_divider_(parts.plan_divider),
-      formulation_name_(std::move(parts.formulation_name)) {}
+Experiment::Experiment(multibody::RobotSetup robot, std::unique_ptr<mpc::Controller> controller,
+                       plant::PlantRun plant, int plan_divider)
+    : robot_(std::move(robot)),
+      controller_(std::move(controller)),
+      plant_(std::move(plant)),
+      plan_divider_(plan_divider),
+      formulation_name_(controller_->formulation().name()) {}
 
 Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& root,
                                                             const plugin::Registry& registry,
-                                                            const FileTexts* texts) {
+                                                            const multibody::FileTexts* texts) {
   auto robot_view = root.table("robot");
   if (!robot_view) return std::unexpected(robot_view.error());
-  auto robot = read_robot(*robot_view, texts);
+  auto robot = multibody::read_robot(*robot_view, texts);
   if (!robot) return std::unexpected(robot.error());
-
-  // [controller]: the formulation and the solver.
-  auto cv = root.table("controller");
-  if (!cv) return std::unexpected(cv.error());
-  auto settings = mpc::read_controller_settings(*cv);
-  if (!settings) return std::unexpected(settings.error());
-  auto horizon = cv->get_int("horizon", 5, at_least(1));
-  if (!horizon) return std::unexpected(horizon.error());
-  auto dt = cv->get_double("dt", 0.003, positive());
-  if (!dt) return std::unexpected(dt.error());
-  auto name = cv->get_string("formulation");
-  if (!name) return std::unexpected(name.error());
-  const mpc::FormulationContext context{robot->model, robot->contact_frame, *dt, settings->rate_hz,
-                                        std::cref(registry)};
-  auto formulation = registry.create<mpc::Formulation>(*name, context, *cv);
-  if (!formulation)
-    return std::unexpected(cv->locate(std::move(formulation.error()), "formulation"));
-
-  // The task, then the cost terms of the nodes (a term is on the terminal node when some phase
-  // gives it a terminal weight).
-  auto schedule = mpc::Schedule::from_config(root, static_cast<int>(*horizon), *dt);
-  if (!schedule) return std::unexpected(schedule.error());
-  Eigen::VectorXd x0 = Eigen::VectorXd::Zero((*formulation)->nx());
-  x0.head(robot->q0.size()) = robot->q0;
-  x0.segment(robot->q0.size(), robot->v0.size()) = robot->v0;
-  // [controller.constraints]: the same on every node (the solver drops what a node cannot have).
-  auto constraints = mpc::read_constraints(*cv, **formulation);
-  if (!constraints) return std::unexpected(constraints.error());
-  ocp::Action running((*formulation)->dynamics(), false);
-  auto terminal = std::make_unique<ocp::Action>((*formulation)->dynamics(), true);
-  if (auto s = running.set_constraints(*constraints); !s) return std::unexpected(s.error());
-  if (auto s = terminal->set_constraints(*constraints); !s) return std::unexpected(s.error());
-  auto problem = ocp::Problem::make(x0, running, static_cast<int>(*horizon), std::move(terminal));
-  if (!problem) return std::unexpected(problem.error());
-  auto cost_views = root.tables("cost");
-  if (!cost_views) return std::unexpected(cost_views.error());
-  const ocp::CostContext cost_context{robot->model, (*formulation)->dynamics()->signal_layout(),
-                                      robot->contact_frame, robot->q0};
-  for (const ConfigView& view : *cost_views) {
-    if (auto s = ocp::add_configured_cost(*problem, view, registry, cost_context); !s) {
-      return std::unexpected(s.error());
-    }
-  }
-  std::string formulation_name((*formulation)->name());
-  auto controller = mpc::Controller::make(std::move(*formulation), std::move(*problem),
-                                          std::move(*schedule), std::move(*settings));
+  auto controller = mpc::build_controller(root, registry, *robot);
   if (!controller) return std::unexpected(controller.error());
-
-  // [plant]: the plugin, the imperfections, the run's extent.
-  auto pv = root.table("plant");
-  if (!pv) return std::unexpected(pv.error());
-  auto plugin_name = pv->get_string("plugin");
-  if (!plugin_name) return std::unexpected(plugin_name.error());
-  auto duration = pv->get_double("duration", 10.0, positive());
-  if (!duration) return std::unexpected(duration.error());
-  auto seed = pv->get_int("seed", 0, non_negative());
-  if (!seed) return std::unexpected(seed.error());
-  const plant::PlantSetup plant_setup{robot->model, robot->contact_frame};
-  auto plant = registry.create<plant::Plant>(*plugin_name, *pv, plant_setup);
-  if (!plant) return std::unexpected(pv->locate(std::move(plant.error()), "plugin"));
-  const double plant_rate = (*plant)->rate_hz();
-  auto imperfections = plant::read_imperfections(*pv, (*plant)->nv());
-  if (!imperfections) return std::unexpected(imperfections.error());
-  auto imperfect = plant::ImperfectPlant::create(std::move(*plant), *imperfections);
-  if (!imperfect) return std::unexpected(at_plant_key(*pv, std::move(imperfect.error())));
+  auto plant = plant::build_plant(root, registry, *robot);
+  if (!plant) return std::unexpected(plant.error());
+  const double plant_rate = plant->plant->rate_hz();
   const double ratio = plant_rate / (*controller)->settings().rate_hz;
   const int divider = static_cast<int>(std::lround(ratio));
   if (divider < 1 || std::abs(ratio - divider) > 1e-9) {
-    return std::unexpected(cv->error(
-        "rate_hz", "must divide the plant's rate (" + std::to_string(plant_rate) + " Hz)"));
+    return std::unexpected(root.table("controller")
+                               ->error("rate_hz", "must divide the plant's rate (" +
+                                                      std::to_string(plant_rate) + " Hz)"));
   }
-  Parts parts{std::move(*robot),
-              std::move(*controller),
-              std::make_unique<plant::ImperfectPlant>(std::move(*imperfect)),
-              *duration,
-              static_cast<std::uint64_t>(*seed),
-              divider,
-              std::move(formulation_name)};
-  return std::make_unique<Experiment>(std::move(parts));
+  return std::make_unique<Experiment>(std::move(*robot), std::move(*controller), std::move(*plant),
+                                      divider);
 }
 
 ControllerCycle::ControllerCycle(mpc::Controller& controller, int plan_divider,
@@ -351,7 +211,7 @@ Result<RunSummary> run_closed_loop(Experiment& e, CommandChannel& channel, RunLo
 }
 
 Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
-  InProcessChannel channel(*controller_, plan_divider_, plant_->rate_hz(), &log);
+  InProcessChannel channel(*controller_, plan_divider_, plant_.plant->rate_hz(), &log);
   auto summary = run_closed_loop(*this, channel, log, control);
   if (!summary) return summary;
   summary->solver = channel.cycle().statistics();

@@ -1,9 +1,10 @@
 #pragma once
-// The closed-loop experiment of one config (section VI): the robot of [robot], the formulation,
-// cost terms and task of [controller], [[cost]], [task], and the plant of [plant] with its
-// imperfections. Experiment::from_config builds and checks every piece (plugins, frames, sizes,
-// keys) before anything runs; run() then steps the plant at its rate (2 kHz), re-plans at the
-// controller's rate (500 Hz), logs one row per plant cycle and accumulates the metrics.
+// The closed-loop experiment of one config (section VI): the robot of [robot], the controller of
+// mpc::build_controller ([controller], [[cost]], [task]) and the plant of plant::build_plant
+// ([plant] with its imperfections). Experiment::from_config builds and checks every piece
+// (plugins, frames, sizes, keys, the rates) before anything runs; run() then steps the plant at its
+// rate (2 kHz), re-plans at the controller's rate (500 Hz), logs one row per plant cycle and
+// accumulates the metrics.
 //
 // The loop itself is run_closed_loop(): the plant's half (reset, measure, step, log, metrics)
 // around a CommandChannel that turns each cycle's measurement into the torque to apply. The
@@ -14,9 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <filesystem>
 #include <functional>
-#include <map>
 #include <memory>
 #include <string>
 
@@ -27,24 +26,12 @@
 #include "ffmpc/experiment/metrics.hpp"
 #include "ffmpc/experiment/run_log.hpp"
 #include "ffmpc/mpc/controller.hpp"
-#include "ffmpc/multibody/model.hpp"
+#include "ffmpc/multibody/robot_setup.hpp"
+#include "ffmpc/plant/build_plant.hpp"
 #include "ffmpc/plant/imperfect_plant.hpp"
 #include "ffmpc/plugin/registry.hpp"
 
 namespace ffmpc::experiment {
-
-// [robot]: urdf, contact_frame, lock = { joint = value }, q0, v0.
-struct RobotSetup {
-  std::shared_ptr<const multibody::Model> model;
-  multibody::FrameId contact_frame{};
-  Eigen::VectorXd q0, v0;
-};
-// Texts to read instead of the files they name, by absolute path (a study's snapshot of its
-// URDFs: a file edited while the study runs changes no run).
-using FileTexts = std::map<std::filesystem::path, std::string>;
-// The URDF is read from `texts` when it holds robot.urdf's path, else from the file.
-[[nodiscard]] Result<RobotSetup> read_robot(const ConfigView& robot,
-                                            const FileTexts* texts = nullptr);
 
 struct RunControl {
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to end the run early
@@ -206,46 +193,36 @@ class ClosedLoop {
 
 class Experiment {
  public:
-  // `texts`: see read_robot.
+  // The robot, mpc::build_controller, plant::build_plant, and the check that the controller's
+  // rate divides the plant's. `texts`: see multibody::read_robot.
   [[nodiscard]] static Result<std::unique_ptr<Experiment>> from_config(
-      const ConfigView& root, const plugin::Registry& registry, const FileTexts* texts = nullptr);
+      const ConfigView& root, const plugin::Registry& registry,
+      const multibody::FileTexts* texts = nullptr);
 
   // Runs to the configured duration or until control.stop; writes the log rows and timing.
   [[nodiscard]] Result<RunSummary> run(RunLog& log, const RunControl& control = {});
 
-  [[nodiscard]] const RobotSetup& robot() const { return robot_; }
+  [[nodiscard]] const multibody::RobotSetup& robot() const { return robot_; }
   [[nodiscard]] const mpc::Controller& controller() const { return *controller_; }
-  [[nodiscard]] double duration() const { return duration_; }
-  [[nodiscard]] std::uint64_t seed() const { return seed_; }
+  [[nodiscard]] double duration() const { return plant_.duration; }
+  [[nodiscard]] std::uint64_t seed() const { return plant_.seed; }
   [[nodiscard]] const std::string& formulation_name() const { return formulation_name_; }
-  [[nodiscard]] int nq() const { return plant_->nq(); }
-  [[nodiscard]] int nv() const { return plant_->nv(); }
+  [[nodiscard]] int nq() const { return plant_.plant->nq(); }
+  [[nodiscard]] int nv() const { return plant_.plant->nv(); }
   // The two halves of run(), for the split runner (ffmpc plant / ffmpc controller).
   [[nodiscard]] mpc::Controller& mutable_controller() { return *controller_; }
-  [[nodiscard]] plant::ImperfectPlant& plant() { return *plant_; }
+  [[nodiscard]] plant::ImperfectPlant& plant() { return *plant_.plant; }
   [[nodiscard]] int plan_divider() const { return plan_divider_; }
 
-  struct Parts;
-  explicit Experiment(Parts parts);
+  Experiment(multibody::RobotSetup robot, std::unique_ptr<mpc::Controller> controller,
+             plant::PlantRun plant, int plan_divider);
 
  private:
-  RobotSetup robot_;
+  multibody::RobotSetup robot_;
   std::unique_ptr<mpc::Controller> controller_;
-  std::unique_ptr<plant::ImperfectPlant> plant_;
-  double duration_ = 10.0;
-  std::uint64_t seed_ = 0;
+  plant::PlantRun plant_;
   int plan_divider_ = 4;  // plant cycles per plan
   std::string formulation_name_;
-};
-
-struct Experiment::Parts {
-  RobotSetup robot;
-  std::unique_ptr<mpc::Controller> controller;
-  std::unique_ptr<plant::ImperfectPlant> plant;
-  double duration = 10.0;
-  std::uint64_t seed = 0;
-  int plan_divider = 4;
-  std::string formulation_name;
 };
 
 // summary.json: the metrics under the names, the solver statistics and the run's extent.

@@ -78,7 +78,7 @@ struct ConfigSnapshot {
   std::string text;
   std::string formulation;  // controller.formulation, after study.set
   // robot.urdf (after study.set) as read with the config: the runs parse this text, not the file.
-  FileTexts files;
+  multibody::FileTexts files;
 
   // The text parsed as if loaded from `file`, with `overrides` applied (nothing read yet).
   [[nodiscard]] Result<Config> load(std::span<const std::string> overrides) const;

@@ -1,0 +1,61 @@
+#include "ffmpc/mpc/build_controller.hpp"
+
+#include "ffmpc/mpc/constraints.hpp"
+#include "ffmpc/mpc/formulation.hpp"
+#include "ffmpc/mpc/schedule.hpp"
+#include "ffmpc/ocp/action.hpp"
+#include "ffmpc/ocp/problem.hpp"
+#include "ffmpc/ocp/standard_costs.hpp"
+
+namespace ffmpc::mpc {
+
+Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
+                                                     const plugin::Registry& registry,
+                                                     const multibody::RobotSetup& robot) {
+  // [controller]: the formulation and the solver.
+  auto cv = root.table("controller");
+  if (!cv) return std::unexpected(cv.error());
+  auto settings = read_controller_settings(*cv);
+  if (!settings) return std::unexpected(settings.error());
+  auto horizon = cv->get_int("horizon", 5, at_least(1));
+  if (!horizon) return std::unexpected(horizon.error());
+  auto dt = cv->get_double("dt", 0.003, positive());
+  if (!dt) return std::unexpected(dt.error());
+  auto name = cv->get_string("formulation");
+  if (!name) return std::unexpected(name.error());
+  const FormulationContext context{robot.model, robot.contact_frame, *dt, settings->rate_hz,
+                                   std::cref(registry)};
+  auto formulation = registry.create<Formulation>(*name, context, *cv);
+  if (!formulation)
+    return std::unexpected(cv->locate(std::move(formulation.error()), "formulation"));
+
+  // The task, then the cost terms of the nodes (a term is on the terminal node when some phase
+  // gives it a terminal weight).
+  auto schedule = Schedule::from_config(root, static_cast<int>(*horizon), *dt);
+  if (!schedule) return std::unexpected(schedule.error());
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero((*formulation)->nx());
+  x0.head(robot.q0.size()) = robot.q0;
+  x0.segment(robot.q0.size(), robot.v0.size()) = robot.v0;
+  // [controller.constraints]: the same on every node (the solver drops what a node cannot have).
+  auto constraints = read_constraints(*cv, **formulation);
+  if (!constraints) return std::unexpected(constraints.error());
+  ocp::Action running((*formulation)->dynamics(), false);
+  auto terminal = std::make_unique<ocp::Action>((*formulation)->dynamics(), true);
+  if (auto s = running.set_constraints(*constraints); !s) return std::unexpected(s.error());
+  if (auto s = terminal->set_constraints(*constraints); !s) return std::unexpected(s.error());
+  auto problem = ocp::Problem::make(x0, running, static_cast<int>(*horizon), std::move(terminal));
+  if (!problem) return std::unexpected(problem.error());
+  auto cost_views = root.tables("cost");
+  if (!cost_views) return std::unexpected(cost_views.error());
+  const ocp::CostContext cost_context{robot.model, (*formulation)->dynamics()->signal_layout(),
+                                      robot.contact_frame, robot.q0};
+  for (const ConfigView& view : *cost_views) {
+    if (auto s = ocp::add_configured_cost(*problem, view, registry, cost_context); !s) {
+      return std::unexpected(s.error());
+    }
+  }
+  return Controller::make(std::move(*formulation), std::move(*problem), std::move(*schedule),
+                          std::move(*settings));
+}
+
+}  // namespace ffmpc::mpc

@@ -1,0 +1,41 @@
+#include "ffmpc/plant/build_plant.hpp"
+
+#include "ffmpc/plant/imperfection_config.hpp"
+
+namespace ffmpc::plant {
+namespace {
+
+// ImperfectPlant::create names the key of a bad setting (`plant.low_level_rate_hz`, ...) but has
+// no view to say where it was written: the position of its entry of [plant].
+Error at_plant_key(const ConfigView& plant, Error error) {
+  std::string_view key;
+  if (!error.context().empty()) key = error.context().front().key_path;
+  if (key.starts_with("plant.")) key.remove_prefix(6);
+  const SourcePosition p = plant.position(key.substr(0, key.find('.')));
+  return std::move(error).at(p.file, p.line, p.column);
+}
+
+}  // namespace
+
+Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& registry,
+                             const multibody::RobotSetup& robot) {
+  auto pv = root.table("plant");
+  if (!pv) return std::unexpected(pv.error());
+  auto plugin_name = pv->get_string("plugin");
+  if (!plugin_name) return std::unexpected(plugin_name.error());
+  auto duration = pv->get_double("duration", 10.0, positive());
+  if (!duration) return std::unexpected(duration.error());
+  auto seed = pv->get_int("seed", 0, non_negative());
+  if (!seed) return std::unexpected(seed.error());
+  const PlantSetup setup{robot.model, robot.contact_frame};
+  auto plant = registry.create<Plant>(*plugin_name, *pv, setup);
+  if (!plant) return std::unexpected(pv->locate(std::move(plant.error()), "plugin"));
+  auto imperfections = read_imperfections(*pv, (*plant)->nv());
+  if (!imperfections) return std::unexpected(imperfections.error());
+  auto imperfect = ImperfectPlant::create(std::move(*plant), *imperfections);
+  if (!imperfect) return std::unexpected(at_plant_key(*pv, std::move(imperfect.error())));
+  return PlantRun{std::make_unique<ImperfectPlant>(std::move(*imperfect)), *duration,
+                  static_cast<std::uint64_t>(*seed)};
+}
+
+}  // namespace ffmpc::plant
