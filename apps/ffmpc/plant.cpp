@@ -129,10 +129,19 @@ int run_plant(const PlantOptions& options) {
         d.late_commands, d.period_ms, d.missed_periods, d.overruns, d.latency_median_ms,
         d.latency_p99_ms, d.latency_max_ms);
   }
+  text += experiment::safety_text(summary);
+  if (counts.safe_mode_cycles_after_command > 0) {
+    text += fmt::format(
+        "failed: the watchdog applied the safe torque for {} cycles after the "
+        "first command (summary.json, transport.safe_mode_cycles_after_command)\n",
+        counts.safe_mode_cycles_after_command);
+  }
   text += fmt::format("files:\n  {}\n  {}\n  {}\n", log->log_path().string(), summary_path.string(),
                       (out / "transport.log").string());
   print(text);
-  return summary.completed ? 0 : 1;
+  const bool passed =
+      !experiment::safety_failure(summary) && counts.safe_mode_cycles_after_command == 0;
+  return summary.completed && passed ? 0 : 1;
 }
 
 void add_plant_command(CLI::App& app, Context& ctx) {

@@ -87,8 +87,9 @@ int run_run(const RunOptions& options) {
       s.solver.max_iterations, s.solver.converged, s.solver.mean_solve_ms, s.solver.max_solve_ms,
       log->log_path().string(), log->timing_path().string(), summary_path.string());
   if (s.metrics.cycles == 0) text += "(no metrics: the run ended before t = 3 s)\n";
+  text += experiment::safety_text(s);
   print(text);
-  return s.completed ? 0 : 1;
+  return s.completed && !experiment::safety_failure(s) ? 0 : 1;
 }
 
 void add_run_command(CLI::App& app, Context& ctx) {

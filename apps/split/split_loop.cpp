@@ -173,6 +173,12 @@ void PlantChannel::log_deadline(std::string_view line) {
   ++deadline_lines_;
 }
 
+void PlantChannel::count_safe_mode(bool safe_mode) {
+  if (!safe_mode) return;
+  ++counts_.safe_mode_cycles;
+  if (last_command_seq_) ++counts_.safe_mode_cycles_after_command;
+}
+
 void PlantChannel::note_new_command(std::int64_t now_ns) {
   const auto& c = node_.command();
   if (!c || (last_command_seq_ && *last_command_seq_ == c->seq)) return;
@@ -228,7 +234,7 @@ Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement
   }
   note_new_command(now_ns());
   node_.torque(state_, tau);
-  if (node_.safe_mode()) ++counts_.safe_mode_cycles;
+  count_safe_mode(node_.safe_mode());
   return {};
 }
 
@@ -257,7 +263,7 @@ Result<bool> PlantChannel::step(const transport::PlantStep& step,
                                 transport::RobotState& next) {
   if (step.command == nullptr) ++counts_.unanswered_states;
   note_new_command(now_ns());
-  if (step.safe_mode) ++counts_.safe_mode_cycles;
+  count_safe_mode(step.safe_mode);
   if (auto s = loop_->step(tau); !s) return std::unexpected(s.error());
   if (!loop_->running()) return false;
   fill_state(loop_->time(), loop_->measurement(), next);
@@ -319,6 +325,8 @@ experiment::JsonObject transport_json(const transport::TransportSettings& ts,
       .add("commands_rejected", static_cast<long long>(c.commands_rejected))
       .add("safe_mode_entries", static_cast<long long>(c.safe_mode_entries))
       .add("safe_mode_cycles", static_cast<long long>(counts.safe_mode_cycles))
+      .add("safe_mode_cycles_after_command",
+           static_cast<long long>(counts.safe_mode_cycles_after_command))
       .add("unanswered_states", static_cast<long long>(counts.unanswered_states))
       .add("controller_lost", counts.controller_lost)
       .add("deadlines", deadlines);

@@ -109,6 +109,8 @@ class EventLog {
 // What the plant side counted, for summary.json and the printout.
 struct PlantChannelCounts {
   std::int64_t safe_mode_cycles = 0;
+  // Of those, the cycles after the first accepted command (a run with any exits 1).
+  std::int64_t safe_mode_cycles_after_command = 0;
   std::int64_t unanswered_states = 0;  // lockstep: no answer within the timeout
   bool controller_lost = false;
   transport::DeadlineCounts deadlines;
@@ -150,6 +152,8 @@ class PlantChannel final : public experiment::CommandChannel, public transport::
  private:
   using Clock = std::chrono::steady_clock;
   void note_new_command(std::int64_t now_ns);
+  // Counts a safe-torque cycle, and apart those after the first accepted command.
+  void count_safe_mode(bool safe_mode);
   void log_deadline(std::string_view line);
   // exchange's parts: cycle i's state (stamped, not yet published), and the follower's cycle.
   void fill_state(double t, const plant::Measurement& m, transport::RobotState& state);

@@ -5,17 +5,20 @@
 // killed plant ends the controller with exit 1. Rejections through the real binaries: this test
 // plays the other side with raw DDS writers (non-finite and stale states, a foreign protocol
 // version). SIGINT ends `ffmpc plant` with a flushed log and a summary that says so (`ffmpc run`'s
-// SIGINT test is in tests/apps).
+// SIGINT test is in tests/apps). The plant's safety layer against a controller sending 10x the
+// torque limits or a square wave at them (domains 60-61).
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <regex>
@@ -377,13 +380,16 @@ int killed_controller_run(const std::string& name, const std::string& mode, int 
   return rc.value_or(-1006);
 }
 
-// Realtime goes on in safe mode to the configured duration: exit 0.
+// Realtime goes on in safe mode to the configured duration, then exits 1: it applied the safe
+// torque after commands had been accepted.
 TEST(Realtime, KilledControllerPutsThePlantInSafeModeWithinOneTimeout) {
 #ifdef __SANITIZE_ADDRESS__
   GTEST_SKIP() << "real-time test: a sanitizer build cannot keep the 2 kHz loop's pace";
 #endif
-  EXPECT_EQ(killed_controller_run("killed", "realtime", 45, "3.0"), 0)
+  EXPECT_EQ(killed_controller_run("killed", "realtime", 45, "3.0"), 1)
       << read_file(std::string(FFMPC_TEST_OUT) + "/killed/plant.txt");
+  const std::string summary = read_file(std::string(FFMPC_TEST_OUT) + "/killed/summary.json");
+  EXPECT_GT(json_number(summary, "safe_mode_cycles_after_command"), 0.0) << summary;
 }
 
 // Lockstep, the plant stepping on the receive thread (the default): the state left unanswered is
@@ -781,6 +787,119 @@ TEST(AppPeers, SigintEndsThePlantWithAFlushedLogAndASummary) {
   EXPECT_EQ(controller->wait(20s), std::optional<int>(0)) << read_file(out + "/controller.txt");
   EXPECT_NE(read_file(out + "/controller.txt").find("ended: the plant stopped"), std::string::npos)
       << read_file(out + "/controller.txt");
+}
+
+// --- The plant's safety layer against a controller of its own
+// -------------------------------------
+
+// The iiwa's effort limits (robots/iiwa14_ft_shell.urdf, A7 locked).
+Eigen::VectorXd effort_limits() {
+  Eigen::VectorXd limit(6);
+  limit << 320, 320, 176, 176, 110, 40;
+  return limit;
+}
+
+// Plays the controller of `ffmpc plant` (lockstep): heartbeats as a matched controller and
+// answers every state with tau_ff = law(state seq) and no feedback, until `stop`.
+void scripted_controller(const TransportSettings& s,
+                         const std::function<Eigen::VectorXd(std::uint64_t)>& law,
+                         const std::atomic<bool>& stop) {
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  auto cw = Writer<JointCommand>::create(*p, ffmpc::transport::command_topic_name(s),
+                                         ffmpc::transport::command_qos(s));
+  auto sr = Reader<RobotState>::create(*p, ffmpc::transport::state_topic_name(s),
+                                       ffmpc::transport::state_qos(s));
+  auto hb = Writer<Heartbeat>::create(*p, ffmpc::transport::heartbeat_topic_name(s),
+                                      ffmpc::transport::heartbeat_qos(s));
+  ASSERT_TRUE(cw && sr && hb);
+  Heartbeat beat;
+  beat.role = NodeRole::controller;
+  beat.status = NodeStatus::running;
+  beat.peer_matched = true;
+  std::vector<RobotState> states;
+  JointCommand c;
+  c.feedback = ffmpc::transport::FeedbackState::none;
+  auto next_beat = std::chrono::steady_clock::now();
+  while (!stop.load()) {
+    if (std::chrono::steady_clock::now() >= next_beat) {
+      ++beat.seq;
+      ASSERT_TRUE(hb->write(beat));
+      next_beat += 20ms;
+    }
+    ASSERT_TRUE(sr->take(states));
+    for (const RobotState& st : states) {
+      c.state_seq = st.seq;
+      c.tau_ff = law(st.seq);
+      ASSERT_TRUE(cw->write(c));
+      ++c.seq;
+    }
+    std::this_thread::sleep_for(100us);
+  }
+}
+
+// `ffmpc plant` (lockstep, 0.5 s) against scripted_controller(law): the plant's exit code; its
+// log.csv is in OUT.
+int plant_against(std::uint32_t domain, const std::string& out,
+                  const std::function<Eigen::VectorXd(std::uint64_t)>& law) {
+  const TransportSettings s = settings_for(domain, ffmpc::transport::Mode::lockstep);
+  std::atomic<bool> stop = false;
+  std::thread controller([&] { scripted_controller(s, law, stop); });
+  const int rc =
+      run_plant("configs/polishing_classical.toml", "lockstep", split_sets(domain, "0.5"), out);
+  stop = true;
+  controller.join();
+  return rc;
+}
+
+// The largest |tau_meas_i| / limit_i over the rows of a log.csv, and the largest
+// |tau_requested_i| / limit_i.
+std::pair<double, double> worst_torque_ratios(const std::string& log) {
+  const Eigen::VectorXd limit = effort_limits();
+  double applied = 0.0, requested = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    const std::vector<double> meas = column(log, "tau_meas_" + std::to_string(i));
+    const std::vector<double> req = column(log, "tau_requested_" + std::to_string(i));
+    EXPECT_EQ(meas.size(), 1000u) << log;
+    for (const double x : meas) applied = std::max(applied, std::abs(x) / limit[i]);
+    for (const double x : req) requested = std::max(requested, std::abs(x) / limit[i]);
+  }
+  return {applied, requested};
+}
+
+// 10x the limits from the first state on: every command is rejected, the plant holds itself with
+// its safe torque and never applies more than the limits; no command accepted: exit 1.
+TEST(PlantSafety, TenTimesTheLimitsOverDdsAreRejectedAndNeverApplied) {
+  const std::string out = out_dir("safety_ten_times");
+  const int rc = plant_against(
+      60, out, [](std::uint64_t) -> Eigen::VectorXd { return 10.0 * effort_limits(); });
+  EXPECT_EQ(rc, 1) << read_file(out + "/plant.txt");
+  const auto [applied, requested] = worst_torque_ratios(out + "/log.csv");
+  EXPECT_LE(applied, 1.0);
+  const std::string summary = read_file(out + "/summary.json");
+  EXPECT_EQ(json_number(summary, "rejected_commands"), 1000.0) << summary;
+  EXPECT_EQ(json_number(summary, "command_accepted"), 0.0) << summary;
+  EXPECT_EQ(json_number(summary, "ok"), 0.0) << summary;
+  EXPECT_NE(read_file(out + "/plant.txt").find("command rejected: joint A1 asks 3200 N·m"),
+            std::string::npos)
+      << read_file(out + "/plant.txt");
+}
+
+// A 5 Hz square wave at the limits: the PID's overshoot and the bias (a up to 1.2) ask for more,
+// the plant applies at most the limits in every row.
+TEST(PlantSafety, ASquareWaveAtTheLimitsOverDdsIsClampedInEveryRow) {
+  const std::string out = out_dir("safety_square");
+  const int rc = plant_against(61, out, [](std::uint64_t seq) -> Eigen::VectorXd {
+    return ((seq / 200) % 2 == 0 ? 1.0 : -1.0) * effort_limits();
+  });
+  const auto [applied, requested] = worst_torque_ratios(out + "/log.csv");
+  EXPECT_LE(applied, 1.0);
+  EXPECT_GT(requested, 1.0) << "the clamp had nothing to do: the test checks nothing";
+  const std::string summary = read_file(out + "/summary.json");
+  EXPECT_GT(json_number(summary, "clamped_cycles"), 0.0) << summary;
+  EXPECT_EQ(json_number(summary, "rejected_commands"), 0.0) << summary;
+  // Full torque flings the arm past a joint limit: safe mode after commands were accepted.
+  EXPECT_EQ(rc, 1) << read_file(out + "/plant.txt");
 }
 
 }  // namespace

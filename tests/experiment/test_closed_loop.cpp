@@ -5,8 +5,12 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <regex>
 #include <sstream>
 
+#include "ffmpc/multibody/data.hpp"
+#include "ffmpc/multibody/rnea.hpp"
 #include "ffmpc_test/polishing_config.hpp"
 
 namespace ffmpc::experiment {
@@ -210,6 +214,170 @@ TEST(ClosedLoopRun, ABadPlantSettingNamesWhereItWasWritten) {
   EXPECT_NE(nan.to_string().find("'plant.table.position[1]' must be a number, got nan"),
             std::string::npos)
       << nan.to_string();
+}
+
+// A controller that sends law(cycle, measurement) whatever the plan: only the plant's safety layer
+// stands between it and the robot.
+class ScriptedChannel final : public CommandChannel {
+ public:
+  using Law =
+      std::function<void(std::int64_t, const plant::Measurement&, Eigen::Ref<Eigen::VectorXd>)>;
+  ScriptedChannel(const mpc::Controller& references, Law law)
+      : references_(references), law_(std::move(law)) {}
+  Status start(const plant::Measurement&) override { return {}; }
+  Status exchange(std::int64_t i, double, const plant::Measurement& m,
+                  Eigen::Ref<Eigen::VectorXd> tau) override {
+    law_(i, m, tau);
+    return {};
+  }
+  const mpc::Controller& references() const override { return references_; }
+
+ private:
+  const mpc::Controller& references_;
+  Law law_;
+};
+
+// Holds still at its reset state; from cycle `nan_from` on its q is NaN.
+class NanPlant final : public plant::Plant {
+ public:
+  NanPlant(int n, int nan_from) : n_(n), nan_from_(nan_from) {}
+  int nq() const override { return n_; }
+  int nv() const override { return n_; }
+  double rate_hz() const override { return 2000.0; }
+  Status reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+               const Eigen::Ref<const Eigen::VectorXd>& v0) override {
+    state_.time = 0.0;
+    state_.q = q0;
+    state_.v = v0;
+    cycle_ = 0;
+    return {};
+  }
+  void step(const Eigen::Ref<const Eigen::VectorXd>&) override {
+    state_.time += 1.0 / rate_hz();
+    if (++cycle_ >= nan_from_) state_.q[1] = std::nan("");
+  }
+  const plant::PlantState& state() const override { return state_; }
+
+ private:
+  int n_, nan_from_, cycle_ = 0;
+  plant::PlantState state_;
+};
+
+struct ScriptedRun {
+  Result<RunSummary> summary;
+  fs::path dir;
+  Eigen::VectorXd limit;
+};
+
+ScriptedRun run_scripted(const std::string& tag, const std::vector<std::string>& overrides,
+                         const std::function<ScriptedChannel::Law(const Experiment&)>& make_law,
+                         const std::function<void(plugin::Registry&)>& add_plugins = {}) {
+  LoadedConfig l = load_polishing("classical", overrides);
+  if (add_plugins) add_plugins(l.registry);
+  auto e = Experiment::from_config(l.config.root(), l.registry);
+  EXPECT_TRUE(e) << e.error().to_string();
+  ScriptedRun r{fail(ErrorKind::runtime, "not run"), fresh_dir("scripted_" + tag),
+                (*e)->robot().model->effort_limit};
+  auto log = RunLog::create(r.dir, (*e)->nq(), (*e)->nv(), (*e)->nv());
+  EXPECT_TRUE(log);
+  ScriptedChannel channel((*e)->controller(), make_law(**e));
+  r.summary = run_closed_loop(**e, channel, *log);
+  return r;
+}
+
+// The largest |column_i| / limit_i over every row of log.csv, for tau_meas_* or tau_requested_*.
+double worst_ratio(const ScriptedRun& r, const std::string& prefix) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < r.limit.size(); ++i) {
+    const auto rows = column(r.dir / "log.csv", prefix + std::to_string(i));
+    EXPECT_FALSE(rows.empty());
+    for (const auto& [t, x] : rows) worst = std::max(worst, std::abs(x) / r.limit[i]);
+  }
+  return worst;
+}
+
+// Gravity compensation at the measured q for 0.1 s, then 10x the effort limits: every such
+// command is rejected, the plant keeps the last accepted one, and no row applies more than the
+// limits.
+TEST(PlantSafety, InProcessTenTimesTheLimitsAreRejectedAndNeverApplied) {
+  const ScriptedRun r = run_scripted("ten_times", {"plant.duration=0.5"}, [](const Experiment& e) {
+    auto data = std::make_shared<multibody::Data>(*e.robot().model);
+    const auto model = e.robot().model;
+    return [model, data](std::int64_t i, const plant::Measurement& m,
+                         Eigen::Ref<Eigen::VectorXd> tau) {
+      if (i < 200) {
+        tau = multibody::compute_generalized_gravity(*model, *data, m.q);
+      } else {
+        tau = 10.0 * model->effort_limit;
+      }
+    };
+  });
+  ASSERT_TRUE(r.summary) << r.summary.error().to_string();
+  EXPECT_LE(worst_ratio(r, "tau_meas_"), 1.0);
+  ASSERT_TRUE(r.summary->safety);
+  EXPECT_EQ(r.summary->safety->rejected_commands, 800);
+  EXPECT_TRUE(r.summary->safety->command_accepted);
+}
+
+// A 5 Hz square wave at the limits: clamped in every row (the requested torque goes beyond), and
+// the arm flung past a joint limit ends in safe mode: the run fails the safety rules.
+TEST(PlantSafety, InProcessASquareWaveAtTheLimitsIsClampedInEveryRow) {
+  const ScriptedRun r = run_scripted("square", {"plant.duration=0.5"}, [](const Experiment& e) {
+    const Eigen::VectorXd limit = e.robot().model->effort_limit;
+    return [limit](std::int64_t i, const plant::Measurement&, Eigen::Ref<Eigen::VectorXd> tau) {
+      tau = ((i / 200) % 2 == 0 ? 1.0 : -1.0) * limit;
+    };
+  });
+  ASSERT_TRUE(r.summary) << r.summary.error().to_string();
+  EXPECT_LE(worst_ratio(r, "tau_meas_"), 1.0);
+  EXPECT_GT(worst_ratio(r, "tau_requested_"), 1.0) << "the clamp had nothing to do";
+  ASSERT_TRUE(r.summary->safety);
+  EXPECT_GT(r.summary->safety->clamped_cycles, 0);
+  EXPECT_TRUE(safety_failure(*r.summary));
+}
+
+// A NaN command, or a NaN measurement, ends the run with an error naming the cycle; the rows
+// before it are in log.csv.
+TEST(ClosedLoopRun, ANonFiniteCommandOrMeasurementEndsTheRunNamingTheCycle) {
+  const ScriptedRun command =
+      run_scripted("nan_command", {"plant.duration=0.5"}, [](const Experiment&) {
+        return [](std::int64_t i, const plant::Measurement&, Eigen::Ref<Eigen::VectorXd> tau) {
+          tau.setZero();
+          if (i == 123) tau[2] = std::nan("");
+        };
+      });
+  ASSERT_FALSE(command.summary);
+  EXPECT_NE(command.summary.error().message().find("cycle 123 (t = 0.0615 s): the controller's "
+                                                   "command is not finite"),
+            std::string::npos)
+      << command.summary.error().message();
+  EXPECT_EQ(column(command.dir / "log.csv", "t").size(), 123u);
+
+  // A plant whose q turns NaN at cycle 150.
+  const ScriptedRun measured = run_scripted(
+      "nan_measurement", {"plant.duration=0.5", "plant.plugin=nan_plant"},
+      [](const Experiment&) {
+        return [](std::int64_t, const plant::Measurement&, Eigen::Ref<Eigen::VectorXd> tau) {
+          tau.setZero();
+        };
+      },
+      [](plugin::Registry& registry) {
+        registry.add<plant::Plant>(
+            "nan_plant",
+            [](const ConfigView&,
+               const plant::PlantSetup& setup) -> Result<std::unique_ptr<plant::Plant>> {
+              return std::make_unique<NanPlant>(static_cast<int>(setup.model->nv), 150);
+            });
+      });
+  ASSERT_FALSE(measured.summary);
+  const std::string text = measured.summary.error().message();
+  EXPECT_NE(text.find("the plant's measurement has a non-finite"), std::string::npos) << text;
+  const std::regex cycle("^cycle ([0-9]+) ");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, cycle)) << text;
+  EXPECT_GE(std::stoi(m[1]), 150);
+  EXPECT_EQ(column(measured.dir / "log.csv", "t").size(),
+            static_cast<std::size_t>(std::stoi(m[1])));
 }
 
 }  // namespace

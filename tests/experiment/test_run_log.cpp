@@ -24,7 +24,8 @@ std::filesystem::path fresh_dir(const std::string& name) {
 
 TEST(RunLog, HeaderNamesEveryColumnOfTheIssue) {
   EXPECT_EQ(log_header(2, 2, 1),
-            "t,q_0,q_1,v_0,v_1,tau_des_0,tau_meas_0,lambda_true_z,lambda_meas_z,lambda_ref_z,"
+            "t,q_0,q_1,v_0,v_1,tau_des_0,tau_meas_0,tau_requested_0,lambda_true_z,lambda_meas_z,"
+            "lambda_ref_z,"
             "p_x,p_y,p_z,pref_x,pref_y,pref_z,sqp_iterations,kkt");
 }
 

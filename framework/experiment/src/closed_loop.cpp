@@ -1,5 +1,7 @@
 #include "ffmpc/experiment/closed_loop.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -8,6 +10,38 @@
 #include "ffmpc/mpc/build_controller.hpp"
 
 namespace ffmpc::experiment {
+namespace {
+
+// The first non-finite field of a measurement ("q", "v", "tau", "contact_force"), or "".
+std::string_view non_finite_field(const plant::Measurement& m) {
+  if (!m.q.allFinite()) return "q";
+  if (!m.v.allFinite()) return "v";
+  if (!m.tau.allFinite()) return "tau";
+  if (!m.contact_force.allFinite() || !std::isfinite(m.normal_force)) return "contact_force";
+  return {};
+}
+
+}  // namespace
+
+Status check_finite(const plant::Measurement& m, std::int64_t cycle) {
+  if (const std::string_view field = non_finite_field(m); !field.empty()) {
+    return fail(ErrorKind::runtime,
+                fmt::format("cycle {} (t = {:.4f} s): the plant's measurement has a non-finite {}; "
+                            "the run is stopped",
+                            cycle, m.time, field));
+  }
+  return {};
+}
+
+Status check_finite_command(Eigen::Ref<const Eigen::VectorXd> tau, std::int64_t cycle, double t) {
+  if (!tau.allFinite()) {
+    return fail(ErrorKind::runtime,
+                fmt::format("cycle {} (t = {:.4f} s): the controller's command is not finite; the "
+                            "run is stopped",
+                            cycle, t));
+  }
+  return {};
+}
 
 Experiment::Experiment(multibody::RobotSetup robot, std::unique_ptr<mpc::Controller> controller,
                        plant::PlantRun plant, int plan_divider)
@@ -116,6 +150,7 @@ Status ClosedLoop::start() {
   wall_start_ = std::chrono::steady_clock::now();
   plant::ImperfectPlant& plant = e_.plant();
   if (auto s = plant.reset(e_.robot().q0, e_.robot().v0, e_.seed()); !s) return s;
+  if (auto s = check_finite(plant.measurement(), 0); !s) return s;
   return channel_.start(plant.measurement());
 }
 
@@ -139,6 +174,10 @@ const plant::Measurement& ClosedLoop::measurement() const {
 
 Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   plant::ImperfectPlant& plant = e_.plant();
+  if (auto s = check_finite_command(tau, i_, time()); !s) {
+    (void)log_.flush();
+    return s;
+  }
   plant.step(tau);
 
   const plant::PlantState& s = plant.true_state();
@@ -149,6 +188,7 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   row_.v = s.v;
   row_.tau_des = tau;
   row_.tau_meas = plant.applied_torque();
+  row_.tau_requested = plant.requested_torque();
   row_.lambda_true_z = s.normal_force;
   row_.lambda_meas_z = sensed.normal_force;
   row_.lambda_ref_z = refs.force_reference();
@@ -171,6 +211,12 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   metrics_.add(sample_);
   ++i_;
   if (control_.progress && i_ % progress_every_ == 0) control_.progress(s.time, e_.duration());
+  // The next cycle's measurement (the controller's input) must be finite: a NaN from the
+  // simulator or a sensor ends the run here, naming the cycle, rather than reaching the robot.
+  if (auto f = check_finite(sensed, i_); !f) {
+    (void)log_.flush();
+    return f;
+  }
   auto go_on = channel_.after_step(i_ - 1);
   if (!go_on) {
     (void)log_.flush();
@@ -189,6 +235,7 @@ Result<RunSummary> ClosedLoop::finish() {
   summary.t_end = static_cast<double>(i_) / e_.plant().rate_hz();
   summary.completed = i_ == cycles_;
   summary.metrics = metrics_.result();
+  if (const auto& safety = e_.plant().safety()) summary.safety = safety->counts();
   summary.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   summary.real_time_factor = summary.wall_seconds > 0 ? summary.t_end / summary.wall_seconds : 0;
@@ -218,6 +265,56 @@ Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
   return summary;
 }
 
+JsonObject safety_json(const RunSummary& s) {
+  JsonObject o;
+  o.add("enabled", s.safety.has_value());
+  if (!s.safety) return o;
+  const plant::SafetyCounts& c = *s.safety;
+  o.add("ok", !safety_failure(s))
+      .add("command_accepted", c.command_accepted)
+      .add("rejected_commands", static_cast<long long>(c.rejected_commands))
+      .add("clamped_cycles", static_cast<long long>(c.clamped_cycles))
+      .add("rate_limited_cycles", static_cast<long long>(c.rate_limited_cycles))
+      .add("position_limit_cycles", static_cast<long long>(c.position_limit_cycles))
+      .add("velocity_limit_cycles", static_cast<long long>(c.velocity_limit_cycles))
+      .add("safe_cycles", static_cast<long long>(c.safe_cycles))
+      .add("safe_cycles_after_command", static_cast<long long>(c.safe_cycles_after_command));
+  if (c.first_safe_cycle) o.add("safe_mode_cycle", static_cast<long long>(*c.first_safe_cycle));
+  return o;
+}
+
+std::string safety_text(const RunSummary& s) {
+  if (!s.safety) return "safety: off (plant.safety.enabled = false)\n";
+  const plant::SafetyCounts& c = *s.safety;
+  std::string text;
+  if (c.events() > 0 || c.safe_cycles > 0) {
+    text = fmt::format(
+        "safety: {} rejected commands, {} clamped cycles, {} rate-limited cycles, "
+        "{} cycles outside the position limits, {} beyond the velocity limits, {} "
+        "safe-torque cycles\n",
+        c.rejected_commands, c.clamped_cycles, c.rate_limited_cycles, c.position_limit_cycles,
+        c.velocity_limit_cycles, c.safe_cycles);
+  }
+  if (const auto failure = safety_failure(s)) {
+    text += fmt::format("failed: {} (summary.json, safety)\n", *failure);
+  }
+  return text;
+}
+
+std::optional<std::string> safety_failure(const RunSummary& s) {
+  if (!s.safety) return std::nullopt;
+  if (s.safety->safe_cycles_after_command > 0) {
+    return fmt::format(
+        "the plant applied its safe torque for {} cycles from cycle {} on (a joint "
+        "limit was left)",
+        s.safety->safe_cycles_after_command, s.safety->first_safe_cycle.value_or(0));
+  }
+  if (!s.safety->command_accepted && s.plant_cycles > 0) {
+    return std::string("the plant accepted no command (every one beyond the reject limit)");
+  }
+  return std::nullopt;
+}
+
 JsonObject summary_json(const RunSummary& s, const Experiment& e) {
   JsonObject solver;
   solver.add("plans", static_cast<long long>(s.solver.plans))
@@ -245,6 +342,7 @@ JsonObject summary_json(const RunSummary& s, const Experiment& e) {
       .add("t_break_pct", s.metrics.break_pct)
       .add("E_tau_Nm", s.metrics.torque_error_nm)
       .add("solver", solver)
+      .add("safety", safety_json(s))
       .add("wall_s", s.wall_seconds)
       .add("real_time_factor", s.real_time_factor);
   return o;

@@ -39,6 +39,7 @@ std::string log_header(int nq, int nv, int nu) {
   append_names(h, "v_", nv);
   append_names(h, "tau_des_", nu);
   append_names(h, "tau_meas_", nu);
+  append_names(h, "tau_requested_", nu);
   h += "lambda_true_z,lambda_meas_z,lambda_ref_z,p_x,p_y,p_z,pref_x,pref_y,pref_z,"
        "sqp_iterations,kkt";
   return h;
@@ -140,6 +141,7 @@ void RunLog::write(const LogRow& r) {
   append_vector(out, r.v);
   append_vector(out, r.tau_des);
   append_vector(out, r.tau_meas);
+  append_vector(out, r.tau_requested);
   for (const double x : {r.lambda_true_z, r.lambda_meas_z, r.lambda_ref_z, r.p.x(), r.p.y(),
                          r.p.z(), r.p_ref.x(), r.p_ref.y(), r.p_ref.z()}) {
     append_number(out, x);

@@ -1,6 +1,7 @@
 #include "ffmpc/plant/build_plant.hpp"
 
 #include "ffmpc/plant/imperfection_config.hpp"
+#include "ffmpc/plant/safety.hpp"
 
 namespace ffmpc::plant {
 namespace {
@@ -32,7 +33,15 @@ Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& reg
   if (!plant) return std::unexpected(pv->locate(std::move(plant.error()), "plugin"));
   auto imperfections = read_imperfections(*pv, (*plant)->nv());
   if (!imperfections) return std::unexpected(imperfections.error());
-  auto imperfect = ImperfectPlant::create(std::move(*plant), *imperfections);
+  auto safety_settings = read_safety(*pv, *robot.model);
+  if (!safety_settings) return std::unexpected(safety_settings.error());
+  std::optional<SafetyLayer> safety;
+  if (*safety_settings) {
+    auto layer = SafetyLayer::create(robot.model, **safety_settings, (*plant)->rate_hz());
+    if (!layer) return std::unexpected(at_plant_key(*pv, std::move(layer.error())));
+    safety.emplace(std::move(*layer));
+  }
+  auto imperfect = ImperfectPlant::create(std::move(*plant), *imperfections, std::move(safety));
   if (!imperfect) return std::unexpected(at_plant_key(*pv, std::move(imperfect.error())));
   return PlantRun{std::make_unique<ImperfectPlant>(std::move(*imperfect)), *duration,
                   static_cast<std::uint64_t>(*seed)};

@@ -26,7 +26,8 @@ Result<int> whole_cycles(double seconds, double plant_rate_hz, std::string_view 
 }  // namespace
 
 Result<ImperfectPlant> ImperfectPlant::create(std::unique_ptr<Plant> plant,
-                                              const ImperfectionSettings& settings) {
+                                              const ImperfectionSettings& settings,
+                                              std::optional<SafetyLayer> safety) {
   if (!plant) return fail(ErrorKind::invalid_argument, "ImperfectPlant needs a plant");
   const int nv = plant->nv();
   const double rate = plant->rate_hz();
@@ -59,11 +60,17 @@ Result<ImperfectPlant> ImperfectPlant::create(std::unique_ptr<Plant> plant,
           std::move(cycles.error()).key("plant.imperfections.ocp_delay.delay_ms"));
     ocp_cycles = *cycles;
   }
-  return ImperfectPlant(std::move(plant), settings, *divider, ocp_cycles);
+  if (safety && safety->settings().torque_limit.size() != nv) {
+    return bad("plant.safety.torque_limit",
+               fmt::format("the safety layer has {} torque limits for a plant with {} joints",
+                           safety->settings().torque_limit.size(), nv));
+  }
+  return ImperfectPlant(std::move(plant), settings, *divider, ocp_cycles, std::move(safety));
 }
 
 ImperfectPlant::ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionSettings& settings,
-                               int low_level_divider, int ocp_delay_cycles)
+                               int low_level_divider, int ocp_delay_cycles,
+                               std::optional<SafetyLayer> safety)
     : plant_(std::move(plant)),
       settings_(settings),
       low_level_divider_(low_level_divider),
@@ -71,7 +78,9 @@ ImperfectPlant::ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionS
       actuation_(settings.actuation, plant_->nv()),
       ocp_delay_(ocp_delay_cycles, plant_->nv()),
       delayed_desired_(Eigen::VectorXd::Zero(plant_->nv())),
-      motor_(Eigen::VectorXd::Zero(plant_->nv())) {
+      motor_(Eigen::VectorXd::Zero(plant_->nv())),
+      requested_(Eigen::VectorXd::Zero(plant_->nv())),
+      safety_(std::move(safety)) {
   if (settings.pid) {
     pid_.emplace(*settings.pid, plant_->nv(), 1.0 / settings.low_level_rate_hz);
   }
@@ -85,30 +94,49 @@ Status ImperfectPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
   if (pid_) pid_->reset();
   delayed_desired_.setZero();
   motor_.setZero();
+  requested_.setZero();
+  if (safety_) safety_->reset();
   cycle_ = 0;
+  low_level_started_ = false;
   sensing_.reset(plant_->state(), rng_, measurement_);
   return {};
 }
 
 void ImperfectPlant::step(const Eigen::Ref<const Eigen::VectorXd>& desired_torque) {
   assert(desired_torque.size() == nv());
+  if (!safety_) {
+    low_level(desired_torque);
+  } else if (const Eigen::VectorXd* admitted =
+                 safety_->admit(cycle_, desired_torque, measurement_.q, measurement_.v)) {
+    low_level(*admitted);
+  } else {
+    safety_->safe_torque(measurement_.q, measurement_.v, measurement_.tau);
+  }
+  requested_ = measurement_.tau;
+  if (safety_) safety_->limit(cycle_, measurement_.tau);
+  plant_->step(measurement_.tau);
+  sensing_.sense(plant_->state(), rng_, measurement_);
+  ++cycle_;
+}
+
+void ImperfectPlant::low_level(const Eigen::Ref<const Eigen::VectorXd>& desired_torque) {
   // Before the first command the delayed signal holds that command (eq. 33a for t < δ_o).
-  if (cycle_ == 0) ocp_delay_.fill(desired_torque);
+  if (!low_level_started_) ocp_delay_.fill(desired_torque);
   delayed_desired_ = ocp_delay_.push(desired_torque);
   if (cycle_ % low_level_divider_ == 0) {
     if (pid_) {
-      // No torque has been measured before the first cycle: the controller starts without error.
-      if (cycle_ == 0) measurement_.tau = delayed_desired_;
-      pid_->step(delayed_desired_, measurement_.tau, motor_);
+      // No torque has been measured before the first command: the controller starts without
+      // error.
+      if (!low_level_started_) measurement_.tau = delayed_desired_;
+      pid_->step(delayed_desired_, measurement_.tau, motor_,
+                 safety_ ? &safety_->saturation() : nullptr);
     } else {
       motor_ = delayed_desired_;
     }
   }
+  low_level_started_ = true;
   // Friction acts on the latest measured velocity v̂, as eq. (31) writes it.
   actuation_.apply(motor_, measurement_.v, rng_, measurement_.tau);
-  plant_->step(measurement_.tau);
-  sensing_.sense(plant_->state(), rng_, measurement_);
-  ++cycle_;
 }
 
 }  // namespace ffmpc::plant

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -60,8 +61,17 @@ struct RunSummary {
   double t_end = 0.0;        // simulated time reached
   std::int64_t plant_cycles = 0;
   double wall_seconds = 0.0;
-  double real_time_factor = 0.0;  // simulated time / wall time
+  double real_time_factor = 0.0;              // simulated time / wall time
+  std::optional<plant::SafetyCounts> safety;  // the plant's safety layer, when it has one
 };
+
+// Why the run failed the plant's safety rules, if it did: safe-mode cycles after the first
+// accepted command, or no command accepted at all (the command exits 1 then).
+[[nodiscard]] std::optional<std::string> safety_failure(const RunSummary& summary);
+// The printed lines: the counts when any event happened, and the failure; "" for a clean run.
+[[nodiscard]] std::string safety_text(const RunSummary& summary);
+// summary.json's "safety": enabled, ok and the SafetyCounts.
+[[nodiscard]] JsonObject safety_json(const RunSummary& summary);
 
 // The controller's half of one plant cycle, in Experiment::run's order:
 //   start(m0) once (the offline solve), then per cycle i: observe(m_i); plan(i / rate) when
@@ -140,6 +150,12 @@ class InProcessChannel final : public CommandChannel {
 }
 
 class Experiment;
+
+// Finiteness of what crosses the loop in process, as the DDS validators check it on the wire:
+// a runtime error naming the cycle and the field.
+[[nodiscard]] Status check_finite(const plant::Measurement& measurement, std::int64_t cycle);
+[[nodiscard]] Status check_finite_command(Eigen::Ref<const Eigen::VectorXd> tau, std::int64_t cycle,
+                                          double t);
 
 // The plant's half: resets the plant to the robot's q0, v0 with the experiment's seed, calls
 // channel.start, then per cycle exchange -> step -> log row -> metrics -> after_step, until the

@@ -24,7 +24,7 @@ namespace ffmpc::experiment {
 // One plant cycle as logged (the runner keeps one and refills it).
 struct LogRow {
   double t = 0.0;
-  Eigen::VectorXd q, v, tau_des, tau_meas;
+  Eigen::VectorXd q, v, tau_des, tau_meas, tau_requested;
   double lambda_true_z = 0.0;
   double lambda_meas_z = 0.0;
   double lambda_ref_z = 0.0;
@@ -34,8 +34,8 @@ struct LogRow {
   double kkt = 0.0;        // of the plan in use
 };
 
-// `t,q_0..q_{n-1},v_*,tau_des_*,tau_meas_*,lambda_true_z,lambda_meas_z,lambda_ref_z,p_x,p_y,p_z,
-// pref_x,pref_y,pref_z,sqp_iterations,kkt`
+// `t,q_0..q_{n-1},v_*,tau_des_*,tau_meas_*,tau_requested_*,lambda_true_z,lambda_meas_z,
+// lambda_ref_z,p_x,p_y,p_z,pref_x,pref_y,pref_z,sqp_iterations,kkt` (docs/run_files.md)
 [[nodiscard]] std::string log_header(int nq, int nv, int nu);
 
 // Appends `value` in its shortest round-trip form, %g style ("0.0005", "1e-12", "-3").

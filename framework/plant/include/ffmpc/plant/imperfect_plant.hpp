@@ -4,6 +4,8 @@
 // plain pass-through without PID) runs at its own rate and outputs τ^m; the actuation (eq. 31)
 // turns τ^m into the applied torque τ̂; the plant steps; the sensing (eq. 30, 32) delivers a
 // delayed, noisy measurement. All randomness comes from one generator seeded at each reset.
+// With a SafetyLayer (plant/safety.hpp) the desired torque is admitted by it first, and the
+// torque handed to the plant, τ̂, is the one it let through.
 
 #include <cstdint>
 #include <memory>
@@ -13,6 +15,7 @@
 #include "ffmpc/plant/actuation.hpp"
 #include "ffmpc/plant/plant.hpp"
 #include "ffmpc/plant/random.hpp"
+#include "ffmpc/plant/safety.hpp"
 #include "ffmpc/plant/sensing.hpp"
 #include "ffmpc/plant/torque_pid.hpp"
 
@@ -38,7 +41,8 @@ class ImperfectPlant {
  public:
   // Checks the settings against the plant (sizes, rates, delays).
   [[nodiscard]] static Result<ImperfectPlant> create(std::unique_ptr<Plant> plant,
-                                                     const ImperfectionSettings& settings);
+                                                     const ImperfectionSettings& settings,
+                                                     std::optional<SafetyLayer> safety = {});
 
   [[nodiscard]] int nq() const { return plant_->nq(); }
   [[nodiscard]] int nv() const { return plant_->nv(); }
@@ -60,8 +64,13 @@ class ImperfectPlant {
   [[nodiscard]] const Eigen::VectorXd& delayed_desired_torque() const { return delayed_desired_; }
   // τ^m, the low-level controller's output held over its cycle.
   [[nodiscard]] const Eigen::VectorXd& motor_torque() const { return motor_; }
-  // τ̂, the torque applied in the last cycle (equal to measurement().tau).
+  // τ̂, the torque applied in the last cycle (equal to measurement().tau): after the safety
+  // layer, when there is one.
   [[nodiscard]] const Eigen::VectorXd& applied_torque() const { return measurement_.tau; }
+  // The torque the safety layer was given in the last cycle (the actuation's output, or the safe
+  // torque): applied_torque() where no limit acted.
+  [[nodiscard]] const Eigen::VectorXd& requested_torque() const { return requested_; }
+  [[nodiscard]] const std::optional<SafetyLayer>& safety() const { return safety_; }
   [[nodiscard]] const ActuationModel& actuation() const { return actuation_; }
   [[nodiscard]] int ocp_delay_cycles() const { return ocp_delay_.delay(); }
   [[nodiscard]] int low_level_divider() const { return low_level_divider_; }
@@ -71,7 +80,9 @@ class ImperfectPlant {
 
  private:
   ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionSettings& settings,
-                 int low_level_divider, int ocp_delay_cycles);
+                 int low_level_divider, int ocp_delay_cycles, std::optional<SafetyLayer> safety);
+  // τ^d through the OCP delay, the low-level controller and the actuation into measurement_.tau.
+  void low_level(const Eigen::Ref<const Eigen::VectorXd>& desired_torque);
 
   std::unique_ptr<Plant> plant_;
   ImperfectionSettings settings_;
@@ -84,7 +95,10 @@ class ImperfectPlant {
   Measurement measurement_;
   Eigen::VectorXd delayed_desired_;
   Eigen::VectorXd motor_;
+  Eigen::VectorXd requested_;
+  std::optional<SafetyLayer> safety_;
   std::int64_t cycle_ = 0;
+  bool low_level_started_ = false;  // the delay lines are filled with the first command
 };
 
 }  // namespace ffmpc::plant

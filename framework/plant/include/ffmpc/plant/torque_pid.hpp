@@ -3,7 +3,9 @@
 // plus PID feedback on the measured torque τ̂,
 //   τ^m = τ^d - K_P e - K_I Σ e - K_D dτ̂/dt,   e = τ̂ - τ^d,
 // with the derivative acting on τ̂ (not on e) and, as in the reference code, the integral a plain
-// sum of e over the controller's cycles (K_I is per cycle, not per second).
+// sum of e over the controller's cycles (K_I is per cycle, not per second). Against a torque
+// clamp downstream (plant/safety.hpp) the integral is conditional: a joint whose torque was cut
+// does not integrate an error that would push it further into the clamp (no wind-up).
 
 #include <Eigen/Core>
 
@@ -27,9 +29,11 @@ class TorquePid {
 
   // Zero integral; the first step takes its τ̂ as the previous one (no derivative kick).
   void reset();
+  // `saturation` (optional, size nv): per joint +1 / -1 when the last applied torque was cut
+  // from above / below, else 0 (SafetyLayer::saturation).
   void step(const Eigen::Ref<const Eigen::VectorXd>& desired_torque,
             const Eigen::Ref<const Eigen::VectorXd>& measured_torque,
-            Eigen::Ref<Eigen::VectorXd> motor_torque);
+            Eigen::Ref<Eigen::VectorXd> motor_torque, const Eigen::VectorXd* saturation = nullptr);
 
  private:
   PidGains gains_;

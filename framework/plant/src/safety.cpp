@@ -1,0 +1,224 @@
+#include "ffmpc/plant/safety.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "ffmpc/core/log.hpp"
+#include "ffmpc/multibody/rnea.hpp"
+
+namespace ffmpc::plant {
+
+Result<std::optional<SafetySettings>> read_safety(const ConfigView& plant,
+                                                  const multibody::Model& model) {
+  auto table = plant.optional_table("safety");
+  if (!table) return std::unexpected(table.error());
+  SafetySettings s;
+  s.torque_limit = model.effort_limit;
+  if (!*table) return s;
+  const ConfigView& view = **table;
+  auto enabled = view.get_bool("enabled", true);
+  if (!enabled) return std::unexpected(enabled.error());
+  const std::vector<double> effort(model.effort_limit.data(),
+                                   model.effort_limit.data() + model.effort_limit.size());
+  auto limit = view.get_doubles("torque_limit", effort, positive());
+  if (!limit) return std::unexpected(limit.error());
+  if (limit->size() != model.nv) {
+    return std::unexpected(view.error(
+        "torque_limit",
+        fmt::format("needs {} values (one per joint), got {}", model.nv, limit->size())));
+  }
+  s.torque_limit = Eigen::Map<const Eigen::VectorXd>(limit->data(), std::ssize(*limit));
+  if (view.has("torque_rate_limit")) {
+    auto rate = view.get_double("torque_rate_limit", positive());
+    if (!rate) return std::unexpected(rate.error());
+    s.torque_rate_limit = *rate;
+  }
+  auto reject = view.get_double("reject_factor", s.reject_factor, at_least(1.0));
+  if (!reject) return std::unexpected(reject.error());
+  s.reject_factor = *reject;
+  auto margin = view.get_double("position_margin", s.position_margin, non_negative());
+  if (!margin) return std::unexpected(margin.error());
+  s.position_margin = *margin;
+  auto damping = view.get_double("damping", s.damping, non_negative());
+  if (!damping) return std::unexpected(damping.error());
+  s.damping = *damping;
+  if (!*enabled) return std::nullopt;
+  return s;
+}
+
+Result<SafetyLayer> SafetyLayer::create(std::shared_ptr<const multibody::Model> model,
+                                        const SafetySettings& settings, double rate_hz) {
+  if (!model) return fail(ErrorKind::invalid_argument, "the safety layer needs the robot model");
+  const auto nv = static_cast<Eigen::Index>(model->nv);
+  if (settings.torque_limit.size() != nv) {
+    return std::unexpected(
+        Error(ErrorKind::config, fmt::format("the torque limit needs {} values", nv))
+            .key("plant.safety.torque_limit"));
+  }
+  for (Eigen::Index i = 0; i < nv; ++i) {
+    if (!(settings.torque_limit[i] > 0.0) || !std::isfinite(settings.torque_limit[i])) {
+      return std::unexpected(
+          Error(ErrorKind::config,
+                fmt::format("joint {} has no positive torque limit (the URDF's effort limit is "
+                            "{}): set plant.safety.torque_limit",
+                            model->joints[static_cast<std::size_t>(i) + 1].name,
+                            settings.torque_limit[i]))
+              .key("plant.safety.torque_limit"));
+    }
+  }
+  if (!(rate_hz > 0.0)) return fail(ErrorKind::invalid_argument, "the plant rate must be > 0");
+  return SafetyLayer(std::move(model), settings, rate_hz);
+}
+
+SafetyLayer::SafetyLayer(std::shared_ptr<const multibody::Model> model,
+                         const SafetySettings& settings, double rate_hz)
+    : model_(std::move(model)),
+      data_(std::make_unique<multibody::Data>(*model_)),
+      settings_(settings),
+      rate_(rate_hz),
+      accepted_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->nv))),
+      previous_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->nv))),
+      saturation_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->nv))) {
+  last_event_.fill(-2);
+}
+
+void SafetyLayer::reset() {
+  counts_ = {};
+  has_previous_ = false;
+  saturation_.setZero();
+  last_event_.fill(-2);
+}
+
+std::string SafetyLayer::joint(Eigen::Index i) const {
+  return model_->joints[static_cast<std::size_t>(i) + 1].name;
+}
+
+void SafetyLayer::note(Kind kind, std::int64_t cycle, const std::string& what) {
+  if (last_event_[kind] != cycle - 1) {
+    log_warning(
+        "safety at t = {:.4f} s (cycle {}): {}; further such cycles in a row are "
+        "counted, not logged",
+        time(cycle), cycle, what);
+  }
+  last_event_[kind] = cycle;
+}
+
+const Eigen::VectorXd* SafetyLayer::admit(std::int64_t cycle,
+                                          const Eigen::Ref<const Eigen::VectorXd>& desired,
+                                          const Eigen::Ref<const Eigen::VectorXd>& q,
+                                          const Eigen::Ref<const Eigen::VectorXd>& v) {
+  const Eigen::Index n = desired.size();
+  // A limit left: position beyond the margin, or velocity beyond the URDF's.
+  Eigen::Index out_q = -1, out_v = -1;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double m = settings_.position_margin;
+    if (out_q < 0 && (!(q[i] >= model_->lower_position_limit[i] - m) ||
+                      !(q[i] <= model_->upper_position_limit[i] + m))) {
+      out_q = i;
+    }
+    // A URDF velocity limit of 0 means none was given.
+    const double v_max = model_->velocity_limit[i];
+    if (out_v < 0 && v_max > 0.0 && !(std::abs(v[i]) <= v_max)) out_v = i;
+  }
+  counts_.position_limit_cycles += out_q >= 0 ? 1 : 0;
+  counts_.velocity_limit_cycles += out_v >= 0 ? 1 : 0;
+  if (out_q >= 0) {
+    note(kPosition, cycle,
+         fmt::format("joint {} at q = {:.4f} rad, outside [{:.4f}, {:.4f}] by more than {} rad",
+                     joint(out_q), q[out_q], model_->lower_position_limit[out_q],
+                     model_->upper_position_limit[out_q], settings_.position_margin));
+  }
+  if (out_v >= 0) {
+    note(kVelocity, cycle,
+         fmt::format("joint {} at v = {:.4f} rad/s, beyond its limit {:.4f} rad/s", joint(out_v),
+                     v[out_v], model_->velocity_limit[out_v]));
+  }
+  if ((out_q >= 0 || out_v >= 0) && !safe_mode()) {
+    counts_.first_safe_cycle = cycle;
+    log_warning(
+        "safety at t = {:.4f} s (cycle {}): a joint limit was left: safe mode (the safe "
+        "torque g(q) - {} v) until the end of the run",
+        time(cycle), cycle, settings_.damping);
+  }
+
+  // The command: every joint within reject_factor × its limit, and finite.
+  Eigen::Index wild = -1;
+  for (Eigen::Index i = 0; i < n && wild < 0; ++i) {
+    if (!(std::abs(desired[i]) <= settings_.reject_factor * settings_.torque_limit[i])) wild = i;
+  }
+  if (wild >= 0) {
+    ++counts_.rejected_commands;
+    note(kRejected, cycle,
+         fmt::format("command rejected: joint {} asks {:.4g} N·m, beyond {} × its limit {:.4g} "
+                     "N·m; {}",
+                     joint(wild), desired[wild], settings_.reject_factor,
+                     settings_.torque_limit[wild],
+                     counts_.command_accepted ? "the previous command is kept"
+                                              : "the safe torque is applied (no command yet)"));
+  } else {
+    accepted_ = desired;
+    counts_.command_accepted = true;
+  }
+  if (safe_mode() || !counts_.command_accepted) {
+    ++counts_.safe_cycles;
+    if (safe_mode() && counts_.command_accepted) ++counts_.safe_cycles_after_command;
+    return nullptr;
+  }
+  return &accepted_;
+}
+
+void SafetyLayer::safe_torque(const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& v,
+                              Eigen::Ref<Eigen::VectorXd> tau) {
+  tau = multibody::compute_generalized_gravity(*model_, *data_, q) - settings_.damping * v;
+}
+
+void SafetyLayer::limit(std::int64_t cycle, Eigen::Ref<Eigen::VectorXd> tau) {
+  const Eigen::Index n = tau.size();
+  Eigen::Index clamped = -1, rated = -1;
+  double asked = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double limit = settings_.torque_limit[i];
+    double t = tau[i];
+    double s = 0.0;
+    // A non-finite torque never reaches the robot: NaN goes to 0 (then the rate limit).
+    if (std::isnan(t)) t = 0.0;
+    if (t > limit || t < -limit) {
+      s = t > 0 ? 1.0 : -1.0;
+      if (clamped < 0) {
+        clamped = i;
+        asked = tau[i];
+      }
+      t = std::clamp(t, -limit, limit);
+    }
+    if (settings_.torque_rate_limit && has_previous_) {
+      const double step = *settings_.torque_rate_limit / rate_;
+      const double low = previous_[i] - step, high = previous_[i] + step;
+      if (t > high || t < low) {
+        s = t > high ? 1.0 : -1.0;
+        if (rated < 0) rated = i;
+        t = std::clamp(t, low, high);
+      }
+    }
+    tau[i] = t;
+    saturation_[i] = s;
+  }
+  previous_ = tau;
+  has_previous_ = true;
+  counts_.clamped_cycles += clamped >= 0 ? 1 : 0;
+  counts_.rate_limited_cycles += rated >= 0 ? 1 : 0;
+  if (clamped >= 0) {
+    note(kClamped, cycle,
+         fmt::format("joint {} torque {:.4g} N·m clamped to its limit {:.4g} N·m", joint(clamped),
+                     asked, settings_.torque_limit[clamped]));
+  }
+  if (rated >= 0) {
+    note(kRateLimited, cycle,
+         fmt::format("joint {} torque rate limited to {} N·m/s", joint(rated),
+                     *settings_.torque_rate_limit));
+  }
+}
+
+}  // namespace ffmpc::plant
