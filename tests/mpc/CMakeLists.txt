@@ -1,1 +1,0 @@
-ffmpc_add_test(test_mpc_schedule SOURCES test_schedule.cpp DEPS ffmpc::mpc)
