@@ -1,8 +1,9 @@
 # One CMake target per module; dependencies point one way:
-# core <- multibody <- ocp <- solver <- mpc <- experiment; plant and transport beside mpc.
+# core <- multibody <- ocp <- solver <- mpc <- experiment; plant and transport beside mpc; split on
+# experiment and transport.
 set(FFMPC_MODULES core plugin multibody ocp solver plant mpc experiment)
 if(FFMPC_WITH_DDS)
-  list(APPEND FFMPC_MODULES transport)
+  list(APPEND FFMPC_MODULES transport split)
 endif()
 foreach(module IN LISTS FFMPC_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)

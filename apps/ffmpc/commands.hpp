@@ -102,6 +102,10 @@ struct Session {
 [[nodiscard]] Result<Session> open_session(Config config);
 // Runs every registered validator, then reports keys nobody read. Returns every error found.
 [[nodiscard]] std::vector<Error> validate(const Session& session);
+// For a command that checks its config by building only its part of it (`ffmpc controller`,
+// `ffmpc plant`: the other process builds and checks the rest): prints the keys nobody read in
+// the tables that were read, and returns their exit code (0 when there are none).
+[[nodiscard]] int report_unread_keys(const Session& session);
 // open_session() + validate(): what a command that runs something calls first. Prints the errors
 // and returns their exit code, or the session.
 [[nodiscard]] std::expected<Session, int> open_checked_session(

@@ -5,9 +5,11 @@
 // reader's listener on Cyclone's receive thread (transport.controller_dispatch; the main thread
 // then only keeps the books every 10 ms). Realtime: takes the states that arrived, plans at
 // its rate from them and publishes the plan's command (with controller.command = "riccati" also
-// the Riccati gain K0 and x0*, which the plant applies at its own rate). Ends when the plant has
-// run the configured duration or stops (exit 0), or when the plant is lost, silent for 5 s or
-// speaks another protocol version (exit 1, with the reason).
+// the Riccati gain K0 and x0*, which the plant applies at its own rate). Every command carries the
+// plan's task references, which the plant logs. Builds the controller only: the plant's rate and
+// the run's length come with the plant's states (docs/protocol.md), so no plant plugin is loaded.
+// Ends when the plant has run its length or stops (exit 0), or when the plant is lost, silent for
+// 5 s or speaks another protocol version (exit 1, with the reason).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -21,8 +23,8 @@
 #include "ffmpc/core/log.hpp"
 
 #include "commands.hpp"
+#include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/transport/controller_node.hpp"
-#include "split_loop.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -36,31 +38,33 @@ struct ControllerOptions {
 using Clock = std::chrono::steady_clock;
 
 int run_controller(const ControllerOptions& options) {
-  auto session = open_checked_session(options.config, options.overrides);
-  if (!session) return session.error();
-  auto made = split::make_split_experiment(session->config.root(), session->registry, options.mode);
+  // Only the controller's half is built and checked; the plant process checks the rest.
+  auto session = open_session(options.config, options.overrides);
+  if (!session) return report(session.error());
+  auto made = split::make_split_controller(session->config.root(), session->registry, options.mode);
   if (!made) return report(made.error());
-  experiment::Experiment& e = *made->experiment;
-  mpc::Controller& controller = e.mutable_controller();
+  if (const int code = report_unread_keys(*session); code != 0) return code;
+  mpc::Controller& controller = *made->controller;
   const transport::TransportSettings& ts = made->settings.transport;
   const bool lockstep = ts.mode == transport::Mode::lockstep;
-  auto node = transport::ControllerNode::create(ts, split::robot_dims(e));
+  auto node = transport::ControllerNode::create(ts, split::robot_dims(made->robot));
   if (!node) return report(node.error());
   const auto peer = split::await_peer(
       made->settings, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_plant(t); },
       "plant");
   if (!peer) return report(peer.error());
-  const double rate = e.plant().rate_hz();
-  const int divider = e.plan_divider();
-  const auto cycles = static_cast<std::int64_t>(std::llround(e.duration() * rate));
-  const double period_ms = 1e3 * divider / rate;
 
+  // The plant's rate and the run's length, from its first state.
+  double rate = 0.0;
+  int divider = 1;
+  std::int64_t cycles = 0;  // 0: until the plant stops
+  double period_ms = 0.0;
   // Experiment::run's controller half (the same object as in-process), fed by the states.
-  experiment::ControllerCycle cycle(controller, divider, rate);
+  std::optional<experiment::ControllerCycle> cycle;
   std::vector<transport::RobotState> states;
   transport::JointCommand command;
   command.feedback = transport::FeedbackState::none;
-  command.tau_ff = Eigen::VectorXd::Zero(e.nv());
+  command.tau_ff = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(made->robot.model->nv));
   bool started = false;
   std::int64_t last_plan_index = -1;  // realtime: seq / divider of the newest plan
   std::optional<std::uint64_t> last_seq;
@@ -73,6 +77,28 @@ int run_controller(const ControllerOptions& options) {
   const auto publish = [&] {
     if (auto p = (*node)->publish_command(command); !p) report(p.error());
   };
+  // The first state: the plant's rate (which the controller's must divide) and the run's length,
+  // then the offline solve from it, as in-process.
+  const auto begin = [&](const transport::RobotState& s) -> Status {
+    if (!(s.rate_hz > 0.0)) {
+      return fail(ErrorKind::runtime,
+                  fmt::format("the plant announced a rate of {} Hz in state seq {}; it must be "
+                              "positive (docs/protocol.md)",
+                              s.rate_hz, s.seq));
+    }
+    auto cv = session->config.root().table("controller");
+    if (!cv) return std::unexpected(cv.error());
+    auto d = experiment::plan_divider(s.rate_hz, controller.settings().rate_hz, *cv);
+    if (!d) return std::unexpected(std::move(d.error()).note("the rate the plant announced"));
+    rate = s.rate_hz;
+    divider = *d;
+    cycles = static_cast<std::int64_t>(s.run_cycles);
+    period_ms = 1e3 * divider / rate;
+    cycle.emplace(controller, divider, rate);
+    (void)cycle->start(split::to_mpc(s));
+    started = true;
+    return {};
+  };
   // One state: the controller half of Experiment::run for cycle seq. Lockstep: answered at once.
   // Realtime (a batch, or one state at a time on the receive thread): observed; the newest state
   // of a new control period of the plant's seq plans, from the samples observed since the last
@@ -82,20 +108,17 @@ int run_controller(const ControllerOptions& options) {
   std::atomic<bool> finished{false};
   const auto observe = [&](const transport::RobotState& s, transport::JointCommand& out) {
     const mpc::Measurement m = split::to_mpc(s);
-    if (!started) {
-      (void)cycle.start(m);  // the offline solve, from the first state as in-process
-      started = true;
-    }
     if (last_seq && s.seq > *last_seq + 1) skipped += s.seq - *last_seq - 1;
     last_seq = s.seq;
     newest_seq = static_cast<std::int64_t>(s.seq);
-    if (static_cast<std::int64_t>(s.seq) + 1 >= cycles) finished = true;
+    if (cycles > 0 && static_cast<std::int64_t>(s.seq) + 1 >= cycles) finished = true;
     if (lockstep) {
-      cycle.cycle(static_cast<std::int64_t>(s.seq), m, out.tau_ff);
+      cycle->cycle(static_cast<std::int64_t>(s.seq), m, out.tau_ff);
+      split::wire_plan_log(*cycle, out);
       out.state_seq = s.seq;
       return true;
     }
-    cycle.observe(m);
+    cycle->observe(m);
     return false;
   };
   const auto plan_if_due = [&](transport::JointCommand& out) {
@@ -103,10 +126,11 @@ int run_controller(const ControllerOptions& options) {
     if (index <= last_plan_index) return false;
     last_plan_index = index;
     const auto t0 = Clock::now();
-    (void)cycle.plan(static_cast<double>(*last_seq) / rate);
+    (void)cycle->plan(static_cast<double>(*last_seq) / rate);
     const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
     slow_plans += ms > period_ms ? 1 : 0;
     split::wire_command(controller, out);
+    split::wire_plan_log(*cycle, out);
     out.state_seq = *last_seq;
     return true;
   };
@@ -165,6 +189,9 @@ int run_controller(const ControllerOptions& options) {
     if (*n == 0) continue;
     last_state = Clock::now();
     for (std::size_t k = 0; k < *n; ++k) {
+      if (!started) {
+        if (auto s = begin(states[k]); !s) return report(s.error());
+      }
       if (observe(states[k], command)) publish();
     }
     if (!lockstep && plan_if_due(command)) publish();
@@ -183,11 +210,12 @@ int run_controller(const ControllerOptions& options) {
     if (auto ok = (*node)->serve({}); !ok) return report(ok.error());
   }
   const transport::ControllerCounters& c = (*node)->counters();
-  const experiment::SolverStatistics st = cycle.statistics();
+  const experiment::SolverStatistics st =
+      cycle ? cycle->statistics() : experiment::SolverStatistics{};
   std::string text = fmt::format(
       "controller ({}, {}, command {}): {} states accepted, {} rejected, {} commands published, "
       "{} refused; {} plans, solve {:.3f} ms mean, {:.3f} ms max",
-      e.formulation_name(), transport::to_string(ts.mode),
+      controller.formulation().name(), transport::to_string(ts.mode),
       controller.settings().command == mpc::CommandMode::riccati ? "riccati" : "hold",
       c.states_accepted, c.states_rejected, c.commands_published, c.commands_refused, st.plans,
       st.mean_solve_ms, st.max_solve_ms);

@@ -6,7 +6,9 @@
 // summary.json, config.toml, plus transport.log with the transport's events (watchdog, peer,
 // realtime deadline misses). In lockstep each cycle runs, by default, on Cyclone's receive thread
 // as its answer arrives (transport.plant_dispatch; docs/dds.md, "How the nodes wait"). Ctrl-C (or
-// SIGTERM) ends the run early with a flushed log and the summary of what ran.
+// SIGTERM) ends the run early with a flushed log and the summary of what ran. Builds the plant's
+// half only (no controller): the log's task references and the metrics use the references each
+// command carries.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -17,9 +19,9 @@
 #include "ffmpc/core/log.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/rnea.hpp"
+#include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/transport/plant_node.hpp"
 #include "interrupt.hpp"
-#include "split_loop.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -37,22 +39,26 @@ void print(const std::string& text) {
 }
 
 int run_plant(const PlantOptions& options) {
-  auto session = open_checked_session(options.config, options.overrides);
-  if (!session) return session.error();
-  auto made = split::make_split_experiment(session->config.root(), session->registry, options.mode);
+  // Only the plant's half is built and checked; the controller process checks the rest.
+  auto session = open_session(options.config, options.overrides);
+  if (!session) return report(session.error());
+  auto made = split::make_split_plant(session->config.root(), session->registry, options.mode);
   if (!made) return report(made.error());
-  experiment::Experiment& e = *made->experiment;
+  if (const int code = report_unread_keys(*session); code != 0) return code;
+  experiment::PlantSide& plant = made->plant;
   const split::SplitSettings& split = made->settings;
 
   auto folder = create_run_folder(options.out, options.config, session->config);
   if (!folder) return report(folder.error());
   const std::filesystem::path& out = *folder;
-  auto log = experiment::RunLog::create(out, e.nq(), e.nv(), e.nv());
+  const int nq = plant.plant.plant->nq();
+  const int nv = plant.plant.plant->nv();
+  auto log = experiment::RunLog::create(out, nq, nv, nv);
   if (!log) return report(log.error());
   split::EventLog events(out / "transport.log");
 
   // Safe torque: tau = g(q) - d v (gravity compensation with joint damping).
-  const multibody::Model& model = *e.robot().model;
+  const multibody::Model& model = *plant.robot.model;
   multibody::Data data(model);
   const double damping = split.safe_damping;
   auto safe = [&model, &data, damping](const transport::RobotState& s,
@@ -60,7 +66,7 @@ int run_plant(const PlantOptions& options) {
     tau = multibody::compute_generalized_gravity(model, data, s.q) - damping * s.v;
   };
   const transport::TransportSettings& ts = split.transport;
-  auto node = transport::PlantNode::create(ts, split::robot_dims(e), safe, events.sink());
+  auto node = transport::PlantNode::create(ts, split::robot_dims(plant.robot), safe, events.sink());
   if (!node) return report(node.error());
   const auto peer = split::await_peer(
       split, [&node](std::chrono::nanoseconds t) { return (*node)->wait_for_controller(t); },
@@ -68,7 +74,7 @@ int run_plant(const PlantOptions& options) {
   if (!peer) return report(peer.error());
 
   // Experiment::run's loop with DDS in place of the in-process controller.
-  split::PlantChannel channel(e, **node, split, events);
+  split::PlantChannel channel(plant, **node, split, events);
   experiment::RunControl control;
   control.stop = &stop_flag();
   Result<experiment::RunSummary> ran;
@@ -78,7 +84,7 @@ int run_plant(const PlantOptions& options) {
         transport::plant_dispatch_of(ts) == transport::Dispatch::receive_thread) {
       // transport.plant_dispatch (docs/dds.md, "How the nodes wait"): each cycle runs inside the
       // command reader's listener on Cyclone's receive thread; this thread keeps the books.
-      experiment::ClosedLoop loop(e, channel, *log, control);
+      experiment::ClosedLoop loop(plant, channel, *log, control);
       Status served = loop.start();
       if (served) served = channel.serve(loop, control.stop);
       if (served) {
@@ -88,7 +94,7 @@ int run_plant(const PlantOptions& options) {
         ran = std::unexpected(served.error());
       }
     } else {
-      ran = experiment::run_closed_loop(e, channel, *log, control);
+      ran = experiment::run_closed_loop(plant, channel, *log, control);
     }
   }
   if (!ran) return report(ran.error());
@@ -105,7 +111,7 @@ int run_plant(const PlantOptions& options) {
                              d.commands, d.late_commands, d.period_ms, d.missed_periods, d.overruns,
                              d.latency_median_ms, d.latency_p99_ms, d.latency_max_ms));
   }
-  experiment::JsonObject js = experiment::summary_json(summary, e);
+  experiment::JsonObject js = experiment::summary_json(summary, plant);
   js.add("transport", split::transport_json(ts, c, counts));
   const std::filesystem::path summary_path = out / "summary.json";
   if (auto s = js.write(summary_path); !s) return report(s.error());
@@ -118,8 +124,8 @@ int run_plant(const PlantOptions& options) {
       "plant ({}, {}): {:.3f} s simulated, {} states, {} commands, safe mode {} times ({} cycles)\n"
       "  E_P {:.6f} mm  E_lambda {:.6f} N  lambda_max {:.6f} N  t_break {:.4f} %  E_tau {:.6f} N "
       "m\n",
-      e.formulation_name(), transport::to_string(ts.mode), summary.t_end, c.states_published,
-      c.commands_accepted, c.safe_mode_entries, counts.safe_mode_cycles,
+      plant.controller.formulation, transport::to_string(ts.mode), summary.t_end,
+      c.states_published, c.commands_accepted, c.safe_mode_entries, counts.safe_mode_cycles,
       summary.metrics.position_error_mm, summary.metrics.force_error_n, summary.metrics.force_max_n,
       summary.metrics.break_pct, summary.metrics.torque_error_nm);
   if (ts.mode == transport::Mode::realtime) {

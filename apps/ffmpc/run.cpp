@@ -61,7 +61,8 @@ int run_run(const RunOptions& options) {
   if (tty) std::fputs("\n", stderr);
   if (!summary) return report(summary.error());
   const std::filesystem::path summary_path = out / "summary.json";
-  if (auto s = experiment::summary_json(*summary, **experiment).write(summary_path); !s) {
+  if (auto s = experiment::summary_json(*summary, (*experiment)->plant_side()).write(summary_path);
+      !s) {
     return report(s.error());
   }
 

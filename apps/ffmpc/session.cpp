@@ -126,6 +126,18 @@ Result<Session> open_session(Config config) {
   return session;
 }
 
+namespace {
+
+// Keys nobody read, the top-level sections counting as read (a section nobody opened is left to
+// whoever builds it).
+std::vector<Error> unread_keys(const Session& session) {
+  const ConfigView root = session.config.root();
+  for (std::string_view section : config_sections()) root.ignore(section);
+  return session.config.unknown_keys();
+}
+
+}  // namespace
+
 std::vector<Error> validate(const Session& session) {
   const ConfigView root = session.config.root();
   std::vector<Error> errors;
@@ -144,9 +156,14 @@ std::vector<Error> validate(const Session& session) {
       log_warning("{}: [{}] is not checked: no validator for it is registered yet",
                   session.config.file().string(), section);
     }
-    root.ignore(section);
   }
-  return session.config.unknown_keys();
+  return unread_keys(session);
+}
+
+int report_unread_keys(const Session& session) {
+  int code = 0;
+  for (const Error& e : unread_keys(session)) code = std::max(code, report(e));
+  return code;
 }
 
 namespace {

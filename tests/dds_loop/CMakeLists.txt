@@ -1,12 +1,13 @@
 # The experiment split over two processes (ffmpc plant, ffmpc controller) over Cyclone DDS, on
-# the loopback config only, in DDS domains 40-61 (the transport tests use others).
+# the loopback config only, in DDS domains 40-62 (the transport tests use others).
 if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
   return()
 endif()
 add_executable(test_dds_loop test_dds_loop.cpp)
 target_link_libraries(test_dds_loop PRIVATE ffmpc::transport ffmpc_test_process GTest::gtest_main)
 target_compile_definitions(test_dds_loop PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>"
-                                                 FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}")
+  FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}"
+  FFMPC_PLUGIN_DIR="$<TARGET_FILE_DIR:ffmpc_plugin_classical>")
 add_dependencies(test_dds_loop ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
                  ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
 ffmpc_set_warnings(test_dds_loop)
@@ -14,9 +15,9 @@ gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCO
   PROPERTIES ENVIRONMENT
   "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300)
 
-# The split loop's pieces in one process (apps/split): the Riccati command on the wire.
+# The split loop's pieces in one process (framework/split): the plans on the wire.
 add_executable(test_split_loop test_split_loop.cpp)
-target_link_libraries(test_split_loop PRIVATE ffmpc_split ffmpc_test_polishing GTest::gtest_main)
+target_link_libraries(test_split_loop PRIVATE ffmpc::split ffmpc_test_polishing GTest::gtest_main)
 add_dependencies(test_split_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical
                  ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
 ffmpc_set_warnings(test_split_loop)

@@ -1,12 +1,13 @@
 // `ffmpc plant` + `ffmpc controller` as two processes over Cyclone DDS (loopback config, domains
-// 40-59): lockstep equals `ffmpc run`, with either side on its receive or main thread; realtime
-// keeps contact, with the held and with the Riccati command, and reports its deadline misses; a
-// killed controller puts the plant into safe mode within one timeout, and transport.log says so; a
-// killed plant ends the controller with exit 1. Rejections through the real binaries: this test
-// plays the other side with raw DDS writers (non-finite and stale states, a foreign protocol
-// version). SIGINT ends `ffmpc plant` with a flushed log and a summary that says so (`ffmpc run`'s
-// SIGINT test is in tests/apps). The plant's safety layer against a controller sending 10x the
-// torque limits or a square wave at them (domains 60-61).
+// 40-62; 62 for the controller without a plant plugin): lockstep equals `ffmpc run` on every column
+// of its log, with either side on its receive or main thread, and with a controller that has no
+// plant plugin; realtime keeps contact, with the held and with the Riccati command, and reports its
+// deadline misses; a killed controller puts the plant into safe mode within one timeout, and
+// transport.log says so; a killed plant ends the controller with exit 1. Rejections through the
+// real binaries: this test plays the other side with raw DDS writers (non-finite and stale states,
+// a foreign protocol version). SIGINT ends `ffmpc plant` with a flushed log and a summary that says
+// so (`ffmpc run`'s SIGINT test is in tests/apps). The plant's safety layer against a controller
+// sending 10x the torque limits or a square wave at them (domains 60-61).
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -137,6 +138,25 @@ std::vector<double> column(const std::string& path, const std::string& name) {
   return out;
 }
 
+// Every column of every row of two log.csv files agrees to `tolerance` (the headers equal).
+void expect_logs_equal(const std::string& expected, const std::string& actual, double tolerance) {
+  const auto a = lines(expected), b = lines(actual);
+  ASSERT_FALSE(a.empty()) << expected;
+  ASSERT_EQ(a.size(), b.size()) << "rows of " << actual;
+  ASSERT_EQ(a[0], b[0]) << "header of " << actual;
+  std::istringstream header(a[0]);
+  int columns = 0;
+  for (std::string c; std::getline(header, c, ',');) {
+    const auto x = column(expected, c), y = column(actual, c);
+    ASSERT_EQ(x.size(), y.size()) << c;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(x[i] - y[i]));
+    EXPECT_LE(worst, tolerance) << c;
+    ++columns;
+  }
+  EXPECT_GT(columns, 30) << "the header of " << expected;
+}
+
 // The formulation, the DDS domain, the controller's transport.controller_dispatch, the
 // plant's transport.plant_dispatch ("auto": the receive thread in lockstep; "main_thread": the
 // wake-up of that side's main thread per cycle) and transport.cpus for both (empty: not set).
@@ -198,15 +218,10 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
   for (const char* key : {"E_P_mm", "E_lambda_N", "lambda_max_N", "t_break_pct", "E_tau_Nm"}) {
     EXPECT_NEAR(json_number(a, key), json_number(b, key), 1e-9) << key;
   }
-  // The trajectories too, row by row (the log's numbers round-trip).
-  for (const char* col : {"q_1", "v_3", "tau_des_2", "lambda_true_z", "p_x", "pref_y"}) {
-    const auto x = column(in + "/log.csv", col), y = column(split + "/log.csv", col);
-    ASSERT_EQ(x.size(), 3000u) << col;
-    ASSERT_EQ(x.size(), y.size()) << col;
-    double worst = 0.0;
-    for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(x[i] - y[i]));
-    EXPECT_LE(worst, 1e-9) << col;
-  }
+  // The trajectories too, every column row by row (the log's numbers round-trip): the plant's own
+  // columns, and the references and solver figures that came with the commands.
+  EXPECT_EQ(column(split + "/log.csv", "t").size(), 3000u);
+  expect_logs_equal(in + "/log.csv", split + "/log.csv", 1e-9);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -220,6 +235,56 @@ INSTANTIATE_TEST_SUITE_P(
                       // Both processes on CPU 0: the same run, alternating on one core.
                       LockstepCase{"force_feedback", 47, "auto", "auto", "[0]"}),
     [](const auto& info) { return info.param.name(); });
+
+// The controller process needs no plant plugin: a copy of the ffmpc binary outside the build tree
+// (so that it does not search the build's plugin folder) with FFMPC_PLUGIN_PATH = a folder of
+// every plugin but sim_bullet cannot run the experiment in process, but runs its controller
+// against `ffmpc plant` in lockstep, and the run equals the in-process one.
+TEST(LockstepController, RunsWithoutThePlantPlugin) {
+  const std::string config = "configs/polishing_classical.toml";
+  const std::string in = out_dir("no_plant_plugin_in");
+  const std::string split = out_dir("no_plant_plugin_split");
+  const std::string duration = "plant.duration=0.5";
+  ASSERT_EQ(run_to_end({kExe, "run", config, "--set", duration, "--out", in}, in + "/out.txt"), 0)
+      << read_file(in + "/out.txt");
+
+  const std::filesystem::path root = out_dir("no_plant_plugin");
+  std::filesystem::create_directories(root / "bin");
+  std::filesystem::create_directories(root / "plugins");
+  const std::filesystem::path exe = root / "bin" / "ffmpc";
+  std::filesystem::copy_file(kExe, exe);
+  int linked = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(FFMPC_PLUGIN_DIR)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with("ffmpc_plugin_") || !name.ends_with(".so")) continue;
+    if (name == "ffmpc_plugin_sim_bullet.so") continue;
+    std::filesystem::create_symlink(entry.path(), root / "plugins" / name);
+    ++linked;
+  }
+  ASSERT_GE(linked, 3) << "the formulation plugins in " << FFMPC_PLUGIN_DIR;
+
+  const std::vector<std::string> sets = {
+      "--set", duration, "--set", "transport.domain=62", "--set", "transport.timeout_ms=5000"};
+  // The copy's search path is FFMPC_PLUGIN_PATH alone: `ffmpc run` cannot find the plant there.
+  ASSERT_EQ(::setenv("FFMPC_PLUGIN_PATH", (root / "plugins").c_str(), 1), 0);
+  const int in_process =
+      run_to_end({exe.string(), "run", config, "--set", duration, "--out", split + "/run"},
+                 split + "/run.txt");
+  std::vector<std::string> argv = side_args("controller", config, "lockstep", sets, split);
+  argv[0] = exe.string();
+  auto controller = ChildProcess::spawn(argv, split + "/controller.txt");
+  ::unsetenv("FFMPC_PLUGIN_PATH");
+  EXPECT_EQ(in_process, 2) << read_file(split + "/run.txt");
+  EXPECT_NE(read_file(split + "/run.txt").find("sim_bullet"), std::string::npos)
+      << read_file(split + "/run.txt");
+  ASSERT_TRUE(controller);
+  // The plant: the build tree's binary, with its own plugin folder.
+  ASSERT_EQ(run_plant(config, "lockstep", sets, split), 0)
+      << read_file(split + "/plant.txt") << read_file(split + "/controller.txt");
+  EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(split + "/controller.txt");
+  EXPECT_EQ(column(split + "/log.csv", "t").size(), 1000u);
+  expect_logs_equal(in + "/log.csv", split + "/log.csv", 1e-9);
+}
 
 // One realtime run of the polishing experiment (force feedback, 2.5 s) with `command` ("hold" or
 // "riccati"), both processes spawned here; what the plant logged.
@@ -515,10 +580,13 @@ bool controller_matched(FakeSide& f, const TransportSettings& s) {
 }
 
 // The robot at q0 of the configs, at rest.
-RobotState rest_state(std::uint64_t seq) {
+// State `seq` of a 2 kHz plant at rest, of a run of `run_cycles` states (0: open).
+RobotState rest_state(std::uint64_t seq, std::uint64_t run_cycles = 0) {
   RobotState st;
   st.seq = seq;
   st.awaits_command = true;
+  st.rate_hz = 2000.0;
+  st.run_cycles = run_cycles;
   st.stamp_ns = static_cast<std::int64_t>(seq) * 500'000;
   st.q = Eigen::VectorXd(6);
   st.q << 0.0, 1.0471975511965976, 0.0, -1.1344640137963142, 0.2, 0.7853981633974483;
@@ -549,7 +617,7 @@ TEST(AppRejections, ControllerRefusesNonFiniteStatesAndPublishesNoNonFiniteComma
   const TransportSettings s = settings_for(47, ffmpc::transport::Mode::lockstep);
   const std::string out = out_dir("reject_nonfinite");
   FakeSide plant = fake_plant(s);
-  // 10 plant cycles: the controller ends after state seq 9.
+  // 10 plant cycles (run_cycles of the states): the controller ends after state seq 9.
   auto controller = start("controller", "configs/polishing_classical.toml", "lockstep",
                           split_sets(47, "0.005"), out);
   ASSERT_TRUE(controller);
@@ -557,7 +625,7 @@ TEST(AppRejections, ControllerRefusesNonFiniteStatesAndPublishesNoNonFiniteComma
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   for (std::uint64_t seq = 0; seq < 10; ++seq) {
-    RobotState st = rest_state(seq);
+    RobotState st = rest_state(seq, 10);
     if (seq == 2) st.v[3] = nan;
     if (seq == 5) st.q[1] = inf;
     if (seq == 7) st.contact_force[2] = -inf;
@@ -600,7 +668,7 @@ TEST(AppRejections, RealtimeControllerRefusesStaleStates) {
         .count();
   };
   // State 0 was measured 1 s ago: stale. The controller must plan from state 1 instead.
-  RobotState old = rest_state(0);
+  RobotState old = rest_state(0, 20);
   old.awaits_command = false;
   ASSERT_TRUE(plant.states->write_at(old, wall_ns() - 1'000'000'000));
   std::this_thread::sleep_for(50ms);
@@ -608,7 +676,7 @@ TEST(AppRejections, RealtimeControllerRefusesStaleStates) {
   // controller takes 20 states (0.01 s) and ends.
   std::vector<JointCommand> commands, got;
   for (std::uint64_t seq = 1; seq < 20; ++seq) {
-    RobotState st = rest_state(seq);
+    RobotState st = rest_state(seq, 20);
     st.awaits_command = false;
     ASSERT_TRUE(plant.states->write(st));
     // Realtime is best-effort keep-last 1: give the controller time to take each (the first
@@ -651,8 +719,10 @@ TEST(AppRejections, ControllerReportsAPlantOfAnotherProtocolVersionAndExits) {
   ASSERT_TRUE(plant.states->write(st));
   EXPECT_EQ(controller->wait(30s), std::optional<int>(1)) << read_file(out + "/controller.txt");
   const std::string text = read_file(out + "/controller.txt");
-  EXPECT_NE(text.find("protocol version mismatch: the plant speaks version 2, this controller "
-                      "version 1 (interfaces/ffmpc.idl)"),
+  EXPECT_NE(text.find(fmt::format("protocol version mismatch: the plant speaks version {}, this "
+                                  "controller version {} (interfaces/ffmpc.idl)",
+                                  ffmpc::transport::kProtocolVersion + 1,
+                                  ffmpc::transport::kProtocolVersion)),
             std::string::npos)
       << text;
   EXPECT_NE(text.find("ended: protocol version mismatch"), std::string::npos) << text;
@@ -661,7 +731,7 @@ TEST(AppRejections, ControllerReportsAPlantOfAnotherProtocolVersionAndExits) {
   EXPECT_TRUE(got.empty()) << "a command answered a state of another protocol version";
 }
 
-TEST(AppRejections, PlantReportsAControllerOfAnotherProtocolVersionAndExits) {
+TEST(AppRejections, PlantReportsAnOlderControllerAndExits) {
   const TransportSettings s = settings_for(50, ffmpc::transport::Mode::lockstep);
   const std::string out = out_dir("version_plant");
   FakeSide controller;
@@ -678,8 +748,10 @@ TEST(AppRejections, PlantReportsAControllerOfAnotherProtocolVersionAndExits) {
       Writer<Heartbeat>::create(*controller.participant, ffmpc::transport::heartbeat_topic_name(s),
                                 ffmpc::transport::heartbeat_qos(s));
   ASSERT_TRUE(cw && sr && hb);
+  // A controller of the previous protocol version: Heartbeat's type is the same in every version,
+  // so this is what a real one publishes.
   Heartbeat beat;
-  beat.version = ffmpc::transport::kProtocolVersion + 1;
+  beat.version = ffmpc::transport::kProtocolVersion - 1;
   beat.role = NodeRole::controller;
   beat.status = NodeStatus::running;
   beat.peer_matched = true;
@@ -688,8 +760,10 @@ TEST(AppRejections, PlantReportsAControllerOfAnotherProtocolVersionAndExits) {
   ASSERT_TRUE(plant);
   EXPECT_EQ(plant->wait(30s), std::optional<int>(1)) << read_file(out + "/plant.txt");
   const std::string text = read_file(out + "/plant.txt");
-  EXPECT_NE(text.find("protocol version mismatch: the controller speaks version 2, this plant "
-                      "version 1 (interfaces/ffmpc.idl)"),
+  EXPECT_NE(text.find(fmt::format("protocol version mismatch: the controller speaks version {}, "
+                                  "this plant version {} (interfaces/ffmpc.idl)",
+                                  ffmpc::transport::kProtocolVersion - 1,
+                                  ffmpc::transport::kProtocolVersion)),
             std::string::npos)
       << text;
   std::vector<RobotState> states;

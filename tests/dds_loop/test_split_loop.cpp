@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "ffmpc/experiment/closed_loop.hpp"
+#include "ffmpc/split/split_loop.hpp"
 #include "ffmpc_test/polishing_config.hpp"
-#include "split_loop.hpp"
 
 namespace ffmpc::split {
 namespace {
@@ -38,7 +38,7 @@ class CheckingChannel final : public experiment::CommandChannel {
     if (wire_.feedback == transport::FeedbackState::q_v) ++q_v_cycles_;
     return {};
   }
-  const mpc::Controller& references() const override { return inner_.references(); }
+  experiment::TaskReferences references() const override { return inner_.references(); }
 
   double worst_ = 0.0, correction_ = 0.0;
   int force_feedback_cycles_ = 0, q_v_cycles_ = 0;
@@ -66,7 +66,7 @@ TEST_P(RiccatiOnTheWire, PlantSideLawEqualsTheInProcessCommand) {
   ASSERT_TRUE(log);
   CheckingChannel channel((*e)->mutable_controller(), (*e)->plan_divider(),
                           (*e)->plant().rate_hz());
-  auto s = experiment::run_closed_loop(**e, channel, *log);
+  auto s = experiment::run_closed_loop((*e)->plant_side(), channel, *log);
   ASSERT_TRUE(s) << s.error().to_string();
   EXPECT_EQ(s->plant_cycles, 2600);
   EXPECT_LE(channel.worst_, 1e-9) << formulation;

@@ -222,18 +222,16 @@ class ScriptedChannel final : public CommandChannel {
  public:
   using Law =
       std::function<void(std::int64_t, const plant::Measurement&, Eigen::Ref<Eigen::VectorXd>)>;
-  ScriptedChannel(const mpc::Controller& references, Law law)
-      : references_(references), law_(std::move(law)) {}
+  explicit ScriptedChannel(Law law) : law_(std::move(law)) {}
   Status start(const plant::Measurement&) override { return {}; }
   Status exchange(std::int64_t i, double, const plant::Measurement& m,
                   Eigen::Ref<Eigen::VectorXd> tau) override {
     law_(i, m, tau);
     return {};
   }
-  const mpc::Controller& references() const override { return references_; }
+  TaskReferences references() const override { return {}; }
 
  private:
-  const mpc::Controller& references_;
   Law law_;
 };
 
@@ -280,8 +278,8 @@ ScriptedRun run_scripted(const std::string& tag, const std::vector<std::string>&
                 (*e)->robot().model->effort_limit};
   auto log = RunLog::create(r.dir, (*e)->nq(), (*e)->nv(), (*e)->nv());
   EXPECT_TRUE(log);
-  ScriptedChannel channel((*e)->controller(), make_law(**e));
-  r.summary = run_closed_loop(**e, channel, *log);
+  ScriptedChannel channel(make_law(**e));
+  r.summary = run_closed_loop((*e)->plant_side(), channel, *log);
   return r;
 }
 

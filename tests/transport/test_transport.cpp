@@ -217,7 +217,8 @@ TEST(TransportValidation, StateRejectionsSayWhy) {
   wrong_version.seq = 4;
   wrong_version.version = 7;
   EXPECT_EQ(v.admit(wrong_version).error().message(),
-            "state seq 4 rejected: protocol version 7, expected 1 (interfaces/ffmpc.idl)");
+            "state seq 4 rejected: protocol version 7, expected " +
+                std::to_string(kProtocolVersion) + " (interfaces/ffmpc.idl)");
 
   RobotState short_q = test_state(d, 1);
   short_q.seq = 4;
@@ -576,6 +577,10 @@ TEST(TransportChannel, CarriesEveryFieldBetweenParticipants) {
   sent.force_axes = 0b101;
   sent.gain = RowMajorMatrixXd::Random(7, 16);
   sent.x_ref = Eigen::VectorXd::Random(16);
+  sent.position_ref = Eigen::Vector3d(0.65, -0.07, 0.01);
+  sent.normal_force_ref = 50.0;
+  sent.plan_iterations = 3;
+  sent.plan_kkt = 2.5e-5;
   ASSERT_TRUE(writer->write(sent));
   std::vector<JointCommand> got;
   ASSERT_TRUE(eventually([&] { return got.size() == 1; }, [&] { ASSERT_TRUE(reader->take(got)); }));
@@ -589,6 +594,14 @@ TEST(TransportChannel, CarriesEveryFieldBetweenParticipants) {
   EXPECT_EQ(r.force_axes, 0b101);
   EXPECT_EQ(r.gain, sent.gain);  // row-major on both ends
   EXPECT_EQ(r.x_ref, sent.x_ref);
+  EXPECT_EQ(r.position_ref, sent.position_ref);
+  EXPECT_EQ(r.normal_force_ref, 50.0);
+  EXPECT_EQ(r.plan_iterations, 3u);
+  EXPECT_EQ(r.plan_kkt, 2.5e-5);
+  // The log's fields are checked like the torque's.
+  JointCommand bad = sent;
+  bad.normal_force_ref = kNaN;
+  EXPECT_FALSE(all_finite(bad));
 }
 
 TEST(TransportNodes, ControllerNeverPublishesNonFinite) {
@@ -949,8 +962,9 @@ TEST(TransportHeartbeat, APeerOfAnotherProtocolVersionIsReportedOnce) {
   for (int k = 0; k < 50; ++k) ASSERT_TRUE((*controller)->take_states(states));
   int reports = 0;
   for (const std::string& l : lines) {
-    if (l.starts_with("protocol version mismatch: the plant speaks version 2, this controller "
-                      "version 1 (interfaces/ffmpc.idl)")) {
+    if (l.starts_with("protocol version mismatch: the plant speaks version " +
+                      std::to_string(kProtocolVersion + 1) + ", this controller version " +
+                      std::to_string(kProtocolVersion) + " (interfaces/ffmpc.idl)")) {
       ++reports;
     }
   }

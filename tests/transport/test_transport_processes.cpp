@@ -285,7 +285,8 @@ TEST(TransportProcesses, MalformedStatesAreRejectedWithALogLineAndNoCommand) {
     EXPECT_NE(text.find(line), std::string::npos) << line << "\n" << text;
   };
   auto seq_text = [&](std::uint64_t k) { return "state seq " + std::to_string(base + k); };
-  expect_line(seq_text(1) + " rejected: protocol version 2, expected 1");
+  expect_line(seq_text(1) + " rejected: protocol version " + std::to_string(kProtocolVersion + 1) +
+              ", expected " + std::to_string(kProtocolVersion));
   expect_line(seq_text(2) + " rejected: q has 6 entries, the model has nq = 7");
   expect_line(seq_text(3) + " rejected: v has a non-finite value");
   expect_line(seq_text(4) + " rejected: seq does not increase (last accepted " +
@@ -520,7 +521,8 @@ TEST(TransportProcesses, ServingPlantRejectsMalformedCommandsAndStepsOnlyValidOn
   const PlantCounters c = (*plant)->counters();
   EXPECT_EQ(c.commands_accepted, static_cast<std::uint64_t>(kStates));
   EXPECT_EQ(c.commands_rejected, static_cast<std::uint64_t>(4 * kStates));
-  EXPECT_TRUE(log.contains("rejected: protocol version 2, expected 1"));
+  EXPECT_TRUE(log.contains("rejected: protocol version " + std::to_string(kProtocolVersion + 1) +
+                           ", expected " + std::to_string(kProtocolVersion)));
   EXPECT_TRUE(log.contains("rejected: tau_ff has 3 entries"));
   EXPECT_TRUE(log.contains("rejected: gain has a non-finite value"));
   EXPECT_TRUE(log.contains("which this plant has not published yet"));

@@ -7,8 +7,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "ffmpc/mpc/build_controller.hpp"
-
 namespace ffmpc::experiment {
 namespace {
 
@@ -43,35 +41,63 @@ Status check_finite_command(Eigen::Ref<const Eigen::VectorXd> tau, std::int64_t 
   return {};
 }
 
-Experiment::Experiment(multibody::RobotSetup robot, std::unique_ptr<mpc::Controller> controller,
-                       plant::PlantRun plant, int plan_divider)
-    : robot_(std::move(robot)),
-      controller_(std::move(controller)),
-      plant_(std::move(plant)),
-      plan_divider_(plan_divider),
-      formulation_name_(controller_->formulation().name()) {}
+Result<int> plan_divider(double plant_rate_hz, double controller_rate_hz,
+                         const ConfigView& controller) {
+  const double ratio = plant_rate_hz / controller_rate_hz;
+  const int divider = static_cast<int>(std::lround(ratio));
+  if (divider < 1 || std::abs(ratio - divider) > 1e-9) {
+    return std::unexpected(controller.error(
+        "rate_hz", "must divide the plant's rate (" + std::to_string(plant_rate_hz) + " Hz)"));
+  }
+  return divider;
+}
+
+namespace {
+
+// The plant side of `root` with `outline` for its controller: what from_config and
+// build_plant_side share.
+Result<PlantSide> assemble_plant_side(const ConfigView& root, const plugin::Registry& registry,
+                                      multibody::RobotSetup robot, mpc::ControllerOutline outline) {
+  auto plant = plant::build_plant(root, registry, robot);
+  if (!plant) return std::unexpected(plant.error());
+  auto divider = plan_divider(plant->plant->rate_hz(), outline.rate_hz, *root.table("controller"));
+  if (!divider) return std::unexpected(divider.error());
+  return PlantSide{std::move(robot), std::move(*plant), std::move(outline), *divider};
+}
+
+Result<multibody::RobotSetup> read_robot_of(const ConfigView& root,
+                                            const multibody::FileTexts* texts) {
+  auto robot_view = root.table("robot");
+  if (!robot_view) return std::unexpected(robot_view.error());
+  return multibody::read_robot(*robot_view, texts);
+}
+
+}  // namespace
+
+Result<PlantSide> build_plant_side(const ConfigView& root, const plugin::Registry& registry,
+                                   const multibody::FileTexts* texts) {
+  auto robot = read_robot_of(root, texts);
+  if (!robot) return std::unexpected(robot.error());
+  auto outline = mpc::read_controller_outline(root);
+  if (!outline) return std::unexpected(outline.error());
+  return assemble_plant_side(root, registry, std::move(*robot), std::move(*outline));
+}
+
+Experiment::Experiment(PlantSide plant, std::unique_ptr<mpc::Controller> controller)
+    : plant_(std::move(plant)), controller_(std::move(controller)) {}
 
 Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& root,
                                                             const plugin::Registry& registry,
                                                             const multibody::FileTexts* texts) {
-  auto robot_view = root.table("robot");
-  if (!robot_view) return std::unexpected(robot_view.error());
-  auto robot = multibody::read_robot(*robot_view, texts);
+  auto robot = read_robot_of(root, texts);
   if (!robot) return std::unexpected(robot.error());
   auto controller = mpc::build_controller(root, registry, *robot);
   if (!controller) return std::unexpected(controller.error());
-  auto plant = plant::build_plant(root, registry, *robot);
+  mpc::ControllerOutline outline{std::string((*controller)->formulation().name()),
+                                 (*controller)->settings().rate_hz};
+  auto plant = assemble_plant_side(root, registry, std::move(*robot), std::move(outline));
   if (!plant) return std::unexpected(plant.error());
-  const double plant_rate = plant->plant->rate_hz();
-  const double ratio = plant_rate / (*controller)->settings().rate_hz;
-  const int divider = static_cast<int>(std::lround(ratio));
-  if (divider < 1 || std::abs(ratio - divider) > 1e-9) {
-    return std::unexpected(root.table("controller")
-                               ->error("rate_hz", "must divide the plant's rate (" +
-                                                      std::to_string(plant_rate) + " Hz)"));
-  }
-  return std::make_unique<Experiment>(std::move(*robot), std::move(*controller), std::move(*plant),
-                                      divider);
+  return std::make_unique<Experiment>(std::move(*plant), std::move(*controller));
 }
 
 ControllerCycle::ControllerCycle(mpc::Controller& controller, int plan_divider,
@@ -132,24 +158,24 @@ Status InProcessChannel::exchange(std::int64_t i, double /*t*/, const plant::Mea
   return {};
 }
 
-ClosedLoop::ClosedLoop(Experiment& e, CommandChannel& channel, RunLog& log,
+ClosedLoop::ClosedLoop(PlantSide& p, CommandChannel& channel, RunLog& log,
                        const RunControl& control)
-    : e_(e),
+    : p_(p),
       channel_(channel),
       log_(log),
       control_(control),
-      cycles_(static_cast<std::int64_t>(std::llround(e.duration() * e.plant().rate_hz()))),
+      cycles_(static_cast<std::int64_t>(std::llround(p.plant.duration * p.plant.plant->rate_hz()))),
       progress_every_(std::max<std::int64_t>(1, cycles_ / 100)),
-      metrics_(e.plant().nv()) {
-  const int nv = e.plant().nv();
+      metrics_(p.plant.plant->nv()) {
+  const int nv = p.plant.plant->nv();
   sample_.tau_meas = Eigen::VectorXd::Zero(nv);
   sample_.tau_des = Eigen::VectorXd::Zero(nv);
 }
 
 Status ClosedLoop::start() {
   wall_start_ = std::chrono::steady_clock::now();
-  plant::ImperfectPlant& plant = e_.plant();
-  if (auto s = plant.reset(e_.robot().q0, e_.robot().v0, e_.seed()); !s) return s;
+  plant::ImperfectPlant& plant = *p_.plant.plant;
+  if (auto s = plant.reset(p_.robot.q0, p_.robot.v0, p_.plant.seed); !s) return s;
   if (auto s = check_finite(plant.measurement(), 0); !s) return s;
   return channel_.start(plant.measurement());
 }
@@ -165,15 +191,15 @@ bool ClosedLoop::running() {
 }
 
 double ClosedLoop::time() const {
-  return static_cast<double>(i_) / e_.plant().rate_hz();
+  return static_cast<double>(i_) / p_.plant.plant->rate_hz();
 }
 
 const plant::Measurement& ClosedLoop::measurement() const {
-  return e_.plant().measurement();
+  return p_.plant.plant->measurement();
 }
 
 Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
-  plant::ImperfectPlant& plant = e_.plant();
+  plant::ImperfectPlant& plant = *p_.plant.plant;
   if (auto s = check_finite_command(tau, i_, time()); !s) {
     (void)log_.flush();
     return s;
@@ -182,7 +208,7 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
 
   const plant::PlantState& s = plant.true_state();
   const plant::Measurement& sensed = plant.measurement();
-  const mpc::Controller& refs = channel_.references();
+  const TaskReferences refs = channel_.references();
   row_.t = s.time;
   row_.q = s.q;
   row_.v = s.v;
@@ -191,9 +217,9 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   row_.tau_requested = plant.requested_torque();
   row_.lambda_true_z = s.normal_force;
   row_.lambda_meas_z = sensed.normal_force;
-  row_.lambda_ref_z = refs.force_reference();
+  row_.lambda_ref_z = refs.normal_force;
   row_.p = s.contact_position;
-  row_.p_ref = refs.translation_reference();
+  row_.p_ref = refs.position;
   row_.sqp_iterations = channel_.iterations();
   row_.kkt = channel_.kkt();
   log_.write(row_);
@@ -210,7 +236,7 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   sample_.tau_des = tau;
   metrics_.add(sample_);
   ++i_;
-  if (control_.progress && i_ % progress_every_ == 0) control_.progress(s.time, e_.duration());
+  if (control_.progress && i_ % progress_every_ == 0) control_.progress(s.time, p_.plant.duration);
   // The next cycle's measurement (the controller's input) must be finite: a NaN from the
   // simulator or a sensor ends the run here, naming the cycle, rather than reaching the robot.
   if (auto f = check_finite(sensed, i_); !f) {
@@ -229,24 +255,24 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
 Result<RunSummary> ClosedLoop::finish() {
   if (auto f = log_.sync(); !f) return std::unexpected(f.error());
   RunSummary summary;
-  summary.duration = e_.duration();
+  summary.duration = p_.plant.duration;
   summary.interrupted = interrupted_;
   summary.plant_cycles = i_;
-  summary.t_end = static_cast<double>(i_) / e_.plant().rate_hz();
+  summary.t_end = static_cast<double>(i_) / p_.plant.plant->rate_hz();
   summary.completed = i_ == cycles_;
   summary.metrics = metrics_.result();
-  if (const auto& safety = e_.plant().safety()) summary.safety = safety->counts();
+  if (const auto& safety = p_.plant.plant->safety()) summary.safety = safety->counts();
   summary.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   summary.real_time_factor = summary.wall_seconds > 0 ? summary.t_end / summary.wall_seconds : 0;
   return summary;
 }
 
-Result<RunSummary> run_closed_loop(Experiment& e, CommandChannel& channel, RunLog& log,
+Result<RunSummary> run_closed_loop(PlantSide& p, CommandChannel& channel, RunLog& log,
                                    const RunControl& control) {
-  ClosedLoop loop(e, channel, log, control);
+  ClosedLoop loop(p, channel, log, control);
   if (auto s = loop.start(); !s) return std::unexpected(s.error());
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(e.plant().nv());
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(p.plant.plant->nv());
   while (loop.running()) {
     if (auto s = channel.exchange(loop.cycle(), loop.time(), loop.measurement(), tau); !s) {
       loop.abandon();
@@ -258,8 +284,8 @@ Result<RunSummary> run_closed_loop(Experiment& e, CommandChannel& channel, RunLo
 }
 
 Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
-  InProcessChannel channel(*controller_, plan_divider_, plant_.plant->rate_hz(), &log);
-  auto summary = run_closed_loop(*this, channel, log, control);
+  InProcessChannel channel(*controller_, plant_.plan_divider, plant_.plant.plant->rate_hz(), &log);
+  auto summary = run_closed_loop(plant_, channel, log, control);
   if (!summary) return summary;
   summary->solver = channel.cycle().statistics();
   return summary;
@@ -315,7 +341,7 @@ std::optional<std::string> safety_failure(const RunSummary& s) {
   return std::nullopt;
 }
 
-JsonObject summary_json(const RunSummary& s, const Experiment& e) {
+JsonObject summary_json(const RunSummary& s, const PlantSide& p) {
   JsonObject solver;
   solver.add("plans", static_cast<long long>(s.solver.plans))
       .add("converged_plans", static_cast<long long>(s.solver.converged))
@@ -328,8 +354,8 @@ JsonObject summary_json(const RunSummary& s, const Experiment& e) {
       .add("offline_iterations", static_cast<long long>(s.solver.offline_iterations))
       .add("offline_kkt", s.solver.offline_kkt);
   JsonObject o;
-  o.add("formulation", e.formulation_name())
-      .add("seed", static_cast<long long>(e.seed()))
+  o.add("formulation", p.controller.formulation)
+      .add("seed", static_cast<long long>(p.plant.seed))
       .add("completed", s.completed)
       .add("interrupted", s.interrupted)
       .add("duration_s", s.duration)

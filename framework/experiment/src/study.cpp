@@ -389,7 +389,9 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
   if (!summary) return fail_with(summary.error());
   if (options.run_directory.empty()) {
     fs::remove_all(dir, ec);
-  } else if (auto s = summary_json(*summary, **experiment).write(dir / "summary.json"); !s) {
+  } else if (auto s =
+                 summary_json(*summary, (*experiment)->plant_side()).write(dir / "summary.json");
+             !s) {
     return fail_with(s.error());
   }
   if (!summary->completed) {

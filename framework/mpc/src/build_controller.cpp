@@ -58,4 +58,18 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
                           std::move(*settings));
 }
 
+Result<ControllerOutline> read_controller_outline(const ConfigView& root) {
+  auto cv = root.table("controller");
+  if (!cv) return std::unexpected(cv.error());
+  for (const std::string& key : cv->keys()) cv->ignore(key);
+  ControllerOutline out;
+  auto name = cv->get_string("formulation");
+  if (!name) return std::unexpected(name.error());
+  out.formulation = std::move(*name);
+  auto settings = read_controller_settings(*cv);
+  if (!settings) return std::unexpected(settings.error());
+  out.rate_hz = settings->rate_hz;
+  return out;
+}
+
 }  // namespace ffmpc::mpc

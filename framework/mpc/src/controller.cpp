@@ -305,12 +305,6 @@ const solver::SolveReport& Controller::plan(double t) {
   return report;
 }
 
-void Controller::follow(double t) {
-  update_x0();
-  schedule_.begin_plan(t, formulation_->contact_position(*data_, x0_));
-  apply_schedule();
-}
-
 void Controller::store_command() {
   const auto& xs = solver_->xs();
   const auto& us = solver_->us();

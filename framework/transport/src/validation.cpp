@@ -51,14 +51,19 @@ std::string_view first_non_finite(const Fields&... fields) {
 
 std::string_view non_finite_field(const RobotState& s) {
   using F = std::pair<std::string_view, Eigen::Ref<const Eigen::VectorXd>>;
+  const Eigen::Map<const Eigen::VectorXd> rate(&s.rate_hz, 1);
   return first_non_finite(F{"q", s.q}, F{"v", s.v}, F{"tau", s.tau},
-                          F{"contact_force", s.contact_force});
+                          F{"contact_force", s.contact_force}, F{"rate_hz", rate});
 }
 
 std::string_view non_finite_field(const JointCommand& c) {
   using F = std::pair<std::string_view, Eigen::Ref<const Eigen::VectorXd>>;
   const Eigen::Map<const Eigen::VectorXd> gain(c.gain.data(), c.gain.size());
-  return first_non_finite(F{"tau_ff", c.tau_ff}, F{"gain", gain}, F{"x_ref", c.x_ref});
+  const Eigen::Map<const Eigen::VectorXd> force_ref(&c.normal_force_ref, 1);
+  const Eigen::Map<const Eigen::VectorXd> kkt(&c.plan_kkt, 1);
+  return first_non_finite(F{"tau_ff", c.tau_ff}, F{"gain", gain}, F{"x_ref", c.x_ref},
+                          F{"position_ref", c.position_ref}, F{"normal_force_ref", force_ref},
+                          F{"plan_kkt", kkt});
 }
 
 // Sizes of a command against the model: tau_ff nu; gain nu x nx and x_ref nx with the feedback.

@@ -6,12 +6,13 @@
 // rate (2 kHz), re-plans at the controller's rate (500 Hz), logs one row per plant cycle and
 // accumulates the metrics.
 //
-// The loop itself is run_closed_loop(): the plant's half (reset, measure, step, log, metrics)
-// around a CommandChannel that turns each cycle's measurement into the torque to apply. The
-// in-process channel (Experiment::run) calls the controller through ControllerCycle; `ffmpc
-// plant` passes a channel that publishes the measurement over DDS and applies the command that
-// `ffmpc controller` (ControllerCycle again, in the other process) sends back. One sequence of
-// calls for both, so that a lockstep split run is the in-process run.
+// The loop itself is run_closed_loop(): the plant's half (reset, measure, step, log, metrics) on a
+// PlantSide, around a CommandChannel that turns each cycle's measurement into the torque to apply
+// and says which task references that torque's plan tracks. The in-process channel
+// (Experiment::run) calls the controller through ControllerCycle; `ffmpc plant` builds only the
+// PlantSide and passes a channel that publishes the measurement over DDS and applies the command
+// that `ffmpc controller` (ControllerCycle again, on a controller built alone) sends back with its
+// references. One sequence of calls for both, so that a lockstep split run is the in-process run.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -26,6 +27,7 @@
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/experiment/metrics.hpp"
 #include "ffmpc/experiment/run_log.hpp"
+#include "ffmpc/mpc/build_controller.hpp"
 #include "ffmpc/mpc/controller.hpp"
 #include "ffmpc/multibody/robot_setup.hpp"
 #include "ffmpc/plant/build_plant.hpp"
@@ -107,6 +109,15 @@ class ControllerCycle {
   double kkt_ = 0.0;
 };
 
+// Node 0's task references of a plan (world axes), for the log and the metrics.
+struct TaskReferences {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, the contact frame's origin
+  double normal_force = 0.0;                           // N
+};
+[[nodiscard]] inline TaskReferences references_of(const mpc::Controller& c) {
+  return TaskReferences{c.translation_reference(), c.force_reference()};
+}
+
 // What the plant's half of the loop talks to: the controller, here or in another process.
 class CommandChannel {
  public:
@@ -119,8 +130,8 @@ class CommandChannel {
   // After cycle i was stepped and logged; false ends the run (e.g. the peer was lost). A
   // realtime channel paces the loop here.
   [[nodiscard]] virtual Result<bool> after_step(std::int64_t /*i*/) { return true; }
-  // The task references of the plan in use (node 0), for the log.
-  [[nodiscard]] virtual const mpc::Controller& references() const = 0;
+  // The task references of the plan in use (node 0), for the log and the metrics.
+  [[nodiscard]] virtual TaskReferences references() const = 0;
   // The solver figures of the plan in use, for the log (0 when they are not known here).
   [[nodiscard]] virtual int iterations() const { return 0; }
   [[nodiscard]] virtual double kkt() const { return 0.0; }
@@ -135,7 +146,9 @@ class InProcessChannel final : public CommandChannel {
   [[nodiscard]] Status start(const plant::Measurement& m0) override;
   [[nodiscard]] Status exchange(std::int64_t i, double t, const plant::Measurement& m,
                                 Eigen::Ref<Eigen::VectorXd> tau) override;
-  [[nodiscard]] const mpc::Controller& references() const override { return cycle_.controller(); }
+  [[nodiscard]] TaskReferences references() const override {
+    return references_of(cycle_.controller());
+  }
   [[nodiscard]] int iterations() const override { return cycle_.iterations(); }
   [[nodiscard]] double kkt() const override { return cycle_.kkt(); }
   [[nodiscard]] const ControllerCycle& cycle() const { return cycle_; }
@@ -149,7 +162,15 @@ class InProcessChannel final : public CommandChannel {
   return mpc::Measurement{m.q, m.v, m.tau, m.contact_force};
 }
 
-class Experiment;
+// The plant's half of an experiment: all that the plant process builds (docs/architecture.md,
+// "Assembly"). The controller's rate and formulation are read from [controller] as data (its
+// control period for the realtime deadlines, the name for summary.json).
+struct PlantSide {
+  multibody::RobotSetup robot;
+  plant::PlantRun plant;
+  mpc::ControllerOutline controller;
+  int plan_divider = 4;  // plant cycles per plan
+};
 
 // Finiteness of what crosses the loop in process, as the DDS validators check it on the wire:
 // a runtime error naming the cycle and the field.
@@ -157,11 +178,22 @@ class Experiment;
 [[nodiscard]] Status check_finite_command(Eigen::Ref<const Eigen::VectorXd> tau, std::int64_t cycle,
                                           double t);
 
-// The plant's half: resets the plant to the robot's q0, v0 with the experiment's seed, calls
+// The robot, plant::build_plant, mpc::read_controller_outline and the rates' check (plan_divider).
+// `texts`: see multibody::read_robot.
+[[nodiscard]] Result<PlantSide> build_plant_side(const ConfigView& root,
+                                                 const plugin::Registry& registry,
+                                                 const multibody::FileTexts* texts = nullptr);
+
+// Plant cycles per plan: the controller's rate must divide the plant's (an error at
+// `controller`'s rate_hz otherwise).
+[[nodiscard]] Result<int> plan_divider(double plant_rate_hz, double controller_rate_hz,
+                                       const ConfigView& controller);
+
+// The plant's half: resets the plant to the robot's q0, v0 with the run's seed, calls
 // channel.start, then per cycle exchange -> step -> log row -> metrics -> after_step, until the
 // configured duration, control.stop, or after_step says stop. Flushes the log. The summary's
 // solver statistics are left empty (the caller knows them, if anyone here does).
-[[nodiscard]] Result<RunSummary> run_closed_loop(Experiment& experiment, CommandChannel& channel,
+[[nodiscard]] Result<RunSummary> run_closed_loop(PlantSide& plant, CommandChannel& channel,
                                                  RunLog& log, const RunControl& control = {});
 
 // run_closed_loop one cycle at a time, for a loop driven from elsewhere (`ffmpc plant` in
@@ -172,7 +204,7 @@ class Experiment;
 // channel's after_step; references(), iterations() and kkt() come from the channel as there.
 class ClosedLoop {
  public:
-  ClosedLoop(Experiment& experiment, CommandChannel& channel, RunLog& log,
+  ClosedLoop(PlantSide& plant, CommandChannel& channel, RunLog& log,
              const RunControl& control = {});
   // Resets the plant and calls channel.start.
   [[nodiscard]] Status start();
@@ -192,7 +224,7 @@ class ClosedLoop {
   [[nodiscard]] Result<RunSummary> finish();
 
  private:
-  Experiment& e_;
+  PlantSide& p_;
   CommandChannel& channel_;
   RunLog& log_;
   RunControl control_;
@@ -207,6 +239,7 @@ class ClosedLoop {
   LogRow row_;
 };
 
+// The in-process experiment: a PlantSide and the controller of mpc::build_controller.
 class Experiment {
  public:
   // The robot, mpc::build_controller, plant::build_plant, and the check that the controller's
@@ -218,30 +251,29 @@ class Experiment {
   // Runs to the configured duration or until control.stop; writes the log rows and timing.
   [[nodiscard]] Result<RunSummary> run(RunLog& log, const RunControl& control = {});
 
-  [[nodiscard]] const multibody::RobotSetup& robot() const { return robot_; }
+  [[nodiscard]] const multibody::RobotSetup& robot() const { return plant_.robot; }
   [[nodiscard]] const mpc::Controller& controller() const { return *controller_; }
-  [[nodiscard]] double duration() const { return plant_.duration; }
-  [[nodiscard]] std::uint64_t seed() const { return plant_.seed; }
-  [[nodiscard]] const std::string& formulation_name() const { return formulation_name_; }
-  [[nodiscard]] int nq() const { return plant_.plant->nq(); }
-  [[nodiscard]] int nv() const { return plant_.plant->nv(); }
-  // The two halves of run(), for the split runner (ffmpc plant / ffmpc controller).
   [[nodiscard]] mpc::Controller& mutable_controller() { return *controller_; }
-  [[nodiscard]] plant::ImperfectPlant& plant() { return *plant_.plant; }
-  [[nodiscard]] int plan_divider() const { return plan_divider_; }
+  [[nodiscard]] const PlantSide& plant_side() const { return plant_; }
+  [[nodiscard]] PlantSide& plant_side() { return plant_; }
+  [[nodiscard]] double duration() const { return plant_.plant.duration; }
+  [[nodiscard]] std::uint64_t seed() const { return plant_.plant.seed; }
+  [[nodiscard]] const std::string& formulation_name() const {
+    return plant_.controller.formulation;
+  }
+  [[nodiscard]] int nq() const { return plant_.plant.plant->nq(); }
+  [[nodiscard]] int nv() const { return plant_.plant.plant->nv(); }
+  [[nodiscard]] plant::ImperfectPlant& plant() { return *plant_.plant.plant; }
+  [[nodiscard]] int plan_divider() const { return plant_.plan_divider; }
 
-  Experiment(multibody::RobotSetup robot, std::unique_ptr<mpc::Controller> controller,
-             plant::PlantRun plant, int plan_divider);
+  Experiment(PlantSide plant, std::unique_ptr<mpc::Controller> controller);
 
  private:
-  multibody::RobotSetup robot_;
+  PlantSide plant_;
   std::unique_ptr<mpc::Controller> controller_;
-  plant::PlantRun plant_;
-  int plan_divider_ = 4;  // plant cycles per plan
-  std::string formulation_name_;
 };
 
 // summary.json: the metrics under the names, the solver statistics and the run's extent.
-[[nodiscard]] JsonObject summary_json(const RunSummary& summary, const Experiment& experiment);
+[[nodiscard]] JsonObject summary_json(const RunSummary& summary, const PlantSide& plant);
 
 }  // namespace ffmpc::experiment

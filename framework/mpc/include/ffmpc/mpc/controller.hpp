@@ -72,10 +72,6 @@ class Controller {
   void observe(const Measurement& m);
   // Re-plans at time t (see the header comment); returns the solver's report.
   const solver::SolveReport& plan(double t);
-  // What plan(t) does to the schedule and the references, without solving: a plant in another
-  // process (ffmpc plant) observes the same samples and follows, so that its log carries the
-  // task references the remote controller plans with (the anchor is set from the same x0).
-  void follow(double t);
   // The torque command for one plant cycle (size nv); `newest` is the newest measurement (used
   // by the Riccati correction only).
   void command(const Measurement& newest, Eigen::Ref<Eigen::VectorXd> tau);

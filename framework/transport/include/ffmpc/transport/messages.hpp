@@ -11,7 +11,7 @@
 namespace ffmpc::transport {
 
 // Must equal ffmpc::PROTOCOL_VERSION in interfaces/ffmpc.idl (a static_assert checks it).
-inline constexpr std::uint32_t kProtocolVersion = 1;
+inline constexpr std::uint32_t kProtocolVersion = 2;
 
 using RowMajorMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
@@ -20,6 +20,8 @@ struct RobotState {
   std::int64_t stamp_ns = 0;
   std::uint64_t seq = 0;
   bool awaits_command = false;
+  double rate_hz = 0.0;          // the plant's stepping rate
+  std::uint64_t run_cycles = 0;  // states of the run; 0: until the plant stops
   Eigen::VectorXd q;
   Eigen::VectorXd v;
   Eigen::VectorXd tau;
@@ -38,6 +40,12 @@ struct JointCommand {
   std::uint8_t force_axes = 0;  // bit 0 = x, 1 = y, 2 = z of contact_force[0..2]
   RowMajorMatrixXd gain;        // K0, nu x nx
   Eigen::VectorXd x_ref;        // x0*, nx
+  // The plan's node-0 task references, for the plant's log and metrics (docs/protocol.md).
+  Eigen::Vector3d position_ref = Eigen::Vector3d::Zero();  // m, world axes
+  double normal_force_ref = 0.0;                           // N
+  // The solve that made the plan, for the plant's log.
+  std::uint32_t plan_iterations = 0;
+  double plan_kkt = 0.0;
 };
 
 enum class NodeRole : std::uint8_t { plant, controller };

@@ -1,4 +1,4 @@
-#include "split_loop.hpp"
+#include "ffmpc/split/split_loop.hpp"
 
 #include <fmt/format.h>
 
@@ -34,18 +34,33 @@ Result<SplitSettings> read_split_settings(const ConfigView& root, const std::str
   return out;
 }
 
-Result<SplitExperiment> make_split_experiment(const ConfigView& root,
+Result<SplitPlant> make_split_plant(const ConfigView& root, const plugin::Registry& registry,
+                                    const std::string& mode) {
+  auto settings = read_split_settings(root, mode);
+  if (!settings) return std::unexpected(std::move(settings.error()));
+  auto plant = experiment::build_plant_side(root, registry);
+  if (!plant) return std::unexpected(std::move(plant.error()));
+  return SplitPlant{std::move(*settings), std::move(*plant)};
+}
+
+Result<SplitController> make_split_controller(const ConfigView& root,
                                               const plugin::Registry& registry,
                                               const std::string& mode) {
   auto settings = read_split_settings(root, mode);
   if (!settings) return std::unexpected(std::move(settings.error()));
-  auto made = experiment::Experiment::from_config(root, registry);
-  if (!made) return std::unexpected(std::move(made.error()));
-  return SplitExperiment{std::move(*settings), std::move(*made)};
+  auto robot_view = root.table("robot");
+  if (!robot_view) return std::unexpected(robot_view.error());
+  auto robot = multibody::read_robot(*robot_view);
+  if (!robot) return std::unexpected(robot.error());
+  auto controller = mpc::build_controller(root, registry, *robot);
+  if (!controller) return std::unexpected(std::move(controller.error()));
+  return SplitController{std::move(*settings), std::move(*robot), std::move(*controller)};
 }
 
-transport::RobotDims robot_dims(const experiment::Experiment& e) {
-  return transport::RobotDims{e.nq(), e.nv(), e.nv(), 3};
+transport::RobotDims robot_dims(const multibody::RobotSetup& robot) {
+  const int nq = static_cast<int>(robot.model->nq);
+  const int nv = static_cast<int>(robot.model->nv);
+  return transport::RobotDims{nq, nv, nv, 3};
 }
 
 std::chrono::nanoseconds connect_timeout(const SplitSettings& split) {
@@ -70,6 +85,14 @@ void to_wire(const plant::Measurement& m, transport::RobotState& state) {
   state.v = m.v;
   state.tau = m.tau;
   state.contact_force = m.contact_force;
+}
+
+void wire_plan_log(const experiment::ControllerCycle& cycle, transport::JointCommand& command) {
+  const mpc::Controller& c = cycle.controller();
+  command.position_ref = c.translation_reference();
+  command.normal_force_ref = c.force_reference();
+  command.plan_iterations = static_cast<std::uint32_t>(cycle.iterations());
+  command.plan_kkt = cycle.kkt();
 }
 
 void wire_command(const mpc::Controller& c, transport::JointCommand& command) {
@@ -140,24 +163,22 @@ namespace {
 constexpr int kDeadlineLines = 10;
 }  // namespace
 
-PlantChannel::PlantChannel(experiment::Experiment& e, transport::PlantNode& node,
+PlantChannel::PlantChannel(const experiment::PlantSide& plant, transport::PlantNode& node,
                            const SplitSettings& split, EventLog& events)
-    : follower_(e.mutable_controller()),
-      node_(node),
+    : node_(node),
       events_(events),
       lockstep_(split.transport.mode == transport::Mode::lockstep),
-      divider_(e.plan_divider()),
+      divider_(plant.plan_divider),
+      rate_hz_(plant.plant.plant->rate_hz()),
+      run_cycles_(static_cast<std::uint64_t>(std::llround(plant.plant.duration * rate_hz_))),
       connect_(connect_timeout(split)),
       timeout_(split.transport.command_timeout),
       period_(std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(1.0 / e.plant().rate_hz()))),
-      monitor_(e.plan_divider(), static_cast<std::int64_t>(std::llround(1e9 / e.plant().rate_hz())),
-               static_cast<std::size_t>(std::llround(e.duration() * e.plant().rate_hz()))) {}
+          std::chrono::duration<double>(1.0 / rate_hz_))),
+      monitor_(plant.plan_divider, static_cast<std::int64_t>(std::llround(1e9 / rate_hz_)),
+               static_cast<std::size_t>(run_cycles_)) {}
 
-Status PlantChannel::start(const plant::Measurement& m0) {
-  // The follower's schedule starts as the remote controller's does (its offline solve is only
-  // for the references' sake: node 0's anchor and phase come from the same x0).
-  (void)follower_.start(experiment::to_mpc(m0));
+Status PlantChannel::start(const plant::Measurement& /*m0*/) {
   next_ = Clock::now();
   return {};
 }
@@ -204,14 +225,19 @@ void PlantChannel::fill_state(double t, const plant::Measurement& m, transport::
   events_.set_time(t);
   to_wire(m, state);
   state.awaits_command = lockstep_;
+  state.rate_hz = rate_hz_;
+  state.run_cycles = run_cycles_;
   // Lockstep stamps the simulation time (the run must not depend on the wall clock); realtime
   // the steady clock, as a robot driver would.
   state.stamp_ns = lockstep_ ? static_cast<std::int64_t>(std::llround(t * 1e9)) : now_ns();
 }
 
-void PlantChannel::follow(std::int64_t i, double t, const plant::Measurement& m) {
-  follower_.observe(experiment::to_mpc(m));
-  if (i % divider_ == 0) follower_.follow(t);
+void PlantChannel::take_plan_log(const transport::JointCommand* command) {
+  if (command == nullptr) return;
+  references_.position = command->position_ref;
+  references_.normal_force = command->normal_force_ref;
+  iterations_ = static_cast<int>(command->plan_iterations);
+  kkt_ = command->plan_kkt;
 }
 
 Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement& m,
@@ -222,7 +248,6 @@ Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement
   if (!seq) return std::unexpected(seq.error());
   seq_ = *seq;
   monitor_.state_published(seq_, now);
-  follow(i, t, m);
   if (lockstep_) {
     // Wait for the answer; without one within the timeout the watchdog decides (safe torque).
     // The first answer follows the controller's offline solve: wait as long as for connecting.
@@ -234,6 +259,7 @@ Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement
   }
   note_new_command(now_ns());
   node_.torque(state_, tau);
+  if (const auto& c = node_.command()) take_plan_log(&*c);
   count_safe_mode(node_.safe_mode());
   return {};
 }
@@ -262,6 +288,7 @@ Result<bool> PlantChannel::step(const transport::PlantStep& step,
                                 Eigen::Ref<const Eigen::VectorXd> tau,
                                 transport::RobotState& next) {
   if (step.command == nullptr) ++counts_.unanswered_states;
+  take_plan_log(step.command);
   note_new_command(now_ns());
   count_safe_mode(step.safe_mode);
   if (auto s = loop_->step(tau); !s) return std::unexpected(s.error());
@@ -274,7 +301,6 @@ Result<bool> PlantChannel::step(const transport::PlantStep& step,
 Status PlantChannel::published(std::uint64_t seq) {
   seq_ = seq;
   monitor_.state_published(seq_, publish_ns_);
-  follow(loop_->cycle(), loop_->time(), loop_->measurement());
   return {};
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // The closed loop of `ffmpc run` split over two processes (`ffmpc plant`, `ffmpc controller`)
-// that talk over Cyclone DDS (framework/transport). Both build the whole Experiment from the same
-// config; the plant side runs experiment::run_closed_loop with a PlantChannel (DDS in place of
-// the in-process controller), the controller side drives experiment::ControllerCycle from the
-// states it receives:
+// that talk over Cyclone DDS (framework/transport). Each builds only its own half from the same
+// config (docs/architecture.md, "Assembly"): the plant side an experiment::PlantSide, on which it
+// runs experiment::run_closed_loop with a PlantChannel (DDS in place of the in-process
+// controller); the controller side a controller (mpc::build_controller), which it drives through
+// experiment::ControllerCycle from the states it receives, taking the plant's rate and the run's
+// length from them (docs/protocol.md):
 //   controller: start(m0) once, then per plant cycle i: observe(m_i); plan(i / rate) when
 //               i % plan_divider == 0; command(m_i) -> tau_i;
 //   plant:      step(tau_i), one log row and one metrics sample per cycle.
@@ -48,17 +50,28 @@ struct SplitSettings {
 [[nodiscard]] Result<SplitSettings> read_split_settings(const ConfigView& root,
                                                         const std::string& mode);
 
-// What both halves start from: the split settings of `root` (read_split_settings, `mode`
-// applied) and the whole Experiment it configures.
-struct SplitExperiment {
+// What the plant process starts from: the split settings of `root` (read_split_settings, `mode`
+// applied) and the plant's half of its experiment (no controller is built).
+struct SplitPlant {
   SplitSettings settings;
-  std::unique_ptr<experiment::Experiment> experiment;
+  experiment::PlantSide plant;
 };
-[[nodiscard]] Result<SplitExperiment> make_split_experiment(const ConfigView& root,
+[[nodiscard]] Result<SplitPlant> make_split_plant(const ConfigView& root,
+                                                  const plugin::Registry& registry,
+                                                  const std::string& mode);
+
+// What the controller process starts from: the split settings, the robot and the controller (no
+// plant is built, no plant plugin needed).
+struct SplitController {
+  SplitSettings settings;
+  multibody::RobotSetup robot;
+  std::unique_ptr<mpc::Controller> controller;
+};
+[[nodiscard]] Result<SplitController> make_split_controller(const ConfigView& root,
                                                             const plugin::Registry& registry,
                                                             const std::string& mode);
 
-[[nodiscard]] transport::RobotDims robot_dims(const experiment::Experiment& e);
+[[nodiscard]] transport::RobotDims robot_dims(const multibody::RobotSetup& robot);
 
 // `connect_timeout_s` as a duration.
 [[nodiscard]] std::chrono::nanoseconds connect_timeout(const SplitSettings& split);
@@ -77,6 +90,11 @@ struct SplitExperiment {
 
 // The plant's measurement as a RobotState (stamp, seq and awaits_command left as they are).
 void to_wire(const plant::Measurement& m, transport::RobotState& state);
+
+// What the plant logs of the newest plan of `cycle`'s controller, into `command`: node 0's task
+// references (position_ref, normal_force_ref, which the plant also scores against) and the
+// solve's figures (plan_iterations, plan_kkt).
+void wire_plan_log(const experiment::ControllerCycle& cycle, transport::JointCommand& command);
 
 // The newest plan of `controller` as a JointCommand: tau_ff = the held command; with
 // controller.command = "riccati" also the Riccati gain K0 and x0* in the wire's convention, so
@@ -116,27 +134,29 @@ struct PlantChannelCounts {
   transport::DeadlineCounts deadlines;
 };
 
-// The plant side's CommandChannel: publishes each cycle's measurement, lets the follower (the
-// experiment's own controller object, which never solves) track the task references the remote
-// controller plans with, then (lockstep) waits for the command answering the state or (realtime)
-// polls, and applies PlantNode::torque. Realtime: paces the loop at the plant rate on the
-// steady clock and counts deadline misses (transport::DeadlineMonitor), logging the first few.
+// The plant side's CommandChannel: publishes each cycle's measurement (with the plant's rate and
+// the run's length), then (lockstep) waits for the command answering the state or (realtime)
+// polls, and applies PlantNode::torque; the task references it reports are those the command in
+// use carries (zero before the first). Realtime: paces the loop at the plant rate on the steady
+// clock and counts deadline misses (transport::DeadlineMonitor), logging the first few.
 //
 // Lockstep with transport.plant_dispatch on the receive thread, serve() runs the loop instead:
 // the channel is the node's PlantStepper, so each cycle (the torque of the answer, the step, the
-// log row, the next state and the follower) runs inside the command reader's listener, in the
+// log row and the next state) runs inside the command reader's listener, in the
 // order of exchange + ClosedLoop::step; this thread only services the node (liveliness,
 // heartbeats, the watchdog's safe-torque step of a state unanswered within the timeout) and
 // notices the end, SIGINT and errors.
 class PlantChannel final : public experiment::CommandChannel, public transport::PlantStepper {
  public:
-  PlantChannel(experiment::Experiment& e, transport::PlantNode& node, const SplitSettings& split,
-               EventLog& events);
+  PlantChannel(const experiment::PlantSide& plant, transport::PlantNode& node,
+               const SplitSettings& split, EventLog& events);
   [[nodiscard]] Status start(const plant::Measurement& m0) override;
   [[nodiscard]] Status exchange(std::int64_t i, double t, const plant::Measurement& m,
                                 Eigen::Ref<Eigen::VectorXd> tau) override;
   [[nodiscard]] Result<bool> after_step(std::int64_t i) override;
-  [[nodiscard]] const mpc::Controller& references() const override { return follower_; }
+  [[nodiscard]] experiment::TaskReferences references() const override { return references_; }
+  [[nodiscard]] int iterations() const override { return iterations_; }
+  [[nodiscard]] double kkt() const override { return kkt_; }
   [[nodiscard]] PlantChannelCounts counts() const;
 
   // Lockstep on the receive thread: runs `loop` (started) to its end through node.serve and
@@ -155,19 +175,24 @@ class PlantChannel final : public experiment::CommandChannel, public transport::
   // Counts a safe-torque cycle, and apart those after the first accepted command.
   void count_safe_mode(bool safe_mode);
   void log_deadline(std::string_view line);
-  // exchange's parts: cycle i's state (stamped, not yet published), and the follower's cycle.
+  // cycle i's state (stamped, not yet published).
   void fill_state(double t, const plant::Measurement& m, transport::RobotState& state);
-  void follow(std::int64_t i, double t, const plant::Measurement& m);
+  // The references and solver figures of the command in use.
+  void take_plan_log(const transport::JointCommand* command);
   [[nodiscard]] static std::int64_t now_ns();
 
   experiment::ClosedLoop* loop_ = nullptr;  // while serving
   std::int64_t publish_ns_ = 0;             // serving: just before the state went out
 
-  mpc::Controller& follower_;
+  experiment::TaskReferences references_;
+  int iterations_ = 0;
+  double kkt_ = 0.0;
   transport::PlantNode& node_;
   EventLog& events_;
   bool lockstep_;
   int divider_;
+  double rate_hz_;
+  std::uint64_t run_cycles_;
   std::chrono::nanoseconds connect_;
   std::chrono::nanoseconds timeout_;
   Clock::duration period_;
