@@ -3,6 +3,8 @@
 #include <limits>
 #include <string>
 
+#include "ffmpc/multibody/robot_setup.hpp"
+
 namespace ffmpc::mpc {
 
 Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
@@ -18,18 +20,10 @@ Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
 
   auto torque = c.get_bool("torque", false);
   if (!torque) return std::unexpected(torque.error());
-  const std::vector<double> effort(model.effort_limit.data(),
-                                   model.effort_limit.data() + model.effort_limit.size());
-  auto limit = c.get_doubles("torque_limit", effort, positive());
+  auto limit = multibody::read_torque_limit(c, model);
   if (!limit) return std::unexpected(limit.error());
-  if (limit->size() != static_cast<std::size_t>(model.nv)) {
-    return std::unexpected(c.error("torque_limit", "needs " + std::to_string(model.nv) +
-                                                       " values (one per joint), has " +
-                                                       std::to_string(limit->size())));
-  }
   if (*torque) {
-    const Eigen::VectorXd upper =
-        Eigen::Map<const Eigen::VectorXd>(limit->data(), static_cast<Eigen::Index>(limit->size()));
+    const Eigen::VectorXd& upper = *limit;
     for (const ocp::Signal s : {ocp::Signal::tau, ocp::Signal::w}) {
       if (layout.has(s) && layout[s].dim == upper.size()) out.bounds.push_back({s, -upper, upper});
     }

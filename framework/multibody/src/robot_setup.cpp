@@ -1,6 +1,8 @@
 #include "ffmpc/multibody/robot_setup.hpp"
 
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "ffmpc/multibody/urdf.hpp"
 
@@ -22,6 +24,19 @@ Result<Eigen::VectorXd> read_vector(const ConfigView& view, std::string_view key
 }
 
 }  // namespace
+
+Result<Eigen::VectorXd> read_torque_limit(const ConfigView& view, const Model& model) {
+  const std::vector<double> effort(model.effort_limit.data(),
+                                   model.effort_limit.data() + model.effort_limit.size());
+  auto limit = view.get_doubles("torque_limit", effort, positive());
+  if (!limit) return std::unexpected(limit.error());
+  if (limit->size() != model.nv) {
+    return std::unexpected(view.error("torque_limit", "needs " + std::to_string(model.nv) +
+                                                          " values (one per joint), got " +
+                                                          std::to_string(limit->size())));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(limit->data(), std::ssize(*limit));
+}
 
 Result<RobotSetup> read_robot(const ConfigView& robot, const FileTexts* texts) {
   auto urdf = robot.get_existing_path("urdf");

@@ -7,6 +7,7 @@
 
 #include "ffmpc/core/log.hpp"
 #include "ffmpc/multibody/rnea.hpp"
+#include "ffmpc/multibody/robot_setup.hpp"
 
 namespace ffmpc::plant {
 
@@ -20,16 +21,9 @@ Result<std::optional<SafetySettings>> read_safety(const ConfigView& plant,
   const ConfigView& view = **table;
   auto enabled = view.get_bool("enabled", true);
   if (!enabled) return std::unexpected(enabled.error());
-  const std::vector<double> effort(model.effort_limit.data(),
-                                   model.effort_limit.data() + model.effort_limit.size());
-  auto limit = view.get_doubles("torque_limit", effort, positive());
+  auto limit = multibody::read_torque_limit(view, model);
   if (!limit) return std::unexpected(limit.error());
-  if (limit->size() != model.nv) {
-    return std::unexpected(view.error(
-        "torque_limit",
-        fmt::format("needs {} values (one per joint), got {}", model.nv, limit->size())));
-  }
-  s.torque_limit = Eigen::Map<const Eigen::VectorXd>(limit->data(), std::ssize(*limit));
+  s.torque_limit = std::move(*limit);
   if (view.has("torque_rate_limit")) {
     auto rate = view.get_double("torque_rate_limit", positive());
     if (!rate) return std::unexpected(rate.error());

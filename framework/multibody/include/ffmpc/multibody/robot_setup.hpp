@@ -29,4 +29,8 @@ using FileTexts = std::map<std::filesystem::path, std::string>;
 [[nodiscard]] Result<RobotSetup> read_robot(const ConfigView& robot,
                                             const FileTexts* texts = nullptr);
 
+// `torque_limit` of `view` (N m, positive, one per joint of the reduced model), by default the
+// URDF's effort limits: the key the plant's safety layer and the MPC's constraints share.
+[[nodiscard]] Result<Eigen::VectorXd> read_torque_limit(const ConfigView& view, const Model& model);
+
 }  // namespace ffmpc::multibody
