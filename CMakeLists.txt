@@ -5,7 +5,9 @@ option(FFMPC_WITH_BULLET "Build the Bullet plant plugin" ON)
 option(FFMPC_WITH_DDS "Build the Cyclone DDS transport" ON)
 option(FFMPC_BUILD_TESTS "Build the tests" ON)
 option(FFMPC_BUILD_BENCH "Build the benchmarks" ON)
-option(FFMPC_NATIVE "Compile for the host CPU (-march=native)" ON)
+# The instruction set everything is compiled for (-march=<FFMPC_ARCH>): "native" (the host CPU)
+# for a developer build, e.g. "x86-64-v3" or "x86-64" for a portable one.
+set(FFMPC_ARCH native CACHE STRING "Instruction set to compile for (-march=...): native, x86-64-v3, x86-64, ...")
 option(FFMPC_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -27,15 +29,16 @@ set(FFMPC_PLUGIN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/plugins)
 set(FFMPC_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/ffmpc/plugins)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-if(FFMPC_NATIVE)
-  add_compile_options(-march=native)
-endif()
+add_compile_options(-march=${FFMPC_ARCH})
 if(FFMPC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+# Our own code treats warnings as errors; an out-of-tree plugin decides for itself.
+set(FFMPC_WARNINGS_AS_ERRORS ON)
+include(ffmpc_arch)
 include(ffmpc_helpers)
 include(ffmpc_plugin)
 

@@ -1,15 +1,5 @@
 # Helpers shared by the in-tree build and (through ffmpcConfig.cmake) by out-of-tree plugins.
 
-# Warnings are errors on our own code only; third-party headers come in as SYSTEM includes.
-function(ffmpc_set_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
-    # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329).
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
-    # ... and -Wmaybe-uninitialized inside its own AVX-512 intrinsics as Eigen uses them with
-    # -march=native (`__m256d __Y = __Y;` in avxintrin.h, fixed in GCC 13).
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
-endfunction()
-
 # ffmpc_add_module(<name> SOURCES ... [DEPS ...] [PRIVATE_DEPS ...])
 # One framework module = one shared library `ffmpc_<name>`, alias `ffmpc::<name>`, public headers
 # under framework/<name>/include/ffmpc/<name>/.

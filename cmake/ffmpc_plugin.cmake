@@ -1,3 +1,15 @@
+# The warnings of ffmpc's code; errors only where FFMPC_WARNINGS_AS_ERRORS is set (ffmpc's own
+# build sets it, an out-of-tree plugin does not get -Werror from the installed package).
+function(ffmpc_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
+    $<$<BOOL:${FFMPC_WARNINGS_AS_ERRORS}>:-Werror>
+    # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329).
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
+    # ... and -Wmaybe-uninitialized inside its own AVX-512 intrinsics as Eigen uses them with
+    # -march=native (`__m256d __Y = __Y;` in avxintrin.h, fixed in GCC 13).
+    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
+endfunction()
+
 # ffmpc_add_plugin(<name> SOURCES ... [DEPS ...] [OUTPUT_DIRECTORY dir] [NO_INSTALL])
 # Builds a plugin shared object `ffmpc_plugin_<name>.so`. A plugin's name is its folder's name; it
 # links against the framework's public targets only (at least ffmpc::plugin). Used in tree and,
@@ -7,12 +19,7 @@ function(ffmpc_add_plugin name)
   set(target ffmpc_plugin_${name})
   add_library(${target} MODULE ${A_SOURCES})
   target_link_libraries(${target} PRIVATE ${A_DEPS})
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
-    # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC PR 105329).
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
-    # ... and -Wmaybe-uninitialized inside its own AVX-512 intrinsics as Eigen uses them with
-    # -march=native (`__m256d __Y = __Y;` in avxintrin.h, fixed in GCC 13).
-    $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
+  ffmpc_set_warnings(${target})
   target_compile_definitions(${target} PRIVATE FFMPC_PLUGIN_NAME="${name}")
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ffmpc_plugin_${name}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

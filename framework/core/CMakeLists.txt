@@ -7,7 +7,6 @@ ffmpc_add_module(core
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 
 # Eigen's fixed-size types change layout with the vector instruction set: code built against an
-# installed ffmpc must be compiled for the same one, so the installed targets carry the flag.
-if(FFMPC_NATIVE)
-  target_compile_options(ffmpc_core INTERFACE $<INSTALL_INTERFACE:-march=native>)
-endif()
+# installed ffmpc must be compiled for the same one, so the installed targets carry the flags of
+# the instruction set this build used (FFMPC_ARCH resolved, cmake/ffmpc_arch.cmake).
+target_compile_options(ffmpc_core INTERFACE "$<INSTALL_INTERFACE:${FFMPC_ARCH_FLAGS}>")

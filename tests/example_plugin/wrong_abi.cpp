@@ -10,7 +10,7 @@ void register_factories(ffmpc::plugin::Registry&) {}
 extern "C" __attribute__((visibility("default"))) const ffmpc::plugin::Descriptor*
 ffmpc_plugin_descriptor() {
   static const ffmpc::plugin::Descriptor descriptor{
-      ffmpc::plugin::abi_version + 998, FFMPC_PLUGIN_NAME, "0.0.1",
-      ffmpc::plugin::framework_version, &register_factories};
+      ffmpc::plugin::abi_version + 998, FFMPC_PLUGIN_NAME,    "0.0.1",
+      ffmpc::plugin::framework_version, FFMPC_THIS_BUILD_ABI, &register_factories};
   return &descriptor;
 }

@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -72,6 +73,53 @@ TEST_F(PluginFolders, RefusesWrongAbiNamingTheFile) {
                 ": error: plugin 'wrong_abi' was built for plugin ABI version " +
                 std::to_string(abi_version + 998) + ", this ffmpc has version " +
                 std::to_string(abi_version) + "; rebuild the plugin against this ffmpc");
+  EXPECT_TRUE(registry.entries().empty());
+}
+
+TEST_F(PluginFolders, RefusesAnOlderAbiSayingWhatChanged) {
+  Registry registry;
+  const auto info = load_plugin(built("old_abi"), registry);
+  ASSERT_FALSE(info);
+  EXPECT_EQ(info.error().to_string(),
+            built("old_abi").string() +
+                ": error: plugin 'old_abi' was built for plugin ABI version 1, this ffmpc has "
+                "version 2; version 2 records the instruction set and Eigen's alignment in the "
+                "descriptor (FFMPC_PLUGIN fills them in) and moves LinearContactModel out of "
+                "ffmpc::mpc into the force_feedback plugin; rebuild the plugin against this ffmpc");
+  EXPECT_TRUE(registry.entries().empty());
+}
+
+TEST_F(PluginFolders, RefusesAnotherFrameworkMinorVersion) {
+  Registry registry;
+  const auto info = load_plugin(built("old_framework"), registry);
+  ASSERT_FALSE(info);
+  EXPECT_EQ(info.error().to_string(),
+            built("old_framework").string() +
+                ": error: plugin 'old_framework' was built against ffmpc 99.0.0, this is ffmpc " +
+                framework_version +
+                " (plugins must match its major.minor version); rebuild the plugin against this "
+                "ffmpc");
+  EXPECT_TRUE(registry.entries().empty());
+}
+
+TEST_F(PluginFolders, RefusesAnotherInstructionSetSayingHowToRebuild) {
+  Registry registry;
+  const auto info = load_plugin(built("other_isa"), registry);
+  ASSERT_FALSE(info);
+  const std::string text = info.error().to_string();
+  EXPECT_TRUE(
+      text.starts_with(built("other_isa").string() +
+                       ": error: plugin 'other_isa' was compiled with vector instructions ["))
+      << text;
+  const BuildAbi mine = FFMPC_THIS_BUILD_ABI;
+  EXPECT_NE(text.find(fmt::format("this ffmpc with vector instructions [{}], Eigen alignment "
+                                  "{}/{} bytes (FFMPC_ARCH=",
+                                  mine.simd, mine.max_align_bytes, mine.max_static_align_bytes)),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("rebuild the plugin against this ffmpc's installed package"),
+            std::string::npos)
+      << text;
   EXPECT_TRUE(registry.entries().empty());
 }
 

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <set>
 
@@ -32,6 +33,44 @@ bool is_build_tree_program(const std::filesystem::path& exe_dir) {
 
 Error plugin_error(const std::filesystem::path& file, std::string message) {
   return Error(ErrorKind::plugin, std::move(message)).at(file.string());
+}
+
+// What each plugin ABI version changed, for the message that refuses an older plugin
+// (docs/architecture.md, "Plugins", has the migration notes).
+constexpr std::array<std::string_view, abi_version + 1> abi_changes = {
+    "",
+    "",
+    "version 2 records the instruction set and Eigen's alignment in the descriptor "
+    "(FFMPC_PLUGIN fills them in) and moves LinearContactModel out of ffmpc::mpc into the "
+    "force_feedback plugin",
+};
+
+std::string abi_changes_since(std::uint32_t old_version) {
+  std::string out;
+  for (std::uint32_t v = old_version + 1; v <= abi_version; ++v) {
+    out += fmt::format("; {}", abi_changes[v]);
+  }
+  return out;
+}
+
+std::string describe(const BuildAbi& b) {
+  const std::string_view simd = b.simd != nullptr ? std::string_view(b.simd) : "";
+  return fmt::format("vector instructions [{}], Eigen alignment {}/{} bytes",
+                     simd.empty() ? " none" : simd, b.max_align_bytes, b.max_static_align_bytes);
+}
+
+bool same_build_abi(const BuildAbi& a, const BuildAbi& b) {
+  return a.simd != nullptr && b.simd != nullptr && std::string_view(a.simd) == b.simd &&
+         a.max_align_bytes == b.max_align_bytes &&
+         a.max_static_align_bytes == b.max_static_align_bytes;
+}
+
+// "major.minor" of a version "major.minor.patch": plugins must match the framework's (the CMake
+// package is SameMinorVersion-compatible too).
+std::string_view major_minor(std::string_view version) {
+  const std::size_t first = version.find('.');
+  if (first == std::string_view::npos) return version;
+  return version.substr(0, version.find('.', first + 1));
 }
 
 }  // namespace
@@ -148,10 +187,30 @@ Result<PluginInfo> load_plugin(const std::filesystem::path& file, Registry& regi
   if (d->abi_version != abi_version) {
     return std::unexpected(plugin_error(
         file, fmt::format("plugin '{}' was built for plugin ABI version {}, this ffmpc has "
-                          "version {}; rebuild the plugin against this ffmpc",
-                          info.name, d->abi_version, abi_version)));
+                          "version {}{}; rebuild the plugin against this ffmpc",
+                          info.name, d->abi_version, abi_version,
+                          d->abi_version < abi_version ? abi_changes_since(d->abi_version) : "")));
   }
   info.version = d->version != nullptr ? d->version : "";
+  const std::string_view built_for = d->framework_version != nullptr ? d->framework_version : "";
+  if (major_minor(built_for) != major_minor(framework_version)) {
+    return std::unexpected(plugin_error(
+        file,
+        fmt::format("plugin '{}' was built against ffmpc {}, this is ffmpc {} (plugins "
+                    "must match its major.minor version); rebuild the plugin against this "
+                    "ffmpc",
+                    info.name, built_for.empty() ? "(unknown)" : built_for, framework_version)));
+  }
+  const BuildAbi mine = FFMPC_THIS_BUILD_ABI;
+  if (!same_build_abi(d->build, mine)) {
+    return std::unexpected(plugin_error(
+        file, fmt::format("plugin '{}' was compiled with {}, this ffmpc with {} (FFMPC_ARCH={}); "
+                          "Eigen types would not have the same layout on both sides: rebuild the "
+                          "plugin against this ffmpc's installed package (find_package(ffmpc) "
+                          "and ffmpc_add_plugin apply its instruction set), or in ffmpc's tree "
+                          "with -DFFMPC_ARCH={}",
+                          info.name, describe(d->build), describe(mine), FFMPC_ARCH, FFMPC_ARCH)));
+  }
   if (d->name == nullptr || info.name != d->name) {
     return std::unexpected(
         plugin_error(file, fmt::format("the plugin calls itself '{}' but its file name says '{}'",

@@ -22,6 +22,7 @@
 #include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/plugin/abi.hpp"
 #include "ffmpc/plugin/registry.hpp"
+#include "linear_contact_model.hpp"
 
 namespace ffmpc::formulations {
 namespace {
@@ -355,7 +356,7 @@ Result<std::unique_ptr<mpc::Formulation>> make_force_feedback(
 
 void register_factories(plugin::Registry& registry) {
   registry.add<mpc::Formulation>("force_feedback", make_force_feedback);
-  registry.add<mpc::ContactModel>("linear", mpc::LinearContactModel::create);
+  registry.add<mpc::ContactModel>("linear", make_linear_contact_model);
 }
 
 }  // namespace

@@ -87,29 +87,4 @@ class ContactModel {
   ocp::ContactFrame contact_;
 };
 
-// The linear visco-elastic model (eq. 16-18): λ = -KΔp - Bṗ, hence λ̇ = -Kṗ - Bp̈ (the anchor is
-// fixed, ṗ_c = 0), with K, B diagonal, one value per force axis. It does not depend on λ or Δp.
-// Registered as contact_model "linear" by the force_feedback plugin.
-// Config keys of [controller.contact]: stiffness = [K] or [Kx, Ky, Kz] (N/m, >= 0; one value is
-// used for every axis), damping = [B] or [Bx, By, Bz] (N·s/m, >= 0). The study: K = 1000, B = 100.
-class LinearContactModel final : public ContactModel {
- public:
-  LinearContactModel(const ocp::ContactFrame& contact, const Eigen::VectorXd& stiffness,
-                     const Eigen::VectorXd& damping);
-  [[nodiscard]] static Result<std::unique_ptr<ContactModel>> create(
-      const ContactModelContext& context, const ConfigView& contact);
-
-  [[nodiscard]] const Eigen::VectorXd& stiffness() const { return stiffness_; }
-  [[nodiscard]] const Eigen::VectorXd& damping() const { return damping_; }
-
-  void calc(ContactModelData& data, const ContactKinematics& kinematics,
-            const Eigen::Ref<const Eigen::VectorXd>& lambda) const override;
-  void calc_diff(ContactModelData& data, const ContactKinematics& kinematics,
-                 const Eigen::Ref<const Eigen::VectorXd>& lambda) const override;
-
- private:
-  Eigen::VectorXd stiffness_;  // per axis (dim)
-  Eigen::VectorXd damping_;
-};
-
 }  // namespace ffmpc::mpc
