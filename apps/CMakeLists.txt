@@ -5,7 +5,7 @@ find_package(CLI11 REQUIRED)
 file(GLOB FFMPC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ffmpc/*.cpp)
 add_executable(ffmpc ${FFMPC_APP_SOURCES})
 # The command links every framework module that exists.
-foreach(module core plugin multibody ocp solver plant mpc experiment transport split)
+foreach(module core plugin multibody ocp solver plant mpc experiment transport split testing)
   if(TARGET ffmpc_${module})
     target_link_libraries(ffmpc PRIVATE ffmpc::${module})
   endif()

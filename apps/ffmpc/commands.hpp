@@ -95,7 +95,8 @@ struct Session {
 };
 
 // Loads the config, applies the overrides, registers the built-ins and loads the plugins of the
-// default search path and of `[plugins] paths`. Any failure is refused (input errors exit 2).
+// default search path and of `[plugins] paths`. Any failure is refused (input errors exit 2),
+// except a plugin that fails to load: a warning, and an error only if the config needs it.
 [[nodiscard]] Result<Session> open_session(const std::filesystem::path& config,
                                            std::span<const std::string> overrides);
 // The same for a config already parsed, its overrides applied (e.g. a study's snapshot of one).

@@ -119,10 +119,9 @@ Result<Session> open_session(Config config) {
   auto extra = plugin::config_search_path(session.config.root());
   if (!extra) return std::unexpected(std::move(extra.error()));
   session.search_path.insert(session.search_path.end(), extra->begin(), extra->end());
+  // A plugin that fails to load is a warning (logged by the loader): it becomes an error only
+  // when the config asks for a name that nobody registered.
   session.plugins = plugin::load_plugins(session.search_path, session.registry);
-  if (auto s = plugin::first_error(session.plugins); !s) {
-    return std::unexpected(std::move(s.error()).note("while loading the plugins"));
-  }
   return session;
 }
 

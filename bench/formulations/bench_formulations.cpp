@@ -7,6 +7,9 @@
 //   (shifted), ≤ 8 iterations, KKT tolerance 1e-4. Counters: mean solve time, iterations,
 //   derivative passes (calc_diff of the whole problem) per solve, time per pass, and the backward
 //   pass (Riccati + rollout + KKT) per iteration and per pass (one per derivative pass).
+// - CalcDiff/force_feedback/numerical, MpcLoop/force_feedback/numerical: the same with the linear
+//   contact model differentiated numerically (mpc::ContactModelNumDiff, what a contact model
+//   that implements only calc gets): the price of not writing its calc_diff.
 // - MpcLoopChain/<formulation>/<dof>: the same loop on serial 6- and 12-DoF chains: how the cost
 //   grows with the state size (nx = 2n, 3n, 2n + 1).
 // - MpcLoopBounds/force_feedback/<bounds>: the MpcLoop of force_feedback solved by CsqpSolver
@@ -28,6 +31,7 @@
 #include <utility>
 
 #include "ffmpc/core/config.hpp"
+#include "ffmpc/mpc/contact_model.hpp"
 #include "ffmpc/multibody/multibody.hpp"
 #include "ffmpc/plugin/loader.hpp"
 #include "ffmpc/solver/csqp.hpp"
@@ -56,6 +60,19 @@ plugin::Registry& registry() {
     }
     return out;
   }();
+  // The linear model differentiated numerically, for the */numerical benchmarks.
+  static const bool numerical = [] {
+    r.add<mpc::ContactModel>(
+        "linear_numerical",
+        [](const mpc::ContactModelContext& context,
+           const ConfigView& contact) -> Result<std::unique_ptr<mpc::ContactModel>> {
+          auto linear = r.create<mpc::ContactModel>("linear", context, contact);
+          if (!linear) return std::unexpected(std::move(linear.error()));
+          return std::make_unique<mpc::ContactModelNumDiff>(std::move(*linear));
+        });
+    return true;
+  }();
+  static_cast<void>(numerical);
   return r;
 }
 
@@ -108,9 +125,13 @@ Robot chain(int n) {
   return r;
 }
 
-std::unique_ptr<mpc::Formulation> make(const std::string& name, const Robot& robot) {
+// `contact_model`: force_feedback's.
+std::unique_ptr<mpc::Formulation> make(const std::string& name, const Robot& robot,
+                                       const std::string& contact_model = "linear") {
   std::string toml = "[controller]\n[controller.contact]\naxes = \"z\"\n";
-  if (name == "force_feedback") toml += "stiffness = [1000.0]\ndamping = [100.0]\n";
+  if (name == "force_feedback") {
+    toml += "model = \"" + contact_model + "\"\nstiffness = [1000.0]\ndamping = [100.0]\n";
+  }
   if (name == "torque_feedback") toml += "[controller.actuation]\ncutoff_hz = 50.0\n";
   auto config = Config::parse(toml, "bench.toml");
   auto controller = config->root().table("controller");
@@ -120,9 +141,10 @@ std::unique_ptr<mpc::Formulation> make(const std::string& name, const Robot& rob
   return std::move(*f);
 }
 
-void calc_diff(benchmark::State& state, const std::string& name) {
+void calc_diff(benchmark::State& state, const std::string& name,
+               const std::string& contact_model = "linear") {
   const Robot robot = iiwa();
-  auto f = make(name, robot);
+  auto f = make(name, robot, contact_model);
   auto ocp = test::make_contact_ocp(*f, robot.model, robot.q0, 5, 50.0);
   const auto& dyn = *f->dynamics();
   auto d = dyn.make_data();
@@ -161,8 +183,8 @@ std::unique_ptr<solver::SqpSolver> make_solver(ocp::Problem& problem, solver::Sq
 }
 
 void mpc_loop(benchmark::State& state, const std::string& name, const Robot& robot,
-              Bounds bounds = Bounds::off) {
-  auto f = make(name, robot);
+              Bounds bounds = Bounds::off, const std::string& contact_model = "linear") {
+  auto f = make(name, robot, contact_model);
   auto ocp = test::make_contact_ocp(*f, robot.model, robot.q0, 5, 50.0);
   if (bounds != Bounds::off) add_bounds(*ocp.problem, *f, bounds);
   solver::SqpOptions offline;
@@ -242,6 +264,16 @@ void register_all() {
         ->Unit(benchmark::kMillisecond)
         ->Iterations(1);
     if (name == "force_feedback") {
+      benchmark::RegisterBenchmark(
+          ("CalcDiff/" + name + "/numerical").c_str(),
+          [name](benchmark::State& s) { calc_diff(s, name, "linear_numerical"); })
+          ->Unit(benchmark::kMicrosecond);
+      benchmark::RegisterBenchmark(("MpcLoop/" + name + "/numerical").c_str(),
+                                   [name](benchmark::State& s) {
+                                     mpc_loop(s, name, robot, Bounds::off, "linear_numerical");
+                                   })
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1);
       for (const auto& [label, bounds] :
            {std::pair{"limits", Bounds::limits}, std::pair{"active", Bounds::active}}) {
         benchmark::RegisterBenchmark(

@@ -152,20 +152,88 @@ TEST_F(Cli, CheckRefusesAnUnknownSetKeyAndAcceptsAKnownOne) {
   EXPECT_EQ(loaded(known.out), loaded(plain.out) + 1) << known.out;
 }
 
-TEST_F(Cli, CheckLoadsThePluginsOfTheConfigAndRefusesBrokenOnes) {
+// A plugin that fails to load is a warning naming its file; it is an error, named, only when the
+// config asks for something that nobody registered.
+TEST_F(Cli, CheckWarnsOfABrokenPluginAndRefusesItWhenTheConfigNeedsIt) {
   const fs::path folder = plugin_folder("bad", {"wrong_abi"});
+  const std::string broken = (folder / "ffmpc_plugin_wrong_abi.so").string() +
+                             ": error: plugin 'wrong_abi' was built for plugin ABI version";
   const fs::path cfg = write("x.toml", "[plugins]\npaths = [\"bad\"]\n");
   const Outcome r = ffmpc("check " + cfg.string());
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_TRUE(r.err.starts_with((folder / "ffmpc_plugin_wrong_abi.so").string() +
-                                ": error: plugin 'wrong_abi' was built for plugin ABI version"))
-      << r.err;
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + broken), std::string::npos) << r.err;
+#ifdef FFMPC_TEST_HAVE_BULLET
+  const Outcome needed = ffmpc("check " + std::string(FFMPC_SOURCE_DIR) +
+                                   "/configs/polishing_force_feedback.toml --set "
+                                   "controller.formulation=wrong_abi",
+                               "FFMPC_PLUGIN_PATH=" + folder.string());
+  EXPECT_EQ(needed.exit_code, 2) << needed.err;
+  EXPECT_NE(needed.err.find("error: unknown formulation 'wrong_abi'"), std::string::npos)
+      << needed.err;
+  EXPECT_NE(needed.err.find("note: a plugin that may provide it failed to load: " + broken),
+            std::string::npos)
+      << needed.err;
+#endif
   const fs::path missing = write("y.toml", "[plugins]\npaths = [\"nowhere\"]\n");
   const Outcome m = ffmpc("check " + missing.string());
   EXPECT_EQ(m.exit_code, 2);
   EXPECT_NE(m.err.find("y.toml:2:9: error: 'plugins.paths' names a folder that does not exist"),
             std::string::npos)
       << m.err;
+}
+
+// `ffmpc check --derivatives`: the shipped configs pass; a contact model that implements only
+// calc passes with its numerical derivatives; one wrong analytic derivative exits 1 naming the
+// block, in the model and in the formulation that chains it.
+TEST_F(Cli, CheckDerivativesPassesTheShippedConfigsAndNamesAWrongBlock) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET) to open the configs";
+#endif
+  for (const char* formulation : {"classical", "torque_feedback", "force_feedback"}) {
+    const std::string config =
+        std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_" + formulation + ".toml";
+    const Outcome r = ffmpc("check --derivatives " + config);
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("ok   formulation '" + std::string(formulation) + "': Fx: error"),
+              std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("ok   running node: Lz"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(", derivatives checked)"), std::string::npos) << r.out;
+  }
+  const std::string force_feedback =
+      std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_force_feedback.toml";
+  const fs::path models = plugin_folder("models", {"spring", "wrong_spring"});
+  const std::string path = "FFMPC_PLUGIN_PATH=" + models.string();
+  const Outcome calc_only = ffmpc(
+      "check --derivatives " + force_feedback + " --set controller.contact.model=spring", path);
+  EXPECT_EQ(calc_only.exit_code, 0) << calc_only.out << calc_only.err;
+  EXPECT_NE(calc_only.out.find("ok   contact model 'spring': d(rate)/d(velocity)"),
+            std::string::npos)
+      << calc_only.out;
+  EXPECT_NE(calc_only.err.find("is differentiated numerically: central differences of its calc"),
+            std::string::npos)
+      << calc_only.err;
+
+  const Outcome wrong = ffmpc(
+      "check --derivatives " + force_feedback + " --set controller.contact.model=wrong_spring",
+      path);
+  EXPECT_EQ(wrong.exit_code, 1) << wrong.out << wrong.err;
+  EXPECT_NE(wrong.out.find("FAIL contact model 'wrong_spring': d(rate)/d(velocity): error "
+                           "1.00e-03 at entry (0, 0)"),
+            std::string::npos)
+      << wrong.out;
+  EXPECT_NE(wrong.out.find("ok   contact model 'wrong_spring': d(rate)/d(deflection)"),
+            std::string::npos)
+      << wrong.out;
+  EXPECT_NE(wrong.out.find("FAIL formulation 'force_feedback': d(lambda_rate)/dz"),
+            std::string::npos)
+      << wrong.out;
+  EXPECT_NE(wrong.err.find(force_feedback + ": error: derivatives over the tolerance 1.0e-05: "
+                                            "formulation 'force_feedback': "),
+            std::string::npos)
+      << wrong.err;
+  EXPECT_NE(wrong.err.find("contact model 'wrong_spring': d(rate)/d(velocity)"), std::string::npos)
+      << wrong.err;
 }
 
 TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
@@ -175,7 +243,7 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const std::string first = "{\"name\": \"example\", \"file\": \"" +
                             (a / "ffmpc_plugin_example.so").string() +
-                            "\", \"version\": \"1.2.3\", \"abi\": 1, \"shadowed\": false, "
+                            "\", \"version\": \"1.2.3\", \"abi\": 2, \"shadowed\": false, "
                             "\"provides\": [{\"kind\": \"greeter\", \"name\": \"hello\"}]}";
   const std::string shadowed = "{\"name\": \"example\", \"file\": \"" +
                                (b / "ffmpc_plugin_example.so").string() +
@@ -188,7 +256,7 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
 
   const Outcome text = ffmpc("plugins", "FFMPC_PLUGIN_PATH=" + a.string() + ":" + b.string());
   EXPECT_EQ(text.exit_code, 0);
-  EXPECT_NE(text.out.find("example 1.2.3 (abi 1)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("example 1.2.3 (abi 2)"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("greeter hello"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("shadowed"), std::string::npos) << text.out;
 }

@@ -26,3 +26,23 @@ endif()
 list(TRANSFORM test_plugins PREPEND ffmpc_plugin_ OUTPUT_VARIABLE test_plugin_targets)
 add_custom_target(ffmpc_test_plugins)
 add_dependencies(ffmpc_test_plugins ${test_plugin_targets})
+
+# Contact models for the derivative tests: contact_model.hpp's how-to snippet as it stands in the
+# header (its lines between the markers, the comment marks removed), the same with one wrong
+# analytic derivative, and examples/hunt_crossley.
+set(contact_model_header ${PROJECT_SOURCE_DIR}/framework/mpc/include/ffmpc/mpc/contact_model.hpp)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${contact_model_header})
+file(READ ${contact_model_header} header_text)
+string(REGEX MATCH "// contact-model-snippet-begin\n(.*)// contact-model-snippet-end" snippet
+  "${header_text}")
+string(REGEX REPLACE "\n//(   )?" "\n" snippet "\n${CMAKE_MATCH_1}")
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/spring.cpp CONTENT "${snippet}" @ONLY)
+set(contact_model_plugins spring wrong_spring hunt_crossley)
+set(spring_source ${CMAKE_CURRENT_BINARY_DIR}/spring.cpp)
+set(wrong_spring_source wrong_spring.cpp)
+set(hunt_crossley_source ${PROJECT_SOURCE_DIR}/examples/hunt_crossley/hunt_crossley.cpp)
+foreach(p IN LISTS contact_model_plugins)
+  ffmpc_add_plugin(${p} SOURCES ${${p}_source} DEPS ffmpc::mpc ffmpc::plugin
+    OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
+  add_dependencies(ffmpc_test_plugins ffmpc_plugin_${p})
+endforeach()

@@ -5,4 +5,11 @@ if(FFMPC_WITH_BULLET)
     DEPS ffmpc::experiment ffmpc_test_polishing)
   add_dependencies(test_experiment_closed_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical
                    ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
+  # A contact model without calc_diff (numerical derivatives) against its analytic ones.
+  ffmpc_add_test(test_experiment_numerical_derivatives SOURCES test_numerical_derivatives.cpp
+    DEPS ffmpc::experiment ffmpc::plugin ffmpc_test_polishing)
+  target_compile_definitions(test_experiment_numerical_derivatives PRIVATE
+    FFMPC_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins")
+  add_dependencies(test_experiment_numerical_derivatives ffmpc_plugin_sim_bullet
+                   ffmpc_plugin_force_feedback ffmpc_test_plugins)
 endif()

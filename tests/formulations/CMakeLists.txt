@@ -1,6 +1,6 @@
 ffmpc_add_test(test_formulations SOURCES test_formulations.cpp test_consistency.cpp
   test_constraints.cpp
-  DEPS ffmpc::mpc ffmpc::solver ffmpc::ocp ffmpc::multibody ffmpc::plugin ffmpc::core
+  DEPS ffmpc::testing ffmpc::mpc ffmpc::solver ffmpc::ocp ffmpc::multibody ffmpc::plugin ffmpc::core
   ffmpc_test_support)
 target_compile_definitions(test_formulations PRIVATE
   FFMPC_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
@@ -28,7 +28,7 @@ if(NOT FFMPC_SANITIZE)
       -DBUILD_DIR=${CMAKE_BINARY_DIR}
       -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/hunt_crossley
       -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/hunt_crossley_out_of_tree
-      -DURDF=${PROJECT_SOURCE_DIR}/robots/iiwa14_ft_shell.urdf
+      -DCONFIG=${PROJECT_SOURCE_DIR}/configs/polishing_force_feedback.toml
       -DGENERATOR=${CMAKE_GENERATOR}
       -DCXX=${CMAKE_CXX_COMPILER}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/hunt_crossley_out_of_tree.cmake)

@@ -12,6 +12,7 @@
 
 #include "ffmpc/ocp/dynamics.hpp"
 #include "ffmpc/solver/sqp.hpp"
+#include "ffmpc/testing/derivatives.hpp"
 #include "ffmpc_test/contact_ocp.hpp"
 #include "fixture.hpp"
 
@@ -82,41 +83,19 @@ TEST_P(FormulationDerivatives, MatchCentralFiniteDifferences) {
   const ocp::Dynamics& dyn = *(*f)->dynamics();
   EXPECT_EQ(dyn.signal_layout().contact.naxes, axes == "z" ? 1 : 3);
   const Point p = random_point(**f, active, 7);
-  auto d = dyn.make_data();
-  dyn.calc(*d, p.mode, p.x, p.u);
-  dyn.calc_diff(*d, p.mode, p.x, p.u);
-  const int ndx = dyn.ndx(), nu = dyn.nu();
+  const std::vector<testing::NodePoint> points{{p.x, p.u, p.mode}};
+  const testing::DerivativeReport report = testing::check_dynamics(dyn, points);
+  EXPECT_TRUE(report.passes(1e-6)) << report.to_string(1e-6);
   // Dense signals: λʳ (classical, torque_feedback), λ̇ (force_feedback).
   const Signal dense = name == "force_feedback" ? Signal::lambda_rate : Signal::lambda;
   ASSERT_EQ(dyn.signal_layout()[dense].structure, ocp::SignalStructure::dense);
-  const int ns = dyn.signal_layout()[dense].dim;
-  MatrixXd Fx(ndx, ndx), Fu(ndx, nu), Ds(ns, ndx + nu);
-  auto dp = dyn.make_data();
-  auto dm = dyn.make_data();
-  const double h = 1e-6;
-  for (int j = 0; j < ndx + nu; ++j) {
-    VectorXd xp = p.x, xm = p.x, up = p.u, um = p.u;
-    if (j < ndx) {
-      xp[j] += h;
-      xm[j] -= h;
-    } else {
-      up[j - ndx] += h;
-      um[j - ndx] -= h;
-    }
-    dyn.calc(*dp, p.mode, xp, up);
-    dyn.calc(*dm, p.mode, xm, um);
-    const VectorXd dx = (dp->xnext - dm->xnext) / (2 * h);
-    if (j < ndx) {
-      Fx.col(j) = dx;
-    } else {
-      Fu.col(j - ndx) = dx;
-    }
-    Ds.col(j) = (dp->signals.value(dense) - dm->signals.value(dense)) / (2 * h);
-  }
-  EXPECT_LT(rel_error(d->Fx, Fx), 1e-6) << "Fx\n" << d->Fx - Fx;
-  EXPECT_LT(rel_error(d->Fu, Fu), 1e-6) << "Fu\n" << d->Fu - Fu;
-  EXPECT_LT(rel_error(d->signals.jacobian(dense), Ds), 1e-6) << to_string(dense) << "\n"
-                                                             << d->signals.jacobian(dense) - Ds;
+  ASSERT_EQ(report.blocks().size(), 3u);
+  EXPECT_EQ(report.blocks()[2].block, "d(" + std::string(to_string(dense)) + ")/dz");
+  auto d = dyn.make_data();
+  dyn.calc(*d, p.mode, p.x, p.u);
+  dyn.calc_diff(*d, p.mode, p.x, p.u);
+  const MatrixXd& Ds = d->signals.jacobian(dense);
+  const int nu = dyn.nu();
   if (active) {
     EXPECT_GT(Ds.cwiseAbs().maxCoeff(), 1e-3);  // the signal does depend on (x, u)
   } else {
@@ -212,8 +191,6 @@ TEST_P(FormulationDerivatives, TerminalNodeCostModelEqualsTheFullDerivativesPath
   rotation->set_weight(3.0);
   ASSERT_TRUE(terminal.add_cost("rotation", std::move(rotation)).has_value());
   const Signal dense = name == "force_feedback" ? Signal::lambda_rate : Signal::lambda;
-  const int ndx = dyn.ndx();
-  const double h = 1e-6;
   for (const bool dense_term : {false, true}) {
     SCOPED_TRACE(dense_term ? "with a term on the dense signal" : "frame and selection terms");
     if (dense_term) {
@@ -247,26 +224,10 @@ TEST_P(FormulationDerivatives, TerminalNodeCostModelEqualsTheFullDerivativesPath
     }
     EXPECT_LT(rel_error(data->Lz, Lz), 1e-12);
     EXPECT_LT(rel_error(data->Lzz, Lzz), 1e-12);
-    // Each term's R over x against central differences of its residual.
-    auto dp = terminal.make_data();
-    auto dm = terminal.make_data();
-    std::vector<MatrixXd> fd(terminal.cost_count());
-    for (std::size_t i = 0; i < fd.size(); ++i) fd[i] = MatrixXd::Zero(terminal.cost(i).nr(), ndx);
-    for (int j = 0; j < ndx; ++j) {
-      VectorXd xp = p.x, xm = p.x;
-      xp[j] += h;
-      xm[j] -= h;
-      terminal.calc(*dp, xp, VectorXd());
-      terminal.calc(*dm, xm, VectorXd());
-      for (std::size_t i = 0; i < fd.size(); ++i) {
-        fd[i].col(j) = (dp->costs[i]->r - dm->costs[i]->r) / (2 * h);
-      }
-    }
-    for (std::size_t i = 0; i < fd.size(); ++i) {
-      SCOPED_TRACE(terminal.cost_name(i));
-      const MatrixXd Rx = data->costs[i]->R.leftCols(ndx);
-      EXPECT_LT(rel_error(Rx, fd[i]), 1e-6) << Rx - fd[i];
-    }
+    // The terminal node's gradient L_x against central differences of its cost.
+    const std::vector<testing::NodePoint> points{{p.x, VectorXd(), p.mode}};
+    const testing::DerivativeReport report = testing::check_action(terminal, points);
+    EXPECT_TRUE(report.passes(1e-6)) << report.to_string(1e-6);
     if (dense_term) {
       EXPECT_GT(data->Fx().cwiseAbs().maxCoeff(), 0.0);
     } else {

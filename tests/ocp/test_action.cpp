@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "ffmpc/testing/derivatives.hpp"
 #include "ffmpc_test/iiwa_reach.hpp"
 
 namespace ffmpc {
@@ -18,26 +19,10 @@ TEST(Action, GradientMatchesFiniteDifferencesOfTheCost) {
   const Eigen::VectorXd u = 10.0 * Eigen::VectorXd::Random(7);
   action.calc(*data, x, u);
   action.calc_diff(*data, x, u);
-  const Eigen::VectorXd Lz = data->Lz;
-  Eigen::VectorXd fd(21);
-  const double eps = 1e-6;
-  for (int j = 0; j < 21; ++j) {
-    Eigen::VectorXd xp = x, xm = x, up = u, um = u;
-    if (j < 14) {
-      xp[j] += eps;
-      xm[j] -= eps;
-    } else {
-      up[j - 14] += eps;
-      um[j - 14] -= eps;
-    }
-    action.calc(*data, xp, up);
-    const double lp = data->cost;
-    action.calc(*data, xm, um);
-    fd[j] = (lp - data->cost) / (2.0 * eps);
-  }
-  EXPECT_LT((Lz - fd).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, fd.lpNorm<Eigen::Infinity>()))
-      << Lz.transpose() << "\n"
-      << fd.transpose();
+  const std::vector<testing::NodePoint> points{{x, u, action.contact()}};
+  ocp::Action& node = problem.running(1);
+  const testing::DerivativeReport report = testing::check_action(node, points);
+  EXPECT_TRUE(report.passes(1e-6)) << report.to_string(1e-6);
   // Gauss-Newton Hessian: symmetric positive semi-definite.
   EXPECT_LT((data->Lzz - data->Lzz.transpose()).norm(), 1e-12);
   EXPECT_GE(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(data->Lzz).eigenvalues().minCoeff(),

@@ -11,6 +11,7 @@
 #include "ffmpc/ocp/costs/frame_costs.hpp"
 #include "ffmpc/ocp/costs/signal_regularisation.hpp"
 #include "ffmpc/ocp/costs/static_torque_regularisation.hpp"
+#include "ffmpc/testing/derivatives.hpp"
 #include "ffmpc_test/free_dynamics.hpp"
 
 namespace ffmpc {
@@ -114,7 +115,8 @@ class ContactSignalsDynamics final : public ocp::Dynamics {
   bool lambda_in_state_ = false;
 };
 
-// Central differences of the residual over z = (dx, du), against the analytic R.
+// The analytic R: its declared structure, and against central differences of the residual over
+// z = (dx, du) (the public checker).
 void expect_jacobian_matches_finite_differences(const ocp::Dynamics& dynamics,
                                                 const ocp::Cost& cost, const VectorXd& x,
                                                 const VectorXd& u, double tolerance = 1e-6) {
@@ -176,28 +178,9 @@ void expect_jacobian_matches_finite_differences(const ocp::Dynamics& dynamics,
       }
     }
   }
-  const double eps = 1e-6;
-  MatrixXd fd(cost.nr(), layout.nz());
-  for (int j = 0; j < layout.nz(); ++j) {
-    VectorXd xp = x, xm = x, up = u, um = u;
-    if (j < layout.ndx) {
-      xp[j] += eps;
-      xm[j] -= eps;
-    } else {
-      up[j - layout.ndx] += eps;
-      um[j - layout.ndx] -= eps;
-    }
-    dynamics.calc(*dd, contact, xp, up);
-    cost.calc(*cd, dd->signals);
-    const VectorXd rp = cd->r;
-    dynamics.calc(*dd, contact, xm, um);
-    cost.calc(*cd, dd->signals);
-    fd.col(j) = (rp - cd->r) / (2.0 * eps);
-  }
-  const double scale = std::max(1.0, fd.lpNorm<Eigen::Infinity>());
-  EXPECT_LT((R - fd).lpNorm<Eigen::Infinity>(), tolerance * scale) << "analytic\n"
-                                                                   << R << "\nfinite differences\n"
-                                                                   << fd;
+  const std::vector<testing::NodePoint> points{{x, u, contact}};
+  const testing::DerivativeReport report = testing::check_cost(cost, dynamics, points);
+  EXPECT_TRUE(report.passes(tolerance)) << report.to_string(tolerance);
   EXPECT_GT(r0.norm(), 0.0);  // a nonzero residual: the test point is not trivial
 }
 

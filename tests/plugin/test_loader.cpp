@@ -227,7 +227,83 @@ TEST_F(PluginFolders, SearchPathFromEnvironmentAndConfig) {
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().to_string(),
             cfg.string() + ":2:9: error: 'plugins.paths' names a folder that does not exist: '" +
-                (root_ / "nowhere").string() + "'");
+                (root_ / "nowhere").string() +
+                "' (a relative folder is relative to the config's folder)");
+}
+
+// A relative `[plugins] paths` entry is beside the config, never in the working folder.
+TEST_F(PluginFolders, RelativeConfigPathIsBesideTheConfigOnly) {
+  folder("here", {});
+  fs::create_directories(root_ / "configs");
+  const fs::path cfg = root_ / "configs" / "x.toml";
+  std::ofstream(cfg) << "[plugins]\npaths = [\"here\"]\n";
+  const fs::path cwd = fs::current_path();
+  fs::current_path(root_);  // "here" exists in the working folder, not beside the config
+  const auto config = Config::load(cfg);
+  ASSERT_TRUE(config);
+  const auto refused = config_search_path(config->root());
+  fs::current_path(cwd);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().to_string().find("names a folder that does not exist: '" +
+                                             (root_ / "configs" / "here").string() + "'"),
+            std::string::npos)
+      << refused.error().to_string();
+}
+
+TEST_F(PluginFolders, LogsEachPluginWithItsFileAndOrigin) {
+  const std::vector<SearchDirectory> path{{folder("mine", {"example"}), "mine.toml [plugins]"}};
+  Registry registry;
+  ::testing::internal::CaptureStderr();
+  const auto plugins = load_plugins(path, registry);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(first_error(plugins));
+  EXPECT_NE(
+      log.find("plugin 'example' 1.2.3 from " +
+               (path[0].path / "ffmpc_plugin_example.so").string() + " (mine.toml [plugins])"),
+      std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("writable"), std::string::npos) << log;
+}
+
+TEST_F(PluginFolders, WarnsOfAFolderOthersMayWrite) {
+  const fs::path dir = folder("open", {"example"});
+  for (const auto& [mode, who] : {std::pair{fs::perms::group_write, "its group"},
+                                  std::pair{fs::perms::others_write, "everyone"}}) {
+    fs::permissions(dir, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                             fs::perms::others_read | fs::perms::others_exec | mode);
+    const std::vector<SearchDirectory> path{{dir, "test"}};
+    Registry registry;
+    ::testing::internal::CaptureStderr();
+    const auto plugins = load_plugins(path, registry);
+    const std::string log = ::testing::internal::GetCapturedStderr();
+    EXPECT_TRUE(first_error(plugins));
+    EXPECT_NE(log.find("plugin folder " + dir.string() + " (test) is writable by " + who +
+                       ": whoever can write there can run code in ffmpc"),
+              std::string::npos)
+        << log;
+  }
+}
+
+// A plugin that fails to load is a warning; a name nobody registered then names it.
+TEST_F(PluginFolders, ABrokenPluginIsAWarningAndNamedWhenANameIsMissing) {
+  const fs::path dir = folder("mixed", {"example", "wrong_abi"});
+  const std::vector<SearchDirectory> path{{dir, "test"}};
+  Registry registry;
+  ::testing::internal::CaptureStderr();
+  const auto plugins = load_plugins(path, registry);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find((dir / "ffmpc_plugin_wrong_abi.so").string() +
+                     ": error: plugin 'wrong_abi' was built for plugin ABI version"),
+            std::string::npos)
+      << log;
+  ASSERT_TRUE(registry.create<test::Greeter>("hello", "you"));
+  const auto missing = registry.create<test::Greeter>("hola", "you");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().to_string().find("note: a plugin that may provide it failed to load: " +
+                                             (dir / "ffmpc_plugin_wrong_abi.so").string() +
+                                             ": error: plugin 'wrong_abi'"),
+            std::string::npos)
+      << missing.error().to_string();
 }
 
 }  // namespace

@@ -3,6 +3,12 @@
 #include <algorithm>
 #include <cassert>
 #include <string>
+#include <typeinfo>
+
+#include "ffmpc/core/log.hpp"
+#include "ffmpc/core/type_name.hpp"
+#include "ffmpc/multibody/kinematics.hpp"
+#include "ffmpc/ocp/numdiff.hpp"
 
 namespace ffmpc::ocp {
 
@@ -62,6 +68,65 @@ void Cost::set_reference(const Eigen::Ref<const Eigen::VectorXd>& reference) {
 
 std::unique_ptr<CostData> Cost::make_data(const SignalLayout& layout) const {
   return std::make_unique<CostData>(*this, layout);
+}
+
+NumericalCostWorkspace::NumericalCostWorkspace(const Signals& s, int nr)
+    : signals(s.layout()),
+      kinematics(s.model != nullptr ? std::make_unique<multibody::Data>(*s.model) : nullptr),
+      r(Eigen::VectorXd::Zero(nr)),
+      r_plus(Eigen::VectorXd::Zero(nr)) {
+  int widest = 0;
+  for (const SignalShape& shape : s.layout().shapes) widest = std::max(widest, shape.dim);
+  dr_ds = Eigen::MatrixXd::Zero(nr, widest);
+}
+
+void Cost::calc_diff(CostData& data, const Signals& signals) const {
+  std::call_once(*numerical_notice_, [this] {
+    log_info(
+        "cost term {} is differentiated numerically: central differences of its calc over the "
+        "signals",
+        type_name(typeid(*this)));
+  });
+  if (!data.numdiff) data.numdiff = std::make_unique<NumericalCostWorkspace>(signals, nr_);
+  NumericalCostWorkspace& w = *data.numdiff;
+  w.r = data.r;
+  for (std::size_t i = 0; i < kSignalCount; ++i) {
+    const auto s = static_cast<Signal>(i);
+    if (signals.has(s)) w.signals.value(s) = signals.value(s);
+  }
+  w.signals.model = signals.model;
+  data.R.setZero();
+  for (std::size_t i = 0; i < kSignalCount; ++i) {
+    const auto s = static_cast<Signal>(i);
+    if (!signals.has(s)) continue;
+    // The kinematics are a function of (q, v): at a perturbed q or v they are computed again.
+    const bool moves_robot = (s == Signal::q || s == Signal::v) && w.kinematics;
+    Eigen::VectorXd& value = w.signals.value(s);
+    const int dim = signals.dim(s);
+    for (int j = 0; j < dim; ++j) {
+      const double x = value[j];
+      const double h = central_difference_step(x);
+      for (const double sign : {1.0, -1.0}) {
+        value[j] = x + sign * h;
+        if (moves_robot) {
+          multibody::forward_kinematics(*signals.model, *w.kinematics, w.signals.value(Signal::q),
+                                        w.signals.value(Signal::v));
+        }
+        w.signals.kinematics = moves_robot ? w.kinematics.get() : signals.kinematics;
+        calc(data, w.signals);
+        if (sign > 0.0) w.r_plus = data.r;
+      }
+      value[j] = x;
+      w.dr_ds.col(j) = (w.r_plus - data.r) / (2.0 * h);
+    }
+    // A signal the term does not read adds nothing.
+    if (dim > 0 && w.dr_ds.leftCols(dim).cwiseAbs().maxCoeff() > 0.0) {
+      signals.chain(s, w.dr_ds.leftCols(dim), data.R);
+    }
+  }
+  data.r = w.r;
+  data.col_begin = 0;
+  data.col_end = static_cast<int>(data.R.cols());
 }
 
 double Cost::value(const CostData& data) const {

@@ -110,19 +110,19 @@ Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root) 
   auto paths = table.get_strings("paths", {});
   if (!paths) return std::unexpected(std::move(paths.error()));
   for (const std::string& p : *paths) {
-    // Like every relative path of a config: beside the config file, else in the working folder.
-    std::filesystem::path dir(p);
+    // Beside the config only, never the working folder: which code a config loads must not
+    // depend on where it is run from.
+    const std::filesystem::path dir =
+        std::filesystem::path(p).is_relative() ? (table.directory() / p).lexically_normal() : p;
     std::error_code ec;
-    if (dir.is_relative()) {
-      const auto beside = (table.directory() / dir).lexically_normal();
-      if (std::filesystem::is_directory(beside, ec) || !std::filesystem::is_directory(dir, ec)) {
-        dir = beside;
-      }
-    }
     if (!std::filesystem::is_directory(dir, ec)) {
-      return std::unexpected(table.error(
-          "paths", fmt::format("names a folder that does not exist: '{}'", dir.string()),
-          ErrorKind::not_found));
+      return std::unexpected(
+          table.error("paths",
+                      fmt::format("names a folder that does not exist: '{}'{}", dir.string(),
+                                  std::filesystem::path(p).is_relative()
+                                      ? " (a relative folder is relative to the config's folder)"
+                                      : ""),
+                      ErrorKind::not_found));
     }
     out.push_back({dir, fmt::format("{} [plugins]", root.file().string())});
   }
@@ -241,6 +241,26 @@ Result<PluginInfo> load_plugin(const std::filesystem::path& file, Registry& regi
   return info;
 }
 
+namespace {
+
+// Anyone who can write into a plugin folder can run code in ffmpc.
+void warn_if_writable_by_others(const SearchDirectory& dir) {
+  std::error_code ec;
+  const auto mode = std::filesystem::status(dir.path, ec).permissions();
+  if (ec) return;
+  using std::filesystem::perms;
+  const bool group = (mode & perms::group_write) != perms::none;
+  const bool others = (mode & perms::others_write) != perms::none;
+  if (group || others) {
+    log_warning(
+        "plugin folder {} ({}) is writable by {}: whoever can write there can run code in "
+        "ffmpc; make it writable by its owner only (chmod go-w)",
+        dir.path.string(), dir.origin, others ? "everyone" : "its group");
+  }
+}
+
+}  // namespace
+
 std::vector<PluginInfo> load_plugins(std::span<const SearchDirectory> path, Registry& registry) {
   std::vector<PluginInfo> out;
   std::set<std::string> loaded;
@@ -249,6 +269,7 @@ std::vector<PluginInfo> load_plugins(std::span<const SearchDirectory> path, Regi
     std::error_code ec;
     const auto canonical = std::filesystem::weakly_canonical(path[level].path, ec);
     if (!seen_dirs.insert(ec ? path[level].path : canonical).second) continue;
+    warn_if_writable_by_others(path[level]);
     for (const std::filesystem::path& file : plugin_files(path[level].path)) {
       const std::string name = *plugin_name_of(file);
       if (loaded.contains(name)) {
@@ -264,8 +285,12 @@ std::vector<PluginInfo> load_plugins(std::span<const SearchDirectory> path, Regi
       loaded.insert(name);
       auto info = load_plugin(file, registry, static_cast<int>(level), path[level].origin);
       if (info) {
+        log_info("plugin '{}' {} from {} ({})", info->name, info->version, file.string(),
+                 path[level].origin);
         out.push_back(std::move(*info));
       } else {
+        log_warning("{}", info.error().to_string());
+        registry.add_broken_plugin(info.error());
         PluginInfo failed;
         failed.name = name;
         failed.file = file;

@@ -54,16 +54,26 @@ Result<const void*> Registry::find_erased(std::string_view kind, std::string_vie
     return s.factory.get();
   }
   const std::vector<std::string> known = names(kind);
-  if (known.empty()) {
-    return fail(ErrorKind::not_found,
-                fmt::format("unknown {} '{}': no {} is registered (is its plugin on the plugin "
-                            "path? see `ffmpc plugins`)",
-                            kind, name, kind));
+  Error error = [&] {
+    if (known.empty()) {
+      return Error(ErrorKind::not_found,
+                   fmt::format("unknown {} '{}': no {} is registered (is its plugin on the plugin "
+                               "path? see `ffmpc plugins`)",
+                               kind, name, kind));
+    }
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "'" : ", '") + k + "'";
+    return Error(ErrorKind::not_found, fmt::format("unknown {} '{}'{} (registered: {})", kind, name,
+                                                   did_you_mean(name, known), list));
+  }();
+  for (const Error& broken : broken_) {
+    error.note(fmt::format("a plugin that may provide it failed to load: {}", broken.to_string()));
   }
-  std::string list;
-  for (const std::string& k : known) list += (list.empty() ? "'" : ", '") + k + "'";
-  return fail(ErrorKind::not_found, fmt::format("unknown {} '{}'{} (registered: {})", kind, name,
-                                                did_you_mean(name, known), list));
+  return std::unexpected(std::move(error));
+}
+
+void Registry::add_broken_plugin(Error error) {
+  broken_.push_back(std::move(error));
 }
 
 std::string Registry::describe(std::string_view kind, std::string_view name) const {

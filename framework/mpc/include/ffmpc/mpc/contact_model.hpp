@@ -14,19 +14,52 @@
 //   `axes()` (1D: {2}, the normal z; 3D: {0, 1, 2}).
 // - calc writes the rate; calc_diff (after calc, same arguments) the four partial derivatives.
 //   Both run in the solver's hot loop: no allocation (workspaces come from make_data), no failure.
+// - calc_diff is optional: a model that implements only calc is differentiated numerically (the
+//   default calc_diff: central differences of calc over the 9 + dim inputs, the step chosen per
+//   entry; 2 (9 + dim) + 1 calls of calc), and the log says so once. `ffmpc check --derivatives`
+//   checks an analytic calc_diff against the same differences.
 //
-// How to write one (see examples/hunt_crossley for a complete out-of-tree plugin):
-//   class MyModel final : public ffmpc::mpc::ContactModel {
-//     MyModel(const ContactModelContext& c, ...) : ContactModel(c.axes) {}
-//     void calc(ContactModelData&, const ContactKinematics&, lambda) const override;
-//     void calc_diff(ContactModelData&, const ContactKinematics&, lambda) const override;
+// How to write one (see examples/hunt_crossley for a complete out-of-tree plugin; a test
+// compiles and checks this snippet, the lines between its markers):
+// clang-format off
+// contact-model-snippet-begin
+//   #include "ffmpc/mpc/contact_model.hpp"
+//   #include "ffmpc/plugin/abi.hpp"
+//
+//   // λ̇ = -k ṗ on each force axis (λ along the contact's axes, see above).
+//   class Spring final : public ffmpc::mpc::ContactModel {
+//    public:
+//     Spring(const ffmpc::mpc::ContactModelContext& c, double k) : ContactModel(c.contact), k_(k) {}
+//     void calc(ffmpc::mpc::ContactModelData& data, const ffmpc::mpc::ContactKinematics& kin,
+//               const Eigen::Ref<const Eigen::VectorXd>& /*lambda*/) const override {
+//       for (int i = 0; i < dim(); ++i) data.rate[i] = -k_ * kin.velocity[contact().axes[i]];
+//     }
+//     // Optional: calc_diff, the analytic derivatives (default: numerical).
+//
+//    private:
+//     double k_;
 //   };
-//   registry.add<ffmpc::mpc::ContactModel>("my_model", factory);
+//
+//   ffmpc::Result<std::unique_ptr<ffmpc::mpc::ContactModel>> make_spring(
+//       const ffmpc::mpc::ContactModelContext& context, const ffmpc::ConfigView& contact) {
+//     auto k = contact.get_double("gain", 1000.0, ffmpc::non_negative());
+//     if (!k) return std::unexpected(std::move(k.error()));
+//     return std::make_unique<Spring>(context, *k);
+//   }
+//
+//   void register_factories(ffmpc::plugin::Registry& registry) {
+//     registry.add<ffmpc::mpc::ContactModel>("spring", make_spring);
+//   }
+//   FFMPC_PLUGIN("1.0.0", register_factories)
+// contact-model-snippet-end
+// clang-format on
 // The factory reads its own keys of `[controller.contact]` (every other key of that table is the
 // formulation's) and fails on bad values with view.error(key, ...).
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string_view>
+#include <typeinfo>
 
 #include <Eigen/Core>
 
@@ -59,6 +92,10 @@ struct ContactModelData {
   Eigen::MatrixXd drate_dvelocity;      // ∂λ̇/∂ṗ (dim x 3)
   Eigen::MatrixXd drate_dacceleration;  // ∂λ̇/∂p̈ (dim x 3)
   Eigen::MatrixXd drate_dlambda;        // ∂λ̇/∂λ (dim x dim)
+  // Workspace of the numerical calc_diff.
+  Eigen::VectorXd numdiff_rate;
+  Eigen::VectorXd numdiff_plus;
+  Eigen::VectorXd numdiff_lambda;
 };
 
 class ContactModel {
@@ -79,12 +116,38 @@ class ContactModel {
   // data.rate = λ̇.
   virtual void calc(ContactModelData& data, const ContactKinematics& kinematics,
                     const Eigen::Ref<const Eigen::VectorXd>& lambda) const = 0;
-  // data.drate_* (after calc at the same arguments).
+  // data.drate_* (after calc at the same arguments). The default differentiates calc
+  // numerically (header comment) and leaves data as calc left it.
   virtual void calc_diff(ContactModelData& data, const ContactKinematics& kinematics,
-                         const Eigen::Ref<const Eigen::VectorXd>& lambda) const = 0;
+                         const Eigen::Ref<const Eigen::VectorXd>& lambda) const;
+
+ protected:
+  // The type the numerical calc_diff's notice names (a wrapper names the model it wraps).
+  [[nodiscard]] virtual const std::type_info& differentiated_type() const { return typeid(*this); }
 
  private:
   ocp::ContactFrame contact_;
+  mutable std::once_flag numerical_notice_;
+};
+
+// Any contact model differentiated numerically (Crocoddyl's NumDiff wrappers): its calc, and the
+// default calc_diff. To compare a model's analytic derivatives with the numerical ones in a run,
+// or to time the difference.
+class ContactModelNumDiff final : public ContactModel {
+ public:
+  explicit ContactModelNumDiff(std::unique_ptr<ContactModel> model);
+  [[nodiscard]] const ContactModel& model() const { return *model_; }
+  [[nodiscard]] std::unique_ptr<ContactModelData> make_data() const override;
+  void calc(ContactModelData& data, const ContactKinematics& kinematics,
+            const Eigen::Ref<const Eigen::VectorXd>& lambda) const override;
+
+ protected:
+  [[nodiscard]] const std::type_info& differentiated_type() const override {
+    return typeid(*model_);
+  }
+
+ private:
+  std::unique_ptr<ContactModel> model_;
 };
 
 }  // namespace ffmpc::mpc

@@ -7,14 +7,18 @@
 //     MyCost() : Cost(nr, reference_size) {}
 //     Status check(const SignalLayout&) const override;   // signals it needs are present
 //     void calc(CostData&, const Signals&) const override;       // d.r
-//     void calc_diff(CostData&, const Signals&) const override;  // d.R (after calc), via
-//                                     // Signals::chain / chain_identity; set d.col_begin/end
-//                                     // (and, optionally, declare the identity block and the
-//                                     // dense spans: d.clear_columns(),
+//     void calc_diff(CostData&, const Signals&) const override;  // optional (below): d.R
+//                                     // (after calc), via Signals::chain / chain_identity; set
+//                                     // d.col_begin/end (and, optionally, declare the identity
+//                                     // block and the dense spans: d.clear_columns(),
 //                                     // d.declare_identity, d.add_dense_columns)
 //     std::unique_ptr<Cost> clone() const override;  // a copy, for another node
 //     DerivativeNeeds derivative_needs() const override;  // optional: what calc_diff reads
 //   };
+// A term that implements only calc is differentiated numerically (the default calc_diff): central
+// differences of calc over each entry of each signal it has (a q or v entry with the forward
+// kinematics at the perturbed point), the step chosen per entry, chained through the signals'
+// Jacobians; the log says so once, and its first calc_diff allocates the workspace.
 // The weight c, the axes weights w, the on/off switch and the reference are per node: each node
 // (Action) holds its own Cost objects, which the task schedule changes between solves without
 // allocating (set_weight, set_reference with a vector of the same size, set_active).
@@ -22,6 +26,7 @@
 #include <cassert>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string_view>
 
@@ -46,6 +51,16 @@ class Cost;
 
 // For Cost::check(): an error naming the missing signal and `who` needs it.
 [[nodiscard]] Status require_signal(const SignalLayout& layout, Signal s, std::string_view who);
+
+// The workspace of a numerical calc_diff: signals and kinematics at the perturbed point.
+struct NumericalCostWorkspace {
+  NumericalCostWorkspace(const Signals& signals, int nr);
+  Signals signals;
+  std::unique_ptr<multibody::Data> kinematics;  // none when the signals have no robot model
+  Eigen::VectorXd r;
+  Eigen::VectorXd r_plus;
+  Eigen::MatrixXd dr_ds;  // nr x the largest signal's dim
+};
 
 struct CostData {
   CostData(const Cost& cost, const SignalLayout& layout);
@@ -90,6 +105,8 @@ struct CostData {
   Eigen::VectorXd scaled_w2;   // c * w^2 (c with the node's dt)
   Eigen::VectorXd weighted_r;  // c * w^2 . r
   Eigen::MatrixXd weighted_R;  // c * diag(w^2) R on the dense columns, row k at k * nz (packed)
+  std::unique_ptr<NumericalCostWorkspace>
+      numdiff;  // the default calc_diff's, made by its first call
 
  private:
   int identity_col_ = -1;
@@ -127,7 +144,8 @@ class Cost {
   [[nodiscard]] virtual Status check(const SignalLayout& layout) const = 0;
   [[nodiscard]] virtual std::unique_ptr<CostData> make_data(const SignalLayout& layout) const;
   virtual void calc(CostData& data, const Signals& signals) const = 0;
-  virtual void calc_diff(CostData& data, const Signals& signals) const = 0;
+  // The default differentiates calc numerically (header comment) and leaves data.r as calc did.
+  virtual void calc_diff(CostData& data, const Signals& signals) const;
   [[nodiscard]] virtual std::unique_ptr<Cost> clone() const = 0;
   // What calc_diff reads beyond calc's results (signals.hpp): the signals it chains through and
   // whether it reads the kinematics' joint Jacobians. The default, everything, is always right; a
@@ -147,6 +165,8 @@ class Cost {
   Eigen::VectorXd axes_weights_;
   bool active_ = true;
   Eigen::VectorXd reference_;
+  // Shared by a term and its copies (one per node), so that the notice is given once.
+  std::shared_ptr<std::once_flag> numerical_notice_ = std::make_shared<std::once_flag>();
 };
 
 }  // namespace ffmpc::ocp

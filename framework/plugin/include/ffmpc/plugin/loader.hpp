@@ -25,7 +25,7 @@ struct SearchDirectory {
 
 // Build tree and install folders (when they exist), then the FFMPC_PLUGIN_PATH folders.
 [[nodiscard]] std::vector<SearchDirectory> default_search_path();
-// `[plugins] paths = [...]` of a config (relative: beside the config, else in the working
+// `[plugins] paths = [...]` of a config (relative: beside the config, never in the working
 // folder); each must exist. Reads the whole [plugins] table, so its unknown keys are reported.
 [[nodiscard]] Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root);
 
@@ -56,8 +56,11 @@ struct PluginInfo {
 [[nodiscard]] Result<PluginInfo> load_plugin(const std::filesystem::path& file, Registry& registry,
                                              int level = 0, std::string origin = {});
 
-// Scans every folder of `path` and loads the first plugin of each name. Failures are recorded in
-// the returned PluginInfo (use first_error() to refuse them).
+// Scans every folder of `path` and loads the first plugin of each name. Logs each plugin loaded
+// with its file and where it was found, warns of a folder that its group or everyone may write,
+// and of each plugin that fails to load. Failures are recorded in the returned PluginInfo (use
+// first_error() to refuse them) and in the registry (Registry::add_broken_plugin: a name the
+// config asks for and nobody registered is then an error that names them).
 [[nodiscard]] std::vector<PluginInfo> load_plugins(std::span<const SearchDirectory> path,
                                                    Registry& registry);
 [[nodiscard]] Status first_error(std::span<const PluginInfo> plugins);

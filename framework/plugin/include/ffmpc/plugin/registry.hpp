@@ -99,6 +99,9 @@ class Registry {
 
   // Registration errors (duplicates) since the last call; the loader reports them per plugin.
   [[nodiscard]] std::vector<Error> take_errors();
+  // A plugin that failed to load (the loader's error): not an error by itself, but find() of an
+  // unknown name lists it, since it may be what would have provided the name.
+  void add_broken_plugin(Error error);
 
   // While a SourceScope lives, add() records `source` as the provenance (the loader sets it
   // around a plugin's registration function).
@@ -129,6 +132,7 @@ class Registry {
 
   std::vector<Slot> slots_;
   std::vector<Error> errors_;
+  std::vector<Error> broken_;
   Provenance current_;
 };
 

@@ -1,0 +1,3 @@
+ffmpc_add_module(testing
+  SOURCES src/derivatives.cpp
+  DEPS ffmpc::core ffmpc::ocp ffmpc::mpc Eigen3::Eigen)
