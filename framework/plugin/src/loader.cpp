@@ -112,8 +112,9 @@ Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root) 
   for (const std::string& p : *paths) {
     // Beside the config only, never the working folder: which code a config loads must not
     // depend on where it is run from.
-    const std::filesystem::path dir =
-        std::filesystem::path(p).is_relative() ? (table.directory() / p).lexically_normal() : p;
+    const std::filesystem::path dir = std::filesystem::path(p).is_relative()
+                                          ? (table.directory() / p).lexically_normal()
+                                          : std::filesystem::path(p);
     std::error_code ec;
     if (!std::filesystem::is_directory(dir, ec)) {
       return std::unexpected(
