@@ -200,8 +200,15 @@ TEST_F(Cli, CheckDerivativesPassesTheShippedConfigsAndNamesAWrongBlock) {
     EXPECT_NE(r.out.find("ok   running node: Lz"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(", derivatives checked)"), std::string::npos) << r.out;
   }
-  const std::string force_feedback =
-      std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_force_feedback.toml";
+  // The force-feedback config with the spring's key in place of the linear model's (the first
+  // stiffness and damping, [controller.contact]'s).
+  std::string text =
+      slurp(std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_force_feedback.toml");
+  text = std::regex_replace(text, std::regex("\"\\.\\./robots/"),
+                            "\"" + std::string(FFMPC_SOURCE_DIR) + "/robots/");
+  text = std::regex_replace(text, std::regex("\nstiffness = [^\n]*\ndamping = [^\n]*"),
+                            "\ngain = 1000.0", std::regex_constants::format_first_only);
+  const std::string force_feedback = write("spring.toml", text).string();
   const fs::path models = plugin_folder("models", {"spring", "wrong_spring"});
   const std::string path = "FFMPC_PLUGIN_PATH=" + models.string();
   const Outcome calc_only = ffmpc(

@@ -1,7 +1,7 @@
 # cmake -DBUILD_DIR=... -DSOURCE_DIR=<examples/hunt_crossley> -DWORK_DIR=... -DCONFIG=... -P ...
 # Installs ffmpc into a temporary prefix, builds the Hunt-Crossley contact model plugin against
 # the installed package (find_package(ffmpc)), installs it there, then runs the installed
-# `ffmpc check --derivatives` on a force-feedback config that uses it, 1D and 3D.
+# `ffmpc check --derivatives` on the force-feedback config with the model.
 set(prefix ${WORK_DIR}/prefix)
 file(REMOVE_RECURSE ${WORK_DIR})
 
@@ -24,9 +24,7 @@ foreach(p force_feedback hunt_crossley)
     message(FATAL_ERROR "not installed: ${plugins}/ffmpc_plugin_${p}.so")
   endif()
 endforeach()
-foreach(axes z xyz)
-  run(${prefix}/bin/ffmpc check --derivatives ${CONFIG} --set controller.contact.model=hunt_crossley
-    --set controller.contact.axes=${axes} --set "controller.contact.stiffness=[4500.0]"
-    --set "controller.contact.damping=[9000.0]")
-endforeach()
+# (The config's force cost is 1D: the 3D model is checked in tree, test_mpc_contact_model.)
+run(${prefix}/bin/ffmpc check --derivatives ${CONFIG} --set controller.contact.model=hunt_crossley
+  --set "controller.contact.stiffness=[4500.0]" --set "controller.contact.damping=[9000.0]")
 file(REMOVE_RECURSE ${WORK_DIR})

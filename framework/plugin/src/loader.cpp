@@ -286,8 +286,10 @@ std::vector<PluginInfo> load_plugins(std::span<const SearchDirectory> path, Regi
       loaded.insert(name);
       auto info = load_plugin(file, registry, static_cast<int>(level), path[level].origin);
       if (info) {
-        log_info("plugin '{}' {} from {} ({})", info->name, info->version, file.string(),
-                 path[level].origin);
+        // The framework's own folders at debug level, every other origin where users see it.
+        const bool own = path[level].origin == "build tree" || path[level].origin == "install";
+        log_message(own ? LogLevel::debug : LogLevel::info, "plugin '{}' {} from {} ({})",
+                    info->name, info->version, file.string(), path[level].origin);
         out.push_back(std::move(*info));
       } else {
         log_warning("{}", info.error().to_string());
