@@ -7,7 +7,8 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "ffmpc/experiment/closed_loop.hpp"
+#include "ffmpc/mpc/build_controller.hpp"
+#include "ffmpc/multibody/robot_setup.hpp"
 #include "ffmpc/testing/derivatives.hpp"
 
 namespace ffmpc::app {
@@ -43,18 +44,23 @@ Result<std::unique_ptr<mpc::ContactModel>> configured_contact_model(
 
 Result<testing::DerivativeReport> check_derivatives(const Session& session,
                                                     const CheckOptions& options) {
-  auto experiment = experiment::Experiment::from_config(session.config.root(), session.registry);
-  if (!experiment) return std::unexpected(std::move(experiment.error()));
-  const mpc::Controller& controller = (*experiment)->controller();
+  // The controller alone: no plant is built.
+  const ConfigView root = session.config.root();
+  auto robot_table = root.table("robot");
+  if (!robot_table) return std::unexpected(std::move(robot_table.error()));
+  auto robot = multibody::read_robot(*robot_table);
+  if (!robot) return std::unexpected(std::move(robot.error()));
+  auto built = mpc::build_controller(root, session.registry, *robot);
+  if (!built) return std::unexpected(std::move(built.error()));
+  const mpc::Controller& controller = **built;
   const mpc::Formulation& formulation = controller.formulation();
-  const experiment::RobotSetup& robot = (*experiment)->robot();
 
   // Around the initial state, out of contact and in contact 2 cm deep below the contact point.
   auto fdata = formulation.make_data();
   const ocp::ContactMode free{};
   Eigen::VectorXd x0(formulation.nx());
-  const Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(robot.model->nv);
-  formulation.measurement_to_state(*fdata, {robot.q0, robot.v0, tau0, Eigen::Vector3d::Zero()},
+  const Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(robot->model->nv);
+  formulation.measurement_to_state(*fdata, {robot->q0, robot->v0, tau0, Eigen::Vector3d::Zero()},
                                    free, x0);
   const ocp::ContactMode pressing{
       true, formulation.contact_position(*fdata, x0) + Eigen::Vector3d(0.0, 0.0, 0.02)};
