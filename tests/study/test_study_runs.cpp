@@ -326,6 +326,40 @@ TEST(StudyCommand, RecordsItsSnapshotAndIgnoresAConfigEditedWhileItRuns) {
   fs::remove_all(dir);
 }
 
+// Two configs of one formulation are two variants: two table rows and two sets of run folders,
+// never pooled into one row or written into the same folders.
+TEST(StudyCommand, TwoVariantsOfOneFormulationAreTwoRowsInDisjointFolders) {
+  const fs::path dir = fresh_directory("ffmpc-test-study-variants");
+  std::ofstream(dir / "soft.toml") << polishing_text();
+  std::ofstream(dir / "stiff.toml") << polishing_text();
+  std::ofstream(dir / "two_study.toml") << "[study]\nconfigs = [\"soft.toml\", \"stiff.toml\"]\n"
+                                           "pid = [true]\nseeds = [19]\ntilts_deg = [0.0]\n"
+                                           "set = [\"plant.duration=3.05\"]\n";
+  const fs::path out = dir / "out";
+  const std::string cmd = std::string(FFMPC_BINARY) + " study " +
+                          (dir / "two_study.toml").string() + " --out " + out.string() +
+                          " --threads 2 > " + (dir / "study.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "study.txt");
+  const test::Json json = test::parse_json(slurp(out / "study.json"));
+  const auto& rows = json["tables"]["with_pid"].object();
+  ASSERT_EQ(rows.size(), 2U) << slurp(out / "study.json");
+  EXPECT_TRUE(rows.contains("soft") && rows.contains("stiff")) << slurp(out / "study.json");
+  for (const auto& [name, row] : rows) EXPECT_EQ(row["runs"].number(), 1.0) << name;
+  const auto& runs = json["runs"].array();
+  ASSERT_EQ(runs.size(), 2U);
+  EXPECT_NE(runs[0]["name"].string(), runs[1]["name"].string());
+  for (const test::Json& r : runs) {
+    EXPECT_TRUE(r["ok"].boolean()) << r["error"].string();
+    EXPECT_EQ(r["formulation"].string(), "force_feedback");
+    EXPECT_TRUE(fs::exists(out / "runs" / r["name"].string() / "summary.json"))
+        << r["name"].string();
+  }
+  std::size_t folders = 0;
+  for (const auto& entry : fs::directory_iterator(out / "runs")) folders += entry.is_directory();
+  EXPECT_EQ(folders, 2U);
+  fs::remove_all(dir);
+}
+
 TEST(StudyCommand, AnUnknownKeyFromStudySetIsRefusedNamingTheStudyFileBeforeAnyRun) {
   const fs::path dir = fresh_directory("ffmpc-test-study-command-unknown-key");
   std::ofstream(dir / "tiny.toml") << polishing_text();
