@@ -60,6 +60,43 @@ TEST(Config, ReadsTypedValues) {
   EXPECT_TRUE(root.tables("missing").value().empty());
 }
 
+// Sweep values: each element as TOML text that an override assignment parses back to it.
+TEST(Config, ValueTextsRoundTripThroughOverrides) {
+  Config c = parse(R"([s]
+v = [1, 2.5, "per_node", [300.0, 1000.0], true]
+t = [{ a = 1 }]
+n = 3
+)");
+  auto s = c.root().table("s");
+  ASSERT_TRUE(s);
+  auto texts = s->get_value_texts("v");
+  ASSERT_TRUE(texts) << texts.error().to_string();
+  ASSERT_EQ(texts->size(), 5U);
+  EXPECT_EQ((*texts)[0], "1");
+  EXPECT_EQ((*texts)[2], "'per_node'");
+  Config target = parse("[controller]\nhorizon = 5\n");
+  ASSERT_TRUE(target.apply_override("controller.horizon=" + (*texts)[0]));
+  ASSERT_TRUE(target.apply_override("controller.dt=" + (*texts)[1]));
+  ASSERT_TRUE(target.apply_override("controller.switch=" + (*texts)[2]));
+  ASSERT_TRUE(target.apply_override("controller.stiffness=" + (*texts)[3]));
+  ASSERT_TRUE(target.apply_override("controller.on=" + (*texts)[4]));
+  auto controller = target.root().table("controller");
+  ASSERT_TRUE(controller);
+  EXPECT_EQ(*controller->get_int("horizon"), 1);
+  EXPECT_EQ(*controller->get_double("dt"), 2.5);
+  EXPECT_EQ(*controller->get_string("switch"), "per_node");
+  EXPECT_EQ(*controller->get_doubles("stiffness"), (std::vector<double>{300.0, 1000.0}));
+  EXPECT_TRUE(*controller->get_bool("on"));
+  auto table = s->get_value_texts("t");
+  ASSERT_FALSE(table);
+  EXPECT_NE(table.error().to_string().find("'s.t[0]' must be a value, not a table"),
+            std::string::npos)
+      << table.error().to_string();
+  auto scalar = s->get_value_texts("n");
+  ASSERT_FALSE(scalar);
+  EXPECT_NE(scalar.error().to_string().find("must be an array of values"), std::string::npos);
+}
+
 TEST(Config, UnknownKeyNamesPositionAndSuggestion) {
   const Config c = parse(R"([controller]
 horizonn = 5

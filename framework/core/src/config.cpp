@@ -667,6 +667,26 @@ Result<std::vector<std::string>> ConfigView::get_strings(std::string_view key,
   return get_strings(key);
 }
 
+Result<std::vector<std::string>> ConfigView::get_value_texts(std::string_view key) const {
+  const Access a{*this, key};
+  const toml::node* n = lookup(*table_, key);
+  if (n == nullptr) return std::unexpected(a.missing());
+  return as_vector<std::string>(
+      a, *n, "an array of values",
+      [&](const toml::node& e, std::string sub) -> Result<std::string> {
+        if (e.is_table()) return std::unexpected(a.wrong_type(e, "a value, not a table", sub));
+        std::ostringstream text;
+        e.visit([&](const auto& v) {
+          if constexpr (toml::is_array<decltype(v)>) {
+            text << toml::toml_formatter(v, toml::format_flags::none);
+          } else {
+            text << v;
+          }
+        });
+        return std::move(text).str();
+      });
+}
+
 Result<ConfigView> ConfigView::table(std::string_view key) const {
   auto t = optional_table(key);
   if (!t) return std::unexpected(std::move(t.error()));

@@ -141,6 +141,9 @@ class ConfigView {
   [[nodiscard]] Result<std::vector<std::string>> get_strings(std::string_view key) const;
   [[nodiscard]] Result<std::vector<std::string>> get_strings(
       std::string_view key, std::vector<std::string> fallback) const;
+  // Each element of the array `key` as TOML text (`10`, `[300.0]`, `"per_node"`), to be applied
+  // as `--set`-style assignments (a study's sweep values); tables are refused.
+  [[nodiscard]] Result<std::vector<std::string>> get_value_texts(std::string_view key) const;
 
   // Sub-table `[this.key]` (or an inline table `key = { ... }`).
   [[nodiscard]] Result<ConfigView> table(std::string_view key) const;
