@@ -66,17 +66,21 @@ def candidate_sets(config_path, factors):
 
 def run_candidate(args, controller, sets, out):
     config = os.path.join(ROOT, "configs", f"polishing_{controller}.toml")
-    seeds = ",".join(str(s) for s in args.seeds)
-    tilts = ",".join(repr(float(t)) for t in args.tilts)
-    pid = ",".join("true" if p else "false" for p in args.pid)
-    cmd = [
-        args.ffmpc, "study", os.path.join(ROOT, "configs", "study.toml"), "--out", out,
-        "--set", f"study.configs=[{json.dumps(config)}]",
-        "--set", f"study.seeds=[{seeds}]",
-        "--set", f"study.tilts_deg=[{tilts}]",
-        "--set", f"study.pid=[{pid}]",
-        "--set", "study.set=[" + ",".join(json.dumps(s) for s in sets) + "]",
-    ]
+    if os.path.exists(out):
+        sys.exit(f"tune.py: {out} exists (ffmpc study writes a new folder): give a new --out")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    # The candidate's study: one variant, named after the controller, with the candidate's sets.
+    study = out + ".toml"
+    with open(study, "w") as f:
+        f.write("[study]\n"
+                f"pid = [{', '.join('true' if p else 'false' for p in args.pid)}]\n"
+                f"seeds = [{', '.join(str(s) for s in args.seeds)}]\n"
+                f"tilts_deg = [{', '.join(repr(float(t)) for t in args.tilts)}]\n\n"
+                "[[study.variant]]\n"
+                f"name = {json.dumps(controller)}\n"
+                f"config = {json.dumps(config)}\n"
+                "set = [" + ", ".join(json.dumps(s) for s in sets) + "]\n")
+    cmd = [args.ffmpc, "study", study, "--out", out]
     if args.duration:
         cmd += ["--set", f"plant.duration={args.duration!r}"]
     if args.threads:
@@ -86,7 +90,7 @@ def run_candidate(args, controller, sets, out):
         sys.exit(f"tune.py: {' '.join(cmd)} failed ({result.returncode}):\n{result.stdout}")
     with open(os.path.join(out, "study.json")) as f:
         study = json.load(f)
-    runs = [r for r in study["runs"] if r.get("formulation") == controller]
+    runs = [r for r in study["runs"] if r.get("variant") == controller]
     failed = [r for r in runs if r.get("error")]
     good = [r for r in runs if not r.get("error")]
     if not good:

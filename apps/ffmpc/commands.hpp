@@ -103,6 +103,8 @@ struct Session {
 [[nodiscard]] Result<Session> open_session(Config config);
 // Runs every registered validator, then reports keys nobody read. Returns every error found.
 [[nodiscard]] std::vector<Error> validate(const Session& session);
+// The same for another config with a session's plugins (e.g. each sweep point of a study).
+[[nodiscard]] std::vector<Error> validate(const Config& config, const plugin::Registry& registry);
 // For a command that checks its config by building only its part of it (`ffmpc controller`,
 // `ffmpc plant`: the other process builds and checks the rest): prints the keys nobody read in
 // the tables that were read, and returns their exit code (0 when there are none).

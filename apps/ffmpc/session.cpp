@@ -129,21 +129,25 @@ namespace {
 
 // Keys nobody read, the top-level sections counting as read (a section nobody opened is left to
 // whoever builds it).
-std::vector<Error> unread_keys(const Session& session) {
-  const ConfigView root = session.config.root();
+std::vector<Error> unread_keys(const Config& config) {
+  const ConfigView root = config.root();
   for (std::string_view section : config_sections()) root.ignore(section);
-  return session.config.unknown_keys();
+  return config.unknown_keys();
 }
 
 }  // namespace
 
 std::vector<Error> validate(const Session& session) {
-  const ConfigView root = session.config.root();
+  return validate(session.config, session.registry);
+}
+
+std::vector<Error> validate(const Config& config, const plugin::Registry& registry) {
+  const ConfigView root = config.root();
   std::vector<Error> errors;
   std::vector<std::string> covered{"plugins"};  // read by open_session
   for (const ConfigValidator& v : registered_validators()) {
     covered.insert(covered.end(), v.sections.begin(), v.sections.end());
-    if (auto s = v.check(root, session.registry); !s) {
+    if (auto s = v.check(root, registry); !s) {
       errors.push_back(std::move(s.error()).note(fmt::format("while checking {}", v.name)));
     }
   }
@@ -153,15 +157,15 @@ std::vector<Error> validate(const Session& session) {
     const bool checked = std::find(covered.begin(), covered.end(), section) != covered.end();
     if (!checked && root.has(section)) {
       log_warning("{}: [{}] is not checked: no validator for it is registered yet",
-                  session.config.file().string(), section);
+                  config.file().string(), section);
     }
   }
-  return unread_keys(session);
+  return unread_keys(config);
 }
 
 int report_unread_keys(const Session& session) {
   int code = 0;
-  for (const Error& e : unread_keys(session)) code = std::max(code, report(e));
+  for (const Error& e : unread_keys(session.config)) code = std::max(code, report(e));
   return code;
 }
 

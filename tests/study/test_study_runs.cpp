@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -171,7 +172,9 @@ TEST(StudyRuns, AFailingRunIsReportedAndTheOthersRun) {
   const fs::path broken = dir / "broken.toml";
   std::ofstream(broken) << broken_plant(polishing_text());
   StudyPlan plan;
-  plan.configs = {fs::absolute("configs/polishing_force_feedback.toml"), broken};
+  plan.variants = {
+      {"force_feedback", fs::absolute("configs/polishing_force_feedback.toml"), {}, {}, {}},
+      {"broken", broken, {}, {}, {}}};
   plan.pid = {true};
   plan.seeds = {19};
   plan.tilts_deg = {0.0};
@@ -187,7 +190,7 @@ TEST(StudyRuns, AFailingRunIsReportedAndTheOthersRun) {
     last_failed = failed;
   };
   const auto outcomes = run_study(
-      *runs, plan, [&](const fs::path&) -> const plugin::Registry& { return registry; }, options);
+      *runs, plan, [&](const StudyRun&) -> const plugin::Registry& { return registry; }, options);
   ASSERT_EQ(outcomes.size(), 2U);
   EXPECT_TRUE(outcomes[0].ok) << outcomes[0].error;
   EXPECT_GT(outcomes[0].metrics.cycles, 0U);
@@ -197,7 +200,9 @@ TEST(StudyRuns, AFailingRunIsReportedAndTheOthersRun) {
   EXPECT_EQ(last_failed, 1U);
   const StudyTables tables = compute_tables(outcomes);
   EXPECT_EQ(tables.with_pid.at("force_feedback").runs, 1U);
-  EXPECT_EQ(tables.with_pid.at("force_feedback").failed, 1U);
+  EXPECT_EQ(tables.with_pid.at("force_feedback").failed, 0U);
+  EXPECT_EQ(tables.with_pid.at("broken").runs, 0U);
+  EXPECT_EQ(tables.with_pid.at("broken").failed, 1U);
   fs::remove_all(dir);
 }
 
@@ -213,7 +218,7 @@ TEST(StudyRuns, AConfigOrURDFEditedOrDeletedDuringTheStudyChangesNoRun) {
       polishing_text(), fs::absolute("robots/iiwa14_ft_shell.urdf").string(), urdf.string());
   std::ofstream(config) << original;
   StudyPlan plan;
-  plan.configs = {config};
+  plan.variants = {{"tiny", config, {}, {}, {}}};
   plan.pid = {true};
   plan.seeds = {19, 71};
   plan.tilts_deg = {0.0};
@@ -243,7 +248,7 @@ TEST(StudyRuns, AConfigOrURDFEditedOrDeletedDuringTheStudyChangesNoRun) {
     if (done == 1) fs::remove(config);
   };
   const auto outcomes = run_study(
-      *runs, plan, [&](const fs::path&) -> const plugin::Registry& { return registry; }, options);
+      *runs, plan, [&](const StudyRun&) -> const plugin::Registry& { return registry; }, options);
   ASSERT_EQ(outcomes.size(), 2U);
   for (const RunOutcome& o : outcomes) {
     EXPECT_TRUE(o.ok) << o.run.name() << ": " << o.error;
@@ -264,18 +269,23 @@ TEST(StudyRuns, AConfigOrURDFEditedOrDeletedDuringTheStudyChangesNoRun) {
   const test::Json& c = json["configs"].array()[0];
   EXPECT_EQ(c["file"].string(), config.string());
   EXPECT_EQ(c["copy"].string(), "configs/tiny.toml");
-  EXPECT_EQ(c["formulation"].string(), "force_feedback");
   EXPECT_EQ(c["fnv1a64"].string(), hash);
   EXPECT_EQ(c["bytes"].number(), static_cast<double>(original.size()));
-  ASSERT_EQ(c["files"].array().size(), 1U);
-  const test::Json& f = c["files"].array()[0];
+  ASSERT_EQ(json["variants"].array().size(), 1U);
+  const test::Json& v = json["variants"].array()[0];
+  EXPECT_EQ(v["name"].string(), "tiny");
+  EXPECT_EQ(v["config"].string(), "configs/tiny.toml");
+  EXPECT_EQ(v["formulation"].string(), "force_feedback");
+  ASSERT_EQ(v["files"].array().size(), 1U);
+  const test::Json& f = v["files"].array()[0];
   EXPECT_EQ(f["file"].string(), urdf.string());
   EXPECT_EQ(f["copy"].string(), "robots/iiwa.urdf");
   EXPECT_EQ(f["fnv1a64"].string(), ConfigSnapshot::hash(robot));
   EXPECT_EQ(slurp(out / "robots" / "iiwa.urdf"), robot);
   ASSERT_EQ(json["runs"].array().size(), 2U);
   const test::Json& second = json["runs"].array()[1];
-  EXPECT_EQ(second["name"].string(), "force_feedback-pid-s71-t0");
+  EXPECT_EQ(second["name"].string(), "tiny-pid-s71-t0");
+  EXPECT_EQ(second["variant"].string(), "tiny");
   EXPECT_EQ(second["config"].string(), "configs/tiny.toml");
   EXPECT_EQ(strings(second["overrides"]),
             (std::vector<std::string>{"plant.duration=3.2", "plant.duration=3.05",
@@ -357,6 +367,133 @@ TEST(StudyCommand, TwoVariantsOfOneFormulationAreTwoRowsInDisjointFolders) {
   std::size_t folders = 0;
   for (const auto& entry : fs::directory_iterator(out / "runs")) folders += entry.is_directory();
   EXPECT_EQ(folders, 2U);
+  fs::remove_all(dir);
+}
+
+// A study of `seeds` short runs of the force-feedback config, one thread, in `dir`.
+fs::path write_seed_study(const fs::path& dir, const std::string& seeds) {
+  std::ofstream(dir / "tiny.toml") << polishing_text();
+  std::ofstream(dir / "tiny_study.toml") << "[study]\nconfigs = [\"tiny.toml\"]\npid = [true]\n"
+                                            "seeds = [" +
+                                                seeds +
+                                                "]\ntilts_deg = [0.0]\n"
+                                                "set = [\"plant.duration=3.05\"]\n";
+  return dir / "tiny_study.toml";
+}
+
+// The runs study.json lists (it must parse whenever it exists), or none when it is not there.
+std::vector<std::string> listed_runs(const fs::path& study_json) {
+  std::vector<std::string> names;
+  if (!fs::exists(study_json)) return names;
+  const test::Json json = test::parse_json(slurp(study_json));
+  for (const test::Json& r : json["runs"].array()) names.push_back(r["name"].string());
+  return names;
+}
+
+// study.json is rewritten as each run finishes: a study killed with SIGKILL mid-way leaves one
+// that parses and lists every run whose summary.json was written (but for the one run that may
+// have finished between its summary and study.json).
+TEST(StudyCommand, AStudyKilledMidWayLeavesAStudyJsonOfItsFinishedRuns) {
+  const fs::path dir = fresh_directory("ffmpc-test-study-killed");
+  const fs::path out = dir / "out";
+  auto study = test::ChildProcess::spawn(
+      {FFMPC_BINARY, "study", write_seed_study(dir, "1, 2, 3, 4, 5, 6").string(), "--out",
+       out.string(), "--threads", "1"},
+      (dir / "study.txt").string());
+  ASSERT_TRUE(study);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  while (listed_runs(out / "study.json").size() < 2 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(study->stop(SIGKILL), std::optional<int>(-SIGKILL)) << slurp(dir / "study.txt");
+  const std::vector<std::string> listed = listed_runs(out / "study.json");
+  ASSERT_GE(listed.size(), 2U) << slurp(dir / "study.txt");
+  ASSERT_LT(listed.size(), 6U) << "the study ended before it was killed";
+  const test::Json json = test::parse_json(slurp(out / "study.json"));
+  EXPECT_EQ(json["study"]["planned"].number(), 6.0);
+  EXPECT_EQ(json["tables"]["with_pid"]["tiny"]["runs"].number(),
+            static_cast<double>(listed.size()));
+  std::vector<std::string> summaries;
+  for (const auto& entry : fs::directory_iterator(out / "runs")) {
+    if (fs::exists(entry.path() / "summary.json")) {
+      summaries.push_back(entry.path().filename().string());
+    }
+  }
+  for (const std::string& name : listed) {
+    EXPECT_NE(std::find(summaries.begin(), summaries.end(), name), summaries.end()) << name;
+  }
+  EXPECT_LE(summaries.size(), listed.size() + 1);
+  EXPECT_FALSE(fs::exists(out / "tables.md"));
+  fs::remove_all(dir);
+}
+
+// SIGTERM ends a study like Ctrl-C: no new run starts, and study.json and tables.md list every
+// run (the ones not run as failed), with exit code 1.
+TEST(StudyCommand, SigtermEndsTheStudyWithItsResultsWritten) {
+  const fs::path dir = fresh_directory("ffmpc-test-study-sigterm");
+  const fs::path out = dir / "out";
+  auto study = test::ChildProcess::spawn(
+      {FFMPC_BINARY, "study", write_seed_study(dir, "1, 2, 3, 4, 5, 6").string(), "--out",
+       out.string(), "--threads", "1"},
+      (dir / "study.txt").string());
+  ASSERT_TRUE(study);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  while (listed_runs(out / "study.json").empty() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(study->stop(SIGTERM, std::chrono::seconds(120)), std::optional<int>(1))
+      << slurp(dir / "study.txt");
+  const test::Json json = test::parse_json(slurp(out / "study.json"));
+  ASSERT_EQ(json["runs"].array().size(), 6U);
+  EXPECT_TRUE(json["runs"].array()[0]["ok"].boolean());
+  EXPECT_EQ(json["runs"].array()[5]["error"].string(), "not run: the study was interrupted");
+  EXPECT_TRUE(fs::exists(out / "tables.md"));
+  fs::remove_all(dir);
+}
+
+// A sweep: one row per point, each run configured with its point (the horizon changes the
+// controller, so the two rows' metrics differ), and the point recorded in study.json.
+TEST(StudyCommand, ASweepGivesOneRowPerPointWithThatPointsConfig) {
+  const fs::path dir = fresh_directory("ffmpc-test-study-sweep");
+  std::ofstream(dir / "tiny.toml") << polishing_text();
+  std::ofstream(dir / "sweep.toml") << "[study]\nconfigs = [\"tiny.toml\"]\npid = [true]\n"
+                                       "seeds = [19]\ntilts_deg = [0.0]\n"
+                                       "set = [\"plant.duration=3.05\"]\n"
+                                       "[study.sweep]\n\"controller.horizon\" = [3, 8]\n";
+  const fs::path out = dir / "out";
+  const std::string cmd = std::string(FFMPC_BINARY) + " study " + (dir / "sweep.toml").string() +
+                          " --out " + out.string() + " --threads 2 > " +
+                          (dir / "study.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "study.txt");
+  const test::Json json = test::parse_json(slurp(out / "study.json"));
+  ASSERT_EQ(json["rows"].array().size(), 2U);
+  EXPECT_EQ(json["rows"].array()[1]["name"].string(), "tiny controller.horizon=8");
+  EXPECT_EQ(json["rows"].array()[1]["sweep"]["controller.horizon"].number(), 8.0);
+  const test::Json& rows = json["tables"]["with_pid"];
+  EXPECT_NE(rows["tiny controller.horizon=3"]["E_P_mm"]["mean"].number(),
+            rows["tiny controller.horizon=8"]["E_P_mm"]["mean"].number());
+  EXPECT_TRUE(fs::exists(out / "runs" / "tiny-controller.horizon=8-pid-s19-t0" / "summary.json"));
+  const test::Json snapshot = test::parse_json(slurp(out / "snapshot.json"));
+  EXPECT_EQ(strings(snapshot["runs"].array()[1]["overrides"])[1], "controller.horizon=8");
+  fs::remove_all(dir);
+}
+
+// An existing --out folder is refused before anything runs: its runs would mix with the new.
+TEST(StudyCommand, AnExistingResultFolderIsRefused) {
+  const fs::path dir = fresh_directory("ffmpc-test-study-existing-out");
+  fs::create_directories(dir / "out");
+  const std::string cmd = std::string(FFMPC_BINARY) + " study " +
+                          write_seed_study(dir, "1").string() + " --out " + (dir / "out").string() +
+                          " > " + (dir / "study.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_NE(WEXITSTATUS(status), 0);
+  EXPECT_NE(slurp(dir / "study.txt")
+                .find("the result folder '" + (dir / "out").string() +
+                      "' exists: give a new --out folder"),
+            std::string::npos)
+      << slurp(dir / "study.txt");
+  EXPECT_TRUE(fs::is_empty(dir / "out"));
   fs::remove_all(dir);
 }
 

@@ -16,6 +16,7 @@ namespace {
 RunOutcome outcome(std::string formulation, bool pid, std::int64_t seed, double tilt, double ep,
                    double el, double lmax, double tb, double et, bool ok = true) {
   RunOutcome o;
+  o.run.variant_name = formulation;
   o.run.formulation = std::move(formulation);
   o.run.pid = pid;
   o.run.seed = seed;
@@ -46,8 +47,8 @@ TEST(StudyTables, MeanPopulationStdAndMaxima) {
       outcome("classical", false, 1, 2.0, 6.0, 25.0, 55.0, 0.5, 2.5),
       outcome("classical", false, 2, 2.0, 6.0, 27.0, 59.0, 0.0, 2.7)};
   const StudyTables t = compute_tables(runs);
-  // The paper's column order, whatever the order of the runs.
-  ASSERT_EQ(t.formulations, (std::vector<std::string>{"classical", "force_feedback"}));
+  // Rows in the order of the runs.
+  ASSERT_EQ(t.rows, (std::vector<std::string>{"force_feedback", "classical"}));
   const ControllerStats& ff = t.with_pid.at("force_feedback");
   EXPECT_EQ(ff.runs, 2U);
   EXPECT_DOUBLE_EQ(ff.position_mm.mean, 4.0);
@@ -85,10 +86,20 @@ TEST(StudyTables, MeanPopulationStdAndMaxima) {
   EXPECT_EQ(json["runs"].array()[5]["error"].string(), "broken");
   EXPECT_EQ(json["study"]["failed"].number(), 1.0);
 
-  const std::string md = tables_markdown({"study.toml", 1.0, 2, {}}, t, runs);
+  // The paper's numbers come from the data file, looked up by each row's formulation.
+  auto paper = read_paper_tables("configs/paper_tables.toml");
+  ASSERT_TRUE(paper) << paper.error().to_string();
+  StudyInfo info{"study.toml", 1.0, 2, {}};
+  info.paper = &*paper;
+  const std::string md = tables_markdown(info, t, runs);
   EXPECT_NE(md.find("Table II"), std::string::npos);
   EXPECT_NE(md.find("| 3.00 ± 1.00 | 2.04 ± 0.01 |"), std::string::npos) << md;
   EXPECT_NE(md.find("classical-pid-s2-t+2: broken"), std::string::npos) << md;
+  EXPECT_NE(md.find("| force_feedback | 2 | 8.50 ± 0.50 | 8.51 ± 1.87 |"), std::string::npos) << md;
+  // Without a paper file, ours only.
+  const std::string ours = tables_markdown({"study.toml", 1.0, 2, {}}, t, runs);
+  EXPECT_EQ(ours.find("paper |"), std::string::npos) << ours;
+  EXPECT_EQ(ours.find("2.04"), std::string::npos) << ours;
 }
 
 // A study of one seed, one tilt and the PID over `configs` (the inside of a TOML array), with
@@ -115,10 +126,13 @@ TEST_F(StudyConfig, ReadsTheProjectStudyAndExpandsIt) {
   ASSERT_TRUE(config) << config.error().to_string();
   auto plan = read_study(config->root());
   ASSERT_TRUE(plan) << plan.error().to_string();
-  EXPECT_EQ(plan->configs.size(), 3U);
+  ASSERT_EQ(plan->variants.size(), 3U);
+  EXPECT_EQ(plan->variants[1].name, "torque_feedback");
+  EXPECT_EQ(plan->variants[1].config.filename(), "polishing_torque_feedback.toml");
   EXPECT_EQ(plan->pid, (std::vector<bool>{true, false}));
   EXPECT_EQ(plan->seeds, (std::vector<std::int64_t>{19, 71, 89, 83, 41, 73, 17, 47, 29, 7}));
   EXPECT_EQ(plan->tilts_deg, (std::vector<double>{6, 4, 2, 0, -2, -4, -6}));
+  EXPECT_EQ(plan->paper_tables.filename(), "paper_tables.toml");
   auto runs = expand_study(*plan);
   ASSERT_TRUE(runs) << runs.error().to_string();
   ASSERT_EQ(runs->size(), 420U);
@@ -129,6 +143,7 @@ TEST_F(StudyConfig, ReadsTheProjectStudyAndExpandsIt) {
             (std::vector<std::string>{"plant.pid.enabled=true", "plant.seed=19",
                                       "plant.table.tilt_deg=6.0"}));
   EXPECT_TRUE(config->check_unknown_keys());
+  EXPECT_TRUE(read_paper_tables(plan->paper_tables));
 }
 
 TEST_F(StudyConfig, RefusesAMissingConfigEmptySeedsAndNonBooleanPid) {
@@ -146,6 +161,10 @@ TEST_F(StudyConfig, RefusesAMissingConfigEmptySeedsAndNonBooleanPid) {
   auto pid = read(head + "pid = [1, 0]\nseeds = [1]\ntilts_deg = [0.0]\n");
   ASSERT_FALSE(pid);
   EXPECT_NE(pid.error().to_string().find("boolean"), std::string::npos) << pid.error().to_string();
+  auto none = read("[study]\npid = [true]\nseeds = [1]\ntilts_deg = [0.0]\n");
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().to_string().find("no [[study.variant]]"), std::string::npos)
+      << none.error().to_string();
 }
 
 TEST_F(StudyConfig, ReadsTheTunedStudy) {
@@ -153,7 +172,7 @@ TEST_F(StudyConfig, ReadsTheTunedStudy) {
   ASSERT_TRUE(config) << config.error().to_string();
   auto plan = read_study(config->root());
   ASSERT_TRUE(plan) << plan.error().to_string();
-  EXPECT_EQ(plan->overrides_for.size(), 3U);
+  ASSERT_EQ(plan->variants.size(), 3U);
   auto runs = expand_study(*plan);
   ASSERT_TRUE(runs) << runs.error().to_string();
   EXPECT_EQ(runs->size(), 420U);
@@ -167,7 +186,8 @@ TEST_F(StudyConfig, ReadsTheTunedStudy) {
     ASSERT_TRUE(costs && task);
     auto phases = task->tables("phase");
     ASSERT_TRUE(phases);
-    for (const std::string& o : plan->overrides_for.at(run.formulation)) {
+    ASSERT_FALSE(plan->variants[run.variant].overrides.empty());
+    for (const std::string& o : plan->variants[run.variant].overrides) {
       const auto index = [&](std::size_t from) { return std::stoul(o.substr(from)); };
       if (o.starts_with("cost.")) {
         auto name = (*costs)[index(5)].get_string("name");
@@ -184,29 +204,97 @@ TEST_F(StudyConfig, ReadsTheTunedStudy) {
   EXPECT_TRUE(config->check_unknown_keys());
 }
 
-TEST_F(StudyConfig, SetForOverridesOneFormulationsRunsOnly) {
-  auto plan = read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
+// Two variants of one config, one with its own overrides: two rows, disjoint folders.
+TEST_F(StudyConfig, AVariantsSetOverridesItsRunsOnly) {
+  auto plan = read(one_seed_study(R"("polishing_force_feedback.toml")",
                                   R"(set = ["plant.duration=3.0"]
-[study.set_for]
-force_feedback = ["cost.6.weight=0.03", "cost.7.weight=1e-6"]
+[[study.variant]]
+name = "force_feedback_tuned"
+config = "polishing_force_feedback.toml"
+set = ["cost.6.weight=0.03", "cost.7.weight=1e-6"]
 )"));
   ASSERT_TRUE(plan) << plan.error().to_string();
+  ASSERT_EQ(plan->variants.size(), 2U);
+  EXPECT_EQ(plan->variants[0].name, "polishing_force_feedback");
   EXPECT_EQ(
-      plan->overrides_of("force_feedback"),
+      plan->overrides_of(plan->variants[1]),
       (std::vector<std::string>{"plant.duration=3.0", "cost.6.weight=0.03", "cost.7.weight=1e-6"}));
-  EXPECT_EQ(plan->overrides_of("classical"), (std::vector<std::string>{"plant.duration=3.0"}));
+  EXPECT_EQ(plan->overrides_of(plan->variants[0]),
+            (std::vector<std::string>{"plant.duration=3.0"}));
   auto runs = expand_study(*plan);
   ASSERT_TRUE(runs) << runs.error().to_string();
-  EXPECT_EQ(runs->size(), 2U);
+  ASSERT_EQ(runs->size(), 2U);
+  EXPECT_EQ((*runs)[0].name(), "polishing_force_feedback-pid-s1-t0");
+  EXPECT_EQ((*runs)[1].name(), "force_feedback_tuned-pid-s1-t0");
+  EXPECT_EQ((*runs)[1].formulation, "force_feedback");
+  EXPECT_EQ(plan->overrides_of((*runs)[1], {})[2], "cost.7.weight=1e-6");
   EXPECT_TRUE(config_->check_unknown_keys());
 }
 
+TEST_F(StudyConfig, TwoVariantsWithOneNameOrTwoRunsInOneFolderAreRefused) {
+  auto twice = read(one_seed_study(R"("polishing_classical.toml")", R"(
+[[study.variant]]
+name = "polishing_classical"
+config = "polishing_force_feedback.toml"
+)"));
+  ASSERT_FALSE(twice);
+  const std::string message = twice.error().to_string();
+  EXPECT_NE(message.find("study_test_tmp.toml:9:8: error: two variants are named "
+                         "'polishing_classical' (the other at "),
+            std::string::npos)
+      << message;
+  auto slash = read(one_seed_study(R"()", R"(
+[[study.variant]]
+name = "a/b"
+config = "polishing_force_feedback.toml"
+)"));
+  ASSERT_FALSE(slash);
+  EXPECT_NE(slash.error().to_string().find("'study.variant[0].name' must be a non-empty name"),
+            std::string::npos)
+      << slash.error().to_string();
+  auto unknown = read(one_seed_study(R"()", R"(
+[[study.variant]]
+name = "a"
+config = "polishing_force_feedback.toml"
+sett = []
+)"));
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.error().to_string().find("unknown key 'sett'"), std::string::npos)
+      << unknown.error().to_string();
+  // A seed listed twice: two runs would write into one folder.
+  auto seeds = read(
+      "[study]\nconfigs = [\"polishing_classical.toml\"]\npid = [true]\nseeds = [3, 3]\n"
+      "tilts_deg = [0.0]\n");
+  ASSERT_TRUE(seeds) << seeds.error().to_string();
+  auto runs = expand_study(*seeds);
+  ASSERT_FALSE(runs);
+  EXPECT_NE(runs.error().to_string().find(
+                "runs 1 and 2 of the study would share the folder 'polishing_classical-pid-s3-t0'"),
+            std::string::npos)
+      << runs.error().to_string();
+}
+
+TEST_F(StudyConfig, SetForIsAnErrorNamingTheVariant) {
+  auto plan = read(one_seed_study(R"("polishing_force_feedback.toml")",
+                                  R"(set_for.force_feedback = ["cost.6.weight=0.03"]
+)"));
+  ASSERT_FALSE(plan);
+  const std::string message = plan.error().to_string();
+  EXPECT_NE(message.find("study_test_tmp.toml:7:"), std::string::npos) << message;
+  EXPECT_NE(message.find("'study.set_for' is replaced by [[study.variant]]"), std::string::npos)
+      << message;
+}
+
 TEST_F(StudyConfig, AnErrorAboutAnOverrideNamesWhereTheStudyWroteIt) {
-  auto plan = read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
+  auto plan = read(one_seed_study(R"("polishing_classical.toml")",
                                   R"(set = ["plant.duration=3.0",
        "controller.horizn=10"]
-[study.set_for]
-force_feedback = ["cost.6.wieght=0.03"]
+[[study.variant]]
+name = "ff"
+config = "polishing_force_feedback.toml"
+set = ["cost.6.wieght=0.03"]
+[study.sweep]
+"controller.dtt" = [0.01]
 )"));
   ASSERT_TRUE(plan) << plan.error().to_string();
   // The error a run's config gives for an unknown key an override added.
@@ -230,42 +318,35 @@ force_feedback = ["cost.6.wieght=0.03"]
   // A command line's --set is not the study's.
   const std::string own = plan->locate(unknown_key_of("controller.horizonn=3")).to_string();
   EXPECT_EQ(own.find("is an entry of"), std::string::npos) << own;
-  const Error in_set_for =
+  const Error in_variant =
       Error(ErrorKind::config, "unknown key 'wieght'").at("--set cost.6.wieght=0.03");
-  const std::string ff = plan->locate(in_set_for).to_string();
-  EXPECT_NE(ff.find("is an entry of study.set_for.force_feedback in " + study_file + ":10:18"),
+  const std::string ff = plan->locate(in_variant).to_string();
+  EXPECT_NE(ff.find("is an entry of the set of variant 'ff' in " + study_file + ":12:7"),
             std::string::npos)
       << ff;
+  const std::string swept = plan->locate(unknown_key_of("controller.dtt=0.01")).to_string();
+  EXPECT_NE(swept.find("is an entry of study.sweep in " + study_file + ":14:20"), std::string::npos)
+      << swept;
   // An error from elsewhere is left as it was.
   const Error other = Error(ErrorKind::config, "bad").at("c.toml", 3, 1);
   EXPECT_EQ(plan->locate(other).to_string(), other.to_string());
 }
 
-TEST_F(StudyConfig, SetForRefusesAFormulationNoConfigHas) {
-  auto plan = read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
-                                  R"(set_for.force_feedbak = ["cost.6.weight=0.03"]
-)"));
-  ASSERT_TRUE(plan) << plan.error().to_string();
-  auto runs = expand_study(*plan);
-  ASSERT_FALSE(runs);
-  const std::string message = runs.error().to_string();
-  EXPECT_NE(message.find("study.set_for.force_feedbak"), std::string::npos) << message;
-  EXPECT_NE(message.find("did you mean 'force_feedback'"), std::string::npos) << message;
-
-  // An override that does not apply to a config is reported where the study wrote it.
-  auto out_of_range =
-      read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
-                          R"(set_for.force_feedback = ["cost.20.weight=0.03"]
+TEST_F(StudyConfig, AnOverrideThatDoesNotApplyIsReportedWhereTheStudyWroteIt) {
+  auto out_of_range = read(one_seed_study(R"()", R"(
+[[study.variant]]
+name = "ff"
+config = "polishing_force_feedback.toml"
+set = ["cost.20.weight=0.03"]
 )"));
   ASSERT_TRUE(out_of_range) << out_of_range.error().to_string();
   auto refused = expand_study(*out_of_range);
   ASSERT_FALSE(refused);
   const std::string where = refused.error().to_string();
-  EXPECT_NE(where.find("study_test_tmp.toml:7:"), std::string::npos) << where;
+  EXPECT_NE(where.find("study_test_tmp.toml:11:7:"), std::string::npos) << where;
   EXPECT_NE(where.find("'cost' has 8 entries, '20' is not one of them"), std::string::npos)
       << where;
-  EXPECT_NE(where.find("while applying study.set_for.force_feedback to"), std::string::npos)
-      << where;
+  EXPECT_NE(where.find("while applying the set of variant 'ff' to"), std::string::npos) << where;
   EXPECT_NE(where.find("polishing_force_feedback.toml"), std::string::npos) << where;
   auto malformed = read(one_seed_study(R"("polishing_classical.toml")", R"(set = ["plant.duration"]
 )"));
@@ -277,13 +358,96 @@ TEST_F(StudyConfig, SetForRefusesAFormulationNoConfigHas) {
       << unapplied.error().to_string();
   EXPECT_NE(unapplied.error().to_string().find("while applying study.set to"), std::string::npos)
       << unapplied.error().to_string();
-
-  auto wrong_type =
-      read(one_seed_study(R"("polishing_classical.toml")", R"(set_for.classical = "cost.6.weight=3"
+  auto sweep = read(one_seed_study(R"("polishing_force_feedback.toml")", R"([study.sweep]
+"cost.20.weight" = [1.0]
 )"));
-  ASSERT_FALSE(wrong_type);
-  EXPECT_NE(wrong_type.error().to_string().find("set_for.classical"), std::string::npos)
-      << wrong_type.error().to_string();
+  ASSERT_TRUE(sweep) << sweep.error().to_string();
+  auto bad_point = expand_study(*sweep);
+  ASSERT_FALSE(bad_point);
+  EXPECT_NE(bad_point.error().to_string().find("study_test_tmp.toml:8:20:"), std::string::npos)
+      << bad_point.error().to_string();
+  EXPECT_NE(bad_point.error().to_string().find("while applying study.sweep.\"cost.20.weight\""),
+            std::string::npos)
+      << bad_point.error().to_string();
+}
+
+// [study.sweep]: the cross product of its keys, one row per (variant, point), each point's
+// assignments after the variant's own and before the command line's.
+TEST_F(StudyConfig, ASweepCrossesItsKeysWithEveryVariant) {
+  auto plan = read(one_seed_study(R"("polishing_classical.toml", "polishing_force_feedback.toml")",
+                                  R"([study.sweep]
+"controller.horizon" = [5, 10]
+"task.circle.omega" = [3.0, 6.0, 9.0]
+)"));
+  ASSERT_TRUE(plan) << plan.error().to_string();
+  ASSERT_EQ(plan->sweep.size(), 2U);
+  EXPECT_EQ(plan->sweep[0].values, (std::vector<std::string>{"5", "10"}));
+  auto runs = expand_study(*plan);
+  ASSERT_TRUE(runs) << runs.error().to_string();
+  ASSERT_EQ(runs->size(), 12U);
+  const StudyRun& run = (*runs)[7];  // force_feedback, the second point: horizon 5, omega 6
+  EXPECT_EQ(run.variant_name, "polishing_force_feedback");
+  EXPECT_EQ(run.sweep, (std::vector<std::string>{"controller.horizon=5", "task.circle.omega=6.0"}));
+  EXPECT_EQ(run.row(), "polishing_force_feedback controller.horizon=5, task.circle.omega=6.0");
+  EXPECT_EQ(run.name(),
+            "polishing_force_feedback-controller.horizon=5-task.circle.omega=6.0-pid-s1-t0");
+  const std::vector<std::string> extra{"plant.duration=4.0"};
+  EXPECT_EQ(plan->overrides_of(run, extra),
+            (std::vector<std::string>{"controller.horizon=5", "task.circle.omega=6.0",
+                                      "plant.duration=4.0", "plant.pid.enabled=true",
+                                      "plant.seed=1", "plant.table.tilt_deg=0.0"}));
+  std::vector<RunOutcome> outcomes;
+  for (const StudyRun& r : *runs) {
+    RunOutcome o;
+    o.run = r;
+    o.ok = true;
+    outcomes.push_back(o);
+  }
+  const StudyTables tables = compute_tables(outcomes);
+  ASSERT_EQ(tables.rows.size(), 12U);
+  EXPECT_EQ(tables.rows[7], run.row());
+  EXPECT_EQ(tables.row_info.at(run.row()).formulation, "force_feedback");
+  const test::Json json = test::parse_json(study_json({"s.toml", 1.0, 1, {}}, tables, outcomes));
+  EXPECT_EQ(json["rows"].array()[7]["sweep"]["controller.horizon"].number(), 5.0);
+  EXPECT_EQ(json["runs"].array()[7]["sweep"]["task.circle.omega"].number(), 6.0);
+  EXPECT_EQ(json["runs"].array()[7]["variant"].string(), "polishing_force_feedback");
+
+  for (const auto& [body, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"[study.sweep]\n\"plant.seed\" = [1, 2]\n",
+            "'study.sweep.plant.seed' is set by study.seeds"},
+           {"[study.sweep]\n\"controller.horizon\" = []\n", "is empty: no sweep point"},
+           {"[study.sweep]\ncontroller.horizon = [1]\n", "is a table: quote the whole key"},
+           {"[study.sweep]\n\"controller.horizon\" = 5\n", "must be an array of values"}}) {
+    auto refused = read(one_seed_study(R"("polishing_classical.toml")", body));
+    ASSERT_FALSE(refused) << body;
+    EXPECT_NE(refused.error().to_string().find(needle), std::string::npos)
+        << refused.error().to_string();
+  }
+}
+
+TEST(PaperTables, AreReadFromTheirFileWithPositionedErrors) {
+  auto paper = read_paper_tables("configs/paper_tables.toml");
+  ASSERT_TRUE(paper) << paper.error().to_string();
+  EXPECT_EQ(paper->runs, 70);
+  ASSERT_TRUE(paper->without_pid.contains("torque_feedback"));
+  EXPECT_DOUBLE_EQ(paper->without_pid.at("torque_feedback").break_pct, 32.75);
+  EXPECT_DOUBLE_EQ(paper->with_pid.at("classical").position_mm.std, 1.43);
+  EXPECT_DOUBLE_EQ(paper->table_iv.at("force_feedback").torque_nm.mean, 1.95);
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto bad = dir / "ffmpc-test-paper-tables.toml";
+  std::ofstream(bad) << "title = \"t\"\n[with_pid.x]\nE_P_mm = [1.0]\n";
+  auto refused = read_paper_tables(bad);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(
+      refused.error().to_string().find(":3:10: error: 'with_pid.x.E_P_mm' must be [mean, std]"),
+      std::string::npos)
+      << refused.error().to_string();
+  std::ofstream(bad) << "title = \"t\"\n[with_pid.x]\nE_PP_mm = [1.0, 2.0]\n";
+  auto unknown = read_paper_tables(bad);
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.error().to_string().find("unknown key 'E_PP_mm'"), std::string::npos)
+      << unknown.error().to_string();
+  std::filesystem::remove(bad);
 }
 
 }  // namespace

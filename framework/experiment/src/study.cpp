@@ -27,10 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The three formulations in the paper's column order; others follow in the order met.
-constexpr std::array<std::string_view, 3> paper_order = {"classical", "torque_feedback",
-                                                         "force_feedback"};
-
 std::string number(double value) {
   if (!std::isfinite(value)) return "null";
   std::string out;
@@ -51,24 +47,123 @@ std::string tilt_text(double tilt) {
 
 }  // namespace
 
+namespace {
+
+// A config path of the study: absolute, or relative to the study config's folder; must exist.
+Result<fs::path> study_config_path(const ConfigView& view, std::string_view key,
+                                   const std::string& name) {
+  fs::path path(name);
+  if (path.is_relative()) path = view.directory() / path;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    return std::unexpected(view.error(
+        key, fmt::format("names '{}', which is not a file", path.string()), ErrorKind::not_found));
+  }
+  return path.lexically_normal();
+}
+
+std::string where(const SourcePosition& p) {
+  std::string out = p.file;
+  if (p.line > 0) out += fmt::format(":{}:{}", p.line, p.column);
+  return out;
+}
+
+Status read_variants(const ConfigView& study, StudyPlan& plan) {
+  auto configs = study.get_strings("configs", {});
+  if (!configs) return std::unexpected(std::move(configs.error()));
+  for (const std::string& name : *configs) {
+    auto path = study_config_path(study, "configs", name);
+    if (!path) return std::unexpected(std::move(path.error()));
+    plan.variants.push_back(StudyVariant{
+        path->stem().string(), *path, {}, study.position("configs"), study.position("configs")});
+  }
+  auto variants = study.tables("variant");
+  if (!variants) return std::unexpected(std::move(variants.error()));
+  for (const ConfigView& v : *variants) {
+    StudyVariant variant;
+    auto name = v.get_string("name");
+    if (!name) return std::unexpected(std::move(name.error()));
+    // The name is a folder name and a table key: nothing that a path or a shell would split.
+    if (name->empty() || *name == "." || *name == ".." ||
+        name->find_first_of("/\\ \t\n") != std::string::npos) {
+      return std::unexpected(
+          v.error("name", "must be a non-empty name without '/', '\\' or spaces"));
+    }
+    variant.name = std::move(*name);
+    auto config = v.get_string("config");
+    if (!config) return std::unexpected(std::move(config.error()));
+    auto path = study_config_path(v, "config", *config);
+    if (!path) return std::unexpected(std::move(path.error()));
+    variant.config = std::move(*path);
+    auto set = v.get_strings("set", {});
+    if (!set) return std::unexpected(std::move(set.error()));
+    variant.overrides = std::move(*set);
+    variant.position = v.position("name");
+    variant.set_position = v.position("set");
+    if (auto s = v.finish(); !s) return s;
+    plan.variants.push_back(std::move(variant));
+  }
+  if (plan.variants.empty()) {
+    return std::unexpected(study.error(
+        "configs", "names no config and there is no [[study.variant]]: the study has no run"));
+  }
+  for (std::size_t i = 0; i < plan.variants.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (plan.variants[i].name != plan.variants[j].name) continue;
+      return std::unexpected(
+          Error(ErrorKind::config,
+                fmt::format("two variants are named '{}' (the other at {}): each names its own "
+                            "table rows and run folders",
+                            plan.variants[i].name, where(plan.variants[j].position)))
+              .at(plan.variants[i].position.file, plan.variants[i].position.line,
+                  plan.variants[i].position.column)
+              .key("study.variant"));
+    }
+  }
+  return {};
+}
+
+Status read_sweep(const ConfigView& study, StudyPlan& plan) {
+  auto sweep = study.optional_table("sweep");
+  if (!sweep) return std::unexpected(std::move(sweep.error()));
+  if (!*sweep) return {};
+  // The run's own overrides come last: a sweep over them would silently do nothing.
+  static constexpr std::array<std::pair<std::string_view, std::string_view>, 3> owned = {
+      std::pair{"plant.pid.enabled", "study.pid"}, std::pair{"plant.seed", "study.seeds"},
+      std::pair{"plant.table.tilt_deg", "study.tilts_deg"}};
+  for (const std::string& key : (*sweep)->keys()) {
+    for (const auto& [run_key, list] : owned) {
+      if (key == run_key) {
+        return std::unexpected((*sweep)->error(key, fmt::format("is set by {}", list)));
+      }
+    }
+    auto nested = (*sweep)->optional_table(key);
+    if (nested && *nested) {
+      return std::unexpected((*sweep)->error(
+          key, fmt::format("is a table: quote the whole key (\"{}.<key>\" = [...])", key)));
+    }
+    auto values = (*sweep)->get_value_texts(key);
+    if (!values) return std::unexpected(std::move(values.error()));
+    if (values->empty()) return std::unexpected((*sweep)->error(key, "is empty: no sweep point"));
+    plan.sweep.push_back(SweepKey{key, std::move(*values), (*sweep)->position(key)});
+  }
+  return {};
+}
+
+}  // namespace
+
 Result<StudyPlan> read_study(const ConfigView& root) {
   auto study = root.table("study");
   if (!study) return std::unexpected(std::move(study.error()));
   StudyPlan plan;
-  auto configs = study->get_strings("configs");
-  if (!configs) return std::unexpected(std::move(configs.error()));
-  if (configs->empty()) return std::unexpected(study->error("configs", "names no config"));
-  for (const std::string& name : *configs) {
-    fs::path path(name);
-    if (path.is_relative()) path = study->directory() / path;
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) {
-      return std::unexpected(
-          study->error("configs", fmt::format("names '{}', which is not a file", path.string()),
-                       ErrorKind::not_found));
-    }
-    plan.configs.push_back(path.lexically_normal());
+  if (study->has("set_for")) {
+    study->ignore("set_for");
+    return std::unexpected(study->error(
+        "set_for",
+        "is replaced by [[study.variant]]: a variant has a name, a config and its own `set` "
+        "(name = \"...\", config = \"...\", set = [...])"));
   }
+  if (auto s = read_variants(*study, plan); !s) return std::unexpected(std::move(s.error()));
   auto pid = study->get_bools("pid");
   if (!pid) return std::unexpected(std::move(pid.error()));
   plan.pid = *pid;
@@ -87,27 +182,25 @@ Result<StudyPlan> read_study(const ConfigView& root) {
   if (!overrides) return std::unexpected(std::move(overrides.error()));
   plan.overrides = *overrides;
   plan.set_position = study->position("set");
-  auto set_for = study->optional_table("set_for");
-  if (!set_for) return std::unexpected(std::move(set_for.error()));
-  if (*set_for) {
-    for (const std::string& formulation : (*set_for)->keys()) {
-      auto list = (*set_for)->get_strings(formulation);
-      if (!list) return std::unexpected(std::move(list.error()));
-      plan.overrides_for[formulation] = std::move(*list);
-      plan.set_for_positions[formulation] = (*set_for)->position(formulation);
-    }
-  }
+  if (auto s = read_sweep(*study, plan); !s) return std::unexpected(std::move(s.error()));
   auto threads = study->get_int("threads", 0, in(0, 1024));
   if (!threads) return std::unexpected(std::move(threads.error()));
   plan.threads = static_cast<int>(*threads);
+  if (study->has("paper_tables")) {
+    auto name = study->get_string("paper_tables");
+    if (!name) return std::unexpected(std::move(name.error()));
+    auto path = study_config_path(*study, "paper_tables", *name);
+    if (!path) return std::unexpected(std::move(path.error()));
+    plan.paper_tables = std::move(*path);
+  } else {
+    study->ignore("paper_tables");
+  }
   return plan;
 }
 
-std::vector<std::string> StudyPlan::overrides_of(std::string_view formulation) const {
+std::vector<std::string> StudyPlan::overrides_of(const StudyVariant& variant) const {
   std::vector<std::string> out = overrides;
-  if (const auto it = overrides_for.find(std::string(formulation)); it != overrides_for.end()) {
-    out.insert(out.end(), it->second.begin(), it->second.end());
-  }
+  out.insert(out.end(), variant.overrides.begin(), variant.overrides.end());
   return out;
 }
 
@@ -118,25 +211,45 @@ Error StudyPlan::locate(Error error) const {
   }
   const std::string assignment = error.context().front().file.substr(set_prefix.size());
   const auto written = [&](const SourcePosition& p, std::string_view list) {
-    std::string where = p.file;
-    if (p.line > 0) where += fmt::format(":{}:{}", p.line, p.column);
-    return fmt::format("'{}' is an entry of {} in {}", assignment, list, where);
+    return fmt::format("'{}' is an entry of {} in {}", assignment, list, where(p));
   };
   if (std::find(overrides.begin(), overrides.end(), assignment) != overrides.end()) {
     return std::move(error).note(written(set_position, "study.set"));
   }
-  for (const auto& [formulation, list] : overrides_for) {
-    if (std::find(list.begin(), list.end(), assignment) == list.end()) continue;
-    const auto p = set_for_positions.find(formulation);
+  for (const StudyVariant& v : variants) {
+    if (std::find(v.overrides.begin(), v.overrides.end(), assignment) == v.overrides.end()) {
+      continue;
+    }
     return std::move(error).note(
-        written(p == set_for_positions.end() ? SourcePosition{} : p->second,
-                "study.set_for." + formulation));
+        written(v.set_position, fmt::format("the set of variant '{}'", v.name)));
+  }
+  for (const SweepKey& k : sweep) {
+    if (assignment.starts_with(k.key + "=")) {
+      return std::move(error).note(written(k.position, "study.sweep"));
+    }
   }
   return error;
 }
 
+std::string StudyRun::row() const {
+  std::string out = variant_name;
+  for (std::size_t i = 0; i < sweep.size(); ++i) out += (i == 0 ? " " : ", ") + sweep[i];
+  return out;
+}
+
 std::string StudyRun::name() const {
-  return fmt::format("{}-{}-s{}-t{}", formulation, pid ? "pid" : "nopid", seed,
+  std::string point;
+  for (const std::string& assignment : sweep) {
+    point += '-';
+    for (const char c : assignment) {
+      if (c == '/') {
+        point += '_';
+      } else if (std::string_view("[]\"' \t").find(c) == std::string_view::npos) {
+        point += c;
+      }
+    }
+  }
+  return fmt::format("{}{}-{}-s{}-t{}", variant_name, point, pid ? "pid" : "nopid", seed,
                      tilt_text(tilt_deg));
 }
 
@@ -150,7 +263,12 @@ std::vector<std::string> StudyRun::overrides() const {
 
 std::vector<std::string> StudyPlan::overrides_of(const StudyRun& run,
                                                  std::span<const std::string> extra) const {
-  std::vector<std::string> out = overrides_of(run.formulation);
+  std::vector<std::string> out = overrides;
+  if (run.variant < variants.size()) {
+    const auto& own = variants[run.variant].overrides;
+    out.insert(out.end(), own.begin(), own.end());
+  }
+  out.insert(out.end(), run.sweep.begin(), run.sweep.end());
   out.insert(out.end(), extra.begin(), extra.end());
   for (std::string& o : run.overrides()) out.push_back(std::move(o));
   return out;
@@ -196,21 +314,36 @@ std::optional<std::string> read_whole(const fs::path& file) {
   return std::move(text).str();
 }
 
-// Reads `file` once, and its controller.formulation after study.set (which may change it).
-Result<ConfigSnapshot> read_snapshot(const fs::path& file, const StudyPlan& plan) {
-  ConfigSnapshot snapshot;
-  snapshot.file = file;
-  auto text = read_whole(file);
-  if (!text) {
-    return std::unexpected(Error(ErrorKind::io, "cannot read the config").at(file.string()));
+// Applies `overrides` one by one, so that a failing one is reported where the study wrote it.
+Status apply_located(Config& config, std::span<const std::string> overrides,
+                     const SourcePosition& where, const std::string& key, const fs::path& file) {
+  for (const std::string& o : overrides) {
+    if (auto s = config.apply_override(o); !s) {
+      return std::unexpected(study_override_error(std::move(s.error()), where, key, file));
+    }
   }
-  snapshot.text = std::move(*text);
-  // A parse of its own: overrides must precede any read, and set_for follows from this one.
+  return {};
+}
+
+// A variant's snapshot from its config's text: its controller.formulation and its URDF after
+// study.set and the variant's set (which may change them).
+Result<ConfigSnapshot> read_snapshot(const StudyVariant& variant, std::string text,
+                                     const StudyPlan& plan) {
+  ConfigSnapshot snapshot;
+  snapshot.file = variant.config;
+  snapshot.text = std::move(text);
+  // A parse of its own: overrides must precede any read.
   auto config = snapshot.load({});
   if (!config) return std::unexpected(std::move(config.error()));
-  if (auto s = config->apply_overrides(plan.overrides); !s) {
-    return std::unexpected(
-        study_override_error(std::move(s.error()), plan.set_position, "study.set", file));
+  if (auto s =
+          apply_located(*config, plan.overrides, plan.set_position, "study.set", variant.config);
+      !s) {
+    return std::unexpected(std::move(s.error()));
+  }
+  if (auto s = apply_located(*config, variant.overrides, variant.set_position,
+                             fmt::format("the set of variant '{}'", variant.name), variant.config);
+      !s) {
+    return std::unexpected(std::move(s.error()));
   }
   auto controller = config->root().table("controller");
   if (!controller) return std::unexpected(std::move(controller.error()));
@@ -229,43 +362,87 @@ Result<ConfigSnapshot> read_snapshot(const fs::path& file, const StudyPlan& plan
   return snapshot;
 }
 
+// Every point of the sweep (the cross product of its keys' values, in key order) as `key=value`
+// assignments; one empty point without a sweep.
+std::vector<std::vector<std::string>> sweep_points(std::span<const SweepKey> sweep) {
+  std::vector<std::vector<std::string>> points{{}};
+  for (const SweepKey& k : sweep) {
+    std::vector<std::vector<std::string>> next;
+    for (const auto& point : points) {
+      for (const std::string& value : k.values) {
+        next.push_back(point);
+        next.back().push_back(k.key + "=" + value);
+      }
+    }
+    points = std::move(next);
+  }
+  return points;
+}
+
 }  // namespace
 
 Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan) {
   std::vector<StudyRun> runs;
-  std::vector<std::string> formulations;
-  for (const fs::path& config : plan.configs) {
-    auto read = read_snapshot(config, plan);
+  std::map<fs::path, std::string> texts;  // each file read once, whatever its variants
+  const auto points = sweep_points(plan.sweep);
+  for (std::size_t v = 0; v < plan.variants.size(); ++v) {
+    const StudyVariant& variant = plan.variants[v];
+    auto text = texts.find(variant.config);
+    if (text == texts.end()) {
+      auto read = read_whole(variant.config);
+      if (!read) {
+        return std::unexpected(
+            Error(ErrorKind::io, "cannot read the config").at(variant.config.string()));
+      }
+      text = texts.emplace(variant.config, std::move(*read)).first;
+    }
+    auto read = read_snapshot(variant, text->second, plan);
     if (!read) return std::unexpected(std::move(read.error()));
     const auto snapshot = std::make_shared<const ConfigSnapshot>(std::move(*read));
-    const std::string& formulation = snapshot->formulation;
-    formulations.push_back(formulation);
-    if (plan.overrides_for.contains(formulation)) {
-      // Its study.set_for overrides must apply too (e.g. its `cost.N` exists); the text parses
-      // and study.set applies (read_snapshot).
-      if (auto checked = snapshot->load(plan.overrides_of(formulation)); !checked) {
-        const auto where = plan.set_for_positions.find(formulation);
-        return std::unexpected(study_override_error(
-            std::move(checked.error()),
-            where == plan.set_for_positions.end() ? SourcePosition{} : where->second,
-            "study.set_for." + formulation, config));
+    for (const auto& point : points) {
+      // Each sweep value must apply to this variant's config (e.g. its `cost.N` exists); the
+      // keys nothing reads are refused when the runs are configured.
+      if (!point.empty()) {
+        auto config = snapshot->load(plan.overrides_of(variant));
+        if (!config) return std::unexpected(std::move(config.error()));
+        for (std::size_t k = 0; k < point.size(); ++k) {
+          if (auto s = config->apply_override(point[k]); !s) {
+            return std::unexpected(study_override_error(
+                std::move(s.error()), plan.sweep[k].position,
+                fmt::format("study.sweep.\"{}\"", plan.sweep[k].key), variant.config));
+          }
+        }
       }
-    }
-    for (const bool pid : plan.pid) {
-      for (const std::int64_t seed : plan.seeds) {
-        for (const double tilt : plan.tilts_deg) {
-          runs.push_back(StudyRun{runs.size(), config, formulation, pid, seed, tilt, snapshot});
+      for (const bool pid : plan.pid) {
+        for (const std::int64_t seed : plan.seeds) {
+          for (const double tilt : plan.tilts_deg) {
+            StudyRun run;
+            run.index = runs.size();
+            run.variant = v;
+            run.variant_name = variant.name;
+            run.config = variant.config;
+            run.formulation = snapshot->formulation;
+            run.sweep = point;
+            run.pid = pid;
+            run.seed = seed;
+            run.tilt_deg = tilt;
+            run.snapshot = snapshot;
+            runs.push_back(std::move(run));
+          }
         }
       }
     }
   }
-  for (const auto& [formulation, list] : plan.overrides_for) {
-    if (std::find(formulations.begin(), formulations.end(), formulation) == formulations.end()) {
-      return fail(ErrorKind::invalid_argument,
-                  fmt::format("study.set_for.{}: no config of study.configs has that "
-                              "formulation{}",
-                              formulation, did_you_mean(formulation, formulations)));
-    }
+  // Two runs in one folder would overwrite each other's results (a value listed twice).
+  std::map<std::string, std::size_t> folders;
+  for (const StudyRun& run : runs) {
+    const auto [it, added] = folders.emplace(run.name(), run.index);
+    if (added) continue;
+    return fail(ErrorKind::config,
+                fmt::format("runs {} and {} of the study would share the folder '{}': a value "
+                            "is listed twice in study.seeds, study.tilts_deg or study.sweep, or "
+                            "two sweep values differ only in brackets, quotes or spaces",
+                            it->second + 1, run.index + 1, run.name()));
   }
   return runs;
 }
@@ -278,29 +455,38 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
     return fail(ErrorKind::io,
                 fmt::format("cannot create '{}': {}", (dir / "configs").string(), ec.message()));
   }
-  // Each snapshot once, under its file name (prefixed by its number when two files share one).
-  std::map<const ConfigSnapshot*, std::string> copies;
+  // Each config file once, under its file name (prefixed by its number when two files share
+  // one); each variant's URDF once per file (robots/, same naming).
+  std::map<fs::path, std::string> copies;
   std::set<std::string> names;
-  std::map<fs::path, std::string> file_copies;  // a URDF that several configs name: one copy
+  std::map<fs::path, std::string> file_copies;
   std::set<std::string> file_names;
-  std::string configs_json;
+  std::map<std::size_t, const ConfigSnapshot*> variants;
+  std::string configs_json, variants_json;
   for (const StudyRun& run : runs) {
     if (run.snapshot == nullptr) {
       return fail(ErrorKind::invalid_argument,
                   fmt::format("study run {} has no config snapshot", run.name()));
     }
-    if (copies.contains(run.snapshot.get())) continue;
-    std::string name = run.snapshot->file.filename().string();
-    if (names.contains(name)) name = fmt::format("{}-{}", copies.size() + 1, name);
-    names.insert(name);
-    const std::string copy = "configs/" + name;
-    copies[run.snapshot.get()] = copy;
-    if (auto s = write_file_atomically(dir / copy, run.snapshot->text); !s) return s;
-    // Its URDF beside it (robots/, same naming), as the runs read it.
+    if (variants.contains(run.variant)) continue;
+    variants[run.variant] = run.snapshot.get();
+    const ConfigSnapshot& snapshot = *run.snapshot;
+    auto [copy, added] = copies.try_emplace(snapshot.file);
+    if (added) {
+      std::string name = snapshot.file.filename().string();
+      if (names.contains(name)) name = fmt::format("{}-{}", copies.size(), name);
+      names.insert(name);
+      copy->second = "configs/" + name;
+      if (auto s = write_file_atomically(dir / copy->second, snapshot.text); !s) return s;
+      configs_json += fmt::format(
+          "{}\n    {{\"file\": {}, \"copy\": {}, \"bytes\": {}, \"fnv1a64\": {}}}",
+          configs_json.empty() ? "" : ",", json_string(fs::absolute(snapshot.file).string()),
+          json_string(copy->second), snapshot.text.size(), json_string(snapshot.hash()));
+    }
     std::string files_json;
-    for (const auto& [path, text] : run.snapshot->files) {
-      auto [known, added] = file_copies.try_emplace(path);
-      if (added) {
+    for (const auto& [path, text] : snapshot.files) {
+      auto [known, new_file] = file_copies.try_emplace(path);
+      if (new_file) {
         std::string file_name = path.filename().string();
         if (file_names.contains(file_name)) {
           file_name = fmt::format("{}-{}", file_copies.size(), file_name);
@@ -310,28 +496,34 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
         fs::create_directories(dir / "robots", ec);
         if (auto s = write_file_atomically(dir / known->second, text); !s) return s;
       }
-      const std::string& file_copy = known->second;
-      files_json +=
-          fmt::format("{}{{\"file\": {}, \"copy\": {}, \"bytes\": {}, \"fnv1a64\": {}}}",
-                      files_json.empty() ? "" : ", ", json_string(path.string()),
-                      json_string(file_copy), text.size(), json_string(ConfigSnapshot::hash(text)));
+      files_json += fmt::format("{}{{\"file\": {}, \"copy\": {}, \"bytes\": {}, \"fnv1a64\": {}}}",
+                                files_json.empty() ? "" : ", ", json_string(path.string()),
+                                json_string(known->second), text.size(),
+                                json_string(ConfigSnapshot::hash(text)));
     }
-    configs_json += fmt::format(
-        "{}\n    {{\"file\": {}, \"copy\": {}, \"formulation\": {}, \"bytes\": {}, "
-        "\"fnv1a64\": {}, \"files\": [{}]}}",
-        configs_json.empty() ? "" : ",", json_string(fs::absolute(run.snapshot->file).string()),
-        json_string(copy), json_string(run.snapshot->formulation), run.snapshot->text.size(),
-        json_string(run.snapshot->hash()), files_json);
+    std::string set;
+    if (run.variant < plan.variants.size()) {
+      for (const std::string& o : plan.variants[run.variant].overrides) {
+        set += (set.empty() ? "" : ", ") + json_string(o);
+      }
+    }
+    variants_json += fmt::format(
+        "{}\n    {{\"name\": {}, \"config\": {}, \"formulation\": {}, \"set\": [{}], "
+        "\"files\": [{}]}}",
+        variants_json.empty() ? "" : ",", json_string(run.variant_name), json_string(copy->second),
+        json_string(snapshot.formulation), set, files_json);
   }
-  std::string out = "{\n  \"configs\": [" + configs_json + "\n  ],\n  \"runs\": [";
+  std::string out = "{\n  \"configs\": [" + configs_json + "\n  ],\n  \"variants\": [" +
+                    variants_json + "\n  ],\n  \"runs\": [";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     std::string overrides;
     for (const std::string& o : plan.overrides_of(runs[i], extra)) {
       overrides += (overrides.empty() ? "" : ", ") + json_string(o);
     }
-    out += fmt::format("{}\n    {{\"name\": {}, \"config\": {}, \"overrides\": [{}]}}",
-                       i > 0 ? "," : "", json_string(runs[i].name()),
-                       json_string(copies.at(runs[i].snapshot.get())), overrides);
+    out += fmt::format(
+        "{}\n    {{\"name\": {}, \"variant\": {}, \"config\": {}, \"overrides\": [{}]}}",
+        i > 0 ? "," : "", json_string(runs[i].name()), json_string(runs[i].variant_name),
+        json_string(copies.at(runs[i].snapshot->file)), overrides);
   }
   out += "\n  ]\n}\n";
   return write_file_atomically(dir / "snapshot.json", out);
@@ -394,36 +586,45 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
              !s) {
     return fail_with(s.error());
   }
-  if (!summary->completed) {
-    return fail_with(Error(ErrorKind::runtime, fmt::format("stopped at t = {:.3f} s of {:.3f} s",
-                                                           summary->t_end, summary->duration)));
-  }
-  outcome.ok = true;
-  outcome.metrics = summary->metrics;
-  outcome.plans = summary->solver.plans;
-  outcome.converged_plans = summary->solver.converged;
-  outcome.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  return outcome;
+  return outcome_from_summary(
+      run, *summary,
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
 }
 
 }  // namespace
+
+RunOutcome outcome_from_summary(const StudyRun& run, const RunSummary& summary,
+                                double wall_seconds) {
+  RunOutcome outcome;
+  outcome.run = run;
+  outcome.wall_seconds = wall_seconds;
+  outcome.plans = summary.solver.plans;
+  outcome.converged_plans = summary.solver.converged;
+  if (!summary.completed) {
+    outcome.error =
+        fmt::format("stopped at t = {:.3f} s of {:.3f} s", summary.t_end, summary.duration);
+    return outcome;
+  }
+  outcome.ok = true;
+  outcome.metrics = summary.metrics;
+  return outcome;
+}
 
 std::vector<RunOutcome> run_study(std::span<const StudyRun> runs, const StudyPlan& plan,
                                   const RegistryFor& registry_for, const StudyOptions& options) {
   std::vector<RunOutcome> outcomes(runs.size());
   // Registries are looked up up front (plugin loading is not for concurrent threads); the runs
   // then only read them.
-  std::map<fs::path, const plugin::Registry*> registries;
+  std::map<std::size_t, const plugin::Registry*> registries;
   for (const StudyRun& run : runs) {
-    if (!registries.contains(run.config)) registries[run.config] = &registry_for(run.config);
+    if (!registries.contains(run.variant)) registries[run.variant] = &registry_for(run);
   }
   int threads = options.threads > 0 ? options.threads : plan.threads;
   if (threads <= 0) threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   threads = std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, runs.size())));
 
   std::atomic<std::size_t> next{0};
-  std::mutex mutex;  // guards done, failed and the progress callback
+  std::mutex mutex;  // guards done, failed and the callbacks
   std::size_t done = 0, failed = 0;
   const auto worker = [&] {
     for (;;) {
@@ -435,18 +636,18 @@ std::vector<RunOutcome> run_study(std::span<const StudyRun> runs, const StudyPla
         outcome.error = "not run: the study was interrupted";
       } else {
         try {
-          outcome = run_one(runs[i], plan, *registries.at(runs[i].config), options);
+          outcome = run_one(runs[i], plan, *registries.at(runs[i].variant), options);
         } catch (const std::exception& e) {  // a bug in one run must not end the study
           outcome.run = runs[i];
           outcome.ok = false;
           outcome.error = fmt::format("exception: {}", e.what());
         }
       }
-      const bool ok = outcome.ok;
-      outcomes[i] = std::move(outcome);
       const std::lock_guard lock(mutex);
       ++done;
-      if (!ok) ++failed;
+      if (!outcome.ok) ++failed;
+      if (options.finished) options.finished(outcome);
+      outcomes[i] = std::move(outcome);
       if (options.progress) options.progress(done, runs.size(), failed);
     }
   };
@@ -474,25 +675,23 @@ Stat mean_std(std::span<const double> values) {
 
 StudyTables compute_tables(std::span<const RunOutcome> outcomes) {
   StudyTables tables;
-  for (const std::string_view name : paper_order) {
-    const bool present = std::any_of(outcomes.begin(), outcomes.end(), [&](const RunOutcome& o) {
-      return o.run.formulation == name;
-    });
-    if (present) tables.formulations.emplace_back(name);
+  // Rows in the order of their first run: the study's order of variants and sweep points.
+  std::vector<std::string> row_of(outcomes.size());
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const StudyRun& run = outcomes[i].run;
+    row_of[i] = run.row();
+    if (tables.row_info.contains(row_of[i])) continue;
+    tables.rows.push_back(row_of[i]);
+    tables.row_info[row_of[i]] = StudyRow{run.variant_name, run.formulation, run.sweep};
   }
-  for (const RunOutcome& o : outcomes) {
-    if (std::find(tables.formulations.begin(), tables.formulations.end(), o.run.formulation) ==
-        tables.formulations.end()) {
-      tables.formulations.push_back(o.run.formulation);
-    }
-  }
-  for (const std::string& f : tables.formulations) {
+  for (const std::string& f : tables.rows) {
     for (const bool pid : {true, false}) {
       std::vector<double> position, force, torque;
       ControllerStats stats;
       bool any = false;
-      for (const RunOutcome& o : outcomes) {
-        if (o.run.formulation != f || o.run.pid != pid) continue;
+      for (std::size_t i = 0; i < outcomes.size(); ++i) {
+        const RunOutcome& o = outcomes[i];
+        if (row_of[i] != f || o.run.pid != pid) continue;
         any = true;
         if (!o.ok) {
           ++stats.failed;
@@ -514,12 +713,14 @@ StudyTables compute_tables(std::span<const RunOutcome> outcomes) {
     }
     // Table IV: pair the runs of one (seed, tilt) across the two settings.
     std::map<std::tuple<std::int64_t, double>, const RunOutcome*> with;
-    for (const RunOutcome& o : outcomes) {
-      if (o.run.formulation == f && o.run.pid && o.ok) with[{o.run.seed, o.run.tilt_deg}] = &o;
+    for (std::size_t i = 0; i < outcomes.size(); ++i) {
+      const RunOutcome& o = outcomes[i];
+      if (row_of[i] == f && o.run.pid && o.ok) with[{o.run.seed, o.run.tilt_deg}] = &o;
     }
     std::vector<double> d_force, d_torque;
-    for (const RunOutcome& o : outcomes) {
-      if (o.run.formulation != f || o.run.pid || !o.ok) continue;
+    for (std::size_t i = 0; i < outcomes.size(); ++i) {
+      const RunOutcome& o = outcomes[i];
+      if (row_of[i] != f || o.run.pid || !o.ok) continue;
       const auto it = with.find({o.run.seed, o.run.tilt_deg});
       if (it == with.end()) continue;
       d_force.push_back(o.metrics.force_error_n - it->second->metrics.force_error_n);
@@ -542,7 +743,7 @@ std::string setting_json(const StudyTables& tables, const std::map<std::string, 
                          const std::string& indent) {
   std::string out = "{";
   bool first = true;
-  for (const std::string& f : tables.formulations) {
+  for (const std::string& f : tables.rows) {
     const auto it = m.find(f);
     if (it == m.end()) continue;
     const ControllerStats& s = it->second;
@@ -554,6 +755,23 @@ std::string setting_json(const StudyTables& tables, const std::map<std::string, 
     first = false;
   }
   return out + "\n" + indent + "}";
+}
+
+// A sweep point as a JSON object: a value that is a finite number is a number, else its TOML
+// text as a string.
+std::string sweep_json(std::span<const std::string> sweep) {
+  std::string out = "{";
+  for (const std::string& assignment : sweep) {
+    const std::size_t eq = assignment.find('=');
+    const std::string key = assignment.substr(0, eq);
+    const std::string value = assignment.substr(eq + 1);
+    char* end = nullptr;
+    const double x = std::strtod(value.c_str(), &end);
+    const bool numeric = !value.empty() && end == value.c_str() + value.size() && std::isfinite(x);
+    out += fmt::format("{}{}: {}", out.size() > 1 ? ", " : "", json_string(key),
+                       numeric ? number(x) : json_string(value));
+  }
+  return out + "}";
 }
 
 }  // namespace
@@ -569,16 +787,24 @@ std::string study_json(const StudyInfo& info, const StudyTables& tables,
   overrides += "]";
   std::string out = "{\n";
   out += fmt::format(
-      "  \"study\": {{\"config\": {}, \"runs\": {}, \"failed\": {}, \"threads\": {}, "
-      "\"wall_seconds\": {}, \"overrides\": {}}},\n",
-      json_string(info.config), outcomes.size(), failed, info.threads, number(info.wall_seconds),
-      overrides);
-  out += "  \"tables\": {\n";
+      "  \"study\": {{\"config\": {}, \"planned\": {}, \"runs\": {}, \"failed\": {}, "
+      "\"threads\": {}, \"wall_seconds\": {}, \"overrides\": {}}},\n",
+      json_string(info.config), std::max(info.planned, outcomes.size()), outcomes.size(), failed,
+      info.threads, number(info.wall_seconds), overrides);
+  out += "  \"rows\": [";
+  for (std::size_t i = 0; i < tables.rows.size(); ++i) {
+    const StudyRow& row = tables.row_info.at(tables.rows[i]);
+    out +=
+        fmt::format("{}\n    {{\"name\": {}, \"variant\": {}, \"formulation\": {}, \"sweep\": {}}}",
+                    i > 0 ? "," : "", json_string(tables.rows[i]), json_string(row.variant),
+                    json_string(row.formulation), sweep_json(row.sweep));
+  }
+  out += "\n  ],\n  \"tables\": {\n";
   out += "    \"with_pid\": " + setting_json(tables, tables.with_pid, "    ") + ",\n";
   out += "    \"without_pid\": " + setting_json(tables, tables.without_pid, "    ") + ",\n";
   out += "    \"table_iv\": {";
   bool first = true;
-  for (const std::string& f : tables.formulations) {
+  for (const std::string& f : tables.rows) {
     const auto it = tables.table_iv.find(f);
     if (it == tables.table_iv.end()) continue;
     out += fmt::format("{}\n      {}: {{\"pairs\": {}, \"dE_lambda_N\": {}, \"dE_tau_Nm\": {}}}",
@@ -592,16 +818,18 @@ std::string study_json(const StudyInfo& info, const StudyTables& tables,
     const Metrics& m = o.metrics;
     const auto metric = [&](double v) { return o.ok ? number(v) : std::string("null"); };
     out += fmt::format(
-        "{}\n    {{\"name\": {}, \"formulation\": {}, \"config\": {}, \"pid\": {}, "
-        "\"seed\": {}, \"tilt_deg\": {}, \"ok\": {}, \"E_P_mm\": {}, \"E_lambda_N\": {}, "
-        "\"lambda_max_N\": {}, \"t_break_pct\": {}, \"E_tau_Nm\": {}, \"plans\": {}, "
-        "\"converged_plans\": {}, \"wall_seconds\": {}, \"error\": {}}}",
-        i > 0 ? "," : "", json_string(o.run.name()), json_string(o.run.formulation),
-        json_string(o.run.config.filename().string()), o.run.pid ? "true" : "false", o.run.seed,
-        number(o.run.tilt_deg), o.ok ? "true" : "false", metric(m.position_error_mm),
-        metric(m.force_error_n), metric(m.force_max_n), metric(m.break_pct),
-        metric(m.torque_error_nm), o.plans, o.converged_plans, number(o.wall_seconds),
-        o.ok ? std::string("null") : json_string(o.error));
+        "{}\n    {{\"name\": {}, \"row\": {}, \"variant\": {}, \"formulation\": {}, "
+        "\"config\": {}, \"sweep\": {}, \"pid\": {}, \"seed\": {}, \"tilt_deg\": {}, \"ok\": {}, "
+        "\"E_P_mm\": {}, \"E_lambda_N\": {}, \"lambda_max_N\": {}, \"t_break_pct\": {}, "
+        "\"E_tau_Nm\": {}, \"plans\": {}, \"converged_plans\": {}, \"wall_seconds\": {}, "
+        "\"error\": {}}}",
+        i > 0 ? "," : "", json_string(o.run.name()), json_string(o.run.row()),
+        json_string(o.run.variant_name), json_string(o.run.formulation),
+        json_string(o.run.config.filename().string()), sweep_json(o.run.sweep),
+        o.run.pid ? "true" : "false", o.run.seed, number(o.run.tilt_deg), o.ok ? "true" : "false",
+        metric(m.position_error_mm), metric(m.force_error_n), metric(m.force_max_n),
+        metric(m.break_pct), metric(m.torque_error_nm), o.plans, o.converged_plans,
+        number(o.wall_seconds), o.ok ? std::string("null") : json_string(o.error));
   }
   out += "\n  ]\n}\n";
   return out;
@@ -609,34 +837,93 @@ std::string study_json(const StudyInfo& info, const StudyTables& tables,
 
 namespace {
 
-// The paper's Tables II-IV (section VI-C), as printed; E_tau is not in Tables II-III: the
-// reference implementation's result files give it (docs/results.md).
-struct PaperCell {
-  Stat position_mm, force_n;
-  double force_max_n, break_pct;
-  Stat torque_nm;  // reference result files
-};
-struct PaperDelta {
-  Stat force_n, torque_nm;
-};
-const std::map<std::string_view, PaperCell>& paper_table(bool pid) {
-  static const std::map<std::string_view, PaperCell> with = {
-      {"classical", {{7.94, 1.43}, {15.21, 5.70}, 185.75, 0.00, {0.303, 0.073}}},
-      {"torque_feedback", {{3.87, 0.65}, {12.44, 4.16}, 211.00, 0.00, {0.353, 0.068}}},
-      {"force_feedback", {{3.07, 0.01}, {2.04, 0.01}, 111.97, 0.00, {0.393, 0.261}}}};
-  static const std::map<std::string_view, PaperCell> without = {
-      {"classical", {{5.75, 0.06}, {25.52, 4.09}, 59.36, 0.51, {2.534, 0.620}}},
-      {"torque_feedback", {{2.44, 0.01}, {33.98, 4.42}, 105.57, 32.75, {2.551, 0.632}}},
-      {"force_feedback", {{4.59, 0.01}, {10.55, 4.40}, 110.95, 0.00, {2.342, 0.491}}}};
-  return pid ? with : without;
+Result<Stat> paper_stat(const ConfigView& cell, std::string_view key) {
+  if (!cell.has(key)) {
+    cell.ignore(key);
+    return Stat{std::nan(""), std::nan("")};
+  }
+  auto v = cell.get_doubles(key);
+  if (!v) return std::unexpected(std::move(v.error()));
+  if (v->size() != 2) return std::unexpected(cell.error(key, "must be [mean, std]"));
+  return Stat{(*v)[0], (*v)[1]};
 }
-const std::map<std::string_view, PaperDelta>& paper_delta() {
-  static const std::map<std::string_view, PaperDelta> table = {
-      {"classical", {{10.31, 6.85}, {2.24, 0.08}}},
-      {"torque_feedback", {{21.55, 4.95}, {2.20, 0.07}}},
-      {"force_feedback", {{8.51, 1.87}, {1.95, 0.26}}}};
-  return table;
+
+Result<double> paper_number(const ConfigView& cell, std::string_view key) {
+  return cell.get_double(key, std::nan(""));
 }
+
+Status read_paper_setting(const ConfigView& root, std::string_view key,
+                          std::map<std::string, PaperCell>& out) {
+  auto setting = root.optional_table(key);
+  if (!setting) return std::unexpected(std::move(setting.error()));
+  if (!*setting) return {};
+  for (const std::string& name : (*setting)->keys()) {
+    auto cell = (*setting)->table(name);
+    if (!cell) return std::unexpected(std::move(cell.error()));
+    PaperCell c;
+    for (const auto& [stat_key, target] :
+         {std::pair{"E_P_mm", &c.position_mm}, std::pair{"E_lambda_N", &c.force_n},
+          std::pair{"E_tau_Nm", &c.torque_nm}}) {
+      auto stat = paper_stat(*cell, stat_key);
+      if (!stat) return std::unexpected(std::move(stat.error()));
+      *target = *stat;
+    }
+    for (const auto& [number_key, target] :
+         {std::pair{"lambda_max_N", &c.force_max_n}, std::pair{"t_break_pct", &c.break_pct}}) {
+      auto v = paper_number(*cell, number_key);
+      if (!v) return std::unexpected(std::move(v.error()));
+      *target = *v;
+    }
+    if (auto s = cell->finish(); !s) return s;
+    out[name] = c;
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<PaperTables> read_paper_tables(const fs::path& file) {
+  auto config = Config::load(file);
+  if (!config) return std::unexpected(std::move(config.error()));
+  const ConfigView root = config->root();
+  PaperTables paper;
+  auto title = root.get_string("title");
+  if (!title) return std::unexpected(std::move(title.error()));
+  paper.title = std::move(*title);
+  auto runs = root.get_int("runs", 0, non_negative());
+  if (!runs) return std::unexpected(std::move(runs.error()));
+  paper.runs = *runs;
+  auto note = root.get_string("torque_note", "");
+  if (!note) return std::unexpected(std::move(note.error()));
+  paper.torque_note = std::move(*note);
+  if (auto s = read_paper_setting(root, "with_pid", paper.with_pid); !s) {
+    return std::unexpected(std::move(s.error()));
+  }
+  if (auto s = read_paper_setting(root, "without_pid", paper.without_pid); !s) {
+    return std::unexpected(std::move(s.error()));
+  }
+  auto deltas = root.optional_table("table_iv");
+  if (!deltas) return std::unexpected(std::move(deltas.error()));
+  if (*deltas) {
+    for (const std::string& name : (*deltas)->keys()) {
+      auto cell = (*deltas)->table(name);
+      if (!cell) return std::unexpected(std::move(cell.error()));
+      PaperDelta d;
+      auto force = paper_stat(*cell, "dE_lambda_N");
+      if (!force) return std::unexpected(std::move(force.error()));
+      auto torque = paper_stat(*cell, "dE_tau_Nm");
+      if (!torque) return std::unexpected(std::move(torque.error()));
+      d.force_n = *force;
+      d.torque_nm = *torque;
+      if (auto s = cell->finish(); !s) return std::unexpected(std::move(s.error()));
+      paper.table_iv[name] = d;
+    }
+  }
+  if (auto s = config->check_unknown_keys(); !s) return std::unexpected(std::move(s.error()));
+  return paper;
+}
+
+namespace {
 
 std::string pm(const Stat& s, int digits) {
   if (!std::isfinite(s.mean)) return "–";
@@ -646,9 +933,19 @@ std::string fixed(double v, int digits) {
   return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "–";
 }
 
-std::string setting_markdown(const StudyTables& tables, bool pid) {
+// The published cell of `row` (by its formulation), if `paper` gives one.
+template <class Cell>
+const Cell* paper_cell(const std::map<std::string, Cell>* paper, const StudyTables& tables,
+                       const std::string& row) {
+  if (paper == nullptr) return nullptr;
+  const auto it = paper->find(tables.row_info.at(row).formulation);
+  return it == paper->end() ? nullptr : &it->second;
+}
+
+std::string setting_markdown(const StudyTables& tables, bool pid, const PaperTables* paper) {
   const auto& ours = pid ? tables.with_pid : tables.without_pid;
-  const auto& paper = paper_table(pid);
+  const auto* published =
+      paper == nullptr ? nullptr : (pid ? &paper->with_pid : &paper->without_pid);
   std::string header = "| | ", rule = "|---|";
   std::vector<std::string> rows(6);
   rows[0] = "| runs (failed) |";
@@ -657,25 +954,33 @@ std::string setting_markdown(const StudyTables& tables, bool pid) {
   rows[3] = "| λ_max (N) |";
   rows[4] = "| t_break (%) |";
   rows[5] = "| E_τ (N m) |";
-  for (const std::string& f : tables.formulations) {
+  for (const std::string& f : tables.rows) {
     const auto it = ours.find(f);
     if (it == ours.end()) continue;
     const ControllerStats& s = it->second;
-    const auto p = paper.find(f);
-    const bool has_paper = p != paper.end();
-    header += fmt::format("{} ours | {} paper | ", f, f);
-    rule += "---|---|";
-    rows[0] += fmt::format(" {} ({}) | 70 |", s.runs, s.failed);
-    rows[1] += fmt::format(" {} | {} |", pm(s.position_mm, 2),
-                           has_paper ? pm(p->second.position_mm, 2) : "–");
-    rows[2] +=
-        fmt::format(" {} | {} |", pm(s.force_n, 2), has_paper ? pm(p->second.force_n, 2) : "–");
-    rows[3] += fmt::format(" {} | {} |", fixed(s.force_max_n, 2),
-                           has_paper ? fixed(p->second.force_max_n, 2) : "–");
-    rows[4] += fmt::format(" {} | {} |", fixed(s.break_pct, 2),
-                           has_paper ? fixed(p->second.break_pct, 2) : "–");
-    rows[5] += fmt::format(" {} | {} |", pm(s.torque_nm, 3),
-                           has_paper ? pm(p->second.torque_nm, 3) + " ¹" : "–");
+    header += fmt::format("{} ours | ", f);
+    rule += "---|";
+    rows[0] += fmt::format(" {} ({}) |", s.runs, s.failed);
+    rows[1] += fmt::format(" {} |", pm(s.position_mm, 2));
+    rows[2] += fmt::format(" {} |", pm(s.force_n, 2));
+    rows[3] += fmt::format(" {} |", fixed(s.force_max_n, 2));
+    rows[4] += fmt::format(" {} |", fixed(s.break_pct, 2));
+    rows[5] += fmt::format(" {} |", pm(s.torque_nm, 3));
+    if (published == nullptr) continue;
+    const PaperCell* p = paper_cell(published, tables, f);
+    header += fmt::format("{} paper | ", f);
+    rule += "---|";
+    if (p == nullptr) {
+      for (std::string& r : rows) r += " – |";
+      continue;
+    }
+    const bool noted = std::isfinite(p->torque_nm.mean) && !paper->torque_note.empty();
+    rows[0] += fmt::format(" {} |", paper->runs);
+    rows[1] += fmt::format(" {} |", pm(p->position_mm, 2));
+    rows[2] += fmt::format(" {} |", pm(p->force_n, 2));
+    rows[3] += fmt::format(" {} |", fixed(p->force_max_n, 2));
+    rows[4] += fmt::format(" {} |", fixed(p->break_pct, 2));
+    rows[5] += fmt::format(" {}{} |", pm(p->torque_nm, 3), noted ? " ¹" : "");
   }
   std::string out = header + "\n" + rule + "\n";
   for (const std::string& r : rows) out += r + "\n";
@@ -688,8 +993,9 @@ std::string tables_markdown(const StudyInfo& info, const StudyTables& tables,
                             std::span<const RunOutcome> outcomes) {
   std::size_t failed = 0;
   for (const RunOutcome& o : outcomes) failed += o.ok ? 0 : 1;
+  const PaperTables* paper = info.paper;
   std::string out =
-      fmt::format("# Polishing study: {}\n\n{} runs ({} failed), {} threads, {:.1f} s wall time.\n",
+      fmt::format("# Study: {}\n\n{} runs ({} failed), {} threads, {:.1f} s wall time.\n",
                   info.config, outcomes.size(), failed, info.threads, info.wall_seconds);
   if (!info.overrides.empty()) {
     out += "Overrides of every run:";
@@ -697,26 +1003,34 @@ std::string tables_markdown(const StudyInfo& info, const StudyTables& tables,
     out += "\n";
   }
   out +=
-      "\nMean ± population std over the runs of a controller; λ_max and t_break: maximum over the "
-      "runs. The paper's columns are its Tables II-IV (70 runs each).\n\n";
-  out +=
-      "## Without the low-level torque PID (paper: Table II)\n\n" + setting_markdown(tables, false);
-  out +=
-      "\n## With the low-level torque PID (paper: Table III)\n\n" + setting_markdown(tables, true);
-  out +=
-      "\n¹ E_τ is not in the paper's Tables II-III; these are the reference implementation's "
-      "result files.\n";
+      "\nMean ± population std over the runs of a row (a variant at a sweep point); λ_max and "
+      "t_break: maximum over the runs.";
+  if (paper != nullptr) {
+    out += fmt::format(" The paper columns are {} ({} runs each), by formulation.", paper->title,
+                       paper->runs);
+  }
+  out += "\n\n## Without the low-level torque PID (paper: Table II)\n\n" +
+         setting_markdown(tables, false, paper);
+  out += "\n## With the low-level torque PID (paper: Table III)\n\n" +
+         setting_markdown(tables, true, paper);
+  if (paper != nullptr && !paper->torque_note.empty()) out += "\n¹ " + paper->torque_note + "\n";
   out += "\n## Change without minus with the PID (paper: Table IV)\n\n";
-  out += "| | pairs | ΔE_λ (N) ours | ΔE_λ (N) paper | ΔE_τ (N m) ours | ΔE_τ (N m) paper |\n";
-  out += "|---|---|---|---|---|---|\n";
-  for (const std::string& f : tables.formulations) {
+  out += paper != nullptr
+             ? "| | pairs | ΔE_λ (N) ours | ΔE_λ (N) paper | ΔE_τ (N m) ours | ΔE_τ (N m) paper |\n"
+               "|---|---|---|---|---|---|\n"
+             : "| | pairs | ΔE_λ (N) | ΔE_τ (N m) |\n|---|---|---|---|\n";
+  for (const std::string& f : tables.rows) {
     const auto it = tables.table_iv.find(f);
     if (it == tables.table_iv.end()) continue;
-    const auto p = paper_delta().find(f);
-    const bool has_paper = p != paper_delta().end();
+    if (paper == nullptr) {
+      out += fmt::format("| {} | {} | {} | {} |\n", f, it->second.pairs, pm(it->second.force_n, 2),
+                         pm(it->second.torque_nm, 2));
+      continue;
+    }
+    const PaperDelta* p = paper_cell(&paper->table_iv, tables, f);
     out += fmt::format("| {} | {} | {} | {} | {} | {} |\n", f, it->second.pairs,
-                       pm(it->second.force_n, 2), has_paper ? pm(p->second.force_n, 2) : "–",
-                       pm(it->second.torque_nm, 2), has_paper ? pm(p->second.torque_nm, 2) : "–");
+                       pm(it->second.force_n, 2), p != nullptr ? pm(p->force_n, 2) : "–",
+                       pm(it->second.torque_nm, 2), p != nullptr ? pm(p->torque_nm, 2) : "–");
   }
   // Per tilt: the mean over seeds (the lines of the reference's figures).
   std::set<double, std::greater<>> tilt_set;
@@ -733,12 +1047,12 @@ std::string tables_markdown(const StudyInfo& info, const StudyTables& tables,
         rule += "---|";
       }
       out += "\n" + rule + "\n";
-      for (const std::string& f : tables.formulations) {
+      for (const std::string& f : tables.rows) {
         out += "| " + f + " |";
         for (const double t : tilt_set) {
           std::vector<double> v;
           for (const RunOutcome& o : outcomes) {
-            if (o.ok && o.run.formulation == f && o.run.pid == pid && o.run.tilt_deg == t) {
+            if (o.ok && o.run.row() == f && o.run.pid == pid && o.run.tilt_deg == t) {
               v.push_back(o.metrics.*pick);
             }
           }
