@@ -18,6 +18,7 @@ ffmpc_add_module(transport
     src/watchdog.cpp
     src/deadline.cpp
     src/peer_monitor.cpp
+    src/writer_gate.cpp
     src/heartbeat.cpp
     src/plant_node.cpp
     src/controller_node.cpp

@@ -213,6 +213,7 @@ Result<std::size_t> Reader<Msg>::take(std::vector<Msg>& out, std::vector<SampleM
       if (meta) {
         if (meta->size() <= count) meta->emplace_back();
         (*meta)[count].source_timestamp_ns = infos[i].source_timestamp;
+        (*meta)[count].writer = infos[i].publication_handle;
       }
       ++count;
     }
@@ -249,7 +250,8 @@ Result<LivelinessCounts> Reader<Msg>::liveliness() const {
       !ok) {
     return std::unexpected(ok.error());
   }
-  return LivelinessCounts{st.alive_count, st.not_alive_count};
+  return LivelinessCounts{st.alive_count, st.not_alive_count, st.alive_count_change,
+                          st.not_alive_count_change, st.last_publication_handle};
 }
 
 template <class Msg>

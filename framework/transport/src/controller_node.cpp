@@ -98,6 +98,7 @@ Result<bool> ControllerNode::wait_for_state(std::chrono::nanoseconds timeout) {
 Status ControllerNode::update_peer() {
   auto live = state_reader_->liveliness();
   if (!live) return std::unexpected(live.error());
+  state_writers_.update(*live);
   switch (peer_.update(*live)) {
     case PeerEvent::appeared: log_(LogLevel::info, "plant is alive (liveliness)"); break;
     case PeerEvent::lost:
@@ -147,6 +148,11 @@ Result<std::size_t> ControllerNode::take_accepted(std::vector<RobotState>& accep
   std::size_t count = 0;
   for (std::size_t i = 0; i < inbox_.size(); ++i) {
     RobotState& s = inbox_[i];
+    const std::uint64_t writer = inbox_meta_[i].writer;
+    if (!detail::pass_writer_gate(state_writers_, validator_, writer, s.seq, "state", log_)) {
+      ++counters_.states_ignored;
+      continue;
+    }
     Status ok;
     const std::int64_t age = now_wall - inbox_meta_[i].source_timestamp_ns;
     if (check_age && age > settings_.max_state_age.count()) {
@@ -162,6 +168,7 @@ Result<std::size_t> ControllerNode::take_accepted(std::vector<RobotState>& accep
       log_(LogLevel::warning, ok.error().message());
       continue;
     }
+    detail::follow_writer(state_writers_, writer, "plant's state", log_);
     ++counters_.states_accepted;
     if (accepted.size() <= count) accepted.emplace_back();
     std::swap(accepted[count], s);

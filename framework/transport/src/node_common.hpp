@@ -12,10 +12,42 @@
 
 #include "ffmpc/transport/affinity.hpp"
 #include "ffmpc/transport/dds.hpp"
+#include "ffmpc/transport/log.hpp"
 #include "ffmpc/transport/messages.hpp"
 #include "ffmpc/transport/qos.hpp"
+#include "ffmpc/transport/writer_gate.hpp"
 
 namespace ffmpc::transport::detail {
+
+// The gate's verdict on a `what` sample (seq `seq`) of `writer`: false drops it, logging the first
+// sample of a second writer; a new writer starts with a fresh seq state of `validator`.
+template <class Validator>
+bool pass_writer_gate(WriterGate& gate, Validator& validator, std::uint64_t writer,
+                      std::uint64_t seq, std::string_view what, const LogSink& log) {
+  switch (gate.check(writer)) {
+    case WriterGate::Verdict::followed: return true;
+    case WriterGate::Verdict::new_writer:
+      if (gate.followed()) validator.forget_seq();
+      return true;
+    case WriterGate::Verdict::ignored:
+      log(LogLevel::warning,
+          fmt::format("{} seq {} from a second writer ({:#x}) ignored: this node follows writer "
+                      "{:#x} while it lives; that writer's further samples are ignored silently",
+                      what, seq, writer, *gate.followed()));
+      return false;
+    case WriterGate::Verdict::ignored_again: return false;
+  }
+  return false;
+}
+
+// After `writer`'s sample was accepted: follow it, saying so when it is a new one.
+inline void follow_writer(WriterGate& gate, std::uint64_t writer, std::string_view what,
+                          const LogSink& log) {
+  if (gate.followed() != writer) {
+    log(LogLevel::info, fmt::format("following the {} writer {:#x}", what, writer));
+  }
+  gate.follow(writer);
+}
 
 inline std::int64_t steady_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(

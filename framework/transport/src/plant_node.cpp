@@ -145,15 +145,22 @@ Status PlantNode::poll() {
 }
 
 Status PlantNode::take_commands(std::int64_t now) {
-  auto n = command_reader_->take(inbox_);
+  auto n = command_reader_->take(inbox_, &inbox_meta_);
   if (!n) return std::unexpected(n.error());
   const std::int64_t arrival = inbox_.empty() ? 0 : command_arrived_->last_arrival_ns();
-  for (JointCommand& c : inbox_) {
+  for (std::size_t k = 0; k < inbox_.size(); ++k) {
+    JointCommand& c = inbox_[k];
+    const std::uint64_t writer = inbox_meta_[k].writer;
+    if (!detail::pass_writer_gate(command_writers_, validator_, writer, c.seq, "command", log_)) {
+      ++counters_.commands_ignored;
+      continue;
+    }
     if (auto ok = validator_.admit(c, last_state_seq_); !ok) {
       ++counters_.commands_rejected;
       log_(LogLevel::warning, ok.error().message());
       continue;
     }
+    detail::follow_writer(command_writers_, writer, "controller's command", log_);
     ++counters_.commands_accepted;
     command_arrival_ns_ = arrival;
     if (command_) {
@@ -170,6 +177,7 @@ Status PlantNode::take_commands(std::int64_t now) {
 Status PlantNode::update_peer(std::int64_t now) {
   auto live = command_reader_->liveliness();
   if (!live) return std::unexpected(live.error());
+  command_writers_.update(*live);
   switch (peer_.update(*live)) {
     case PeerEvent::appeared: log_(LogLevel::info, "controller is alive (liveliness)"); break;
     case PeerEvent::lost:

@@ -15,11 +15,17 @@ namespace ffmpc::transport {
 // What DDS says about one sample besides its data.
 struct SampleMeta {
   std::int64_t source_timestamp_ns = 0;  // writer's CLOCK_REALTIME at write
+  std::uint64_t writer = 0;              // the writer's publication handle (one per GUID)
 };
 
 struct LivelinessCounts {
   std::uint32_t alive = 0;      // matched writers currently alive
   std::uint32_t not_alive = 0;  // matched writers whose lease expired (their process died)
+  // Since the previous read: the changes, and the publication handle of the writer that changed
+  // last.
+  std::int32_t alive_change = 0;
+  std::int32_t not_alive_change = 0;
+  std::uint64_t last_writer = 0;
 };
 
 template <class Msg>

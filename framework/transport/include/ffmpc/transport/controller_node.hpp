@@ -34,12 +34,14 @@
 #include "ffmpc/transport/peer_monitor.hpp"
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc/transport/validation.hpp"
+#include "ffmpc/transport/writer_gate.hpp"
 
 namespace ffmpc::transport {
 
 struct ControllerCounters {
   std::uint64_t states_accepted = 0;
   std::uint64_t states_rejected = 0;
+  std::uint64_t states_ignored = 0;  // from a writer other than the followed plant's
   std::uint64_t commands_published = 0;
   std::uint64_t commands_refused = 0;  // non-finite or wrong-sized, never published
 };
@@ -127,6 +129,7 @@ class ControllerNode : public NodeBase {
   StateValidator validator_;
   std::vector<RobotState> inbox_;
   std::vector<SampleMeta> inbox_meta_;
+  WriterGate state_writers_;  // the plant's state writer, by its publication handle
   std::uint64_t command_seq_ = 0;
   ControllerCounters counters_;
 

@@ -36,6 +36,7 @@
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc/transport/validation.hpp"
 #include "ffmpc/transport/watchdog.hpp"
+#include "ffmpc/transport/writer_gate.hpp"
 
 namespace ffmpc::transport {
 
@@ -46,6 +47,7 @@ struct PlantCounters {
   std::uint64_t states_published = 0;
   std::uint64_t commands_accepted = 0;
   std::uint64_t commands_rejected = 0;
+  std::uint64_t commands_ignored = 0;  // from a writer other than the followed controller's
   std::uint64_t safe_mode_entries = 0;
 };
 
@@ -191,6 +193,8 @@ class PlantNode : public NodeBase {
   CommandWatchdog watchdog_;
   std::optional<JointCommand> command_;
   std::vector<JointCommand> inbox_;
+  std::vector<SampleMeta> inbox_meta_;
+  WriterGate command_writers_;  // the controller's command writer, by its publication handle
   Eigen::VectorXd x_scratch_;
   std::optional<std::uint64_t> last_state_seq_;
   std::int64_t command_arrival_ns_ = 0;

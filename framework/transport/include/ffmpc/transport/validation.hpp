@@ -25,6 +25,8 @@ class StateValidator {
   // Checks `state` and, when it passes, records its seq as the last accepted one.
   [[nodiscard]] Status admit(const RobotState& state);
   [[nodiscard]] std::optional<std::uint64_t> last_seq() const { return last_seq_; }
+  // A new writer (a restarted plant) counts its seq from scratch.
+  void forget_seq() { last_seq_.reset(); }
 
  private:
   RobotDims dims_;
@@ -39,6 +41,8 @@ class CommandValidator {
   [[nodiscard]] Status admit(const JointCommand& command,
                              std::optional<std::uint64_t> last_published_state_seq);
   [[nodiscard]] std::optional<std::uint64_t> last_seq() const { return last_seq_; }
+  // A new writer (a restarted controller) counts its seq from scratch.
+  void forget_seq() { last_seq_.reset(); }
 
  private:
   RobotDims dims_;
