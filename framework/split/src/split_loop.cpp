@@ -349,6 +349,7 @@ experiment::JsonObject transport_json(const transport::TransportSettings& ts,
       .add("states_published", static_cast<long long>(c.states_published))
       .add("commands_accepted", static_cast<long long>(c.commands_accepted))
       .add("commands_rejected", static_cast<long long>(c.commands_rejected))
+      .add("commands_ignored", static_cast<long long>(c.commands_ignored))
       .add("safe_mode_entries", static_cast<long long>(c.safe_mode_entries))
       .add("safe_mode_cycles", static_cast<long long>(counts.safe_mode_cycles))
       .add("safe_mode_cycles_after_command",
