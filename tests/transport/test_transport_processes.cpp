@@ -520,11 +520,10 @@ TEST(TransportProcesses, ServingPlantRejectsMalformedCommandsAndStepsOnlyValidOn
   EXPECT_TRUE(steps.problems.empty()) << steps.problems.front();
   const PlantCounters c = (*plant)->counters();
   EXPECT_EQ(c.commands_accepted, static_cast<std::uint64_t>(kStates));
-  // The peer writes the malformed commands with a writer of their own: those before the plant
-  // follows the valid writer are rejected (each reason logged), the later ones ignored.
-  EXPECT_EQ(c.commands_rejected + c.commands_ignored, static_cast<std::uint64_t>(4 * kStates));
-  EXPECT_GT(c.commands_ignored, 0u);
-  EXPECT_TRUE(log.contains("from a second writer"));
+  // The peer sends them through its node's own writer, the one the plant follows: every one is
+  // checked and rejected, none ignored.
+  EXPECT_EQ(c.commands_rejected, static_cast<std::uint64_t>(4 * kStates));
+  EXPECT_EQ(c.commands_ignored, 0u);
   EXPECT_TRUE(log.contains("rejected: protocol version " + std::to_string(kProtocolVersion + 1) +
                            ", expected " + std::to_string(kProtocolVersion)));
   EXPECT_TRUE(log.contains("rejected: tau_ff has 3 entries"));

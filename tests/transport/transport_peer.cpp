@@ -8,10 +8,11 @@
 //   transport_peer plant --domain D --prefix P --mode M --count N [--rate-hz R] [--max-seconds S]
 //                        [--plant-dispatch auto|receive_thread|main_thread]
 //
-// `--malformed 1` (lockstep, main-thread dispatch): before each answer, a raw writer of this
-// process sends four malformed commands for the same state (another protocol version, a tau of
-// the wrong length, a non-finite gain, an answer to a state not yet published), which the plant
-// must reject. A lockstep plant waits 2 s for each answer; on the receive thread (the default in
+// `--malformed 1` (lockstep, main-thread dispatch): before each answer, the node's own command
+// writer sends four malformed commands for the same state, unstamped (another protocol version, a
+// tau of the wrong length, a non-finite gain, an answer to a state not yet published), which the
+// plant must reject: they come from the writer it follows, so none is ignored as a second
+// writer's. A lockstep plant waits 2 s for each answer; on the receive thread (the default in
 // lockstep, PlantNode::serve) a state unanswered for 2 s is stepped with the safe torque.
 //
 // The controller's command for a state s is tau_ff = -q, with the feedback gain K0 = [-I, -I] on
@@ -102,19 +103,8 @@ int run_controller(const Args& a) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.max_seconds);
   std::vector<RobotState> states;
   JointCommand command;
-  // The malformed commands go out through a raw writer (the node stamps and checks its own).
-  std::optional<Participant> raw_participant;
-  std::optional<Writer<JointCommand>> raw;
+  // The malformed commands bypass the node's stamping and checks, not its writer.
   std::uint64_t raw_seq = 1'000'000;
-  if (a.malformed) {
-    auto p = Participant::create(a.settings.domain);
-    if (!p) return usage(p.error().to_string());
-    raw_participant.emplace(std::move(*p));
-    auto w = Writer<JointCommand>::create(*raw_participant, command_topic_name(a.settings),
-                                          command_writer_qos(a.settings));
-    if (!w) return usage(w.error().to_string());
-    raw.emplace(std::move(*w));
-  }
   const auto send_malformed = [&](const RobotState& s) {
     JointCommand bad;
     for (int kind = 0; kind < 4; ++kind) {
@@ -125,7 +115,7 @@ int run_controller(const Args& a) {
       if (kind == 1) bad.tau_ff.resize(3);
       if (kind == 2) bad.gain(2, 5) = std::numeric_limits<double>::quiet_NaN();
       if (kind == 3) bad.state_seq = s.seq + 1000;
-      if (!raw->write(bad)) return false;
+      if (!(*node)->command_writer().write(bad)) return false;
     }
     return true;
   };

@@ -102,6 +102,9 @@ class ControllerNode : public NodeBase {
   [[nodiscard]] const std::optional<Heartbeat>& plant_heartbeat() const {
     return heartbeat_->peer();
   }
+  // The node's own command writer, which writes as is (no stamp, no check): what a faulty
+  // controller sends, for tests; the plant follows this writer like the node's own commands.
+  [[nodiscard]] const Writer<JointCommand>& command_writer() const { return *command_writer_; }
   // A snapshot (the receive thread updates them while serving).
   [[nodiscard]] ControllerCounters counters() const {
     const std::lock_guard lock(mutex_);
