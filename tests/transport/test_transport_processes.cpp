@@ -1,6 +1,7 @@
 // The transport with real processes: this test is one side, transport_peer (spawned with
 // posix_spawn) the other. Round trips in both modes, rejection of malformed states, the plant's
-// watchdog when the controller is killed, and liveliness noticing a dead peer on either side.
+// watchdog when the controller is killed, liveliness noticing a dead peer on either side, and a
+// restarted controller followed once its predecessor's writer is lost.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -584,6 +585,66 @@ TEST(TransportProcesses, KilledControllerPutsAServingPlantInSafeModeWithinOneTim
   EXPECT_TRUE(log.contains("controller lost: its command writer's liveliness lease (300 ms)"));
   EXPECT_EQ((*plant)->controller(), PeerState::lost);
   EXPECT_GE((*plant)->counters().safe_mode_entries, 1u);
+}
+
+// A controller killed (SIGKILL) and started again: once the old command writer's liveliness lease
+// expired the plant follows the new writer, whose seq starts again at 0, and is driven by it
+// again (the per-writer sequence state, docs/protocol.md "Safety"). With one sequence state for
+// all writers every command of the new controller would be rejected ("seq does not increase").
+TEST(TransportProcesses, RestartedControllerIsFollowedOnceTheOldWriterIsLost) {
+  TransportSettings s = isolated(33, Mode::lockstep);
+  s.liveliness_lease = 300ms;
+  CapturedLog log;
+  auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  const RobotDims d = test_dims();
+  Eigen::VectorXd tau(d.nu);
+  long k = 0;
+  // Publishes the next state and waits up to `wait` for its answer: whether it came.
+  const auto step = [&](std::chrono::milliseconds wait) {
+    RobotState state = test_state(d, k++);
+    state.awaits_command = true;
+    auto seq = (*plant)->publish_state(state);
+    EXPECT_TRUE(seq);
+    if (!seq) return false;
+    auto got = (*plant)->wait_for_command(*seq, wait);
+    EXPECT_TRUE(got) << got.error().to_string();
+    (*plant)->torque(state, tau);
+    return got && *got && (*plant)->command()->state_seq == *seq;
+  };
+  constexpr int kAnswered = 100;
+  std::uint64_t accepted_before_restart = 0;
+  for (int life = 0; life < 2; ++life) {
+    const std::string out = test::temp_log_path("restarted_controller_" + std::to_string(life));
+    auto controller = ChildProcess::spawn(peer_args("controller", s), out);
+    ASSERT_TRUE(controller);
+    ASSERT_TRUE(eventually([&] { return step(50ms); }, [] {}, 20s))
+        << "life " << life << ": no state answered; controller log:\n"
+        << test::read_file(out);
+    for (int i = 0; i < kAnswered; ++i) {
+      ASSERT_TRUE(step(2s)) << "life " << life << ", state " << k - 1 << "; controller log:\n"
+                            << test::read_file(out);
+    }
+    if (life == 1) {
+      // Every command of the new writer accepted, its seq counted from 0 again.
+      EXPECT_EQ((*plant)->command()->seq + 1,
+                (*plant)->counters().commands_accepted - accepted_before_restart);
+      EXPECT_EQ(controller->stop(SIGTERM), 0);
+      break;
+    }
+    EXPECT_EQ(controller->stop(SIGKILL), -SIGKILL);
+    ASSERT_TRUE(eventually([&] { return (*plant)->controller() == PeerState::lost; },
+                           [&] { (void)step(10ms); }, 10s));
+    accepted_before_restart = (*plant)->counters().commands_accepted;
+    EXPECT_EQ((*plant)->command()->seq + 1, accepted_before_restart);
+  }
+  EXPECT_EQ((*plant)->counters().commands_rejected, 0u);
+  EXPECT_EQ((*plant)->counters().commands_ignored, 0u);
+  std::size_t followed = 0;
+  for (const auto& line : log.lines) {
+    if (line.find("following the controller's command writer") != std::string::npos) ++followed;
+  }
+  EXPECT_EQ(followed, 2u) << "the first controller's writer, then the restarted one's";
 }
 
 TEST(TransportProcesses, ControllerNoticesAKilledPlant) {
