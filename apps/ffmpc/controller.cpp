@@ -213,12 +213,13 @@ int run_controller(const ControllerOptions& options) {
   const experiment::SolverStatistics st =
       cycle ? cycle->statistics() : experiment::SolverStatistics{};
   std::string text = fmt::format(
-      "controller ({}, {}, command {}): {} states accepted, {} rejected, {} commands published, "
-      "{} refused; {} plans, solve {:.3f} ms mean, {:.3f} ms max",
+      "controller ({}, {}, command {}): {} states accepted, {} rejected, {} ignored (a second "
+      "writer's), {} commands published, {} refused; {} plans, solve {:.3f} ms mean, {:.3f} ms "
+      "max",
       controller.formulation().name(), transport::to_string(ts.mode),
       controller.settings().command == mpc::CommandMode::riccati ? "riccati" : "hold",
-      c.states_accepted, c.states_rejected, c.commands_published, c.commands_refused, st.plans,
-      st.mean_solve_ms, st.max_solve_ms);
+      c.states_accepted, c.states_rejected, c.states_ignored, c.commands_published,
+      c.commands_refused, st.plans, st.mean_solve_ms, st.max_solve_ms);
   if (!lockstep) {
     text += fmt::format(
         "; {} plans slower than the control period ({:.2f} ms), {} states "

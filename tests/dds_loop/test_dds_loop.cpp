@@ -7,7 +7,8 @@
 // real binaries: this test plays the other side with raw DDS writers (non-finite and stale states,
 // a foreign protocol version). SIGINT ends `ffmpc plant` with a flushed log and a summary that says
 // so (`ffmpc run`'s SIGINT test is in tests/apps). The plant's safety layer against a controller
-// sending 10x the torque limits or a square wave at them (domains 60-61).
+// sending 10x the torque limits or a square wave at them (domains 60-61). One writer per topic: a
+// second participant's command or state with seq 2^64-1 is ignored (domains 72-73).
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -26,6 +27,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -645,7 +647,8 @@ TEST(AppRejections, ControllerRefusesNonFiniteStatesAndPublishesNoNonFiniteComma
   EXPECT_NE(text.find("state seq 7 rejected: contact_force has a non-finite value"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("7 states accepted, 3 rejected, 7 commands published, 0 refused"),
+  EXPECT_NE(text.find("7 states accepted, 3 rejected, 0 ignored (a second writer's), 7 commands "
+                      "published, 0 refused"),
             std::string::npos)
       << text;
 }
@@ -974,6 +977,119 @@ TEST(PlantSafety, ASquareWaveAtTheLimitsOverDdsIsClampedInEveryRow) {
   EXPECT_EQ(json_number(summary, "rejected_commands"), 0.0) << summary;
   // Full torque flings the arm past a joint limit: safe mode after commands were accepted.
   EXPECT_EQ(rc, 1) << read_file(out + "/plant.txt");
+}
+
+// --- One writer per topic (docs/protocol.md, "Safety") ----------------------------------------
+
+// `ffmpc controller` and `ffmpc plant` (lockstep, classical, 1.5 s) while a second participant, of
+// this process, writes one otherwise valid `sample` with seq 2^64-1 once the plant is commanded.
+// With one sequence state for all writers it would be accepted, and every genuine sample after it
+// rejected ("seq does not increase"): the run locked out.
+struct InjectedRun {
+  std::string out;
+  int plant_rc = -1000;
+  std::optional<int> controller_rc;
+};
+
+template <class Msg>
+InjectedRun run_with_injected(const std::string& name, std::uint32_t domain, const Msg& sample) {
+  constexpr bool kState = std::is_same_v<Msg, RobotState>;
+  const TransportSettings s = settings_for(domain, ffmpc::transport::Mode::lockstep);
+  InjectedRun r;
+  r.out = out_dir(name);
+  auto p = Participant::create(s.domain);
+  EXPECT_TRUE(p);
+  if (!p) return r;
+  auto w = Writer<Msg>::create(
+      *p, kState ? ffmpc::transport::state_topic_name(s) : ffmpc::transport::command_topic_name(s),
+      kState ? ffmpc::transport::state_writer_qos(s) : ffmpc::transport::command_writer_qos(s));
+  EXPECT_TRUE(w);
+  if (!w) return r;
+  const std::string config = "configs/polishing_classical.toml";
+  std::vector<std::string> sets = split_sets(domain, "1.5");
+  // Generous, as in Lockstep.TwoProcessRunEqualsTheInProcessRun: no safe mode from a slow solve.
+  sets.insert(sets.end(), {"--set", "transport.timeout_ms=5000"});
+  auto controller = start("controller", config, "lockstep", sets, r.out);
+  EXPECT_TRUE(controller);
+  if (!controller) return r;
+  auto plant = start("plant", config, "lockstep", sets, r.out);
+  EXPECT_TRUE(plant);
+  if (!plant) return r;
+  EXPECT_TRUE(commanded(r.out)) << read_file(r.out + "/plant.txt");
+  // Matched (volatile durability: a sample written before is lost), then the one sample.
+  EXPECT_TRUE(wait_until(
+      [&] {
+        auto m = w->matched_readers();
+        return m && *m > 0;
+      },
+      30s));
+  EXPECT_TRUE(w->write(sample));
+  r.plant_rc = plant->wait(120s).value_or(-1001);
+  r.controller_rc = controller->wait(30s);
+  return r;
+}
+
+// The genuine run went on to its end: both sides exit 0, the plant accepted every command the
+// controller published, rejected none and never stepped in safe mode, and logged every cycle.
+void expect_genuine_run_complete(const InjectedRun& r) {
+  const std::string plant = read_file(r.out + "/plant.txt");
+  const std::string controller = read_file(r.out + "/controller.txt");
+  EXPECT_EQ(r.plant_rc, 0) << plant;
+  EXPECT_EQ(r.controller_rc, std::optional<int>(0)) << controller;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(controller, m, std::regex("([0-9]+) commands published")))
+      << controller;
+  const std::string summary = read_file(r.out + "/summary.json");
+  EXPECT_GT(std::stod(m[1]), 0.0);
+  EXPECT_EQ(json_number(summary, "commands_accepted"), std::stod(m[1])) << summary;
+  EXPECT_EQ(json_number(summary, "commands_rejected"), 0.0) << summary;
+  EXPECT_EQ(json_number(summary, "safe_mode_cycles"), 0.0) << summary;
+  EXPECT_EQ(json_number(summary, "completed"), 1.0) << summary;
+  EXPECT_EQ(json_number(summary, "plant_cycles"), 3000.0) << summary;
+  EXPECT_EQ(column(r.out + "/log.csv", "t").size(), 3000u);
+}
+
+// The plant's time of the first transport.log line matching `re`, or -1.
+double plant_time_of(const std::string& out, const std::string& re) {
+  const std::string log = read_file(out + "/transport.log");
+  std::smatch m;
+  if (!std::regex_search(log, m, std::regex("t=([0-9.]+) " + re))) return -1.0;
+  return std::stod(m[1]);
+}
+
+constexpr std::uint64_t kMaxSeq = std::numeric_limits<std::uint64_t>::max();
+
+// (a) A second controller-side writer's command is logged and ignored by the plant; the genuine
+// commands after it are applied to the end.
+TEST(OneWriter, AnInjectedCommandIsIgnoredAndTheGenuineControllerKeepsDrivingThePlant) {
+  JointCommand c;
+  c.seq = kMaxSeq;
+  c.state_seq = 0;  // a published state: nothing but the writer tells it from a genuine answer
+  c.tau_ff = Eigen::VectorXd::Zero(6);
+  const InjectedRun r = run_with_injected("one_writer_command", 72, c);
+  expect_genuine_run_complete(r);
+  const std::string summary = read_file(r.out + "/summary.json");
+  EXPECT_EQ(json_number(summary, "commands_ignored"), 1.0) << summary;
+  // Ignored while the run had most of its cycles to go.
+  const double t = plant_time_of(r.out,
+                                 "warning: command seq 18446744073709551615 from a second "
+                                 "writer \\(0x[0-9a-f]+\\) ignored");
+  EXPECT_GE(t, 0.0) << read_file(r.out + "/transport.log");
+  EXPECT_LT(t, 1.0) << read_file(r.out + "/transport.log");
+}
+
+// (c) The same on the state topic: a second plant-side writer's state is logged and ignored by
+// the controller, which goes on answering the genuine plant.
+TEST(OneWriter, AnInjectedStateIsIgnoredAndTheControllerKeepsAnsweringTheGenuinePlant) {
+  const InjectedRun r = run_with_injected("one_writer_state", 73, rest_state(kMaxSeq, 3000));
+  expect_genuine_run_complete(r);
+  const std::string controller = read_file(r.out + "/controller.txt");
+  EXPECT_NE(controller.find("state seq 18446744073709551615 from a second writer"),
+            std::string::npos)
+      << controller;
+  EXPECT_NE(controller.find(", 0 rejected, 1 ignored (a second writer's)"), std::string::npos)
+      << controller;
+  EXPECT_EQ(json_number(read_file(r.out + "/summary.json"), "commands_ignored"), 0.0);
 }
 
 }  // namespace
