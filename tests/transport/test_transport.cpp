@@ -513,6 +513,45 @@ TEST(TransportDataNotifier, WakesOnArrivalAndTimesOutOtherwise) {
   EXPECT_FALSE(DataNotifier::attach(dds_entity_t{123456789}));
 }
 
+// Each writer that leaves is named, in order, however many leave between two reads (the reader's
+// liveliness status sums them and names only the last): what lets WriterGate see the followed
+// writer's loss behind another writer's change.
+TEST(TransportDataNotifier, NamesEveryDepartedWriterInOrder) {
+  CommandLink link;
+  ASSERT_TRUE(link.open(34));
+  auto notifier = DataNotifier::attach(link.reader->entity().handle());
+  ASSERT_TRUE(notifier) << notifier.error().to_string();
+  auto w2 = Writer<JointCommand>::create(*link.a, command_topic_name(link.settings),
+                                         command_qos(link.settings));
+  ASSERT_TRUE(w2);
+  std::optional<Writer<JointCommand>> second(std::move(*w2));
+  ASSERT_TRUE(eventually(
+      [&] { return link.reader->liveliness().value_or(LivelinessCounts{}).alive == 2; }, [] {}));
+  ASSERT_TRUE(link.writer->write(good_command(test_dims(), 0, 0)));
+  ASSERT_TRUE(second->write(good_command(test_dims(), 1, 0)));
+  std::vector<JointCommand> got, all;
+  std::vector<SampleMeta> meta, all_meta;
+  ASSERT_TRUE(eventually([&] { return all.size() == 2; },
+                         [&] {
+                           ASSERT_TRUE(link.reader->take(got, &meta));
+                           all.insert(all.end(), got.begin(), got.end());
+                           all_meta.insert(all_meta.end(), meta.begin(), meta.end());
+                         }));
+  std::uint64_t first_writer = 0, second_writer = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    (all[i].seq == 0 ? first_writer : second_writer) = all_meta[i].writer;
+  }
+  ASSERT_NE(first_writer, second_writer);
+  EXPECT_TRUE((*notifier)->take_departed_writers().empty());
+  link.writer.reset();
+  second.reset();
+  ASSERT_TRUE(eventually(
+      [&] { return link.reader->liveliness().value_or(LivelinessCounts{}).alive == 0; }, [] {}));
+  EXPECT_EQ((*notifier)->take_departed_writers(),
+            (std::vector<std::uint64_t>{first_writer, second_writer}));
+  EXPECT_TRUE((*notifier)->take_departed_writers().empty());
+}
+
 // The bounded spin: a wait that spins longer than its timeout still ends at the timeout, one
 // that spins and sleeps ends at the timeout, a sample during the spin ends it at once; the hook
 // runs once per sample before the generation moves, and the arrival is stamped.

@@ -589,14 +589,28 @@ TEST(TransportProcesses, KilledControllerPutsAServingPlantInSafeModeWithinOneTim
 
 // A controller killed (SIGKILL) and started again: once the old command writer's liveliness lease
 // expired the plant follows the new writer, whose seq starts again at 0, and is driven by it
-// again (the per-writer sequence state, docs/protocol.md "Safety"). With one sequence state for
-// all writers every command of the new controller would be rejected ("seq does not increase").
-TEST(TransportProcesses, RestartedControllerIsFollowedOnceTheOldWriterIsLost) {
-  TransportSettings s = isolated(33, Mode::lockstep);
+// again (the per-writer sequence state, docs/protocol.md "One writer per topic"). With one
+// sequence state for all writers the new controller's commands would be rejected ("seq does not
+// increase"). `second_writer`: a silent command writer of this process stays alive throughout, so
+// no moment has no writer alive: the old writer's loss must be seen for that writer itself, and
+// the new controller starts at once, its commands ignored until then.
+void restart_controller(std::uint32_t domain, bool second_writer) {
+  TransportSettings s = isolated(domain, Mode::lockstep);
   s.liveliness_lease = 300ms;
   CapturedLog log;
   auto plant = PlantNode::create(s, test_dims(), zero_damping, log.sink());
   ASSERT_TRUE(plant) << plant.error().to_string();
+  std::optional<Participant> silent_participant;
+  std::optional<Writer<JointCommand>> silent;
+  if (second_writer) {
+    auto p = Participant::create(s.domain);
+    ASSERT_TRUE(p);
+    silent_participant.emplace(std::move(*p));
+    auto w = Writer<JointCommand>::create(*silent_participant, command_topic_name(s),
+                                          command_writer_qos(s));
+    ASSERT_TRUE(w);
+    silent.emplace(std::move(*w));
+  }
   const RobotDims d = test_dims();
   Eigen::VectorXd tau(d.nu);
   long k = 0;
@@ -615,7 +629,8 @@ TEST(TransportProcesses, RestartedControllerIsFollowedOnceTheOldWriterIsLost) {
   constexpr int kAnswered = 100;
   std::uint64_t accepted_before_restart = 0;
   for (int life = 0; life < 2; ++life) {
-    const std::string out = test::temp_log_path("restarted_controller_" + std::to_string(life));
+    const std::string out = test::temp_log_path("restarted_controller_" + std::to_string(domain) +
+                                                "_" + std::to_string(life));
     auto controller = ChildProcess::spawn(peer_args("controller", s), out);
     ASSERT_TRUE(controller);
     ASSERT_TRUE(eventually([&] { return step(50ms); }, [] {}, 20s))
@@ -625,26 +640,38 @@ TEST(TransportProcesses, RestartedControllerIsFollowedOnceTheOldWriterIsLost) {
       ASSERT_TRUE(step(2s)) << "life " << life << ", state " << k - 1 << "; controller log:\n"
                             << test::read_file(out);
     }
+    const PlantCounters c = (*plant)->counters();
     if (life == 1) {
-      // Every command of the new writer accepted, its seq counted from 0 again.
+      // The new writer's seq counted from 0 again: each of its commands accepted or ignored.
       EXPECT_EQ((*plant)->command()->seq + 1,
-                (*plant)->counters().commands_accepted - accepted_before_restart);
+                c.commands_accepted + c.commands_ignored - accepted_before_restart);
       EXPECT_EQ(controller->stop(SIGTERM), 0);
       break;
     }
-    EXPECT_EQ(controller->stop(SIGKILL), -SIGKILL);
-    ASSERT_TRUE(eventually([&] { return (*plant)->controller() == PeerState::lost; },
-                           [&] { (void)step(10ms); }, 10s));
-    accepted_before_restart = (*plant)->counters().commands_accepted;
+    EXPECT_EQ(c.commands_ignored, 0u);
+    accepted_before_restart = c.commands_accepted;
     EXPECT_EQ((*plant)->command()->seq + 1, accepted_before_restart);
+    EXPECT_EQ(controller->stop(SIGKILL), -SIGKILL);
+    if (!second_writer) {
+      ASSERT_TRUE(eventually([&] { return (*plant)->controller() == PeerState::lost; },
+                             [&] { (void)step(10ms); }, 10s));
+      EXPECT_EQ((*plant)->counters().commands_ignored, 0u);
+    }
   }
   EXPECT_EQ((*plant)->counters().commands_rejected, 0u);
-  EXPECT_EQ((*plant)->counters().commands_ignored, 0u);
   std::size_t followed = 0;
   for (const auto& line : log.lines) {
     if (line.find("following the controller's command writer") != std::string::npos) ++followed;
   }
   EXPECT_EQ(followed, 2u) << "the first controller's writer, then the restarted one's";
+}
+
+TEST(TransportProcesses, RestartedControllerIsFollowedOnceTheOldWriterIsLost) {
+  restart_controller(33, false);
+}
+
+TEST(TransportProcesses, RestartedControllerIsFollowedWhileASecondWriterLives) {
+  restart_controller(35, true);
 }
 
 TEST(TransportProcesses, ControllerNoticesAKilledPlant) {

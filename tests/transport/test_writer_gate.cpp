@@ -8,13 +8,9 @@ namespace {
 
 using V = WriterGate::Verdict;
 
-LivelinessCounts counts(std::uint32_t alive, std::int32_t alive_change,
-                        std::int32_t not_alive_change, std::uint64_t last) {
+LivelinessCounts alive(std::uint32_t n) {
   LivelinessCounts c;
-  c.alive = alive;
-  c.alive_change = alive_change;
-  c.not_alive_change = not_alive_change;
-  c.last_writer = last;
+  c.alive = n;
   return c;
 }
 
@@ -27,19 +23,27 @@ TEST(WriterGate, FollowsTheFirstAcceptedWriterAndIgnoresASecondOne) {
   EXPECT_EQ(gate.check(9), V::ignored_again);
   EXPECT_EQ(gate.check(7), V::followed);
   EXPECT_EQ(gate.ignored_samples(), 2u);
-  // The second writer's liveliness changing leaves the followed one followed.
-  gate.update(counts(1, -1, 1, 9));
+  // The second writer's departure leaves the followed one followed.
+  gate.departed(9);
+  gate.update(alive(1));
+  EXPECT_FALSE(gate.followed_gone());
   EXPECT_EQ(gate.check(9), V::ignored_again);
 }
 
 TEST(WriterGate, ARestartedPeerIsFollowedOnceTheOldWriterIsGone) {
-  for (const LivelinessCounts gone :
-       {counts(1, -1, 1, 7), counts(1, -1, 0, 7), counts(0, -1, 1, 9)}) {
+  // The followed writer departed (its lease expired, or it was deleted), whatever departed with
+  // it; or no writer is alive.
+  for (int how = 0; how < 3; ++how) {
     WriterGate gate;
     gate.follow(7);
     EXPECT_EQ(gate.check(8), V::ignored);
-    gate.update(gone);
-    EXPECT_TRUE(gate.followed_gone());
+    if (how == 0) gate.departed(7);
+    if (how == 1) {
+      gate.departed(7);
+      gate.departed(9);
+    }
+    gate.update(alive(how == 2 ? 0 : 1));
+    EXPECT_TRUE(gate.followed_gone()) << how;
     EXPECT_EQ(gate.check(8), V::new_writer);
     gate.follow(8);
     EXPECT_EQ(gate.check(8), V::followed);

@@ -250,8 +250,7 @@ Result<LivelinessCounts> Reader<Msg>::liveliness() const {
       !ok) {
     return std::unexpected(ok.error());
   }
-  return LivelinessCounts{st.alive_count, st.not_alive_count, st.alive_count_change,
-                          st.not_alive_count_change, st.last_publication_handle};
+  return LivelinessCounts{st.alive_count, st.not_alive_count};
 }
 
 template <class Msg>

@@ -98,6 +98,7 @@ Result<bool> ControllerNode::wait_for_state(std::chrono::nanoseconds timeout) {
 Status ControllerNode::update_peer() {
   auto live = state_reader_->liveliness();
   if (!live) return std::unexpected(live.error());
+  detail::note_departed_writers(state_writers_, *state_arrived_);
   state_writers_.update(*live);
   switch (peer_.update(*live)) {
     case PeerEvent::appeared: log_(LogLevel::info, "plant is alive (liveliness)"); break;
@@ -141,6 +142,7 @@ Result<std::size_t> ControllerNode::take_states(std::vector<RobotState>& accepte
 }
 
 Result<std::size_t> ControllerNode::take_accepted(std::vector<RobotState>& accepted) {
+  detail::note_departed_writers(state_writers_, *state_arrived_);
   auto n = state_reader_->take(inbox_, &inbox_meta_);
   if (!n) return std::unexpected(n.error());
   const bool check_age = settings_.mode == Mode::realtime && settings_.max_state_age.count() > 0;

@@ -139,6 +139,7 @@ Result<std::unique_ptr<DataNotifier>> DataNotifier::attach(dds_entity_t reader, 
   std::unique_ptr<DataNotifier> n(new DataNotifier(reader, std::move(hook)));
   dds_listener_t* listener = dds_create_listener(n.get());
   dds_lset_data_available(listener, &DataNotifier::on_data_available);
+  dds_lset_liveliness_changed(listener, &DataNotifier::on_liveliness_changed);
   const dds_return_t rc = dds_set_listener(reader, listener);
   dds_delete_listener(listener);
   if (auto ok = check(rc, "cannot set a DDS reader's data-available listener"); !ok) {
@@ -146,6 +147,25 @@ Result<std::unique_ptr<DataNotifier>> DataNotifier::attach(dds_entity_t reader, 
     return std::unexpected(ok.error());
   }
   return n;
+}
+
+void DataNotifier::on_liveliness_changed(dds_entity_t /*reader*/,
+                                         dds_liveliness_changed_status_t status, void* self) {
+  // Cyclone calls this once per change: alive to not alive, or a matched writer deleted.
+  if (status.alive_count_change >= 0 && status.not_alive_count_change <= 0) return;
+  auto& n = *static_cast<DataNotifier*>(self);
+  const std::lock_guard lock(n.departed_mutex_);
+  n.departed_.push_back(status.last_publication_handle);
+  n.any_departed_.store(true);
+}
+
+std::vector<std::uint64_t> DataNotifier::take_departed_writers() {
+  std::vector<std::uint64_t> out;
+  if (!any_departed_.load()) return out;
+  const std::lock_guard lock(departed_mutex_);
+  out.swap(departed_);
+  any_departed_.store(false);
+  return out;
 }
 
 DataNotifier::~DataNotifier() {

@@ -40,6 +40,13 @@ bool pass_writer_gate(WriterGate& gate, Validator& validator, std::uint64_t writ
   return false;
 }
 
+// Hands the gate the writers `notifier`'s reader saw depart since the last call: before samples
+// are checked (a restarted peer's first sample is not ignored for a loss not yet noted) and with
+// the liveliness counts.
+inline void note_departed_writers(WriterGate& gate, DataNotifier& notifier) {
+  for (const std::uint64_t w : notifier.take_departed_writers()) gate.departed(w);
+}
+
 // After `writer`'s sample was accepted: follow it, saying so when it is a new one.
 inline void follow_writer(WriterGate& gate, std::uint64_t writer, std::string_view what,
                           const LogSink& log) {

@@ -145,6 +145,7 @@ Status PlantNode::poll() {
 }
 
 Status PlantNode::take_commands(std::int64_t now) {
+  detail::note_departed_writers(command_writers_, *command_arrived_);
   auto n = command_reader_->take(inbox_, &inbox_meta_);
   if (!n) return std::unexpected(n.error());
   const std::int64_t arrival = inbox_.empty() ? 0 : command_arrived_->last_arrival_ns();
@@ -177,6 +178,7 @@ Status PlantNode::take_commands(std::int64_t now) {
 Status PlantNode::update_peer(std::int64_t now) {
   auto live = command_reader_->liveliness();
   if (!live) return std::unexpected(live.error());
+  detail::note_departed_writers(command_writers_, *command_arrived_);
   command_writers_.update(*live);
   switch (peer_.update(*live)) {
     case PeerEvent::appeared: log_(LogLevel::info, "controller is alive (liveliness)"); break;

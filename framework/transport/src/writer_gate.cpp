@@ -15,10 +15,12 @@ void WriterGate::follow(std::uint64_t writer) {
   gone_ = false;
 }
 
+void WriterGate::departed(std::uint64_t writer) {
+  if (followed_ == writer) gone_ = true;
+}
+
 void WriterGate::update(const LivelinessCounts& counts) {
-  if (!followed_) return;
-  const bool left = counts.not_alive_change > 0 || counts.alive_change < 0;
-  if (counts.alive == 0 || (left && counts.last_writer == *followed_)) gone_ = true;
+  if (followed_ && counts.alive == 0) gone_ = true;
 }
 
 }  // namespace ffmpc::transport

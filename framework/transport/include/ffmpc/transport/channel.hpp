@@ -21,11 +21,6 @@ struct SampleMeta {
 struct LivelinessCounts {
   std::uint32_t alive = 0;      // matched writers currently alive
   std::uint32_t not_alive = 0;  // matched writers whose lease expired (their process died)
-  // Since the previous read: the changes, and the publication handle of the writer that changed
-  // last.
-  std::int32_t alive_change = 0;
-  std::int32_t not_alive_change = 0;
-  std::uint64_t last_writer = 0;
 };
 
 template <class Msg>

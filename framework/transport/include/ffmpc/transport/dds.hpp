@@ -19,6 +19,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "ffmpc/core/error.hpp"
 
@@ -166,16 +167,26 @@ class DataNotifier {
   // no sleep and no wake-up, at the price of a core busy for that long.
   [[nodiscard]] bool wait(std::uint32_t seen, std::chrono::nanoseconds timeout,
                           std::chrono::nanoseconds spin = std::chrono::nanoseconds(0));
+  // The matched writers (publication handles) that lost their liveliness or were deleted since
+  // the last call, in order, one per change: the reader's liveliness status sums the changes
+  // between two reads and names only the last writer, which would hide a followed writer's loss
+  // behind another writer's change (WriterGate). Allocates nothing when there is none.
+  [[nodiscard]] std::vector<std::uint64_t> take_departed_writers();
 
  private:
   DataNotifier(dds_entity_t reader, Hook hook) : reader_(reader), hook_(std::move(hook)) {}
   static void on_data_available(dds_entity_t reader, void* self);
+  static void on_liveliness_changed(dds_entity_t reader, dds_liveliness_changed_status_t status,
+                                    void* self);
 
   dds_entity_t reader_;
   Hook hook_;
   std::atomic<std::uint32_t> generation_{0};
   std::atomic<std::uint32_t> sleepers_{0};
   std::atomic<std::int64_t> last_arrival_ns_{0};
+  std::mutex departed_mutex_;
+  std::vector<std::uint64_t> departed_;
+  std::atomic<bool> any_departed_{false};
 };
 
 }  // namespace ffmpc::transport

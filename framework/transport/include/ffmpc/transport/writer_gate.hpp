@@ -5,7 +5,8 @@
 // writer is gone (its liveliness lost, or deleted), the next writer with an accepted sample is
 // followed with its own sequence numbers: a restarted peer is accepted, an injected sample of a
 // second writer locks nobody out. Pure: the nodes feed it each sample's writer (its publication
-// handle) and the liveliness changes Cyclone reports.
+// handle), each writer whose liveliness was lost (DataNotifier::take_departed_writers) and the
+// reader's liveliness counts.
 #include <cstdint>
 #include <optional>
 #include <set>
@@ -25,8 +26,9 @@ class WriterGate {
   [[nodiscard]] Verdict check(std::uint64_t writer);
   // `writer`'s sample was accepted: it is followed from now on.
   void follow(std::uint64_t writer);
-  // A liveliness change of the reader: the followed writer is gone when it is the writer that
-  // changed and it became not alive or unmatched, or when no writer is alive.
+  // `writer` lost its liveliness or was deleted: gone, when it is the followed one.
+  void departed(std::uint64_t writer);
+  // The reader's liveliness counts: the followed writer is gone when no writer is alive.
   void update(const LivelinessCounts& counts);
   [[nodiscard]] std::optional<std::uint64_t> followed() const { return followed_; }
   [[nodiscard]] bool followed_gone() const { return gone_; }
