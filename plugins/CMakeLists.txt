@@ -1,5 +1,5 @@
 # Each plugin folder builds one shared object named after the folder.
-set(FFMPC_PLUGINS classical torque_feedback force_feedback)
+set(FFMPC_PLUGINS classical torque_feedback force_feedback tasks)
 if(FFMPC_WITH_BULLET)
   list(APPEND FFMPC_PLUGINS sim_bullet)
 endif()

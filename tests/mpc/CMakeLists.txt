@@ -1,4 +1,3 @@
-ffmpc_add_test(test_mpc_schedule SOURCES test_schedule.cpp DEPS ffmpc::mpc)
 ffmpc_add_test(test_mpc_contact_model SOURCES test_contact_model.cpp
   DEPS ffmpc::mpc ffmpc::plugin ffmpc::testing)
 target_compile_definitions(test_mpc_contact_model PRIVATE

@@ -34,7 +34,8 @@ struct Fixture {
     auto tables = config->root().tables("cost");
     EXPECT_TRUE(tables.has_value());
     for (const ConfigView& t : *tables) {
-      if (Status ok = ocp::add_configured_cost(problem, t, registry, context); !ok) return ok;
+      auto added = ocp::add_configured_cost(problem, t, registry, context);
+      if (!added) return std::unexpected(std::move(added.error()));
     }
     if (keep != nullptr) *keep = std::move(*config);
     return {};

@@ -2,7 +2,7 @@
 
 #include "ffmpc/mpc/constraints.hpp"
 #include "ffmpc/mpc/formulation.hpp"
-#include "ffmpc/mpc/schedule.hpp"
+#include "ffmpc/mpc/task.hpp"
 #include "ffmpc/ocp/action.hpp"
 #include "ffmpc/ocp/problem.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
@@ -29,10 +29,6 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
   if (!formulation)
     return std::unexpected(cv->locate(std::move(formulation.error()), "formulation"));
 
-  // The task, then the cost terms of the nodes (a term is on the terminal node when some phase
-  // gives it a terminal weight).
-  auto schedule = Schedule::from_config(root, static_cast<int>(*horizon), *dt);
-  if (!schedule) return std::unexpected(schedule.error());
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero((*formulation)->nx());
   x0.head(robot.q0.size()) = robot.q0;
   x0.segment(robot.q0.size(), robot.v0.size()) = robot.v0;
@@ -49,12 +45,22 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
   if (!cost_views) return std::unexpected(cost_views.error());
   const ocp::CostContext cost_context{robot.model, (*formulation)->dynamics()->signal_layout(),
                                       robot.contact_frame, robot.q0};
+  std::vector<ocp::CostTermSettings> cost_settings;
   for (const ConfigView& view : *cost_views) {
-    if (auto s = ocp::add_configured_cost(*problem, view, registry, cost_context); !s) {
-      return std::unexpected(s.error());
-    }
+    auto added = ocp::add_configured_cost(*problem, view, registry, cost_context);
+    if (!added) return std::unexpected(added.error());
+    cost_settings.push_back(std::move(*added));
   }
-  return Controller::make(std::move(*formulation), std::move(*problem), std::move(*schedule),
+  // [task]: the task plugin, which drives the cost terms by their names.
+  auto tv = root.table("task");
+  if (!tv) return std::unexpected(tv.error());
+  auto task_name = tv->get_string("plugin");
+  if (!task_name) return std::unexpected(task_name.error());
+  auto task_context = make_task_context(*problem, cost_settings, robot.model, robot.contact_frame);
+  if (!task_context) return std::unexpected(task_context.error());
+  auto task = registry.create<Task>(*task_name, *tv, *task_context);
+  if (!task) return std::unexpected(tv->locate(std::move(task.error()), "plugin"));
+  return Controller::make(std::move(*formulation), std::move(*problem), std::move(*task),
                           std::move(*settings));
 }
 

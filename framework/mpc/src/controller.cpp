@@ -36,9 +36,11 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
   auto offline = c.get_int("offline_iterations", s.offline_iterations, at_least(0));
   if (!offline) return std::unexpected(offline.error());
   s.offline_iterations = static_cast<int>(*offline);
-  auto disable = c.get_strings("offline_disable", s.offline_disable);
-  if (!disable) return std::unexpected(disable.error());
-  s.offline_disable = std::move(*disable);
+  if (c.has("offline_disable")) {
+    auto disable = c.get_strings("offline_disable");
+    if (!disable) return std::unexpected(disable.error());
+    s.offline_disable = std::move(*disable);
+  }
   auto kind = c.get_choice("solver", kSolverChoices, "sqp");
   if (!kind) return std::unexpected(kind.error());
   s.solver_kind = *kind == "csqp" ? SolverKind::csqp : SolverKind::sqp;
@@ -62,11 +64,13 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
 }
 
 Controller::Controller(Key /*only make()*/, std::unique_ptr<Formulation> formulation,
-                       ocp::Problem problem, Schedule schedule, ControllerSettings settings)
+                       ocp::Problem problem, std::unique_ptr<Task> task,
+                       ControllerSettings settings)
     : formulation_(std::move(formulation)),
       data_(formulation_->make_data()),
       problem_(std::move(problem)),
-      schedule_(std::move(schedule)),
+      task_(std::move(task)),
+      plan_(problem_),
       settings_(std::move(settings)) {
   const int nq = static_cast<int>(formulation_->model().nq);
   const int nv = static_cast<int>(formulation_->model().nv);
@@ -79,14 +83,10 @@ Controller::Controller(Key /*only make()*/, std::unique_ptr<Formulation> formula
 }
 
 Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation> formulation,
-                                                     ocp::Problem problem, Schedule schedule,
+                                                     ocp::Problem problem,
+                                                     std::unique_ptr<Task> task,
                                                      ControllerSettings settings) {
-  assert(formulation != nullptr);
-  if (problem.horizon() != schedule.settings().horizon) {
-    return fail(ErrorKind::invalid_argument,
-                "the problem has " + std::to_string(problem.horizon()) + " nodes, the schedule " +
-                    std::to_string(schedule.settings().horizon));
-  }
+  assert(formulation != nullptr && task != nullptr);
   if (problem.nx() != formulation->nx() || problem.nu() != formulation->nu()) {
     return fail(ErrorKind::invalid_argument, "the problem's nx, nu are not the formulation's");
   }
@@ -107,7 +107,7 @@ Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation
     }
   }
   auto c = std::make_unique<Controller>(Key{}, std::move(formulation), std::move(problem),
-                                        std::move(schedule), std::move(settings));
+                                        std::move(task), std::move(settings));
   if (auto s = c->bind_costs(); !s) return std::unexpected(s.error());
   if (c->settings_.solver_kind == SolverKind::csqp) {
     c->solver_ =
@@ -120,107 +120,53 @@ Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation
 
 Status Controller::bind_costs() {
   const int n = problem_.horizon();
-  const auto names = schedule_.cost_names();
+  const std::vector<std::string> names = cost_term_names(problem_);
   costs_.assign(static_cast<std::size_t>(n) + 1, std::vector<ocp::Cost*>(names.size(), nullptr));
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    bool found = false;
-    for (int k = 0; k <= n; ++k) {
-      ocp::Action& a = k < n ? problem_.running(k) : problem_.terminal();
-      ocp::Cost* cost = a.find_cost(names[i]);
-      costs_[static_cast<std::size_t>(k)][i] = cost;
-      if (cost == nullptr) continue;
-      found = true;
-      for (const Phase& p : schedule_.phases()) {
-        const auto& w = p.costs[i].axes_weights;
-        if (w.size() != 0 && w.size() != cost->axes_weights().size()) {
-          return fail(ErrorKind::config, "phase '" + p.name + "' gives the cost term '" + names[i] +
-                                             "' " + std::to_string(w.size()) +
-                                             " axes weights; it has " +
-                                             std::to_string(cost->axes_weights().size()));
-        }
-      }
-    }
-    if (!found) {
-      return fail(ErrorKind::config, "the task schedules the cost term '" + names[i] +
-                                         "' but the problem has no term of that name");
+  for (int k = 0; k <= n; ++k) {
+    ocp::Action& a = k < n ? problem_.running(k) : problem_.terminal();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      costs_[static_cast<std::size_t>(k)][i] = a.find_cost(names[i]);
     }
   }
-  const ScheduleSettings& s = schedule_.settings();
-  translation_ = schedule_.cost_index(s.translation_cost);
-  rotation_ = schedule_.cost_index(s.rotation_cost);
-  force_ = schedule_.cost_index(s.force_cost);
-  // The references' sizes: translation 3, rotation 9 (column-major), force one per contact axis.
-  const auto check_size = [&](std::optional<std::size_t> i, std::string_view what,
-                              std::initializer_list<Eigen::Index> sizes) -> Status {
-    if (!i) return {};
+  const auto disable_term = [&](std::size_t i) {
     for (const auto& node : costs_) {
-      const ocp::Cost* cost = node[*i];
-      if (cost == nullptr) continue;
-      const Eigen::Index size = cost->reference().size();
-      if (std::ranges::find(sizes, size) == sizes.end()) {
-        return fail(ErrorKind::config, "the " + std::string(what) + " cost term '" +
-                                           std::string(names[*i]) + "' has a reference of size " +
-                                           std::to_string(size));
-      }
+      if (node[i] != nullptr) offline_off_.push_back(node[i]);
     }
-    return {};
   };
-  if (auto st = check_size(translation_, "translation", {3}); !st) return st;
-  if (auto st = check_size(rotation_, "rotation", {9}); !st) return st;
-  if (auto st = check_size(force_, "force", {1, 3}); !st) return st;
-  if (force_) {
-    for (const auto& node : costs_) {
-      if (node[*force_] != nullptr)
-        reference_ = Eigen::VectorXd::Zero(node[*force_]->reference().size());
-    }
+  if (!settings_.offline_disable) {
+    for (const CostHandle h : task_->offline_disabled()) disable_term(h.index());
+    return {};
   }
-  for (const std::string& name : settings_.offline_disable) {
-    const auto i = schedule_.cost_index(name);
-    if (!i) {
-      std::vector<std::string> candidates(names.begin(), names.end());
+  for (const std::string& name : *settings_.offline_disable) {
+    const auto it = std::ranges::find(names, name);
+    if (it == names.end()) {
       return fail(ErrorKind::config, "controller.offline_disable names no cost term '" + name +
-                                         "'" + did_you_mean(name, candidates));
+                                         "'" + did_you_mean(name, names));
     }
-    for (const auto& node : costs_) {
-      if (node[*i] != nullptr) offline_off_.push_back(node[*i]);
-    }
+    disable_term(static_cast<std::size_t>(it - names.begin()));
   }
   return {};
 }
 
-void Controller::apply_schedule() {
+void Controller::apply_task(double t) {
+  const Measurement x0{plan_q_, plan_v_, plan_tau_, plan_force_};
+  task_->update({t, x0, formulation_->contact_position(*data_, x0_)}, plan_);
   const int n = problem_.horizon();
-  const auto count = schedule_.cost_names().size();
   for (int k = 0; k <= n; ++k) {
     ocp::Action& a = k < n ? problem_.running(k) : problem_.terminal();
-    a.contact().active = schedule_.contact_at_node(k);
-    a.contact().anchor = schedule_.anchor();
-    const auto& node = costs_[static_cast<std::size_t>(k)];
-    for (std::size_t i = 0; i < count; ++i) {
-      ocp::Cost* cost = node[i];
+    const NodeSetting& node = plan_.node(k);
+    a.contact() = node.contact;
+    const auto& costs = costs_[static_cast<std::size_t>(k)];
+    for (std::size_t i = 0; i < costs.size(); ++i) {
+      ocp::Cost* cost = costs[i];
       if (cost == nullptr) continue;
-      const double w = schedule_.weight_at_node(i, k);
-      cost->set_active(w > 0.0);
-      cost->set_weight(w);
-      const CostSetting& s = schedule_.cost_at_node(i, k);
-      if (s.axes_weights.size() != 0) cost->set_axes_weights(s.axes_weights);
-    }
-    if (translation_ && node[*translation_] != nullptr) {
-      const Eigen::Vector3d p = schedule_.translation_reference(k);
-      node[*translation_]->set_reference(p);
-    }
-    if (rotation_ && node[*rotation_] != nullptr) {
-      const Eigen::Matrix3d& r = schedule_.rotation_reference();
-      node[*rotation_]->set_reference(Eigen::Map<const Eigen::VectorXd>(r.data(), 9));
-    }
-    if (force_ && node[*force_] != nullptr) {
-      reference_.setZero();
-      reference_[reference_.size() - 1] = schedule_.force_reference(k);  // z, the last axis
-      node[*force_]->set_reference(reference_);
+      const TermSetting& s = node.terms[i];
+      cost->set_active(s.active);
+      cost->set_weight(s.weight);
+      cost->set_axes_weights(s.axes_weights);
+      cost->set_reference(s.reference);
     }
   }
-  p_ref_ = schedule_.translation_reference(0);
-  force_ref_ = schedule_.force_reference(0);
 }
 
 void Controller::observe(const Measurement& m) {
@@ -261,8 +207,7 @@ void Controller::update_x0() {
 const solver::SolveReport& Controller::start(const Measurement& m) {
   observe(m);
   update_x0();
-  schedule_.begin_plan(0.0, formulation_->contact_position(*data_, x0_));
-  apply_schedule();
+  apply_task(0.0);
   // The offline solve: no contact, no task costs; a guess at rest at x0 with u = tau_g(q0).
   const int n = problem_.horizon();
   for (int k = 0; k <= n; ++k) {
@@ -291,8 +236,7 @@ const solver::SolveReport& Controller::start(const Measurement& m) {
 
 const solver::SolveReport& Controller::plan(double t) {
   update_x0();
-  schedule_.begin_plan(t, formulation_->contact_position(*data_, x0_));
-  apply_schedule();
+  apply_task(t);
   // Node 0's contact mode may have changed: a force state is 0 out of contact.
   formulation_->measurement_to_state(*data_, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_},
                                      problem_.running(0).contact(), x0_);

@@ -109,57 +109,90 @@ void register_standard_costs(plugin::Registry& registry) {
   });
 }
 
-Status add_configured_cost(Problem& problem, const ConfigView& table,
-                           const plugin::Registry& registry, const CostContext& context) {
+double NodeGain::at(int k) const {
+  return std::min(slope * k, cap);
+}
+
+double CostTermSettings::running_weight(int k) const {
+  return node_gain ? weight * node_gain->at(k) : weight;
+}
+
+Result<CostTermSettings> read_cost_term_settings(const ConfigView& table) {
+  CostTermSettings s;
   auto type = table.get_string("type");
   if (!type) return std::unexpected(std::move(type.error()));
-  auto name = table.get_string("name", *type);
+  s.type = std::move(*type);
+  auto name = table.get_string("name", s.type);
   if (!name) return std::unexpected(std::move(name.error()));
+  s.name = std::move(*name);
+  auto active = table.get_bool("active", true);
+  if (!active) return std::unexpected(std::move(active.error()));
+  s.active = *active;
   auto weight = table.get_double("weight", non_negative());
   if (!weight) return std::unexpected(std::move(weight.error()));
-  std::optional<double> terminal_weight;
+  s.weight = *weight;
   if (table.has("terminal_weight")) {
     auto w = table.get_double("terminal_weight", non_negative());
     if (!w) return std::unexpected(std::move(w.error()));
-    terminal_weight = *w;
+    s.terminal_weight = *w;
   }
-  double slope = 0.0, cap = 1.0;
-  bool gain = false;
+  if (table.has("axes_weights")) {
+    auto w = table.get_doubles("axes_weights", non_negative());
+    if (!w) return std::unexpected(std::move(w.error()));
+    s.axes_weights = Eigen::Map<const Eigen::VectorXd>(w->data(), std::ssize(*w));
+  }
   auto node_gain = table.optional_table("node_gain");
   if (!node_gain) return std::unexpected(std::move(node_gain.error()));
   if (*node_gain) {
-    auto s = (*node_gain)->get_double("slope", non_negative());
-    if (!s) return std::unexpected(std::move(s.error()));
-    auto c = (*node_gain)->get_double("cap", non_negative());
-    if (!c) return std::unexpected(std::move(c.error()));
-    slope = *s;
-    cap = *c;
-    gain = true;
+    auto slope = (*node_gain)->get_double("slope", non_negative());
+    if (!slope) return std::unexpected(std::move(slope.error()));
+    auto cap = (*node_gain)->get_double("cap", non_negative());
+    if (!cap) return std::unexpected(std::move(cap.error()));
+    s.node_gain = NodeGain{*slope, *cap};
   }
+  return s;
+}
 
-  auto made = registry.create<Cost>(*type, table, context);
+Result<CostTermSettings> add_configured_cost(Problem& problem, const ConfigView& table,
+                                             const plugin::Registry& registry,
+                                             const CostContext& context) {
+  auto settings = read_cost_term_settings(table);
+  if (!settings) return std::unexpected(std::move(settings.error()));
+  const CostTermSettings& s = *settings;
+  auto made = registry.create<Cost>(s.type, table, context);
   if (!made) return std::unexpected(table.locate(std::move(made.error()), "type"));
   std::unique_ptr<Cost> cost = std::move(*made);
   if (Status ok = cost->check(context.layout); !ok) {
     return std::unexpected(table.locate(std::move(ok.error()), "type"));
   }
-  auto axes = optional_vector(table, "axes_weights", cost->nr());
-  if (!axes) return std::unexpected(std::move(axes.error()));
-  if (*axes) cost->set_axes_weights(**axes);
+  if (s.axes_weights.size() != 0) {
+    if (s.axes_weights.size() != cost->nr()) {
+      return std::unexpected(
+          table.error("axes_weights", "needs " + std::to_string(cost->nr()) + " values, got " +
+                                          std::to_string(s.axes_weights.size())));
+    }
+    cost->set_axes_weights(s.axes_weights);
+  }
+  cost->set_active(s.active);
 
   auto add = [&](Action& action, double w) -> Status {
     std::unique_ptr<Cost> copy = cost->clone();
     copy->set_weight(w);
-    auto added = action.add_cost(*name, std::move(copy));
+    auto added = action.add_cost(s.name, std::move(copy));
     if (!added) return std::unexpected(table.locate(std::move(added.error()), "name"));
     return {};
   };
   for (int k = 0; k < problem.horizon(); ++k) {
-    const double scale = gain ? std::min(slope * k, cap) : 1.0;
-    if (Status ok = add(problem.running(k), *weight * scale); !ok) return ok;
+    if (Status ok = add(problem.running(k), s.running_weight(k)); !ok) {
+      return std::unexpected(std::move(ok.error()));
+    }
   }
-  if (terminal_weight) return add(problem.terminal(), *terminal_weight);
-  return {};
+  if (s.terminal_weight) {
+    if (Status ok = add(problem.terminal(), *s.terminal_weight); !ok) {
+      return std::unexpected(std::move(ok.error()));
+    }
+  }
+  return settings;
 }
 
 }  // namespace ffmpc::ocp

@@ -1,16 +1,20 @@
 #pragma once
 // Controller: the MPC loop of the study (section VI) around one Formulation, one Problem, one
-// SqpSolver and the task Schedule.
+// SqpSolver and one Task (task.hpp).
+//   - before every solve the task writes each node's settings (contact, cost weights,
+//     references), which the controller applies to the nodes as they are;
 //   - observe() every plant measurement; plan() re-solves from x0 = the mean of the
 //     measurements since the last plan (the reference's anti-aliasing) or the newest one;
 //   - before the run, start() solves once with up to `offline_iterations` iterations, the
-//     contact and the `offline_disable` cost terms off, from a guess at x0 and u = tau_g(q0);
+//     contact and the `offline_disable` cost terms (by default the task's choice) off, from a
+//     guess at x0 and u = tau_g(q0);
 //   - each plan warm-starts from the previous solution shifted by one node;
 //   - command() gives the torque between plans: the formulation's command held (u0* for
 //     classical and force_feedback, eq. 15 for torque_feedback), or, with Command::riccati, u0*
 //     corrected at the plant rate by the first node's Riccati gain, u0* + K0 (x_hat - x0*).
 // Nothing here reads a clock: a run is deterministic; the caller times plan() if it wants to.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,7 +23,7 @@
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/mpc/formulation.hpp"
-#include "ffmpc/mpc/schedule.hpp"
+#include "ffmpc/mpc/task.hpp"
 #include "ffmpc/ocp/problem.hpp"
 #include "ffmpc/solver/csqp.hpp"
 #include "ffmpc/solver/sqp.hpp"
@@ -39,7 +43,8 @@ struct ControllerSettings {
   CommandMode command = CommandMode::hold;
   InitialStateFilter x0 = InitialStateFilter::average;
   int offline_iterations = 100;
-  std::vector<std::string> offline_disable = {"translation", "rotation", "force"};
+  // Cost terms off in the offline solve, by name; none given: Task::offline_disabled().
+  std::optional<std::vector<std::string>> offline_disable;
 };
 
 // Reads [controller] rate_hz, max_iterations, kkt_tolerance, filter_size, command, x0,
@@ -55,14 +60,13 @@ class Controller {
   };
 
  public:
-  // The problem's nodes must carry the schedule's cost terms by name (a term of the schedule
-  // that no node has is an error; a node may lack one, e.g. the terminal force cost). Nodes with
-  // constraints need settings.solver_kind = csqp.
+  // `task` was made with make_task_context(problem, ...) (its CostHandles index the problem's
+  // terms). Nodes with constraints need settings.solver_kind = csqp.
   [[nodiscard]] static Result<std::unique_ptr<Controller>> make(
-      std::unique_ptr<Formulation> formulation, ocp::Problem problem, Schedule schedule,
+      std::unique_ptr<Formulation> formulation, ocp::Problem problem, std::unique_ptr<Task> task,
       ControllerSettings settings);
-  Controller(Key, std::unique_ptr<Formulation> formulation, ocp::Problem problem, Schedule schedule,
-             ControllerSettings settings);
+  Controller(Key, std::unique_ptr<Formulation> formulation, ocp::Problem problem,
+             std::unique_ptr<Task> task, ControllerSettings settings);
   Controller(const Controller&) = delete;
   Controller& operator=(const Controller&) = delete;
 
@@ -77,13 +81,15 @@ class Controller {
   void command(const Measurement& newest, Eigen::Ref<Eigen::VectorXd> tau);
 
   [[nodiscard]] const Formulation& formulation() const { return *formulation_; }
-  [[nodiscard]] const Schedule& schedule() const { return schedule_; }
   [[nodiscard]] const ControllerSettings& settings() const { return settings_; }
   [[nodiscard]] const solver::SqpSolver& solver() const { return *solver_; }
   [[nodiscard]] const ocp::Problem& problem() const { return problem_; }
-  // Node 0's references of the last plan (world axes), for logs.
-  [[nodiscard]] const Eigen::Vector3d& translation_reference() const { return p_ref_; }
-  [[nodiscard]] double force_reference() const { return force_ref_; }
+  // Node 0's references of the last plan as the task reported them (end-effector position, world
+  // axes; normal force, N), for logs and metrics.
+  [[nodiscard]] const Eigen::Vector3d& translation_reference() const {
+    return plan_.translation_reference;
+  }
+  [[nodiscard]] double force_reference() const { return plan_.force_reference; }
   [[nodiscard]] int plans() const { return plans_; }
   // The newest plan's command before any Riccati correction (u0* for classical and
   // force_feedback, eq. 15 for torque_feedback): what command() holds between plans.
@@ -91,8 +97,8 @@ class Controller {
 
  private:
   [[nodiscard]] Status bind_costs();
-  // Applies the schedule's node settings and references to every node.
-  void apply_schedule();
+  // The task's update at time t from x0, then its plan applied to every node.
+  void apply_task(double t);
   // x0_ from the averaged (or newest) samples.
   void update_x0();
   void store_command();
@@ -100,22 +106,20 @@ class Controller {
   std::unique_ptr<Formulation> formulation_;
   std::unique_ptr<FormulationData> data_;
   ocp::Problem problem_;
-  Schedule schedule_;
+  std::unique_ptr<Task> task_;
+  TaskPlan plan_;
   ControllerSettings settings_;
   std::unique_ptr<solver::SqpSolver> solver_;
-  // costs_[k][i]: node k's term i of schedule_.cost_names(), or nullptr.
+  // costs_[k][i]: node k's term of CostHandle i, or nullptr.
   std::vector<std::vector<ocp::Cost*>> costs_;
   std::vector<ocp::Cost*> offline_off_;  // every node's terms disabled for the offline solve
-  std::optional<std::size_t> translation_, rotation_, force_;
   // Anti-aliasing sums since the last plan, and the newest sample.
   Eigen::VectorXd sum_q_, sum_v_, sum_tau_, last_q_, last_v_, last_tau_;
   Eigen::Vector3d sum_force_ = Eigen::Vector3d::Zero(), last_force_ = Eigen::Vector3d::Zero();
   int samples_ = 0;
-  Eigen::VectorXd x0_, x_hat_, tau_plan_, dx_, reference_;
+  Eigen::VectorXd x0_, x_hat_, tau_plan_, dx_;
   Eigen::VectorXd plan_q_, plan_v_, plan_tau_;
   Eigen::Vector3d plan_force_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d p_ref_ = Eigen::Vector3d::Zero();
-  double force_ref_ = 0.0;
   int plans_ = 0;
 };
 

@@ -17,11 +17,17 @@
 //   control_regularisation  w - tau_g(q, lambda)   (eq. 28)
 //   contact_force_rate      lambda_rate            (eq. 29)
 //
-// Node-level keys of every [[cost]] table (read by add_configured_cost):
+// Node-level keys of every [[cost]] table (read by read_cost_term_settings):
 //   type (required), name (default: type; unique), weight (running nodes; required),
 //   terminal_weight (the terminal node; without it the term is not on the terminal node),
 //   axes_weights = [nr] (default ones), node_gain = { slope, cap }: the running weight at node k
-//   is weight * min(slope * k, cap).
+//   is weight * min(slope * k, cap), active = true | false (default true).
+// A task (mpc/task.hpp) starts from these settings and changes them between solves.
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/ocp/cost.hpp"
 #include "ffmpc/ocp/problem.hpp"
@@ -31,10 +37,35 @@ namespace ffmpc::ocp {
 
 void register_standard_costs(plugin::Registry& registry);
 
+// A running node's weight factor min(slope k, cap) (`node_gain`).
+struct NodeGain {
+  double slope = 0.0;
+  double cap = 1.0;
+  [[nodiscard]] double at(int k) const;
+};
+
+// The node-level keys of one [[cost]] table.
+struct CostTermSettings {
+  std::string type;
+  std::string name;
+  bool active = true;
+  double weight = 0.0;
+  std::optional<double> terminal_weight;  // none: not on the terminal node
+  Eigen::VectorXd axes_weights;           // empty: the term's own (ones)
+  std::optional<NodeGain> node_gain;
+  // The weight of running node k.
+  [[nodiscard]] double running_weight(int k) const;
+};
+
+// Reads the node-level keys of a [[cost]] table (not the term-specific ones).
+[[nodiscard]] Result<CostTermSettings> read_cost_term_settings(const ConfigView& table);
+
 // Creates the term of one [[cost]] table with the registered factory of its `type` and adds a
-// copy to every running node (and to the terminal node when terminal_weight is given).
-[[nodiscard]] Status add_configured_cost(Problem& problem, const ConfigView& table,
-                                         const plugin::Registry& registry,
-                                         const CostContext& context);
+// copy to every running node (and to the terminal node when terminal_weight is given); returns
+// the table's node-level settings.
+[[nodiscard]] Result<CostTermSettings> add_configured_cost(Problem& problem,
+                                                           const ConfigView& table,
+                                                           const plugin::Registry& registry,
+                                                           const CostContext& context);
 
 }  // namespace ffmpc::ocp

@@ -1,7 +1,7 @@
 #pragma once
-// The task Schedule (section VI): phases that switch cost terms on and off, change their weights
-// and references, and switch the contact on, over the run's time. It knows nothing of the OCP's
-// classes; the Controller applies what it says to each node before a solve.
+// The schedule of the polishing task (section VI): phases that switch cost terms on and off,
+// change their weights and references, and switch the contact on, over the run's time. The
+// polishing task (polishing.hpp) writes what it says into each node's settings before a solve.
 //
 // A phase's settings accumulate: each [[task.phase]] starts from the previous one and overrides
 // what it names. A phase change takes effect on the whole horizon as soon as the phase's start
@@ -19,17 +19,12 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/mpc/task.hpp"
+#include "ffmpc/ocp/standard_costs.hpp"
 
-namespace ffmpc::mpc {
+namespace ffmpc::tasks {
 
 enum class PhaseSwitch { whole_horizon, per_node };
-
-// A running node's weight factor min(slope k, cap) (DESIGN.md `node_gain`).
-struct NodeGain {
-  double slope = 1.0;
-  double cap = 1.0;
-  [[nodiscard]] double at(int k) const;
-};
 
 // The resolved setting of one cost term in one phase.
 struct CostSetting {
@@ -37,7 +32,7 @@ struct CostSetting {
   double weight = 1.0;           // running nodes, before the node gain
   double terminal_weight = 1.0;  // terminal node
   Eigen::VectorXd axes_weights;  // empty: the term's own
-  std::optional<NodeGain> node_gain;
+  std::optional<ocp::NodeGain> node_gain;
   // The weight of running node k.
   [[nodiscard]] double running_weight(int k) const;
 };
@@ -73,12 +68,6 @@ struct Circle {
   double start = 3.0;
 };
 
-// The cost terms of the [[cost]] tables, as the schedule sees them.
-struct CostBase {
-  std::string name;
-  CostSetting setting;
-};
-
 struct ScheduleSettings {
   PhaseSwitch mode = PhaseSwitch::whole_horizon;
   int horizon = 5;
@@ -86,17 +75,15 @@ struct ScheduleSettings {
   Eigen::Vector3d target = Eigen::Vector3d(0.65, 0.0, 0.01);
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Circle circle;
-  // Names of the cost terms that take the schedule's references (empty: none).
-  std::string translation_cost = "translation";
-  std::string rotation_cost = "rotation";
-  std::string force_cost = "force";
 };
 
 class Schedule {
  public:
-  // Reads `[[cost]]` (name, or type when the name is missing; active, weight, terminal_weight,
-  // axes_weights, node_gain) and `[task]` with its `[[task.phase]]` tables.
-  [[nodiscard]] static Result<Schedule> from_config(const ConfigView& root, int horizon, double dt);
+  // Reads `[task]` (switch, target, rotation_rpy, circle) with its `[[task.phase]]` tables; each
+  // term starts from its [[cost]] settings (terms[i].configured).
+  [[nodiscard]] static Result<Schedule> from_config(const ConfigView& task,
+                                                    std::span<const mpc::CostTerm> terms,
+                                                    int horizon, double dt);
   [[nodiscard]] static Result<Schedule> make(ScheduleSettings settings, std::vector<Phase> phases,
                                              std::vector<std::string> cost_names);
 
@@ -146,4 +133,4 @@ class Schedule {
 // rpyToMatrix).
 [[nodiscard]] Eigen::Matrix3d rpy_to_matrix(const Eigen::Vector3d& rpy);
 
-}  // namespace ffmpc::mpc
+}  // namespace ffmpc::tasks

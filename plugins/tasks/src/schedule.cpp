@@ -1,4 +1,4 @@
-#include "ffmpc/mpc/schedule.hpp"
+#include "schedule.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace ffmpc::mpc {
+namespace ffmpc::tasks {
 namespace {
 
 // Node times are sums of plant periods: a phase starting at 1.0 s must begin at the plan whose
@@ -26,21 +26,27 @@ Result<Eigen::Vector3d> read_vector3(const ConfigView& view, std::string_view ke
   return Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
 }
 
-Result<std::optional<NodeGain>> read_node_gain(const ConfigView& view) {
+Result<std::optional<ocp::NodeGain>> read_node_gain(const ConfigView& view) {
   auto table = view.optional_table("node_gain");
   if (!table) return std::unexpected(table.error());
-  if (!table->has_value()) return std::optional<NodeGain>();
+  if (!table->has_value()) return std::optional<ocp::NodeGain>();
   const ConfigView& g = **table;
   auto slope = g.get_double("slope", non_negative());
   if (!slope) return std::unexpected(slope.error());
   auto cap = g.get_double("cap", non_negative());
   if (!cap) return std::unexpected(cap.error());
-  return std::optional<NodeGain>(NodeGain{*slope, *cap});
+  return std::optional<ocp::NodeGain>(ocp::NodeGain{*slope, *cap});
 }
 
-// Reads the keys of a cost setting present in `view` over `setting` (a [[cost]] table or a
-// phase's override). A new `weight` drops the node gain unless `node_gain` is given again.
-Status read_cost_setting(const ConfigView& view, CostSetting& setting, bool base) {
+// A term's setting before any phase: its [[cost]] table's.
+CostSetting base_setting(const ocp::CostTermSettings& c) {
+  return {c.active, c.weight, c.terminal_weight.value_or(c.weight), c.axes_weights, c.node_gain};
+}
+
+// Reads the keys of a phase's override of a term present in `view` over `setting`; `nr` is the
+// term's number of axes weights. A new `weight` drops the node gain unless `node_gain` is given
+// again.
+Status read_cost_setting(const ConfigView& view, CostSetting& setting, Eigen::Index nr) {
   if (auto active = view.get_bool("active", setting.active); active) {
     setting.active = *active;
   } else {
@@ -51,7 +57,6 @@ Status read_cost_setting(const ConfigView& view, CostSetting& setting, bool base
     if (!w) return std::unexpected(w.error());
     setting.weight = *w;
     setting.node_gain.reset();
-    if (base) setting.terminal_weight = *w;
   }
   if (view.has("terminal_weight")) {
     auto w = view.get_double("terminal_weight", non_negative());
@@ -61,6 +66,12 @@ Status read_cost_setting(const ConfigView& view, CostSetting& setting, bool base
   if (view.has("axes_weights")) {
     auto w = view.get_doubles("axes_weights", non_negative());
     if (!w) return std::unexpected(w.error());
+    if (std::ssize(*w) != nr) {
+      return std::unexpected(view.error("axes_weights", "needs " + std::to_string(nr) +
+                                                            " values (the term's residual size), "
+                                                            "got " +
+                                                            std::to_string(w->size())));
+    }
     setting.axes_weights = Eigen::Map<const Eigen::VectorXd>(w->data(), std::ssize(*w));
   }
   auto gain = read_node_gain(view);
@@ -76,10 +87,6 @@ TranslationTarget translation_from(std::string_view s) {
 }
 
 }  // namespace
-
-double NodeGain::at(int k) const {
-  return std::min(slope * k, cap);
-}
 
 double CostSetting::running_weight(int k) const {
   return node_gain ? weight * node_gain->at(k) : weight;
@@ -138,44 +145,29 @@ Result<Schedule> Schedule::make(ScheduleSettings settings, std::vector<Phase> ph
   return Schedule(std::move(settings), std::move(phases), std::move(cost_names));
 }
 
-Result<Schedule> Schedule::from_config(const ConfigView& root, int horizon, double dt) {
-  // [[cost]]: the terms and their base settings.
-  auto cost_views = root.tables("cost");
-  if (!cost_views) return std::unexpected(cost_views.error());
+Result<Schedule> Schedule::from_config(const ConfigView& task, std::span<const mpc::CostTerm> terms,
+                                       int horizon, double dt) {
   std::vector<std::string> names;
   std::vector<CostSetting> base;
-  for (const ConfigView& c : *cost_views) {
-    auto type = c.get_string("type");
-    if (!type) return std::unexpected(type.error());
-    auto name = c.get_string("name", *type);
-    if (!name) return std::unexpected(name.error());
-    if (std::ranges::find(names, *name) != names.end()) {
-      return std::unexpected(
-          c.error(c.has("name") ? "name" : "type",
-                  "the cost term '" + *name + "' is given twice (give each term its own `name`)"));
-    }
-    CostSetting s;
-    if (auto st = read_cost_setting(c, s, true); !st) return std::unexpected(st.error());
-    names.push_back(*name);
-    base.push_back(std::move(s));
+  for (const mpc::CostTerm& t : terms) {
+    names.push_back(t.name);
+    base.push_back(base_setting(t.configured));
   }
 
-  auto task = root.table("task");
-  if (!task) return std::unexpected(task.error());
   ScheduleSettings settings;
   settings.horizon = horizon;
   settings.dt = dt;
-  auto mode = task->get_choice("switch", kSwitchChoices, "whole_horizon");
+  auto mode = task.get_choice("switch", kSwitchChoices, "whole_horizon");
   if (!mode) return std::unexpected(mode.error());
   settings.mode = *mode == "per_node" ? PhaseSwitch::per_node : PhaseSwitch::whole_horizon;
-  auto target = read_vector3(*task, "target", settings.target);
+  auto target = read_vector3(task, "target", settings.target);
   if (!target) return std::unexpected(target.error());
   settings.target = *target;
   auto rpy =
-      read_vector3(*task, "rotation_rpy", Eigen::Vector3d(std::numbers::pi, 0.0, std::numbers::pi));
+      read_vector3(task, "rotation_rpy", Eigen::Vector3d(std::numbers::pi, 0.0, std::numbers::pi));
   if (!rpy) return std::unexpected(rpy.error());
   settings.rotation = rpy_to_matrix(*rpy);
-  auto circle = task->optional_table("circle");
+  auto circle = task.optional_table("circle");
   if (!circle) return std::unexpected(circle.error());
   if (circle->has_value()) {
     const ConfigView& c = **circle;
@@ -187,25 +179,10 @@ Result<Schedule> Schedule::from_config(const ConfigView& root, int horizon, doub
     }
     settings.circle = {*r, *w, *s};
   }
-  for (auto [key, field] : {std::pair{"translation_cost", &settings.translation_cost},
-                            std::pair{"rotation_cost", &settings.rotation_cost},
-                            std::pair{"force_cost", &settings.force_cost}}) {
-    auto name = task->get_string(key, *field);
-    if (!name) return std::unexpected(name.error());
-    if (!name->empty() && std::ranges::find(names, *name) == names.end()) {
-      if (task->has(key)) {
-        return std::unexpected(task->error(
-            key, "names no [[cost]] term '" + *name + "'" + did_you_mean(*name, names)));
-      }
-      name->clear();  // the default name, absent: this formulation has no such term
-    }
-    *field = *name;
-  }
-
-  auto phase_views = task->tables("phase");
+  auto phase_views = task.tables("phase");
   if (!phase_views) return std::unexpected(phase_views.error());
   if (phase_views->empty()) {
-    return std::unexpected(task->error("phase", "the task needs at least one [[task.phase]]"));
+    return std::unexpected(task.error("phase", "the task needs at least one [[task.phase]]"));
   }
   std::vector<Phase> phases;
   Phase current;
@@ -266,8 +243,8 @@ Result<Schedule> Schedule::from_config(const ConfigView& root, int horizon, doub
         }
         auto ov = (*overrides)->table(key);
         if (!ov) return std::unexpected(ov.error());
-        auto& setting = p.costs[static_cast<std::size_t>(it - names.begin())];
-        if (auto st = read_cost_setting(*ov, setting, false); !st) {
+        const auto i = static_cast<std::size_t>(it - names.begin());
+        if (auto st = read_cost_setting(*ov, p.costs[i], terms[i].nr); !st) {
           return std::unexpected(st.error());
         }
       }
@@ -357,4 +334,4 @@ std::optional<std::size_t> Schedule::cost_index(std::string_view name) const {
   return static_cast<std::size_t>(it - cost_names_.begin());
 }
 
-}  // namespace ffmpc::mpc
+}  // namespace ffmpc::tasks

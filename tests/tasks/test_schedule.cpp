@@ -1,12 +1,42 @@
-#include "ffmpc/mpc/schedule.hpp"
+// The polishing task's schedule: phases, accumulated overrides, switching, the references.
+#include "schedule.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <numbers>
 
-namespace ffmpc::mpc {
+namespace ffmpc::tasks {
 namespace {
+
+// The [[cost]] tables of a config as the task sees them (residual sizes of the polishing terms).
+std::vector<mpc::CostTerm> cost_terms(const ConfigView& root) {
+  static const std::map<std::string, Eigen::Index> kSizes = {
+      {"translation", 3}, {"rotation", 3}, {"force", 1}};
+  std::vector<mpc::CostTerm> terms;
+  auto tables = root.tables("cost");
+  EXPECT_TRUE(tables) << tables.error().to_string();
+  for (const ConfigView& t : *tables) {
+    auto settings = ocp::read_cost_term_settings(t);
+    EXPECT_TRUE(settings) << settings.error().to_string();
+    mpc::CostTerm term;
+    term.name = settings->name;
+    const auto size = kSizes.find(term.name);
+    term.nr = settings->axes_weights.size() != 0 ? settings->axes_weights.size()
+              : size != kSizes.end()             ? size->second
+                                                 : 6;
+    term.configured = std::move(*settings);
+    terms.push_back(std::move(term));
+  }
+  return terms;
+}
+
+Result<Schedule> schedule_of(const Config& config) {
+  auto task = config.root().table("task");
+  if (!task) return std::unexpected(task.error());
+  return Schedule::from_config(*task, cost_terms(config.root()), 5, 0.003);
+}
 
 // The polishing task of the soft-contact (force-feedback) reference config.
 constexpr const char* kTask = R"(
@@ -73,7 +103,7 @@ weight = 150.0
 Schedule polishing(const std::string& extra = "") {
   auto config = Config::parse(std::string(kTask) + extra, "task.toml");
   EXPECT_TRUE(config) << config.error().to_string();
-  auto s = Schedule::from_config(config->root(), 5, 0.003);
+  auto s = schedule_of(*config);
   EXPECT_TRUE(s) << s.error().to_string();
   EXPECT_TRUE(config->check_unknown_keys()) << config->check_unknown_keys().error().to_string();
   return std::move(*s);
@@ -128,7 +158,7 @@ TEST(Schedule, PerNodeSwitchesEachNodeAtItsOwnTime) {
   auto config = Config::parse(std::string(kTask), "task.toml");
   ASSERT_TRUE(config);
   ASSERT_TRUE(config->apply_override("task.switch=\"per_node\""));
-  auto ps = Schedule::from_config(config->root(), 5, 0.003);
+  auto ps = schedule_of(*config);
   ASSERT_TRUE(ps) << ps.error().to_string();
   ps->begin_plan(0.991, Eigen::Vector3d::Zero());  // node k at 0.991 + 0.003 k
   const bool expected[] = {false, false, false, true, true, true};
@@ -174,7 +204,7 @@ TEST(Schedule, ToolPointsDown) {
 Error refusal(const std::string& text) {
   auto config = Config::parse(text, "bad.toml");
   EXPECT_TRUE(config) << config.error().to_string();
-  auto s = Schedule::from_config(config->root(), 5, 0.003);
+  auto s = schedule_of(*config);
   EXPECT_FALSE(s);
   return s ? Error(ErrorKind::runtime, "accepted") : s.error();
 }
@@ -215,9 +245,9 @@ translation = "circle"
 }
 
 }  // namespace
-}  // namespace ffmpc::mpc
+}  // namespace ffmpc::tasks
 
-namespace ffmpc::mpc {
+namespace ffmpc::tasks {
 namespace {
 
 // The shipped polishing configs describe the section VI task (tests run from the source root).
@@ -226,7 +256,7 @@ class PolishingConfig : public ::testing::TestWithParam<const char*> {};
 TEST_P(PolishingConfig, HasTheFourPhasesOfTheStudy) {
   auto config = Config::load(std::string("configs/polishing_") + GetParam() + ".toml");
   ASSERT_TRUE(config) << config.error().to_string();
-  auto s = Schedule::from_config(config->root(), 5, 0.003);
+  auto s = schedule_of(*config);
   ASSERT_TRUE(s) << s.error().to_string();
   ASSERT_EQ(s->phases().size(), 4u);
   EXPECT_EQ(s->phases()[1].start, 0.5);
@@ -236,7 +266,6 @@ TEST_P(PolishingConfig, HasTheFourPhasesOfTheStudy) {
   ASSERT_TRUE(force.has_value());
   EXPECT_FALSE(s->phases()[0].costs[*force].active);
   EXPECT_TRUE(s->phases()[3].costs[*force].active);
-  EXPECT_EQ(s->settings().translation_cost, "translation");
   s->begin_plan(2.5, Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(s->force_reference(0), 50.0);
   // The reference sets the terminal node's translation weight with the running nodes' (not
@@ -252,4 +281,4 @@ INSTANTIATE_TEST_SUITE_P(Formulations, PolishingConfig,
                          ::testing::Values("classical", "torque_feedback", "force_feedback"));
 
 }  // namespace
-}  // namespace ffmpc::mpc
+}  // namespace ffmpc::tasks

@@ -1,0 +1,105 @@
+#include "polishing.hpp"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "schedule.hpp"
+
+namespace ffmpc::tasks {
+namespace {
+
+class Polishing final : public mpc::Task {
+ public:
+  Polishing(Schedule schedule, std::optional<mpc::CostHandle> translation,
+            std::optional<mpc::CostHandle> rotation, std::optional<mpc::CostHandle> force)
+      : schedule_(std::move(schedule)),
+        translation_(translation),
+        rotation_(rotation),
+        force_(force) {
+    for (const auto& h : {translation_, rotation_, force_}) {
+      if (h) offline_.push_back(*h);
+    }
+  }
+
+  void update(const mpc::TaskInput& input, mpc::TaskPlan& plan) override {
+    schedule_.begin_plan(input.t, input.contact_position);
+    const int n = plan.horizon();
+    const std::size_t terms = schedule_.cost_names().size();
+    for (int k = 0; k <= n; ++k) {
+      mpc::NodeSetting& node = plan.node(k);
+      node.contact = {schedule_.contact_at_node(k), schedule_.anchor()};
+      for (std::size_t i = 0; i < terms; ++i) {
+        mpc::TermSetting& term = node.terms[i];
+        term.weight = schedule_.weight_at_node(i, k);
+        term.active = term.weight > 0.0;
+        const CostSetting& s = schedule_.cost_at_node(i, k);
+        if (s.axes_weights.size() != 0) term.axes_weights = s.axes_weights;
+      }
+      if (translation_) {
+        plan.term(k, *translation_).reference.head<3>() = schedule_.translation_reference(k);
+      }
+      if (rotation_) {
+        const Eigen::Matrix3d& r = schedule_.rotation_reference();
+        plan.term(k, *rotation_).reference = Eigen::Map<const Eigen::VectorXd>(r.data(), 9);
+      }
+      if (force_) {
+        Eigen::VectorXd& f = plan.term(k, *force_).reference;
+        f.setZero();
+        f[f.size() - 1] = schedule_.force_reference(k);  // z, the last axis
+      }
+    }
+    plan.translation_reference = schedule_.translation_reference(0);
+    plan.force_reference = schedule_.force_reference(0);
+  }
+
+  // The terms whose references follow the task: off in the offline solve at t = 0.
+  [[nodiscard]] std::span<const mpc::CostHandle> offline_disabled() const override {
+    return offline_;
+  }
+
+ private:
+  Schedule schedule_;
+  std::optional<mpc::CostHandle> translation_, rotation_, force_;
+  std::vector<mpc::CostHandle> offline_;
+};
+
+// The term a `*_cost` key names (its default when absent: nullopt if no term has that name),
+// with a reference of one of `sizes`.
+Result<std::optional<mpc::CostHandle>> referenced_term(
+    const ConfigView& task, const mpc::TaskContext& context, std::string_view key,
+    std::string_view fallback, std::initializer_list<Eigen::Index> sizes, std::string_view what) {
+  auto name = task.get_string(key, std::string(fallback));
+  if (!name) return std::unexpected(name.error());
+  auto handle = context.find(*name, task, key);
+  if (!handle) {
+    if (task.has(key)) return std::unexpected(handle.error());
+    return std::optional<mpc::CostHandle>();
+  }
+  const Eigen::Index size = context.term(*handle).reference_size;
+  if (std::ranges::find(sizes, size) == sizes.end()) {
+    return std::unexpected(task.error(key, "names the cost term '" + *name + "' as the " +
+                                               std::string(what) + " term, but its reference has " +
+                                               std::to_string(size) + " values"));
+  }
+  return std::optional<mpc::CostHandle>(*handle);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<mpc::Task>> make_polishing(const ConfigView& task,
+                                                  const mpc::TaskContext& context) {
+  auto translation =
+      referenced_term(task, context, "translation_cost", "translation", {3}, "translation");
+  if (!translation) return std::unexpected(translation.error());
+  auto rotation = referenced_term(task, context, "rotation_cost", "rotation", {9}, "rotation");
+  if (!rotation) return std::unexpected(rotation.error());
+  auto force = referenced_term(task, context, "force_cost", "force", {1, 3}, "force");
+  if (!force) return std::unexpected(force.error());
+  auto schedule = Schedule::from_config(task, context.terms, context.horizon, context.dt);
+  if (!schedule) return std::unexpected(schedule.error());
+  return std::make_unique<Polishing>(std::move(*schedule), *translation, *rotation, *force);
+}
+
+}  // namespace ffmpc::tasks
