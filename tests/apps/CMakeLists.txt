@@ -6,7 +6,7 @@ target_compile_definitions(test_apps_cli PRIVATE
   FFMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET ffmpc_plugin_sim_bullet)
   target_compile_definitions(test_apps_cli PRIVATE FFMPC_TEST_HAVE_BULLET)
-  add_dependencies(test_apps_cli ffmpc_plugin_sim_bullet ffmpc_plugin_classical)
+  add_dependencies(test_apps_cli ffmpc_plugin_sim_bullet ffmpc_plugin_classical ffmpc_plugin_tasks)
 endif()
 add_dependencies(test_apps_cli ffmpc ffmpc_test_plugins)
 

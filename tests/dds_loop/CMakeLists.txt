@@ -8,7 +8,7 @@ target_link_libraries(test_dds_loop PRIVATE ffmpc::transport ffmpc_test_process 
 target_compile_definitions(test_dds_loop PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>"
   FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}"
   FFMPC_PLUGIN_DIR="$<TARGET_FILE_DIR:ffmpc_plugin_classical>")
-add_dependencies(test_dds_loop ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
+add_dependencies(test_dds_loop ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical ffmpc_plugin_tasks
                  ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
 ffmpc_set_warnings(test_dds_loop)
 gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
@@ -18,7 +18,7 @@ gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCO
 # The split loop's pieces in one process (framework/split): the plans on the wire.
 add_executable(test_split_loop test_split_loop.cpp)
 target_link_libraries(test_split_loop PRIVATE ffmpc::split ffmpc_test_polishing GTest::gtest_main)
-add_dependencies(test_split_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical
+add_dependencies(test_split_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical ffmpc_plugin_tasks
                  ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
 ffmpc_set_warnings(test_split_loop)
 gtest_discover_tests(test_split_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60

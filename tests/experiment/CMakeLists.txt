@@ -3,7 +3,7 @@ ffmpc_add_test(test_experiment_run_log SOURCES test_run_log.cpp DEPS ffmpc::expe
 if(FFMPC_WITH_BULLET)
   ffmpc_add_test(test_experiment_closed_loop SOURCES test_closed_loop.cpp
     DEPS ffmpc::experiment ffmpc_test_polishing)
-  add_dependencies(test_experiment_closed_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical
+  add_dependencies(test_experiment_closed_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical ffmpc_plugin_tasks
                    ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
   # A contact model without calc_diff (numerical derivatives) against its analytic ones.
   ffmpc_add_test(test_experiment_numerical_derivatives SOURCES test_numerical_derivatives.cpp

@@ -1,15 +1,18 @@
 // After setup, the formulations allocate nothing on the heap: the dynamics' calc and calc_diff
-// (every formulation × contact dimension × contact on/off) and a warm-started MPC solve of the
-// study's contact phase (DESIGN.md "Model / Data": the real-time loop must not allocate).
+// (every formulation × contact dimension × contact on/off), a warm-started MPC solve of the
+// study's contact phase, and the Controller's cycles of the shipped configs, task included
+// (docs/architecture.md: the real-time loop must not allocate).
 #include <gtest/gtest.h>
 
 #include <random>
 #include <string>
 #include <tuple>
 
+#include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/solver/sqp.hpp"
 #include "ffmpc_test/allocation_counter.hpp"
 #include "ffmpc_test/contact_ocp.hpp"
+#include "ffmpc_test/polishing_config.hpp"
 #include "fixture.hpp"
 
 namespace ffmpc::test {
@@ -100,6 +103,40 @@ INSTANTIATE_TEST_SUITE_P(Formulations, FormulationAllocations,
                          [](const ::testing::TestParamInfo<Case>& info) {
                            return std::get<0>(info.param) + "_" + std::get<1>(info.param);
                          });
+
+// The controller's cycle (observe, plan with the task's update and the nodes' settings applied,
+// command) of each shipped config, over the task's phases: 0.2 s to 3.6 s, a plan every 10 ms.
+class ControllerAllocations : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ControllerAllocations, PlansOfTheShippedConfigsAllocateNothing) {
+  auto config = Config::load(std::string("configs/") + GetParam() + ".toml");
+  ASSERT_TRUE(config) << config.error().to_string();
+  const plugin::Registry registry = project_registry();
+  auto e = experiment::Experiment::from_config(config->root(), registry);
+  ASSERT_TRUE(e) << e.error().to_string();
+  mpc::Controller& controller = (*e)->mutable_controller();
+  const experiment::RobotSetup& robot = (*e)->robot();
+  const Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(robot.v0.size());
+  const mpc::Measurement m{robot.q0, robot.v0, tau0, Eigen::Vector3d(0.0, 0.0, 10.0)};
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(robot.v0.size());
+  controller.start(m);
+  const auto cycle = [&](double t) {
+    controller.observe(m);
+    controller.plan(t);
+    controller.command(m, tau);
+  };
+  cycle(0.1);  // the first plan after the offline solve
+  reset_allocation_count();
+  for (int i = 20; i <= 360; ++i) cycle(0.01 * i);
+  EXPECT_EQ(allocation_count(), 0u);
+  EXPECT_EQ(controller.plans(), 342);
+  EXPECT_GT(controller.force_reference(), 0.0);  // the task reached its contact phase
+}
+
+INSTANTIATE_TEST_SUITE_P(Configs, ControllerAllocations,
+                         ::testing::Values("polishing_classical", "polishing_torque_feedback",
+                                           "polishing_force_feedback", "force_profile",
+                                           "trajectory_file"));
 
 }  // namespace
 }  // namespace ffmpc::test
