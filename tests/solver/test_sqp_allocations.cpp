@@ -1,4 +1,5 @@
-// A full solve allocates nothing on the heap after the first (DESIGN.md "Model / Data").
+// A full solve allocates nothing on the heap after the first (docs/architecture.md: the
+// real-time loop allocates nothing).
 #include <gtest/gtest.h>
 
 #include <numbers>

@@ -45,7 +45,7 @@ void rigid_force_jacobian(const RigidDynamicsDerivatives& derivatives, Eigen::Ma
     dlambda.setZero();
     return;
   }
-  // λʳ(x, u): eq. 5b's dual, ∂λ/∂τ = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (DESIGN errata).
+  // λʳ(x, u): eq. 5b's dual, ∂λ/∂τ = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (IV-A erratum).
   const Eigen::Index nq = derivatives.dlambda_dq->cols();
   const Eigen::Index nv = derivatives.dlambda_dv->cols();
   dlambda.leftCols(nq) = *derivatives.dlambda_dq;

@@ -15,7 +15,7 @@ namespace ffmpc::multibody {
 void compute_aba_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
                              const ConstVectorRef& v, const ConstVectorRef& tau);
 // λ held fixed in force.reference while q varies (LOCAL_WORLD_ALIGNED includes the q-derivative
-// of the Jᵀλ term from the rotation of λ into the body: DESIGN errata).
+// of the Jᵀλ term from the rotation of λ into the body: eq. 18-20 erratum).
 void compute_aba_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
                              const ConstVectorRef& v, const ConstVectorRef& tau,
                              const ExternalForce& force);

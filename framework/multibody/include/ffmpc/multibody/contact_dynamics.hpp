@@ -65,7 +65,7 @@ void contact_dynamics(const Model& model, Data& data, RigidContactData& data_c,
 // From the KKT system differentiated at the solution: with the inverse dynamics
 // τ = RNEA(q, v, q̈) - Jᵀλ (λ fixed in world axes) and the constraint residual
 // r = p̈(q, v, q̈) - a_ref(q, v):
-//   ∂λ/∂x = (J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ ∂τ_ID/∂x - ∂r/∂x),   ∂λ/∂τ = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (DESIGN errata),
+//   ∂λ/∂x = (J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ ∂τ_ID/∂x - ∂r/∂x),   ∂λ/∂τ = -(J M⁻¹ Jᵀ)⁻¹ J M⁻¹ (IV-A erratum),
 //   ∂q̈/∂x = M⁻¹ (Jᵀ ∂λ/∂x - ∂τ_ID/∂x),               ∂q̈/∂τ = M⁻¹ (I + Jᵀ ∂λ/∂τ).
 // Computed through compute_aba_derivatives with λ fixed (so M⁻¹ comes from the ABA sweeps).
 // Leaves `data` with the kinematics (oMi, ov, oa at q̈, J) of that inverse dynamics, its

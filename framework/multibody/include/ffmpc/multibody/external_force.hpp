@@ -10,7 +10,7 @@ struct ExternalForce {
   FrameId frame;
   // local: the wrench's components are in the frame's axes (it rotates with the body);
   // local_world_aligned: world axes at the frame origin (it is held fixed in the world as q
-  // changes, DESIGN errata for eq. 18-20). world is not accepted.
+  // changes, docs/architecture.md "Errata of the paper", eq. 18-20). world is not accepted.
   ReferenceFrame reference = ReferenceFrame::local_world_aligned;
   Force wrench = Force::Zero();  // [force; torque about the frame origin]
 };

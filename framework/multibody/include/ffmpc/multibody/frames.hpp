@@ -1,8 +1,9 @@
 #pragma once
 // Frame velocity and acceleration from the last forward_kinematics (with v, resp. v and a).
 // The spatial quantities are [linear; angular] in the requested ReferenceFrame. The classical
-// linear acceleration of the frame origin is the spatial linear part plus ω × v (DESIGN errata
-// for eq. 18-20). All use data.oMi / data.ov / data.oa; they do not need update_frame_placements.
+// linear acceleration of the frame origin is the spatial linear part plus ω × v (eq. 18-20;
+// docs/architecture.md "Errata of the paper"). All use data.oMi / data.ov / data.oa; they do not
+// need update_frame_placements.
 
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/model.hpp"

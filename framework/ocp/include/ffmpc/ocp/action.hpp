@@ -2,7 +2,8 @@
 // Action: one shooting node of the NLP (eq. 2): the discrete dynamics (a shared Dynamics), the
 // node's weighted Cost terms (each its own copy, switchable), and the node's contact mode.
 // calc gives l_k and f_k(x, u); calc_diff the Gauss-Newton quadratic model of l_k and F_x, F_u.
-// A running node's cost is multiplied by dt, a terminal node's is not (DESIGN.md "Config").
+// A running node's cost is multiplied by dt, a terminal node's is not (docs/architecture.md
+// "One MPC node").
 // The terminal node is evaluated at u = 0 and only its cost's x-derivatives are used: its
 // calc_diff asks the Dynamics for what its active terms read (Dynamics::calc_diff_terminal with
 // the union of their Cost::derivative_needs), so its F_x, F_u are not computed. A node may carry

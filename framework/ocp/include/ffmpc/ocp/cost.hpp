@@ -1,6 +1,7 @@
 #pragma once
 // Cost: one cost term on signals, the weighted quadratic c * 1/2 * sum_i (w_i r_i)^2 of a
-// residual r (DESIGN.md "Config"), Gauss-Newton: its Hessian is c * R^T diag(w^2) R with R = dr/dz.
+// residual r (docs/architecture.md "One MPC node"), Gauss-Newton: its Hessian is
+// c * R^T diag(w^2) R with R = dr/dz.
 //
 // How to implement one (a plugin's cost term is written the same way):
 //   class MyCost final : public ocp::Cost {

@@ -1,7 +1,7 @@
 #pragma once
 // Signals: the physical quantities of one shooting node, as functions of the formulation's own
-// (x, u) (DESIGN.md "The key abstraction"). Cost terms are written once on signals and chained
-// through the signal Jacobians, so every formulation reuses them unchanged (eq. 26).
+// (x, u) (docs/architecture.md "One MPC node"). Cost terms are written once on signals and
+// chained through the signal Jacobians, so every formulation reuses them unchanged (eq. 26).
 //
 // Conventions (a Dynamics fills them in calc / calc_diff; costs only read them):
 // - z = (dx, du) is the node's tangent vector, of size nz = ndx + nu. Every signal Jacobian is

@@ -1,5 +1,5 @@
 #pragma once
-// State: the state space of one formulation (DESIGN.md "State, Action, Cost, Solver").
+// State: the state space of one formulation (docs/architecture.md "One MPC node").
 //
 // Conventions every formulation follows (the solver and the cost terms rely on them):
 // - x = (q, v, then either tau or lambda or nothing), blocks in that order, each contiguous:
