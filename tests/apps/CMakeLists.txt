@@ -6,9 +6,9 @@ target_compile_definitions(test_apps_cli PRIVATE
   FFMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET ffmpc_plugin_sim_bullet)
   target_compile_definitions(test_apps_cli PRIVATE FFMPC_TEST_HAVE_BULLET)
-  add_dependencies(test_apps_cli ffmpc_plugin_sim_bullet ffmpc_plugin_classical ffmpc_plugin_tasks)
+  add_dependencies(test_apps_cli ffmpc_plugin_sim_bullet ffmpc_plugin_classical)
 endif()
-add_dependencies(test_apps_cli ffmpc ffmpc_test_plugins)
+add_dependencies(test_apps_cli ffmpc ffmpc_test_plugins ffmpc_plugin_tasks)
 
 # Install into a temporary prefix, build examples/hello_plugin against the installed package,
 # install it there and check that the installed `ffmpc plugins` lists it.

@@ -268,6 +268,18 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
   EXPECT_NE(text.out.find("shadowed"), std::string::npos) << text.out;
 }
 
+// The build tree's task plugin: kind `task`, the three tasks the project ships.
+TEST_F(Cli, PluginsListsTheTasks) {
+  const Outcome r = ffmpc("plugins --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("{\"name\": \"tasks\", \"file\": "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"provides\": [{\"kind\": \"task\", \"name\": \"polishing\"}, "
+                       "{\"kind\": \"task\", \"name\": \"force_profile\"}, "
+                       "{\"kind\": \"task\", \"name\": \"trajectory_file\"}]"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST_F(Cli, PluginsSearchesTheConfigsPaths) {
   plugin_folder("mine", {"twin_a"});
   const fs::path cfg = write("x.toml", "[plugins]\npaths = [\"mine\"]\n");

@@ -11,5 +11,5 @@ if(FFMPC_WITH_BULLET)
   target_compile_definitions(test_experiment_numerical_derivatives PRIVATE
     FFMPC_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins")
   add_dependencies(test_experiment_numerical_derivatives ffmpc_plugin_sim_bullet
-                   ffmpc_plugin_force_feedback ffmpc_test_plugins)
+                   ffmpc_plugin_force_feedback ffmpc_plugin_tasks ffmpc_test_plugins)
 endif()

@@ -8,5 +8,5 @@ if(FFMPC_WITH_BULLET)
     FFMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FFMPC_REGRESSION_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/work")
   add_dependencies(test_regression ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
-                   ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
+                   ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback ffmpc_plugin_tasks)
 endif()

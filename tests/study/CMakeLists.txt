@@ -4,6 +4,6 @@ if(TARGET ffmpc_plugin_sim_bullet AND TARGET ffmpc)
   ffmpc_add_test(test_study_runs SOURCES test_study_runs.cpp DEPS ffmpc::experiment
                  ffmpc_test_process ffmpc_test_polishing)
   target_compile_definitions(test_study_runs PRIVATE FFMPC_BINARY="$<TARGET_FILE:ffmpc>")
-  add_dependencies(test_study_runs ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical ffmpc_plugin_tasks
-                   ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
+  add_dependencies(test_study_runs ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
+                   ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback ffmpc_plugin_tasks)
 endif()

@@ -1,6 +1,7 @@
 // Classical MPC (section III-C): x = (q, v), u = τ. In contact the dynamics are the rigid
 // contact's KKT solution (eq. 4, Baumgarte-stabilised) and the contact force λʳ(x, u) is a dense
 // signal (eq. 5b, 8b); out of contact the free dynamics. Semi-implicit Euler (eq. 8). Command u₀*.
+// Keys: [controller.contact] axes, baumgarte (mpc::read_rigid_contact).
 #include <memory>
 #include <span>
 #include <string_view>

@@ -5,6 +5,8 @@
 // errata: eq. 23a's last product is J ∂q̈/∂q, and λ fixed in world axes has its own q-derivative).
 // Semi-implicit Euler for (q, v), explicit Euler for λ (eq. 24). Command u₀*.
 // Out of contact: free dynamics, λ' = λ, λ̇ = 0 (measurement_to_state puts 0 in the force state).
+// Keys: [controller.contact] axes (mpc::read_contact_axes), model = "linear" (the ContactModel by
+// its registered name, which reads its own keys there; linear: stiffness, damping).
 #include <array>
 #include <memory>
 #include <span>

@@ -3,6 +3,8 @@
 // (q, v) block is the rigid-contact (or free) dynamics driven by the state's τ, semi-implicit
 // Euler (eq. 14); λʳ(x) depends on the state only (eq. 10b). The command is the interpolation
 // τ̃ = τ̂ + ε (τ₁* - τ̂), ε = (1 / MPC rate) / Δt (eq. 15).
+// Keys: [controller.contact] axes, baumgarte (mpc::read_rigid_contact); [controller.actuation]
+// cutoff_hz = 50.0, f_c of the low-pass actuation (eq. 9, 13).
 #include <cmath>
 #include <memory>
 #include <numbers>

@@ -1,26 +1,22 @@
 #pragma once
-// Formulation: one of the paper's MPC formulations (classical, torque_feedback, force_feedback, or
-// a user's), loaded as a plugin by name (`[controller] formulation = "..."`). It provides the
-// State and the running Dynamics of the OCP, maps a measurement to x0, gives the initial guess of
-// u, and maps a solution to the torque command sent to the robot.
+// Formulation: an MPC formulation (the paper's classical, torque-feedback and force-feedback MPC
+// are plugins, as a user's would be), loaded by name (`[controller] formulation = "..."`). It
+// provides the State and the running Dynamics of the OCP, maps a measurement to x0, gives the
+// initial guess of u, and maps a solution to the torque command sent to the robot.
 //
 // Per-node contact: the Dynamics is shared by every node; each node's ocp::ContactMode (active,
-// anchor) is set by the task Schedule. For soft contact (force_feedback), when a node's contact
-// becomes active the schedule sets its anchor to the current contact position
-// (contact_position(x0), the study's "reset anchor"); out of contact λ stays 0 and costs nothing.
-// For rigid contact (classical, torque_feedback) the anchor is p_anchor of the Baumgarte term.
+// anchor) is set by the task (task.hpp). For a soft contact model the task sets the anchor when
+// the contact becomes active (e.g. to contact_position(x0), the study's "reset anchor"); out of
+// contact the force state is 0. For a rigid contact the anchor is p_anchor of the Baumgarte term.
 //
-// Config keys (unknown keys of these tables are errors; the factory reads its keys and leaves the
-// others of [controller] to the framework):
+// Config keys: a formulation's factory reads its own keys of [controller] and its sub-tables
+// (each plugin documents them; unknown keys are errors) and leaves the others to the framework.
+// The framework's helpers for them:
 //   [controller.contact]
-//     axes       = "z" | "xyz"   force components in LOCAL_WORLD_ALIGNED axes (default "z")
-//     baumgarte  = [K_p, K_d]    classical, torque_feedback: a_ref = -K_p (p - p_anchor) - K_d ṗ
-//                                (default [0, 10], the study's)
-//     model      = "linear"      force_feedback: the ContactModel by its registered name; the
-//                                model reads its own keys here (linear: stiffness, damping)
-//   [controller.actuation]
-//     cutoff_hz  = 50.0          torque_feedback: f_c of the low-pass actuation (eq. 9, 13)
-// A key of a table that the formulation does not use (e.g. `stiffness` for classical) is an error.
+//     axes       = "z" | "xyz"   force components in LOCAL_WORLD_ALIGNED axes (default "z"),
+//                                read_contact_axes
+//     baumgarte  = [K_p, K_d]    rigid contact: a_ref = -K_p (p - p_anchor) - K_d ṗ
+//                                (default [0, 10], the study's), read_rigid_contact
 //
 // Measurement convention: q̂, v̂, τ̂ as the plant measured them, and λ̂ the 3D force the
 // environment applies on the robot at the contact frame, in world axes (+z when pressing down on
