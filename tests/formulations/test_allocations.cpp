@@ -8,7 +8,7 @@
 #include <string>
 #include <tuple>
 
-#include "ffmpc/experiment/closed_loop.hpp"
+#include "ffmpc/mpc/build_controller.hpp"
 #include "ffmpc/solver/sqp.hpp"
 #include "ffmpc_test/allocation_counter.hpp"
 #include "ffmpc_test/contact_ocp.hpp"
@@ -112,13 +112,14 @@ TEST_P(ControllerAllocations, PlansOfTheShippedConfigsAllocateNothing) {
   auto config = Config::load(std::string("configs/") + GetParam() + ".toml");
   ASSERT_TRUE(config) << config.error().to_string();
   const plugin::Registry registry = project_registry();
-  auto e = experiment::Experiment::from_config(config->root(), registry);
-  ASSERT_TRUE(e) << e.error().to_string();
-  mpc::Controller& controller = (*e)->mutable_controller();
-  const experiment::RobotSetup& robot = (*e)->robot();
-  const Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(robot.v0.size());
-  const mpc::Measurement m{robot.q0, robot.v0, tau0, Eigen::Vector3d(0.0, 0.0, 10.0)};
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(robot.v0.size());
+  auto robot = multibody::read_robot(*config->root().table("robot"));
+  ASSERT_TRUE(robot) << robot.error().to_string();
+  auto built = mpc::build_controller(config->root(), registry, *robot);
+  ASSERT_TRUE(built) << built.error().to_string();
+  mpc::Controller& controller = **built;
+  const Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(robot->v0.size());
+  const mpc::Measurement m{robot->q0, robot->v0, tau0, Eigen::Vector3d(0.0, 0.0, 10.0)};
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(robot->v0.size());
   controller.start(m);
   const auto cycle = [&](double t) {
     controller.observe(m);

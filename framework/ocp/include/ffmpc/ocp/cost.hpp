@@ -21,7 +21,7 @@
 // kinematics at the perturbed point), the step chosen per entry, chained through the signals'
 // Jacobians; the log says so once, and its first calc_diff allocates the workspace.
 // The weight c, the axes weights w, the on/off switch and the reference are per node: each node
-// (Action) holds its own Cost objects, which the task schedule changes between solves without
+// (Action) holds its own Cost objects, which the task changes between solves without
 // allocating (set_weight, set_reference with a vector of the same size, set_active).
 #include <array>
 #include <cassert>

@@ -33,7 +33,7 @@
 
 namespace ffmpc::ocp {
 
-// The contact mode of a node, set by the task schedule: whether the contact is active and, for
+// The contact mode of a node, set by the task: whether the contact is active and, for
 // soft contact models, the anchor point p_c (world frame, eq. 16).
 struct ContactMode {
   bool active = false;

@@ -3,7 +3,7 @@
 // The standard terms of this shape (eq. 25.1, 25.2, 25.6, 29):
 //   joint configuration   s = q       ref q_bar (static)
 //   joint velocity        s = v       ref 0
-//   contact force         s = lambda  ref lambda_bar(t) (set by the task schedule)
+//   contact force         s = lambda  ref lambda_bar(t) (set by the task)
 //   contact force rate    s = lambda_rate, ref 0 (eq. 29, force_feedback only)
 // The reference is a vector of dim(s). Per-joint / per-axis weights are the axes weights.
 #include "ffmpc/ocp/cost.hpp"
