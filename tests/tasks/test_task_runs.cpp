@@ -54,6 +54,10 @@ Table run(const std::string& config, double duration) {
   auto summary = (*e)->run(*log);
   EXPECT_TRUE(summary) << summary.error().to_string();
   EXPECT_TRUE(summary && summary->completed);
+  // A shipped config never makes the plant's safety layer act.
+  if (summary && summary->safety) {
+    EXPECT_EQ(summary->safety->events(), 0) << experiment::safety_text(*summary);
+  }
   return read_log(dir / "log.csv");
 }
 
@@ -71,22 +75,23 @@ double mean(const Table& t, const std::string& name, double a, double b) {
   return sum / n;
 }
 
-// Experiment 1: a square normal-force signal at a held pose (0 N until 1 s, then 30, 50, 30 N).
+// Experiment 1: a square normal-force signal at a held pose (0 N until 1.5 s, the reach, then 30,
+// 50, 30 N).
 TEST(ForceProfileRun, TracksTheSquareForceSignal) {
-  const Table log = run("force_profile", 3.5);
+  const Table log = run("force_profile", 4.0);
   ASSERT_FALSE(log.empty());
   // The reference the task reported, step by step (a row's reference is its plan's: the step
   // shows at most one 2 ms control period after its time).
-  EXPECT_EQ(mean(log, "lambda_ref_z", 0.0, 1.0), 0.0);
-  EXPECT_EQ(mean(log, "lambda_ref_z", 1.003, 2.0), 30.0);
-  EXPECT_EQ(mean(log, "lambda_ref_z", 2.003, 3.0), 50.0);
-  EXPECT_EQ(mean(log, "lambda_ref_z", 3.003, 3.5), 30.0);
+  EXPECT_EQ(mean(log, "lambda_ref_z", 0.0, 1.5), 0.0);
+  EXPECT_EQ(mean(log, "lambda_ref_z", 1.503, 2.5), 30.0);
+  EXPECT_EQ(mean(log, "lambda_ref_z", 2.503, 3.5), 50.0);
+  EXPECT_EQ(mean(log, "lambda_ref_z", 3.503, 4.0), 30.0);
   // The plant's force settles on each step within 0.5 s.
-  EXPECT_NEAR(mean(log, "lambda_true_z", 1.5, 2.0), 30.0, 1.0);
-  EXPECT_NEAR(mean(log, "lambda_true_z", 2.5, 3.0), 50.0, 1.0);
-  EXPECT_NEAR(mean(log, "lambda_true_z", 3.25, 3.5), 30.0, 1.0);
+  EXPECT_NEAR(mean(log, "lambda_true_z", 2.0, 2.5), 30.0, 1.0);
+  EXPECT_NEAR(mean(log, "lambda_true_z", 3.0, 3.5), 50.0, 1.0);
+  EXPECT_NEAR(mean(log, "lambda_true_z", 3.75, 4.0), 30.0, 1.0);
   // The held position is the reference throughout.
-  EXPECT_NEAR(mean(log, "pref_x", 0.0, 3.5), 0.65, 1e-12);
+  EXPECT_NEAR(mean(log, "pref_x", 0.0, 4.0), 0.65, 1e-12);
 }
 
 // A line in the table plane from configs/trajectories/line.csv: down in 1 s, 30 N ramping to
