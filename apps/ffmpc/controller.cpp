@@ -132,6 +132,7 @@ int run_controller(const ControllerOptions& options) {
     split::wire_command(controller, out);
     split::wire_plan_log(*cycle, out);
     out.state_seq = *last_seq;
+    cycle->count_command(static_cast<std::int64_t>(*last_seq));
     return true;
   };
   // transport.controller_dispatch (docs/dds.md, "How the nodes wait"): after the first state,
@@ -227,6 +228,19 @@ int run_controller(const ControllerOptions& options) {
         slow_plans, period_ms, skipped);
   }
   text += fmt::format("; ended: {}\n", end);
+  if (cycle) {
+    const experiment::PlanCounts& p = cycle->plan_counts();
+    if (p.first_bad_cycle) {
+      text += fmt::format(
+          "plans: {} bad plans, {} commands from the last good plan, {} safe-hold commands\n",
+          controller.bad_plans(), p.fallback, p.safe_hold);
+    }
+    if (const auto failure = experiment::plan_failure(p)) {
+      text += fmt::format("failed: {}\n", *failure);
+      end = *failure;
+      exit_code = 1;
+    }
+  }
   std::fwrite(text.data(), 1, text.size(), stdout);
   if (exit_code != 0) log_message(LogLevel::error, "[controller] {}", end);
   return exit_code;

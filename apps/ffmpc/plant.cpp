@@ -1,14 +1,14 @@
 // `ffmpc plant CONFIG [--mode lockstep|realtime] [--out DIR] [--set key=value ...]`: the plant
 // half of the experiment of CONFIG, the controller being `ffmpc controller CONFIG` in another
 // process (or on another host) over Cyclone DDS. Publishes the measured state each plant cycle,
-// applies the newest command (or, after no fresh command within transport.timeout_ms, the safe
-// torque: gravity compensation with joint damping) and logs as `ffmpc run` does: log.csv,
-// summary.json, config.toml, plus transport.log with the transport's events (watchdog, peer,
-// realtime deadline misses). In lockstep each cycle runs, by default, on Cyclone's receive thread
-// as its answer arrives (transport.plant_dispatch; docs/dds.md, "How the nodes wait"). Ctrl-C (or
-// SIGTERM) ends the run early with a flushed log and the summary of what ran. Builds the plant's
-// half only (no controller): the log's task references and the metrics use the references each
-// command carries.
+// applies the newest command (or, after no fresh command within transport.timeout_ms and for a
+// safe-hold command, the safe torque: gravity compensation with joint damping) and logs as `ffmpc
+// run` does: log.csv, summary.json, config.toml, plus transport.log with the transport's events
+// (watchdog, peer, realtime deadline misses). In lockstep each cycle runs, by default, on Cyclone's
+// receive thread as its answer arrives (transport.plant_dispatch; docs/dds.md, "How the nodes
+// wait"). Ctrl-C (or SIGTERM) ends the run early with a flushed log and the summary of what ran.
+// Builds the plant's half only (no controller): the log's task references and the metrics use the
+// references each command carries.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -17,8 +17,6 @@
 
 #include "commands.hpp"
 #include "ffmpc/core/log.hpp"
-#include "ffmpc/multibody/data.hpp"
-#include "ffmpc/multibody/rnea.hpp"
 #include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/transport/plant_node.hpp"
 #include "interrupt.hpp"
@@ -57,13 +55,10 @@ int run_plant(const PlantOptions& options) {
   if (!log) return report(log.error());
   split::EventLog events(out / "transport.log");
 
-  // Safe torque: tau = g(q) - d v (gravity compensation with joint damping).
-  const multibody::Model& model = *plant.robot.model;
-  multibody::Data data(model);
-  const double damping = split.safe_damping;
-  auto safe = [&model, &data, damping](const transport::RobotState& s,
-                                       Eigen::Ref<Eigen::VectorXd> tau) {
-    tau = multibody::compute_generalized_gravity(model, data, s.q) - damping * s.v;
+  // The plant's safe torque g(q) - d v (plant.safety.damping), for the watchdog and a safe hold.
+  plant::ImperfectPlant& imperfect = *plant.plant.plant;
+  auto safe = [&imperfect](const transport::RobotState& s, Eigen::Ref<Eigen::VectorXd> tau) {
+    imperfect.safe_torque(s.q, s.v, tau);
   };
   const transport::TransportSettings& ts = split.transport;
   auto node = transport::PlantNode::create(ts, split::robot_dims(plant.robot), safe, events.sink());
@@ -136,6 +131,7 @@ int run_plant(const PlantOptions& options) {
         d.latency_p99_ms, d.latency_max_ms);
   }
   text += experiment::safety_text(summary);
+  text += experiment::plans_text(summary);
   if (counts.safe_mode_cycles_after_command > 0) {
     text += fmt::format(
         "failed: the watchdog applied the safe torque for {} cycles after the "
@@ -145,8 +141,9 @@ int run_plant(const PlantOptions& options) {
   text += fmt::format("files:\n  {}\n  {}\n  {}\n", log->log_path().string(), summary_path.string(),
                       (out / "transport.log").string());
   print(text);
-  const bool passed =
-      !experiment::safety_failure(summary) && counts.safe_mode_cycles_after_command == 0;
+  const bool passed = !experiment::safety_failure(summary) &&
+                      !experiment::plan_failure(summary.plans) &&
+                      counts.safe_mode_cycles_after_command == 0;
   return summary.completed && passed ? 0 : 1;
 }
 

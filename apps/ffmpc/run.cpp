@@ -89,8 +89,10 @@ int run_run(const RunOptions& options) {
       log->log_path().string(), log->timing_path().string(), summary_path.string());
   if (s.metrics.cycles == 0) text += "(no metrics: the run ended before t = 3 s)\n";
   text += experiment::safety_text(s);
+  text += experiment::plans_text(s);
   print(text);
-  return s.completed && !experiment::safety_failure(s) ? 0 : 1;
+  return s.completed && !experiment::safety_failure(s) && !experiment::plan_failure(s.plans) ? 0
+                                                                                             : 1;
 }
 
 void add_run_command(CLI::App& app, Context& ctx) {

@@ -1,5 +1,5 @@
 # The experiment split over two processes (ffmpc plant, ffmpc controller) over Cyclone DDS, on
-# the loopback config only, in DDS domains 40-62 and 72-73 (the transport tests use others).
+# the loopback config only, in DDS domains 40-62, 72-73 and 77 (the transport tests use others).
 if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
   return()
 endif()
@@ -23,3 +23,17 @@ add_dependencies(test_split_loop ffmpc_plugin_sim_bullet ffmpc_plugin_classical 
 ffmpc_set_warnings(test_split_loop)
 gtest_discover_tests(test_split_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 300)
+
+# What a failed solve sends: a cost term that turns NaN (tests/example_plugin/nan_cost.cpp), in
+# process and through `ffmpc run`, `ffmpc plant` + `ffmpc controller` (DDS domain 77).
+add_executable(test_bad_plans test_bad_plans.cpp)
+target_link_libraries(test_bad_plans PRIVATE ffmpc::experiment ffmpc::plugin ffmpc_test_polishing
+  ffmpc_test_process GTest::gtest_main)
+target_compile_definitions(test_bad_plans PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>"
+  FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}" FFMPC_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/plugins")
+add_dependencies(test_bad_plans ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
+                 ffmpc_plugin_nan_cost)
+ffmpc_set_warnings(test_bad_plans)
+gtest_discover_tests(test_bad_plans WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT
+  "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300)

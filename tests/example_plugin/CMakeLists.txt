@@ -46,3 +46,8 @@ foreach(p IN LISTS contact_model_plugins)
     OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
   add_dependencies(ffmpc_test_plugins ffmpc_plugin_${p})
 endforeach()
+
+# A cost term that turns NaN from its K-th calc call on, for the tests of failed solves.
+ffmpc_add_plugin(nan_cost SOURCES nan_cost.cpp DEPS ffmpc::ocp ffmpc::plugin
+  OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
+add_dependencies(ffmpc_test_plugins ffmpc_plugin_nan_cost)

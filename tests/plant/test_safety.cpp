@@ -78,7 +78,8 @@ struct Rig {
     still = p.get();
     auto layer = SafetyLayer::create(model, safety, 2000.0);
     EXPECT_TRUE(layer) << layer.error().to_string();
-    auto made = ImperfectPlant::create(std::move(p), imperfections, std::move(*layer));
+    auto made = ImperfectPlant::create(std::move(p), imperfections, std::move(*layer),
+                                       SafeTorque(model, safety.damping));
     EXPECT_TRUE(made) << made.error().to_string();
     plant.emplace(std::move(*made));
     EXPECT_TRUE(plant->reset(q0(), Eigen::VectorXd::Zero(6), 7));
@@ -197,9 +198,9 @@ TEST(SafetyLayer, LeavingAPositionOrVelocityLimitLatchesTheSafeTorque) {
     EXPECT_GT(velocity ? rig.counts().velocity_limit_cycles : rig.counts().position_limit_cycles,
               0);
     // The safe torque at rest at q0: gravity compensation (within the limits).
-    SafetyLayer layer = *SafetyLayer::create(rig.model, defaults(*rig.model), 2000.0);
+    SafeTorque safe(rig.model, defaults(*rig.model).damping);
     Eigen::VectorXd g(6);
-    layer.safe_torque(q0(), Eigen::VectorXd::Zero(6), g);
+    safe(q0(), Eigen::VectorXd::Zero(6), g);
     EXPECT_LT((rig.still->applied.back() - g).cwiseAbs().maxCoeff(), 1e-12)
         << rig.still->applied.back().transpose() << " vs " << g.transpose();
     EXPECT_LE(worst_ratio(rig.still->applied, limit), 1.0);
@@ -228,6 +229,30 @@ TEST(SafetyLayer, ANonFiniteCommandIsRejected) {
   rig.plant->step(bad);
   EXPECT_EQ(rig.counts().rejected_commands, 1);
   EXPECT_TRUE(rig.still->applied.back().allFinite());
+}
+
+// A controller's safe hold: the plant applies g(q̂) - d v̂ past the PID and the actuation (its
+// bias would move it), clamped; the next command is applied again and leaves no safe mode behind.
+TEST(SafetyLayer, ASafeHoldAppliesTheSafeTorqueAndTheNextCommandIsAppliedAgain) {
+  ImperfectionSettings exact = study();
+  exact.sensing.state_noise.reset();
+  exact.actuation.bias = TorqueBias{.scale = {1.2, 1.2}, .offset = {2.0, 2.0}};
+  Rig rig(defaults(*iiwa()), exact);
+  const Eigen::VectorXd limit = rig.model->effort_limit;
+  for (int k = 0; k < 10; ++k) rig.plant->step(0.1 * limit);
+  SafeTorque safe(rig.model, defaults(*rig.model).damping);
+  Eigen::VectorXd g(6);
+  safe(q0(), Eigen::VectorXd::Zero(6), g);
+  for (int k = 0; k < 5; ++k) {
+    rig.plant->step_safe_hold();
+    EXPECT_LT((rig.still->applied.back() - g).cwiseAbs().maxCoeff(), 1e-12)
+        << rig.still->applied.back().transpose() << " vs " << g.transpose();
+  }
+  EXPECT_FALSE(rig.plant->safety()->safe_mode());
+  EXPECT_EQ(rig.counts().safe_cycles, 0);
+  rig.plant->step(0.1 * limit);
+  EXPECT_GT((rig.still->applied.back() - g).cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_LE(worst_ratio(rig.still->applied, limit), 1.0);
 }
 
 TEST(SafetyLayer, WithoutALayerThePlantAppliesWhatTheActuationGives) {

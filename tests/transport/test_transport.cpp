@@ -288,6 +288,11 @@ TEST(TransportValidation, CommandRejectionsSayWhy) {
   EXPECT_TRUE(v.admit(force, 5));
   JointCommand old = good_command(d, 1, 1);
   EXPECT_FALSE(v.admit(old, 5));  // seq 1 was just accepted
+  JointCommand status = good_command(d, 2, 2);
+  status.plan_status = static_cast<PlanStatus>(7);
+  EXPECT_EQ(v.admit(status, 5).error().message(), "command seq 2 rejected: unknown plan status 7");
+  status.plan_status = PlanStatus::safe_hold;
+  EXPECT_TRUE(v.admit(status, 5));
 }
 
 TEST(TransportValidation, OutgoingNonFiniteIsRefused) {

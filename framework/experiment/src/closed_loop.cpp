@@ -135,6 +135,80 @@ void ControllerCycle::cycle(std::int64_t i, const mpc::Measurement& m,
   controller_.observe(m);
   if (plans_at(i)) (void)plan(static_cast<double>(i) / rate_);
   controller_.command(m, tau);
+  count_command(i);
+}
+
+void PlanCounts::add(std::int64_t cycle, mpc::PlanStatus status) {
+  if (status == mpc::PlanStatus::fallback) ++fallback;
+  if (status == mpc::PlanStatus::safe_hold) ++safe_hold;
+  if (status == mpc::PlanStatus::good) {
+    bad_since_cycle.reset();
+    safe_hold_since_cycle.reset();
+  } else {
+    if (!first_bad_cycle) first_bad_cycle = cycle;
+    if (!bad_since_cycle) bad_since_cycle = cycle;
+    if (status == mpc::PlanStatus::safe_hold && !safe_hold_since_cycle) {
+      safe_hold_since_cycle = cycle;
+    }
+  }
+  last = status;
+}
+
+std::optional<std::string> plan_failure(const PlanCounts& c) {
+  if (c.last == mpc::PlanStatus::fallback) {
+    return fmt::format(
+        "the run ended commanding from the last good plan: the plans were bad from cycle {} on",
+        c.bad_since_cycle.value_or(0));
+  }
+  if (c.last == mpc::PlanStatus::safe_hold) {
+    return fmt::format(
+        "the run ended in a safe hold (the plant's safe torque) from cycle {} on; the plans were "
+        "bad from cycle {} on",
+        c.safe_hold_since_cycle.value_or(0), c.bad_since_cycle.value_or(0));
+  }
+  return std::nullopt;
+}
+
+std::string plans_text(const RunSummary& s) {
+  const PlanCounts& c = s.plans;
+  std::string text;
+  if (c.first_bad_cycle) {
+    text = fmt::format("plans: {}{} cycles from the last good plan, {} cycles in a safe hold\n",
+                       s.controller_plans ? fmt::format("{} bad plans, ", s.bad_plans) : "",
+                       c.fallback, c.safe_hold);
+  }
+  if (const auto failure = plan_failure(c)) {
+    text += fmt::format("failed: {} (summary.json, plans)\n", *failure);
+  }
+  return text;
+}
+
+namespace {
+
+JsonObject counts_json(const PlanCounts& c, std::string_view unit) {
+  JsonObject o;
+  o.add("ok", !plan_failure(c))
+      .add("ended_in", mpc::to_string(c.last))
+      .add(fmt::format("fallback_{}", unit), static_cast<long long>(c.fallback))
+      .add(fmt::format("safe_hold_{}", unit), static_cast<long long>(c.safe_hold));
+  if (c.first_bad_cycle) o.add("first_bad_cycle", static_cast<long long>(*c.first_bad_cycle));
+  if (c.bad_since_cycle) o.add("bad_since_cycle", static_cast<long long>(*c.bad_since_cycle));
+  if (c.safe_hold_since_cycle) {
+    o.add("safe_hold_since_cycle", static_cast<long long>(*c.safe_hold_since_cycle));
+  }
+  return o;
+}
+
+}  // namespace
+
+JsonObject plans_json(const RunSummary& s) {
+  JsonObject o = counts_json(s.plans, "cycles");
+  if (s.controller_plans) {
+    JsonObject c = counts_json(*s.controller_plans, "commands");
+    c.add("bad_plans", static_cast<long long>(s.bad_plans));
+    o.add("controller", c);
+  }
+  return o;
 }
 
 SolverStatistics ControllerCycle::statistics() const {
@@ -204,7 +278,14 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
     (void)log_.flush();
     return s;
   }
-  plant.step(tau);
+  const mpc::PlanStatus status = channel_.plan_status();
+  plans_.add(i_, status);
+  const bool hold = status == mpc::PlanStatus::safe_hold;
+  if (hold) {
+    plant.step_safe_hold();
+  } else {
+    plant.step(tau);
+  }
 
   const plant::PlantState& s = plant.true_state();
   const plant::Measurement& sensed = plant.measurement();
@@ -212,7 +293,12 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   row_.t = s.time;
   row_.q = s.q;
   row_.v = s.v;
-  row_.tau_des = tau;
+  // In a safe hold the desired torque is the plant's safe torque.
+  if (hold) {
+    row_.tau_des = plant.requested_torque();
+  } else {
+    row_.tau_des = tau;
+  }
   row_.tau_meas = plant.applied_torque();
   row_.tau_requested = plant.requested_torque();
   row_.lambda_true_z = s.normal_force;
@@ -233,7 +319,7 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   sample_.lambda_z = s.normal_force;
   sample_.lambda_ref_z = row_.lambda_ref_z;
   sample_.tau_meas = row_.tau_meas;
-  sample_.tau_des = tau;
+  sample_.tau_des = row_.tau_des;
   metrics_.add(sample_);
   ++i_;
   if (control_.progress && i_ % progress_every_ == 0) control_.progress(s.time, p_.plant.duration);
@@ -261,6 +347,7 @@ Result<RunSummary> ClosedLoop::finish() {
   summary.t_end = static_cast<double>(i_) / p_.plant.plant->rate_hz();
   summary.completed = i_ == cycles_;
   summary.metrics = metrics_.result();
+  summary.plans = plans_;
   if (const auto& safety = p_.plant.plant->safety()) summary.safety = safety->counts();
   summary.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
@@ -288,6 +375,8 @@ Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
   auto summary = run_closed_loop(plant_, channel, log, control);
   if (!summary) return summary;
   summary->solver = channel.cycle().statistics();
+  summary->controller_plans = channel.cycle().plan_counts();
+  summary->bad_plans = controller_->bad_plans();
   return summary;
 }
 
@@ -369,6 +458,7 @@ JsonObject summary_json(const RunSummary& s, const PlantSide& p) {
       .add("E_tau_Nm", s.metrics.torque_error_nm)
       .add("solver", solver)
       .add("safety", safety_json(s))
+      .add("plans", plans_json(s))
       .add("wall_s", s.wall_seconds)
       .add("real_time_factor", s.real_time_factor);
   return o;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <cmath>
 
 namespace ffmpc::mpc {
 namespace {
@@ -11,7 +12,20 @@ constexpr std::array<std::string_view, 2> kCommandChoices = {"hold", "riccati"};
 constexpr std::array<std::string_view, 2> kX0Choices = {"average", "newest"};
 constexpr std::array<std::string_view, 2> kSolverChoices = {"sqp", "csqp"};
 
+bool all_finite(const std::vector<Eigen::VectorXd>& vs) {
+  return std::ranges::all_of(vs, [](const Eigen::VectorXd& v) { return v.allFinite(); });
+}
+
 }  // namespace
+
+std::string_view to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::good: return "good";
+    case PlanStatus::fallback: return "fallback";
+    case PlanStatus::safe_hold: return "safe_hold";
+  }
+  return "unknown";
+}
 
 Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
   ControllerSettings s;
@@ -41,6 +55,9 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
     if (!disable) return std::unexpected(disable.error());
     s.offline_disable = std::move(*disable);
   }
+  auto bad = c.get_int("max_bad_plans", s.max_bad_plans, at_least(1));
+  if (!bad) return std::unexpected(bad.error());
+  s.max_bad_plans = static_cast<int>(*bad);
   auto kind = c.get_choice("solver", kSolverChoices, "sqp");
   if (!kind) return std::unexpected(kind.error());
   s.solver_kind = *kind == "csqp" ? SolverKind::csqp : SolverKind::sqp;
@@ -79,7 +96,12 @@ Controller::Controller(Key /*only make()*/, std::unique_ptr<Formulation> formula
   for (auto* v : {&sum_v_, &last_v_, &plan_v_, &sum_tau_, &last_tau_, &plan_tau_, &tau_plan_}) {
     *v = Eigen::VectorXd::Zero(nv);
   }
-  for (auto* v : {&x0_, &x_hat_, &dx_}) *v = Eigen::VectorXd::Zero(nx);
+  for (auto* v : {&x0_, &x_hat_, &dx_, &feedback_x_}) *v = Eigen::VectorXd::Zero(nx);
+  const auto n = static_cast<std::size_t>(problem_.horizon());
+  for (auto* xs : {&good_xs_, &shifted_xs_}) xs->assign(n + 1, Eigen::VectorXd::Zero(nx));
+  for (auto* us : {&good_us_, &shifted_us_}) {
+    us->assign(n, Eigen::VectorXd::Zero(formulation_->nu()));
+  }
 }
 
 Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation> formulation,
@@ -115,6 +137,8 @@ Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation
   } else {
     c->solver_ = std::make_unique<solver::SqpSolver>(c->problem_, c->settings_.solver);
   }
+  const Eigen::MatrixXd& k0 = c->solver_->K0();
+  c->good_gain_ = c->feedback_gain_ = Eigen::MatrixXd::Zero(k0.rows(), k0.cols());
   return c;
 }
 
@@ -204,6 +228,16 @@ void Controller::update_x0() {
                                      problem_.running(0).contact(), x0_);
 }
 
+void Controller::set_rest_guess() {
+  // At rest at x0 with u = tau_g(q0) (the offline solve's guess).
+  const int n = problem_.horizon();
+  std::fill(shifted_xs_.begin(), shifted_xs_.end(), x0_);
+  formulation_->initial_control(*data_, x0_, problem_.running(0).contact(), Eigen::Vector3d::Zero(),
+                                shifted_us_[0]);
+  std::fill(shifted_us_.begin() + 1, shifted_us_.begin() + n, shifted_us_[0]);
+  solver_->set_initial_guess(shifted_xs_, shifted_us_);
+}
+
 const solver::SolveReport& Controller::start(const Measurement& m) {
   observe(m);
   update_x0();
@@ -217,19 +251,13 @@ const solver::SolveReport& Controller::start(const Measurement& m) {
   formulation_->measurement_to_state(*data_, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_},
                                      problem_.running(0).contact(), x0_);
   problem_.set_x0(x0_);
-  std::vector<Eigen::VectorXd> xs(static_cast<std::size_t>(n) + 1, x0_);
-  std::vector<Eigen::VectorXd> us(static_cast<std::size_t>(n),
-                                  Eigen::VectorXd::Zero(formulation_->nu()));
-  formulation_->initial_control(*data_, x0_, problem_.running(0).contact(), Eigen::Vector3d::Zero(),
-                                us[0]);
-  std::fill(us.begin() + 1, us.end(), us[0]);
-  solver_->set_initial_guess(xs, us);
+  set_rest_guess();
   solver::SqpOptions offline = settings_.solver;
   offline.max_iterations = std::max(1, settings_.offline_iterations);
   solver_->set_options(offline);
   const solver::SolveReport& report = solver_->solve();
   solver_->set_options(settings_.solver);
-  store_command();
+  conclude(report, 0.0);
   plans_ = 0;
   return report;
 }
@@ -244,25 +272,88 @@ const solver::SolveReport& Controller::plan(double t) {
   // The offline solve was at t = 0: the first plan starts from it unshifted.
   if (plans_ > 0) solver_->shift();
   const solver::SolveReport& report = solver_->solve();
-  store_command();
+  conclude(report, t);
   ++plans_;
   return report;
 }
 
-void Controller::store_command() {
-  const auto& xs = solver_->xs();
-  const auto& us = solver_->us();
+bool Controller::is_good(const solver::SolveReport& report) const {
+  return !report.failed && std::isfinite(report.cost) && std::isfinite(report.kkt) &&
+         all_finite(solver_->us()) && all_finite(solver_->xs()) &&
+         std::ranges::all_of(solver_->feedback_gains(),
+                             [](const Eigen::MatrixXd& k) { return k.allFinite(); });
+}
+
+void Controller::conclude(const solver::SolveReport& report, double t) {
+  if (is_good(report)) {
+    const auto& xs = solver_->xs();
+    const auto& us = solver_->us();
+    std::copy(xs.begin(), xs.end(), good_xs_.begin());
+    std::copy(us.begin(), us.end(), good_us_.begin());
+    good_gain_ = solver_->K0();
+    good_t_ = t;
+    has_good_ = true;
+    status_ = PlanStatus::good;
+    bad_streak_ = 0;
+    store_command(xs, us);
+    feedback_gain_ = good_gain_;
+    feedback_x_ = xs[0];
+    return;
+  }
+  ++bad_plans_;
+  ++bad_streak_;
+  status_ = has_good_ && bad_streak_ < settings_.max_bad_plans ? PlanStatus::fallback
+                                                               : PlanStatus::safe_hold;
+  if (!has_good_) {
+    // Nothing to fall back on: the next solve starts from rest again, not from the failed iterate.
+    set_rest_guess();
+  } else {
+    shift_good_plan(t - good_t_);
+    solver_->set_initial_guess(shifted_xs_, shifted_us_);
+  }
+  if (status_ == PlanStatus::fallback) {
+    store_command(shifted_xs_, shifted_us_);
+    feedback_gain_ = good_gain_;
+    feedback_x_ = shifted_xs_[0];
+  } else {
+    tau_plan_.setZero();
+    feedback_gain_.setZero();
+  }
+}
+
+void Controller::shift_good_plan(double elapsed) {
+  // Node j of the shifted plan is the good plan at j + elapsed / dt nodes, linear between nodes
+  // and held after the last (x is a vector: fixed-base robots, docs/protocol.md).
+  const double s = std::max(0.0, elapsed / formulation_->dt());
+  const auto at = [s](const std::vector<Eigen::VectorXd>& from, std::size_t j,
+                      Eigen::VectorXd& out) {
+    const std::size_t last = from.size() - 1;
+    const double p = static_cast<double>(j) + s;
+    const auto k = static_cast<std::size_t>(std::floor(p));
+    if (k >= last) {
+      out = from[last];
+      return;
+    }
+    const double a = p - static_cast<double>(k);
+    out = (1.0 - a) * from[k] + a * from[k + 1];
+  };
+  for (std::size_t j = 0; j < shifted_xs_.size(); ++j) at(good_xs_, j, shifted_xs_[j]);
+  for (std::size_t j = 0; j < shifted_us_.size(); ++j) at(good_us_, j, shifted_us_[j]);
+}
+
+void Controller::store_command(std::span<const Eigen::VectorXd> xs,
+                               std::span<const Eigen::VectorXd> us) {
   formulation_->command(*data_, xs, us, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_},
                         tau_plan_);
 }
 
 void Controller::command(const Measurement& newest, Eigen::Ref<Eigen::VectorXd> tau) {
   tau = tau_plan_;
-  if (settings_.command != CommandMode::riccati) return;
+  if (status_ == PlanStatus::safe_hold || settings_.command != CommandMode::riccati) return;
   // u = u0* + K0 (x_hat - x0*): the first node's optimal feedback, at the plant rate.
   formulation_->measurement_to_state(*data_, newest, problem_.running(0).contact(), x_hat_);
-  dx_ = x_hat_ - solver_->xs()[0];
-  tau.noalias() += solver_->K0() * dx_;
+  dx_ = x_hat_ - feedback_x_;
+  tau.noalias() += feedback_gain_ * dx_;
 }
 
 }  // namespace ffmpc::mpc

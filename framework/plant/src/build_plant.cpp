@@ -41,7 +41,10 @@ Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& reg
     if (!layer) return std::unexpected(at_plant_key(*pv, std::move(layer.error())));
     safety.emplace(std::move(*layer));
   }
-  auto imperfect = ImperfectPlant::create(std::move(*plant), *imperfections, std::move(safety));
+  auto damping = read_safe_damping(*pv);
+  if (!damping) return std::unexpected(damping.error());
+  auto imperfect = ImperfectPlant::create(std::move(*plant), *imperfections, std::move(safety),
+                                          SafeTorque(robot.model, *damping));
   if (!imperfect) return std::unexpected(at_plant_key(*pv, std::move(imperfect.error())));
   return PlantRun{std::make_unique<ImperfectPlant>(std::move(*imperfect)), *duration,
                   static_cast<std::uint64_t>(*seed)};

@@ -27,7 +27,8 @@ Result<int> whole_cycles(double seconds, double plant_rate_hz, std::string_view 
 
 Result<ImperfectPlant> ImperfectPlant::create(std::unique_ptr<Plant> plant,
                                               const ImperfectionSettings& settings,
-                                              std::optional<SafetyLayer> safety) {
+                                              std::optional<SafetyLayer> safety,
+                                              std::optional<SafeTorque> safe_torque) {
   if (!plant) return fail(ErrorKind::invalid_argument, "ImperfectPlant needs a plant");
   const int nv = plant->nv();
   const double rate = plant->rate_hz();
@@ -65,12 +66,17 @@ Result<ImperfectPlant> ImperfectPlant::create(std::unique_ptr<Plant> plant,
                fmt::format("the safety layer has {} torque limits for a plant with {} joints",
                            safety->settings().torque_limit.size(), nv));
   }
-  return ImperfectPlant(std::move(plant), settings, *divider, ocp_cycles, std::move(safety));
+  if (safety && !safe_torque) {
+    return fail(ErrorKind::invalid_argument, "the safety layer needs the plant's safe torque");
+  }
+  return ImperfectPlant(std::move(plant), settings, *divider, ocp_cycles, std::move(safety),
+                        std::move(safe_torque));
 }
 
 ImperfectPlant::ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionSettings& settings,
                                int low_level_divider, int ocp_delay_cycles,
-                               std::optional<SafetyLayer> safety)
+                               std::optional<SafetyLayer> safety,
+                               std::optional<SafeTorque> safe_torque)
     : plant_(std::move(plant)),
       settings_(settings),
       low_level_divider_(low_level_divider),
@@ -80,7 +86,8 @@ ImperfectPlant::ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionS
       delayed_desired_(Eigen::VectorXd::Zero(plant_->nv())),
       motor_(Eigen::VectorXd::Zero(plant_->nv())),
       requested_(Eigen::VectorXd::Zero(plant_->nv())),
-      safety_(std::move(safety)) {
+      safety_(std::move(safety)),
+      safe_(std::move(safe_torque)) {
   if (settings.pid) {
     pid_.emplace(*settings.pid, plant_->nv(), 1.0 / settings.low_level_rate_hz);
   }
@@ -110,8 +117,28 @@ void ImperfectPlant::step(const Eigen::Ref<const Eigen::VectorXd>& desired_torqu
                  safety_->admit(cycle_, desired_torque, measurement_.q, measurement_.v)) {
     low_level(*admitted);
   } else {
-    safety_->safe_torque(measurement_.q, measurement_.v, measurement_.tau);
+    (*safe_)(measurement_.q, measurement_.v, measurement_.tau);
   }
+  apply();
+}
+
+void ImperfectPlant::step_safe_hold() {
+  assert(safe_);
+  (*safe_)(measurement_.q, measurement_.v, measurement_.tau);
+  // The command that follows a hold meets a low level without history, as the first one did.
+  low_level_started_ = false;
+  if (pid_) pid_->reset();
+  apply();
+}
+
+void ImperfectPlant::safe_torque(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& v,
+                                 Eigen::Ref<Eigen::VectorXd> tau) {
+  assert(safe_);
+  (*safe_)(q, v, tau);
+}
+
+void ImperfectPlant::apply() {
   requested_ = measurement_.tau;
   if (safety_) safety_->limit(cycle_, measurement_.tau);
   plant_->step(measurement_.tau);

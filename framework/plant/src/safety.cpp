@@ -11,6 +11,24 @@
 
 namespace ffmpc::plant {
 
+SafeTorque::SafeTorque(std::shared_ptr<const multibody::Model> model, double damping)
+    : model_(std::move(model)),
+      data_(std::make_unique<multibody::Data>(*model_)),
+      damping_(damping) {}
+
+void SafeTorque::operator()(const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& v,
+                            Eigen::Ref<Eigen::VectorXd> tau) {
+  tau = multibody::compute_generalized_gravity(*model_, *data_, q) - damping_ * v;
+}
+
+Result<double> read_safe_damping(const ConfigView& plant) {
+  auto table = plant.optional_table("safety");
+  if (!table) return std::unexpected(table.error());
+  if (!*table) return SafetySettings{}.damping;
+  return (*table)->get_double("damping", SafetySettings{}.damping, non_negative());
+}
+
 Result<std::optional<SafetySettings>> read_safety(const ConfigView& plant,
                                                   const multibody::Model& model) {
   auto table = plant.optional_table("safety");
@@ -35,7 +53,7 @@ Result<std::optional<SafetySettings>> read_safety(const ConfigView& plant,
   auto margin = view.get_double("position_margin", s.position_margin, non_negative());
   if (!margin) return std::unexpected(margin.error());
   s.position_margin = *margin;
-  auto damping = view.get_double("damping", s.damping, non_negative());
+  auto damping = read_safe_damping(plant);
   if (!damping) return std::unexpected(damping.error());
   s.damping = *damping;
   if (!*enabled) return std::nullopt;
@@ -69,7 +87,6 @@ Result<SafetyLayer> SafetyLayer::create(std::shared_ptr<const multibody::Model> 
 SafetyLayer::SafetyLayer(std::shared_ptr<const multibody::Model> model,
                          const SafetySettings& settings, double rate_hz)
     : model_(std::move(model)),
-      data_(std::make_unique<multibody::Data>(*model_)),
       settings_(settings),
       rate_(rate_hz),
       accepted_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->nv))),
@@ -161,12 +178,6 @@ const Eigen::VectorXd* SafetyLayer::admit(std::int64_t cycle,
     return nullptr;
   }
   return &accepted_;
-}
-
-void SafetyLayer::safe_torque(const Eigen::Ref<const Eigen::VectorXd>& q,
-                              const Eigen::Ref<const Eigen::VectorXd>& v,
-                              Eigen::Ref<Eigen::VectorXd> tau) {
-  tau = multibody::compute_generalized_gravity(*model_, *data_, q) - settings_.damping * v;
 }
 
 void SafetyLayer::limit(std::int64_t cycle, Eigen::Ref<Eigen::VectorXd> tau) {

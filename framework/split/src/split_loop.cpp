@@ -18,9 +18,6 @@ Result<SplitSettings> read_split_settings(const ConfigView& root, const std::str
     auto settings = transport::read_transport_settings(t);
     if (!settings) return std::unexpected(settings.error());
     out.transport = std::move(*settings);
-    auto damping = t.get_double("safe_damping", out.safe_damping, non_negative());
-    if (!damping) return std::unexpected(damping.error());
-    out.safe_damping = *damping;
     auto connect = t.get_double("connect_timeout_s", out.connect_timeout_s, positive());
     if (!connect) return std::unexpected(connect.error());
     out.connect_timeout_s = *connect;
@@ -93,11 +90,32 @@ void wire_plan_log(const experiment::ControllerCycle& cycle, transport::JointCom
   command.normal_force_ref = c.force_reference();
   command.plan_iterations = static_cast<std::uint32_t>(cycle.iterations());
   command.plan_kkt = cycle.kkt();
+  command.plan_status = to_wire(c.status());
+}
+
+transport::PlanStatus to_wire(mpc::PlanStatus status) {
+  switch (status) {
+    case mpc::PlanStatus::good: return transport::PlanStatus::good;
+    case mpc::PlanStatus::fallback: return transport::PlanStatus::fallback;
+    case mpc::PlanStatus::safe_hold: return transport::PlanStatus::safe_hold;
+  }
+  return transport::PlanStatus::safe_hold;
+}
+
+mpc::PlanStatus from_wire(transport::PlanStatus status) {
+  switch (status) {
+    case transport::PlanStatus::good: return mpc::PlanStatus::good;
+    case transport::PlanStatus::fallback: return mpc::PlanStatus::fallback;
+    case transport::PlanStatus::safe_hold: return mpc::PlanStatus::safe_hold;
+  }
+  return mpc::PlanStatus::safe_hold;
 }
 
 void wire_command(const mpc::Controller& c, transport::JointCommand& command) {
   command.tau_ff = c.planned_command();
-  if (c.settings().command != mpc::CommandMode::riccati) {
+  // A safe hold carries no torque law: the plant applies its safe torque.
+  if (c.settings().command != mpc::CommandMode::riccati ||
+      c.status() == mpc::PlanStatus::safe_hold) {
     command.feedback = transport::FeedbackState::none;
     command.force_axes = 0;
     command.gain.resize(0, 0);
@@ -107,8 +125,8 @@ void wire_command(const mpc::Controller& c, transport::JointCommand& command) {
   const ocp::StateLayout& layout = c.formulation().state()->layout();
   const int nqv = layout.nq + layout.nv;
   const int nf = layout.nlambda;
-  const Eigen::MatrixXd& k0 = c.solver().K0();
-  const Eigen::VectorXd& x0 = c.solver().xs()[0];
+  const Eigen::MatrixXd& k0 = c.feedback_gain();
+  const Eigen::VectorXd& x0 = c.feedback_reference();
   const bool in_contact = c.problem().running(0).contact().active;
   if (nf == 0 || !in_contact) {
     // x = (q, v); out of contact the force state of x_hat is 0, so K_f (0 - x0*_f) is constant.
@@ -238,6 +256,7 @@ void PlantChannel::take_plan_log(const transport::JointCommand* command) {
   references_.normal_force = command->normal_force_ref;
   iterations_ = static_cast<int>(command->plan_iterations);
   kkt_ = command->plan_kkt;
+  plan_status_ = from_wire(command->plan_status);
 }
 
 Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement& m,

@@ -74,6 +74,7 @@ struct Wire<JointCommand> {
     c.normal_force_ref = m.normal_force_ref;
     c.plan_iterations = m.plan_iterations;
     c.plan_kkt = m.plan_kkt;
+    c.plan_status = static_cast<ffmpc_PlanStatus>(m.plan_status);
     return c;
   }
   static void from_wire(const C& c, JointCommand& m) {
@@ -90,6 +91,7 @@ struct Wire<JointCommand> {
     m.normal_force_ref = c.normal_force_ref;
     m.plan_iterations = c.plan_iterations;
     m.plan_kkt = c.plan_kkt;
+    m.plan_status = static_cast<PlanStatus>(c.plan_status);
     // The gain is nu x nx row-major; its shape comes from tau_ff and x_ref, and a size that does
     // not fit is kept as one row for the validator to refuse.
     const auto n = static_cast<Eigen::Index>(c.gain._length);

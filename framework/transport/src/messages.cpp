@@ -37,6 +37,15 @@ std::string_view to_string(FeedbackState feedback) {
   return "?";
 }
 
+std::string_view to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::good: return "good";
+    case PlanStatus::fallback: return "fallback";
+    case PlanStatus::safe_hold: return "safe_hold";
+  }
+  return "?";
+}
+
 int force_axis_count(std::uint8_t force_axes) {
   return std::popcount(unsigned{force_axes & 7u});
 }

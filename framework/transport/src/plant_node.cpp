@@ -236,7 +236,7 @@ Result<bool> PlantNode::wait_for_command(std::uint64_t state_seq,
 void PlantNode::torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau) {
   assert(tau.size() == dims_.nu);
   on_watchdog(watchdog_.update(steady_now_ns()));
-  if (watchdog_.safe_mode() || !command_) {
+  if (watchdog_.safe_mode() || !command_ || command_->plan_status == PlanStatus::safe_hold) {
     safe_torque_(measured, tau);
     return;
   }

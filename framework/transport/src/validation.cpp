@@ -74,6 +74,11 @@ Status check_command_sizes(std::string_view what, const JointCommand& c, const R
     return rejected(what, c.seq,
                     fmt::format("unknown feedback state {}", static_cast<int>(c.feedback)));
   }
+  if (c.plan_status != PlanStatus::good && c.plan_status != PlanStatus::fallback &&
+      c.plan_status != PlanStatus::safe_hold) {
+    return rejected(what, c.seq,
+                    fmt::format("unknown plan status {}", static_cast<int>(c.plan_status)));
+  }
   if (c.feedback == FeedbackState::q_v_force) {
     if (c.force_axes == 0 || c.force_axes > 7) {
       return rejected(

@@ -54,6 +54,22 @@ struct SolverStatistics {
   double offline_kkt = 0.0;
 };
 
+// Where the commands came from (mpc::Controller's plan status), counted by each side on its own:
+// the controller per command it makes (ControllerCycle), the plant per cycle from the status each
+// command carries (ClosedLoop). In process and in lockstep a command is one plant cycle; the
+// realtime controller makes one per plan.
+struct PlanCounts {
+  std::int64_t fallback = 0;                     // commands (cycles) from a fallback plan
+  std::int64_t safe_hold = 0;                    // commands (cycles) in a safe hold
+  mpc::PlanStatus last = mpc::PlanStatus::good;  // the status the run ended in
+  std::optional<std::int64_t> first_bad_cycle;   // the first command that was not good
+  // While `last` is not good: the cycle where the commands stopped being good, and where the
+  // safe hold began.
+  std::optional<std::int64_t> bad_since_cycle;
+  std::optional<std::int64_t> safe_hold_since_cycle;
+  void add(std::int64_t cycle, mpc::PlanStatus status);
+};
+
 struct RunSummary {
   Metrics metrics;
   SolverStatistics solver;
@@ -65,7 +81,19 @@ struct RunSummary {
   double wall_seconds = 0.0;
   double real_time_factor = 0.0;              // simulated time / wall time
   std::optional<plant::SafetyCounts> safety;  // the plant's safety layer, when it has one
+  PlanCounts plans;  // the plant's count of the commands it applied, per cycle
+  // The controller's own count, and its bad plans, when it runs in this process.
+  std::optional<PlanCounts> controller_plans;
+  int bad_plans = 0;
 };
+
+// Why the run failed for its plans, if it did: it ended commanding from a fallback plan or in a
+// safe hold (`counts` of either side; the command exits 1 then), naming the cycle where it began.
+[[nodiscard]] std::optional<std::string> plan_failure(const PlanCounts& counts);
+// The printed lines: the counts when a command was not good, and the failure; "" otherwise.
+[[nodiscard]] std::string plans_text(const RunSummary& summary);
+// summary.json's "plans" (docs/run_files.md).
+[[nodiscard]] JsonObject plans_json(const RunSummary& summary);
 
 // Why the run failed the plant's safety rules, if it did: safe-mode cycles after the first
 // accepted command, or no command accepted at all (the command exits 1 then).
@@ -97,6 +125,10 @@ class ControllerCycle {
   [[nodiscard]] double kkt() const { return kkt_; }
   [[nodiscard]] SolverStatistics statistics() const;
   [[nodiscard]] const mpc::Controller& controller() const { return controller_; }
+  // Counts the command of plant cycle i by the controller's plan status (cycle() does it; the
+  // realtime controller calls it per published command).
+  void count_command(std::int64_t i) { plans_.add(i, controller_.status()); }
+  [[nodiscard]] const PlanCounts& plan_counts() const { return plans_; }
 
  private:
   mpc::Controller& controller_;
@@ -104,6 +136,7 @@ class ControllerCycle {
   double rate_;
   RunLog* timing_;
   SolverStatistics st_;
+  PlanCounts plans_;
   double sum_iterations_ = 0.0, sum_kkt_ = 0.0, sum_ms_ = 0.0;
   int iterations_ = 0;
   double kkt_ = 0.0;
@@ -135,6 +168,9 @@ class CommandChannel {
   // The solver figures of the plan in use, for the log (0 when they are not known here).
   [[nodiscard]] virtual int iterations() const { return 0; }
   [[nodiscard]] virtual double kkt() const { return 0.0; }
+  // The status of the plan in use: in a safe hold the plant applies its safe torque, whatever
+  // the torque exchange wrote.
+  [[nodiscard]] virtual mpc::PlanStatus plan_status() const { return mpc::PlanStatus::good; }
 };
 
 // The controller in this process.
@@ -151,6 +187,9 @@ class InProcessChannel final : public CommandChannel {
   }
   [[nodiscard]] int iterations() const override { return cycle_.iterations(); }
   [[nodiscard]] double kkt() const override { return cycle_.kkt(); }
+  [[nodiscard]] mpc::PlanStatus plan_status() const override {
+    return cycle_.controller().status();
+  }
   [[nodiscard]] const ControllerCycle& cycle() const { return cycle_; }
 
  private:
@@ -214,7 +253,8 @@ class ClosedLoop {
   [[nodiscard]] std::int64_t cycle() const { return i_; }
   [[nodiscard]] double time() const;
   [[nodiscard]] const plant::Measurement& measurement() const;
-  // Steps cycle() with `tau`, logs its row and metrics sample, calls after_step. An error
+  // Steps cycle() with `tau` (or, when the channel's plan is in a safe hold, the plant's safe
+  // torque), logs its row and metrics sample, calls after_step. An error
   // flushes the log first (what ran stays readable); a failed log write is an error naming the
   // file.
   [[nodiscard]] Status step(Eigen::Ref<const Eigen::VectorXd> tau);
@@ -235,6 +275,7 @@ class ClosedLoop {
   bool stopped_ = false;
   bool interrupted_ = false;
   MetricsAccumulator metrics_;
+  PlanCounts plans_;
   MetricsSample sample_;
   LogRow row_;
 };

@@ -11,11 +11,19 @@
 //   - each plan warm-starts from the previous solution shifted by one node;
 //   - command() gives the torque between plans: the formulation's command held (u0* for
 //     classical and force_feedback, eq. 15 for torque_feedback), or, with Command::riccati, u0*
-//     corrected at the plant rate by the first node's Riccati gain, u0* + K0 (x_hat - x0*).
+//     corrected at the plant rate by the first node's Riccati gain, u0* + K0 (x_hat - x0*);
+//   - a plan is good when the solve did not fail and its controls, gains, cost and KKT residual
+//     are finite. After a bad plan the command comes from the last good plan (fallback: the
+//     formulation's command on that plan shifted by the time elapsed since it was solved,
+//     interpolated between nodes, and its gain) and the next solve warm-starts from that shifted
+//     plan, not from the failed iterate; after `max_bad_plans` bad plans in a row the controller
+//     asks for a safe hold (the plant applies its safe torque). A good plan ends either.
 // Nothing here reads a clock: a run is deterministic; the caller times plan() if it wants to.
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,6 +42,9 @@ enum class CommandMode { hold, riccati };
 enum class InitialStateFilter { average, newest };
 // sqp: SqpSolver (the nodes must have no constraints); csqp: CsqpSolver (enforces them).
 enum class SolverKind { sqp, csqp };
+// Where the newest command comes from (the class comment).
+enum class PlanStatus { good, fallback, safe_hold };
+[[nodiscard]] std::string_view to_string(PlanStatus status);
 
 struct ControllerSettings {
   double rate_hz = 500.0;
@@ -45,12 +56,14 @@ struct ControllerSettings {
   int offline_iterations = 100;
   // Cost terms off in the offline solve, by name; none given: Task::offline_disabled().
   std::optional<std::vector<std::string>> offline_disable;
+  int max_bad_plans = 3;  // consecutive bad plans before a safe hold
 };
 
 // Reads [controller] rate_hz, max_iterations, kkt_tolerance, filter_size, command, x0,
-// offline_iterations, offline_disable, solver = "sqp" | "csqp" (default "sqp") and, for csqp,
-// [controller.csqp] qp_max_iterations (100), qp_tolerance (1e-5, absolute and relative),
-// rho (10) (the formulation reads its own keys; read_constraints the constraints').
+// offline_iterations, offline_disable, max_bad_plans (>= 1, default 3), solver = "sqp" | "csqp"
+// (default "sqp") and, for csqp, [controller.csqp] qp_max_iterations (100), qp_tolerance (1e-5,
+// absolute and relative), rho (10) (the formulation reads its own keys; read_constraints the
+// constraints').
 [[nodiscard]] Result<ControllerSettings> read_controller_settings(const ConfigView& controller);
 
 class Controller {
@@ -77,7 +90,7 @@ class Controller {
   // Re-plans at time t (see the header comment); returns the solver's report.
   const solver::SolveReport& plan(double t);
   // The torque command for one plant cycle (size nv); `newest` is the newest measurement (used
-  // by the Riccati correction only).
+  // by the Riccati correction only). In a safe hold it is 0: the plant applies its safe torque.
   void command(const Measurement& newest, Eigen::Ref<Eigen::VectorXd> tau);
 
   [[nodiscard]] const Formulation& formulation() const { return *formulation_; }
@@ -94,6 +107,13 @@ class Controller {
   // The newest plan's command before any Riccati correction (u0* for classical and
   // force_feedback, eq. 15 for torque_feedback): what command() holds between plans.
   [[nodiscard]] const Eigen::VectorXd& planned_command() const { return tau_plan_; }
+  // The Riccati law of that command, u = planned_command() + K (x_hat - x_ref): the newest plan's
+  // K0 and x0*, or, on a fallback, those of the last good plan shifted to now.
+  [[nodiscard]] const Eigen::MatrixXd& feedback_gain() const { return feedback_gain_; }
+  [[nodiscard]] const Eigen::VectorXd& feedback_reference() const { return feedback_x_; }
+  // The newest plan's status (good after start() unless the offline solve was bad).
+  [[nodiscard]] PlanStatus status() const { return status_; }
+  [[nodiscard]] int bad_plans() const { return bad_plans_; }  // over the run
 
  private:
   [[nodiscard]] Status bind_costs();
@@ -101,7 +121,14 @@ class Controller {
   void apply_task(double t);
   // x0_ from the averaged (or newest) samples.
   void update_x0();
-  void store_command();
+  // The solver's iterate at rest at x0 with u = tau_g(q0) (through shifted_xs_, shifted_us_).
+  void set_rest_guess();
+  // After a solve at time t: keeps a good plan, or falls back on the last good one.
+  void conclude(const solver::SolveReport& report, double t);
+  [[nodiscard]] bool is_good(const solver::SolveReport& report) const;
+  // shifted_xs_, shifted_us_: the last good plan advanced by `elapsed` seconds.
+  void shift_good_plan(double elapsed);
+  void store_command(std::span<const Eigen::VectorXd> xs, std::span<const Eigen::VectorXd> us);
 
   std::unique_ptr<Formulation> formulation_;
   std::unique_ptr<FormulationData> data_;
@@ -121,6 +148,15 @@ class Controller {
   Eigen::VectorXd plan_q_, plan_v_, plan_tau_;
   Eigen::Vector3d plan_force_ = Eigen::Vector3d::Zero();
   int plans_ = 0;
+  // The last good plan, its time, and the shifted copy a fallback commands from.
+  std::vector<Eigen::VectorXd> good_xs_, good_us_, shifted_xs_, shifted_us_;
+  Eigen::MatrixXd good_gain_, feedback_gain_;
+  Eigen::VectorXd feedback_x_;
+  double good_t_ = 0.0;
+  bool has_good_ = false;
+  PlanStatus status_ = PlanStatus::good;
+  int bad_streak_ = 0;
+  int bad_plans_ = 0;
 };
 
 }  // namespace ffmpc::mpc

@@ -5,7 +5,8 @@
 // turns τ^m into the applied torque τ̂; the plant steps; the sensing (eq. 30, 32) delivers a
 // delayed, noisy measurement. All randomness comes from one generator seeded at each reset.
 // With a SafetyLayer (plant/safety.hpp) the desired torque is admitted by it first, and the
-// torque handed to the plant, τ̂, is the one it let through.
+// torque handed to the plant, τ̂, is the one it let through. With a SafeTorque the plant can
+// apply its safe torque g(q̂) - d v̂ on request (a controller's safe hold, docs/protocol.md).
 
 #include <cstdint>
 #include <memory>
@@ -39,10 +40,12 @@ struct ImperfectionSettings {
 
 class ImperfectPlant {
  public:
-  // Checks the settings against the plant (sizes, rates, delays).
+  // Checks the settings against the plant (sizes, rates, delays). A safety layer needs the safe
+  // torque (its safe mode applies it).
   [[nodiscard]] static Result<ImperfectPlant> create(std::unique_ptr<Plant> plant,
                                                      const ImperfectionSettings& settings,
-                                                     std::optional<SafetyLayer> safety = {});
+                                                     std::optional<SafetyLayer> safety = {},
+                                                     std::optional<SafeTorque> safe_torque = {});
 
   [[nodiscard]] int nq() const { return plant_->nq(); }
   [[nodiscard]] int nv() const { return plant_->nv(); }
@@ -55,6 +58,14 @@ class ImperfectPlant {
                              const Eigen::Ref<const Eigen::VectorXd>& v0, std::uint64_t seed);
   // One plant cycle with the controller's current desired torque τ^d (size nv).
   void step(const Eigen::Ref<const Eigen::VectorXd>& desired_torque);
+  // One plant cycle with the safe torque at the measured state, past the low-level controller and
+  // the actuation (as the safety layer's safe mode), clamped by the layer; the low level starts
+  // afresh at the next step(). Needs has_safe_torque().
+  void step_safe_hold();
+  [[nodiscard]] bool has_safe_torque() const { return safe_.has_value(); }
+  // The safe torque g(q) - d v at (q, v), written to tau. Needs has_safe_torque().
+  void safe_torque(const Eigen::Ref<const Eigen::VectorXd>& q,
+                   const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> tau);
 
   // What the controller sees: q̂, v̂, λ̂ (eq. 30, 32) and τ̂ (eq. 31).
   [[nodiscard]] const Measurement& measurement() const { return measurement_; }
@@ -80,9 +91,12 @@ class ImperfectPlant {
 
  private:
   ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionSettings& settings,
-                 int low_level_divider, int ocp_delay_cycles, std::optional<SafetyLayer> safety);
+                 int low_level_divider, int ocp_delay_cycles, std::optional<SafetyLayer> safety,
+                 std::optional<SafeTorque> safe_torque);
   // τ^d through the OCP delay, the low-level controller and the actuation into measurement_.tau.
   void low_level(const Eigen::Ref<const Eigen::VectorXd>& desired_torque);
+  // measurement_.tau through the safety layer's clamp to the plant, then the next measurement.
+  void apply();
 
   std::unique_ptr<Plant> plant_;
   ImperfectionSettings settings_;
@@ -97,6 +111,7 @@ class ImperfectPlant {
   Eigen::VectorXd motor_;
   Eigen::VectorXd requested_;
   std::optional<SafetyLayer> safety_;
+  std::optional<SafeTorque> safe_;
   std::int64_t cycle_ = 0;
   bool low_level_started_ = false;  // the delay lines are filled with the first command
 };

@@ -33,6 +33,25 @@ struct SafetySettings {
   double damping = 2.0;           // N·m·s/rad of the safe torque g(q) - damping v
 };
 
+// The plant's safe torque g(q) - damping v (gravity compensation with joint damping): what the
+// safety layer's safe mode, the DDS watchdog and a controller's safe hold make the plant apply.
+class SafeTorque {
+ public:
+  SafeTorque(std::shared_ptr<const multibody::Model> model, double damping);
+  [[nodiscard]] double damping() const { return damping_; }
+  void operator()(const Eigen::Ref<const Eigen::VectorXd>& q,
+                  const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> tau);
+
+ private:
+  std::shared_ptr<const multibody::Model> model_;
+  std::unique_ptr<multibody::Data> data_;
+  double damping_;
+};
+
+// [plant.safety] damping (N·m·s/rad, default 2, >= 0): the safe torque's, read whether or not the
+// layer is enabled (the watchdog and a safe hold need it either way).
+[[nodiscard]] Result<double> read_safe_damping(const ConfigView& plant);
+
 // [plant.safety]: enabled = true, torque_limit = [...] (default the URDF's effort limits),
 // torque_rate_limit (N·m/s, absent: off), reject_factor = 3, position_margin = 0.05 (rad),
 // damping = 2 (N·m·s/rad). std::nullopt when enabled = false.
@@ -74,15 +93,11 @@ class SafetyLayer {
   void reset();
 
   // Step 1 and 2 for cycle `cycle` with the measured state (q̂, v̂). Returns the desired torque
-  // to pass on (`desired`, or the last accepted one), or nullptr when the safe torque is due, in
-  // which case safe_torque() must be called.
+  // to pass on (`desired`, or the last accepted one), or nullptr when the safe torque is due.
   [[nodiscard]] const Eigen::VectorXd* admit(std::int64_t cycle,
                                              const Eigen::Ref<const Eigen::VectorXd>& desired,
                                              const Eigen::Ref<const Eigen::VectorXd>& q,
                                              const Eigen::Ref<const Eigen::VectorXd>& v);
-  // g(q) - damping v, written to tau.
-  void safe_torque(const Eigen::Ref<const Eigen::VectorXd>& q,
-                   const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> tau);
   // Step 3: clamps `tau` in place (limit, then rate). saturation() then holds, per joint, +1 / -1
   // where the torque was cut from above / below, else 0 (for the PID's anti-windup).
   void limit(std::int64_t cycle, Eigen::Ref<Eigen::VectorXd> tau);
@@ -100,7 +115,6 @@ class SafetyLayer {
   [[nodiscard]] std::string joint(Eigen::Index i) const;
 
   std::shared_ptr<const multibody::Model> model_;
-  std::unique_ptr<multibody::Data> data_;
   SafetySettings settings_;
   double rate_;
   SafetyCounts counts_;

@@ -41,12 +41,12 @@ namespace ffmpc::split {
 
 struct SplitSettings {
   transport::TransportSettings transport;
-  double safe_damping = 2.0;      // N m s/rad: the plant's safe torque is g(q) - safe_damping v
   double connect_timeout_s = 30;  // waiting for the other side
 };
 
-// The [transport] table (optional: every key has a default) plus `safe_damping` and
-// `connect_timeout_s`; `mode`, when not empty, overrides transport.mode.
+// The [transport] table (optional: every key has a default) plus `connect_timeout_s` (the safe
+// torque's damping is the plant's, plant.safety.damping); `mode`, when not empty, overrides
+// transport.mode.
 [[nodiscard]] Result<SplitSettings> read_split_settings(const ConfigView& root,
                                                         const std::string& mode);
 
@@ -93,8 +93,10 @@ void to_wire(const plant::Measurement& m, transport::RobotState& state);
 
 // What the plant logs of the newest plan of `cycle`'s controller, into `command`: node 0's task
 // references (position_ref, normal_force_ref, which the plant also scores against) and the
-// solve's figures (plan_iterations, plan_kkt).
+// solve's figures (plan_iterations, plan_kkt) and the plan's status.
 void wire_plan_log(const experiment::ControllerCycle& cycle, transport::JointCommand& command);
+[[nodiscard]] transport::PlanStatus to_wire(mpc::PlanStatus status);
+[[nodiscard]] mpc::PlanStatus from_wire(transport::PlanStatus status);
 
 // The newest plan of `controller` as a JointCommand: tau_ff = the held command; with
 // controller.command = "riccati" also the Riccati gain K0 and x0* in the wire's convention, so
@@ -106,7 +108,9 @@ void wire_plan_log(const experiment::ControllerCycle& cycle, transport::JointCom
 //                    is 0 whatever the sensor says, so the force columns are folded into tau_ff
 //                    (tau_ff - K_f x0*_f) and the feedback is q_v.
 // A formulation with joint torques in its state (torque_feedback) has no Riccati command (the
-// controller refuses that config); its command goes with FEEDBACK_NONE.
+// controller refuses that config); its command goes with FEEDBACK_NONE, as does a safe hold.
+// The gain and x0* are the controller's feedback_gain() and feedback_reference() (a fallback's
+// are the last good plan's).
 void wire_command(const mpc::Controller& controller, transport::JointCommand& command);
 
 // The transport's log lines go to stderr (core log) and to `transport.log`, prefixed with the
@@ -137,7 +141,8 @@ struct PlantChannelCounts {
 // The plant side's CommandChannel: publishes each cycle's measurement (with the plant's rate and
 // the run's length), then (lockstep) waits for the command answering the state or (realtime)
 // polls, and applies PlantNode::torque; the task references it reports are those the command in
-// use carries (zero before the first). Realtime: paces the loop at the plant rate on the steady
+// use carries (zero before the first), and so is its plan status (a safe hold makes the loop
+// apply the plant's safe torque). Realtime: paces the loop at the plant rate on the steady
 // clock and counts deadline misses (transport::DeadlineMonitor), logging the first few.
 //
 // Lockstep with transport.plant_dispatch on the receive thread, serve() runs the loop instead:
@@ -157,6 +162,7 @@ class PlantChannel final : public experiment::CommandChannel, public transport::
   [[nodiscard]] experiment::TaskReferences references() const override { return references_; }
   [[nodiscard]] int iterations() const override { return iterations_; }
   [[nodiscard]] double kkt() const override { return kkt_; }
+  [[nodiscard]] mpc::PlanStatus plan_status() const override { return plan_status_; }
   [[nodiscard]] PlantChannelCounts counts() const;
 
   // Lockstep on the receive thread: runs `loop` (started) to its end through node.serve and
@@ -187,6 +193,7 @@ class PlantChannel final : public experiment::CommandChannel, public transport::
   experiment::TaskReferences references_;
   int iterations_ = 0;
   double kkt_ = 0.0;
+  mpc::PlanStatus plan_status_ = mpc::PlanStatus::good;
   transport::PlantNode& node_;
   EventLog& events_;
   bool lockstep_;

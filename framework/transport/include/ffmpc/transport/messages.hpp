@@ -11,7 +11,7 @@
 namespace ffmpc::transport {
 
 // Must equal ffmpc::PROTOCOL_VERSION in interfaces/ffmpc.idl (a static_assert checks it).
-inline constexpr std::uint32_t kProtocolVersion = 2;
+inline constexpr std::uint32_t kProtocolVersion = 3;
 
 using RowMajorMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
@@ -29,6 +29,8 @@ struct RobotState {
 };
 
 enum class FeedbackState : std::uint8_t { none, q_v, q_v_tau, q_v_force };
+// safe_hold: the plant applies its safe torque instead of the command's (docs/protocol.md).
+enum class PlanStatus : std::uint8_t { good, fallback, safe_hold };
 
 struct JointCommand {
   std::uint32_t version = kProtocolVersion;
@@ -46,6 +48,7 @@ struct JointCommand {
   // The solve that made the plan, for the plant's log.
   std::uint32_t plan_iterations = 0;
   double plan_kkt = 0.0;
+  PlanStatus plan_status = PlanStatus::good;
 };
 
 enum class NodeRole : std::uint8_t { plant, controller };
@@ -63,6 +66,7 @@ struct Heartbeat {
 [[nodiscard]] std::string_view to_string(NodeRole role);
 [[nodiscard]] std::string_view to_string(NodeStatus status);
 [[nodiscard]] std::string_view to_string(FeedbackState feedback);
+[[nodiscard]] std::string_view to_string(PlanStatus status);
 
 // Sizes of the model that the sequences of a message must match.
 struct RobotDims {

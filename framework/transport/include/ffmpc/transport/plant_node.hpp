@@ -1,7 +1,8 @@
 #pragma once
 // The plant side of the DDS loop: publishes RobotState, receives JointCommand, and decides the
 // torque to apply: the newest command's tau_ff + K0 (x - x0*) while it is fresh, the safe torque
-// (supplied by the caller: gravity compensation with joint damping) otherwise. Logs rejected
+// (supplied by the caller: gravity compensation with joint damping) otherwise and while the
+// command asks for a safe hold (plan_status). Logs rejected
 // commands, watchdog transitions and the controller's appearance and loss (liveliness).
 //
 // Typical loop (realtime):            lockstep: publish with awaits_command = true, then
@@ -114,7 +115,8 @@ class PlantNode : public NodeBase {
   [[nodiscard]] Result<bool> wait_for_command(std::uint64_t state_seq,
                                               std::chrono::nanoseconds timeout);
 
-  // The torque to apply now for `measured` (sizes as the dims): evaluates the watchdog first.
+  // The torque to apply now for `measured` (sizes as the dims): evaluates the watchdog first;
+  // the safe torque in safe mode and for a safe-hold command.
   // Not while serving.
   void torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau);
 
