@@ -3,6 +3,7 @@
 // JointCommand or Heartbeat (explicitly instantiated in the library; other types do not link).
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -63,5 +64,15 @@ class Reader {
   Topic topic_;
   Entity reader_;
 };
+
+// A sample in the serialized form a Reader receives (the 4-byte encapsulation header, then XCDR1
+// little-endian), and back. from_cdr decodes untrusted bytes as Cyclone's receive path does
+// (normalize: bounds, lengths and byte order checked; then read) and converts them like
+// Reader::take, so that a fuzzer or a recorded sample reaches the validators without a network;
+// malformed bytes are an error, never a crash. Msg is RobotState or JointCommand.
+template <class Msg>
+[[nodiscard]] std::vector<unsigned char> to_cdr(const Msg& msg);
+template <class Msg>
+[[nodiscard]] Status from_cdr(std::span<const unsigned char> bytes, Msg& out);
 
 }  // namespace ffmpc::transport
