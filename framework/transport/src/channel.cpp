@@ -275,7 +275,7 @@ namespace {
 // Encapsulation identifiers of the RTPS serialized payload header (big-endian 16 bits).
 constexpr unsigned kCdrBigEndian = 0x0000, kCdrLittleEndian = 0x0001;
 constexpr unsigned kCdr2BigEndian = 0x0006, kCdr2LittleEndian = 0x0007;
-constexpr std::uint32_t kXcdr1 = 1, kXcdr2 = 2;
+constexpr std::uint32_t kXcdr1 = 1;
 constexpr std::size_t kHeaderSize = 4;
 
 }  // namespace
@@ -309,14 +309,16 @@ Status from_cdr(std::span<const unsigned char> bytes, Msg& out) {
   switch (id) {
     case kCdrBigEndian: xcdr = kXcdr1; break;
     case kCdrLittleEndian: xcdr = kXcdr1, little_endian = true; break;
-    case kCdr2BigEndian: xcdr = kXcdr2; break;
-    case kCdr2LittleEndian: xcdr = kXcdr2, little_endian = true; break;
+    // Our writers send XCDR1, and Cyclone 0.10.2's normalize of an XCDR2 sample whose
+    // sequence<double> is longer than the data swaps past the end of the buffer.
+    case kCdr2BigEndian:
+    case kCdr2LittleEndian: return malformed("XCDR2 is not accepted (the nodes write XCDR1)");
     default:
       return malformed(fmt::format("encapsulation {:#06x} is not (X)CDR of a final type", id));
   }
   // The options' two low bits count the padding bytes at the end (RTPS 10.2).
   const std::size_t padding = bytes[3] & 3u;
-  if (bytes.size() - kHeaderSize < padding) return malformed("padding longer than the data");
+  if (bytes.size() - kHeaderSize <= padding) return malformed("no data after the header");
   // Normalizing swaps bytes in place: work on an aligned copy.
   std::vector<unsigned char> data(bytes.begin() + kHeaderSize, bytes.end() - padding);
   const std::uint32_t* ops = Wire<Msg>::descriptor().m_ops;

@@ -65,9 +65,9 @@ class Reader {
   Entity reader_;
 };
 
-// A sample in the serialized form a Reader receives (the 4-byte encapsulation header, then XCDR1
-// little-endian), and back. from_cdr decodes untrusted bytes as Cyclone's receive path does
-// (normalize: bounds, lengths and byte order checked; then read) and converts them like
+// A sample in the serialized form a Reader receives (the 4-byte encapsulation header, then XCDR1;
+// to_cdr writes little-endian), and back. from_cdr decodes untrusted bytes as Cyclone's receive
+// path does (normalize: bounds, lengths and byte order checked; then read) and converts them like
 // Reader::take, so that a fuzzer or a recorded sample reaches the validators without a network;
 // malformed bytes are an error, never a crash. Msg is RobotState or JointCommand.
 template <class Msg>
