@@ -332,6 +332,20 @@ there = "nope.urdf"
       << r.error().to_string();
 }
 
+// A device or a folder is not a file to read: /dev/zero as robot.urdf would be read until the
+// memory runs out.
+TEST(Config, ExistingPathIsARegularFile) {
+  const Config c = parse(R"(device = "/dev/zero"
+folder = "/tmp"
+)");
+  for (const char* key : {"device", "folder"}) {
+    const auto r = c.root().get_existing_path(key);
+    ASSERT_FALSE(r) << key;
+    EXPECT_NE(r.error().to_string().find("which is not a regular file"), std::string::npos)
+        << r.error().to_string();
+  }
+}
+
 TEST(Config, RoundTripsToToml) {
   Config c = parse();
   ASSERT_TRUE(c.apply_override("controller.horizon=12"));

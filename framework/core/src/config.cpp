@@ -582,14 +582,20 @@ Result<std::filesystem::path> ConfigView::get_existing_path(std::string_view key
   if (!s) return std::unexpected(std::move(s.error()));
   const std::filesystem::path given(*s);
   std::error_code ec;
+  // A device or a folder is refused: /dev/zero would be read until the memory runs out.
+  const auto found = [&](const std::filesystem::path& p) -> Result<std::filesystem::path> {
+    if (std::filesystem::is_regular_file(p, ec)) return p;
+    return std::unexpected(
+        error(key, fmt::format("names '{}', which is not a regular file", p.string())));
+  };
   if (given.is_absolute()) {
-    if (std::filesystem::exists(given, ec)) return given;
+    if (std::filesystem::exists(given, ec)) return found(given);
     return std::unexpected(error(key, fmt::format("names a file that does not exist: '{}'", *s),
                                  ErrorKind::not_found));
   }
   const std::filesystem::path beside = (directory() / given).lexically_normal();
-  if (std::filesystem::exists(beside, ec)) return beside;
-  if (std::filesystem::exists(given, ec)) return given;
+  if (std::filesystem::exists(beside, ec)) return found(beside);
+  if (std::filesystem::exists(given, ec)) return found(given);
   return std::unexpected(
       error(key,
             fmt::format("names a file that does not exist: '{}' (looked in '{}' and in the working "

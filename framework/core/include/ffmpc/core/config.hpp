@@ -124,7 +124,7 @@ class ConfigView {
                                                std::span<const std::string_view> choices,
                                                std::string fallback) const;
   // A file path: absolute, or relative to the config's directory, else to the working directory;
-  // the file must exist.
+  // the file must exist and be a regular file (not a device, a pipe or a folder).
   [[nodiscard]] Result<std::filesystem::path> get_existing_path(std::string_view key) const;
 
   [[nodiscard]] Result<std::vector<double>> get_doubles(std::string_view key,
