@@ -1,7 +1,7 @@
 # Fuzz targets (docs/architecture.md, "Fuzzing"). Each <name>_target.cpp defines
 # LLVMFuzzerTestOneInput and links either the in-tree mutation driver (driver.cpp: fuzz_<name>,
-# run by CTest under label `fuzz`) or, with FFMPC_FUZZ_AFL in a build configured with
-# CXX=afl-g++-fast, afl++'s persistent loop (afl_main.cpp; scripts/fuzz-afl). CTest runs each
+# run by CTest under label `fuzz`) or, with FFMPC_FUZZ_AFL in a build configured with afl++'s
+# compiler, afl++'s entry (afl_main.cpp; scripts/fuzz-afl). CTest runs each
 # target's corpus (corpus/<name>/) and then mutates it for FFMPC_FUZZ_SECONDS (by default only in
 # the sanitizer build, where the three targets stay within 60 s together).
 set(FFMPC_DDS_TEST_ENV
@@ -22,6 +22,9 @@ function(ffmpc_add_fuzz_target name)
   set(target fuzz_${name})
   if(FFMPC_FUZZ_AFL)
     add_executable(${target} afl_main.cpp ${name}_target.cpp)
+    if(CMAKE_CXX_COMPILER MATCHES "-fast")
+      target_compile_definitions(${target} PRIVATE FFMPC_FUZZ_AFL_PERSISTENT)
+    endif()
   else()
     add_executable(${target} driver.cpp ${name}_target.cpp)
   endif()
