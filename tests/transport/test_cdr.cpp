@@ -55,7 +55,7 @@ TEST(TransportCdr, AStateRoundTrips) {
   s.q = Eigen::VectorXd::Random(6);
   s.v = Eigen::VectorXd::Random(6);
   s.tau = Eigen::VectorXd::Random(6);
-  s.contact_force = Eigen::Vector3d(0.0, 0.0, 50.0);
+  s.contact_force = Eigen::VectorXd::LinSpaced(3, 0.0, 50.0);
   RobotState d;
   ASSERT_TRUE(from_cdr(to_cdr(s), d));
   EXPECT_EQ(d.seq, s.seq);
