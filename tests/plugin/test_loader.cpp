@@ -84,8 +84,9 @@ TEST_F(PluginFolders, RefusesAnOlderAbiSayingWhatChanged) {
             built("old_abi").string() +
                 ": error: plugin 'old_abi' was built for plugin ABI version 1, this ffmpc has "
                 "version 2; version 2 records the instruction set and Eigen's alignment in the "
-                "descriptor (FFMPC_PLUGIN fills them in) and moves LinearContactModel out of "
-                "ffmpc::mpc into the force_feedback plugin; rebuild the plugin against this ffmpc");
+                "descriptor (FFMPC_PLUGIN fills them in), moves LinearContactModel out of "
+                "ffmpc::mpc into the force_feedback plugin, and replaces ffmpc::mpc::Schedule "
+                "with the task plugin kind; rebuild the plugin against this ffmpc");
   EXPECT_TRUE(registry.entries().empty());
 }
 

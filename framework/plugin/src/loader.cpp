@@ -41,8 +41,8 @@ constexpr std::array<std::string_view, abi_version + 1> abi_changes = {
     "",
     "",
     "version 2 records the instruction set and Eigen's alignment in the descriptor "
-    "(FFMPC_PLUGIN fills them in) and moves LinearContactModel out of ffmpc::mpc into the "
-    "force_feedback plugin",
+    "(FFMPC_PLUGIN fills them in), moves LinearContactModel out of ffmpc::mpc into the "
+    "force_feedback plugin, and replaces ffmpc::mpc::Schedule with the task plugin kind",
 };
 
 std::string abi_changes_since(std::uint32_t old_version) {
