@@ -41,10 +41,9 @@ Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
   if (*normal) {
     const ocp::SignalShape& s = layout[ocp::Signal::lambda];
     if (s.structure != ocp::SignalStructure::selection || s.dim == 0) {
-      return std::unexpected(c.error("normal_force",
-                                     "needs the contact force in the state (the "
-                                     "force_feedback formulation); '" +
-                                         std::string(formulation.name()) + "' has none"));
+      return std::unexpected(
+          c.error("normal_force", "needs a formulation with the contact force in its state; '" +
+                                      std::string(formulation.name()) + "' has none"));
     }
     ocp::SignalBound b{ocp::Signal::lambda, Eigen::VectorXd::Constant(s.dim, -inf),
                        Eigen::VectorXd::Constant(s.dim, inf)};
