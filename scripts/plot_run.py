@@ -42,6 +42,30 @@ def moving_average(values, window=20):
     return out
 
 
+def push_windows(log):
+    """The (start, end) times of the cycles with an external push ([[plant.disturbance]])."""
+    names = [f"push_{kind}_{axis}" for kind in ("force", "torque") for axis in "xyz"]
+    if not all(name in log for name in names):
+        return []
+    windows, start = [], None
+    for i, t in enumerate(log["t"]):
+        pushed = any(log[name][i] != 0.0 for name in names)
+        if pushed and start is None:
+            start = t
+        if not pushed and start is not None:
+            windows.append((start, t))
+            start = None
+    if start is not None:
+        windows.append((start, log["t"][-1]))
+    return windows
+
+
+def shade_pushes(ax, windows):
+    for i, (start, end) in enumerate(windows):
+        ax.axvspan(start, end, color="C3", alpha=0.15, lw=0,
+                   label="external push" if i == 0 else None)
+
+
 def main(argv):
     directory = plotting.result_folder(argv, "plot_run.py")
     if directory is None:
@@ -62,12 +86,14 @@ def main(argv):
 
     t = log["t"]
     outputs = []
+    pushes = push_windows(log)
 
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(t, log["lambda_meas_z"], color="0.75", lw=0.5, label="measured (noisy)")
     ax.plot(t, moving_average(log["lambda_true_z"]), color="C0", lw=1.0,
             label="true (20-sample moving average)")
     ax.plot(t, log["lambda_ref_z"], "k--", lw=1.0, label="reference")
+    shade_pushes(ax, pushes)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("normal force (N)")
     ax.grid(alpha=0.3)

@@ -172,6 +172,45 @@ TEST(ClosedLoopRun, ForceFeedbackWithTorqueLimitsKeepsWithinThemAndKeepsContact)
   EXPECT_GT(min_force, 1.0) << "contact lost between 1.4 s and 1.5 s";
 }
 
+// One push of 40 N along world y on the tool at 1.8 s for 0.2 s, in contact: log.csv carries it
+// in exactly the cycles it acts, the tool leaves its reference while the commanded torques stay
+// what the controller sent, and the run before the push is the run without it, row for row (the
+// pushes draw from a generator of their own).
+TEST(ClosedLoopRun, APushShowsInTheLogAndMovesTheToolNotTheMotorTorques) {
+  const std::string push =
+      "plant.disturbance=[{frame = \"contact\", start = 1.8, duration = 0.2, "
+      "force = [0.0, 40.0, 0.0]}]";
+  const RunResult without = run("force_feedback", "unpushed", {"plant.duration=2.3"});
+  const RunResult with = run("force_feedback", "pushed", {"plant.duration=2.3", push});
+  EXPECT_TRUE(with.summary.completed);
+  const fs::path log = with.dir / "log.csv";
+  const auto fy = column(log, "push_force_y");
+  const auto fz = column(log, "push_force_z");
+  const auto p_y = column(log, "p_y");
+  const auto ref_y = column(log, "pref_y");
+  const auto free_p_y = column(without.dir / "log.csv", "p_y");
+  ASSERT_EQ(fy.size(), free_p_y.size());
+  int pushed = 0;
+  double before = 0.0, during = 0.0;
+  for (std::size_t i = 0; i < fy.size(); ++i) {
+    const double t = fy[i].first;
+    // A row is logged after its step: the push acts on the steps that start in [1.8, 2.0).
+    const bool in_window = t > 1.8 + 1e-9 && t < 2.0 + 1e-9;
+    EXPECT_EQ(fy[i].second, in_window ? 40.0 : 0.0) << t;
+    EXPECT_EQ(fz[i].second, 0.0) << t;
+    if (in_window) ++pushed;
+    const double error = std::abs(p_y[i].second - ref_y[i].second);
+    if (t > 1.5 && t <= 1.8) before = std::max(before, error);
+    if (in_window) during = std::max(during, error);
+    if (t <= 1.8) {
+      ASSERT_EQ(p_y[i].second, free_p_y[i].second) << t;
+    }
+  }
+  EXPECT_EQ(pushed, 400);
+  std::printf("max |p_y - pref_y|: 1.5-1.8 s %.2e m, during the push %.2e m\n", before, during);
+  EXPECT_GT(during, 3.0 * before);
+}
+
 Error refusal(const std::string& override_text) {
   LoadedConfig l = load_polishing("force_feedback", {override_text});
   auto e = Experiment::from_config(l.config.root(), l.registry);

@@ -10,6 +10,7 @@
 #include "bullet_plant.hpp"
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/multibody/aba.hpp"
+#include "ffmpc/multibody/crba.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/kinematics.hpp"
@@ -94,6 +95,56 @@ TEST(SimBullet, FreeFallMatchesOurAba) {
             1e-12);
   std::printf("free fall: max |v| %.3e, max |v_bullet - v_aba| %.3e, max |q_bullet - q_aba| %.3e\n",
               max_v, max_dv, (plant->state().q - q).cwiseAbs().maxCoeff());
+}
+
+// A push changes the first step's accelerations by M(q)^-1 J(q)^T [f; tau] (J of the pushed
+// frame's origin, world axes), the robot at rest with no body damping: Bullet integrates v += a dt.
+TEST(SimBullet, APushAcceleratesTheArmByMinvJtF) {
+  const auto setup = iiwa();
+  const Model& model = *setup.model;
+  BulletPlantSettings settings = without_table();
+  settings.link_damping = 0.0;
+  auto plant = make(setup, settings);
+  const Eigen::VectorXd q0 = study_q0();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(6);
+  const double dt = 1.0 / settings.rate_hz;
+  Data data(model);
+  for (const char* name : {"contact", "L4"}) {
+    const auto frame = model.frame_id(name);
+    ASSERT_TRUE(frame);
+    ASSERT_TRUE(plant->check_external_wrench(*frame));
+    ASSERT_TRUE(plant->reset(q0, zero));
+    plant->step(zero);
+    const Eigen::VectorXd v_free = plant->state().v;
+
+    Eigen::Matrix<double, 6, 1> wrench;
+    wrench << 3.0, 20.0, -8.0, 0.5, -1.0, 2.0;  // N, N·m in world axes
+    ASSERT_TRUE(plant->reset(q0, zero));
+    plant->apply_external_wrench(*frame, wrench.head<3>(), wrench.tail<3>());
+    plant->step(zero);
+    const Eigen::VectorXd a_push = (plant->state().v - v_free) / dt;
+
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6, 6);
+    multibody::compute_joint_jacobians(model, data, q0);
+    multibody::frame_jacobian(model, data, *frame, multibody::ReferenceFrame::local_world_aligned,
+                              J);
+    Eigen::MatrixXd M = multibody::crba(model, data, q0);
+    const Eigen::VectorXd expected = M.ldlt().solve(J.transpose() * wrench);
+    EXPECT_GT(expected.norm(), 1.0) << name;
+    EXPECT_LT((a_push - expected).cwiseAbs().maxCoeff(), 1e-6 * expected.cwiseAbs().maxCoeff())
+        << name << ": Bullet " << a_push.transpose() << ", M^-1 J^T f " << expected.transpose();
+    std::printf("push on %s: |a| %.3e rad/s^2, max |a_bullet - M^-1 J^T f| %.3e\n", name,
+                expected.norm(), (a_push - expected).cwiseAbs().maxCoeff());
+    // The push lasts one step: the next one without it is a free step from the pushed state.
+    const Eigen::VectorXd v1 = plant->state().v;
+    plant->step(zero);
+    EXPECT_LT(((plant->state().v - v1) / dt - (v_free / dt)).norm(), 0.05 * expected.norm());
+  }
+  // The fixed base cannot be pushed.
+  const auto world = model.frame_id("world");
+  if (world && model.frame(*world).parent.value == 0) {
+    EXPECT_FALSE(plant->check_external_wrench(*world));
+  }
 }
 
 TEST(SimBullet, GravityCompensatedRobotStaysStill) {

@@ -306,6 +306,8 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   row_.lambda_ref_z = refs.normal_force;
   row_.p = s.contact_position;
   row_.p_ref = refs.position;
+  row_.push_force = plant.disturbances().force();
+  row_.push_torque = plant.disturbances().torque();
   row_.sqp_iterations = channel_.iterations();
   row_.kkt = channel_.kkt();
   log_.write(row_);

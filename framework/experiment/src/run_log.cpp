@@ -41,6 +41,7 @@ std::string log_header(int nq, int nv, int nu) {
   append_names(h, "tau_meas_", nu);
   append_names(h, "tau_requested_", nu);
   h += "lambda_true_z,lambda_meas_z,lambda_ref_z,p_x,p_y,p_z,pref_x,pref_y,pref_z,"
+       "push_force_x,push_force_y,push_force_z,push_torque_x,push_torque_y,push_torque_z,"
        "sqp_iterations,kkt";
   return h;
 }
@@ -142,8 +143,10 @@ void RunLog::write(const LogRow& r) {
   append_vector(out, r.tau_des);
   append_vector(out, r.tau_meas);
   append_vector(out, r.tau_requested);
-  for (const double x : {r.lambda_true_z, r.lambda_meas_z, r.lambda_ref_z, r.p.x(), r.p.y(),
-                         r.p.z(), r.p_ref.x(), r.p_ref.y(), r.p_ref.z()}) {
+  for (const double x :
+       {r.lambda_true_z, r.lambda_meas_z, r.lambda_ref_z, r.p.x(), r.p.y(), r.p.z(), r.p_ref.x(),
+        r.p_ref.y(), r.p_ref.z(), r.push_force.x(), r.push_force.y(), r.push_force.z(),
+        r.push_torque.x(), r.push_torque.y(), r.push_torque.z()}) {
     append_number(out, x);
     out += ',';
   }

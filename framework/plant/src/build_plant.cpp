@@ -1,5 +1,6 @@
 #include "ffmpc/plant/build_plant.hpp"
 
+#include "ffmpc/plant/disturbance.hpp"
 #include "ffmpc/plant/imperfection_config.hpp"
 #include "ffmpc/plant/safety.hpp"
 
@@ -43,8 +44,11 @@ Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& reg
   }
   auto damping = read_safe_damping(*pv);
   if (!damping) return std::unexpected(damping.error());
+  auto disturbances = read_disturbances(*pv, *robot.model);
+  if (!disturbances) return std::unexpected(disturbances.error());
   auto imperfect = ImperfectPlant::create(std::move(*plant), *imperfections, std::move(safety),
-                                          SafeTorque(robot.model, *damping));
+                                          SafeTorque(robot.model, *damping),
+                                          Disturbances(std::move(*disturbances)));
   if (!imperfect) return std::unexpected(at_plant_key(*pv, std::move(imperfect.error())));
   return PlantRun{std::make_unique<ImperfectPlant>(std::move(*imperfect)), *duration,
                   static_cast<std::uint64_t>(*seed)};

@@ -28,7 +28,8 @@ Result<int> whole_cycles(double seconds, double plant_rate_hz, std::string_view 
 Result<ImperfectPlant> ImperfectPlant::create(std::unique_ptr<Plant> plant,
                                               const ImperfectionSettings& settings,
                                               std::optional<SafetyLayer> safety,
-                                              std::optional<SafeTorque> safe_torque) {
+                                              std::optional<SafeTorque> safe_torque,
+                                              Disturbances disturbances) {
   if (!plant) return fail(ErrorKind::invalid_argument, "ImperfectPlant needs a plant");
   const int nv = plant->nv();
   const double rate = plant->rate_hz();
@@ -69,14 +70,20 @@ Result<ImperfectPlant> ImperfectPlant::create(std::unique_ptr<Plant> plant,
   if (safety && !safe_torque) {
     return fail(ErrorKind::invalid_argument, "the safety layer needs the plant's safe torque");
   }
+  for (const DisturbanceSettings& d : disturbances.settings()) {
+    if (auto s = plant->check_external_wrench(d.frame); !s) {
+      return bad("plant.disturbance",
+                 fmt::format("cannot push frame '{}': {}", d.frame_name, s.error().message()));
+    }
+  }
   return ImperfectPlant(std::move(plant), settings, *divider, ocp_cycles, std::move(safety),
-                        std::move(safe_torque));
+                        std::move(safe_torque), std::move(disturbances));
 }
 
 ImperfectPlant::ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionSettings& settings,
                                int low_level_divider, int ocp_delay_cycles,
                                std::optional<SafetyLayer> safety,
-                               std::optional<SafeTorque> safe_torque)
+                               std::optional<SafeTorque> safe_torque, Disturbances disturbances)
     : plant_(std::move(plant)),
       settings_(settings),
       low_level_divider_(low_level_divider),
@@ -87,7 +94,8 @@ ImperfectPlant::ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionS
       motor_(Eigen::VectorXd::Zero(plant_->nv())),
       requested_(Eigen::VectorXd::Zero(plant_->nv())),
       safety_(std::move(safety)),
-      safe_(std::move(safe_torque)) {
+      safe_(std::move(safe_torque)),
+      disturbances_(std::move(disturbances)) {
   if (settings.pid) {
     pid_.emplace(*settings.pid, plant_->nv(), 1.0 / settings.low_level_rate_hz);
   }
@@ -103,6 +111,7 @@ Status ImperfectPlant::reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
   motor_.setZero();
   requested_.setZero();
   if (safety_) safety_->reset();
+  disturbances_.reset(seed);
   cycle_ = 0;
   low_level_started_ = false;
   sensing_.reset(plant_->state(), rng_, measurement_);
@@ -141,6 +150,7 @@ void ImperfectPlant::safe_torque(const Eigen::Ref<const Eigen::VectorXd>& q,
 void ImperfectPlant::apply() {
   requested_ = measurement_.tau;
   if (safety_) safety_->limit(cycle_, measurement_.tau);
+  disturbances_.apply(plant_->state().time, *plant_);
   plant_->step(measurement_.tau);
   sensing_.sense(plant_->state(), rng_, measurement_);
   ++cycle_;

@@ -175,12 +175,17 @@ BulletPlant::BulletPlant(Key, const plant::PlantSetup& setup, const BulletPlantS
   robot_->finalizeMultiDof();
   world_->addMultiBody(robot_.get());
 
+  for (const multibody::Frame& frame : model.frames) {
+    const LinkFrame& body = frames[frame.parent.value];
+    frame_link_.push_back(static_cast<int>(frame.parent.value) - 1);
+    frame_offset_.push_back(
+        to_bt(body.axes.transpose() * (frame.placement.translation - body.com)));
+    frame_names_.push_back(frame.name);
+  }
+
   // The contact sphere, centred on the contact frame's origin, is the robot's only shape.
-  const multibody::Frame& contact = model.frame(setup.contact_frame);
-  contact_link_ = static_cast<int>(contact.parent.value) - 1;
-  const LinkFrame& contact_body = frames[contact.parent.value];
-  contact_offset_ =
-      to_bt(contact_body.axes.transpose() * (contact.placement.translation - contact_body.com));
+  contact_link_ = frame_link_[setup.contact_frame.value];
+  contact_offset_ = frame_offset_[setup.contact_frame.value];
   sphere_ = std::make_unique<btSphereShape>(settings.contact_radius);
   contact_shape_ = std::make_unique<btCompoundShape>();
   btTransform sphere_pose;
@@ -267,6 +272,32 @@ void BulletPlant::step(const Eigen::Ref<const Eigen::VectorXd>& tau) {
   world_->stepSimulation(dt_, 0, dt_);
   ++cycles_;
   read_state();
+}
+
+Status BulletPlant::check_external_wrench(multibody::FrameId frame) const {
+  if (frame.value >= frame_link_.size()) {
+    return fail(
+        ErrorKind::invalid_argument,
+        fmt::format("sim_bullet: no frame {} (the model has {})", frame.value, frame_link_.size()));
+  }
+  if (frame_link_[frame.value] < 0) {
+    return fail(ErrorKind::config,
+                fmt::format("sim_bullet: frame '{}' is on the fixed base, which no force moves",
+                            frame_names_[frame.value]));
+  }
+  return {};
+}
+
+void BulletPlant::apply_external_wrench(multibody::FrameId frame, const Eigen::Vector3d& force,
+                                        const Eigen::Vector3d& torque) {
+  const int link = frame_link_[frame.value];
+  assert(link >= 0);
+  // Bullet applies link forces at the centre of mass and clears them after each step.
+  const btVector3 point = robot_->localPosToWorld(link, frame_offset_[frame.value]);
+  const btVector3 com = robot_->localPosToWorld(link, btVector3(0.0, 0.0, 0.0));
+  const btVector3 f = to_bt(force);
+  robot_->addLinkForce(link, f);
+  robot_->addLinkTorque(link, to_bt(torque) + (point - com).cross(f));
 }
 
 void BulletPlant::read_state() {

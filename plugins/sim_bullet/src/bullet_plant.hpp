@@ -17,6 +17,8 @@
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
@@ -86,6 +88,11 @@ class BulletPlant final : public plant::Plant {
                              const Eigen::Ref<const Eigen::VectorXd>& v0) override;
   void step(const Eigen::Ref<const Eigen::VectorXd>& tau) override;
   const plant::PlantState& state() const override { return state_; }
+  // Any frame on a moving link; the wrench goes to the link's centre of mass with the moment of
+  // the force about it.
+  [[nodiscard]] Status check_external_wrench(multibody::FrameId frame) const override;
+  void apply_external_wrench(multibody::FrameId frame, const Eigen::Vector3d& force,
+                             const Eigen::Vector3d& torque) override;
 
   [[nodiscard]] const BulletPlantSettings& settings() const { return settings_; }
   // Unit normal of the table top, pointing up (R_x(θ) e_z).
@@ -107,6 +114,10 @@ class BulletPlant final : public plant::Plant {
   std::int64_t cycles_ = 0;
   int contact_link_ = -1;
   btVector3 contact_offset_;  // contact frame origin in the contact link's Bullet frame
+  // Per model frame: its Bullet link (-1: the fixed base), its origin in that link's Bullet frame.
+  std::vector<int> frame_link_;
+  std::vector<btVector3> frame_offset_;
+  std::vector<std::string> frame_names_;
   Eigen::Vector3d table_normal_;
 
   std::unique_ptr<btDefaultCollisionConfiguration> collision_configuration_;

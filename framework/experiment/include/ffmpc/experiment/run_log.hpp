@@ -30,12 +30,16 @@ struct LogRow {
   double lambda_ref_z = 0.0;
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_ref = Eigen::Vector3d::Zero();
+  // The external pushes of the cycle ([[plant.disturbance]]), summed, world axes.
+  Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
+  Eigen::Vector3d push_torque = Eigen::Vector3d::Zero();
   int sqp_iterations = 0;  // of the plan in use
   double kkt = 0.0;        // of the plan in use
 };
 
 // `t,q_0..q_{n-1},v_*,tau_des_*,tau_meas_*,tau_requested_*,lambda_true_z,lambda_meas_z,
-// lambda_ref_z,p_x,p_y,p_z,pref_x,pref_y,pref_z,sqp_iterations,kkt` (docs/run_files.md)
+// lambda_ref_z,p_x,p_y,p_z,pref_x,pref_y,pref_z,push_force_x..z,push_torque_x..z,sqp_iterations,
+// kkt` (docs/run_files.md)
 [[nodiscard]] std::string log_header(int nq, int nv, int nu);
 
 // Appends `value` in its shortest round-trip form, %g style ("0.0005", "1e-12", "-3").

@@ -1,7 +1,8 @@
 #pragma once
 // Assembles the plant of a config (docs/architecture.md, "Assembly"): the plugin of [plant] on
 // the robot, behind the imperfections and the torque PID of [plant.imperfections] and
-// [plant.pid], and the run's extent. It builds nothing of the controller: a plant process needs
+// [plant.pid], the safety layer of [plant.safety], the pushes of [[plant.disturbance]], and the
+// run's extent. It builds nothing of the controller: a plant process needs
 // no formulation.
 //   [plant]  plugin (a registered plant), duration = 10.0 (s), seed = 0, and the plugin's keys
 #include <cstdint>

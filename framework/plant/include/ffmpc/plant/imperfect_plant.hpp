@@ -7,6 +7,8 @@
 // With a SafetyLayer (plant/safety.hpp) the desired torque is admitted by it first, and the
 // torque handed to the plant, τ̂, is the one it let through. With a SafeTorque the plant can
 // apply its safe torque g(q̂) - d v̂ on request (a controller's safe hold, docs/protocol.md).
+// External pushes ([[plant.disturbance]], plant/disturbance.hpp) go to the plant beside τ̂, not
+// through it.
 
 #include <cstdint>
 #include <memory>
@@ -14,6 +16,7 @@
 
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/plant/actuation.hpp"
+#include "ffmpc/plant/disturbance.hpp"
 #include "ffmpc/plant/plant.hpp"
 #include "ffmpc/plant/random.hpp"
 #include "ffmpc/plant/safety.hpp"
@@ -40,12 +43,13 @@ struct ImperfectionSettings {
 
 class ImperfectPlant {
  public:
-  // Checks the settings against the plant (sizes, rates, delays). A safety layer needs the safe
-  // torque (its safe mode applies it).
+  // Checks the settings against the plant (sizes, rates, delays, the frames it can push). A safety
+  // layer needs the safe torque (its safe mode applies it).
   [[nodiscard]] static Result<ImperfectPlant> create(std::unique_ptr<Plant> plant,
                                                      const ImperfectionSettings& settings,
                                                      std::optional<SafetyLayer> safety = {},
-                                                     std::optional<SafeTorque> safe_torque = {});
+                                                     std::optional<SafeTorque> safe_torque = {},
+                                                     Disturbances disturbances = {});
 
   [[nodiscard]] int nq() const { return plant_->nq(); }
   [[nodiscard]] int nv() const { return plant_->nv(); }
@@ -83,6 +87,8 @@ class ImperfectPlant {
   [[nodiscard]] const Eigen::VectorXd& requested_torque() const { return requested_; }
   [[nodiscard]] const std::optional<SafetyLayer>& safety() const { return safety_; }
   [[nodiscard]] const ActuationModel& actuation() const { return actuation_; }
+  // The pushes; force() and torque() are those of the last cycle (zero without any).
+  [[nodiscard]] const Disturbances& disturbances() const { return disturbances_; }
   [[nodiscard]] int ocp_delay_cycles() const { return ocp_delay_.delay(); }
   [[nodiscard]] int low_level_divider() const { return low_level_divider_; }
 
@@ -92,7 +98,7 @@ class ImperfectPlant {
  private:
   ImperfectPlant(std::unique_ptr<Plant> plant, const ImperfectionSettings& settings,
                  int low_level_divider, int ocp_delay_cycles, std::optional<SafetyLayer> safety,
-                 std::optional<SafeTorque> safe_torque);
+                 std::optional<SafeTorque> safe_torque, Disturbances disturbances);
   // τ^d through the OCP delay, the low-level controller and the actuation into measurement_.tau.
   void low_level(const Eigen::Ref<const Eigen::VectorXd>& desired_torque);
   // measurement_.tau through the safety layer's clamp to the plant, then the next measurement.
@@ -112,6 +118,7 @@ class ImperfectPlant {
   Eigen::VectorXd requested_;
   std::optional<SafetyLayer> safety_;
   std::optional<SafeTorque> safe_;
+  Disturbances disturbances_;
   std::int64_t cycle_ = 0;
   bool low_level_started_ = false;  // the delay lines are filled with the first command
 };

@@ -59,6 +59,14 @@ class Plant {
   // Applies `tau` (size nv()) for one period.
   virtual void step(const Eigen::Ref<const Eigen::VectorXd>& tau) = 0;
   [[nodiscard]] virtual const PlantState& state() const = 0;
+
+  // External pushes (plant/disturbance.hpp). Whether the plant can apply a wrench on `frame` of
+  // the model: an error saying why not (a real robot cannot; the default).
+  [[nodiscard]] virtual Status check_external_wrench(multibody::FrameId frame) const;
+  // Adds `force` at the frame's origin and `torque` (both world axes) for the next step() only;
+  // called only for frames check_external_wrench accepted.
+  virtual void apply_external_wrench(multibody::FrameId frame, const Eigen::Vector3d& force,
+                                     const Eigen::Vector3d& torque);
 };
 
 }  // namespace ffmpc::plant
