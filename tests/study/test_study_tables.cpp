@@ -450,5 +450,36 @@ TEST(PaperTables, AreReadFromTheirFileWithPositionedErrors) {
   std::filesystem::remove(bad);
 }
 
+// A run `ffmpc run` would end with exit 1 (the plant's safe mode after a command, or ending on a
+// fallback plan or in a safe hold) is a failed run of the study, not a row of its tables.
+TEST(StudyOutcome, ARunEndedBySafetyOrByFailedSolvesIsNotOk) {
+  const StudyRun run{};
+  RunSummary s;
+  s.completed = true;
+  s.plant_cycles = 100;
+  s.safety = plant::SafetyCounts{};
+  s.safety->command_accepted = true;
+  EXPECT_TRUE(outcome_from_summary(run, s, 1.0).ok);
+
+  RunSummary unsafe = s;
+  unsafe.safety->safe_cycles_after_command = 25;
+  unsafe.safety->first_safe_cycle = 2075;
+  const RunOutcome a = outcome_from_summary(run, unsafe, 1.0);
+  EXPECT_FALSE(a.ok);
+  EXPECT_NE(a.error.find("from cycle 2075"), std::string::npos) << a.error;
+
+  RunSummary held = s;
+  held.plans.add(3200, mpc::PlanStatus::fallback);
+  held.plans.add(3208, mpc::PlanStatus::safe_hold);
+  const RunOutcome b = outcome_from_summary(run, held, 1.0);
+  EXPECT_FALSE(b.ok);
+  EXPECT_NE(b.error.find("safe hold"), std::string::npos) << b.error;
+
+  // A run that recovered from its bad plans is ok.
+  RunSummary recovered = held;
+  recovered.plans.add(3300, mpc::PlanStatus::good);
+  EXPECT_TRUE(outcome_from_summary(run, recovered, 1.0).ok);
+}
+
 }  // namespace
 }  // namespace ffmpc::experiment

@@ -605,6 +605,15 @@ RunOutcome outcome_from_summary(const StudyRun& run, const RunSummary& summary,
         fmt::format("stopped at t = {:.3f} s of {:.3f} s", summary.t_end, summary.duration);
     return outcome;
   }
+  // A run that `ffmpc run` would end with exit 1 is not a row of the tables either.
+  if (auto why = safety_failure(summary)) {
+    outcome.error = *why;
+    return outcome;
+  }
+  if (auto why = plan_failure(summary.plans)) {
+    outcome.error = *why;
+    return outcome;
+  }
   outcome.ok = true;
   outcome.metrics = summary.metrics;
   return outcome;

@@ -158,7 +158,8 @@ struct RunOutcome {
 };
 
 // A run's outcome from its summary (what its summary.json holds): the one path from a run's
-// result to its record in study.json. Not ok when the run stopped early.
+// result to its record in study.json. Not ok when the run stopped early, or when `ffmpc run`
+// would exit 1 for it (safety_failure, plan_failure).
 [[nodiscard]] RunOutcome outcome_from_summary(const StudyRun& run, const RunSummary& summary,
                                               double wall_seconds);
 
