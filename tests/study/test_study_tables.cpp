@@ -100,6 +100,19 @@ TEST(StudyTables, MeanPopulationStdAndMaxima) {
   const std::string ours = tables_markdown({"study.toml", 1.0, 2, {}}, t, runs);
   EXPECT_EQ(ours.find("paper |"), std::string::npos) << ours;
   EXPECT_EQ(ours.find("2.04"), std::string::npos) << ours;
+
+  // A study with the PID only prints the with-PID tables: no empty Table II, no Table IV.
+  std::vector<RunOutcome> with_pid;
+  for (const RunOutcome& o : runs) {
+    if (o.run.pid) with_pid.push_back(o);
+  }
+  const std::string pid_only = tables_markdown(info, compute_tables(with_pid), with_pid);
+  EXPECT_NE(pid_only.find("With the low-level torque PID"), std::string::npos) << pid_only;
+  EXPECT_NE(pid_only.find("E_λ (N) per tilt, with the PID"), std::string::npos) << pid_only;
+  EXPECT_EQ(pid_only.find("Without the low-level torque PID"), std::string::npos) << pid_only;
+  EXPECT_EQ(pid_only.find("Table IV"), std::string::npos) << pid_only;
+  EXPECT_EQ(pid_only.find("without the PID"), std::string::npos) << pid_only;
+  EXPECT_NE(pid_only.find("classical-pid-s2-t+2: broken"), std::string::npos) << pid_only;
 }
 
 // A study of one seed, one tilt and the PID over `configs` (the inside of a TOML array), with

@@ -996,55 +996,15 @@ std::string setting_markdown(const StudyTables& tables, bool pid, const PaperTab
   return out;
 }
 
-}  // namespace
-
-std::string tables_markdown(const StudyInfo& info, const StudyTables& tables,
-                            std::span<const RunOutcome> outcomes) {
-  std::size_t failed = 0;
-  for (const RunOutcome& o : outcomes) failed += o.ok ? 0 : 1;
-  const PaperTables* paper = info.paper;
-  std::string out =
-      fmt::format("# Study: {}\n\n{} runs ({} failed), {} threads, {:.1f} s wall time.\n",
-                  info.config, outcomes.size(), failed, info.threads, info.wall_seconds);
-  if (!info.overrides.empty()) {
-    out += "Overrides of every run:";
-    for (const std::string& o : info.overrides) out += fmt::format(" `{}`", o);
-    out += "\n";
-  }
-  out +=
-      "\nMean ± population std over the runs of a row (a variant at a sweep point); λ_max and "
-      "t_break: maximum over the runs.";
-  if (paper != nullptr) {
-    out += fmt::format(" The paper columns are {} ({} runs each), by formulation.", paper->title,
-                       paper->runs);
-  }
-  out += "\n\n## Without the low-level torque PID (paper: Table II)\n\n" +
-         setting_markdown(tables, false, paper);
-  out += "\n## With the low-level torque PID (paper: Table III)\n\n" +
-         setting_markdown(tables, true, paper);
-  if (paper != nullptr && !paper->torque_note.empty()) out += "\n¹ " + paper->torque_note + "\n";
-  out += "\n## Change without minus with the PID (paper: Table IV)\n\n";
-  out += paper != nullptr
-             ? "| | pairs | ΔE_λ (N) ours | ΔE_λ (N) paper | ΔE_τ (N m) ours | ΔE_τ (N m) paper |\n"
-               "|---|---|---|---|---|---|\n"
-             : "| | pairs | ΔE_λ (N) | ΔE_τ (N m) |\n|---|---|---|---|\n";
-  for (const std::string& f : tables.rows) {
-    const auto it = tables.table_iv.find(f);
-    if (it == tables.table_iv.end()) continue;
-    if (paper == nullptr) {
-      out += fmt::format("| {} | {} | {} | {} |\n", f, it->second.pairs, pm(it->second.force_n, 2),
-                         pm(it->second.torque_nm, 2));
-      continue;
-    }
-    const PaperDelta* p = paper_cell(&paper->table_iv, tables, f);
-    out += fmt::format("| {} | {} | {} | {} | {} | {} |\n", f, it->second.pairs,
-                       pm(it->second.force_n, 2), p != nullptr ? pm(p->force_n, 2) : "–",
-                       pm(it->second.torque_nm, 2), p != nullptr ? pm(p->torque_nm, 2) : "–");
-  }
+// The per-tilt tables of each PID setting the study ran, and the failed runs.
+std::string with_per_tilt_and_failures(std::string out, const StudyTables& tables,
+                                       std::span<const RunOutcome> outcomes,
+                                       const std::set<bool>& pids, std::size_t failed) {
   // Per tilt: the mean over seeds (the lines of the reference's figures).
   std::set<double, std::greater<>> tilt_set;
   for (const RunOutcome& o : outcomes) tilt_set.insert(o.run.tilt_deg);
   for (const bool pid : {false, true}) {
+    if (!pids.contains(pid)) continue;
     for (const auto& [title, pick] :
          {std::pair<const char*, double Metrics::*>{"E_λ (N)", &Metrics::force_error_n},
           std::pair<const char*, double Metrics::*>{"E_P (mm)", &Metrics::position_error_mm}}) {
@@ -1078,6 +1038,63 @@ std::string tables_markdown(const StudyInfo& info, const StudyTables& tables,
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::string tables_markdown(const StudyInfo& info, const StudyTables& tables,
+                            std::span<const RunOutcome> outcomes) {
+  std::size_t failed = 0;
+  for (const RunOutcome& o : outcomes) failed += o.ok ? 0 : 1;
+  const PaperTables* paper = info.paper;
+  std::string out =
+      fmt::format("# Study: {}\n\n{} runs ({} failed), {} threads, {:.1f} s wall time.\n",
+                  info.config, outcomes.size(), failed, info.threads, info.wall_seconds);
+  if (!info.overrides.empty()) {
+    out += "Overrides of every run:";
+    for (const std::string& o : info.overrides) out += fmt::format(" `{}`", o);
+    out += "\n";
+  }
+  out +=
+      "\nMean ± population std over the runs of a row (a variant at a sweep point); λ_max and "
+      "t_break: maximum over the runs.";
+  if (paper != nullptr) {
+    out += fmt::format(" The paper columns are {} ({} runs each), by formulation.", paper->title,
+                       paper->runs);
+  }
+  // A study with one PID setting only (study.pid = [true]) prints that setting's tables.
+  std::set<bool> pids;
+  for (const RunOutcome& o : outcomes) pids.insert(o.run.pid);
+  out += "\n";
+  if (pids.contains(false)) {
+    out += "\n## Without the low-level torque PID (paper: Table II)\n\n" +
+           setting_markdown(tables, false, paper);
+  }
+  if (pids.contains(true)) {
+    out += "\n## With the low-level torque PID (paper: Table III)\n\n" +
+           setting_markdown(tables, true, paper);
+  }
+  if (paper != nullptr && !paper->torque_note.empty()) out += "\n¹ " + paper->torque_note + "\n";
+  if (pids.size() < 2) return with_per_tilt_and_failures(out, tables, outcomes, pids, failed);
+  out += "\n## Change without minus with the PID (paper: Table IV)\n\n";
+  out += paper != nullptr
+             ? "| | pairs | ΔE_λ (N) ours | ΔE_λ (N) paper | ΔE_τ (N m) ours | ΔE_τ (N m) paper |\n"
+               "|---|---|---|---|---|---|\n"
+             : "| | pairs | ΔE_λ (N) | ΔE_τ (N m) |\n|---|---|---|---|\n";
+  for (const std::string& f : tables.rows) {
+    const auto it = tables.table_iv.find(f);
+    if (it == tables.table_iv.end()) continue;
+    if (paper == nullptr) {
+      out += fmt::format("| {} | {} | {} | {} |\n", f, it->second.pairs, pm(it->second.force_n, 2),
+                         pm(it->second.torque_nm, 2));
+      continue;
+    }
+    const PaperDelta* p = paper_cell(&paper->table_iv, tables, f);
+    out += fmt::format("| {} | {} | {} | {} | {} | {} |\n", f, it->second.pairs,
+                       pm(it->second.force_n, 2), p != nullptr ? pm(p->force_n, 2) : "–",
+                       pm(it->second.torque_nm, 2), p != nullptr ? pm(p->torque_nm, 2) : "–");
+  }
+  return with_per_tilt_and_failures(out, tables, outcomes, pids, failed);
 }
 
 }  // namespace ffmpc::experiment
