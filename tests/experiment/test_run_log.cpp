@@ -26,7 +26,8 @@ TEST(RunLog, HeaderNamesEveryColumnOfTheIssue) {
   EXPECT_EQ(log_header(2, 2, 1),
             "t,q_0,q_1,v_0,v_1,tau_des_0,tau_meas_0,tau_requested_0,lambda_true_z,lambda_meas_z,"
             "lambda_ref_z,"
-            "p_x,p_y,p_z,pref_x,pref_y,pref_z,sqp_iterations,kkt");
+            "p_x,p_y,p_z,pref_x,pref_y,pref_z,push_force_x,push_force_y,push_force_z,"
+            "push_torque_x,push_torque_y,push_torque_z,sqp_iterations,kkt");
 }
 
 TEST(RunLog, NumbersAreShortestRoundTrip) {
@@ -55,15 +56,18 @@ TEST(RunLog, WritesRowsAndTimingAndFlushes) {
   row.lambda_ref_z = 50.0;
   row.p = Eigen::Vector3d(0.65, 0.0, 0.01);
   row.p_ref = Eigen::Vector3d(0.66, 0.0, 0.01);
+  row.push_force = Eigen::Vector3d(0.0, 40.0, 0.0);
+  row.push_torque = Eigen::Vector3d(0.0, 0.0, 1.5);
   row.sqp_iterations = 3;
   row.kkt = 1e-5;
   log->write(row);
   log->write_timing(0.0, 0.00125, 3, 1e-5);
   ASSERT_TRUE(log->flush());
   const std::string text = slurp(dir / "log.csv");
-  EXPECT_EQ(text, log_header(2, 2, 2) +
-                      "\n0.0005,0.1,-0.2,0,1,3,4,3.5,4.5,49.5,49.51,50,0.65,0,0.01,0.66,0,0.01,3,"
-                      "1e-05\n");
+  EXPECT_EQ(text,
+            log_header(2, 2, 2) +
+                "\n0.0005,0.1,-0.2,0,1,3,4,3.5,4.5,49.5,49.51,50,0.65,0,0.01,0.66,0,0.01,0,40,"
+                "0,0,0,1.5,3,1e-05\n");
   EXPECT_EQ(slurp(dir / "timing.csv"), "t,solve_ms,sqp_iterations,kkt\n0,1.25,3,1e-05\n");
 }
 
