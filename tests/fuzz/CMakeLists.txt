@@ -49,8 +49,12 @@ function(ffmpc_add_fuzz_target name)
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp;${FFMPC_DDS_TEST_ENV}")
 endfunction()
 
+# The config target checks configs against every plugin of plugins/ (a plugin is named after its
+# folder), as ffmpc check in this build tree does.
 set(FFMPC_FUZZ_CONFIG_PLUGINS)
-foreach(p classical torque_feedback force_feedback sim_bullet)
+file(GLOB FFMPC_FUZZ_PLUGIN_DIRS LIST_DIRECTORIES true RELATIVE ${PROJECT_SOURCE_DIR}/plugins
+  ${PROJECT_SOURCE_DIR}/plugins/*)
+foreach(p IN LISTS FFMPC_FUZZ_PLUGIN_DIRS)
   if(TARGET ffmpc_plugin_${p})
     list(APPEND FFMPC_FUZZ_CONFIG_PLUGINS ffmpc_plugin_${p})
   endif()
