@@ -240,6 +240,16 @@ TEST(ClosedLoopRun, RefusesAMissingPluginAnUnknownFrameAndAnUnknownKey) {
   EXPECT_NE(key.to_string().find("horizonn"), std::string::npos) << key.to_string();
 }
 
+// Found by fuzz_config (corpus/config/horizon_2e31.toml): a horizon of 2^31 - 1 nodes was
+// allocated up front, and checking the config ran for minutes.
+TEST(ClosedLoopRun, RefusesAHorizonTooLongToAllocate) {
+  const Error horizon = refusal("controller.horizon=0x7fffffff");
+  EXPECT_EQ(horizon.exit_code(), 2);
+  EXPECT_NE(horizon.to_string().find("'controller.horizon' must be in [1, 1000]"),
+            std::string::npos)
+      << horizon.to_string();
+}
+
 TEST(ClosedLoopRun, ABadPlantSettingNamesWhereItWasWritten) {
   const Error rate = refusal("plant.low_level_rate_hz=3000.0");
   EXPECT_EQ(rate.exit_code(), 2);

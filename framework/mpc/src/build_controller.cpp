@@ -17,7 +17,8 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
   if (!cv) return std::unexpected(cv.error());
   auto settings = read_controller_settings(*cv);
   if (!settings) return std::unexpected(settings.error());
-  auto horizon = cv->get_int("horizon", 5, at_least(1));
+  // Every node is allocated here, before anything runs: a bound keeps a typo from eating memory.
+  auto horizon = cv->get_int("horizon", 5, in(1, 1000));
   if (!horizon) return std::unexpected(horizon.error());
   auto dt = cv->get_double("dt", 0.003, positive());
   if (!dt) return std::unexpected(dt.error());
