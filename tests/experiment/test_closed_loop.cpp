@@ -240,14 +240,18 @@ TEST(ClosedLoopRun, RefusesAMissingPluginAnUnknownFrameAndAnUnknownKey) {
   EXPECT_NE(key.to_string().find("horizonn"), std::string::npos) << key.to_string();
 }
 
-// Found by fuzz_config (corpus/config/horizon_2e31.toml): a horizon of 2^31 - 1 nodes was
-// allocated up front, and checking the config ran for minutes.
-TEST(ClosedLoopRun, RefusesAHorizonTooLongToAllocate) {
-  const Error horizon = refusal("controller.horizon=0x7fffffff");
-  EXPECT_EQ(horizon.exit_code(), 2);
-  EXPECT_NE(horizon.to_string().find("'controller.horizon' must be in [1, 1000]"),
-            std::string::npos)
-      << horizon.to_string();
+// Found by fuzz_config (corpus/config/horizon_2e31.toml, filter_2e31.toml): a horizon of
+// 2^31 - 1 nodes was allocated up front (checking the config ran for minutes), and a filter_size of
+// 2^31 wrapped to a negative int (std::length_error out of the solver's constructor).
+TEST(ClosedLoopRun, RefusesCountsTooLargeToAllocate) {
+  for (const char* key :
+       {"horizon", "filter_size", "max_iterations", "offline_iterations", "max_bad_plans"}) {
+    const Error e = refusal(std::string("controller.") + key + "=2147483648");
+    EXPECT_EQ(e.exit_code(), 2);
+    EXPECT_NE(e.to_string().find(std::string("'controller.") + key + "' must be in ["),
+              std::string::npos)
+        << e.to_string();
+  }
 }
 
 TEST(ClosedLoopRun, ABadPlantSettingNamesWhereItWasWritten) {

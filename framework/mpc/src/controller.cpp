@@ -27,18 +27,20 @@ std::string_view to_string(PlanStatus status) {
   return "unknown";
 }
 
+// The counts are bounded so that they fit the solver's ints (and the filter, allocated up front,
+// stays small).
 Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
   ControllerSettings s;
   auto rate = c.get_double("rate_hz", s.rate_hz, positive());
   if (!rate) return std::unexpected(rate.error());
   s.rate_hz = *rate;
-  auto iterations = c.get_int("max_iterations", 8, at_least(1));
+  auto iterations = c.get_int("max_iterations", 8, in(1, 1000));
   if (!iterations) return std::unexpected(iterations.error());
   s.solver.max_iterations = static_cast<int>(*iterations);
   auto tolerance = c.get_double("kkt_tolerance", 1e-4, positive());
   if (!tolerance) return std::unexpected(tolerance.error());
   s.solver.kkt_tolerance = *tolerance;
-  auto filter = c.get_int("filter_size", 1, at_least(1));
+  auto filter = c.get_int("filter_size", 1, in(1, 1000));
   if (!filter) return std::unexpected(filter.error());
   s.solver.filter_size = static_cast<int>(*filter);
   auto command = c.get_choice("command", kCommandChoices, "hold");
@@ -47,7 +49,7 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
   auto x0 = c.get_choice("x0", kX0Choices, "average");
   if (!x0) return std::unexpected(x0.error());
   s.x0 = *x0 == "newest" ? InitialStateFilter::newest : InitialStateFilter::average;
-  auto offline = c.get_int("offline_iterations", s.offline_iterations, at_least(0));
+  auto offline = c.get_int("offline_iterations", s.offline_iterations, in(0, 100000));
   if (!offline) return std::unexpected(offline.error());
   s.offline_iterations = static_cast<int>(*offline);
   if (c.has("offline_disable")) {
@@ -55,7 +57,7 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
     if (!disable) return std::unexpected(disable.error());
     s.offline_disable = std::move(*disable);
   }
-  auto bad = c.get_int("max_bad_plans", s.max_bad_plans, at_least(1));
+  auto bad = c.get_int("max_bad_plans", s.max_bad_plans, in(1, 1000000));
   if (!bad) return std::unexpected(bad.error());
   s.max_bad_plans = static_cast<int>(*bad);
   auto kind = c.get_choice("solver", kSolverChoices, "sqp");
@@ -67,7 +69,7 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
     if (s.solver_kind != SolverKind::csqp) {
       return std::unexpected(c.error("csqp", "sets the constrained solver, but solver = \"sqp\""));
     }
-    auto iterations = (*qp)->get_int("qp_max_iterations", s.qp.qp_max_iterations, at_least(1));
+    auto iterations = (*qp)->get_int("qp_max_iterations", s.qp.qp_max_iterations, in(1, 100000));
     if (!iterations) return std::unexpected(iterations.error());
     s.qp.qp_max_iterations = static_cast<int>(*iterations);
     auto qp_tolerance = (*qp)->get_double("qp_tolerance", s.qp.qp_tolerance_abs, positive());
