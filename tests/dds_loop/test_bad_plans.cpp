@@ -320,7 +320,7 @@ TEST(BadPlans, MaxBadPlansIsCheckedAndNamed) {
             2);
   const std::string text = read_file((out / "check.txt").string());
   EXPECT_NE(text.find("--set controller.max_bad_plans=0: error: 'controller.max_bad_plans' must "
-                      "be >= 1, got 0"),
+                      "be in [1, 1000000], got 0"),
             std::string::npos)
       << text;
 }
