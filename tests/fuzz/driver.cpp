@@ -96,13 +96,23 @@ void on_signal(int sig) {
 }
 
 void install_crash_handlers() {
+  // A stack overflow (deep recursion) is a SIGSEGV too: its handler needs a stack of its own.
+  static std::array<char, 1 << 16> alternate_stack;
+  stack_t stack{};
+  stack.ss_sp = alternate_stack.data();
+  stack.ss_size = alternate_stack.size();
+  ::sigaltstack(&stack, nullptr);
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  action.sa_flags = SA_ONSTACK;
+  sigemptyset(&action.sa_mask);
   if (__sanitizer_set_death_callback != nullptr) {
     // The sanitizers report SIGSEGV, SIGBUS and SIGFPE themselves, then call this.
     __sanitizer_set_death_callback(save_crashing_input);
   } else {
-    for (int sig : {SIGSEGV, SIGBUS, SIGFPE}) ::signal(sig, on_signal);
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE}) ::sigaction(sig, &action, nullptr);
   }
-  for (int sig : {SIGABRT, SIGILL, SIGALRM}) ::signal(sig, on_signal);
+  for (int sig : {SIGABRT, SIGILL, SIGALRM}) ::sigaction(sig, &action, nullptr);
 }
 
 Bytes read_file(const std::filesystem::path& path) {

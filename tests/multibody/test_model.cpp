@@ -90,6 +90,37 @@ TEST(MultibodyModel, MalformedXmlGivesTheLine) {
   EXPECT_EQ(m.error().to_string().rfind("bad.urdf:", 0), 0u) << m.error().to_string();
 }
 
+// Found by fuzz_urdf (corpus/urdf/self_loop.urdf): urdfdom accepts a link that is its own child,
+// and the model builder recursed until the stack overflowed.
+TEST(MultibodyModel, AJointLoopIsAnErrorNotARecursion) {
+  const std::string xml =
+      "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>"
+      "<joint name=\"j1\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>"
+      "<joint name=\"j2\" type=\"fixed\"><parent link=\"b\"/><child link=\"b\"/></joint>"
+      "</robot>";
+  const Result<Model> m = parse_urdf(xml, "loop.urdf");
+  ASSERT_FALSE(m.has_value());
+  EXPECT_NE(m.error().message().find("link 'b' is reached twice"), std::string::npos)
+      << m.error().to_string();
+}
+
+// Found by fuzz_urdf (corpus/urdf/format_directive.urdf): urdfdom quoted an unparsable vector
+// component into a printf format, and '%n' in it aborted the process.
+TEST(MultibodyModel, APercentSignOutsideAMeshFilenameIsRefusedWithItsLine) {
+  const std::string xml =
+      "<robot name=\"r\">\n<link name=\"a\">\n<inertial><origin xyz=\"0 %n%s 0\"/>"
+      "<mass value=\"1\"/></inertial></link>\n</robot>";
+  const Result<Model> m = parse_urdf(xml, "percent.urdf");
+  ASSERT_FALSE(m.has_value());
+  EXPECT_NE(m.error().message().find("'%' in attribute 'xyz' of <origin>"), std::string::npos)
+      << m.error().to_string();
+  EXPECT_EQ(m.error().context().front().line, 3) << m.error().to_string();
+  const std::string mesh =
+      "<robot name=\"r\"><link name=\"a\"><visual><geometry><mesh "
+      "filename=\"package://x/my%20mesh.stl\"/></geometry></visual></link></robot>";
+  EXPECT_TRUE(parse_urdf(mesh, "mesh.urdf").has_value());
+}
+
 std::string two_links(const std::string& joint_type, const std::string& inertial) {
   return "<robot name=\"r\"><link name=\"a\"/><joint name=\"j\" type=\"" + joint_type +
          "\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/>"

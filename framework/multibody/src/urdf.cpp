@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -53,6 +54,7 @@ struct Builder {
   Model model;
   std::vector<Limits> limits;
   std::string source;
+  std::set<std::string, std::less<>> visited;  // links, by name
 
   Status add_link_inertia(const urdf::Link& link, JointId joint, const SE3& jointMlink) {
     if (!link.inertial) return {};  // a link without <inertial> is massless
@@ -78,6 +80,12 @@ struct Builder {
   }
 
   Status visit(const urdf::Link& link, JointId joint, const SE3& jointMlink) {
+    // urdfdom accepts a joint whose child is an ancestor (a link its own child): not a tree.
+    if (!visited.insert(link.name).second) {
+      return fail_at(
+          ErrorKind::parse,
+          "link '" + link.name + "' is reached twice: the joints form a loop, not a tree", source);
+    }
     model.frames.push_back({link.name, joint, jointMlink, FrameType::body});
     if (Status s = add_link_inertia(link, joint, jointMlink); !s) return s;
     for (const urdf::JointSharedPtr& uj : link.child_joints) {
@@ -150,6 +158,26 @@ struct Builder {
   }
 };
 
+// urdfdom passes some messages that quote the file (a vector component it cannot parse) to
+// console_bridge as printf formats: a '%' there is read as a directive ('%n' aborts, '%s' reads
+// a wild pointer). Only a mesh filename (never quoted that way, and URL-escaped) may hold one.
+Status check_no_format_directives(const TiXmlNode& node, const std::string& source) {
+  for (const TiXmlElement* e = node.FirstChildElement(); e != nullptr;
+       e = e->NextSiblingElement()) {
+    for (const TiXmlAttribute* a = e->FirstAttribute(); a != nullptr; a = a->Next()) {
+      if (std::string_view(a->Name()) != "filename" &&
+          std::string_view(a->Value()).find('%') != std::string_view::npos) {
+        return fail_at(ErrorKind::parse,
+                       std::string("'%' in attribute '") + a->Name() + "' of <" + e->Value() +
+                           ">: urdfdom would read it as a printf directive",
+                       source, e->Row(), e->Column());
+      }
+    }
+    if (Status s = check_no_format_directives(*e, source); !s) return s;
+  }
+  return {};
+}
+
 }  // namespace
 
 Result<Model> parse_urdf(std::string_view xml, std::string_view source_name,
@@ -164,6 +192,7 @@ Result<Model> parse_urdf(std::string_view xml, std::string_view source_name,
       return fail_at(ErrorKind::parse, std::string("malformed XML: ") + doc.ErrorDesc(), source,
                      doc.ErrorRow(), doc.ErrorCol());
     }
+    if (Status s = check_no_format_directives(doc, source); !s) return std::unexpected(s.error());
   }
   urdf::ModelInterfaceSharedPtr urdf_model;
   std::string urdf_error;
