@@ -6,6 +6,13 @@
 
 #include "test_models.hpp"
 
+// urdfdom leaks the links of a URDF whose joints form a loop inside its own parser
+// (urdf::parseURDF), which AJointLoopIsAnErrorNotARecursion feeds it; LeakSanitizer reads this
+// hook in a sanitizer build and ignores those leaks only.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:liburdfdom_model.so\n";
+}
+
 namespace ffmpc::multibody::test {
 namespace {
 
