@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "schedule.hpp"
+#include "tracking.hpp"
 
 namespace ffmpc::tasks {
 namespace {
@@ -65,37 +66,15 @@ class Polishing final : public mpc::Task {
   std::vector<mpc::CostHandle> offline_;
 };
 
-// The term a `*_cost` key names (its default when absent: nullopt if no term has that name),
-// with a reference of one of `sizes`.
-Result<std::optional<mpc::CostHandle>> referenced_term(
-    const ConfigView& task, const mpc::TaskContext& context, std::string_view key,
-    std::string_view fallback, std::initializer_list<Eigen::Index> sizes, std::string_view what) {
-  auto name = task.get_string(key, std::string(fallback));
-  if (!name) return std::unexpected(name.error());
-  auto handle = context.find(*name, task, key);
-  if (!handle) {
-    if (task.has(key)) return std::unexpected(handle.error());
-    return std::optional<mpc::CostHandle>();
-  }
-  const Eigen::Index size = context.term(*handle).reference_size;
-  if (std::ranges::find(sizes, size) == sizes.end()) {
-    return std::unexpected(task.error(key, "names the cost term '" + *name + "' as the " +
-                                               std::string(what) + " term, but its reference has " +
-                                               std::to_string(size) + " values"));
-  }
-  return std::optional<mpc::CostHandle>(*handle);
-}
-
 }  // namespace
 
 Result<std::unique_ptr<mpc::Task>> make_polishing(const ConfigView& task,
                                                   const mpc::TaskContext& context) {
-  auto translation =
-      referenced_term(task, context, "translation_cost", "translation", {3}, "translation");
+  auto translation = cost_term(task, context, "translation_cost", "translation", {3});
   if (!translation) return std::unexpected(translation.error());
-  auto rotation = referenced_term(task, context, "rotation_cost", "rotation", {9}, "rotation");
+  auto rotation = cost_term(task, context, "rotation_cost", "rotation", {9});
   if (!rotation) return std::unexpected(rotation.error());
-  auto force = referenced_term(task, context, "force_cost", "force", {1, 3}, "force");
+  auto force = cost_term(task, context, "force_cost", "force", {1, 3});
   if (!force) return std::unexpected(force.error());
   auto schedule = Schedule::from_config(task, context.terms, context.horizon, context.dt);
   if (!schedule) return std::unexpected(schedule.error());

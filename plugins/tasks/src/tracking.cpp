@@ -91,27 +91,6 @@ class Tracking final : public mpc::Task {
   bool was_in_contact_ = false;
 };
 
-// The term a `*_cost` key names; its default name, absent from the problem, gives nullopt.
-Result<std::optional<mpc::CostHandle>> driven_term(const ConfigView& task,
-                                                   const mpc::TaskContext& context,
-                                                   std::string_view key, std::string_view fallback,
-                                                   std::initializer_list<Eigen::Index> sizes) {
-  auto name = task.get_string(key, std::string(fallback));
-  if (!name) return std::unexpected(name.error());
-  auto handle = context.find(*name, task, key);
-  if (!handle) {
-    if (task.has(key)) return std::unexpected(handle.error());
-    return std::optional<mpc::CostHandle>();
-  }
-  const Eigen::Index size = context.term(*handle).reference_size;
-  if (std::ranges::find(sizes, size) == sizes.end()) {
-    return std::unexpected(task.error(
-        key, "names the cost term '" + *name + "', whose reference has " + std::to_string(size) +
-                 " values (this key needs " + std::to_string(*sizes.begin()) + ")"));
-  }
-  return std::optional<mpc::CostHandle>(*handle);
-}
-
 }  // namespace
 
 template <class T>
@@ -141,14 +120,34 @@ Result<Eigen::Quaterniond> read_rpy(const ConfigView& view, std::string_view key
                             Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()));
 }
 
+Result<std::optional<mpc::CostHandle>> cost_term(const ConfigView& task,
+                                                 const mpc::TaskContext& context,
+                                                 std::string_view key, std::string_view fallback,
+                                                 std::initializer_list<Eigen::Index> sizes) {
+  auto name = task.get_string(key, std::string(fallback));
+  if (!name) return std::unexpected(name.error());
+  auto handle = context.find(*name, task, key);
+  if (!handle) {
+    if (task.has(key)) return std::unexpected(handle.error());
+    return std::optional<mpc::CostHandle>();
+  }
+  const Eigen::Index size = context.term(*handle).reference_size;
+  if (std::ranges::find(sizes, size) == sizes.end()) {
+    return std::unexpected(
+        task.error(key, "names the cost term '" + *name + "' as the " + std::string(fallback) +
+                            " term, but its reference has " + std::to_string(size) + " values"));
+  }
+  return std::optional<mpc::CostHandle>(*handle);
+}
+
 Result<std::unique_ptr<mpc::Task>> make_tracking_task(const ConfigView& task,
                                                       const mpc::TaskContext& context,
                                                       Profiles profiles) {
-  auto translation = driven_term(task, context, "translation_cost", "translation", {3});
+  auto translation = cost_term(task, context, "translation_cost", "translation", {3});
   if (!translation) return std::unexpected(translation.error());
-  auto rotation = driven_term(task, context, "rotation_cost", "rotation", {9});
+  auto rotation = cost_term(task, context, "rotation_cost", "rotation", {9});
   if (!rotation) return std::unexpected(rotation.error());
-  auto force = driven_term(task, context, "force_cost", "force", {1, 3});
+  auto force = cost_term(task, context, "force_cost", "force", {1, 3});
   if (!force) return std::unexpected(force.error());
   if (!profiles.force.empty() && !*force) {
     return std::unexpected(

@@ -5,6 +5,7 @@
 // x0 at the first plan of each contact episode (a plan with a node in contact after one without).
 // The force term is on at the nodes in contact only. The force_profile and trajectory_file tasks
 // are this task with profiles from their keys or from a file.
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <string_view>
@@ -55,6 +56,12 @@ struct Profiles {
 [[nodiscard]] Result<std::unique_ptr<mpc::Task>> make_tracking_task(const ConfigView& task,
                                                                     const mpc::TaskContext& context,
                                                                     Profiles profiles);
+
+// The cost term the key `key` of `task` names (`fallback` when absent; a fallback no term has
+// gives nullopt), whose reference must have one of `sizes` values.
+[[nodiscard]] Result<std::optional<mpc::CostHandle>> cost_term(
+    const ConfigView& task, const mpc::TaskContext& context, std::string_view key,
+    std::string_view fallback, std::initializer_list<Eigen::Index> sizes);
 
 // The roll-pitch-yaw key `key` of `view` (default (pi, 0, pi): the tool pointing down), as a
 // rotation R = Rz(yaw) Ry(pitch) Rx(roll).
