@@ -6,4 +6,9 @@ if(TARGET ffmpc_plugin_sim_bullet AND TARGET ffmpc)
   target_compile_definitions(test_study_runs PRIVATE FFMPC_BINARY="$<TARGET_FILE:ffmpc>")
   add_dependencies(test_study_runs ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical
                    ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback ffmpc_plugin_tasks)
+  # Plan, shards, merge and resume of one study through `ffmpc study`.
+  ffmpc_add_test(test_study_distributed SOURCES test_study_distributed.cpp DEPS ffmpc_test_process)
+  target_compile_definitions(test_study_distributed PRIVATE FFMPC_BINARY="$<TARGET_FILE:ffmpc>")
+  add_dependencies(test_study_distributed ffmpc ffmpc_plugin_sim_bullet
+                   ffmpc_plugin_force_feedback ffmpc_plugin_tasks)
 endif()

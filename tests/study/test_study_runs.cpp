@@ -262,7 +262,8 @@ TEST(StudyRuns, AConfigOrURDFEditedOrDeletedDuringTheStudyChangesNoRun) {
   // The record: each config's text as read and every run's overrides in the order applied.
   const fs::path out = dir / "out";
   const std::vector<std::string> extra = options.run_overrides;
-  ASSERT_TRUE(write_study_snapshot(out, *runs, plan, extra));
+  ASSERT_TRUE(write_study_snapshot(out, *runs, plan, extra,
+                                   StudyOrigin{"study.toml", "9.9", "/opt/ffmpc/bin/ffmpc"}));
   EXPECT_EQ(slurp(out / "configs" / "tiny.toml"), original);
   const test::Json json = test::parse_json(slurp(out / "snapshot.json"));
   ASSERT_EQ(json["configs"].array().size(), 1U);

@@ -38,6 +38,28 @@ std::string stat_json(const Stat& s) {
   return fmt::format("{{\"mean\": {}, \"std\": {}}}", number(s.mean), number(s.std));
 }
 
+std::string json_strings(std::span<const std::string> values) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < values.size(); ++i)
+    out += (i > 0 ? ", " : "") + json_string(values[i]);
+  return out + "]";
+}
+
+// A word for a POSIX shell: quoted unless it is made of safe characters only.
+std::string shell_quoted(const std::string& word) {
+  if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                              "0123456789_-+=.,/:@%") == std::string::npos) {
+    return word;
+  }
+  std::string out = "'";
+  for (const char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// snapshot.json's layout: a plan of another format is refused, not misread.
+constexpr int plan_format = 1;
+constexpr const char* paper_tables_copy = "paper_tables.toml";
+
 std::string tilt_text(double tilt) {
   // "+4", "-2.5", "0": short and sign-explicit, for folder names.
   std::string out;
@@ -448,7 +470,8 @@ Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan) {
 }
 
 Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
-                            const StudyPlan& plan, std::span<const std::string> extra) {
+                            const StudyPlan& plan, std::span<const std::string> extra,
+                            const StudyOrigin& origin) {
   std::error_code ec;
   fs::create_directories(dir / "configs", ec);
   if (ec) {
@@ -501,52 +524,460 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
                                 json_string(known->second), text.size(),
                                 json_string(ConfigSnapshot::hash(text)));
     }
-    std::string set;
-    if (run.variant < plan.variants.size()) {
-      for (const std::string& o : plan.variants[run.variant].overrides) {
-        set += (set.empty() ? "" : ", ") + json_string(o);
-      }
-    }
+    const std::string set =
+        json_strings(run.variant < plan.variants.size() ? plan.variants[run.variant].overrides
+                                                        : std::vector<std::string>{});
     variants_json += fmt::format(
-        "{}\n    {{\"name\": {}, \"config\": {}, \"formulation\": {}, \"set\": [{}], "
+        "{}\n    {{\"name\": {}, \"config\": {}, \"formulation\": {}, \"set\": {}, "
         "\"files\": [{}]}}",
         variants_json.empty() ? "" : ",", json_string(run.variant_name), json_string(copy->second),
         json_string(snapshot.formulation), set, files_json);
   }
-  std::string out = "{\n  \"configs\": [" + configs_json + "\n  ],\n  \"variants\": [" +
-                    variants_json + "\n  ],\n  \"runs\": [";
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    std::string overrides;
-    for (const std::string& o : plan.overrides_of(runs[i], extra)) {
-      overrides += (overrides.empty() ? "" : ", ") + json_string(o);
+  std::string paper = "null";
+  if (!plan.paper_tables.empty()) {
+    auto text = read_whole(plan.paper_tables);
+    if (!text) {
+      return fail(ErrorKind::io,
+                  fmt::format("cannot read study.paper_tables '{}'", plan.paper_tables.string()));
     }
-    out += fmt::format(
-        "{}\n    {{\"name\": {}, \"variant\": {}, \"config\": {}, \"overrides\": [{}]}}",
-        i > 0 ? "," : "", json_string(runs[i].name()), json_string(runs[i].variant_name),
-        json_string(copies.at(runs[i].snapshot->file)), overrides);
+    if (auto s = write_file_atomically(dir / paper_tables_copy, *text); !s) return s;
+    paper = json_string(paper_tables_copy);
   }
-  out += "\n  ]\n}\n";
+  std::string body = fmt::format(
+      "  \"study\": {{\"config\": {}, \"set\": {}, \"extra\": {}, \"threads\": {}, "
+      "\"paper_tables\": {}}},\n",
+      json_string(origin.config), json_strings(plan.overrides), json_strings(extra), plan.threads,
+      paper);
+  body += "  \"configs\": [" + configs_json + "\n  ],\n  \"variants\": [" + variants_json +
+          "\n  ],\n  \"runs\": [";
+  std::string commands;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const StudyRun& run = runs[i];
+    std::string tilt;
+    append_number(tilt, run.tilt_deg);
+    const std::string command = run_command(origin, dir, run);
+    commands += command + "\n";
+    body += fmt::format(
+        "{}\n    {{\"name\": {}, \"variant\": {}, \"config\": {}, \"sweep\": {}, \"pid\": {}, "
+        "\"seed\": {}, \"tilt_deg\": {}, \"overrides\": {}, \"command\": {}}}",
+        i > 0 ? "," : "", json_string(run.name()), json_string(run.variant_name),
+        json_string(copies.at(run.snapshot->file)), json_strings(run.sweep),
+        run.pid ? "true" : "false", run.seed, tilt, json_strings(plan.overrides_of(run, extra)),
+        json_string(command));
+  }
+  body += "\n  ]\n}\n";
+  // The header's id is the hash of the body: a plan edited by hand is refused when read back.
+  const std::string out =
+      fmt::format("{{\n  \"plan\": {{\"format\": {}, \"ffmpc\": {}, \"id\": {}}},\n", plan_format,
+                  json_string(origin.version), json_string(ConfigSnapshot::hash(body))) +
+      body;
+  if (auto s = write_file_atomically(dir / "commands.txt", commands); !s) return s;
   return write_file_atomically(dir / "snapshot.json", out);
+}
+
+std::string run_command(const StudyOrigin& origin, const fs::path& dir, const StudyRun& run) {
+  return fmt::format("{} study --run {} {}", shell_quoted(origin.executable.string()),
+                     shell_quoted(run.name()), shell_quoted(fs::absolute(dir).string()));
 }
 
 namespace {
 
-// One run from its config's snapshot: overrides, build (all keys checked), run, summary.
-RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Registry& registry,
-                   const StudyOptions& options) {
+// The members of one JSON object of a file, read with errors that name the file and the entry
+// ("runs[3].seed").
+class JsonFields {
+ public:
+  JsonFields(const JsonValue& value, std::string entry, const fs::path& file)
+      : value_(value), entry_(std::move(entry)), file_(file.string()) {}
+
+  [[nodiscard]] Error error(std::string_view key, std::string_view what) const {
+    return Error(ErrorKind::parse, fmt::format("{}: {}", name(key), what)).at(file_);
+  }
+  [[nodiscard]] Result<const JsonValue*> get(std::string_view key) const {
+    const JsonValue* v = value_.find(key);
+    if (v == nullptr) {
+      return std::unexpected(
+          error(key, value_.object() == nullptr ? "the entry is not an object" : "is missing"));
+    }
+    return v;
+  }
+  [[nodiscard]] Result<std::string> string(std::string_view key) const {
+    auto v = get(key);
+    if (!v) return std::unexpected(std::move(v.error()));
+    if ((*v)->string() == nullptr) return std::unexpected(error(key, "is not a string"));
+    return *(*v)->string();
+  }
+  [[nodiscard]] Result<double> number(std::string_view key) const {
+    auto v = get(key);
+    if (!v) return std::unexpected(std::move(v.error()));
+    if ((*v)->number() == nullptr) return std::unexpected(error(key, "is not a number"));
+    return *(*v)->number();
+  }
+  [[nodiscard]] Result<bool> boolean(std::string_view key) const {
+    auto v = get(key);
+    if (!v) return std::unexpected(std::move(v.error()));
+    if ((*v)->boolean() == nullptr) return std::unexpected(error(key, "is not true or false"));
+    return *(*v)->boolean();
+  }
+  [[nodiscard]] Result<const JsonValue::Array*> array(std::string_view key) const {
+    auto v = get(key);
+    if (!v) return std::unexpected(std::move(v.error()));
+    if ((*v)->array() == nullptr) return std::unexpected(error(key, "is not an array"));
+    return (*v)->array();
+  }
+  [[nodiscard]] Result<std::vector<std::string>> strings(std::string_view key) const {
+    auto a = array(key);
+    if (!a) return std::unexpected(std::move(a.error()));
+    std::vector<std::string> out;
+    for (const JsonValue& v : **a) {
+      if (v.string() == nullptr) return std::unexpected(error(key, "is not a list of strings"));
+      out.push_back(*v.string());
+    }
+    return out;
+  }
+  [[nodiscard]] JsonFields member(std::string_view key, const JsonValue& value) const {
+    return {value, name(key), file_};
+  }
+  [[nodiscard]] JsonFields element(std::string_view key, std::size_t i,
+                                   const JsonValue& value) const {
+    return {value, fmt::format("{}[{}]", name(key), i), file_};
+  }
+
+ private:
+  [[nodiscard]] std::string name(std::string_view key) const {
+    return entry_.empty() ? std::string(key) : fmt::format("{}.{}", entry_, key);
+  }
+  const JsonValue& value_;
+  std::string entry_;
+  std::string file_;
+};
+
+// A value read from a JSON file, or the error.
+#define FFMPC_READ(var, expr) \
+  auto var = (expr);          \
+  if (!var) return std::unexpected(std::move(var.error()))
+
+// The variants of a plan with their snapshots, each config and URDF copy checked against the
+// hash the plan recorded.
+Status read_planned_variants(const JsonFields& root, PlannedStudy& out,
+                             std::vector<std::shared_ptr<const ConfigSnapshot>>& snapshots) {
+  FFMPC_READ(configs, root.array("configs"));
+  std::map<std::string, fs::path> originals;  // config copy -> the file it was read from
+  std::map<std::string, std::string> texts;
+  for (std::size_t i = 0; i < (*configs)->size(); ++i) {
+    const JsonFields c = root.element("configs", i, (**configs)[i]);
+    FFMPC_READ(file, c.string("file"));
+    FFMPC_READ(copy, c.string("copy"));
+    FFMPC_READ(hash, c.string("fnv1a64"));
+    auto text = read_whole(out.dir / *copy);
+    if (!text) {
+      return std::unexpected(
+          c.error("copy", fmt::format("names '{}', which cannot be read", *copy)));
+    }
+    if (ConfigSnapshot::hash(*text) != *hash) {
+      return std::unexpected(c.error(
+          "fnv1a64", fmt::format("{} was edited after the study was planned (its hash is {}, the "
+                                 "plan's {}): plan the study again",
+                                 *copy, ConfigSnapshot::hash(*text), *hash)));
+    }
+    originals[*copy] = *file;
+    texts[*copy] = std::move(*text);
+  }
+  FFMPC_READ(variants, root.array("variants"));
+  for (std::size_t i = 0; i < (*variants)->size(); ++i) {
+    const JsonFields v = root.element("variants", i, (**variants)[i]);
+    FFMPC_READ(name, v.string("name"));
+    FFMPC_READ(copy, v.string("config"));
+    FFMPC_READ(formulation, v.string("formulation"));
+    FFMPC_READ(set, v.strings("set"));
+    FFMPC_READ(files, v.array("files"));
+    if (!texts.contains(*copy)) {
+      return std::unexpected(v.error("config", fmt::format("'{}' is not in configs", *copy)));
+    }
+    ConfigSnapshot snapshot;
+    snapshot.file = originals.at(*copy);
+    snapshot.text = texts.at(*copy);
+    snapshot.formulation = std::move(*formulation);
+    for (std::size_t k = 0; k < (*files)->size(); ++k) {
+      const JsonFields f = v.element("files", k, (**files)[k]);
+      FFMPC_READ(file, f.string("file"));
+      FFMPC_READ(file_copy, f.string("copy"));
+      FFMPC_READ(hash, f.string("fnv1a64"));
+      auto text = read_whole(out.dir / *file_copy);
+      if (!text || ConfigSnapshot::hash(*text) != *hash) {
+        return std::unexpected(f.error(
+            "copy", fmt::format("{} is missing or was edited after the study was planned: plan "
+                                "the study again",
+                                *file_copy)));
+      }
+      snapshot.files[*file] = std::move(*text);
+    }
+    StudyVariant variant;
+    variant.name = std::move(*name);
+    variant.config = snapshot.file;
+    variant.overrides = std::move(*set);
+    variant.position = variant.set_position = SourcePosition{(out.dir / "snapshot.json").string()};
+    out.plan.variants.push_back(std::move(variant));
+    snapshots.push_back(std::make_shared<const ConfigSnapshot>(std::move(snapshot)));
+  }
+  return {};
+}
+
+Status read_planned_runs(const JsonFields& root, PlannedStudy& out,
+                         std::span<const std::shared_ptr<const ConfigSnapshot>> snapshots) {
+  FFMPC_READ(runs, root.array("runs"));
+  for (std::size_t i = 0; i < (*runs)->size(); ++i) {
+    const JsonFields r = root.element("runs", i, (**runs)[i]);
+    FFMPC_READ(name, r.string("name"));
+    FFMPC_READ(variant, r.string("variant"));
+    FFMPC_READ(sweep, r.strings("sweep"));
+    FFMPC_READ(pid, r.boolean("pid"));
+    FFMPC_READ(seed, r.number("seed"));
+    FFMPC_READ(tilt, r.number("tilt_deg"));
+    FFMPC_READ(overrides, r.strings("overrides"));
+    StudyRun run;
+    run.index = i;
+    const auto& variants = out.plan.variants;
+    const auto v = std::find_if(variants.begin(), variants.end(),
+                                [&](const StudyVariant& x) { return x.name == *variant; });
+    if (v == variants.end()) {
+      return std::unexpected(r.error("variant", fmt::format("'{}' is not a variant", *variant)));
+    }
+    run.variant = static_cast<std::size_t>(v - variants.begin());
+    run.variant_name = v->name;
+    run.config = v->config;
+    run.snapshot = snapshots[run.variant];
+    run.formulation = run.snapshot->formulation;
+    run.sweep = std::move(*sweep);
+    run.pid = *pid;
+    run.seed = static_cast<std::int64_t>(*seed);
+    run.tilt_deg = *tilt;
+    // What the run will apply must be what was planned.
+    if (run.name() != *name || out.plan.overrides_of(run, out.extra) != *overrides) {
+      return std::unexpected(
+          r.error("name", "does not match the run's variant, sweep point, pid, seed and tilt"));
+    }
+    out.runs.push_back(std::move(run));
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<PlannedStudy> read_planned_study(const fs::path& dir, std::string_view version) {
+  const fs::path file = dir / "snapshot.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) {
+    return fail(ErrorKind::not_found,
+                fmt::format("'{}' is not a planned study: it has no snapshot.json (`ffmpc study "
+                            "CONFIG --plan {}` plans one)",
+                            dir.string(), dir.string()));
+  }
+  auto text = read_whole(file);
+  if (!text) return fail(ErrorKind::io, fmt::format("cannot read '{}'", file.string()));
+  FFMPC_READ(json, parse_json(*text, file.string()));
+  const JsonFields root(*json, "", file);
+  const JsonValue* header = json->find("plan");
+  if (header == nullptr) {
+    return std::unexpected(
+        root.error("plan",
+                   "is missing: the study was run by an older ffmpc, which made no plan to resume "
+                   "or merge"));
+  }
+  const JsonFields plan = root.member("plan", *header);
+  FFMPC_READ(format, plan.number("format"));
+  FFMPC_READ(planned_by, plan.string("ffmpc"));
+  FFMPC_READ(id, plan.string("id"));
+  if (*format != plan_format || *planned_by != version) {
+    return std::unexpected(plan.error(
+        "ffmpc", fmt::format("the study was planned by ffmpc {} (plan format {}); this is ffmpc "
+                             "{} (format {}): plan it again with this one",
+                             *planned_by, *format, version, plan_format)));
+  }
+  const std::size_t first = text->find('\n');
+  const std::size_t second = first == std::string::npos ? first : text->find('\n', first + 1);
+  const std::string body = second == std::string::npos ? "" : text->substr(second + 1);
+  if (ConfigSnapshot::hash(body) != *id) {
+    return std::unexpected(plan.error(
+        "id", fmt::format("snapshot.json was edited after the study was planned (its hash is {}, "
+                          "the plan's {}): plan the study again",
+                          ConfigSnapshot::hash(body), *id)));
+  }
+  PlannedStudy out;
+  out.dir = dir;
+  out.id = *id;
+  FFMPC_READ(study_value, root.get("study"));
+  const JsonFields study = root.member("study", **study_value);
+  FFMPC_READ(config, study.string("config"));
+  out.config = std::move(*config);
+  FFMPC_READ(set, study.strings("set"));
+  out.plan.overrides = std::move(*set);
+  out.plan.set_position = SourcePosition{file.string()};
+  FFMPC_READ(extra, study.strings("extra"));
+  out.extra = std::move(*extra);
+  FFMPC_READ(threads, study.number("threads"));
+  out.plan.threads = static_cast<int>(*threads);
+  FFMPC_READ(paper, study.get("paper_tables"));
+  if (const std::string* copy = (*paper)->string()) out.plan.paper_tables = dir / *copy;
+  std::vector<std::shared_ptr<const ConfigSnapshot>> snapshots;
+  if (auto s = read_planned_variants(root, out, snapshots); !s) {
+    return std::unexpected(std::move(s.error()));
+  }
+  if (auto s = read_planned_runs(root, out, snapshots); !s) {
+    return std::unexpected(std::move(s.error()));
+  }
+  return out;
+}
+
+Result<RunOutcome> run_outcome_from_json(const StudyRun& run, std::string_view text,
+                                         const std::string& file, std::string_view id) {
+  FFMPC_READ(json, parse_json(text, file));
+  const JsonFields root(*json, "", file);
+  const JsonValue* stamp = json->find("study");
+  if (stamp == nullptr) {
+    return std::unexpected(root.error(
+        "study", fmt::format("is missing: the folder was not written by a study (expected the "
+                             "run '{}' of the study {})",
+                             run.name(), id)));
+  }
+  const JsonFields study = root.member("study", *stamp);
+  FFMPC_READ(written_by, study.string("id"));
+  FFMPC_READ(name, study.string("run"));
+  if (*written_by != id || *name != run.name()) {
+    return std::unexpected(
+        Error(ErrorKind::config,
+              fmt::format("was written by the run '{}' of the study {}, not by the run '{}' of "
+                          "this study ({}): give each study its own folder",
+                          *name, *written_by, run.name(), id))
+            .at(file));
+  }
   RunOutcome outcome;
   outcome.run = run;
-  const auto started = std::chrono::steady_clock::now();
-  const auto fail_with = [&](const Error& e) {
-    outcome.ok = false;
-    outcome.error = e.to_string();
-    outcome.wall_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  FFMPC_READ(ok, study.boolean("ok"));
+  outcome.ok = *ok;
+  if (!outcome.ok) {
+    FFMPC_READ(error, study.string("error"));
+    outcome.error = std::move(*error);
+  }
+  FFMPC_READ(wall, root.number("wall_s"));
+  outcome.wall_seconds = *wall;
+  if (json->find("solver") != nullptr) {
+    FFMPC_READ(solver_value, root.get("solver"));
+    const JsonFields solver = root.member("solver", **solver_value);
+    FFMPC_READ(plans, solver.number("plans"));
+    FFMPC_READ(converged, solver.number("converged_plans"));
+    outcome.plans = static_cast<int>(*plans);
+    outcome.converged_plans = static_cast<int>(*converged);
+  }
+  if (!outcome.ok) return outcome;
+  for (const auto& [key, target] : {std::pair{"E_P_mm", &outcome.metrics.position_error_mm},
+                                    std::pair{"E_lambda_N", &outcome.metrics.force_error_n},
+                                    std::pair{"lambda_max_N", &outcome.metrics.force_max_n},
+                                    std::pair{"t_break_pct", &outcome.metrics.break_pct},
+                                    std::pair{"E_tau_Nm", &outcome.metrics.torque_error_nm}}) {
+    FFMPC_READ(v, root.get(key));
+    // A metric over no cycle is written as null (JSON has no NaN).
+    if ((*v)->is_null()) {
+      *target = std::nan("");
+      continue;
+    }
+    FFMPC_READ(x, root.number(key));
+    *target = *x;
+  }
+  FFMPC_READ(cycles, root.number("metric_cycles"));
+  outcome.metrics.cycles = static_cast<std::size_t>(*cycles);
+  return outcome;
+}
+
+#undef FFMPC_READ
+
+Result<RunOutcome> read_run_outcome(const StudyRun& run, const fs::path& runs,
+                                    std::string_view id) {
+  const fs::path dir = runs / run.name();
+  for (const char* name : {"summary.json", "failed.json"}) {
+    const fs::path file = dir / name;
+    std::error_code ec;
+    if (!fs::exists(file, ec)) continue;
+    auto text = read_whole(file);
+    if (!text) return fail(ErrorKind::io, fmt::format("cannot read '{}'", file.string()));
+    return run_outcome_from_json(run, *text, file.string(), id);
+  }
+  RunOutcome outcome;
+  outcome.run = run;
+  outcome.error = fmt::format("not run: no summary.json in runs/{}", run.name());
+  return outcome;
+}
+
+namespace {
+
+// The study's stamp of a run's record: which study and run wrote it, and its verdict.
+JsonObject study_stamp(const StudyRun& run, const StudyOptions& options, bool ok,
+                       const std::string& error) {
+  JsonObject stamp;
+  stamp.add("id", options.study_id).add("run", run.name()).add("ok", ok);
+  return ok ? stamp : stamp.add("error", error);
+}
+
+// A record's text read back into the outcome, as --merge reads it from the run's folder: the one
+// path from a run's result to study.json. `name` is the record's file in the run's folder.
+RunOutcome recorded(const StudyRun& run, const StudyOptions& options, const JsonObject& record,
+                    const fs::path& dir, const char* name) {
+  const std::string text = record.dump() + '\n';
+  RunOutcome outcome;
+  outcome.run = run;
+  if (!options.run_directory.empty()) {
+    // One record per folder: failed.json replaces a summary.json of an earlier attempt.
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    fs::remove(dir / "summary.json", ec);
+    if (auto s = write_file_atomically(dir / name, text); !s) {
+      outcome.error = s.error().to_string();
+      return outcome;
+    }
+  }
+  auto read = run_outcome_from_json(run, text, (dir / name).string(), options.study_id);
+  if (!read) {
+    outcome.error = read.error().to_string();
     return outcome;
+  }
+  return std::move(*read);
+}
+
+// A run that has no summary: failed.json with the reason, read back.
+RunOutcome record_failure(const StudyRun& run, const StudyOptions& options, const fs::path& dir,
+                          const std::string& error, double wall_seconds) {
+  JsonObject record;
+  record.add("study", study_stamp(run, options, false, error)).add("wall_s", wall_seconds);
+  return recorded(run, options, record, dir, "failed.json");
+}
+
+// The folder a run writes into (a scratch one without StudyOptions::run_directory).
+fs::path run_folder(const StudyRun& run, const StudyOptions& options) {
+  return options.run_directory.empty()
+             ? fs::temp_directory_path() / fmt::format("ffmpc-study-{}-{}", ::getpid(), run.index)
+             : options.run_directory / run.name();
+}
+
+// One run from its config's snapshot: overrides, build (all keys checked), run, summary.json.
+RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Registry& registry,
+                   const StudyOptions& options) {
+  const auto started = std::chrono::steady_clock::now();
+  const fs::path dir = run_folder(run, options);
+  const auto fail_with = [&](const Error& e) {
+    return record_failure(
+        run, options, dir, e.to_string(),
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
   };
   if (run.snapshot == nullptr) {
     return fail_with(Error(ErrorKind::invalid_argument,
                            "the run has no config snapshot (runs come from expand_study)"));
+  }
+  // A run folder holds one attempt: a rerun (--resume) starts from an empty one.
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  if (ec) {
+    return fail_with(
+        Error(ErrorKind::io, fmt::format("cannot create '{}': {}", dir.string(), ec.message())));
   }
   auto config = run.snapshot->load(plan.overrides_of(run, options.run_overrides));
   if (!config) return fail_with(config.error());
@@ -554,18 +985,7 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
   if (!experiment) return fail_with(experiment.error());
   if (auto s = config->check_unknown_keys(); !s) return fail_with(s.error());
 
-  // Each run logs into its own folder (or a scratch one): the log is the runner's output and
-  // is dropped unless asked for; summary.json stays.
-  fs::path dir =
-      options.run_directory.empty()
-          ? fs::temp_directory_path() / fmt::format("ffmpc-study-{}-{}", ::getpid(), run.index)
-          : options.run_directory / run.name();
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) {
-    return fail_with(
-        Error(ErrorKind::io, fmt::format("cannot create '{}': {}", dir.string(), ec.message())));
-  }
+  // The log is the runner's output and is dropped unless asked for; summary.json stays.
   Result<RunSummary> summary;
   {
     auto log = RunLog::create(dir, (*experiment)->nq(), (*experiment)->nv(), (*experiment)->nv());
@@ -579,16 +999,12 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
     }
   }
   if (!summary) return fail_with(summary.error());
-  if (options.run_directory.empty()) {
-    fs::remove_all(dir, ec);
-  } else if (auto s =
-                 summary_json(*summary, (*experiment)->plant_side()).write(dir / "summary.json");
-             !s) {
-    return fail_with(s.error());
-  }
-  return outcome_from_summary(
-      run, *summary,
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  const RunOutcome verdict = outcome_from_summary(run, *summary, summary->wall_seconds);
+  JsonObject record = summary_json(*summary, (*experiment)->plant_side());
+  record.add("study", study_stamp(run, options, verdict.ok, verdict.error));
+  RunOutcome outcome = recorded(run, options, record, dir, "summary.json");
+  if (options.run_directory.empty()) fs::remove_all(dir, ec);
+  return outcome;
 }
 
 }  // namespace
@@ -640,16 +1056,16 @@ std::vector<RunOutcome> run_study(std::span<const StudyRun> runs, const StudyPla
       const std::size_t i = next.fetch_add(1);
       if (i >= runs.size()) return;
       RunOutcome outcome;
+      const fs::path dir = run_folder(runs[i], options);
       if (options.stop != nullptr && options.stop->load()) {
-        outcome.run = runs[i];
-        outcome.error = "not run: the study was interrupted";
+        // Recorded like a failure, so that --resume runs it.
+        outcome = record_failure(runs[i], options, dir, "not run: the study was interrupted", 0.0);
       } else {
         try {
           outcome = run_one(runs[i], plan, *registries.at(runs[i].variant), options);
         } catch (const std::exception& e) {  // a bug in one run must not end the study
-          outcome.run = runs[i];
-          outcome.ok = false;
-          outcome.error = fmt::format("exception: {}", e.what());
+          outcome =
+              record_failure(runs[i], options, dir, fmt::format("exception: {}", e.what()), 0.0);
         }
       }
       const std::lock_guard lock(mutex);
@@ -789,11 +1205,7 @@ std::string study_json(const StudyInfo& info, const StudyTables& tables,
                        std::span<const RunOutcome> outcomes) {
   std::size_t failed = 0;
   for (const RunOutcome& o : outcomes) failed += o.ok ? 0 : 1;
-  std::string overrides = "[";
-  for (std::size_t i = 0; i < info.overrides.size(); ++i) {
-    overrides += (i > 0 ? ", " : "") + json_string(info.overrides[i]);
-  }
-  overrides += "]";
+  const std::string overrides = json_strings(info.overrides);
   std::string out = "{\n";
   out += fmt::format(
       "  \"study\": {{\"config\": {}, \"planned\": {}, \"runs\": {}, \"failed\": {}, "
@@ -1047,9 +1459,10 @@ std::string tables_markdown(const StudyInfo& info, const StudyTables& tables,
   std::size_t failed = 0;
   for (const RunOutcome& o : outcomes) failed += o.ok ? 0 : 1;
   const PaperTables* paper = info.paper;
+  // Nothing of the machine (threads, wall time: study.json has them), so that a study run on
+  // one machine, resumed or merged from shards gives the same file.
   std::string out =
-      fmt::format("# Study: {}\n\n{} runs ({} failed), {} threads, {:.1f} s wall time.\n",
-                  info.config, outcomes.size(), failed, info.threads, info.wall_seconds);
+      fmt::format("# Study: {}\n\n{} runs ({} failed).\n", info.config, outcomes.size(), failed);
   if (!info.overrides.empty()) {
     out += "Overrides of every run:";
     for (const std::string& o : info.overrides) out += fmt::format(" `{}`", o);

@@ -138,14 +138,50 @@ struct StudyRun {
 // would share a folder.
 [[nodiscard]] Result<std::vector<StudyRun>> expand_study(const StudyPlan& plan);
 
+// Where a planned study comes from, recorded in its snapshot.json.
+struct StudyOrigin {
+  std::string config;                // the study config as given (tables.md's title)
+  std::string version;               // the ffmpc that planned it: only the same one runs it
+  std::filesystem::path executable;  // that ffmpc (absolute), for the runs' command lines
+};
+
 // Records the expanded study in `dir`, before it runs: configs/<file name> holds each config's
-// text as snapshot, and snapshot.json each config's file (absolute), copy and hash(), each
-// variant's config copy, formulation and set, and every run's name, config copy and overrides
-// in the order applied (`extra`: the command line's). Together with the study config, this is
-// all the study's runs were built from (the meshes the URDFs name are read by each run).
+// text as snapshot, robots/ each variant's URDF, paper_tables.toml the study's paper_tables,
+// snapshot.json a "plan" header (format, ffmpc version, the plan's id: hash() of the text below
+// the header), the study (its config as given, study.set, `extra`: the command line's --set,
+// threads), each config's file (absolute), copy and hash(), each variant's config copy,
+// formulation and set, and every run's name, variant, config copy, sweep point, pid, seed, tilt,
+// overrides in the order applied and command line; commands.txt the command lines, one a line.
+// Together this is all the study's runs are built from (the meshes the URDFs name are read by
+// each run, and paths inside a config resolve against its original file, which snapshot.json
+// records absolute).
 [[nodiscard]] Status write_study_snapshot(const std::filesystem::path& dir,
                                           std::span<const StudyRun> runs, const StudyPlan& plan,
-                                          std::span<const std::string> extra);
+                                          std::span<const std::string> extra,
+                                          const StudyOrigin& origin);
+
+// The command line that runs one planned run on any host that sees `dir` (absolute paths):
+// `<executable> study --run <name> <dir>`.
+[[nodiscard]] std::string run_command(const StudyOrigin& origin, const std::filesystem::path& dir,
+                                      const StudyRun& run);
+
+// A study as planned into a folder, read back from its snapshot.json: what `--shard`, `--run`,
+// `--merge` and `--resume` run and merge.
+struct PlannedStudy {
+  std::filesystem::path dir;
+  std::string id;      // the plan's id; every run folder's summary.json carries it
+  std::string config;  // the study config as given
+  StudyPlan plan;      // variants, study.set, threads and paper_tables (the copy in `dir`)
+  std::vector<std::string> extra;  // the command line's --set, applied to every run
+  std::vector<StudyRun> runs;      // each with its snapshot, read from `dir`
+  [[nodiscard]] std::filesystem::path run_directory() const { return dir / "runs"; }
+};
+
+// Reads the plan in `dir`; refuses a folder without one, a plan of another ffmpc `version`, a
+// snapshot.json or config copy whose hash differs from the planned one (edited by hand), naming
+// the file and the entry.
+[[nodiscard]] Result<PlannedStudy> read_planned_study(const std::filesystem::path& dir,
+                                                      std::string_view version);
 
 struct RunOutcome {
   StudyRun run;
@@ -157,17 +193,30 @@ struct RunOutcome {
   int converged_plans = 0;
 };
 
-// A run's outcome from its summary (what its summary.json holds): the one path from a run's
-// result to its record in study.json. Not ok when the run stopped early, or when `ffmpc run`
-// would exit 1 for it (safety_failure, plan_failure).
+// A run's outcome from its summary: not ok when the run stopped early, or when `ffmpc run`
+// would exit 1 for it (safety_failure, plan_failure). Its verdict is recorded in the run's
+// summary.json ("study"), which read_run_outcome() reads back.
 [[nodiscard]] RunOutcome outcome_from_summary(const StudyRun& run, const RunSummary& summary,
                                               double wall_seconds);
+
+// The one path from a run's files to its record in study.json and tables.md (a one-machine
+// study, --merge and --resume all take it): <runs>/<name>/summary.json, or failed.json for a run
+// that failed before it had a summary; a run with neither is "not run". An error (not an
+// outcome) when a file there belongs to another study than `id`, or to another run.
+[[nodiscard]] Result<RunOutcome> read_run_outcome(const StudyRun& run,
+                                                  const std::filesystem::path& runs,
+                                                  std::string_view id);
+// The same from the text of one of those files (`file` names it in errors).
+[[nodiscard]] Result<RunOutcome> run_outcome_from_json(const StudyRun& run, std::string_view text,
+                                                       const std::string& file,
+                                                       std::string_view id);
 
 struct StudyOptions {
   int threads = 0;                         // 0: hardware concurrency
   std::filesystem::path run_directory;     // each run writes <dir>/<name>/summary.json; empty: none
   bool keep_logs = false;                  // keep each run's log.csv and timing.csv
   std::vector<std::string> run_overrides;  // applied after the study's, before the run's own
+  std::string study_id;  // written into each run's summary.json (PlannedStudy::id)
   const std::atomic<bool>* stop = nullptr;  // no new run starts once set; running ones end early
   std::function<void(std::size_t done, std::size_t total, std::size_t failed)> progress;
   // Called with each outcome as its run finishes, one call at a time (e.g. to write study.json).
