@@ -116,7 +116,7 @@ const BuiltinsRegistration standard_costs{[](plugin::Registry& registry) {
 // running it), so that a missing plugin, an unknown frame or a bad value is refused up front.
 const ValidatorRegistration validator{
     ConfigValidator{"the experiment",
-                    {"robot", "controller", "cost", "task", "plant"},
+                    {"robot", "controller", "cost", "task", "plant", "metrics"},
                     [](const ConfigView& root, const plugin::Registry& registry) -> Status {
                       // A config of another kind (a study, a transport setup without a controller)
                       // is not ours.

@@ -40,8 +40,8 @@ BuiltinsRegistration::BuiltinsRegistration(RegisterBuiltins add) {
 }
 
 std::span<const std::string_view> config_sections() {
-  static constexpr std::array<std::string_view, 8> sections{
-      "plugins", "robot", "controller", "cost", "task", "plant", "study", "transport"};
+  static constexpr std::array<std::string_view, 9> sections{
+      "plugins", "robot", "controller", "cost", "task", "plant", "metrics", "study", "transport"};
   return sections;
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace ffmpc::experiment {
 namespace {
 
@@ -99,6 +101,67 @@ TEST(Metrics, FiltersTheDesiredTorqueLikeTheMeasuredOne) {
   // Filtered command (window 2): 0, 2, 4, 6, 8 from t = 3 s; filtered lagged torque: 0, 0, 2, 4,
   // 6. Errors 0, 2, 2, 2, 2.
   EXPECT_NEAR(lagged.result().torque_error_nm, 8.0 / 5.0, 1e-12);
+}
+
+// A synthetic log of 100 Hz samples from 2 s to 6.27 s, period 0.5 s from 3 s: in period k the
+// x error is (k + 1) mm and the force error (k + 0.5) N, so the periods' errors are known. The
+// run ends inside its seventh period, which is not reported.
+TEST(Metrics, ReportsTheErrorsOfEachCompletedPeriod) {
+  MetricsAccumulator acc(2, {.start = 3.0, .filter_window = 1, .period = 0.5});
+  for (int i = 200; i <= 627; ++i) {
+    const double t = i / 100.0;
+    const int k = t < 3.0 ? 0 : static_cast<int>(std::floor((t - 3.0) / 0.5 + 1e-9));
+    acc.add(sample(t, 1e-3 * (k + 1), 0.0, 50.0 + (k + 0.5), 0.0));
+  }
+  const Metrics m = acc.result();
+  ASSERT_EQ(m.periods.size(), 6u);
+  for (std::size_t k = 0; k < m.periods.size(); ++k) {
+    EXPECT_EQ(m.periods[k].cycles, 50u) << k;
+    EXPECT_NEAR(m.periods[k].position_error_mm, (k + 1) / 2.0, 1e-9) << k;  // over x and y
+    EXPECT_NEAR(m.periods[k].force_error_n, k + 0.5, 1e-9) << k;
+  }
+  const PeriodStats st = period_stats(m.periods);
+  EXPECT_NEAR(st.position_mean_mm, 1.75, 1e-9);  // (1 + ... + 6) / 2 / 6
+  EXPECT_NEAR(st.force_mean_n, 3.0, 1e-9);
+  // Population std of 0.5, 1, ..., 3 and of 0.5, 1.5, ..., 5.5: sqrt(35/12)/2 and sqrt(35/12).
+  EXPECT_NEAR(st.position_std_mm, std::sqrt(35.0 / 12.0) / 2.0, 1e-9);
+  EXPECT_NEAR(st.force_std_n, std::sqrt(35.0 / 12.0), 1e-9);
+  EXPECT_FALSE(m.pushes.has_value());
+}
+
+TEST(Metrics, HasNoPeriodsWithoutAPeriod) {
+  MetricsAccumulator acc(2, {.filter_window = 1});
+  for (int i = 0; i < 700; ++i) acc.add(sample(i / 100.0, 0.0, 0.0, 50.0, 0.0));
+  EXPECT_TRUE(acc.result().periods.empty());
+}
+
+// Cycles at 3.20-3.29 s are pushed (x error 4 mm), the 0.1 s after the push (3.30-3.39 s) recover
+// (2 mm), the others are clear (1 mm, force error 1 N everywhere but 5 N while pushed).
+TEST(Metrics, SplitsTheErrorsDuringAfterAndClearOfPushes) {
+  MetricsAccumulator acc(2, {.start = 3.0, .filter_window = 1, .push_window = 0.1});
+  for (int i = 290; i < 400; ++i) {
+    const double t = i / 100.0;
+    const bool pushed = i >= 320 && i < 330;
+    const bool after = i >= 330 && i < 340;
+    MetricsSample s = sample(t,
+                             1e-3 * (pushed  ? 4.0
+                                     : after ? 2.0
+                                             : 1.0),
+                             0.0, pushed ? 55.0 : 51.0, 0.0);
+    s.pushed = pushed;
+    acc.add(s);
+  }
+  const Metrics m = acc.result();
+  ASSERT_TRUE(m.pushes.has_value());
+  EXPECT_EQ(m.pushes->during.cycles, 10u);
+  EXPECT_NEAR(m.pushes->during.position_error_mm, 2.0, 1e-9);
+  EXPECT_NEAR(m.pushes->during.force_error_n, 5.0, 1e-9);
+  EXPECT_EQ(m.pushes->after.cycles, 10u);
+  EXPECT_NEAR(m.pushes->after.position_error_mm, 1.0, 1e-9);
+  EXPECT_EQ(m.pushes->clear.cycles, 80u);  // 3.00-3.19 and 3.40-3.99 s
+  EXPECT_NEAR(m.pushes->clear.position_error_mm, 0.5, 1e-9);
+  EXPECT_NEAR(m.pushes->clear.force_error_n, 1.0, 1e-9);
+  EXPECT_EQ(m.cycles, 100u);
 }
 
 TEST(Metrics, AreZeroWhenNothingReachedTheStart) {

@@ -161,6 +161,52 @@ cone_deg = 30.0
   EXPECT_NE(w[0].force, other[0].force);
 }
 
+// duration = [min, max]: each push lasts its own draw, in the range, replayed for a seed; active()
+// says whether the last apply pushed.
+TEST(Disturbance, RandomDurationsStayInTheirRangeAndActiveSaysWhenAPushActs) {
+  auto settings = read(R"([[plant.disturbance]]
+frame = "contact"
+start = 0.0
+duration = [0.003, 0.008]
+period = 0.01
+force = [0.0, 10.0, 0.0]
+)");
+  ASSERT_TRUE(settings) << settings.error().to_string();
+  Disturbances d(std::move(*settings));
+  d.reset(7);
+  PushablePlant plant(6);
+  std::vector<int> lengths(100, 0);
+  for (int k = 0; k < 1000; ++k) {
+    const std::size_t before = plant.wrenches.size();
+    d.apply(plant.state().time, plant);
+    EXPECT_EQ(d.active(), plant.wrenches.size() > before) << k;
+    plant.step(Eigen::VectorXd::Zero(6));
+    if (d.active()) ++lengths[k / 10];
+  }
+  int shortest = 99, longest = 0;
+  for (const int n : lengths) {
+    shortest = std::min(shortest, n);
+    longest = std::max(longest, n);
+  }
+  // Cycles of 1 ms: a push of duration in [3, 8] ms acts for 3 to 8 cycles; 100 draws cover both
+  // ends of the range.
+  EXPECT_GE(shortest, 3);
+  EXPECT_LE(longest, 8);
+  EXPECT_LE(shortest, 4);
+  EXPECT_GE(longest, 7);
+  const auto first = run(R"([[plant.disturbance]]
+frame = "contact"
+start = 0.0
+duration = [0.003, 0.008]
+period = 0.01
+force = [0.0, 10.0, 0.0]
+)",
+                         1.0);
+  std::size_t total = 0;
+  for (const int n : lengths) total += static_cast<std::size_t>(n);
+  EXPECT_EQ(first.size(), total);  // the same seed, the same durations
+}
+
 TEST(Disturbance, ConfigErrorsNameTheKey) {
   const auto error_of = [](const std::string& toml) {
     auto r = read(toml);
@@ -186,6 +232,14 @@ TEST(Disturbance, ConfigErrorsNameTheKey) {
   EXPECT_NE(error_of("[[plant.disturbance]]\nframe = \"contact\"\nstart = 0\nduration = 0.2\n"
                      "period = 0.1\nforce = [0, 0, 1]\n")
                 .find("longer than duration"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[plant.disturbance]]\nframe = \"contact\"\nstart = 0\n"
+                     "duration = [0.2, 0.1]\nforce = [0, 0, 1]\n")
+                .find("range [min, max]"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[plant.disturbance]]\nframe = \"contact\"\nstart = 0\n"
+                     "duration = [0.05, 0.2]\nperiod = 0.1\nforce = [0, 0, 1]\n")
+                .find("longer than duration = 0.2"),
             std::string::npos);
   EXPECT_NE(error_of("[[plant.disturbance]]\nframe = \"contact\"\nstart = 0\nduration = 1\n"
                      "force = [0, 0, 1]\nforse = 2\n")

@@ -62,7 +62,9 @@ Result<PlantSide> assemble_plant_side(const ConfigView& root, const plugin::Regi
   if (!plant) return std::unexpected(plant.error());
   auto divider = plan_divider(plant->plant->rate_hz(), outline.rate_hz, *root.table("controller"));
   if (!divider) return std::unexpected(divider.error());
-  return PlantSide{std::move(robot), std::move(*plant), std::move(outline), *divider};
+  auto metrics = read_metrics_settings(root);
+  if (!metrics) return std::unexpected(metrics.error());
+  return PlantSide{std::move(robot), std::move(*plant), std::move(outline), *divider, *metrics};
 }
 
 Result<multibody::RobotSetup> read_robot_of(const ConfigView& root,
@@ -185,6 +187,14 @@ std::string plans_text(const RunSummary& s) {
 
 namespace {
 
+JsonObject tracking_json(const TrackingErrors& e) {
+  JsonObject o;
+  o.add("E_P_mm", e.position_error_mm)
+      .add("E_lambda_N", e.force_error_n)
+      .add("cycles", static_cast<long long>(e.cycles));
+  return o;
+}
+
 JsonObject counts_json(const PlanCounts& c, std::string_view unit) {
   JsonObject o;
   o.add("ok", !plan_failure(c))
@@ -240,7 +250,7 @@ ClosedLoop::ClosedLoop(PlantSide& p, CommandChannel& channel, RunLog& log,
       control_(control),
       cycles_(static_cast<std::int64_t>(std::llround(p.plant.duration * p.plant.plant->rate_hz()))),
       progress_every_(std::max<std::int64_t>(1, cycles_ / 100)),
-      metrics_(p.plant.plant->nv()) {
+      metrics_(p.plant.plant->nv(), p.metrics) {
   const int nv = p.plant.plant->nv();
   sample_.tau_meas = Eigen::VectorXd::Zero(nv);
   sample_.tau_des = Eigen::VectorXd::Zero(nv);
@@ -322,6 +332,7 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   sample_.lambda_ref_z = row_.lambda_ref_z;
   sample_.tau_meas = row_.tau_meas;
   sample_.tau_des = row_.tau_des;
+  sample_.pushed = plant.disturbances().active();
   metrics_.add(sample_);
   ++i_;
   if (control_.progress && i_ % progress_every_ == 0) control_.progress(s.time, p_.plant.duration);
@@ -457,8 +468,31 @@ JsonObject summary_json(const RunSummary& s, const PlantSide& p) {
       .add("E_lambda_N", s.metrics.force_error_n)
       .add("lambda_max_N", s.metrics.force_max_n)
       .add("t_break_pct", s.metrics.break_pct)
-      .add("E_tau_Nm", s.metrics.torque_error_nm)
-      .add("solver", solver)
+      .add("E_tau_Nm", s.metrics.torque_error_nm);
+  if (p.metrics.period > 0.0) {
+    std::vector<JsonObject> periods;
+    periods.reserve(s.metrics.periods.size());
+    for (const TrackingErrors& e : s.metrics.periods) periods.push_back(tracking_json(e));
+    const PeriodStats st = period_stats(s.metrics.periods);
+    JsonObject block;
+    block.add("period_s", p.metrics.period)
+        .add("count", static_cast<long long>(s.metrics.periods.size()))
+        .add("E_P_mm_mean", st.position_mean_mm)
+        .add("E_P_mm_std", st.position_std_mm)
+        .add("E_lambda_N_mean", st.force_mean_n)
+        .add("E_lambda_N_std", st.force_std_n)
+        .add("each", periods);
+    o.add("periods", block);
+  }
+  if (s.metrics.pushes) {
+    JsonObject block;
+    block.add("window_s", p.metrics.push_window)
+        .add("during", tracking_json(s.metrics.pushes->during))
+        .add("after", tracking_json(s.metrics.pushes->after))
+        .add("clear", tracking_json(s.metrics.pushes->clear));
+    o.add("pushes", block);
+  }
+  o.add("solver", solver)
       .add("safety", safety_json(s))
       .add("plans", plans_json(s))
       .add("wall_s", s.wall_seconds)

@@ -6,6 +6,31 @@
 
 namespace ffmpc::experiment {
 
+Result<MetricsSettings> read_metrics_settings(const ConfigView& root) {
+  MetricsSettings m;
+  auto view = root.optional_table("metrics");
+  if (!view) return std::unexpected(view.error());
+  if (!*view) return m;
+  const ConfigView& v = **view;
+  auto start = v.get_double("start", m.start, non_negative());
+  if (!start) return std::unexpected(start.error());
+  auto window = v.get_int("filter_window", m.filter_window, in(1.0, 100000.0));
+  if (!window) return std::unexpected(window.error());
+  auto threshold = v.get_double("break_threshold", m.break_threshold, non_negative());
+  if (!threshold) return std::unexpected(threshold.error());
+  auto period = v.get_double("period", m.period, non_negative());
+  if (!period) return std::unexpected(period.error());
+  auto push_window = v.get_double("push_window", m.push_window, non_negative());
+  if (!push_window) return std::unexpected(push_window.error());
+  if (auto s = v.finish(); !s) return std::unexpected(s.error());
+  m.start = *start;
+  m.filter_window = static_cast<int>(*window);
+  m.break_threshold = *threshold;
+  m.period = *period;
+  m.push_window = *push_window;
+  return m;
+}
+
 MovingAverage::MovingAverage(int dimension, int window)
     : buffer_(Eigen::MatrixXd::Zero(dimension, window)),
       sum_(Eigen::VectorXd::Zero(dimension)),
@@ -37,7 +62,27 @@ MetricsAccumulator::MetricsAccumulator(int nu, MetricsSettings settings)
       torque_(nu, settings.filter_window),
       torque_des_(nu, settings.filter_window),
       scratch_(1),
-      nu_(nu) {}
+      nu_(nu) {
+  assert(settings.period >= 0.0 && settings.push_window >= 0.0);
+  // Growing the per-period sums past this allocates once per period, never per cycle.
+  periods_.reserve(64);
+}
+
+void MetricsAccumulator::Sums::add(double dp, double dlambda) {
+  position += dp;
+  force += dlambda;
+  ++cycles;
+}
+
+TrackingErrors MetricsAccumulator::errors_of(const Sums& sums) {
+  TrackingErrors e;
+  e.cycles = sums.cycles;
+  if (sums.cycles == 0) return e;
+  const double n = static_cast<double>(sums.cycles);
+  e.position_error_mm = 1e3 * sums.position / (2.0 * n);
+  e.force_error_n = sums.force / n;
+  return e;
+}
 
 void MetricsAccumulator::add(const MetricsSample& s) {
   assert(s.tau_meas.size() == nu_ && s.tau_des.size() == nu_);
@@ -48,8 +93,26 @@ void MetricsAccumulator::add(const MetricsSample& s) {
   const Eigen::VectorXd& tau_des = torque_des_.push(s.tau_des);
   if (s.t < settings_.start) return;
   ++cycles_;
-  sum_position_ += std::abs(p.x() - s.p_ref.x()) + std::abs(p.y() - s.p_ref.y());
-  sum_force_ += std::abs(lambda - s.lambda_ref_z);
+  const double dp = std::abs(p.x() - s.p_ref.x()) + std::abs(p.y() - s.p_ref.y());
+  const double dlambda = std::abs(lambda - s.lambda_ref_z);
+  sum_position_ += dp;
+  sum_force_ += dlambda;
+  if (settings_.period > 0.0) {
+    // A plant's clock is a cycle count times its period: times within 1e-9 s are one time.
+    const auto k =
+        static_cast<std::size_t>(std::floor((s.t - settings_.start) / settings_.period + 1e-9));
+    if (periods_.size() <= k) periods_.resize(k + 1);
+    periods_[k].add(dp, dlambda);
+  }
+  if (s.pushed) {
+    pushed_ = true;
+    last_push_t_ = s.t;
+    during_push_.add(dp, dlambda);
+  } else if (pushed_ && s.t - last_push_t_ <= settings_.push_window + 1e-9) {
+    after_push_.add(dp, dlambda);
+  } else {
+    clear_.add(dp, dlambda);
+  }
   max_force_ = std::max(max_force_, std::abs(lambda));
   if (lambda <= settings_.break_threshold) ++broken_;
   sum_torque_ += (tau - tau_des).cwiseAbs().sum();
@@ -65,7 +128,30 @@ Metrics MetricsAccumulator::result() const {
   m.force_max_n = max_force_;
   m.break_pct = 100.0 * static_cast<double>(broken_) / n;
   m.torque_error_nm = sum_torque_ / (n * static_cast<double>(nu_));
+  // The last period is still open: the run ended inside it.
+  for (std::size_t k = 0; k + 1 < periods_.size(); ++k) m.periods.push_back(errors_of(periods_[k]));
+  if (pushed_) {
+    m.pushes = PushErrors{errors_of(during_push_), errors_of(after_push_), errors_of(clear_)};
+  }
   return m;
+}
+
+PeriodStats period_stats(const std::vector<TrackingErrors>& periods) {
+  PeriodStats st;
+  if (periods.empty()) return st;
+  const double n = static_cast<double>(periods.size());
+  for (const TrackingErrors& e : periods) {
+    st.position_mean_mm += e.position_error_mm / n;
+    st.force_mean_n += e.force_error_n / n;
+  }
+  for (const TrackingErrors& e : periods) {
+    st.position_std_mm += (e.position_error_mm - st.position_mean_mm) *
+                          (e.position_error_mm - st.position_mean_mm) / n;
+    st.force_std_n += (e.force_error_n - st.force_mean_n) * (e.force_error_n - st.force_mean_n) / n;
+  }
+  st.position_std_mm = std::sqrt(st.position_std_mm);
+  st.force_std_n = std::sqrt(st.force_std_n);
+  return st;
 }
 
 }  // namespace ffmpc::experiment

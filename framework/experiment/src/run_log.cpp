@@ -214,6 +214,24 @@ JsonObject& JsonObject::add(std::string key, const JsonObject& value) {
   return *this;
 }
 
+JsonObject& JsonObject::add(std::string key, std::span<const JsonObject> values) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    text += (i == 0 ? "\n    " : ",\n    ") + values[i].dump_one_line();
+  }
+  text += values.empty() ? "]" : "\n  ]";
+  entries_.emplace_back(std::move(key), std::move(text));
+  return *this;
+}
+
+std::string JsonObject::dump_one_line() const {
+  std::string out = "{";
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    out += (i == 0 ? "" : ", ") + json_string(entries_[i].first) + ": " + entries_[i].second;
+  }
+  return out + "}";
+}
+
 std::string JsonObject::dump(int indent) const {
   const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
   std::string out = "{";

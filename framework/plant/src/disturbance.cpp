@@ -33,14 +33,22 @@ Result<DisturbanceSettings> read_one(const ConfigView& view, const multibody::Mo
   auto start = view.get_double("start", non_negative());
   if (!start) return std::unexpected(start.error());
   d.start = *start;
-  auto duration = view.get_double("duration", positive());
-  if (!duration) return std::unexpected(duration.error());
-  d.duration = *duration;
+  // duration = 0.1 (s), or a range [min, max] drawn per push.
+  if (auto one = view.get_double("duration", positive())) {
+    d.duration = d.duration_max = *one;
+  } else if (auto range = view.get_doubles("duration", positive());
+             range && range->size() == 2 && (*range)[0] <= (*range)[1]) {
+    d.duration = (*range)[0];
+    d.duration_max = (*range)[1];
+  } else {
+    return std::unexpected(view.error(
+        "duration", "needs a time > 0 (s) or a range [min, max] (s) with 0 < min <= max"));
+  }
   auto period = view.get_double("period", 0.0, non_negative());
   if (!period) return std::unexpected(period.error());
-  if (*period != 0.0 && !(*period > d.duration)) {
+  if (*period != 0.0 && !(*period > d.duration_max)) {
     return std::unexpected(view.error(
-        "period", fmt::format("must be 0 (once) or longer than duration = {} s", d.duration)));
+        "period", fmt::format("must be 0 (once) or longer than duration = {} s", d.duration_max)));
   }
   d.period = *period;
   const bool fixed = view.has("force");
@@ -113,18 +121,21 @@ Result<std::vector<DisturbanceSettings>> read_disturbances(const ConfigView& pla
 Disturbances::Disturbances(std::vector<DisturbanceSettings> settings)
     : settings_(std::move(settings)),
       drawn_push_(settings_.size(), -1),
-      drawn_force_(settings_.size(), Eigen::Vector3d::Zero()) {}
+      drawn_force_(settings_.size(), Eigen::Vector3d::Zero()),
+      drawn_duration_(settings_.size(), 0.0) {}
 
 void Disturbances::reset(std::uint64_t seed) {
   rng_ = Rng(seed ^ kDisturbanceStream);
   std::fill(drawn_push_.begin(), drawn_push_.end(), -1);
   force_.setZero();
   torque_.setZero();
+  active_ = false;
 }
 
 void Disturbances::apply(double t, Plant& plant) {
   force_.setZero();
   torque_.setZero();
+  active_ = false;
   for (std::size_t i = 0; i < settings_.size(); ++i) {
     const DisturbanceSettings& d = settings_[i];
     // Times within kTimeTolerance are one time: a plant's clock is a cycle count times its
@@ -134,19 +145,22 @@ void Disturbances::apply(double t, Plant& plant) {
     const std::int64_t push =
         d.period > 0.0 ? static_cast<std::int64_t>(std::floor(elapsed / d.period)) : 0;
     const double since = elapsed - static_cast<double>(push) * d.period;
-    if (!(since < d.duration)) continue;
-    Eigen::Vector3d force = d.force;
-    if (d.random) {
-      if (drawn_push_[i] != push) {
+    // A push's random values are drawn at its first cycle, the force before the duration.
+    if (drawn_push_[i] != push) {
+      if (d.random) {
         const double magnitude = rng_.uniform(d.random->magnitude_min, d.random->magnitude_max);
         drawn_force_[i] = magnitude * draw_direction(*d.random, rng_);
-        drawn_push_[i] = push;
       }
-      force = drawn_force_[i];
+      drawn_duration_[i] =
+          d.duration_max > d.duration ? rng_.uniform(d.duration, d.duration_max) : d.duration;
+      drawn_push_[i] = push;
     }
+    if (!(since < drawn_duration_[i])) continue;
+    const Eigen::Vector3d& force = d.random ? drawn_force_[i] : d.force;
     plant.apply_external_wrench(d.frame, force, d.torque);
     force_ += force;
     torque_ += d.torque;
+    active_ = true;
   }
 }
 

@@ -208,7 +208,8 @@ struct PlantSide {
   multibody::RobotSetup robot;
   plant::PlantRun plant;
   mpc::ControllerOutline controller;
-  int plan_divider = 4;  // plant cycles per plan
+  int plan_divider = 4;     // plant cycles per plan
+  MetricsSettings metrics;  // [metrics]
 };
 
 // Finiteness of what crosses the loop in process, as the DDS validators check it on the wire:

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -110,7 +111,10 @@ class JsonObject {
     return add(std::move(key), std::string_view(value));
   }
   JsonObject& add(std::string key, const JsonObject& value);
+  // An array of objects, one per line.
+  JsonObject& add(std::string key, std::span<const JsonObject> values);
   [[nodiscard]] std::string dump(int indent = 0) const;
+  [[nodiscard]] std::string dump_one_line() const;  // {"a": 1, "b": 2}
   [[nodiscard]] Status write(const std::filesystem::path& path) const;
 
  private:

@@ -6,7 +6,7 @@
 //   [[plant.disturbance]]
 //   frame = "contact"            # a link or frame of the robot model
 //   start = 2.0                  # s
-//   duration = 0.1               # s (> 0)
+//   duration = 0.1               # s (> 0), or [min, max]: uniform per push, from the plant seed
 //   period = 0.0                 # s; > duration repeats the push every period from start
 //   force = [0.0, 20.0, 0.0]     # N, world axes, at the frame's origin ...
 //   magnitude = [10.0, 30.0]     # ... or a random force: |f| uniform in [min, max] N,
@@ -37,7 +37,8 @@ struct DisturbanceSettings {
   std::string frame_name;
   multibody::FrameId frame;
   double start = 0.0;                               // s
-  double duration = 0.0;                            // s
+  double duration = 0.0;                            // s; the minimum when random
+  double duration_max = 0.0;                        // s; > duration: drawn per push
   double period = 0.0;                              // s; 0: once
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  // N, world axes, when `random` is not set
   std::optional<RandomForce> random;
@@ -66,14 +67,18 @@ class Disturbances {
 
   [[nodiscard]] const Eigen::Vector3d& force() const { return force_; }
   [[nodiscard]] const Eigen::Vector3d& torque() const { return torque_; }
+  // Whether a push acted in the last apply.
+  [[nodiscard]] bool active() const { return active_; }
 
  private:
   std::vector<DisturbanceSettings> settings_;
   std::vector<std::int64_t> drawn_push_;  // per disturbance: index of the push last drawn
   std::vector<Eigen::Vector3d> drawn_force_;
+  std::vector<double> drawn_duration_;
   Rng rng_{0};
   Eigen::Vector3d force_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d torque_ = Eigen::Vector3d::Zero();
+  bool active_ = false;
 };
 
 }  // namespace ffmpc::plant
