@@ -67,6 +67,7 @@ int run_run(const RunOptions& options) {
   }
 
   const experiment::RunSummary& s = *summary;
+  const experiment::MetricsSettings& metrics = (*experiment)->plant_side().metrics;
   std::string text;
   if (!s.completed) {
     text += fmt::format("interrupted at t = {:.3f} s of {:.3f} s; the files hold what ran\n",
@@ -74,7 +75,7 @@ int run_run(const RunOptions& options) {
   }
   text += fmt::format(
       "{} (seed {}), {:.3f} s simulated, real-time factor {:.2f}\n"
-      "  E_P        {:9.3f} mm   position error (x, y), t >= 3 s\n"
+      "  E_P        {:9.3f} mm   position error (x, y), t >= {:g} s\n"
       "  E_lambda   {:9.3f} N    force error\n"
       "  lambda_max {:9.3f} N    max force\n"
       "  t_break    {:9.3f} %    cycles out of contact\n"
@@ -83,11 +84,28 @@ int run_run(const RunOptions& options) {
       "solve {:.3f} ms mean, {:.3f} ms max\n"
       "files:\n  {}\n  {}\n  {}\n",
       (*experiment)->formulation_name(), (*experiment)->seed(), s.t_end, s.real_time_factor,
-      s.metrics.position_error_mm, s.metrics.force_error_n, s.metrics.force_max_n,
+      metrics.start, s.metrics.position_error_mm, s.metrics.force_error_n, s.metrics.force_max_n,
       s.metrics.break_pct, s.metrics.torque_error_nm, s.solver.plans, s.solver.mean_iterations,
       s.solver.max_iterations, s.solver.converged, s.solver.mean_solve_ms, s.solver.max_solve_ms,
       log->log_path().string(), log->timing_path().string(), summary_path.string());
-  if (s.metrics.cycles == 0) text += "(no metrics: the run ended before t = 3 s)\n";
+  if (metrics.period > 0.0) {
+    const experiment::PeriodStats st = experiment::period_stats(s.metrics.periods);
+    text += fmt::format(
+        "  per period ({} of {:g} s): E_P {:.3f} ± {:.3f} mm, E_lambda {:.3f} ± {:.3f} N\n",
+        s.metrics.periods.size(), metrics.period, st.position_mean_mm, st.position_std_mm,
+        st.force_mean_n, st.force_std_n);
+  }
+  if (const auto& p = s.metrics.pushes) {
+    text += fmt::format(
+        "  pushes: E_P {:.3f} / {:.3f} / {:.3f} mm, E_lambda {:.3f} / {:.3f} / {:.3f} N "
+        "(during / {:g} s after / clear)\n",
+        p->during.position_error_mm, p->after.position_error_mm, p->clear.position_error_mm,
+        p->during.force_error_n, p->after.force_error_n, p->clear.force_error_n,
+        metrics.push_window);
+  }
+  if (s.metrics.cycles == 0) {
+    text += fmt::format("(no metrics: the run ended before t = {:g} s)\n", metrics.start);
+  }
   text += experiment::safety_text(s);
   text += experiment::plans_text(s);
   print(text);
