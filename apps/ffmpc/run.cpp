@@ -84,7 +84,7 @@ int run_run(const RunOptions& options) {
       "solve {:.3f} ms mean, {:.3f} ms max\n"
       "files:\n  {}\n  {}\n  {}\n",
       (*experiment)->formulation_name(), (*experiment)->seed(), s.t_end, s.real_time_factor,
-      metrics.start, s.metrics.position_error_mm, s.metrics.force_error_n, s.metrics.force_max_n,
+      s.metrics.position_error_mm, metrics.start, s.metrics.force_error_n, s.metrics.force_max_n,
       s.metrics.break_pct, s.metrics.torque_error_nm, s.solver.plans, s.solver.mean_iterations,
       s.solver.max_iterations, s.solver.converged, s.solver.mean_solve_ms, s.solver.max_solve_ms,
       log->log_path().string(), log->timing_path().string(), summary_path.string());
