@@ -99,6 +99,27 @@ TEST_F(Cli, CheckAcceptsAValidConfig) {
   EXPECT_NE(r.out.find("good.toml: ok"), std::string::npos) << r.out;
 }
 
+// Every config shipped in configs/ (experiments and studies, whose every variant is built) passes
+// `ffmpc check`; the contact-model study loads the Hunt-Crossley example from the test plugins.
+TEST_F(Cli, EveryShippedConfigPassesCheck) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET) to open the configs";
+#endif
+  const fs::path plugins = plugin_folder("hunt_crossley", {"hunt_crossley"});
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(FFMPC_SOURCE_DIR) / "configs")) {
+    // paper_tables.toml is the study's data, not a config.
+    if (entry.path().extension() != ".toml" || entry.path().filename() == "paper_tables.toml") {
+      continue;
+    }
+    const Outcome r =
+        ffmpc("check " + entry.path().string(), "FFMPC_PLUGIN_PATH=" + plugins.string());
+    EXPECT_EQ(r.exit_code, 0) << entry.path() << "\n" << r.err;
+    ++checked;
+  }
+  EXPECT_GE(checked, 15);
+}
+
 TEST_F(Cli, CheckRefusesAMisspelledKeyWithFileLineAndKey) {
   const fs::path cfg = write("typo.toml", "[plugins]\npaths = []\n\n[controler]\nhorizon = 5\n");
   const Outcome r = ffmpc("check " + cfg.string());

@@ -211,6 +211,31 @@ TEST(ClosedLoopRun, APushShowsInTheLogAndMovesTheToolNotTheMotorTorques) {
   EXPECT_GT(during, 3.0 * before);
 }
 
+// [metrics] through a whole run, in the contact phase before the circle: periods of 0.5 s from
+// 1.5 s and one push of 40 N for 0.1 s at 2.0 s. The run ends at 2.9 s, inside its third period:
+// two are reported; the push's cycles, the 0.5 s after it and the rest are counted apart, and the
+// push is what raises the position error.
+TEST(ClosedLoopRun, MetricsReportEachPeriodAndTheCyclesOfAPush) {
+  const RunResult r =
+      run("force_feedback", "periods",
+          {"plant.duration=2.9", "metrics.start=1.5", "metrics.period=0.5",
+           "metrics.push_window=0.5",
+           "plant.disturbance=[{frame = \"contact\", start = 2.0, duration = 0.1, "
+           "force = [0.0, 40.0, 0.0]}]"});
+  ASSERT_TRUE(r.summary.completed);
+  const Metrics& m = r.summary.metrics;
+  ASSERT_EQ(m.periods.size(), 2u);
+  EXPECT_EQ(m.periods[0].cycles, 1000u);
+  EXPECT_EQ(m.periods[1].cycles, 1000u);
+  ASSERT_TRUE(m.pushes.has_value());
+  EXPECT_EQ(m.pushes->during.cycles, 200u);
+  EXPECT_EQ(m.pushes->after.cycles, 1000u);
+  EXPECT_EQ(m.pushes->during.cycles + m.pushes->after.cycles + m.pushes->clear.cycles, m.cycles);
+  EXPECT_GT(m.pushes->during.position_error_mm, 1.5 * m.pushes->clear.position_error_mm);
+  // The second period holds the push: its error is the larger.
+  EXPECT_GT(m.periods[1].position_error_mm, 2.0 * m.periods[0].position_error_mm);
+}
+
 Error refusal(const std::string& override_text) {
   LoadedConfig l = load_polishing("force_feedback", {override_text});
   auto e = Experiment::from_config(l.config.root(), l.registry);
