@@ -289,6 +289,7 @@ def horizon(data, draw):
             for c in CONTROLLERS:
                 a.plot([int(v) for v in values], curves[(metric, c)], marker="o", label=c)
             a.set_xscale("log")
+            a.set_yscale("log")  # a destabilised controller is orders of magnitude off
             a.set_xticks([int(v) for v in values], [str(v) for v in values])
             a.set_xlabel("horizon N (nodes of 3 ms)")
             a.set_ylabel(label)
@@ -303,6 +304,11 @@ def variants(data, draw):
     for r in runs:
         if r["row"] not in rows:
             rows.append(r["row"])
+    # With one variant, a row is named by its sweep point alone.
+    single = len({r["variant"] for r in runs}) == 1
+
+    def label(row):
+        return row.split(" ", 1)[1].replace("[ ", "[").replace(" ]", "]") if single else row
     lines = ["| row | PID | E_P (mm) | E_λ (N) | λ_max (N) | t_break (%) | runs |",
              "|---|---|---|---|---|---|---|"]
     curves = {}
@@ -316,7 +322,7 @@ def variants(data, draw):
             lam = max((r["lambda_max_N"] for r in rs), default=None)
             brk = max((r["t_break_pct"] for r in rs), default=None)
             curves[(row, pid)] = (position, force)
-            lines.append(f"| {row} | {'with' if pid else 'without'} | {fmt(position)} | "
+            lines.append(f"| {label(row)} | {'with' if pid else 'without'} | {fmt(position)} | "
                          f"{fmt(force)} | {fmt(lam)} | {fmt(brk)} | "
                          f"{runs_text(runs, row=row, pid=pid)} |")
     if draw:
@@ -328,7 +334,7 @@ def variants(data, draw):
                       for row in xs]
                 a.plot(range(len(xs)), ys, marker="o",
                        label="with PID" if pid else "without PID")
-                a.set_xticks(range(len(xs)), [x.split(" ", 1)[-1] for x in xs], rotation=20)
+                a.set_xticks(range(len(xs)), [label(x).split("=")[-1] for x in xs], rotation=20)
         axes[0].set_ylabel("E_P (mm)")
         axes[1].set_ylabel("E_λ (N)")
         for a in axes:
