@@ -216,12 +216,11 @@ TEST(ClosedLoopRun, APushShowsInTheLogAndMovesTheToolNotTheMotorTorques) {
 // two are reported; the push's cycles, the 0.5 s after it and the rest are counted apart, and the
 // push is what raises the position error.
 TEST(ClosedLoopRun, MetricsReportEachPeriodAndTheCyclesOfAPush) {
-  const RunResult r =
-      run("force_feedback", "periods",
-          {"plant.duration=2.9", "metrics.start=1.5", "metrics.period=0.5",
-           "metrics.push_window=0.5",
-           "plant.disturbance=[{frame = \"contact\", start = 2.0, duration = 0.1, "
-           "force = [0.0, 40.0, 0.0]}]"});
+  const RunResult r = run(
+      "force_feedback", "periods",
+      {"plant.duration=2.9", "metrics.start=1.5", "metrics.period=0.5", "metrics.push_window=0.5",
+       "plant.disturbance=[{frame = \"contact\", start = 2.0, duration = 0.1, "
+       "force = [0.0, 40.0, 0.0]}]"});
   ASSERT_TRUE(r.summary.completed);
   const Metrics& m = r.summary.metrics;
   ASSERT_EQ(m.periods.size(), 2u);
