@@ -64,7 +64,7 @@ int run_controller(const ControllerOptions& options) {
   std::vector<transport::RobotState> states;
   transport::JointCommand command;
   command.feedback = transport::FeedbackState::none;
-  command.tau_ff = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(made->robot.model->nv));
+  command.tau_ff = Eigen::VectorXd::Zero(made->robot.model->nv);
   bool started = false;
   std::int64_t last_plan_index = -1;  // realtime: seq / divider of the newest plan
   std::optional<std::uint64_t> last_seq;

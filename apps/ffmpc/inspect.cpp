@@ -170,7 +170,7 @@ int run_inspect(const InspectOptions& o) {
   const Eigen::VectorXd ddq = mb::aba(model, data, *q, *v, *tau);
   mb::compute_joint_jacobians(model, data, *q);
   const mb::SE3& oMf = mb::update_frame_placement(model, data, frame);
-  Eigen::MatrixXd J(6, static_cast<Eigen::Index>(model.nv));
+  Eigen::MatrixXd J(6, model.nv);
   mb::frame_jacobian(model, data, frame, mb::ReferenceFrame::local_world_aligned, J);
   const std::string& frame_name = model.frame(frame).name;
 

@@ -35,7 +35,7 @@ const Fixture& fixture(int dof) {
     f.contact = *f.model.frame_id("contact");
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const auto n = static_cast<Eigen::Index>(f.model.nv);
+    const auto n = f.model.nv;
     for (int i = 0; i < 1024; ++i) {
       Eigen::VectorXd q(n), v(n), a(n), t(n);
       for (Eigen::Index k = 0; k < n; ++k) {
@@ -123,7 +123,7 @@ void BM_ABADerivatives(benchmark::State& state) {
 // (3 nv + 1 ABA calls), preallocated.
 void BM_ABADerivativesFiniteDiff(benchmark::State& state) {
   const Fixture& fx = fixture(static_cast<int>(state.range(0)));
-  const auto n = static_cast<Eigen::Index>(fx.model.nv);
+  const auto n = fx.model.nv;
   Eigen::VectorXd x(n), ddq0(n);
   Eigen::MatrixXd dq(n, n), dv(n, n), dt(n, n);
   run(state, [&](const Fixture& f, Data& d, std::size_t i) {
@@ -184,7 +184,7 @@ void BM_ABADerivativesAfterABAWithForce(benchmark::State& state) {
 // like sweeps of force_feedback's calc_diff and of the ee_velocity cost), after one aba.
 void BM_FramePointDerivatives(benchmark::State& state) {
   const Fixture& fx = fixture(static_cast<int>(state.range(0)));
-  const auto n = static_cast<Eigen::Index>(fx.model.nv);
+  const auto n = fx.model.nv;
   Eigen::MatrixXd p_q(3, n), a_q(3, n), a_v(3, n);
   Data d(fx.model);
   aba(fx.model, d, fx.q[0], fx.v[0], fx.tau[0]);
@@ -197,7 +197,7 @@ void BM_FramePointDerivatives(benchmark::State& state) {
 
 void BM_FrameVelocityDerivatives(benchmark::State& state) {
   const Fixture& fx = fixture(static_cast<int>(state.range(0)));
-  const auto n = static_cast<Eigen::Index>(fx.model.nv);
+  const auto n = fx.model.nv;
   Eigen::MatrixXd v_q(6, n), v_v(6, n);
   Data d(fx.model);
   aba(fx.model, d, fx.q[0], fx.v[0], fx.tau[0]);
@@ -211,7 +211,7 @@ void BM_FrameVelocityDerivatives(benchmark::State& state) {
 
 void BM_FrameJacobianOnly(benchmark::State& state) {
   const Fixture& fx = fixture(static_cast<int>(state.range(0)));
-  Eigen::MatrixXd J(6, static_cast<Eigen::Index>(fx.model.nv));
+  Eigen::MatrixXd J(6, fx.model.nv);
   Data d(fx.model);
   aba(fx.model, d, fx.q[0], fx.v[0], fx.tau[0]);
   for (auto _ : state) {

@@ -441,7 +441,7 @@ TEST(ClosedLoopRun, ANonFiniteCommandOrMeasurementEndsTheRunNamingTheCycle) {
             "nan_plant",
             [](const ConfigView&,
                const plant::PlantSetup& setup) -> Result<std::unique_ptr<plant::Plant>> {
-              return std::make_unique<NanPlant>(static_cast<int>(setup.model->nv), 150);
+              return std::make_unique<NanPlant>(setup.model->nv, 150);
             });
       });
   ASSERT_FALSE(measured.summary);

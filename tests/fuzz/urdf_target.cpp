@@ -38,7 +38,7 @@ std::string toml_string(std::string_view text) {
 void run_algorithms(const mb::RobotSetup& robot) {
   const mb::Model& model = *robot.model;
   mb::Data data(model);
-  const auto nv = static_cast<Eigen::Index>(model.nv);
+  const auto nv = model.nv;
   const Eigen::VectorXd v = Eigen::VectorXd::Constant(nv, 0.1);
   const Eigen::VectorXd tau = Eigen::VectorXd::Zero(nv);
   mb::forward_kinematics(model, data, robot.q0, v, tau);

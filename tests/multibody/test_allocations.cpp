@@ -52,7 +52,7 @@ TEST(MultibodyAllocations, AlgorithmsAllocateNothingAfterData) {
   for (const LockedJoints& lock : {LockedJoints{}, LockedJoints{{"A7", 0.0}}}) {
     const Model m = iiwa(lock);
     Data d(m);
-    const auto nv = static_cast<Eigen::Index>(m.nv);
+    const auto nv = m.nv;
     std::mt19937 rng(5);
     const Eigen::VectorXd q = random_vector(rng, m.nv), v = random_vector(rng, m.nv),
                           a = random_vector(rng, m.nv);

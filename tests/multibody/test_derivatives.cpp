@@ -200,7 +200,7 @@ TEST(MultibodyDerivatives, FrameVelocityAndAcceleration) {
   for (Case& c : cases()) {
     SCOPED_TRACE(c.name);
     const Model& m = c.model;
-    const auto nv = static_cast<Eigen::Index>(m.nv);
+    const auto nv = m.nv;
     Data d(m), dfd(m);
     std::mt19937 rng(4);
     const FrameId fr = last_frame(m);

@@ -43,7 +43,7 @@ TEST(MultibodyDynamics, Identities) {
       const Eigen::VectorXd h = nonlinear_effects(m, d, q, v);
       EXPECT_LT(rel_error(Eigen::VectorXd(M * a + h), tau_rnea), 1e-11);
       const Eigen::VectorXd g = compute_generalized_gravity(m, d, q);
-      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.nv));
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.nv);
       EXPECT_LT(rel_error(g, Eigen::VectorXd(rnea(m, d, q, zero, zero))), 1e-14);
       // ABA(q, v, RNEA(q, v, a)) = a.
       EXPECT_LT(rel_error(Eigen::VectorXd(aba(m, d, q, v, tau_rnea)), a), 1e-9);

@@ -114,7 +114,7 @@ Terms mujoco_terms(mjModel* mjm, mjData* mjd, const Eigen::VectorXd& q, const Ei
 }
 
 void expect_agreement(const Model& m, mjModel* mjm, double tol_gravity, double tol) {
-  ASSERT_EQ(static_cast<std::size_t>(mjm->nv), m.nv);
+  ASSERT_EQ(mjm->nv, m.nv);
   // Rigid-body terms only: no constraints, contacts, damping or armature.
   mjm->opt.disableflags |= mjDSBL_CONSTRAINT | mjDSBL_CONTACT;
   for (int i = 0; i < mjm->nv; ++i) {
@@ -124,7 +124,7 @@ void expect_agreement(const Model& m, mjModel* mjm, double tol_gravity, double t
   std::unique_ptr<mjData, MjDataDeleter> mjd(mj_makeData(mjm));
   Data d(m);
   std::mt19937 rng(9);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.nv));
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m.nv);
   for (int t = 0; t < 50; ++t) {
     const Eigen::VectorXd q = random_vector(rng, m.nv, 2.5);
     const Eigen::VectorXd v = random_vector(rng, m.nv, 2.0);

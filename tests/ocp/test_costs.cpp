@@ -29,7 +29,7 @@ class ContactSignalsDynamics final : public ocp::Dynamics {
  public:
   ContactSignalsDynamics(std::shared_ptr<const multibody::Model> model, multibody::FrameId frame,
                          std::vector<int> axes, bool lambda_in_state)
-      : Dynamics(state_of(*model, axes, lambda_in_state), static_cast<int>(model->nv), 0.01,
+      : Dynamics(state_of(*model, axes, lambda_in_state), model->nv, 0.01,
                  layout_of(*model, frame, axes, lambda_in_state)),
         model_(std::move(model)) {
     const int nz = signal_layout().nz();
@@ -86,13 +86,13 @@ class ContactSignalsDynamics final : public ocp::Dynamics {
  private:
   static std::shared_ptr<const ocp::State> state_of(const multibody::Model& m,
                                                     const std::vector<int>& axes, bool in_state) {
-    const int n = static_cast<int>(m.nv);
+    const int n = m.nv;
     return std::make_shared<ocp::State>(
         ocp::StateLayout{n, n, 0, in_state ? static_cast<int>(axes.size()) : 0});
   }
   static ocp::SignalLayout layout_of(const multibody::Model& m, multibody::FrameId frame,
                                      const std::vector<int>& axes, bool in_state) {
-    const int n = static_cast<int>(m.nv);
+    const int n = m.nv;
     const int nc = static_cast<int>(axes.size());
     ocp::SignalLayout l;
     l.ndx = 2 * n + (in_state ? nc : 0);
@@ -192,7 +192,7 @@ class CostJacobians : public ::testing::Test {
     auto frame = model->frame_id("contact");
     ASSERT_TRUE(frame.has_value());
     contact = *frame;
-    n = static_cast<int>(model->nv);
+    n = model->nv;
     free = std::make_shared<test::FreeDynamics>(model, 0.01);
     soft3 =
         std::make_shared<ContactSignalsDynamics>(model, contact, std::vector<int>{0, 1, 2}, true);

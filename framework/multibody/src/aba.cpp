@@ -42,9 +42,9 @@ namespace detail {
 [[gnu::flatten]] void aba_into(const Model& model, Data& data, const ConstVectorRef& q,
                                const ConstVectorRef& v, const ConstVectorRef& tau,
                                const ExternalForce* force) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
-  assert(static_cast<std::size_t>(v.size()) == model.nv);
-  assert(static_cast<std::size_t>(tau.size()) == model.nv);
+  assert(q.size() == model.nq);
+  assert(v.size() == model.nv);
+  assert(tau.size() == model.nv);
   const std::size_t n = model.njoints();
   for (std::size_t i = 1; i < n; ++i) {
     joint_placement(model, data, i, q[i - 1]);

@@ -14,7 +14,7 @@
 namespace ffmpc::multibody {
 
 RigidContactData::RigidContactData(const Model& model, const RigidContact& contact) {
-  const auto nv = static_cast<Eigen::Index>(model.nv);
+  const auto nv = model.nv;
   const Eigen::Index m = contact.naxes;
   assert(m == 1 || m == 3);
   ddq = Eigen::VectorXd::Zero(nv);

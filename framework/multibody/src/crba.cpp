@@ -7,7 +7,7 @@
 namespace ffmpc::multibody {
 
 const Eigen::MatrixXd& crba(const Model& model, Data& data, const ConstVectorRef& q) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
+  assert(q.size() == model.nq);
   const std::size_t n = model.njoints();
   data.M.setZero();  // entries of unrelated branches stay zero
   for (std::size_t i = 1; i < n; ++i) {

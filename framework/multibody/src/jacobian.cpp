@@ -8,7 +8,7 @@
 namespace ffmpc::multibody {
 
 void compute_joint_jacobians(const Model& model, Data& data, const ConstVectorRef& q) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
+  assert(q.size() == model.nq);
   for (std::size_t i = 1; i < model.njoints(); ++i) {
     detail::joint_placement(model, data, i, q[i - 1]);
     data.J.col(static_cast<Eigen::Index>(i - 1)) = detail::world_motion_subspace(model, data, i);
@@ -17,8 +17,8 @@ void compute_joint_jacobians(const Model& model, Data& data, const ConstVectorRe
 
 void compute_joint_jacobians_time_variation(const Model& model, Data& data, const ConstVectorRef& q,
                                             const ConstVectorRef& v) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
-  assert(static_cast<std::size_t>(v.size()) == model.nv);
+  assert(q.size() == model.nq);
+  assert(v.size() == model.nv);
   for (std::size_t i = 1; i < model.njoints(); ++i) {
     detail::joint_placement(model, data, i, q[i - 1]);
     const Motion s = detail::world_motion_subspace(model, data, i);
@@ -32,7 +32,7 @@ void compute_joint_jacobians_time_variation(const Model& model, Data& data, cons
 // The columns in scalar 3-vectors (scalar3.hpp).
 void frame_jacobian(const Model& model, const Data& data, FrameId frame, ReferenceFrame rf,
                     MatrixRef J) {
-  assert(J.rows() == 6 && static_cast<std::size_t>(J.cols()) == model.nv);
+  assert(J.rows() == 6 && J.cols() == model.nv);
   using namespace detail;
   const Frame& f = model.frames[frame.value];
   const SE3 oMf = data.oMi[f.parent.value] * f.placement;
@@ -64,7 +64,7 @@ void frame_jacobian(const Model& model, const Data& data, FrameId frame, Referen
 
 void frame_jacobian_time_variation(const Model& model, const Data& data, FrameId frame,
                                    ReferenceFrame rf, MatrixRef dJ) {
-  assert(dJ.rows() == 6 && static_cast<std::size_t>(dJ.cols()) == model.nv);
+  assert(dJ.rows() == 6 && dJ.cols() == model.nv);
   const Frame& f = model.frames[frame.value];
   const SE3 oMf = data.oMi[f.parent.value] * f.placement;
   const Vector3& p = oMf.translation;

@@ -7,14 +7,14 @@
 namespace ffmpc::multibody {
 
 void forward_kinematics(const Model& model, Data& data, const ConstVectorRef& q) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
+  assert(q.size() == model.nq);
   for (std::size_t i = 1; i < model.njoints(); ++i)
     detail::joint_placement(model, data, i, q[i - 1]);
 }
 
 void forward_kinematics(const Model& model, Data& data, const ConstVectorRef& q,
                         const ConstVectorRef& v) {
-  assert(static_cast<std::size_t>(v.size()) == model.nv);
+  assert(v.size() == model.nv);
   for (std::size_t i = 1; i < model.njoints(); ++i) {
     detail::joint_placement(model, data, i, q[i - 1]);
     const Motion s = detail::world_motion_subspace(model, data, i);
@@ -24,7 +24,7 @@ void forward_kinematics(const Model& model, Data& data, const ConstVectorRef& q,
 
 void forward_kinematics(const Model& model, Data& data, const ConstVectorRef& q,
                         const ConstVectorRef& v, const ConstVectorRef& a) {
-  assert(static_cast<std::size_t>(a.size()) == model.nv);
+  assert(a.size() == model.nv);
   for (std::size_t i = 1; i < model.njoints(); ++i) {
     detail::joint_placement(model, data, i, q[i - 1]);
     const Motion s = detail::world_motion_subspace(model, data, i);

@@ -96,8 +96,8 @@ void compute_kinematics_derivatives(const Model& model, Data& data, const ConstV
 // temporaries stalled on store forwarding here); LOCAL keeps the 6-vector form.
 void frame_velocity_derivatives(const Model& model, const Data& data, FrameId frame,
                                 ReferenceFrame rf, MatrixRef dv_dq, MatrixRef dv_dv) {
-  assert(dv_dq.rows() == 6 && static_cast<std::size_t>(dv_dq.cols()) == model.nv);
-  assert(dv_dv.rows() == 6 && static_cast<std::size_t>(dv_dv.cols()) == model.nv);
+  assert(dv_dq.rows() == 6 && dv_dq.cols() == model.nv);
+  assert(dv_dv.rows() == 6 && dv_dv.cols() == model.nv);
   const FrameState st = frame_state(model, data, frame);
   if (rf == ReferenceFrame::local) {
     dv_dq.setZero();
@@ -143,9 +143,9 @@ void frame_acceleration_derivatives(const Model& model, const Data& data, FrameI
                                     ReferenceFrame rf, MatrixRef dv_dq, MatrixRef dv_dv,
                                     MatrixRef da_dq, MatrixRef da_dv, MatrixRef da_da) {
   frame_velocity_derivatives(model, data, frame, rf, dv_dq, dv_dv);
-  assert(da_dq.rows() == 6 && static_cast<std::size_t>(da_dq.cols()) == model.nv);
-  assert(da_dv.rows() == 6 && static_cast<std::size_t>(da_dv.cols()) == model.nv);
-  assert(da_da.rows() == 6 && static_cast<std::size_t>(da_da.cols()) == model.nv);
+  assert(da_dq.rows() == 6 && da_dq.cols() == model.nv);
+  assert(da_dv.rows() == 6 && da_dv.cols() == model.nv);
+  assert(da_da.rows() == 6 && da_da.cols() == model.nv);
   const FrameState st = frame_state(model, data, frame);
   const Vector3& p = st.oMf.translation;
   da_dq.setZero();
@@ -165,9 +165,9 @@ void frame_acceleration_derivatives(const Model& model, const Data& data, FrameI
 void frame_classical_acceleration_derivatives(const Model& model, const Data& data, FrameId frame,
                                               ReferenceFrame rf, MatrixRef dacc_dq,
                                               MatrixRef dacc_dv, MatrixRef dacc_da) {
-  assert(dacc_dq.rows() == 3 && static_cast<std::size_t>(dacc_dq.cols()) == model.nv);
-  assert(dacc_dv.rows() == 3 && static_cast<std::size_t>(dacc_dv.cols()) == model.nv);
-  assert(dacc_da.rows() == 3 && static_cast<std::size_t>(dacc_da.cols()) == model.nv);
+  assert(dacc_dq.rows() == 3 && dacc_dq.cols() == model.nv);
+  assert(dacc_dv.rows() == 3 && dacc_dv.cols() == model.nv);
+  assert(dacc_da.rows() == 3 && dacc_da.cols() == model.nv);
   const FrameState st = frame_state(model, data, frame);
   const Vector3& p = st.oMf.translation;
   const Matrix3& R = st.oMf.rotation;
@@ -206,9 +206,9 @@ void frame_classical_acceleration_derivatives(const Model& model, const Data& da
 // 3-vectors (scalar3.hpp).
 void frame_point_derivatives(const Model& model, const Data& data, FrameId frame, MatrixRef dvel_dq,
                              MatrixRef dacc_dq, MatrixRef dacc_dv) {
-  assert(dvel_dq.rows() == 3 && static_cast<std::size_t>(dvel_dq.cols()) == model.nv);
-  assert(dacc_dq.rows() == 3 && static_cast<std::size_t>(dacc_dq.cols()) == model.nv);
-  assert(dacc_dv.rows() == 3 && static_cast<std::size_t>(dacc_dv.cols()) == model.nv);
+  assert(dvel_dq.rows() == 3 && dvel_dq.cols() == model.nv);
+  assert(dacc_dq.rows() == 3 && dacc_dq.cols() == model.nv);
+  assert(dacc_dv.rows() == 3 && dacc_dv.cols() == model.nv);
   using namespace detail;
   const FrameState st = frame_state(model, data, frame);
   const S3 p = load3(st.oMf.translation);

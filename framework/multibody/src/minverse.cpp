@@ -10,9 +10,9 @@ namespace ffmpc::multibody {
 // of Minv only has entries in the subtree of i after the backward pass; the forward pass then
 // fills the upper triangle, and the lower one is its mirror.
 const Eigen::MatrixXd& compute_minverse(const Model& model, Data& data, const ConstVectorRef& q) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
+  assert(q.size() == model.nq);
   const std::size_t n = model.njoints();
-  const auto nv = static_cast<Eigen::Index>(model.nv);
+  const auto nv = model.nv;
   for (std::size_t i = 1; i < n; ++i) {
     detail::joint_placement(model, data, i, q[i - 1]);
     data.J.col(static_cast<Eigen::Index>(i - 1)) = detail::world_motion_subspace(model, data, i);

@@ -104,7 +104,7 @@ AxisKind classify_axis(const Vector3& a) {
 void Model::finalize() {
   const std::size_t n = joints.size();
   assert(n >= 1 && inertias.size() == n);
-  nq = nv = n - 1;
+  nq = nv = static_cast<int>(n - 1);
   for (std::size_t i = 1; i < n; ++i) {
     assert(joints[i].parent.value < i && "joints must be in depth-first order");
     joints[i].idx_v = i - 1;

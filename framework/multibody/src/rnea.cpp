@@ -12,7 +12,7 @@ namespace detail {
 // World-frame RNEA. v or a may be null (zero); force may be null (no external force).
 void rnea_into(const Model& model, Data& data, const ConstVectorRef& q, const ConstVectorRef* v,
                const ConstVectorRef* a, const ExternalForce* force, Eigen::VectorXd& tau) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
+  assert(q.size() == model.nq);
   const std::size_t n = model.njoints();
   data.oa_gf[0].head<3>() = -model.gravity;  // gravity as a fictitious base acceleration
   data.oa_gf[0].tail<3>().setZero();

@@ -27,7 +27,7 @@ namespace detail {
 [[gnu::flatten]] void rnea_derivatives(const Model& model, Data& data, const ConstVectorRef& q,
                                        const ConstVectorRef* v, const ConstVectorRef* a,
                                        const ExternalForce* force, bool kinematics_done) {
-  assert(static_cast<std::size_t>(q.size()) == model.nq);
+  assert(q.size() == model.nq);
   const std::size_t n = model.njoints();
   if (!model.is_chain) {
     data.dtau_dq.setZero();  // entries of unrelated branches stay zero

@@ -9,12 +9,12 @@
 namespace ffmpc::multibody {
 namespace {
 
-Result<Eigen::VectorXd> read_vector(const ConfigView& view, std::string_view key, std::size_t size,
+Result<Eigen::VectorXd> read_vector(const ConfigView& view, std::string_view key, int size,
                                     std::optional<Eigen::VectorXd> fallback) {
   if (!view.has(key) && fallback) return *fallback;
   auto values = view.get_doubles(key);
   if (!values) return std::unexpected(values.error());
-  if (values->size() != size) {
+  if (std::ssize(*values) != size) {
     return std::unexpected(
         view.error(key, "needs " + std::to_string(size) +
                             " values (one per joint of the reduced model), got " +
@@ -30,7 +30,7 @@ Result<Eigen::VectorXd> read_torque_limit(const ConfigView& view, const Model& m
                                    model.effort_limit.data() + model.effort_limit.size());
   auto limit = view.get_doubles("torque_limit", effort, positive());
   if (!limit) return std::unexpected(limit.error());
-  if (limit->size() != model.nv) {
+  if (std::ssize(*limit) != model.nv) {
     return std::unexpected(view.error("torque_limit", "needs " + std::to_string(model.nv) +
                                                           " values (one per joint), got " +
                                                           std::to_string(limit->size())));
@@ -67,11 +67,10 @@ Result<RobotSetup> read_robot(const ConfigView& robot, const FileTexts* texts) {
   auto frame = setup.model->frame_id(*frame_name);
   if (!frame) return std::unexpected(robot.locate(std::move(frame.error()), "contact_frame"));
   setup.contact_frame = *frame;
-  const auto nq = static_cast<std::size_t>(setup.model->nq);
-  const auto nv = static_cast<std::size_t>(setup.model->nv);
-  auto q0 = read_vector(robot, "q0", nq, std::nullopt);
+  const int nv = setup.model->nv;
+  auto q0 = read_vector(robot, "q0", setup.model->nq, std::nullopt);
   if (!q0) return std::unexpected(q0.error());
-  auto v0 = read_vector(robot, "v0", nv, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nv)));
+  auto v0 = read_vector(robot, "v0", nv, Eigen::VectorXd::Zero(nv));
   if (!v0) return std::unexpected(v0.error());
   setup.q0 = std::move(*q0);
   setup.v0 = std::move(*v0);

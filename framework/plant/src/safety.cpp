@@ -63,7 +63,7 @@ Result<std::optional<SafetySettings>> read_safety(const ConfigView& plant,
 Result<SafetyLayer> SafetyLayer::create(std::shared_ptr<const multibody::Model> model,
                                         const SafetySettings& settings, double rate_hz) {
   if (!model) return fail(ErrorKind::invalid_argument, "the safety layer needs the robot model");
-  const auto nv = static_cast<Eigen::Index>(model->nv);
+  const auto nv = model->nv;
   if (settings.torque_limit.size() != nv) {
     return std::unexpected(
         Error(ErrorKind::config, fmt::format("the torque limit needs {} values", nv))
@@ -89,9 +89,9 @@ SafetyLayer::SafetyLayer(std::shared_ptr<const multibody::Model> model,
     : model_(std::move(model)),
       settings_(settings),
       rate_(rate_hz),
-      accepted_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->nv))),
-      previous_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->nv))),
-      saturation_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->nv))) {
+      accepted_(Eigen::VectorXd::Zero(model_->nv)),
+      previous_(Eigen::VectorXd::Zero(model_->nv)),
+      saturation_(Eigen::VectorXd::Zero(model_->nv)) {
   last_event_.fill(-2);
 }
 

@@ -55,8 +55,8 @@ Result<SplitController> make_split_controller(const ConfigView& root,
 }
 
 transport::RobotDims robot_dims(const multibody::RobotSetup& robot) {
-  const int nq = static_cast<int>(robot.model->nq);
-  const int nv = static_cast<int>(robot.model->nv);
+  const int nq = robot.model->nq;
+  const int nv = robot.model->nv;
   return transport::RobotDims{nq, nv, nv, 3};
 }
 

@@ -38,7 +38,7 @@ struct ClassicalData final : ocp::DynamicsData {
                 const multibody::RigidContact& contact)
       : DynamicsData(dynamics),
         rigid(model, contact),
-        ddq_dx(MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), dynamics.ndx())) {}
+        ddq_dx(MatrixXd::Zero(model.nv, dynamics.ndx())) {}
   mpc::RigidDynamicsData rigid;
   MatrixXd ddq_dx;  // [∂q̈/∂q, ∂q̈/∂v]
 };
@@ -48,11 +48,8 @@ class ClassicalDynamics final : public ocp::Dynamics {
   ClassicalDynamics(std::shared_ptr<const multibody::Model> model,
                     const multibody::RigidContact& contact, const ocp::ContactFrame& frame,
                     double dt)
-      : Dynamics(std::make_shared<ocp::State>(ocp::StateLayout{static_cast<int>(model->nq),
-                                                               static_cast<int>(model->nv), 0, 0}),
-                 static_cast<int>(model->nv), dt,
-                 classical_layout(static_cast<int>(model->nq), static_cast<int>(model->nv),
-                                  contact.naxes, frame)),
+      : Dynamics(std::make_shared<ocp::State>(ocp::StateLayout{model->nq, model->nv, 0, 0}),
+                 model->nv, dt, classical_layout(model->nq, model->nv, contact.naxes, frame)),
         model_(std::move(model)),
         contact_(contact) {}
 

@@ -51,7 +51,7 @@ struct ForceFeedbackData final : ocp::DynamicsData {
   ForceFeedbackData(const ocp::Dynamics& dynamics, const multibody::Model& model,
                     const mpc::ContactModel& contact_model)
       : DynamicsData(dynamics), robot(model), contact(contact_model.make_data()) {
-    const auto nv = static_cast<Eigen::Index>(model.nv);
+    const auto nv = model.nv;
     const Eigen::Index nc = contact_model.dim();
     ddq_dx = MatrixXd::Zero(nv, dynamics.ndx());
     dvel_dq = MatrixXd::Zero(3, nv);
@@ -73,12 +73,11 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
  public:
   ForceFeedbackDynamics(std::shared_ptr<const multibody::Model> model,
                         std::unique_ptr<mpc::ContactModel> contact_model, double dt)
-      : Dynamics(
-            std::make_shared<ocp::State>(ocp::StateLayout{
-                static_cast<int>(model->nq), static_cast<int>(model->nv), 0, contact_model->dim()}),
-            static_cast<int>(model->nv), dt,
-            force_feedback_layout(static_cast<int>(model->nq), static_cast<int>(model->nv),
-                                  contact_model->dim(), contact_model->contact())),
+      : Dynamics(std::make_shared<ocp::State>(
+                     ocp::StateLayout{model->nq, model->nv, 0, contact_model->dim()}),
+                 model->nv, dt,
+                 force_feedback_layout(model->nq, model->nv, contact_model->dim(),
+                                       contact_model->contact())),
         model_(std::move(model)),
         contact_model_(std::move(contact_model)) {}
 

@@ -121,7 +121,7 @@ Result<std::unique_ptr<BulletPlant>> BulletPlant::create(const plant::PlantSetup
 
 BulletPlant::BulletPlant(Key, const plant::PlantSetup& setup, const BulletPlantSettings& settings)
     : settings_(settings),
-      nv_(static_cast<int>(setup.model->nv)),
+      nv_(setup.model->nv),
       dt_(1.0 / settings.rate_hz),
       collision_configuration_(std::make_unique<btDefaultCollisionConfiguration>()),
       dispatcher_(std::make_unique<btCollisionDispatcher>(collision_configuration_.get())),

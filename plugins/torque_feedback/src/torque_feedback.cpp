@@ -44,8 +44,8 @@ struct TorqueFeedbackData final : ocp::DynamicsData {
                      const multibody::RigidContact& contact)
       : DynamicsData(dynamics),
         rigid(model, contact),
-        ddq_dx(MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), dynamics.ndx())),
-        ddq_du(MatrixXd::Zero(static_cast<Eigen::Index>(model.nv), dynamics.nu())) {}
+        ddq_dx(MatrixXd::Zero(model.nv, dynamics.ndx())),
+        ddq_du(MatrixXd::Zero(model.nv, dynamics.nu())) {}
   mpc::RigidDynamicsData rigid;
   MatrixXd ddq_dx;  // [∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂τ]
   MatrixXd ddq_du;  // zero: w acts through τ' only
@@ -56,12 +56,8 @@ class TorqueFeedbackDynamics final : public ocp::Dynamics {
   TorqueFeedbackDynamics(std::shared_ptr<const multibody::Model> model,
                          const multibody::RigidContact& contact, const ocp::ContactFrame& frame,
                          double dt, double alpha)
-      : Dynamics(std::make_shared<ocp::State>(ocp::StateLayout{static_cast<int>(model->nq),
-                                                               static_cast<int>(model->nv),
-                                                               static_cast<int>(model->nv), 0}),
-                 static_cast<int>(model->nv), dt,
-                 torque_feedback_layout(static_cast<int>(model->nq), static_cast<int>(model->nv),
-                                        contact.naxes, frame)),
+      : Dynamics(std::make_shared<ocp::State>(ocp::StateLayout{model->nq, model->nv, model->nv, 0}),
+                 model->nv, dt, torque_feedback_layout(model->nq, model->nv, contact.naxes, frame)),
         model_(std::move(model)),
         contact_(contact),
         alpha_(alpha) {}

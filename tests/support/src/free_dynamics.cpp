@@ -21,12 +21,12 @@ struct FreeDynamicsData final : ocp::DynamicsData {
 };
 
 std::shared_ptr<const ocp::State> free_state(const multibody::Model& model) {
-  const int n = static_cast<int>(model.nv);
+  const int n = model.nv;
   return std::make_shared<ocp::State>(ocp::StateLayout{n, n, 0, 0});
 }
 
 ocp::SignalLayout free_layout(const multibody::Model& model) {
-  const int n = static_cast<int>(model.nv);
+  const int n = model.nv;
   ocp::SignalLayout layout;
   layout.ndx = 2 * n;
   layout.nu = n;
@@ -39,8 +39,7 @@ ocp::SignalLayout free_layout(const multibody::Model& model) {
 }  // namespace
 
 FreeDynamics::FreeDynamics(std::shared_ptr<const multibody::Model> model, double dt)
-    : Dynamics(free_state(*model), static_cast<int>(model->nv), dt, free_layout(*model)),
-      model_(std::move(model)) {}
+    : Dynamics(free_state(*model), model->nv, dt, free_layout(*model)), model_(std::move(model)) {}
 
 std::unique_ptr<ocp::DynamicsData> FreeDynamics::make_data() const {
   return std::make_unique<FreeDynamicsData>(*this, *model_);

@@ -26,7 +26,7 @@ Eigen::VectorXd iiwa_q0() {
 
 ocp::Problem make_iiwa_reach(std::shared_ptr<const multibody::Model> model, int horizon,
                              double dt) {
-  const int n = static_cast<int>(model->nv);
+  const int n = model->nv;
   const multibody::FrameId frame = value_or_abort(model->frame_id("contact"));
   auto dynamics = std::make_shared<FreeDynamics>(model, dt);
   const Eigen::Vector3d target(0.65, 0.0, 0.01);

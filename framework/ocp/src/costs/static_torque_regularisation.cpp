@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ffmpc/multibody/data.hpp"
@@ -27,8 +28,8 @@ struct StaticTorqueData final : CostData {
         F_lin(model.njoints(), Vector3::Zero()),
         F_ang(model.njoints(), Vector3::Zero()),
         e(model.njoints(), Vector3::Zero()),
-        tau(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.nv))),
-        dr_dq(Eigen::MatrixXd::Zero(cost.nr(), static_cast<Eigen::Index>(model.nv))),
+        tau(Eigen::VectorXd::Zero(model.nv)),
+        dr_dq(Eigen::MatrixXd::Zero(cost.nr(), model.nv)),
         dr_dlambda(Eigen::MatrixXd::Zero(cost.nr(), layout[Signal::lambda].dim)) {
     if (has_force) contact_joint = model.frames[contact.frame.value].parent.value;
   }
@@ -121,7 +122,7 @@ void compute_static_torque(const multibody::Model& model, const multibody::Data&
 
 StaticTorqueRegularisation::StaticTorqueRegularisation(
     std::shared_ptr<const multibody::Model> model, Signal signal)
-    : Cost(static_cast<int>(model->nv), 0), model_(std::move(model)), signal_(signal) {
+    : Cost(model->nv, 0), model_(std::move(model)), signal_(signal) {
   assert(signal == Signal::tau || signal == Signal::w);
 }
 
@@ -134,7 +135,7 @@ Status StaticTorqueRegularisation::check(const SignalLayout& layout) const {
     return fail(ErrorKind::config, who + ": the robot model has nv = " + std::to_string(nr()) +
                                        ", the formulation's signals do not match it");
   }
-  if (model_->njoints() != model_->nv + 1) {
+  if (std::cmp_not_equal(model_->njoints(), model_->nv + 1)) {
     return fail(ErrorKind::config, who +
                                        ": the robot model has a joint with other than one "
                                        "coordinate");

@@ -64,8 +64,8 @@ struct Frame {
 
 struct Model {
   std::string name;
-  std::size_t nq = 0;
-  std::size_t nv = 0;
+  int nq = 0;
+  int nv = 0;
   std::vector<Joint> joints;      // joints[0] is the universe
   std::vector<Inertia> inertias;  // inertias[i]: body of joint i, in joint i's frame
   std::vector<Frame> frames;
