@@ -20,6 +20,7 @@ ffmpc_add_module(transport
     src/peer_monitor.cpp
     src/writer_gate.cpp
     src/heartbeat.cpp
+    src/notice.cpp
     src/plant_node.cpp
     src/controller_node.cpp
   DEPS ffmpc::core Eigen3::Eigen CycloneDDS::ddsc

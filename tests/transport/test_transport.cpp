@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -19,6 +21,7 @@
 #include "ffmpc/transport/controller_node.hpp"
 #include "ffmpc/transport/deadline.hpp"
 #include "ffmpc/transport/heartbeat.hpp"
+#include "ffmpc/transport/notice.hpp"
 #include "ffmpc/transport/plant_node.hpp"
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc/transport/validation.hpp"
@@ -100,6 +103,26 @@ cyclone_config = "configs/cyclonedds/loopback.xml"
   ASSERT_FALSE(e);
   EXPECT_NE(e.error().to_string().find("bad.toml:2:"), std::string::npos) << e.error().to_string();
   EXPECT_NE(e.error().to_string().find("realtime"), std::string::npos) << e.error().to_string();
+}
+
+// A duration too large for the nanoseconds it is held in is an error naming the key and line,
+// not an overflowing conversion.
+TEST(TransportSettings, AHugeDurationIsAnErrorNamingTheKey) {
+  for (const char* key : {"timeout_ms", "liveliness_ms", "state_deadline_ms", "heartbeat_ms"}) {
+    const std::string text = std::string("[transport]\ndomain = 3\n") + key + " = 1e300\n";
+    auto config = Config::parse(text, "huge.toml");
+    ASSERT_TRUE(config);
+    const auto s = read_transport_settings(*config->root().table("transport"));
+    ASSERT_FALSE(s) << key;
+    EXPECT_NE(s.error().to_string().find("huge.toml:3:"), std::string::npos)
+        << s.error().to_string();
+    EXPECT_NE(s.error().to_string().find(key), std::string::npos) << s.error().to_string();
+  }
+  auto day = Config::parse("[transport]\ntimeout_ms = 86400000\n", "day.toml");
+  ASSERT_TRUE(day);
+  const auto s = read_transport_settings(*day->root().table("transport"));
+  ASSERT_TRUE(s) << s.error().to_string();
+  EXPECT_EQ(s->command_timeout, std::chrono::hours(24));
 }
 
 TEST(TransportSettings, DispatchAndSpinKeys) {
@@ -1014,6 +1037,189 @@ TEST(TransportHeartbeat, APeerOfAnotherProtocolVersionIsReportedOnce) {
   }
   EXPECT_EQ(reports, 1);
   EXPECT_FALSE((*controller)->plant_heartbeat().has_value()) << "a foreign heartbeat was taken";
+}
+
+using namespace std::chrono_literals;
+
+// A peer whose QoS DDS refuses to match is reported at once, naming the topic and the policy:
+// without the report the controller would only wait out transport.connect_timeout_s (30 s).
+struct MismatchCase {
+  const char* name;
+  const char* policy;
+  void (*spoil)(const Qos& qos);
+};
+
+void PrintTo(const MismatchCase& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class TransportQosMismatch : public ::testing::TestWithParam<MismatchCase> {};
+
+TEST_P(TransportQosMismatch, ControllerReportsThePolicyAtOnce) {
+  const MismatchCase& c = GetParam();
+  const TransportSettings s = isolated(90, Mode::lockstep);  // liveliness 500 ms, reliable
+  std::vector<std::string> errors;
+  auto controller =
+      ControllerNode::create(s, test_dims(), [&](LogLevel level, std::string_view line) {
+        if (level == LogLevel::error) errors.emplace_back(line);
+      });
+  ASSERT_TRUE(controller) << controller.error().to_string();
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  const Qos qos = state_writer_qos(s);
+  c.spoil(qos);
+  auto writer = Writer<RobotState>::create(*p, state_topic_name(s), qos);
+  ASSERT_TRUE(writer) << writer.error().to_string();
+  const auto start = std::chrono::steady_clock::now();
+  const auto reported = [&] {
+    for (const std::string& e : errors) {
+      if (e.find("incompatible QoS on topic '" + state_topic_name(s) + "'") != std::string::npos &&
+          e.find(std::string("its ") + c.policy + " QoS policy") != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  };
+  // Generous: the report is about correctness; discovery on a loaded machine takes a while.
+  ASSERT_TRUE(eventually(reported, [&] { ASSERT_TRUE((*controller)->wait_for_plant(10ms)); }))
+      << (errors.empty() ? std::string("no error logged") : errors.back());
+  const auto took = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::steady_clock::now() - start);
+  std::cout << "[   INFO   ] " << c.name << ": reported after " << took.count()
+            << " ms: " << errors.front() << "\n";
+  // Nothing flows: a state written now never reaches the controller.
+  RobotState state = test_state(test_dims(), 0);
+  ASSERT_TRUE(writer->write(state));
+  std::vector<RobotState> got;
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_TRUE((*controller)->take_states(got));
+    EXPECT_TRUE(got.empty());
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_EQ((*controller)->counters().states_accepted + (*controller)->counters().states_rejected,
+            0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Policies, TransportQosMismatch,
+    ::testing::Values(MismatchCase{"lease_600_against_500", "liveliness",
+                                   [](const Qos& q) {
+                                     dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC,
+                                                         DDS_MSECS(600));
+                                   }},
+                      MismatchCase{"best_effort_against_reliable", "reliability",
+                                   [](const Qos& q) {
+                                     dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+                                   }},
+                      MismatchCase{"xcdr2_against_xcdr1", "data_representation",
+                                   [](const Qos& q) {
+                                     const dds_data_representation_id_t xcdr2[] = {
+                                         DDS_DATA_REPRESENTATION_XCDR2};
+                                     dds_qset_data_representation(q.get(), 1, xcdr2);
+                                   }}),
+    [](const ::testing::TestParamInfo<MismatchCase>& info) { return info.param.name; });
+
+// A rejected state is answered on the wire: a Notice naming the seq, the reason, the field and
+// the expected size, so that a driver with a systematic error learns why.
+TEST(TransportNotice, AWrongSizeStateIsAnsweredByANotice) {
+  const TransportSettings s = isolated(91, Mode::lockstep);
+  auto controller = ControllerNode::create(s, test_dims(), [](LogLevel, std::string_view) {});
+  ASSERT_TRUE(controller) << controller.error().to_string();
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  auto writer = Writer<RobotState>::create(*p, state_topic_name(s), state_writer_qos(s));
+  ASSERT_TRUE(writer);
+  auto notices = Reader<Notice>::create(*p, notice_topic_name(s), notice_qos(s));
+  ASSERT_TRUE(notices);
+  ASSERT_TRUE(eventually(
+      [&] {
+        return writer->matched_readers().value_or(0) == 1 &&
+               notices->matched_writers().value_or(0) >= 1;
+      },
+      [&] { ASSERT_TRUE((*controller)->wait_for_plant(1ms)); }));
+  RobotState state = test_state(test_dims(), 0);
+  state.q.resize(6);
+  state.seq = 3;
+  ASSERT_TRUE(writer->write(state));
+  std::vector<Notice> got, all;
+  std::vector<RobotState> states;
+  ASSERT_TRUE(eventually([&] { return !all.empty(); },
+                         [&] {
+                           ASSERT_TRUE((*controller)->take_states(states));
+                           ASSERT_TRUE(notices->take(got));
+                           all.insert(all.end(), got.begin(), got.end());
+                         }));
+  const Notice& n = all.front();
+  EXPECT_EQ(n.role, NodeRole::controller);
+  EXPECT_EQ(n.version, kProtocolVersion);
+  EXPECT_EQ(n.rejected_seq, 3u);
+  EXPECT_EQ(n.reason, RejectReason::size);
+  EXPECT_EQ(n.field, "q");
+  EXPECT_EQ(n.text, "state seq 3 rejected: q has 6 entries, the model has nq = 7");
+  EXPECT_EQ(n.suppressed, 0u);
+}
+
+// At most one notice per kNoticeInterval; the next one counts the rejections in between.
+TEST(TransportNotice, NoticesAreRateLimitedAndCountTheRest) {
+  const TransportSettings s = isolated(91, Mode::lockstep);
+  auto p = Participant::create(s.domain);
+  ASSERT_TRUE(p);
+  auto plant = NoticeLink::create(*p, s, NodeRole::plant);
+  ASSERT_TRUE(plant) << plant.error().to_string();
+  auto controller = NoticeLink::create(*p, s, NodeRole::controller);
+  ASSERT_TRUE(controller);
+  const Rejection r{RejectReason::seq, "seq", "command seq 1 rejected: seq does not increase"};
+  const std::int64_t interval = std::chrono::nanoseconds(kNoticeInterval).count();
+  EXPECT_EQ(plant->send(1000, 1, r), true);
+  EXPECT_EQ(plant->send(1000 + interval / 2, 2, r), false);
+  EXPECT_EQ(plant->send(1000 + interval - 1, 3, r), false);
+  EXPECT_EQ(plant->send(1000 + interval, 4, r), true);
+  std::vector<Notice> got, all;
+  ASSERT_TRUE(eventually([&] { return all.size() >= 2; },
+                         [&] {
+                           ASSERT_TRUE(controller->take_peer(got));
+                           all.insert(all.end(), got.begin(), got.end());
+                         }));
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].rejected_seq, 1u);
+  EXPECT_EQ(all[0].suppressed, 0u);
+  EXPECT_EQ(all[1].rejected_seq, 4u);
+  EXPECT_EQ(all[1].suppressed, 2u);
+  // A node's own notices come back on its reader and are dropped.
+  ASSERT_TRUE(plant->take_peer(got));
+  EXPECT_TRUE(got.empty());
+}
+
+// The plant tells the controller why it refused a command, and the controller logs it.
+TEST(TransportNotice, TheControllerLogsThePlantsNotice) {
+  const TransportSettings s = isolated(92, Mode::lockstep);
+  std::vector<std::string> lines;
+  std::mutex lines_mutex;
+  auto controller = ControllerNode::create(s, test_dims(), [&](LogLevel, std::string_view line) {
+    const std::lock_guard lock(lines_mutex);
+    lines.emplace_back(line);
+  });
+  ASSERT_TRUE(controller);
+  auto plant = PlantNode::create(
+      s, test_dims(), [](const RobotState&, Eigen::Ref<Eigen::VectorXd> tau) { tau.setZero(); },
+      [](LogLevel, std::string_view) {});
+  ASSERT_TRUE(plant);
+  ASSERT_TRUE(eventually([&] { return (*controller)->wait_for_plant(1ms).value_or(false); },
+                         [&] { ASSERT_TRUE((*plant)->poll()); }));
+  JointCommand bad = good_command(test_dims(), 0, 0);
+  bad.tau_ff.resize(5);
+  ASSERT_TRUE((*controller)->command_writer().write(bad));
+  const std::string expected =
+      "plant notice: command seq 0 rejected: tau_ff has 5 entries, the model has nu = 7";
+  const auto logged = [&] {
+    const std::lock_guard lock(lines_mutex);
+    return std::find(lines.begin(), lines.end(), expected) != lines.end();
+  };
+  std::vector<RobotState> states;
+  ASSERT_TRUE(eventually(logged, [&] {
+    ASSERT_TRUE((*plant)->poll());
+    ASSERT_TRUE((*controller)->take_states(states));
+  }));
 }
 
 }  // namespace

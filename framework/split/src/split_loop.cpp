@@ -18,7 +18,10 @@ Result<SplitSettings> read_split_settings(const ConfigView& root, const std::str
     auto settings = transport::read_transport_settings(t);
     if (!settings) return std::unexpected(settings.error());
     out.transport = std::move(*settings);
-    auto connect = t.get_double("connect_timeout_s", out.connect_timeout_s, positive());
+    // At most one day: a larger value would overflow its conversion to nanoseconds.
+    Bounds connect_bounds = positive();
+    connect_bounds.max = 86'400.0;
+    auto connect = t.get_double("connect_timeout_s", out.connect_timeout_s, connect_bounds);
     if (!connect) return std::unexpected(connect.error());
     out.connect_timeout_s = *connect;
   }

@@ -41,6 +41,9 @@ Status ControllerNode::open() {
   auto hb = HeartbeatLink::create(*participant_, settings_, NodeRole::controller);
   if (!hb) return std::unexpected(hb.error());
   heartbeat_.emplace(std::move(*hb));
+  auto nl = NoticeLink::create(*participant_, settings_, NodeRole::controller);
+  if (!nl) return std::unexpected(nl.error());
+  notices_.emplace(std::move(*nl));
   auto rc = ReadCondition::create(state_reader_->entity().handle());
   if (!rc) return std::unexpected(rc.error());
   states_waiting_.emplace(std::move(*rc));
@@ -48,6 +51,9 @@ Status ControllerNode::open() {
       DataNotifier::attach(state_reader_->entity().handle(), [this] { on_states_arrived(); });
   if (!notifier) return std::unexpected(notifier.error());
   state_arrived_ = std::move(*notifier);
+  endpoints_.push_back({state_reader_->entity().handle(), true, state_topic_name(settings_)});
+  endpoints_.push_back({command_writer_->entity().handle(), false, command_topic_name(settings_)});
+  detail::add_link_endpoints(endpoints_, *heartbeat_, *notices_, settings_);
   log_(LogLevel::info,
        fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'{}",
                    settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
@@ -96,6 +102,7 @@ Result<bool> ControllerNode::wait_for_state(std::chrono::nanoseconds timeout) {
 }
 
 Status ControllerNode::update_peer() {
+  if (auto ok = detail::report_incompatible_qos(endpoints_, "controller", log_); !ok) return ok;
   auto live = state_reader_->liveliness();
   if (!live) return std::unexpected(live.error());
   detail::note_departed_writers(state_writers_, *state_arrived_);
@@ -124,6 +131,7 @@ Status ControllerNode::update_peer() {
     log_(LogLevel::error,
          detail::version_mismatch_text("plant", "controller", *heartbeat_->foreign_version()));
   }
+  if (auto ok = detail::log_peer_notices(*notices_, peer_notices_, "plant", log_); !ok) return ok;
   auto m = matched();
   if (!m) return std::unexpected(m.error());
   matched_ = *m;
@@ -155,19 +163,21 @@ Result<std::size_t> ControllerNode::take_accepted(std::vector<RobotState>& accep
       ++counters_.states_ignored;
       continue;
     }
-    Status ok;
+    Verdict ok;
     const std::int64_t age = now_wall - inbox_meta_[i].source_timestamp_ns;
     if (check_age && age > settings_.max_state_age.count()) {
-      ok = fail(ErrorKind::invalid_argument,
-                fmt::format("state seq {} rejected: stale, {:.2f} ms old (limit {:.2f} ms)", s.seq,
-                            static_cast<double>(age) / 1e6,
-                            static_cast<double>(settings_.max_state_age.count()) / 1e6));
+      ok = std::unexpected(
+          Rejection{RejectReason::stale, "stamp_ns",
+                    fmt::format("state seq {} rejected: stale, {:.2f} ms old (limit {:.2f} ms)",
+                                s.seq, static_cast<double>(age) / 1e6,
+                                static_cast<double>(settings_.max_state_age.count()) / 1e6)});
     } else {
       ok = validator_.admit(s);
     }
     if (!ok) {
       ++counters_.states_rejected;
-      log_(LogLevel::warning, ok.error().message());
+      log_(LogLevel::warning, ok.error().text);
+      detail::tell_peer(*notices_, s.seq, ok.error(), log_);
       continue;
     }
     detail::follow_writer(state_writers_, writer, "plant's state", log_);

@@ -46,6 +46,19 @@ std::string_view to_string(PlanStatus status) {
   return "?";
 }
 
+std::string_view to_string(RejectReason reason) {
+  switch (reason) {
+    case RejectReason::version: return "version";
+    case RejectReason::size: return "size";
+    case RejectReason::non_finite: return "non_finite";
+    case RejectReason::seq: return "seq";
+    case RejectReason::stale: return "stale";
+    case RejectReason::value: return "value";
+    case RejectReason::unpublished_state: return "unpublished_state";
+  }
+  return "?";
+}
+
 int force_axis_count(std::uint8_t force_axes) {
   return std::popcount(unsigned{force_axes & 7u});
 }

@@ -7,13 +7,16 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "ffmpc/transport/affinity.hpp"
 #include "ffmpc/transport/dds.hpp"
+#include "ffmpc/transport/heartbeat.hpp"
 #include "ffmpc/transport/log.hpp"
 #include "ffmpc/transport/messages.hpp"
+#include "ffmpc/transport/notice.hpp"
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc/transport/writer_gate.hpp"
 
@@ -77,6 +80,52 @@ inline std::string version_mismatch_text(std::string_view peer, std::string_view
       "(interfaces/ffmpc.idl); build both sides from the same ffmpc.idl. Its messages are "
       "dropped",
       peer, peer_version, self, kProtocolVersion);
+}
+
+// Logs, as errors, the peers each of `endpoints` found incompatible since the last call: DDS
+// never matches them, and without this line a side would only time out.
+[[nodiscard]] inline Status report_incompatible_qos(const std::vector<Endpoint>& endpoints,
+                                                    std::string_view self, const LogSink& log) {
+  for (const Endpoint& e : endpoints) {
+    auto line = take_incompatible_qos(e, self);
+    if (!line) return std::unexpected(line.error());
+    if (*line) log(LogLevel::error, **line);
+  }
+  return {};
+}
+
+// The endpoints of a node's heartbeat and notice links, for report_incompatible_qos.
+inline void add_link_endpoints(std::vector<Endpoint>& endpoints, const HeartbeatLink& heartbeat,
+                               const NoticeLink& notices, const TransportSettings& settings) {
+  endpoints.push_back({heartbeat.reader().entity().handle(), true, heartbeat_topic_name(settings)});
+  endpoints.push_back(
+      {heartbeat.writer().entity().handle(), false, heartbeat_topic_name(settings)});
+  endpoints.push_back({notices.reader().entity().handle(), true, notice_topic_name(settings)});
+  endpoints.push_back({notices.writer().entity().handle(), false, notice_topic_name(settings)});
+}
+
+// Tells the peer about a rejection of its message `seq` (NoticeLink rate-limits); a failed
+// write is logged, never the end of the run.
+inline void tell_peer(NoticeLink& link, std::uint64_t seq, const Rejection& rejection,
+                      const LogSink& log) {
+  if (auto sent = link.send(steady_now_ns(), seq, rejection); !sent) {
+    log(LogLevel::warning, fmt::format("cannot send a Notice: {}", sent.error().message()));
+  }
+}
+
+// Logs the notices the peer (`peer`: "plant", "controller") sent about our messages.
+[[nodiscard]] inline Status log_peer_notices(NoticeLink& link, std::vector<Notice>& scratch,
+                                             std::string_view peer, const LogSink& log) {
+  auto n = link.take_peer(scratch);
+  if (!n) return std::unexpected(n.error());
+  for (const Notice& notice : scratch) {
+    log(LogLevel::warning,
+        notice.suppressed == 0
+            ? fmt::format("{} notice: {}", peer, notice.text)
+            : fmt::format("{} notice: {} (and {} more rejections since its previous notice)", peer,
+                          notice.text, notice.suppressed));
+  }
+  return {};
 }
 
 // ", pinned to CPU 0 (transport.cpus)" for a node's start-up line, or nothing.

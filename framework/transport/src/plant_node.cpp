@@ -66,10 +66,16 @@ Status PlantNode::open() {
   auto hb = HeartbeatLink::create(*participant_, settings_, NodeRole::plant);
   if (!hb) return std::unexpected(hb.error());
   heartbeat_.emplace(std::move(*hb));
+  auto nl = NoticeLink::create(*participant_, settings_, NodeRole::plant);
+  if (!nl) return std::unexpected(nl.error());
+  notices_.emplace(std::move(*nl));
   auto notifier =
       DataNotifier::attach(command_reader_->entity().handle(), [this] { on_commands_arrived(); });
   if (!notifier) return std::unexpected(notifier.error());
   command_arrived_ = std::move(*notifier);
+  endpoints_.push_back({state_writer_->entity().handle(), false, state_topic_name(settings_)});
+  endpoints_.push_back({command_reader_->entity().handle(), true, command_topic_name(settings_)});
+  detail::add_link_endpoints(endpoints_, *heartbeat_, *notices_, settings_);
   log_(LogLevel::info,
        fmt::format("plant node up: domain {}, {} mode, topics '{}' and '{}', watchdog {} ms{}",
                    settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
@@ -158,7 +164,8 @@ Status PlantNode::take_commands(std::int64_t now) {
     }
     if (auto ok = validator_.admit(c, last_state_seq_); !ok) {
       ++counters_.commands_rejected;
-      log_(LogLevel::warning, ok.error().message());
+      log_(LogLevel::warning, ok.error().text);
+      detail::tell_peer(*notices_, c.seq, ok.error(), log_);
       continue;
     }
     detail::follow_writer(command_writers_, writer, "controller's command", log_);
@@ -176,6 +183,7 @@ Status PlantNode::take_commands(std::int64_t now) {
 }
 
 Status PlantNode::update_peer(std::int64_t now) {
+  if (auto ok = detail::report_incompatible_qos(endpoints_, "plant", log_); !ok) return ok;
   auto live = command_reader_->liveliness();
   if (!live) return std::unexpected(live.error());
   detail::note_departed_writers(command_writers_, *command_arrived_);
@@ -203,6 +211,9 @@ Status PlantNode::update_peer(std::int64_t now) {
   if (heartbeat_->take_new_foreign_version()) {
     log_(LogLevel::error,
          detail::version_mismatch_text("controller", "plant", *heartbeat_->foreign_version()));
+  }
+  if (auto ok = detail::log_peer_notices(*notices_, peer_notices_, "controller", log_); !ok) {
+    return ok;
   }
   auto m = matched();
   if (!m) return std::unexpected(m.error());

@@ -85,12 +85,21 @@ std::string command_topic_name(const TransportSettings& s) {
 std::string heartbeat_topic_name(const TransportSettings& s) {
   return s.topic_prefix + "heartbeat";
 }
+std::string notice_topic_name(const TransportSettings& s) {
+  return s.topic_prefix + "notice";
+}
 
 namespace {
+
+void set_xcdr1_only(const Qos& qos) {
+  const dds_data_representation_id_t xcdr1[] = {DDS_DATA_REPRESENTATION_XCDR1};
+  dds_qset_data_representation(qos.get(), 1, xcdr1);
+}
 
 void set_common(const Qos& qos, const TransportSettings& s) {
   dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
   dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds_duration(s.liveliness_lease));
+  set_xcdr1_only(qos);
 }
 
 }  // namespace
@@ -144,7 +153,108 @@ Qos heartbeat_qos(const TransportSettings& s) {
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_liveliness(qos.get(), DDS_LIVELINESS_AUTOMATIC, to_dds_duration(s.liveliness_lease));
+  set_xcdr1_only(qos);
   return qos;
+}
+
+Qos notice_qos(const TransportSettings& s) {
+  Qos qos;
+  set_common(qos, s);
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, kNoticeDepth);
+  return qos;
+}
+
+std::string_view qos_policy_name(dds_qos_policy_id_t policy) {
+  switch (policy) {
+    case DDS_DURABILITY_QOS_POLICY_ID: return "durability";
+    case DDS_PRESENTATION_QOS_POLICY_ID: return "presentation";
+    case DDS_DEADLINE_QOS_POLICY_ID: return "deadline";
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "latency_budget";
+    case DDS_OWNERSHIP_QOS_POLICY_ID: return "ownership";
+    case DDS_LIVELINESS_QOS_POLICY_ID: return "liveliness";
+    case DDS_PARTITION_QOS_POLICY_ID: return "partition";
+    case DDS_RELIABILITY_QOS_POLICY_ID: return "reliability";
+    case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "destination_order";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID: return "type_consistency";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID: return "data_representation";
+    default: return "unknown policy";
+  }
+}
+
+namespace {
+
+std::string duration_text(dds_duration_t d) {
+  if (d == DDS_INFINITY) return "infinite";
+  return fmt::format("{} ms", static_cast<double>(d) / 1e6);
+}
+
+}  // namespace
+
+std::string describe_policy(const dds_qos_t* qos, dds_qos_policy_id_t policy) {
+  switch (policy) {
+    case DDS_DURABILITY_QOS_POLICY_ID: {
+      dds_durability_kind_t kind{};
+      if (!dds_qget_durability(qos, &kind)) return {};
+      return kind == DDS_DURABILITY_VOLATILE ? "volatile" : "transient-local or stronger";
+    }
+    case DDS_DEADLINE_QOS_POLICY_ID: {
+      dds_duration_t d{};
+      if (!dds_qget_deadline(qos, &d)) return {};
+      return duration_text(d);
+    }
+    case DDS_LIVELINESS_QOS_POLICY_ID: {
+      dds_liveliness_kind_t kind{};
+      dds_duration_t lease{};
+      if (!dds_qget_liveliness(qos, &kind, &lease)) return {};
+      return fmt::format("{}, lease {}", kind == DDS_LIVELINESS_AUTOMATIC ? "automatic" : "manual",
+                         duration_text(lease));
+    }
+    case DDS_RELIABILITY_QOS_POLICY_ID: {
+      dds_reliability_kind_t kind{};
+      dds_duration_t blocking{};
+      if (!dds_qget_reliability(qos, &kind, &blocking)) return {};
+      return kind == DDS_RELIABILITY_RELIABLE ? "reliable" : "best-effort";
+    }
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID: return "XCDR1 only";
+    default: return {};
+  }
+}
+
+Result<std::optional<std::string>> take_incompatible_qos(const Endpoint& e, std::string_view self) {
+  std::uint32_t count = 0;
+  dds_qos_policy_id_t policy = DDS_INVALID_QOS_POLICY_ID;
+  if (e.reader) {
+    dds_requested_incompatible_qos_status_t st;
+    if (auto ok = check(dds_get_requested_incompatible_qos_status(e.handle, &st),
+                        "cannot read a DDS reader's incompatible-QoS status");
+        !ok) {
+      return std::unexpected(ok.error());
+    }
+    count = static_cast<std::uint32_t>(st.total_count_change);
+    policy = static_cast<dds_qos_policy_id_t>(st.last_policy_id);
+  } else {
+    dds_offered_incompatible_qos_status_t st;
+    if (auto ok = check(dds_get_offered_incompatible_qos_status(e.handle, &st),
+                        "cannot read a DDS writer's incompatible-QoS status");
+        !ok) {
+      return std::unexpected(ok.error());
+    }
+    count = static_cast<std::uint32_t>(st.total_count_change);
+    policy = static_cast<dds_qos_policy_id_t>(st.last_policy_id);
+  }
+  if (count == 0) return std::optional<std::string>{};
+  Qos own;
+  std::string ours;
+  if (dds_get_qos(e.handle, own.get()) >= 0) ours = describe_policy(own.get(), policy);
+  const std::string_view peer = e.reader ? "writer" : "reader";
+  const std::string_view side = e.reader ? "requests" : "offers";
+  return std::optional<std::string>(fmt::format(
+      "incompatible QoS on topic '{}': {} {} of this topic discovered, but its {} QoS policy does "
+      "not fit this {}'s {}, which {} {}; DDS does not match them, so nothing flows between them "
+      "(docs/protocol.md, \"QoS\")",
+      e.topic, count, count == 1 ? peer : std::string(peer) + "s", qos_policy_name(policy), self,
+      e.reader ? "reader" : "writer", side, ours.empty() ? "Cyclone's default" : ours));
 }
 
 }  // namespace ffmpc::transport

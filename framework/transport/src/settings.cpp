@@ -10,9 +10,14 @@ namespace ffmpc::transport {
 
 namespace {
 
-// A duration key in milliseconds (integers or floats) with a default.
+// The longest duration a [transport] key takes: one day, far below the int64 nanoseconds a
+// duration is held in (a larger value would overflow the conversion).
+constexpr double kMaxDurationMs = 86'400'000.0;
+
+// A duration key in milliseconds (integers or floats) with a default, at most kMaxDurationMs.
 Result<nanoseconds> read_ms(const ConfigView& t, std::string_view key, nanoseconds fallback,
-                            const Bounds& bounds) {
+                            Bounds bounds) {
+  bounds.max = kMaxDurationMs;
   auto ms = t.get_double(key, static_cast<double>(fallback.count()) / 1e6, bounds);
   if (!ms) return std::unexpected(ms.error());
   return nanoseconds(static_cast<std::int64_t>(*ms * 1e6));

@@ -10,29 +10,30 @@ bool finite(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return v.allFinite();
 }
 
-Status rejected(std::string_view what, std::uint64_t seq, std::string reason) {
-  return fail(ErrorKind::invalid_argument,
-              fmt::format("{} seq {} rejected: {}", what, seq, reason));
+std::unexpected<Rejection> rejected(std::string_view what, std::uint64_t seq, RejectReason reason,
+                                    std::string_view field, std::string why) {
+  return std::unexpected(
+      Rejection{reason, std::string(field), fmt::format("{} seq {} rejected: {}", what, seq, why)});
 }
 
-Status check_size(std::string_view what, std::uint64_t seq, std::string_view field,
-                  Eigen::Index size, std::string_view dim_name, int expected) {
+Verdict check_size(std::string_view what, std::uint64_t seq, std::string_view field,
+                   Eigen::Index size, std::string_view dim_name, int expected) {
   if (size == expected) return {};
   return rejected(
-      what, seq,
+      what, seq, RejectReason::size, field,
       fmt::format("{} has {} entries, the model has {} = {}", field, size, dim_name, expected));
 }
 
-Status check_version(std::string_view what, std::uint64_t seq, std::uint32_t version) {
+Verdict check_version(std::string_view what, std::uint64_t seq, std::uint32_t version) {
   if (version == kProtocolVersion) return {};
-  return rejected(what, seq,
+  return rejected(what, seq, RejectReason::version, "version",
                   fmt::format("protocol version {}, expected {} (interfaces/ffmpc.idl)", version,
                               kProtocolVersion));
 }
 
-Status check_seq(std::string_view what, std::uint64_t seq, std::optional<std::uint64_t> last) {
+Verdict check_seq(std::string_view what, std::uint64_t seq, std::optional<std::uint64_t> last) {
   if (!last || seq > *last) return {};
-  return rejected(what, seq,
+  return rejected(what, seq, RejectReason::seq, "seq",
                   fmt::format("seq does not increase (last accepted {}); a stale or replayed "
                               "message",
                               *last));
@@ -67,32 +68,33 @@ std::string_view non_finite_field(const JointCommand& c) {
 }
 
 // Sizes of a command against the model: tau_ff nu; gain nu x nx and x_ref nx with the feedback.
-Status check_command_sizes(std::string_view what, const JointCommand& c, const RobotDims& dims) {
+Verdict check_command_sizes(std::string_view what, const JointCommand& c, const RobotDims& dims) {
   if (auto ok = check_size(what, c.seq, "tau_ff", c.tau_ff.size(), "nu", dims.nu); !ok) return ok;
   if (c.feedback != FeedbackState::none && c.feedback != FeedbackState::q_v &&
       c.feedback != FeedbackState::q_v_tau && c.feedback != FeedbackState::q_v_force) {
-    return rejected(what, c.seq,
+    return rejected(what, c.seq, RejectReason::value, "feedback",
                     fmt::format("unknown feedback state {}", static_cast<int>(c.feedback)));
   }
   if (c.plan_status != PlanStatus::good && c.plan_status != PlanStatus::fallback &&
       c.plan_status != PlanStatus::safe_hold) {
-    return rejected(what, c.seq,
+    return rejected(what, c.seq, RejectReason::value, "plan_status",
                     fmt::format("unknown plan status {}", static_cast<int>(c.plan_status)));
   }
   if (c.feedback == FeedbackState::q_v_force) {
     if (c.force_axes == 0 || c.force_axes > 7) {
       return rejected(
-          what, c.seq,
+          what, c.seq, RejectReason::value, "force_axes",
           fmt::format("force_axes {:#x} must select some of x, y, z (bits 0..2)", c.force_axes));
     }
     if (dims.n_force < 3) {
-      return rejected(what, c.seq, "force feedback on a model without contact force");
+      return rejected(what, c.seq, RejectReason::value, "feedback",
+                      "force feedback on a model without contact force");
     }
   }
   const int nx = feedback_state_size(dims, c.feedback, c.force_axes);
   if (auto ok = check_size(what, c.seq, "x_ref", c.x_ref.size(), "nx", nx); !ok) return ok;
   if (c.gain.rows() != (nx > 0 ? dims.nu : 0) || c.gain.cols() != nx) {
-    return rejected(what, c.seq,
+    return rejected(what, c.seq, RejectReason::size, "gain",
                     fmt::format("gain has {} entries, expected nu x nx = {} x {} for feedback "
                                 "on {}",
                                 c.gain.size(), dims.nu, nx, to_string(c.feedback)));
@@ -110,15 +112,19 @@ bool all_finite(const JointCommand& c) {
 }
 
 Status check_outgoing(const JointCommand& c, const RobotDims& dims) {
-  if (auto ok = check_command_sizes("outgoing command", c, dims); !ok) return ok;
+  if (auto ok = check_command_sizes("outgoing command", c, dims); !ok) {
+    return fail(ErrorKind::invalid_argument, ok.error().text);
+  }
   if (const auto field = non_finite_field(c); !field.empty()) {
-    return rejected("outgoing command", c.seq,
-                    fmt::format("{} has a non-finite value; not published", field));
+    return fail(ErrorKind::invalid_argument,
+                fmt::format("outgoing command seq {} rejected: {} has a non-finite value; not "
+                            "published",
+                            c.seq, field));
   }
   return {};
 }
 
-Status StateValidator::admit(const RobotState& s) {
+Verdict StateValidator::admit(const RobotState& s) {
   constexpr std::string_view what = "state";
   if (auto ok = check_version(what, s.seq, s.version); !ok) return ok;
   if (auto ok = check_size(what, s.seq, "q", s.q.size(), "nq", dims_.nq); !ok) return ok;
@@ -130,25 +136,27 @@ Status StateValidator::admit(const RobotState& s) {
     return ok;
   }
   if (const auto field = non_finite_field(s); !field.empty()) {
-    return rejected(what, s.seq, fmt::format("{} has a non-finite value", field));
+    return rejected(what, s.seq, RejectReason::non_finite, field,
+                    fmt::format("{} has a non-finite value", field));
   }
   if (auto ok = check_seq(what, s.seq, last_seq_); !ok) return ok;
   last_seq_ = s.seq;
   return {};
 }
 
-Status CommandValidator::admit(const JointCommand& c,
-                               std::optional<std::uint64_t> last_published_state_seq) {
+Verdict CommandValidator::admit(const JointCommand& c,
+                                std::optional<std::uint64_t> last_published_state_seq) {
   constexpr std::string_view what = "command";
   if (auto ok = check_version(what, c.seq, c.version); !ok) return ok;
   if (auto ok = check_command_sizes(what, c, dims_); !ok) return ok;
   if (const auto field = non_finite_field(c); !field.empty()) {
-    return rejected(what, c.seq, fmt::format("{} has a non-finite value", field));
+    return rejected(what, c.seq, RejectReason::non_finite, field,
+                    fmt::format("{} has a non-finite value", field));
   }
   if (auto ok = check_seq(what, c.seq, last_seq_); !ok) return ok;
   if (!last_published_state_seq || c.state_seq > *last_published_state_seq) {
     return rejected(
-        what, c.seq,
+        what, c.seq, RejectReason::unpublished_state, "state_seq",
         fmt::format("answers state seq {}, which this plant has not published yet", c.state_seq));
   }
   last_seq_ = c.seq;

@@ -1,6 +1,7 @@
 #pragma once
-// Typed writers and readers of the three topics of interfaces/ffmpc.idl. Msg is RobotState,
-// JointCommand or Heartbeat (explicitly instantiated in the library; other types do not link).
+// Typed writers and readers of the topics of interfaces/ffmpc.idl. Msg is RobotState,
+// JointCommand, Heartbeat or Notice (explicitly instantiated in the library; other types do not
+// link).
 
 #include <cstdint>
 #include <span>

@@ -32,6 +32,8 @@ class HeartbeatLink {
   [[nodiscard]] const std::optional<std::uint32_t>& foreign_version() const {
     return foreign_version_;
   }
+  [[nodiscard]] const Writer<Heartbeat>& writer() const { return writer_; }
+  [[nodiscard]] const Reader<Heartbeat>& reader() const { return reader_; }
   // True once, the first time take_peer() saw a foreign version.
   [[nodiscard]] bool take_new_foreign_version() { return std::exchange(new_foreign_, false); }
 

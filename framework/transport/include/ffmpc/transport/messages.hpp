@@ -11,7 +11,7 @@
 namespace ffmpc::transport {
 
 // Must equal ffmpc::PROTOCOL_VERSION in interfaces/ffmpc.idl (a static_assert checks it).
-inline constexpr std::uint32_t kProtocolVersion = 3;
+inline constexpr std::uint32_t kProtocolVersion = 4;
 
 using RowMajorMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
@@ -63,10 +63,37 @@ struct Heartbeat {
   bool peer_matched = false;  // matched both ways with the other side
 };
 
+// Why a message was rejected; the values of the IDL's NoticeReason.
+enum class RejectReason : std::uint8_t {
+  version,            // version is not PROTOCOL_VERSION
+  size,               // a sequence has the wrong number of entries
+  non_finite,         // NaN or +-inf in a field
+  seq,                // seq not greater than the last accepted one
+  stale,              // realtime: older than transport.max_state_age_ms
+  value,              // an enum or bit mask out of range (feedback, force_axes, plan_status)
+  unpublished_state,  // a command answering a state the plant has not published
+};
+
+// A rejection told to the peer (docs/protocol.md, "Notice").
+struct Notice {
+  std::uint32_t version = kProtocolVersion;
+  std::int64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  NodeRole role = NodeRole::plant;  // the side that rejected
+  std::uint64_t rejected_seq = 0;
+  RejectReason reason = RejectReason::value;
+  std::string field;  // at most kNoticeFieldLength bytes on the wire (longer is cut)
+  std::string text;   // at most kNoticeTextLength bytes on the wire
+  std::uint32_t suppressed = 0;
+};
+inline constexpr std::size_t kNoticeFieldLength = 32;
+inline constexpr std::size_t kNoticeTextLength = 255;
+
 [[nodiscard]] std::string_view to_string(NodeRole role);
 [[nodiscard]] std::string_view to_string(NodeStatus status);
 [[nodiscard]] std::string_view to_string(FeedbackState feedback);
 [[nodiscard]] std::string_view to_string(PlanStatus status);
+[[nodiscard]] std::string_view to_string(RejectReason reason);
 
 // Sizes of the model that the sequences of a message must match.
 struct RobotDims {

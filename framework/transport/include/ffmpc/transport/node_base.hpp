@@ -10,12 +10,14 @@
 #include <mutex>
 #include <optional>
 #include <utility>
+#include <vector>
 
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/transport/channel.hpp"
 #include "ffmpc/transport/heartbeat.hpp"
 #include "ffmpc/transport/log.hpp"
 #include "ffmpc/transport/messages.hpp"
+#include "ffmpc/transport/notice.hpp"
 #include "ffmpc/transport/peer_monitor.hpp"
 #include "ffmpc/transport/qos.hpp"
 
@@ -49,8 +51,13 @@ class NodeBase {
   std::shared_ptr<const Domain> domain_;
   std::optional<Participant> participant_;
   std::optional<HeartbeatLink> heartbeat_;
+  // The rejections this node tells the peer, and the peer's.
+  std::optional<NoticeLink> notices_;
+  std::vector<Notice> peer_notices_;
   PeerMonitor peer_;
   bool matched_ = false;
+  // The node's readers and writers, whose incompatible-QoS statuses update_peer reports.
+  std::vector<Endpoint> endpoints_;
 
   // Serving on the receive thread: mutex_ guards what the node's calls and its listener share
   // (each node says what), serve_error_ the first failure of the receive thread since the last

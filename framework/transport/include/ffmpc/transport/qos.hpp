@@ -12,9 +12,14 @@
 // whose process dies is reported within about one lease; a deadline on state and command when
 // configured (missed deadlines are counted by Cyclone and read back by the nodes).
 // Heartbeat: reliable, keep-last 1, transient-local so a late joiner sees the peer's status.
+// Notice: reliable, keep-last 8, volatile.
+// Every profile allows the XCDR1 data representation only: the nodes write it, and a reader
+// that also accepted XCDR2 would hand Cyclone's XCDR2 normalizer samples it mishandles
+// (channel.hpp, from_cdr). A writer offering XCDR2 alone does not match (incompatible QoS).
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -106,6 +111,7 @@ struct TransportSettings {
 [[nodiscard]] std::string state_topic_name(const TransportSettings& settings);
 [[nodiscard]] std::string command_topic_name(const TransportSettings& settings);
 [[nodiscard]] std::string heartbeat_topic_name(const TransportSettings& settings);
+[[nodiscard]] std::string notice_topic_name(const TransportSettings& settings);
 
 // QoS for both the writer and the reader of a topic (DDS matches them when equal).
 [[nodiscard]] Qos state_qos(const TransportSettings& settings);
@@ -135,5 +141,28 @@ inline constexpr int kLockstepCommandWriterDepth = 8;
 [[nodiscard]] Qos state_writer_qos(const TransportSettings& settings);
 inline constexpr int kLockstepStateWriterDepth = 8;
 [[nodiscard]] Qos heartbeat_qos(const TransportSettings& settings);
+// Notice: reliable, keep-last kNoticeDepth, volatile (a notice is about what happens now), with
+// the data writers' liveliness.
+[[nodiscard]] Qos notice_qos(const TransportSettings& settings);
+inline constexpr int kNoticeDepth = 8;
+
+// The name of a QoS policy as DDS reports it in an incompatible-QoS status ("liveliness").
+[[nodiscard]] std::string_view qos_policy_name(dds_qos_policy_id_t policy);
+// What `qos` sets for `policy`, for a log line ("automatic, lease 500 ms"); empty for a policy
+// the nodes leave at Cyclone's default.
+[[nodiscard]] std::string describe_policy(const dds_qos_t* qos, dds_qos_policy_id_t policy);
+
+// A reader or writer of a node, whose incompatible-QoS status the node reports.
+struct Endpoint {
+  dds_entity_t handle = 0;
+  bool reader = false;
+  std::string topic;
+};
+// The error line for the peers `endpoint` found incompatible since the last call (DDS discovered
+// them and refused to match: nothing will flow between them), naming the topic, the policy DDS
+// reports and what this endpoint sets for it; nullopt when there were none. `self` names the
+// node ("controller", "plant").
+[[nodiscard]] Result<std::optional<std::string>> take_incompatible_qos(const Endpoint& endpoint,
+                                                                       std::string_view self);
 
 }  // namespace ffmpc::transport
