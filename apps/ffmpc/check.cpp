@@ -5,10 +5,12 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "commands.hpp"
 #include "ffmpc/mpc/build_controller.hpp"
 #include "ffmpc/multibody/robot_setup.hpp"
+#include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/testing/derivatives.hpp"
 
 namespace ffmpc::app {
@@ -99,6 +101,23 @@ Result<testing::DerivativeReport> check_derivatives(const Session& session,
   return report;
 }
 
+// The transport `ffmpc plant` and `ffmpc controller` would use with this config, so that a run
+// on domain 0 or on every network interface is seen before it starts.
+Result<std::string> transport_line(const ConfigView& root) {
+  auto split = split::read_split_settings(root, "");
+  if (!split) return std::unexpected(std::move(split.error()));
+  const transport::TransportSettings& t = split->transport;
+  std::string cyclone = t.cyclone_config;
+  if (cyclone.empty()) {
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    cyclone = uri && *uri ? fmt::format("CYCLONEDDS_URI = {}", uri)
+                          : "Cyclone's default (CYCLONEDDS_URI unset: every interface, multicast)";
+  }
+  return fmt::format("transport: {} mode, DDS domain {}, topics '{}*', Cyclone config {}{}\n",
+                     transport::to_string(t.mode), t.domain, t.topic_prefix, cyclone,
+                     root.has("transport") ? "" : " (the defaults: the config has no [transport])");
+}
+
 int run_check(const CheckOptions& options) {
   auto session = open_checked_session(options.config, options.overrides);
   if (!session) return session.error();
@@ -120,6 +139,9 @@ int run_check(const CheckOptions& options) {
               .at(options.config));
     }
   }
+  auto transport = transport_line(session->config.root());
+  if (!transport) return report(transport.error());
+  print(*transport);
   print(fmt::format("{}: ok ({} plugin{} loaded{})\n", options.config, loaded,
                     loaded == 1 ? "" : "s", options.derivatives ? ", derivatives checked" : ""));
   return 0;

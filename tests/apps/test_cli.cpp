@@ -120,6 +120,41 @@ TEST_F(Cli, EveryShippedConfigPassesCheck) {
   EXPECT_GE(checked, 15);
 }
 
+// `ffmpc check` says which transport `ffmpc plant` / `ffmpc controller` would use: the defaults
+// without [transport] (domain 0, CYCLONEDDS_URI), and the shipped configs' own domain and
+// loopback Cyclone config.
+TEST_F(Cli, CheckPrintsTheTransport) {
+  const fs::path cfg = write("x.toml", "[plugins]\npaths = []\n");
+  const Outcome plain = ffmpc("check " + cfg.string(), "CYCLONEDDS_URI=file:///x.xml");
+  EXPECT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_NE(plain.out.find("transport: lockstep mode, DDS domain 0, topics 'ffmpc_*', Cyclone "
+                           "config CYCLONEDDS_URI = file:///x.xml (the defaults: the config has "
+                           "no [transport])\n"),
+            std::string::npos)
+      << plain.out;
+  const fs::path set = write("t.toml", "[plugins]\npaths = []\n[transport]\ndomain = 9\n");
+  const Outcome nine = ffmpc("check " + set.string(), "-u CYCLONEDDS_URI");
+  EXPECT_EQ(nine.exit_code, 0) << nine.err;
+  EXPECT_NE(nine.out.find("DDS domain 9, topics 'ffmpc_*', Cyclone config Cyclone's default "
+                          "(CYCLONEDDS_URI unset: every interface, multicast)\n"),
+            std::string::npos)
+      << nine.out;
+#ifdef FFMPC_TEST_HAVE_BULLET
+  for (const char* name : {"polishing_classical", "polishing_torque_feedback",
+                           "polishing_force_feedback", "force_profile", "force_profile_classical",
+                           "force_profile_torque_feedback", "trajectory_file"}) {
+    const Outcome shipped =
+        ffmpc("check " + std::string(FFMPC_SOURCE_DIR) + "/configs/" + name + ".toml");
+    EXPECT_EQ(shipped.exit_code, 0) << shipped.err;
+    EXPECT_NE(shipped.out.find("transport: lockstep mode, DDS domain 100, topics 'ffmpc_*', "
+                               "Cyclone config file://" FFMPC_SOURCE_DIR
+                               "/configs/cyclonedds/loopback.xml\n"),
+              std::string::npos)
+        << name << ": " << shipped.out;
+  }
+#endif
+}
+
 TEST_F(Cli, CheckRefusesAMisspelledKeyWithFileLineAndKey) {
   const fs::path cfg = write("typo.toml", "[plugins]\npaths = []\n\n[controler]\nhorizon = 5\n");
   const Outcome r = ffmpc("check " + cfg.string());
