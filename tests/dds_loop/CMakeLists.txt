@@ -1,5 +1,5 @@
 # The experiment split over two processes (ffmpc plant, ffmpc controller) over Cyclone DDS, on
-# the loopback config only, in DDS domains 40-62, 72-73 and 77 (the transport tests use others).
+# the loopback config only, in DDS domains 40-62, 64, 72-73 and 77 (the transport tests use others).
 if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
   return()
 endif()
@@ -35,5 +35,17 @@ add_dependencies(test_bad_plans ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_class
                  ffmpc_plugin_nan_cost)
 ffmpc_set_warnings(test_bad_plans)
 gtest_discover_tests(test_bad_plans WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT
+  "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300)
+
+# The reference driver in C (examples/driver_c), driven by `ffmpc controller` (DDS domain 64).
+add_subdirectory(${PROJECT_SOURCE_DIR}/examples/driver_c ${CMAKE_BINARY_DIR}/examples/driver_c)
+add_executable(test_driver_c test_driver_c.cpp)
+target_link_libraries(test_driver_c PRIVATE ffmpc_test_process GTest::gtest_main)
+target_compile_definitions(test_driver_c PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>"
+  FFMPC_DRIVER_C="$<TARGET_FILE:driver_c>" FFMPC_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(test_driver_c ffmpc driver_c ffmpc_plugin_classical ffmpc_plugin_tasks)
+ffmpc_set_warnings(test_driver_c)
+gtest_discover_tests(test_driver_c WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT
   "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300)
