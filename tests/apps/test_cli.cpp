@@ -262,6 +262,8 @@ TEST_F(Cli, CheckDerivativesPassesTheShippedConfigsAndNamesAWrongBlock) {
       slurp(std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_force_feedback.toml");
   text = std::regex_replace(text, std::regex("\"\\.\\./robots/"),
                             "\"" + std::string(FFMPC_SOURCE_DIR) + "/robots/");
+  text = std::regex_replace(text, std::regex("\"cyclonedds/"),
+                            "\"" + std::string(FFMPC_SOURCE_DIR) + "/configs/cyclonedds/");
   text = std::regex_replace(text, std::regex("\nstiffness = [^\n]*\ndamping = [^\n]*"),
                             "\ngain = 1000.0", std::regex_constants::format_first_only);
   const std::string force_feedback = write("spring.toml", text).string();

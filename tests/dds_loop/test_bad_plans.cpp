@@ -61,6 +61,8 @@ std::string nan_config(const std::string& name, long long calls) {
   std::string text = read_file("configs/polishing_classical.toml");
   text = std::regex_replace(text, std::regex("\"\\.\\./robots/"),
                             "\"" + fs::absolute("robots").string() + "/");
+  text = std::regex_replace(text, std::regex("\"cyclonedds/"),
+                            "\"" + fs::absolute("configs/cyclonedds").string() + "/");
   text = std::regex_replace(text, std::regex("\nduration = [0-9.]+"), "\nduration = 2.0");
   text += fmt::format(
       "\n[[cost]]\ntype = \"nan_after\"\nname = \"nan\"\nweight = 1.0\nnan_from_call = {}\n"

@@ -45,11 +45,12 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
-// configs/polishing_force_feedback.toml, to be written into another folder (its URDF made
-// absolute).
+// configs/polishing_force_feedback.toml, to be written into another folder (its URDF and its
+// Cyclone config made absolute).
 std::string polishing_text() {
-  return replaced(slurp("configs/polishing_force_feedback.toml"), "\"../robots/",
-                  "\"" + fs::absolute("robots").string() + "/");
+  const std::string text = replaced(slurp("configs/polishing_force_feedback.toml"), "\"../robots/",
+                                    "\"" + fs::absolute("robots").string() + "/");
+  return replaced(text, "\"cyclonedds/", "\"" + fs::absolute("configs/cyclonedds").string() + "/");
 }
 
 // The same config with a plant plugin that does not exist: a run built from it fails.

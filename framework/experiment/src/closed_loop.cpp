@@ -91,6 +91,8 @@ Experiment::Experiment(PlantSide plant, std::unique_ptr<mpc::Controller> control
 Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& root,
                                                             const plugin::Registry& registry,
                                                             const multibody::FileTexts* texts) {
+  // [transport] is for `ffmpc plant` and `ffmpc controller`; one process reads none of it.
+  root.ignore("transport");
   auto robot = read_robot_of(root, texts);
   if (!robot) return std::unexpected(robot.error());
   auto controller = mpc::build_controller(root, registry, *robot);
