@@ -108,7 +108,8 @@ until sinfo -h -o %T 2>/dev/null | grep -q idle; do
 done
 
 # The study: 12 short runs (3 seeds x 2 tilts x with, without the PID).
-sed "s#\"../robots/#\"$source_dir/robots/#" "$source_dir/configs/polishing_force_feedback.toml" \
+sed -e "s#\"../robots/#\"$source_dir/robots/#" -e "s#\"cyclonedds/#\"$source_dir/configs/cyclonedds/#" \
+  "$source_dir/configs/polishing_force_feedback.toml" \
   > "$tmp/tiny.toml"
 cat > "$tmp/study.toml" <<STUDY
 [study]

@@ -39,13 +39,17 @@ fs::path fresh_directory(const std::string& name) {
 }
 
 // A study of 4 short runs of the force-feedback config (2 seeds x with, without the PID) in
-// `dir`: study.toml beside tiny.toml (its URDF made absolute).
+// `dir`: study.toml beside tiny.toml (its URDF and its Cyclone config made absolute).
 fs::path write_study(const fs::path& dir) {
   std::string config = slurp("configs/polishing_force_feedback.toml");
   const std::string from = "\"../robots/";
   const std::size_t at = config.find(from);
   EXPECT_NE(at, std::string::npos);
   config.replace(at, from.size(), "\"" + fs::absolute("robots").string() + "/");
+  const std::string cyclone = "\"cyclonedds/";
+  const std::size_t c = config.find(cyclone);
+  EXPECT_NE(c, std::string::npos);
+  config.replace(c, cyclone.size(), "\"" + fs::absolute("configs/cyclonedds").string() + "/");
   std::ofstream(dir / "tiny.toml") << config;
   std::ofstream(dir / "study.toml") << "[study]\nconfigs = [\"tiny.toml\"]\npid = [true, false]\n"
                                        "seeds = [19, 71]\ntilts_deg = [2.0]\n"
