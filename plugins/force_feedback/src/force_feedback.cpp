@@ -9,19 +9,15 @@
 // its registered name, which reads its own keys there; linear: stiffness, damping).
 #include <array>
 #include <memory>
-#include <span>
-#include <string_view>
 #include <utility>
 
 #include "ffmpc/mpc/contact_model.hpp"
-#include "ffmpc/mpc/formulation.hpp"
-#include "ffmpc/mpc/semi_implicit_euler.hpp"
+#include "ffmpc/mpc/second_order.hpp"
 #include "ffmpc/multibody/aba.hpp"
 #include "ffmpc/multibody/aba_derivatives.hpp"
 #include "ffmpc/multibody/frames.hpp"
 #include "ffmpc/multibody/jacobian.hpp"
 #include "ffmpc/multibody/kinematics_derivatives.hpp"
-#include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/plugin/abi.hpp"
 #include "ffmpc/plugin/registry.hpp"
 #include "linear_contact_model.hpp"
@@ -32,132 +28,112 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using ocp::Signal;
-using ocp::SignalShape;
 
-ocp::SignalLayout force_feedback_layout(int nq, int nv, int nc, const ocp::ContactFrame& contact) {
-  ocp::SignalLayout layout;
-  layout.ndx = nq + nv + nc;
-  layout.nu = nv;
-  layout[Signal::q] = SignalShape::selection(nq, 0);
-  layout[Signal::v] = SignalShape::selection(nv, nq);
-  layout[Signal::tau] = SignalShape::selection(nv, layout.ndx);
-  layout[Signal::lambda] = SignalShape::selection(nc, nq + nv);
-  layout[Signal::lambda_rate] = SignalShape::dense(nc, 0, layout.nz());
-  layout.contact = contact;
-  return layout;
-}
-
-struct ForceFeedbackData final : ocp::DynamicsData {
+struct ForceFeedbackData final : mpc::SecondOrderData {
   ForceFeedbackData(const ocp::Dynamics& dynamics, const multibody::Model& model,
                     const mpc::ContactModel& contact_model)
-      : DynamicsData(dynamics), robot(model), contact(contact_model.make_data()) {
+      : SecondOrderData(dynamics, model), contact(contact_model.make_data()) {
     const auto nv = model.nv;
     const Eigen::Index nc = contact_model.dim();
-    ddq_dx = MatrixXd::Zero(nv, dynamics.ndx());
     dvel_dq = MatrixXd::Zero(3, nv);
     dacc_dq = MatrixXd::Zero(3, nv);
     dacc_dv = MatrixXd::Zero(3, nv);
     G = MatrixXd::Zero(nc, nv);
   }
-  multibody::Data robot;
   std::unique_ptr<mpc::ContactModelData> contact;
   multibody::ExternalForce force;
   mpc::ContactKinematics kinematics;
-  MatrixXd ddq_dx;            // [∂q̈/∂q, ∂q̈/∂v, ∂q̈/∂λ]
   MatrixXd dvel_dq;           // ∂ṗ/∂q (3 x nv)
   MatrixXd dacc_dq, dacc_dv;  // ∂p̈/∂q, ∂p̈/∂v at fixed q̈ (3 x nv)
   MatrixXd G;                 // ∂λ̇/∂p̈ J (nc x nv): λ̇'s dependence through q̈
 };
 
-class ForceFeedbackDynamics final : public ocp::Dynamics {
+class ForceFeedbackDynamics final : public mpc::SecondOrderDynamics {
  public:
   ForceFeedbackDynamics(std::shared_ptr<const multibody::Model> model,
                         std::unique_ptr<mpc::ContactModel> contact_model, double dt)
-      : Dynamics(std::make_shared<ocp::State>(
-                     ocp::StateLayout{model->nq, model->nv, 0, contact_model->dim()}),
-                 model->nv, dt,
-                 force_feedback_layout(model->nq, model->nv, contact_model->dim(),
-                                       contact_model->contact())),
-        model_(std::move(model)),
+      : SecondOrderDynamics(std::move(model), mpc::StateBlock::force, contact_model->contact(),
+                            {{Signal::lambda_rate, /*depends_on_u=*/true}}, dt),
         contact_model_(std::move(contact_model)) {}
 
   [[nodiscard]] const mpc::ContactModel& contact_model() const { return *contact_model_; }
 
-  [[nodiscard]] std::unique_ptr<ocp::DynamicsData> make_data() const override {
-    auto d = std::make_unique<ForceFeedbackData>(*this, *model_, *contact_model_);
+  // The terminal node (ocp/dynamics.hpp): only the Jacobian of the force rate λ̇ needs the
+  // dynamics derivatives; calc's aba left the kinematics at (q, v) with the joint Jacobians
+  // (multibody/aba.hpp), all that the frame costs read.
+  void calc_diff_terminal(ocp::DynamicsData& data, const ocp::ContactMode& mode, const VectorRef& x,
+                          const VectorRef& u, const ocp::DerivativeNeeds& needs) const override {
+    if (needs.dense_jacobian(signal_layout())) calc_diff(data, mode, x, u);
+  }
+
+ protected:
+  [[nodiscard]] std::unique_ptr<mpc::SecondOrderData> create_data() const override {
+    auto d = std::make_unique<ForceFeedbackData>(*this, model(), *contact_model_);
     d->force = {contact_model_->contact().frame, multibody::ReferenceFrame::local_world_aligned,
                 multibody::Force::Zero()};
-    d->signals.model = model_.get();
-    d->signals.kinematics = &d->robot;
     return d;
   }
 
-  void calc(ocp::DynamicsData& data, const ocp::ContactMode& mode,
-            const Eigen::Ref<const VectorXd>& x,
-            const Eigen::Ref<const VectorXd>& u) const override {
+  // Out of contact: free dynamics, λ' = λ.
+  [[nodiscard]] const VectorXd& step(mpc::SecondOrderData& data, const ocp::ContactMode& mode,
+                                     const VectorRef& q, const VectorRef& v,
+                                     const VectorRef& lambda, const VectorRef& tau,
+                                     Eigen::Ref<VectorXd> lambda_next) const override {
     auto& d = static_cast<ForceFeedbackData&>(data);
-    const int nq = state().nq();
-    const int nv = state().nv();
-    const int nc = contact_model_->dim();
-    const auto q = x.head(nq);
-    const auto v = x.segment(nq, nv);
-    const auto lambda = x.tail(nc);
     auto& rate = d.signals.value(Signal::lambda_rate);
-    if (mode.active) {
-      set_force(d, lambda);
-      const auto& ddq = multibody::aba(*model_, d.robot, q, v, u, d.force);  // eq. 20
-      contact_kinematics(d, mode.anchor);  // ABA left the kinematics of (q, v, q̈)
-      contact_model_->calc(*d.contact, d.kinematics, lambda);
-      rate = d.contact->rate;
-      mpc::semi_implicit_euler(dt(), q, v, ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
-    } else {
-      const auto& ddq = multibody::aba(*model_, d.robot, q, v, u);
+    if (!mode.active) {
       rate.setZero();
-      mpc::semi_implicit_euler(dt(), q, v, ddq, d.xnext.head(nq), d.xnext.segment(nq, nv));
+      lambda_next = lambda;
+      return multibody::aba(model(), d.robot, q, v, tau);
     }
-    d.xnext.tail(nc) = lambda + dt() * rate;  // eq. 24
-    d.signals.value(Signal::q) = q;
-    d.signals.value(Signal::v) = v;
-    d.signals.value(Signal::tau) = u;
-    d.signals.value(Signal::lambda) = lambda;
+    set_force(d, lambda);
+    const auto& ddq = multibody::aba(model(), d.robot, q, v, tau, d.force);  // eq. 20
+    contact_kinematics(d, mode.anchor);  // ABA left the kinematics of (q, v, q̈)
+    contact_model_->calc(*d.contact, d.kinematics, lambda);
+    rate = d.contact->rate;
+    lambda_next = lambda + dt() * rate;  // eq. 24
+    return ddq;
   }
 
-  void calc_diff(ocp::DynamicsData& data, const ocp::ContactMode& mode,
-                 const Eigen::Ref<const VectorXd>& x,
-                 const Eigen::Ref<const VectorXd>& /*u*/) const override {
+  // calc ran at this (x, u) (the Dynamics contract, ocp/dynamics.hpp): its aba, the force it
+  // applied and the contact kinematics are in d; the derivatives reuse them.
+  // ∂q̈/∂q, ∂q̈/∂v with λ fixed in world axes; ∂q̈/∂τ = M⁻¹; ∂q̈/∂λ = M⁻¹Jᵀ (eq. 22).
+  [[nodiscard]] mpc::AccelerationDerivatives acceleration_derivatives(
+      mpc::SecondOrderData& data, const ocp::ContactMode& mode, const VectorRef& /*q*/,
+      const VectorRef& /*v*/, const VectorRef& /*lambda*/, const VectorRef& /*tau*/,
+      Eigen::Ref<MatrixXd> ddq_dlambda) const override {
+    auto& d = static_cast<ForceFeedbackData&>(data);
+    if (!mode.active) {
+      multibody::compute_aba_derivatives_after_aba(model(), d.robot);
+      ddq_dlambda.setZero();
+    } else {
+      multibody::compute_aba_derivatives_after_aba(model(), d.robot, d.force);
+      const auto& axes = contact_model_->contact().axes;
+      for (int i = 0; i < contact_model_->dim(); ++i) {
+        ddq_dlambda.col(i) = d.robot.ddq_dforce.col(axes[static_cast<std::size_t>(i)]);
+      }
+    }
+    return {d.robot.ddq_dq, d.robot.ddq_dv, d.robot.Minv};
+  }
+
+  void state_block_derivatives(mpc::SecondOrderData& data, const ocp::ContactMode& mode,
+                               const VectorRef& x, const VectorRef& /*u*/) const override {
     auto& d = static_cast<ForceFeedbackData&>(data);
     const int nq = state().nq();
     const int nv = state().nv();
     const int nc = contact_model_->dim();
-    const auto lambda = x.tail(nc);
     auto& drate = d.signals.jacobian(Signal::lambda_rate);
-    // calc ran at this (x, u) (the Dynamics contract, ocp/dynamics.hpp): its aba, the force it
-    // applied and the contact kinematics are in d; the derivatives reuse them.
     if (!mode.active) {
-      multibody::compute_aba_derivatives_after_aba(*model_, d.robot);
-      d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
-      d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
-      d.ddq_dx.rightCols(nc).setZero();
-      mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
       d.Fx.bottomRows(nc).setZero();
       d.Fx.bottomRightCorner(nc, nc).setIdentity();
       d.Fu.bottomRows(nc).setZero();
       drate.setZero();
       return;
     }
-    // ∂q̈/∂q, ∂q̈/∂v with λ fixed in world axes; ∂q̈/∂τ = M⁻¹; ∂q̈/∂λ = M⁻¹Jᵀ (eq. 22).
-    multibody::compute_aba_derivatives_after_aba(*model_, d.robot, d.force);
-    d.ddq_dx.leftCols(nq) = d.robot.ddq_dq;
-    d.ddq_dx.middleCols(nq, nv) = d.robot.ddq_dv;
-    const auto& axes = contact_model_->contact().axes;
-    for (int i = 0; i < nc; ++i) {
-      d.ddq_dx.col(nq + nv + i) = d.robot.ddq_dforce.col(axes[static_cast<std::size_t>(i)]);
-    }
-    mpc::semi_implicit_euler_derivatives(dt(), d.ddq_dx, d.robot.Minv, d.Fx, d.Fu);
     // d.kinematics: the contact kinematics at (q, v, q̈) that calc computed.
-    contact_model_->calc_diff(*d.contact, d.kinematics, lambda);
+    contact_model_->calc_diff(*d.contact, d.kinematics, x.tail(nc));
     const auto frame = contact_model_->contact().frame;
-    multibody::frame_point_derivatives(*model_, d.robot, frame, d.dvel_dq, d.dacc_dq, d.dacc_dv);
+    multibody::frame_point_derivatives(model(), d.robot, frame, d.dvel_dq, d.dacc_dq, d.dacc_dv);
     // Eq. 23 with the errata: p̈ = p̈(q, v, q̈) and q̈ = q̈(q, v, λ, τ), so λ̇'s total derivatives
     // get G ∂q̈/∂x with G = ∂λ̇/∂p̈ J; ∂q̈/∂τ = M⁻¹ gives ∂λ̇/∂τ = G M⁻¹.
     // The contact frame's LOCAL_WORLD_ALIGNED Jacobian, shared with the node's frame costs.
@@ -171,15 +147,6 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
     d.Fx.bottomRows(nc) = dt() * drate.leftCols(nq + nv + nc);
     d.Fx.bottomRightCorner(nc, nc).diagonal().array() += 1.0;
     d.Fu.bottomRows(nc) = dt() * drate.rightCols(nv);
-  }
-
-  // The terminal node (ocp/dynamics.hpp): only the Jacobian of the force rate λ̇ needs the
-  // dynamics derivatives; calc's aba left the kinematics at (q, v) with the joint Jacobians
-  // (multibody/aba.hpp), all that the frame costs read.
-  void calc_diff_terminal(ocp::DynamicsData& data, const ocp::ContactMode& mode,
-                          const Eigen::Ref<const VectorXd>& x, const Eigen::Ref<const VectorXd>& u,
-                          const ocp::DerivativeNeeds& needs) const override {
-    if (needs.dense_jacobian(signal_layout())) calc_diff(data, mode, x, u);
   }
 
  private:
@@ -280,58 +247,13 @@ class ForceFeedbackDynamics final : public ocp::Dynamics {
     const auto frame = contact_model_->contact().frame;
     constexpr auto lwa = multibody::ReferenceFrame::local_world_aligned;
     d.kinematics.deflection =
-        multibody::update_frame_placement(*model_, d.robot, frame).translation - anchor;
-    d.kinematics.velocity = multibody::frame_velocity(*model_, d.robot, frame, lwa).head<3>();
+        multibody::update_frame_placement(model(), d.robot, frame).translation - anchor;
+    d.kinematics.velocity = multibody::frame_velocity(model(), d.robot, frame, lwa).head<3>();
     d.kinematics.acceleration =
-        multibody::frame_classical_acceleration(*model_, d.robot, frame, lwa);
+        multibody::frame_classical_acceleration(model(), d.robot, frame, lwa);
   }
 
-  std::shared_ptr<const multibody::Model> model_;
   std::unique_ptr<mpc::ContactModel> contact_model_;
-};
-
-class ForceFeedback final : public mpc::Formulation {
- public:
-  ForceFeedback(const mpc::FormulationContext& context,
-                std::shared_ptr<const ForceFeedbackDynamics> dyn)
-      : Formulation(context, dyn->state_ptr(), dyn) {}
-
-  [[nodiscard]] std::string_view name() const override { return "force_feedback"; }
-
-  void measurement_to_state(mpc::FormulationData& /*data*/, const mpc::Measurement& m,
-                            const ocp::ContactMode& contact,
-                            Eigen::Ref<VectorXd> x0) const override {
-    const int nq = state()->nq();
-    const int nv = state()->nv();
-    x0.head(nq) = m.q;
-    x0.segment(nq, nv) = m.v;
-    for (int i = 0; i < this->contact().naxes; ++i) {
-      const int a = this->contact().axes[static_cast<std::size_t>(i)];
-      x0[nq + nv + i] = contact.active ? m.force[a] : 0.0;
-    }
-  }
-
-  void initial_control(mpc::FormulationData& data, const Eigen::Ref<const VectorXd>& x,
-                       const ocp::ContactMode& contact, const Eigen::Vector3d& /*force*/,
-                       Eigen::Ref<VectorXd> u) const override {
-    const int nq = state()->nq();
-    const int nv = state()->nv();
-    multibody::ExternalForce f{this->contact().frame,
-                               multibody::ReferenceFrame::local_world_aligned,
-                               multibody::Force::Zero()};
-    if (contact.active) {
-      for (int i = 0; i < this->contact().naxes; ++i) {
-        f.wrench[this->contact().axes[static_cast<std::size_t>(i)]] = x[nq + nv + i];
-      }
-    }
-    u = multibody::static_torque(model(), data.robot, x.head(nq), f);
-  }
-
-  void command(mpc::FormulationData& /*data*/, std::span<const VectorXd> /*xs*/,
-               std::span<const VectorXd> us, const mpc::Measurement& /*measurement*/,
-               Eigen::Ref<VectorXd> tau) const override {
-    tau = us.front();
-  }
 };
 
 Result<std::unique_ptr<mpc::Formulation>> make_force_feedback(
@@ -352,7 +274,8 @@ Result<std::unique_ptr<mpc::Formulation>> make_force_feedback(
   if (auto done = contact->finish(); !done) return std::unexpected(std::move(done.error()));
   auto dynamics =
       std::make_shared<const ForceFeedbackDynamics>(context.model, std::move(*model), context.dt);
-  return std::make_unique<ForceFeedback>(context, std::move(dynamics));
+  return std::make_unique<mpc::SecondOrderFormulation>(context, std::move(dynamics),
+                                                       "force_feedback");
 }
 
 void register_factories(plugin::Registry& registry) {

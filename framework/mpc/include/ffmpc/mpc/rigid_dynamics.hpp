@@ -5,7 +5,6 @@
 // mode's anchor), out of contact the free dynamics (ABA) with λʳ = 0.
 #include <Eigen/Core>
 
-#include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/model.hpp"
@@ -13,18 +12,11 @@
 
 namespace ffmpc::mpc {
 
-// One node's workspace.
-struct RigidDynamicsData {
-  RigidDynamicsData(const multibody::Model& model, const multibody::RigidContact& contact)
-      : robot(model), rigid(model, contact) {}
-  multibody::Data robot;
-  multibody::RigidContactData rigid;
-};
-
-// q̈ at (q, v, τ); `lambda` gets λʳ (zero out of contact).
+// q̈ at (q, v, τ); `lambda` gets λʳ (zero out of contact). `robot` and `rigid` are the node's
+// workspaces.
 [[nodiscard]] const Eigen::VectorXd& rigid_dynamics(
     const multibody::Model& model, const multibody::RigidContact& contact,
-    const ocp::ContactMode& mode, RigidDynamicsData& data,
+    const ocp::ContactMode& mode, multibody::Data& robot, multibody::RigidContactData& rigid,
     const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
     const Eigen::Ref<const Eigen::VectorXd>& tau, Eigen::Ref<Eigen::VectorXd> lambda);
 
@@ -39,11 +31,11 @@ struct RigidDynamicsDerivatives {
   const Eigen::MatrixXd* dlambda_dtau = nullptr;
 };
 
-// The derivatives at the point of the last rigid_dynamics on `data` (out of contact they reuse
-// its ABA, as the Dynamics contract allows: ocp/dynamics.hpp).
+// The derivatives at the point of the last rigid_dynamics on the same workspaces (out of contact
+// they reuse its ABA, as the Dynamics contract allows: ocp/dynamics.hpp).
 [[nodiscard]] RigidDynamicsDerivatives rigid_dynamics_derivatives(
     const multibody::Model& model, const multibody::RigidContact& contact,
-    const ocp::ContactMode& mode, RigidDynamicsData& data,
+    const ocp::ContactMode& mode, multibody::Data& robot, multibody::RigidContactData& rigid,
     const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
     const Eigen::Ref<const Eigen::VectorXd>& tau);
 
@@ -51,24 +43,5 @@ struct RigidDynamicsDerivatives {
 // and τ in both formulations: z = (q, v, τ) for classical, x = (q, v, τ) for torque_feedback);
 // zero out of contact.
 void rigid_force_jacobian(const RigidDynamicsDerivatives& derivatives, Eigen::MatrixXd& dlambda);
-
-// The initial control of classical and torque_feedback (Formulation::initial_control, u = τ or w
-// its filtered target): the static torque τ_g(q, λ) at x's q with λ the components of `force`
-// (world axes) along the contact axes in a contact phase, λ = 0 otherwise.
-void rigid_initial_control(const Formulation& formulation, FormulationData& data,
-                           const Eigen::Ref<const Eigen::VectorXd>& x,
-                           const ocp::ContactMode& contact, const Eigen::Vector3d& force,
-                           Eigen::Ref<Eigen::VectorXd> u);
-
-// The terminal node's derivatives (Dynamics::calc_diff_terminal) of a formulation built on these
-// dynamics, after its calc at (x, u) on `data` (`rigid` is data's workspace, x starts with q):
-// only the Jacobian of the force λʳ, the dense signal, needs the dynamics derivatives, so when
-// `needs` asks for it this runs `dynamics.calc_diff`; otherwise the frame costs read calc's
-// kinematics at (q, v) and, with needs.kinematics, the joint Jacobians at q, computed here.
-void rigid_dynamics_terminal(const ocp::Dynamics& dynamics, const multibody::Model& model,
-                             const ocp::ContactMode& mode, ocp::DynamicsData& data,
-                             RigidDynamicsData& rigid, const Eigen::Ref<const Eigen::VectorXd>& x,
-                             const Eigen::Ref<const Eigen::VectorXd>& u,
-                             const ocp::DerivativeNeeds& needs);
 
 }  // namespace ffmpc::mpc
