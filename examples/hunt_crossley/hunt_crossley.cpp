@@ -3,7 +3,8 @@
 // robot out of the surface. max(0, ·) is smoothed by s(δ) = (δ + √(δ² + ε²)) / 2 so that the
 // force rate has derivatives everywhere; the force uses s and its rate ṡ = s'(δ) δ̇:
 //   f = sⁿ (K + B ṡ),   ḟ = n sⁿ⁻¹ ṡ (K + B ṡ) + B sⁿ s̈,   s̈ = s''(δ) δ̇² + s'(δ) δ̈,
-// with δ̇ = -n̂ᵀṗ and δ̈ = -n̂ᵀp̈, and λ̇ = ḟ n̂ on the contact's axes. λ̇ does not depend on λ.
+// with δ̇ = -n̂ᵀṗ and δ̈ = -n̂ᵀp̈, and λ̇ = ḟ n̂ in the three axes (the framework keeps the
+// contact's). λ̇ does not depend on λ.
 // Keys of [controller.contact]: stiffness = [K] (N/mⁿ), damping = [B] (N·s/mⁿ⁺¹), exponent n
 // (>= 1, default 1.5), normal (default [0, 0, 1], normalised), smoothing ε (m, > 0, default 1e-4).
 #include <cmath>
@@ -37,14 +38,13 @@ class HuntCrossley final : public ContactModel {
   HuntCrossley(const ffmpc::ocp::ContactFrame& contact, const Parameters& p)
       : ContactModel(contact), p_(p) {}
 
-  void calc(ContactModelData& data, const ContactKinematics& k,
-            const Eigen::Ref<const Eigen::VectorXd>& /*lambda*/) const override {
-    const Terms t = terms(k);
-    write_along_normal(data.rate, t.fdot);
+  void calc_law(ContactModelData& data, const ContactKinematics& k,
+                const Eigen::Vector3d& /*lambda*/) const override {
+    data.law.rate = terms(k).fdot * p_.normal;
   }
 
-  void calc_diff(ContactModelData& data, const ContactKinematics& k,
-                 const Eigen::Ref<const Eigen::VectorXd>& /*lambda*/) const override {
+  void calc_law_diff(ContactModelData& data, const ContactKinematics& k,
+                     const Eigen::Vector3d& /*lambda*/) const override {
     const Terms t = terms(k);
     const double n = p_.exponent, K = p_.stiffness, B = p_.damping;
     const double sn = std::pow(t.s, n), sn1 = std::pow(t.s, n - 1.0), sn2 = std::pow(t.s, n - 2.0);
@@ -57,13 +57,10 @@ class HuntCrossley final : public ContactModel {
         n * sn1 * t.s1 * (K + 2.0 * B * t.sdot) + 2.0 * B * sn * t.s2 * t.delta_dot;
     const double dfdot_ddelta_ddot = B * sn * t.s1;
     // δ, δ̇, δ̈ are -n̂ᵀ of Δp, ṗ, p̈.
-    for (int i = 0; i < dim(); ++i) {
-      const double ni = p_.normal[contact().axes[static_cast<std::size_t>(i)]];
-      data.drate_ddeflection.row(i) = -ni * dfdot_ddelta * p_.normal.transpose();
-      data.drate_dvelocity.row(i) = -ni * dfdot_ddelta_dot * p_.normal.transpose();
-      data.drate_dacceleration.row(i) = -ni * dfdot_ddelta_ddot * p_.normal.transpose();
-    }
-    data.drate_dlambda.setZero();
+    const Eigen::Matrix3d nn = p_.normal * p_.normal.transpose();
+    data.law.drate_ddeflection = -dfdot_ddelta * nn;
+    data.law.drate_dvelocity = -dfdot_ddelta_dot * nn;
+    data.law.drate_dacceleration = -dfdot_ddelta_ddot * nn;
   }
 
  private:
@@ -91,12 +88,6 @@ class HuntCrossley final : public ContactModel {
     t.fdot = n * std::pow(t.s, n - 1.0) * t.sdot * (p_.stiffness + p_.damping * t.sdot) +
              p_.damping * std::pow(t.s, n) * t.sddot;
     return t;
-  }
-
-  void write_along_normal(Eigen::VectorXd& out, double magnitude) const {
-    for (int i = 0; i < dim(); ++i) {
-      out[i] = magnitude * p_.normal[contact().axes[static_cast<std::size_t>(i)]];
-    }
   }
 
   Parameters p_;

@@ -12,24 +12,17 @@ class WrongSpring final : public ffmpc::mpc::ContactModel {
  public:
   WrongSpring(const ffmpc::mpc::ContactModelContext& c, double k)
       : ContactModel(c.contact), k_(k) {}
-  void calc(ffmpc::mpc::ContactModelData& data, const ffmpc::mpc::ContactKinematics& kin,
-            const Eigen::Ref<const Eigen::VectorXd>&) const override {
-    for (int i = 0; i < dim(); ++i) data.rate[i] = -k_ * kin.velocity[axis(i)];
+  void calc_law(ffmpc::mpc::ContactModelData& data, const ffmpc::mpc::ContactKinematics& kin,
+                const Eigen::Vector3d&) const override {
+    data.law.rate = -k_ * kin.velocity;
   }
-  void calc_diff(ffmpc::mpc::ContactModelData& data, const ffmpc::mpc::ContactKinematics&,
-                 const Eigen::Ref<const Eigen::VectorXd>&) const override {
-    data.drate_ddeflection.setZero();
-    data.drate_dvelocity.setZero();
-    data.drate_dacceleration.setZero();
-    data.drate_dlambda.setZero();
-    for (int i = 0; i < dim(); ++i) {
-      data.drate_dvelocity(i, axis(i)) = -k_;
-      data.drate_dvelocity(i, (axis(i) + 1) % 3) = 1.0;
-    }
+  void calc_law_diff(ffmpc::mpc::ContactModelData& data, const ffmpc::mpc::ContactKinematics&,
+                     const Eigen::Vector3d&) const override {
+    data.law.drate_dvelocity = -k_ * Eigen::Matrix3d::Identity();
+    for (int a = 0; a < 3; ++a) data.law.drate_dvelocity(a, (a + 1) % 3) = 1.0;
   }
 
  private:
-  [[nodiscard]] int axis(int i) const { return contact().axes[static_cast<std::size_t>(i)]; }
   double k_;
 };
 

@@ -17,18 +17,17 @@ class Quadratic final : public mpc::ContactModel {
  public:
   Quadratic(const ocp::ContactFrame& contact, double wrong)
       : ContactModel(contact), wrong_(wrong) {}
-  void calc(mpc::ContactModelData& d, const mpc::ContactKinematics& k,
-            const Eigen::Ref<const VectorXd>& lambda) const override {
-    d.rate[0] = -1e3 * k.velocity.z() - 1e2 * k.acceleration.z() +
-                5.0 * k.deflection.squaredNorm() - 3.0 * lambda[0];
+  void calc_law(mpc::ContactModelData& d, const mpc::ContactKinematics& k,
+                const Eigen::Vector3d& lambda) const override {
+    d.law.rate.z() = -1e3 * k.velocity.z() - 1e2 * k.acceleration.z() +
+                     5.0 * k.deflection.squaredNorm() - 3.0 * lambda.z();
   }
-  void calc_diff(mpc::ContactModelData& d, const mpc::ContactKinematics& k,
-                 const Eigen::Ref<const VectorXd>&) const override {
-    d.drate_ddeflection = 10.0 * k.deflection.transpose();
-    d.drate_dvelocity << 0.0, 0.0, -1e3;
-    d.drate_dacceleration << 0.0, 0.0, -1e2;
-    d.drate_dlambda(0, 0) = -3.0;
-    d.drate_dvelocity(0, 1) += wrong_;
+  void calc_law_diff(mpc::ContactModelData& d, const mpc::ContactKinematics& k,
+                     const Eigen::Vector3d&) const override {
+    d.law.drate_ddeflection.row(2) = 10.0 * k.deflection.transpose();
+    d.law.drate_dvelocity.row(2) << 0.0, wrong_, -1e3;
+    d.law.drate_dacceleration.row(2) << 0.0, 0.0, -1e2;
+    d.law.drate_dlambda(2, 2) = -3.0;
   }
 
  private:

@@ -8,77 +8,50 @@
 namespace ffmpc::formulations {
 namespace {
 
-// One value for every axis, or one per axis of the contact.
-Result<Eigen::VectorXd> per_axis(const ConfigView& view, std::string_view key,
-                                 std::vector<double> fallback, const ocp::ContactFrame& contact) {
+// One value for every axis, or one per axis (x, y, z).
+Result<Eigen::Vector3d> per_axis(const ConfigView& view, std::string_view key,
+                                 std::vector<double> fallback) {
   auto values = view.get_doubles(key, std::move(fallback), non_negative());
   if (!values) return std::unexpected(std::move(values.error()));
-  const auto n = static_cast<int>(values->size());
-  Eigen::VectorXd result(contact.naxes);
-  if (n == 1) {
-    result.setConstant((*values)[0]);
-  } else if (n == 3) {
-    // Given in x, y, z: take the contact's axes.
-    for (int i = 0; i < contact.naxes; ++i) {
-      result[i] = (*values)[static_cast<std::size_t>(contact.axes[static_cast<std::size_t>(i)])];
-    }
-  } else {
-    return std::unexpected(view.error(
-        key, "needs 1 value (all axes) or 3 values (x, y, z), got " + std::to_string(n)));
-  }
-  return result;
+  if (values->size() == 1) return Eigen::Vector3d::Constant((*values)[0]);
+  if (values->size() == 3) return Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
+  return std::unexpected(view.error(key, "needs 1 value (all axes) or 3 values (x, y, z), got " +
+                                             std::to_string(values->size())));
 }
 
 class LinearContactModel final : public mpc::ContactModel {
  public:
-  LinearContactModel(const ocp::ContactFrame& contact, Eigen::VectorXd stiffness,
-                     Eigen::VectorXd damping)
-      : ContactModel(contact), stiffness_(std::move(stiffness)), damping_(std::move(damping)) {}
+  LinearContactModel(const ocp::ContactFrame& contact, const Eigen::Vector3d& stiffness,
+                     const Eigen::Vector3d& damping)
+      : ContactModel(contact), stiffness_(stiffness), damping_(damping) {}
 
-  void calc(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
-            const Eigen::Ref<const Eigen::VectorXd>& lambda) const override;
-  void calc_diff(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
-                 const Eigen::Ref<const Eigen::VectorXd>& lambda) const override;
+  // Eq. 18: λ̇ = -K ṗ - B p̈ (this order rounds as the study's runs did).
+  void calc_law(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
+                const Eigen::Vector3d& /*lambda*/) const override {
+    data.law.rate = -damping_.cwiseProduct(kinematics.acceleration) -
+                    stiffness_.cwiseProduct(kinematics.velocity);
+  }
+  // Constant diagonal blocks (the other two keep make_data's zeros).
+  void calc_law_diff(mpc::ContactModelData& data, const mpc::ContactKinematics& /*kinematics*/,
+                     const Eigen::Vector3d& /*lambda*/) const override {
+    data.law.drate_dvelocity = (-stiffness_).asDiagonal();
+    data.law.drate_dacceleration = (-damping_).asDiagonal();
+  }
 
  private:
-  Eigen::VectorXd stiffness_;  // per axis (dim)
-  Eigen::VectorXd damping_;
+  Eigen::Vector3d stiffness_;  // K, B: the diagonals, x, y, z
+  Eigen::Vector3d damping_;
 };
-
-void LinearContactModel::calc(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
-                              const Eigen::Ref<const Eigen::VectorXd>& /*lambda*/) const {
-  // Eq. 18: λ̇ = -K ṗ - B p̈ on each force axis.
-  for (int i = 0; i < dim(); ++i) {
-    const int a = contact().axes[static_cast<std::size_t>(i)];
-    data.rate[i] =
-        -stiffness_[i] * kinematics.velocity[a] - damping_[i] * kinematics.acceleration[a];
-  }
-}
-
-void LinearContactModel::calc_diff(mpc::ContactModelData& data,
-                                   const mpc::ContactKinematics& /*kinematics*/,
-                                   const Eigen::Ref<const Eigen::VectorXd>& /*lambda*/) const {
-  data.drate_ddeflection.setZero();
-  data.drate_dvelocity.setZero();
-  data.drate_dacceleration.setZero();
-  data.drate_dlambda.setZero();
-  for (int i = 0; i < dim(); ++i) {
-    const int a = contact().axes[static_cast<std::size_t>(i)];
-    data.drate_dvelocity(i, a) = -stiffness_[i];
-    data.drate_dacceleration(i, a) = -damping_[i];
-  }
-}
 
 }  // namespace
 
 Result<std::unique_ptr<mpc::ContactModel>> make_linear_contact_model(
     const mpc::ContactModelContext& context, const ConfigView& contact) {
-  auto stiffness = per_axis(contact, "stiffness", {1000.0}, context.contact);
+  auto stiffness = per_axis(contact, "stiffness", {1000.0});
   if (!stiffness) return std::unexpected(std::move(stiffness.error()));
-  auto damping = per_axis(contact, "damping", {100.0}, context.contact);
+  auto damping = per_axis(contact, "damping", {100.0});
   if (!damping) return std::unexpected(std::move(damping.error()));
-  return std::make_unique<LinearContactModel>(context.contact, std::move(*stiffness),
-                                              std::move(*damping));
+  return std::make_unique<LinearContactModel>(context.contact, *stiffness, *damping);
 }
 
 }  // namespace ffmpc::formulations

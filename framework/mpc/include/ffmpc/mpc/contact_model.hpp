@@ -7,17 +7,19 @@
 // Conventions:
 // - Everything is in LOCAL_WORLD_ALIGNED axes at the contact frame (world axes at the contact
 //   point): Δp = p(q) - p_c (p_c the node's anchor, ContactMode::anchor), ṗ = J(q) q̇, and p̈ the
-//   classical linear acceleration of the contact point (J q̈ + J̇ q̇ + ω × ṗ: DESIGN errata).
-//   The kinematic inputs are always 3-vectors; the model reads the components it needs.
-// - λ is the force the environment applies on the robot (positive along +z when the robot
-//   presses down on a table), of size dim(): the LOCAL_WORLD_ALIGNED components listed by
-//   `axes()` (1D: {2}, the normal z; 3D: {0, 1, 2}).
-// - calc writes the rate; calc_diff (after calc, same arguments) the four partial derivatives.
-//   Both run in the solver's hot loop: no allocation (workspaces come from make_data), no failure.
-// - calc_diff is optional: a model that implements only calc is differentiated numerically (the
-//   default calc_diff: central differences of calc over the 9 + dim inputs, the step chosen per
-//   entry; 2 (9 + dim) + 1 calls of calc), and the log says so once. `ffmpc check --derivatives`
-//   checks an analytic calc_diff against the same differences.
+//   classical linear acceleration of the contact point (J q̈ + J̇ q̇ + ω × ṗ).
+// - A model writes its law in the three axes: calc_law sets data.law.rate = λ̇(Δp, ṗ, p̈, λ), all
+//   3-vectors, λ the force the environment applies on the robot (positive along +z when the robot
+//   presses down on a table) with 0 on the axes the contact does not have; calc_law_diff (after
+//   calc_law, same arguments) sets the four 3 x 3 partial derivatives in data.law. Both run in the
+//   solver's hot loop: no allocation (workspaces come from make_data), no failure.
+// - The framework selects the configured axes (`axes()`, 1D: {2}, the normal z; 3D: {0, 1, 2}):
+//   calc and calc_diff give λ̇ and its derivatives on them (data.rate, data.drate_*, dim() rows),
+//   what the force_feedback formulation reads.
+// - calc_law_diff is optional: a model that implements only calc_law is differentiated
+//   numerically (the default: central differences of calc_law over the 9 + dim inputs, the step
+//   chosen per entry; 2 (9 + dim) + 1 calls), and the log says so once. `ffmpc check
+//   --derivatives` checks an analytic calc_law_diff against the same differences.
 //
 // How to write one (see examples/hunt_crossley for a complete out-of-tree plugin; a test
 // compiles and checks this snippet, the lines between its markers):
@@ -26,15 +28,15 @@
 //   #include "ffmpc/mpc/contact_model.hpp"
 //   #include "ffmpc/plugin/abi.hpp"
 //
-//   // λ̇ = -k ṗ on each force axis (λ along the contact's axes, see above).
+//   // λ̇ = -k ṗ, in the three axes (the framework keeps the configured ones).
 //   class Spring final : public ffmpc::mpc::ContactModel {
 //    public:
 //     Spring(const ffmpc::mpc::ContactModelContext& c, double k) : ContactModel(c.contact), k_(k) {}
-//     void calc(ffmpc::mpc::ContactModelData& data, const ffmpc::mpc::ContactKinematics& kin,
-//               const Eigen::Ref<const Eigen::VectorXd>& /*lambda*/) const override {
-//       for (int i = 0; i < dim(); ++i) data.rate[i] = -k_ * kin.velocity[contact().axes[i]];
+//     void calc_law(ffmpc::mpc::ContactModelData& data, const ffmpc::mpc::ContactKinematics& kin,
+//                   const Eigen::Vector3d& /*lambda*/) const override {
+//       data.law.rate = -k_ * kin.velocity;
 //     }
-//     // Optional: calc_diff, the analytic derivatives (default: numerical).
+//     // Optional: calc_law_diff, the analytic derivatives (default: numerical).
 //
 //    private:
 //     double k_;
@@ -81,21 +83,30 @@ struct ContactModelContext {
   ocp::ContactFrame contact;  // frame and force axes (contact.naxes = dim of λ, 1 or 3)
 };
 
+// A model's law in the contact frame's three axes (header comment).
+struct ContactLaw {
+  Eigen::Vector3d rate = Eigen::Vector3d::Zero();                 // λ̇
+  Eigen::Matrix3d drate_ddeflection = Eigen::Matrix3d::Zero();    // ∂λ̇/∂Δp
+  Eigen::Matrix3d drate_dvelocity = Eigen::Matrix3d::Zero();      // ∂λ̇/∂ṗ
+  Eigen::Matrix3d drate_dacceleration = Eigen::Matrix3d::Zero();  // ∂λ̇/∂p̈
+  Eigen::Matrix3d drate_dlambda = Eigen::Matrix3d::Zero();        // ∂λ̇/∂λ
+};
+
 struct ContactModelData {
   explicit ContactModelData(int dim);
   virtual ~ContactModelData() = default;
   ContactModelData(const ContactModelData&) = delete;
   ContactModelData& operator=(const ContactModelData&) = delete;
 
-  Eigen::VectorXd rate;                 // λ̇ (dim)
-  Eigen::MatrixXd drate_ddeflection;    // ∂λ̇/∂Δp (dim x 3)
-  Eigen::MatrixXd drate_dvelocity;      // ∂λ̇/∂ṗ (dim x 3)
-  Eigen::MatrixXd drate_dacceleration;  // ∂λ̇/∂p̈ (dim x 3)
-  Eigen::MatrixXd drate_dlambda;        // ∂λ̇/∂λ (dim x dim)
-  // Workspace of the numerical calc_diff.
-  Eigen::VectorXd numdiff_rate;
-  Eigen::VectorXd numdiff_plus;
-  Eigen::VectorXd numdiff_lambda;
+  ContactLaw law;  // what calc_law and calc_law_diff write
+  // The law on the configured axes (calc, calc_diff):
+  Eigen::VectorXd rate;                              // λ̇ (dim)
+  Eigen::MatrixXd drate_ddeflection;                 // ∂λ̇/∂Δp (dim x 3)
+  Eigen::MatrixXd drate_dvelocity;                   // ∂λ̇/∂ṗ (dim x 3)
+  Eigen::MatrixXd drate_dacceleration;               // ∂λ̇/∂p̈ (dim x 3)
+  Eigen::MatrixXd drate_dlambda;                     // ∂λ̇/∂λ (dim x dim)
+  Eigen::Vector3d lambda = Eigen::Vector3d::Zero();  // λ in the three axes, as calc_law gets it
+  Eigen::Vector3d numdiff_plus = Eigen::Vector3d::Zero();  // workspace of the numerical law
 };
 
 class ContactModel {
@@ -113,13 +124,20 @@ class ContactModel {
 
   // The default allocates a ContactModelData of dim(); override to add workspaces.
   [[nodiscard]] virtual std::unique_ptr<ContactModelData> make_data() const;
-  // data.rate = λ̇.
-  virtual void calc(ContactModelData& data, const ContactKinematics& kinematics,
-                    const Eigen::Ref<const Eigen::VectorXd>& lambda) const = 0;
-  // data.drate_* (after calc at the same arguments). The default differentiates calc
-  // numerically (header comment) and leaves data as calc left it.
-  virtual void calc_diff(ContactModelData& data, const ContactKinematics& kinematics,
-                         const Eigen::Ref<const Eigen::VectorXd>& lambda) const;
+  // The law, what a model implements: data.law.rate = λ̇ in the three axes.
+  virtual void calc_law(ContactModelData& data, const ContactKinematics& kinematics,
+                        const Eigen::Vector3d& lambda) const = 0;
+  // data.law.drate_* (after calc_law at the same arguments). The default differentiates
+  // calc_law numerically (header comment) and leaves data as calc_law left it.
+  virtual void calc_law_diff(ContactModelData& data, const ContactKinematics& kinematics,
+                             const Eigen::Vector3d& lambda) const;
+
+  // The law on the configured axes, `lambda` of size dim(): data.rate.
+  void calc(ContactModelData& data, const ContactKinematics& kinematics,
+            const Eigen::Ref<const Eigen::VectorXd>& lambda) const;
+  // data.drate_* (after calc at the same arguments).
+  void calc_diff(ContactModelData& data, const ContactKinematics& kinematics,
+                 const Eigen::Ref<const Eigen::VectorXd>& lambda) const;
 
  protected:
   // The type the numerical calc_diff's notice names (a wrapper names the model it wraps).
@@ -130,16 +148,16 @@ class ContactModel {
   mutable std::once_flag numerical_notice_;
 };
 
-// Any contact model differentiated numerically (Crocoddyl's NumDiff wrappers): its calc, and the
-// default calc_diff. To compare a model's analytic derivatives with the numerical ones in a run,
-// or to time the difference.
+// Any contact model differentiated numerically (Crocoddyl's NumDiff wrappers): its calc_law, and
+// the default calc_law_diff. To compare a model's analytic derivatives with the numerical ones in a
+// run, or to time the difference.
 class ContactModelNumDiff final : public ContactModel {
  public:
   explicit ContactModelNumDiff(std::unique_ptr<ContactModel> model);
   [[nodiscard]] const ContactModel& model() const { return *model_; }
   [[nodiscard]] std::unique_ptr<ContactModelData> make_data() const override;
-  void calc(ContactModelData& data, const ContactKinematics& kinematics,
-            const Eigen::Ref<const Eigen::VectorXd>& lambda) const override;
+  void calc_law(ContactModelData& data, const ContactKinematics& kinematics,
+                const Eigen::Vector3d& lambda) const override;
 
  protected:
   [[nodiscard]] const std::type_info& differentiated_type() const override {
