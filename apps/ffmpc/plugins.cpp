@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "ffmpc/core/json.hpp"
+#include "ffmpc/plugin/abi.hpp"
 #include "registrations.hpp"
 
 namespace ffmpc::app {
@@ -15,25 +16,43 @@ struct PluginsOptions {
   std::string config;  // optional: adds its [plugins] paths to the search path
 };
 
-std::string to_json(const std::vector<plugin::PluginInfo>& plugins) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < plugins.size(); ++i) {
-    const plugin::PluginInfo& p = plugins[i];
-    std::string provides;
-    for (const plugin::ProvidedEntry& e : p.provides) {
-      provides += fmt::format("{}{{\"kind\": {}, \"name\": {}}}", provides.empty() ? "" : ", ",
-                              json_string(e.kind), json_string(e.name));
-    }
+std::string provides_json(const std::vector<plugin::ProvidedEntry>& entries) {
+  std::string out;
+  for (const plugin::ProvidedEntry& e : entries) {
+    out += fmt::format("{}{{\"kind\": {}, \"name\": {}}}", out.empty() ? "" : ", ",
+                       json_string(e.kind), json_string(e.name));
+  }
+  return out;
+}
+
+std::vector<plugin::ProvidedEntry> builtin_entries(const plugin::Registry& registry) {
+  std::vector<plugin::ProvidedEntry> builtins;
+  for (const plugin::RegistryEntry& e : registry.entries()) {
+    if (e.source.file.empty()) builtins.push_back({e.kind, e.name});
+  }
+  return builtins;
+}
+
+// The built-ins first, as the entry "builtin" without a file, then every plugin found.
+std::string to_json(const plugin::Registry& registry,
+                    const std::vector<plugin::PluginInfo>& plugins) {
+  std::string out = fmt::format(
+      "[\n  {{\"name\": \"builtin\", \"file\": null, \"version\": {}, \"abi\": {}, "
+      "\"shadowed\": false, \"provides\": [{}]}}",
+      json_string(plugin::framework_version), plugin::abi_version,
+      provides_json(builtin_entries(registry)));
+  for (const plugin::PluginInfo& p : plugins) {
     out += fmt::format(
-        "{}\n  {{\"name\": {}, \"file\": {}, \"version\": {}, \"abi\": {}, \"shadowed\": {}, "
+        ",\n  {{\"name\": {}, \"file\": {}, \"version\": {}, \"abi\": {}, \"shadowed\": {}, "
         "\"provides\": [{}]",
-        i == 0 ? "" : ",", json_string(p.name), json_string(p.file.string()),
+        json_string(p.name), json_string(p.file.string()),
         p.version.empty() ? "null" : json_string(p.version),
-        p.abi == 0 ? "null" : std::to_string(p.abi), p.shadowed ? "true" : "false", provides);
+        p.abi == 0 ? "null" : std::to_string(p.abi), p.shadowed ? "true" : "false",
+        provides_json(p.provides));
     if (p.error) out += fmt::format(", \"error\": {}", json_string(p.error->to_string()));
     out += "}";
   }
-  return out + (plugins.empty() ? "]\n" : "\n]\n");
+  return out + "\n]\n";
 }
 
 std::string provides_text(const std::vector<plugin::ProvidedEntry>& entries) {
@@ -52,10 +71,7 @@ std::string to_text(const plugin::Registry& registry,
   for (std::size_t i = 0; i < path.size(); ++i) {
     out += fmt::format("  {}. {} ({})\n", i + 1, path[i].path.string(), path[i].origin);
   }
-  std::vector<plugin::ProvidedEntry> builtins;
-  for (const plugin::RegistryEntry& e : registry.entries()) {
-    if (e.source.file.empty()) builtins.push_back({e.kind, e.name});
-  }
+  const std::vector<plugin::ProvidedEntry> builtins = builtin_entries(registry);
   if (!builtins.empty()) out += "\nbuilt into ffmpc:\n" + provides_text(builtins);
   out += "\nplugins:\n";
   if (plugins.empty()) out += "  (none found)\n";
@@ -88,7 +104,8 @@ int run_plugins(const PluginsOptions& options) {
     path.insert(path.end(), extra->begin(), extra->end());
   }
   const std::vector<plugin::PluginInfo> plugins = plugin::load_plugins(path, registry);
-  const std::string text = options.json ? to_json(plugins) : to_text(registry, path, plugins);
+  const std::string text =
+      options.json ? to_json(registry, plugins) : to_text(registry, path, plugins);
   std::fwrite(text.data(), 1, text.size(), stdout);
   // A plugin that fails to load is listed, and the command says so.
   if (auto s = plugin::first_error(plugins); !s) return s.error().exit_code();

@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
+#include "ffmpc/solver/solver.hpp"
 #include "interrupt.hpp"
 
 namespace ffmpc::app {
@@ -125,9 +126,11 @@ void add_run_command(CLI::App& app, Context& ctx) {
 
 const CommandRegistration registration{30, add_run_command};
 
-// The standard cost terms of framework/ocp, unless another built-in registration added them.
+// The standard cost terms of framework/ocp and solvers of framework/solver, unless another
+// built-in registration added them.
 const BuiltinsRegistration standard_costs{[](plugin::Registry& registry) {
   if (!registry.contains("cost", "joint_configuration")) ocp::register_standard_costs(registry);
+  if (!registry.contains("solver", "sqp")) solver::register_standard_solvers(registry);
 }};
 
 // `ffmpc check` and every command that opens a checked session build the experiment (without

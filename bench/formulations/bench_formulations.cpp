@@ -176,8 +176,8 @@ void add_bounds(ocp::Problem& problem, const mpc::Formulation& f, Bounds bounds)
   }
 }
 
-std::unique_ptr<solver::SqpSolver> make_solver(ocp::Problem& problem, solver::SqpOptions options,
-                                               Bounds bounds) {
+std::unique_ptr<solver::Solver> make_solver(ocp::Problem& problem, solver::SqpOptions options,
+                                            Bounds bounds) {
   if (bounds == Bounds::off) return std::make_unique<solver::SqpSolver>(problem, options);
   return std::make_unique<solver::CsqpSolver>(problem, options);
 }
@@ -202,10 +202,10 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
     ocp.problem->set_x0(ocp.x0);
     auto first = make_solver(*ocp.problem, offline, bounds);
     first->set_initial_guess(ocp.xs, ocp.us);
-    first->solve();
+    first->solve(0.0);
     auto solver = make_solver(*ocp.problem, online, bounds);
-    solver::SqpSolver& sqp = *solver;
-    sqp.set_initial_guess(first->xs(), first->us());
+    solver::Solver& sqp = *solver;
+    sqp.set_initial_guess(first->plan().xs, first->plan().us);
     VectorXd x0(f->nx());
     state.ResumeTiming();
     // The thread's CPU clock is read around the whole loop, not around each solve: a read is a
@@ -214,10 +214,10 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
     // warm-start shift (part of every MPC cycle) and the noise and set_x0 (well under 1 us).
     const double t0 = thread_seconds();
     for (int i = 0; i < 2000; ++i) {
-      test::noisy_next_state(*f, sqp.xs()[1], rng, noise, x0);
+      test::noisy_next_state(*f, sqp.plan().xs[1], rng, noise, x0);
       ocp.problem->set_x0(x0);
       sqp.shift();
-      const auto& r = sqp.solve();
+      const auto& r = sqp.solve(0.0);
       solve_time += r.time_total;
       iterations += r.iterations;
       // One calc_diff per iteration, plus the one of the final KKT check when it converged.

@@ -30,7 +30,7 @@ endif()
 # The installed ffmpc finds plugins of its own prefix without any environment.
 run(${CMAKE_COMMAND} -E env --unset=FFMPC_PLUGIN_PATH ${prefix}/bin/ffmpc plugins --json)
 string(FIND "${run_output}"
-  "{\"name\": \"hello_plugin\", \"file\": \"${plugin}\", \"version\": \"1.0.0\", \"abi\": 2, \"shadowed\": false, \"provides\": [{\"kind\": \"greeting\", \"name\": \"hello\"}]}"
+  "{\"name\": \"hello_plugin\", \"file\": \"${plugin}\", \"version\": \"1.0.0\", \"abi\": 3, \"shadowed\": false, \"provides\": [{\"kind\": \"greeting\", \"name\": \"hello\"}]}"
   found)
 if(found EQUAL -1)
   message(FATAL_ERROR "`ffmpc plugins --json` does not list the sample plugin:\n${run_output}")

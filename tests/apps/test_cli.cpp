@@ -308,7 +308,7 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const std::string first = "{\"name\": \"example\", \"file\": \"" +
                             (a / "ffmpc_plugin_example.so").string() +
-                            "\", \"version\": \"1.2.3\", \"abi\": 2, \"shadowed\": false, "
+                            "\", \"version\": \"1.2.3\", \"abi\": 3, \"shadowed\": false, "
                             "\"provides\": [{\"kind\": \"greeter\", \"name\": \"hello\"}]}";
   const std::string shadowed = "{\"name\": \"example\", \"file\": \"" +
                                (b / "ffmpc_plugin_example.so").string() +
@@ -318,10 +318,17 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
   EXPECT_NE(r.out.find(shadowed), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"name\": \"twin_a\""), std::string::npos) << r.out;
   EXPECT_TRUE(r.out.starts_with("[")) << r.out;
+  // The built-ins come first, the solvers among them.
+  EXPECT_TRUE(r.out.starts_with("[\n  {\"name\": \"builtin\", \"file\": null")) << r.out;
+  for (const char* solver : {"sqp", "csqp"}) {
+    EXPECT_NE(r.out.find(std::string("{\"kind\": \"solver\", \"name\": \"") + solver + "\"}"),
+              std::string::npos)
+        << r.out;
+  }
 
   const Outcome text = ffmpc("plugins", "FFMPC_PLUGIN_PATH=" + a.string() + ":" + b.string());
   EXPECT_EQ(text.exit_code, 0);
-  EXPECT_NE(text.out.find("example 1.2.3 (abi 2)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("example 1.2.3 (abi 3)"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("greeter hello"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("shadowed"), std::string::npos) << text.out;
 }

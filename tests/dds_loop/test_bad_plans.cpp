@@ -133,7 +133,7 @@ class Recorder final : public CommandChannel {
                                           : good_us_.back();
       // The warm start of the next solve: that shifted plan, not the failed iterate.
       warm_start_error_ =
-          std::max(warm_start_error_, (c_.solver().us()[0] - fallback_).cwiseAbs().maxCoeff());
+          std::max(warm_start_error_, (c_.solver().plan().us[0] - fallback_).cwiseAbs().maxCoeff());
     }
     if (row.status == mpc::PlanStatus::fallback) row.expected = fallback_;
     if (row.status == mpc::PlanStatus::safe_hold) {
@@ -150,7 +150,7 @@ class Recorder final : public CommandChannel {
 
  private:
   void save_good(double t) {
-    good_us_ = c_.solver().us();
+    good_us_ = c_.solver().plan().us;
     good_t_ = t;
   }
 

@@ -27,10 +27,12 @@ if(NOT FFMPC_SANITIZE)
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${CMAKE_BINARY_DIR}
       -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/hunt_crossley
+      -DPLUGIN=hunt_crossley
       -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/hunt_crossley_out_of_tree
+      -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/hunt_crossley_check.cmake
       -DCONFIG=${PROJECT_SOURCE_DIR}/configs/polishing_force_feedback.toml
       -DGENERATOR=${CMAKE_GENERATOR}
       -DCXX=${CMAKE_CXX_COMPILER}
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/hunt_crossley_out_of_tree.cmake)
+      -P ${PROJECT_SOURCE_DIR}/tests/support/out_of_tree_plugin.cmake)
   set_tests_properties(hunt_crossley_out_of_tree PROPERTIES TIMEOUT 300 LABELS install)
 endif()

@@ -116,11 +116,6 @@ TEST(Constraints, BadConfigsAreRefusedAtTheirKey) {
                      soft_contact("z") + "[controller.constraints]\ntorque_limit = [1.0, 2.0]\n")
                 .find("torque_limit"),
             std::string::npos);
-  auto config = Config::parse("[controller]\nsolver = \"cqsp\"\n", "test.toml");
-  auto settings = mpc::read_controller_settings(*config->root().table("controller"));
-  ASSERT_FALSE(settings.has_value());
-  EXPECT_NE(settings.error().to_string().find("csqp"), std::string::npos)
-      << settings.error().to_string();
 }
 
 // The contact phase (hold 50 N) with a torque limit below the hold torque of the most loaded

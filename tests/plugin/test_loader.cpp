@@ -83,10 +83,13 @@ TEST_F(PluginFolders, RefusesAnOlderAbiSayingWhatChanged) {
   EXPECT_EQ(info.error().to_string(),
             built("old_abi").string() +
                 ": error: plugin 'old_abi' was built for plugin ABI version 1, this ffmpc has "
-                "version 2; version 2 records the instruction set and Eigen's alignment in the "
+                "version 3; version 2 records the instruction set and Eigen's alignment in the "
                 "descriptor (FFMPC_PLUGIN fills them in), moves LinearContactModel out of "
                 "ffmpc::mpc into the force_feedback plugin, and replaces ffmpc::mpc::Schedule "
-                "with the task plugin kind; rebuild the plugin against this ffmpc");
+                "with the task plugin kind; version 3 makes ffmpc::ocp::State a manifold "
+                "(integrate, difference and their Jacobians), adds the solver plugin kind "
+                "(ffmpc::solver::Solver) and the ffmpc::solver::Plan a solve produces; rebuild "
+                "the plugin against this ffmpc");
   EXPECT_TRUE(registry.entries().empty());
 }
 

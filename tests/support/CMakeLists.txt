@@ -17,6 +17,6 @@ if(TARGET GTest::gtest)
   add_library(ffmpc_test_polishing STATIC src/polishing_config.cpp)
   target_include_directories(ffmpc_test_polishing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(ffmpc_test_polishing PUBLIC ffmpc::core ffmpc::plugin
-                        PRIVATE ffmpc::ocp GTest::gtest)
+                        PRIVATE ffmpc::ocp ffmpc::solver GTest::gtest)
   ffmpc_set_warnings(ffmpc_test_polishing)
 endif()

@@ -6,6 +6,7 @@
 #include "ffmpc/ocp/action.hpp"
 #include "ffmpc/ocp/problem.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
+#include "ffmpc/solver/solver.hpp"
 
 namespace ffmpc::mpc {
 
@@ -61,8 +62,16 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
   if (!task_context) return std::unexpected(task_context.error());
   auto task = registry.create<Task>(*task_name, *tv, *task_context);
   if (!task) return std::unexpected(tv->locate(std::move(task.error()), "plugin"));
+  const ConfigView& controller = *cv;
+  const std::string solver = settings->solver;
+  const Controller::SolverMaker make_solver =
+      [&](ocp::Problem& p) -> Result<std::unique_ptr<solver::Solver>> {
+    auto made = registry.create<solver::Solver>(solver, p, controller);
+    if (!made) return std::unexpected(controller.locate(std::move(made.error()), "solver"));
+    return made;
+  };
   return Controller::make(std::move(*formulation), std::move(*problem), std::move(*task),
-                          std::move(*settings));
+                          std::move(*settings), make_solver);
 }
 
 Result<ControllerOutline> read_controller_outline(const ConfigView& root) {

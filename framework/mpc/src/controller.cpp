@@ -10,7 +10,6 @@ namespace {
 
 constexpr std::array<std::string_view, 2> kCommandChoices = {"hold", "riccati"};
 constexpr std::array<std::string_view, 2> kX0Choices = {"average", "newest"};
-constexpr std::array<std::string_view, 2> kSolverChoices = {"sqp", "csqp"};
 
 bool all_finite(const std::vector<Eigen::VectorXd>& vs) {
   return std::ranges::all_of(vs, [](const Eigen::VectorXd& v) { return v.allFinite(); });
@@ -27,22 +26,12 @@ std::string_view to_string(PlanStatus status) {
   return "unknown";
 }
 
-// The counts are bounded so that they fit the solver's ints (and the filter, allocated up front,
-// stays small).
+// The counts are bounded so that they fit the solver's ints.
 Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
   ControllerSettings s;
   auto rate = c.get_double("rate_hz", s.rate_hz, positive());
   if (!rate) return std::unexpected(rate.error());
   s.rate_hz = *rate;
-  auto iterations = c.get_int("max_iterations", 8, in(1, 1000));
-  if (!iterations) return std::unexpected(iterations.error());
-  s.solver.max_iterations = static_cast<int>(*iterations);
-  auto tolerance = c.get_double("kkt_tolerance", 1e-4, positive());
-  if (!tolerance) return std::unexpected(tolerance.error());
-  s.solver.kkt_tolerance = *tolerance;
-  auto filter = c.get_int("filter_size", 1, in(1, 1000));
-  if (!filter) return std::unexpected(filter.error());
-  s.solver.filter_size = static_cast<int>(*filter);
   auto command = c.get_choice("command", kCommandChoices, "hold");
   if (!command) return std::unexpected(command.error());
   s.command = *command == "riccati" ? CommandMode::riccati : CommandMode::hold;
@@ -60,25 +49,9 @@ Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
   auto bad = c.get_int("max_bad_plans", s.max_bad_plans, in(1, 1000000));
   if (!bad) return std::unexpected(bad.error());
   s.max_bad_plans = static_cast<int>(*bad);
-  auto kind = c.get_choice("solver", kSolverChoices, "sqp");
-  if (!kind) return std::unexpected(kind.error());
-  s.solver_kind = *kind == "csqp" ? SolverKind::csqp : SolverKind::sqp;
-  auto qp = c.optional_table("csqp");
-  if (!qp) return std::unexpected(qp.error());
-  if (*qp) {
-    if (s.solver_kind != SolverKind::csqp) {
-      return std::unexpected(c.error("csqp", "sets the constrained solver, but solver = \"sqp\""));
-    }
-    auto iterations = (*qp)->get_int("qp_max_iterations", s.qp.qp_max_iterations, in(1, 100000));
-    if (!iterations) return std::unexpected(iterations.error());
-    s.qp.qp_max_iterations = static_cast<int>(*iterations);
-    auto qp_tolerance = (*qp)->get_double("qp_tolerance", s.qp.qp_tolerance_abs, positive());
-    if (!qp_tolerance) return std::unexpected(qp_tolerance.error());
-    s.qp.qp_tolerance_abs = s.qp.qp_tolerance_rel = *qp_tolerance;
-    auto rho = (*qp)->get_double("rho", s.qp.rho, positive());
-    if (!rho) return std::unexpected(rho.error());
-    s.qp.rho = *rho;
-  }
+  auto solver = c.get_string("solver", s.solver);
+  if (!solver) return std::unexpected(solver.error());
+  s.solver = std::move(*solver);
   return s;
 }
 
@@ -91,25 +64,22 @@ Controller::Controller(Key /*only make()*/, std::unique_ptr<Formulation> formula
       task_(std::move(task)),
       plan_(problem_),
       settings_(std::move(settings)) {
-  const int nq = static_cast<int>(formulation_->model().nq);
-  const int nv = static_cast<int>(formulation_->model().nv);
+  const int nq = formulation_->model().nq;
+  const int nv = formulation_->model().nv;
   const int nx = formulation_->nx();
   for (auto* v : {&sum_q_, &last_q_, &plan_q_}) *v = Eigen::VectorXd::Zero(nq);
   for (auto* v : {&sum_v_, &last_v_, &plan_v_, &sum_tau_, &last_tau_, &plan_tau_, &tau_plan_}) {
     *v = Eigen::VectorXd::Zero(nv);
   }
-  for (auto* v : {&x0_, &x_hat_, &dx_, &feedback_x_}) *v = Eigen::VectorXd::Zero(nx);
-  const auto n = static_cast<std::size_t>(problem_.horizon());
-  for (auto* xs : {&good_xs_, &shifted_xs_}) xs->assign(n + 1, Eigen::VectorXd::Zero(nx));
-  for (auto* us : {&good_us_, &shifted_us_}) {
-    us->assign(n, Eigen::VectorXd::Zero(formulation_->nu()));
-  }
+  for (auto* v : {&x0_, &x_hat_}) *v = Eigen::VectorXd::Zero(nx);
+  dx_ = Eigen::VectorXd::Zero(formulation_->state()->ndx());
 }
 
 Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation> formulation,
                                                      ocp::Problem problem,
                                                      std::unique_ptr<Task> task,
-                                                     ControllerSettings settings) {
+                                                     ControllerSettings settings,
+                                                     const SolverMaker& make_solver) {
   assert(formulation != nullptr && task != nullptr);
   if (problem.nx() != formulation->nx() || problem.nu() != formulation->nu()) {
     return fail(ErrorKind::invalid_argument, "the problem's nx, nu are not the formulation's");
@@ -120,27 +90,15 @@ Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation
                     std::string(formulation->name()) +
                     "' formulation's command is the low-pass interpolation of eq. (15)");
   }
-  if (settings.solver_kind == SolverKind::sqp) {
-    for (int k = 0; k <= problem.horizon(); ++k) {
-      const ocp::Action& a = k < problem.horizon() ? problem.running(k) : problem.terminal();
-      if (!a.constraints().empty()) {
-        return fail(ErrorKind::config,
-                    "the nodes have constraints ([controller.constraints]) but controller.solver "
-                    "= \"sqp\" cannot enforce them; set controller.solver = \"csqp\"");
-      }
-    }
-  }
   auto c = std::make_unique<Controller>(Key{}, std::move(formulation), std::move(problem),
                                         std::move(task), std::move(settings));
   if (auto s = c->bind_costs(); !s) return std::unexpected(s.error());
-  if (c->settings_.solver_kind == SolverKind::csqp) {
-    c->solver_ =
-        std::make_unique<solver::CsqpSolver>(c->problem_, c->settings_.solver, c->settings_.qp);
-  } else {
-    c->solver_ = std::make_unique<solver::SqpSolver>(c->problem_, c->settings_.solver);
-  }
-  const Eigen::MatrixXd& k0 = c->solver_->K0();
-  c->good_gain_ = c->feedback_gain_ = Eigen::MatrixXd::Zero(k0.rows(), k0.cols());
+  auto made = make_solver(c->problem_);
+  if (!made) return std::unexpected(std::move(made.error()));
+  c->solver_ = std::move(*made);
+  c->max_iterations_ = c->solver_->max_iterations();
+  // The good and shifted plans have the solver's sizes: copying a plan allocates nothing.
+  c->good_ = c->shifted_ = c->solver_->plan();
   return c;
 }
 
@@ -233,11 +191,13 @@ void Controller::update_x0() {
 void Controller::set_rest_guess() {
   // At rest at x0 with u = tau_g(q0) (the offline solve's guess).
   const int n = problem_.horizon();
-  std::fill(shifted_xs_.begin(), shifted_xs_.end(), x0_);
+  std::vector<Eigen::VectorXd>& xs = shifted_.xs;
+  std::vector<Eigen::VectorXd>& us = shifted_.us;
+  std::fill(xs.begin(), xs.end(), x0_);
   formulation_->initial_control(*data_, x0_, problem_.running(0).contact(), Eigen::Vector3d::Zero(),
-                                shifted_us_[0]);
-  std::fill(shifted_us_.begin() + 1, shifted_us_.begin() + n, shifted_us_[0]);
-  solver_->set_initial_guess(shifted_xs_, shifted_us_);
+                                us[0]);
+  std::fill(us.begin() + 1, us.begin() + n, us[0]);
+  solver_->set_initial_guess(xs, us);
 }
 
 const solver::SolveReport& Controller::start(const Measurement& m) {
@@ -254,11 +214,9 @@ const solver::SolveReport& Controller::start(const Measurement& m) {
                                      problem_.running(0).contact(), x0_);
   problem_.set_x0(x0_);
   set_rest_guess();
-  solver::SqpOptions offline = settings_.solver;
-  offline.max_iterations = std::max(1, settings_.offline_iterations);
-  solver_->set_options(offline);
-  const solver::SolveReport& report = solver_->solve();
-  solver_->set_options(settings_.solver);
+  solver_->set_max_iterations(std::max(1, settings_.offline_iterations));
+  const solver::SolveReport& report = solver_->solve(0.0);
+  solver_->set_max_iterations(max_iterations_);
   conclude(report, 0.0);
   plans_ = 0;
   return report;
@@ -273,33 +231,27 @@ const solver::SolveReport& Controller::plan(double t) {
   problem_.set_x0(x0_);
   // The offline solve was at t = 0: the first plan starts from it unshifted.
   if (plans_ > 0) solver_->shift();
-  const solver::SolveReport& report = solver_->solve();
+  const solver::SolveReport& report = solver_->solve(t);
   conclude(report, t);
   ++plans_;
   return report;
 }
 
 bool Controller::is_good(const solver::SolveReport& report) const {
+  const solver::Plan& p = solver_->plan();
   return !report.failed && std::isfinite(report.cost) && std::isfinite(report.kkt) &&
-         all_finite(solver_->us()) && all_finite(solver_->xs()) &&
-         std::ranges::all_of(solver_->feedback_gains(),
-                             [](const Eigen::MatrixXd& k) { return k.allFinite(); });
+         all_finite(p.us) && all_finite(p.xs) &&
+         std::ranges::all_of(p.K, [](const Eigen::MatrixXd& k) { return k.allFinite(); });
 }
 
 void Controller::conclude(const solver::SolveReport& report, double t) {
   if (is_good(report)) {
-    const auto& xs = solver_->xs();
-    const auto& us = solver_->us();
-    std::copy(xs.begin(), xs.end(), good_xs_.begin());
-    std::copy(us.begin(), us.end(), good_us_.begin());
-    good_gain_ = solver_->K0();
-    good_t_ = t;
+    good_ = solver_->plan();
     has_good_ = true;
     status_ = PlanStatus::good;
     bad_streak_ = 0;
-    store_command(xs, us);
-    feedback_gain_ = good_gain_;
-    feedback_x_ = xs[0];
+    commanded_ = &good_;
+    store_command(good_);
     return;
   }
   ++bad_plans_;
@@ -310,23 +262,22 @@ void Controller::conclude(const solver::SolveReport& report, double t) {
     // Nothing to fall back on: the next solve starts from rest again, not from the failed iterate.
     set_rest_guess();
   } else {
-    shift_good_plan(t - good_t_);
-    solver_->set_initial_guess(shifted_xs_, shifted_us_);
+    shift_good_plan(t);
+    solver_->set_initial_guess(shifted_.xs, shifted_.us);
   }
   if (status_ == PlanStatus::fallback) {
-    store_command(shifted_xs_, shifted_us_);
-    feedback_gain_ = good_gain_;
-    feedback_x_ = shifted_xs_[0];
+    commanded_ = &shifted_;
+    store_command(shifted_);
   } else {
     tau_plan_.setZero();
-    feedback_gain_.setZero();
   }
 }
 
-void Controller::shift_good_plan(double elapsed) {
+void Controller::shift_good_plan(double t) {
   // Node j of the shifted plan is the good plan at j + elapsed / dt nodes, linear between nodes
-  // and held after the last (x is a vector: fixed-base robots, docs/protocol.md).
-  const double s = std::max(0.0, elapsed / formulation_->dt());
+  // and held after the last (x is a vector: fixed-base robots, docs/protocol.md); the gains are
+  // the good plan's.
+  const double s = std::max(0.0, (t - good_.start_time) / formulation_->dt());
   const auto at = [s](const std::vector<Eigen::VectorXd>& from, std::size_t j,
                       Eigen::VectorXd& out) {
     const std::size_t last = from.size() - 1;
@@ -339,23 +290,25 @@ void Controller::shift_good_plan(double elapsed) {
     const double a = p - static_cast<double>(k);
     out = (1.0 - a) * from[k] + a * from[k + 1];
   };
-  for (std::size_t j = 0; j < shifted_xs_.size(); ++j) at(good_xs_, j, shifted_xs_[j]);
-  for (std::size_t j = 0; j < shifted_us_.size(); ++j) at(good_us_, j, shifted_us_[j]);
+  for (std::size_t j = 0; j < shifted_.xs.size(); ++j) at(good_.xs, j, shifted_.xs[j]);
+  for (std::size_t j = 0; j < shifted_.us.size(); ++j) at(good_.us, j, shifted_.us[j]);
+  shifted_.K = good_.K;
+  shifted_.dt = good_.dt;
+  shifted_.start_time = t;
 }
 
-void Controller::store_command(std::span<const Eigen::VectorXd> xs,
-                               std::span<const Eigen::VectorXd> us) {
-  formulation_->command(*data_, xs, us, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_},
-                        tau_plan_);
+void Controller::store_command(const solver::Plan& plan) {
+  formulation_->command(*data_, plan.xs, plan.us,
+                        Measurement{plan_q_, plan_v_, plan_tau_, plan_force_}, tau_plan_);
 }
 
 void Controller::command(const Measurement& newest, Eigen::Ref<Eigen::VectorXd> tau) {
   tau = tau_plan_;
   if (status_ == PlanStatus::safe_hold || settings_.command != CommandMode::riccati) return;
-  // u = u0* + K0 (x_hat - x0*): the first node's optimal feedback, at the plant rate.
+  // u = u0* + K0 (x_hat ⊖ x0*): the first node's optimal feedback, at the plant rate.
   formulation_->measurement_to_state(*data_, newest, problem_.running(0).contact(), x_hat_);
-  dx_ = x_hat_ - feedback_x_;
-  tau.noalias() += feedback_gain_ * dx_;
+  formulation_->state()->difference(commanded_->xs[0], x_hat_, dx_);
+  tau.noalias() += commanded_->K[0] * dx_;
 }
 
 }  // namespace ffmpc::mpc

@@ -52,4 +52,11 @@ void Problem::set_x0(const Eigen::Ref<const Eigen::VectorXd>& x0) {
   x0_ = x0;
 }
 
+bool Problem::has_constraints() const {
+  for (const auto& node : running_) {
+    if (!node->constraints().empty()) return true;
+  }
+  return !terminal_->constraints().empty();
+}
+
 }  // namespace ffmpc::ocp

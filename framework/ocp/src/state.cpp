@@ -4,8 +4,43 @@
 
 namespace ffmpc::ocp {
 
-State::State(StateLayout layout) : layout_(layout) {
+State::State(StateLayout layout)
+    : State(layout, layout.nq + layout.nv + layout.ntau + layout.nlambda) {}
+
+State::State(StateLayout layout, int ndx) : layout_(layout), ndx_(ndx) {
   assert(layout.nq >= 0 && layout.nv >= 0 && layout.ntau >= 0 && layout.nlambda >= 0);
+  assert(ndx >= 0);
+}
+
+void State::integrate(const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& dx,
+                      Eigen::Ref<Eigen::VectorXd> out) const {
+  assert(ndx_ == nx() && "a manifold state overrides integrate");
+  assert(x.size() == nx() && dx.size() == ndx_ && out.size() == nx());
+  out = x + dx;
+}
+
+void State::difference(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                       const Eigen::Ref<const Eigen::VectorXd>& x1,
+                       Eigen::Ref<Eigen::VectorXd> out) const {
+  assert(ndx_ == nx() && "a manifold state overrides difference");
+  assert(x0.size() == nx() && x1.size() == nx() && out.size() == ndx_);
+  out = x1 - x0;
+}
+
+void State::integrate_jacobian(const Eigen::Ref<const Eigen::VectorXd>& /*x*/,
+                               const Eigen::Ref<const Eigen::VectorXd>& /*dx*/,
+                               Eigen::Ref<Eigen::MatrixXd> J, Argument /*wrt*/) const {
+  assert(ndx_ == nx() && J.rows() == ndx_ && J.cols() == ndx_);
+  J.setIdentity();
+}
+
+void State::difference_jacobian(const Eigen::Ref<const Eigen::VectorXd>& /*x0*/,
+                                const Eigen::Ref<const Eigen::VectorXd>& /*x1*/,
+                                Eigen::Ref<Eigen::MatrixXd> J, Argument wrt) const {
+  assert(ndx_ == nx() && J.rows() == ndx_ && J.cols() == ndx_);
+  J.setIdentity();
+  if (wrt == Argument::first) J = -J;
 }
 
 void State::fill(const Eigen::Ref<const Eigen::VectorXd>& q,

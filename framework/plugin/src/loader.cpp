@@ -43,6 +43,9 @@ constexpr std::array<std::string_view, abi_version + 1> abi_changes = {
     "version 2 records the instruction set and Eigen's alignment in the descriptor "
     "(FFMPC_PLUGIN fills them in), moves LinearContactModel out of ffmpc::mpc into the "
     "force_feedback plugin, and replaces ffmpc::mpc::Schedule with the task plugin kind",
+    "version 3 makes ffmpc::ocp::State a manifold (integrate, difference and their Jacobians), "
+    "adds the solver plugin kind (ffmpc::solver::Solver) and the ffmpc::solver::Plan a solve "
+    "produces",
 };
 
 std::string abi_changes_since(std::uint32_t old_version) {

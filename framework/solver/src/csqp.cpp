@@ -30,21 +30,23 @@ void project_cone(double mu, double& a, double& b, double& t) {
 
 }  // namespace
 
-CsqpSolver::CsqpSolver(ocp::Problem& problem, SqpOptions options, CsqpOptions qp)
-    : SqpSolver(problem, options), qp_(qp) {
+ConstrainedBackwardPass::ConstrainedBackwardPass(const SqpIterate& it, const CsqpOptions& qp)
+    : riccati_(it), ndx_(it.ndx) {
+  const ocp::Problem& problem = it.problem;
+  const int N = it.N;
   set_qp_options(qp);
-  rows_.resize(static_cast<std::size_t>(N_) + 1);
+  rows_.resize(static_cast<std::size_t>(N) + 1);
   int widest = 0;
-  const int nz = ndx_ + nu_;
-  for (int k = 0; k <= N_; ++k) {
-    const ocp::Action& action = k < N_ ? problem.running(k) : problem.terminal();
+  const int nz = it.ndx + it.nu;
+  for (int k = 0; k <= N; ++k) {
+    const ocp::Action& action = k < N ? problem.running(k) : problem.terminal();
     const ocp::NodeConstraints& constraints = action.constraints();
     const ocp::SignalLayout& layout = action.dynamics().signal_layout();
     Rows& r = rows_[static_cast<std::size_t>(k)];
     std::vector<double> lower, upper;
     // x_0 is the measured state, the terminal node has no control.
     const auto usable = [&](int index) {
-      return (k > 0 || index >= ndx_) && (k < N_ || index < ndx_);
+      return (k > 0 || index >= ndx_) && (k < N || index < ndx_);
     };
     for (const ocp::SignalBound& b : constraints.bounds) {
       const ocp::SignalShape& shape = layout[b.signal];
@@ -84,19 +86,19 @@ CsqpSolver::CsqpSolver(ocp::Problem& problem, SqpOptions options, CsqpOptions qp
   values_ = Eigen::VectorXd::Zero(widest);
 }
 
-void CsqpSolver::set_qp_options(const CsqpOptions& qp) {
+void ConstrainedBackwardPass::set_qp_options(const CsqpOptions& qp) {
   assert(qp.qp_max_iterations >= 1 && qp.qp_tolerance_abs >= 0.0 && qp.qp_tolerance_rel >= 0.0);
   assert(qp.rho > 0.0);
   qp_ = qp;
 }
 
-void CsqpSolver::project_rows(const Rows& rows, Eigen::Ref<Eigen::VectorXd> v) const {
+void ConstrainedBackwardPass::project_rows(const Rows& rows, Eigen::Ref<Eigen::VectorXd> v) const {
   const Eigen::Index boxes = rows.cone >= 0 ? rows.cone : v.size();
   for (Eigen::Index i = 0; i < boxes; ++i) v[i] = std::clamp(v[i], rows.lower[i], rows.upper[i]);
   if (rows.cone >= 0) project_cone(rows.mu, v[rows.cone], v[rows.cone + 1], v[rows.cone + 2]);
 }
 
-double CsqpSolver::row_violation(const Rows& rows, const Eigen::VectorXd& v) const {
+double ConstrainedBackwardPass::row_violation(const Rows& rows, const Eigen::VectorXd& v) const {
   double worst = 0.0;
   const Eigen::Index boxes = rows.cone >= 0 ? rows.cone : v.size();
   for (Eigen::Index i = 0; i < boxes; ++i) {
@@ -109,7 +111,8 @@ double CsqpSolver::row_violation(const Rows& rows, const Eigen::VectorXd& v) con
   return worst;
 }
 
-void CsqpSolver::project(std::vector<Eigen::VectorXd>& xs, std::vector<Eigen::VectorXd>& us) const {
+void ConstrainedBackwardPass::project(std::vector<Eigen::VectorXd>& xs,
+                                      std::vector<Eigen::VectorXd>& us) const {
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Rows& r = rows_[k];
     const auto at = [&](int index) -> double& {
@@ -130,8 +133,8 @@ void CsqpSolver::project(std::vector<Eigen::VectorXd>& xs, std::vector<Eigen::Ve
   }
 }
 
-double CsqpSolver::constraint_violation(const std::vector<Eigen::VectorXd>& xs,
-                                        const std::vector<Eigen::VectorXd>& us) const {
+double ConstrainedBackwardPass::constraint_violation(const std::vector<Eigen::VectorXd>& xs,
+                                                     const std::vector<Eigen::VectorXd>& us) const {
   double worst = 0.0;
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Rows& r = rows_[k];
@@ -145,46 +148,46 @@ double CsqpSolver::constraint_violation(const std::vector<Eigen::VectorXd>& xs,
   return worst;
 }
 
-void CsqpSolver::gather(bool with_step) {
+void ConstrainedBackwardPass::gather(const SqpIterate& it, bool with_step) {
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     Rows& r = rows_[k];
     for (std::size_t i = 0; i < r.index.size(); ++i) {
       const int index = r.index[i];
       const auto j = static_cast<Eigen::Index>(i);
-      r.c[j] = index < ndx_ ? xs_[k][index] : us_[k][index - ndx_];
-      if (with_step) r.ct[j] = r.c[j] + (index < ndx_ ? dx_[k][index] : du_[k][index - ndx_]);
+      r.c[j] = index < ndx_ ? it.plan.xs[k][index] : it.plan.us[k][index - ndx_];
+      if (with_step) r.ct[j] = r.c[j] + (index < ndx_ ? it.dx[k][index] : it.du[k][index - ndx_]);
     }
   }
 }
 
-void CsqpSolver::save_model() {
+void ConstrainedBackwardPass::save_model(const SqpIterate& it) {
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     Rows& r = rows_[k];
     if (r.index.empty()) continue;
-    const ocp::ActionData& d = *data_[k];
+    const ocp::ActionData& d = *it.data[k];
     r.Lz_saved = d.Lz;
     r.diag_saved = d.Lzz.diagonal();
   }
 }
 
-void CsqpSolver::restore_model() {
+void ConstrainedBackwardPass::restore_model(SqpIterate& it) {
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Rows& r = rows_[k];
     if (r.index.empty()) continue;
-    ocp::ActionData& d = *data_[k];
+    ocp::ActionData& d = *it.data[k];
     d.Lz = r.Lz_saved;
     d.Lzz.diagonal() = r.diag_saved;
   }
 }
 
-void CsqpSolver::augment() {
+void ConstrainedBackwardPass::augment(SqpIterate& it) {
   // The augmented Lagrangian's quadratic model on the rows the projection moved (the active
   // ones), rho/2 |c + S dz + y/rho - z|^2_P with P = I on a box row and on a cone at its apex, and
   // P = n n^T (n the cone's normal at z) on a cone projected onto its surface (its tangential
   // directions are free); the other rows are free.
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     Rows& r = rows_[k];
-    ocp::ActionData& d = *data_[k];
+    ocp::ActionData& d = *it.data[k];
     const Eigen::Index boxes = r.cone >= 0 ? r.cone : r.c.size();
     for (Eigen::Index j = 0; j < boxes; ++j) {
       const int index = r.index[static_cast<std::size_t>(j)];
@@ -223,12 +226,12 @@ void CsqpSolver::augment() {
   }
 }
 
-bool CsqpSolver::compute_step() {
-  if (rows_total_ == 0) return SqpSolver::compute_step();
+bool ConstrainedBackwardPass::compute_step(SqpIterate& it) {
+  if (rows_total_ == 0) return riccati_.compute_step(it);
   // The unconstrained step: when it is feasible it solves the QP, with y = 0.
-  if (!SqpSolver::compute_step()) return false;
-  ++report_.qp_iterations;
-  gather(true);
+  if (!riccati_.compute_step(it)) return false;
+  ++it.report.qp_iterations;
+  gather(it, true);
   double violation = 0.0;
   for (const Rows& r : rows_) violation = std::max(violation, row_violation(r, r.ct));
   if (violation <= qp_.qp_tolerance_abs) {
@@ -238,7 +241,7 @@ bool CsqpSolver::compute_step() {
     }
     return true;
   }
-  save_model();
+  save_model(it);
   for (Rows& r : rows_) {
     r.rho.setConstant(qp_.rho);
     r.tmp = r.ct + r.y.cwiseQuotient(r.rho);
@@ -246,11 +249,11 @@ bool CsqpSolver::compute_step() {
     project_rows(r, r.z);
   }
   for (int j = 1; j <= qp_.qp_max_iterations; ++j) {
-    augment();
-    const bool ok = SqpSolver::compute_step();
-    restore_model();
+    augment(it);
+    const bool ok = riccati_.compute_step(it);
+    restore_model(it);
     if (!ok) return false;
-    ++report_.qp_iterations;
+    ++it.report.qp_iterations;
     double primal = 0.0, dual = 0.0, scale_c = 0.0, scale_y = 0.0, scale_g = 0.0;
     for (std::size_t k = 0; k < rows_.size(); ++k) {
       Rows& r = rows_[k];
@@ -258,7 +261,7 @@ bool CsqpSolver::compute_step() {
       for (std::size_t i = 0; i < r.index.size(); ++i) {
         const int index = r.index[i];
         const auto q = static_cast<Eigen::Index>(i);
-        r.ct_new[q] = r.c[q] + (index < ndx_ ? dx_[k][index] : du_[k][index - ndx_]);
+        r.ct_new[q] = r.c[q] + (index < ndx_ ? it.dx[k][index] : it.du[k][index - ndx_]);
         r.tmp[q] = r.ct_new[q] + r.y[q] / r.rho[q];
       }
       r.chat = r.tmp;  // c~ + y / rho before the projection
@@ -301,22 +304,22 @@ bool CsqpSolver::compute_step() {
   return true;
 }
 
-double CsqpSolver::kkt() {
-  if (rows_total_ == 0) return SqpSolver::kkt();
+double ConstrainedBackwardPass::kkt(SqpIterate& it) {
+  if (rows_total_ == 0) return riccati_.kkt(it);
   // Stationarity with the bound multipliers: L_z + S^T y in place of L_z, restored exactly.
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     Rows& r = rows_[k];
-    ocp::ActionData& d = *data_[k];
+    ocp::ActionData& d = *it.data[k];
     for (std::size_t i = 0; i < r.index.size(); ++i) {
       const auto q = static_cast<Eigen::Index>(i);
       r.tmp[q] = d.Lz[r.index[i]];
       d.Lz[r.index[i]] += r.y[q];
     }
   }
-  double worst = SqpSolver::kkt();
+  double worst = riccati_.kkt(it);
   for (std::size_t k = rows_.size(); k-- > 0;) {
     Rows& r = rows_[k];
-    ocp::ActionData& d = *data_[k];
+    ocp::ActionData& d = *it.data[k];
     for (std::size_t i = r.index.size(); i-- > 0;) {
       d.Lz[r.index[i]] = r.tmp[static_cast<Eigen::Index>(i)];
     }
@@ -333,6 +336,22 @@ double CsqpSolver::kkt() {
       worst = std::max(worst, std::abs(r.y.segment(r.cone, 3).dot(r.c.segment(r.cone, 3))));
   }
   return worst;
+}
+
+CsqpSolver::CsqpSolver(ocp::Problem& problem, SqpOptions options, CsqpOptions qp)
+    : it_(problem, options), step_(it_, qp), search_(options) {
+  set_options(options);
+}
+
+const SolveReport& CsqpSolver::solve(double start_time) {
+  return run_sqp(it_, step_, search_, start_time);
+}
+
+void CsqpSolver::set_options(const SqpOptions& options) {
+  assert(options.max_iterations >= 0 && options.filter_size >= 1 && options.line_search_steps >= 1);
+  it_.options = options;
+  it_.set_max_iterations(options.max_iterations);
+  search_.set_options(options);
 }
 
 }  // namespace ffmpc::solver

@@ -7,12 +7,14 @@
 
 #include "ffmpc/ocp/standard_costs.hpp"
 #include "ffmpc/plugin/loader.hpp"
+#include "ffmpc/solver/solver.hpp"
 
 namespace ffmpc::test {
 
 plugin::Registry project_registry() {
   plugin::Registry registry;
   ocp::register_standard_costs(registry);
+  solver::register_standard_solvers(registry);
   const auto plugins = plugin::load_plugins(plugin::default_search_path(), registry);
   const Status loaded = plugin::first_error(plugins);
   EXPECT_TRUE(loaded) << (loaded ? "" : loaded.error().to_string());

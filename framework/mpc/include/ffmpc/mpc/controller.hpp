@@ -1,6 +1,6 @@
 #pragma once
 // Controller: the MPC loop of the study (section VI) around one Formulation, one Problem, one
-// SqpSolver and one Task (task.hpp).
+// Solver (solver/solver.hpp, chosen by name from the registry) and one Task (task.hpp).
 //   - before every solve the task writes each node's settings (contact, cost weights,
 //     references), which the controller applies to the nodes as they are;
 //   - observe() every plant measurement; plan() re-solves from x0 = the mean of the
@@ -9,16 +9,19 @@
 //     contact and the `offline_disable` cost terms (by default the task's choice) off, from a
 //     guess at x0 and u = tau_g(q0);
 //   - each plan warm-starts from the previous solution shifted by one node;
+//   - every solve produces a solver::Plan; the plan in force (commanded_plan(): the newest good
+//     plan, or a fallback's) is what the command, the feedback law and the logs read;
 //   - command() gives the torque between plans: the formulation's command held (u0* for
 //     classical and force_feedback, eq. 15 for torque_feedback), or, with Command::riccati, u0*
-//     corrected at the plant rate by the first node's Riccati gain, u0* + K0 (x_hat - x0*);
+//     corrected at the plant rate by the first node's Riccati gain, u0* + K0 (x_hat ⊖ x0*);
 //   - a plan is good when the solve did not fail and its controls, gains, cost and KKT residual
 //     are finite. After a bad plan the command comes from the last good plan (fallback: the
 //     formulation's command on that plan shifted by the time elapsed since it was solved,
-//     interpolated between nodes, and its gain) and the next solve warm-starts from that shifted
-//     plan, not from the failed iterate; after `max_bad_plans` bad plans in a row the controller
-//     asks for a safe hold (the plant applies its safe torque). A good plan ends either.
+//     interpolated between nodes, with the good plan's gains) and the next solve warm-starts from
+//     that shifted plan, not from the failed iterate; after `max_bad_plans` bad plans in a row the
+//     controller asks for a safe hold (the plant applies its safe torque). A good plan ends either.
 // Nothing here reads a clock: a run is deterministic; the caller times plan() if it wants to.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -33,24 +36,20 @@
 #include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/mpc/task.hpp"
 #include "ffmpc/ocp/problem.hpp"
-#include "ffmpc/solver/csqp.hpp"
-#include "ffmpc/solver/sqp.hpp"
+#include "ffmpc/solver/plan.hpp"
+#include "ffmpc/solver/solver.hpp"
 
 namespace ffmpc::mpc {
 
 enum class CommandMode { hold, riccati };
 enum class InitialStateFilter { average, newest };
-// sqp: SqpSolver (the nodes must have no constraints); csqp: CsqpSolver (enforces them).
-enum class SolverKind { sqp, csqp };
 // Where the newest command comes from (the class comment).
 enum class PlanStatus { good, fallback, safe_hold };
 [[nodiscard]] std::string_view to_string(PlanStatus status);
 
 struct ControllerSettings {
   double rate_hz = 500.0;
-  solver::SqpOptions solver;  // max_iterations 8, kkt_tolerance 1e-4 in the study
-  SolverKind solver_kind = SolverKind::sqp;
-  solver::CsqpOptions qp;  // csqp only
+  std::string solver = "sqp";  // the registry's name of the solver
   CommandMode command = CommandMode::hold;
   InitialStateFilter x0 = InitialStateFilter::average;
   int offline_iterations = 100;
@@ -59,11 +58,9 @@ struct ControllerSettings {
   int max_bad_plans = 3;  // consecutive bad plans before a safe hold
 };
 
-// Reads [controller] rate_hz, max_iterations, kkt_tolerance, filter_size, command, x0,
-// offline_iterations, offline_disable, max_bad_plans (>= 1, default 3), solver = "sqp" | "csqp"
-// (default "sqp") and, for csqp, [controller.csqp] qp_max_iterations (100), qp_tolerance (1e-5,
-// absolute and relative), rho (10) (the formulation reads its own keys; read_constraints the
-// constraints').
+// Reads [controller] rate_hz, command, x0, offline_iterations, offline_disable, max_bad_plans
+// (>= 1, default 3) and solver (a name of kind "solver", default "sqp"; the solver's factory reads
+// its own keys, the formulation its own, read_constraints the constraints').
 [[nodiscard]] Result<ControllerSettings> read_controller_settings(const ConfigView& controller);
 
 class Controller {
@@ -73,11 +70,13 @@ class Controller {
   };
 
  public:
+  // Makes the solver on the controller's problem (e.g. a registry's factory of kind "solver").
+  using SolverMaker = std::function<Result<std::unique_ptr<solver::Solver>>(ocp::Problem&)>;
   // `task` was made with make_task_context(problem, ...) (its CostHandles index the problem's
-  // terms). Nodes with constraints need settings.solver_kind = csqp.
+  // terms).
   [[nodiscard]] static Result<std::unique_ptr<Controller>> make(
       std::unique_ptr<Formulation> formulation, ocp::Problem problem, std::unique_ptr<Task> task,
-      ControllerSettings settings);
+      ControllerSettings settings, const SolverMaker& make_solver);
   Controller(Key, std::unique_ptr<Formulation> formulation, ocp::Problem problem,
              std::unique_ptr<Task> task, ControllerSettings settings);
   Controller(const Controller&) = delete;
@@ -95,7 +94,7 @@ class Controller {
 
   [[nodiscard]] const Formulation& formulation() const { return *formulation_; }
   [[nodiscard]] const ControllerSettings& settings() const { return settings_; }
-  [[nodiscard]] const solver::SqpSolver& solver() const { return *solver_; }
+  [[nodiscard]] const solver::Solver& solver() const { return *solver_; }
   [[nodiscard]] const ocp::Problem& problem() const { return problem_; }
   // Node 0's references of the last plan as the task reported them (end-effector position, world
   // axes; normal force, N), for logs and metrics.
@@ -107,10 +106,13 @@ class Controller {
   // The newest plan's command before any Riccati correction (u0* for classical and
   // force_feedback, eq. 15 for torque_feedback): what command() holds between plans.
   [[nodiscard]] const Eigen::VectorXd& planned_command() const { return tau_plan_; }
-  // The Riccati law of that command, u = planned_command() + K (x_hat - x_ref): the newest plan's
-  // K0 and x0*, or, on a fallback, those of the last good plan shifted to now.
-  [[nodiscard]] const Eigen::MatrixXd& feedback_gain() const { return feedback_gain_; }
-  [[nodiscard]] const Eigen::VectorXd& feedback_reference() const { return feedback_x_; }
+  // The plan in force: the newest good plan, or on a fallback the last good plan shifted to now
+  // (its start_time the fallback's time); in a safe hold, the last one in force.
+  [[nodiscard]] const solver::Plan& commanded_plan() const { return *commanded_; }
+  // The Riccati law of that command, u = planned_command() + K (x_hat ⊖ x_ref): the commanded
+  // plan's K_0 and x_0.
+  [[nodiscard]] const Eigen::MatrixXd& feedback_gain() const { return commanded_->K[0]; }
+  [[nodiscard]] const Eigen::VectorXd& feedback_reference() const { return commanded_->xs[0]; }
   // The newest plan's status (good after start() unless the offline solve was bad).
   [[nodiscard]] PlanStatus status() const { return status_; }
   [[nodiscard]] int bad_plans() const { return bad_plans_; }  // over the run
@@ -121,14 +123,14 @@ class Controller {
   void apply_task(double t);
   // x0_ from the averaged (or newest) samples.
   void update_x0();
-  // The solver's iterate at rest at x0 with u = tau_g(q0) (through shifted_xs_, shifted_us_).
+  // The solver's iterate at rest at x0 with u = tau_g(q0) (through shifted_).
   void set_rest_guess();
   // After a solve at time t: keeps a good plan, or falls back on the last good one.
   void conclude(const solver::SolveReport& report, double t);
   [[nodiscard]] bool is_good(const solver::SolveReport& report) const;
-  // shifted_xs_, shifted_us_: the last good plan advanced by `elapsed` seconds.
-  void shift_good_plan(double elapsed);
-  void store_command(std::span<const Eigen::VectorXd> xs, std::span<const Eigen::VectorXd> us);
+  // shifted_: the last good plan advanced to time t.
+  void shift_good_plan(double t);
+  void store_command(const solver::Plan& plan);
 
   std::unique_ptr<Formulation> formulation_;
   std::unique_ptr<FormulationData> data_;
@@ -136,7 +138,8 @@ class Controller {
   std::unique_ptr<Task> task_;
   TaskPlan plan_;
   ControllerSettings settings_;
-  std::unique_ptr<solver::SqpSolver> solver_;
+  std::unique_ptr<solver::Solver> solver_;
+  int max_iterations_ = 0;  // the solver's, restored after the offline solve
   // costs_[k][i]: node k's term of CostHandle i, or nullptr.
   std::vector<std::vector<ocp::Cost*>> costs_;
   std::vector<ocp::Cost*> offline_off_;  // every node's terms disabled for the offline solve
@@ -148,11 +151,9 @@ class Controller {
   Eigen::VectorXd plan_q_, plan_v_, plan_tau_;
   Eigen::Vector3d plan_force_ = Eigen::Vector3d::Zero();
   int plans_ = 0;
-  // The last good plan, its time, and the shifted copy a fallback commands from.
-  std::vector<Eigen::VectorXd> good_xs_, good_us_, shifted_xs_, shifted_us_;
-  Eigen::MatrixXd good_gain_, feedback_gain_;
-  Eigen::VectorXd feedback_x_;
-  double good_t_ = 0.0;
+  // The last good plan, the shifted copy a fallback commands from, and which is in force.
+  solver::Plan good_, shifted_;
+  const solver::Plan* commanded_ = &good_;
   bool has_good_ = false;
   PlanStatus status_ = PlanStatus::good;
   int bad_streak_ = 0;

@@ -28,6 +28,8 @@ class Problem {
   [[nodiscard]] int nu() const { return terminal_->nu(); }
   [[nodiscard]] const Eigen::VectorXd& x0() const { return x0_; }
   void set_x0(const Eigen::Ref<const Eigen::VectorXd>& x0);
+  // Whether any node has simple constraints (a solver that cannot enforce them refuses them).
+  [[nodiscard]] bool has_constraints() const;
 
   [[nodiscard]] Action& running(int k) { return *running_[static_cast<std::size_t>(k)]; }
   [[nodiscard]] const Action& running(int k) const {

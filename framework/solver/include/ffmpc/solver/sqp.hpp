@@ -24,140 +24,78 @@
 //          step is tiny (alpha <= 2^-7), and shrinks by reg_factor (down to reg_min) after a
 //          step alpha >= 1/2.
 //
-// Feedback gain of the first node: K0() is K_0 of the last backward pass, in the convention
-//     u = u_0* + K_0 (x - x_0*)
-// where (x_0*, u_0*) are xs()[0], us()[0] of the solution; it linearises the optimal policy
-// around the solution's first node (a plant-rate controller corrects the command with it).
+// (With a State other than Euclidean, x + dx reads x ⊕ dx and the gaps are differences ⊖.)
+//
+// The pieces: the iterate and its model (SqpIterate, sqp_iterate.hpp), the step ("back", "fwd",
+// "mult.", "KKT", "reg." on a failed factorisation: RiccatiBackwardPass, backward_pass.hpp) and
+// the search ("search": FilterLineSearch, line_search.hpp), composed by run_sqp below. A solver
+// with another step (CsqpSolver) or another search composes its own over the same iterate.
+//
+// Feedback gains: plan().K[k] is K_k of the last backward pass, in the convention
+//     u = u_k* + K_k (x ⊖ x_k*)
+// where (x_k*, u_k*) are the plan's xs[k], us[k]; K_0 linearises the optimal policy around the
+// solution's first node (a plant-rate controller corrects the command with it).
 //
 // Real-time use: after construction (which allocates every workspace), solve(), shift(),
 // set_initial_guess() and the accessors allocate nothing on the heap.
-#include <chrono>
-#include <memory>
 #include <span>
-#include <vector>
 
 #include <Eigen/Core>
 
-#include "ffmpc/ocp/action.hpp"
 #include "ffmpc/ocp/problem.hpp"
-#include "ffmpc/solver/riccati.hpp"
+#include "ffmpc/solver/backward_pass.hpp"
+#include "ffmpc/solver/line_search.hpp"
+#include "ffmpc/solver/solver.hpp"
+#include "ffmpc/solver/sqp_iterate.hpp"
 
 namespace ffmpc::solver {
 
-struct SqpOptions {
-  int max_iterations = 100;
-  double kkt_tolerance = 1e-6;
-  int filter_size = 1;         // filter entries kept (mim_solvers' filter_size)
-  int line_search_steps = 10;  // alpha = 2^-n, n = 0..line_search_steps-1
-  // Regularisation mu added to Q_uu (and to V's diagonal); reg_init = reg_min = 0 turns it off
-  // (it still grows from reg_fallback if Q_uu is not positive definite).
-  double reg_init = 1e-9;
-  double reg_min = 1e-9;
-  double reg_max = 1e6;
-  double reg_factor = 10.0;
-  double reg_fallback = 1e-9;
-};
+// [controller] max_iterations (8), kkt_tolerance (1e-4), filter_size (1): the options a solver
+// factory of this family reads.
+[[nodiscard]] Result<SqpOptions> read_sqp_options(const ConfigView& controller);
 
-// One solve: every figure is of the returned iterate except `kkt`, which is the last value
-// checked (at the start of the last iteration, i.e. before its step when max_iterations stops the
-// solve). Times are wall-clock seconds.
-struct SolveReport {
-  bool converged = false;  // KKT <= tolerance was reached
-  bool failed = false;     // the regularisation exceeded reg_max: no step could be computed
-  int iterations = 0;      // steps taken
-  double kkt = 0.0;
-  double cost = 0.0;
-  double gap_norm = 0.0;  // sum of ||f_k||_1
-  int qp_iterations = 0;  // inner QP iterations summed over the solve (CsqpSolver; 0 for SqpSolver)
-  double regularisation = 0.0;
-  std::vector<double> step_lengths;  // capacity max_iterations; size() == iterations
-  double time_derivatives = 0.0;     // problem calc_diff (and the initial projection and calc)
-  double time_backward_pass = 0.0;   // Riccati, rollout, multipliers and KKT
-  double time_line_search = 0.0;     // trial rollouts (calc of every node)
-  double time_total = 0.0;
-};
+// The SQP's outer loop on `it` with the two strategies: evaluate, then per iteration the model,
+// the step, the KKT test, the search and the regularisation update. Writes it.report.
+const SolveReport& run_sqp(SqpIterate& it, BackwardPass& step, LineSearch& search,
+                           double start_time);
 
-class SqpSolver {
+class SqpSolver final : public Solver {
  public:
   // The problem must outlive the solver; its structure (horizon, cost terms) is fixed from now
   // on, its x0, weights, references, switches and contact modes may change between solves.
   explicit SqpSolver(ocp::Problem& problem, SqpOptions options = {});
-  virtual ~SqpSolver() = default;
-  SqpSolver(const SqpSolver&) = delete;
-  SqpSolver& operator=(const SqpSolver&) = delete;
 
-  // Solves from the current iterate (zeros at first, then the previous solution, or what
-  // set_initial_guess / shift left).
-  const SolveReport& solve();
+  const SolveReport& solve(double start_time = 0.0) override;
+  // Also moves the nodes' dynamics data with the iterate (when the running nodes share one
+  // Dynamics), so the next solve evaluates the dynamics of the nodes k < N - 1 and of the
+  // terminal node again only where their point or contact mode changed
+  // (ocp::ActionData::dynamics_point): the same values, without recomputing them.
+  void shift() override { it_.shift(); }
+  void set_initial_guess(std::span<const Eigen::VectorXd> xs,
+                         std::span<const Eigen::VectorXd> us) override {
+    it_.set_initial_guess(xs, us);
+  }
+  void set_max_iterations(int iterations) override { it_.set_max_iterations(iterations); }
+  [[nodiscard]] int max_iterations() const override { return it_.options.max_iterations; }
+  [[nodiscard]] const Plan& plan() const override { return it_.plan; }
+  [[nodiscard]] const SolveReport& report() const override { return it_.report; }
 
-  void set_initial_guess(std::span<const Eigen::VectorXd> xs, std::span<const Eigen::VectorXd> us);
-  // Warm start for the next MPC cycle: moves the solution one node earlier (x_k <- x_{k+1},
-  // u_k <- u_{k+1}); the last node keeps its value. The nodes' dynamics data move with it (when
-  // the running nodes share one Dynamics), so the next solve evaluates the dynamics of the
-  // nodes k < N - 1 and of the terminal node again only where their point or contact mode
-  // changed (ocp::ActionData::dynamics_point): the same values, without recomputing them.
-  void shift();
-
-  [[nodiscard]] const std::vector<Eigen::VectorXd>& xs() const { return xs_; }
-  [[nodiscard]] const std::vector<Eigen::VectorXd>& us() const { return us_; }
-  [[nodiscard]] const Eigen::MatrixXd& K0() const { return K_[0]; }
-  [[nodiscard]] const std::vector<Eigen::MatrixXd>& feedback_gains() const { return K_; }
-  [[nodiscard]] const SolveReport& report() const { return report_; }
-  [[nodiscard]] const SqpOptions& options() const { return options_; }
+  [[nodiscard]] const std::vector<Eigen::VectorXd>& xs() const { return it_.plan.xs; }
+  [[nodiscard]] const std::vector<Eigen::VectorXd>& us() const { return it_.plan.us; }
+  [[nodiscard]] const Eigen::MatrixXd& K0() const { return it_.plan.K[0]; }
+  [[nodiscard]] const SqpOptions& options() const { return it_.options; }
   // Setup only (it may allocate): new iteration limit, tolerance, filter size, regularisation.
   void set_options(const SqpOptions& options);
-  [[nodiscard]] const ocp::Problem& problem() const { return problem_; }
+  [[nodiscard]] const ocp::Problem& problem() const { return it_.problem; }
   // The data of node k (k == horizon() is the terminal node) at the last evaluated point.
   [[nodiscard]] const ocp::ActionData& data(int k) const {
-    return *data_[static_cast<std::size_t>(k)];
+    return *it_.data[static_cast<std::size_t>(k)];
   }
 
- protected:
-  // Hooks of a constrained solver (CsqpSolver); the defaults are the unconstrained SQP.
-  // The step (dx_, du_) and multipliers (lambda_) at the current model (data_, gaps_): Riccati
-  // with mu_ grown until Q_uu is positive definite, then the rollout; false when mu_ exceeded
-  // reg_max.
-  virtual bool compute_step();
-  // The KKT residual of the current iterate with the multipliers of the last step.
-  virtual double kkt();
-  // Maps an iterate onto the set of the nodes' simple constraints (the initial iterate and every
-  // line-search trial); the default has none.
-  virtual void project(std::vector<Eigen::VectorXd>& /*xs*/,
-                       std::vector<Eigen::VectorXd>& /*us*/) const {}
-
-  // Evaluates cost and gaps of (xs, us) into data_ and `gaps`; returns the cost.
-  double calc(const std::vector<Eigen::VectorXd>& xs, const std::vector<Eigen::VectorXd>& us,
-              std::vector<Eigen::VectorXd>& gaps);
-  void calc_diff();
-  bool backward_pass();  // false when Q_uu is not positive definite
-  void forward_rollout();
-  static double gap_norm_1(const std::vector<Eigen::VectorXd>& gaps);
-  [[nodiscard]] bool filter_accepts(double cost, double gap) const;
-  void filter_push(double cost, double gap);
-
-  ocp::Problem& problem_;
-  SqpOptions options_;
-  int N_;
-  int ndx_;
-  int nu_;
-  std::vector<std::unique_ptr<ocp::ActionData>> data_;
-  bool shift_dynamics_ = false;  // the running nodes share one Dynamics: shift() moves its data
-  std::vector<Eigen::VectorXd> xs_, us_, xs_try_, us_try_;
-  std::vector<Eigen::VectorXd> gaps_, gaps_try_;
-  std::vector<Eigen::VectorXd> dx_, du_, lambda_;
-  std::vector<Eigen::MatrixXd> Vxx_, K_;
-  std::vector<Eigen::VectorXd> Vx_, k_;
-  // The backward pass's kernel (fixed-size for the common sizes, riccati.hpp) and workspaces.
-  RiccatiStep riccati_step_;
-  RiccatiWorkspace riccati_ws_;
-  Eigen::VectorXd tmp_x_, tmp_u_;
-  std::vector<double> filter_cost_, filter_gap_;
-  int filter_count_ = 0;
-  int filter_next_ = 0;
-  double mu_;
-  double cost_ = 0.0;
-  double gap_norm_ = 0.0;
-  SolveReport report_;
+ private:
+  SqpIterate it_;
+  RiccatiBackwardPass step_;
+  FilterLineSearch search_;
 };
 
 }  // namespace ffmpc::solver

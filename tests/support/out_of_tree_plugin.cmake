@@ -1,0 +1,28 @@
+# cmake -DBUILD_DIR=... -DSOURCE_DIR=<examples/NAME> -DPLUGIN=NAME -DWORK_DIR=... -DCHECK=<file>
+#       -DGENERATOR=... -DCXX=... -P out_of_tree_plugin.cmake
+# Installs ffmpc into a temporary prefix, builds the example plugin against the installed package
+# (find_package(ffmpc)), installs it there, then includes CHECK, which runs the installed ffmpc
+# (${prefix}/bin/ffmpc) with the plugin through run().
+set(prefix ${WORK_DIR}/prefix)
+file(REMOVE_RECURSE ${WORK_DIR})
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  message(STATUS "${out}")
+  set(run_output "${out}" PARENT_SCOPE)
+endfunction()
+
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
+  -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix})
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+run(${CMAKE_COMMAND} --install ${WORK_DIR}/build --prefix ${prefix})
+set(plugins ${prefix}/lib/ffmpc/plugins)
+if(NOT EXISTS ${plugins}/ffmpc_plugin_${PLUGIN}.so)
+  message(FATAL_ERROR "not installed: ${plugins}/ffmpc_plugin_${PLUGIN}.so")
+endif()
+include(${CHECK})
+file(REMOVE_RECURSE ${WORK_DIR})
