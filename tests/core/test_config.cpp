@@ -272,6 +272,27 @@ TEST(ConfigOverride, ReplacesScalarsAndArrays) {
   EXPECT_DOUBLE_EQ(c.root().tables("cost").value()[1].get_double("weight").value(), 0.5);
 }
 
+// The index one past the end of an array of tables appends one, as a whole inline table or key
+// by key; an index beyond it is refused, saying which index appends.
+TEST(ConfigOverride, TheIndexPastTheEndAppendsATable) {
+  Config c = parse();
+  const std::size_t n = 2;  // parse()'s [[cost]] tables
+  const Status whole =
+      c.apply_override("cost." + std::to_string(n) + "={type = \"barrier\", weight = 2.0}");
+  ASSERT_TRUE(whole) << whole.error().to_string();
+  ASSERT_TRUE(c.apply_override("cost." + std::to_string(n + 1) + ".type=\"wall\""));
+  const Status beyond = c.apply_override("cost." + std::to_string(n + 3) + ".type=\"x\"");
+  ASSERT_FALSE(beyond);
+  EXPECT_NE(beyond.error().message().find("the index " + std::to_string(n + 2) + " appends one"),
+            std::string::npos)
+      << beyond.error().message();
+  const auto costs = c.root().tables("cost").value();
+  ASSERT_EQ(costs.size(), n + 2);
+  EXPECT_EQ(costs[n].get_string("type").value(), "barrier");
+  EXPECT_DOUBLE_EQ(costs[n].get_double("weight").value(), 2.0);
+  EXPECT_EQ(costs[n + 1].get_string("type").value(), "wall");
+}
+
 TEST(ConfigOverride, AddsNewKeysThatMustBeRead) {
   Config c = parse();
   ASSERT_TRUE(c.apply_override("controller.max_iterations=4"));

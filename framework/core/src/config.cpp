@@ -232,11 +232,14 @@ Status Config::apply_override(std::string_view assignment) {
       cursor = child;
     } else if (toml::array* a = cursor->as_array()) {
       const auto index = parse_index(seg);
+      // The index one past the end appends a table (`--set cost.9.type=...` adds a tenth term).
+      if (index && *index == a->size()) a->push_back(toml::table{});
       if (!index || *index >= a->size()) {
-        return fail(
-            ErrorKind::invalid_argument,
-            fmt::format("'--set {}': '{}' has {} entries, '{}' is not one of them", assignment,
-                        walked.substr(0, walked.size() - seg.size() - 1), a->size(), seg));
+        return fail(ErrorKind::invalid_argument,
+                    fmt::format("'--set {}': '{}' has {} entries, '{}' is not one of them (the "
+                                "index {} appends one)",
+                                assignment, walked.substr(0, walked.size() - seg.size() - 1),
+                                a->size(), seg, a->size()));
       }
       cursor = a->get(*index);
     }
@@ -254,10 +257,15 @@ Status Config::apply_override(std::string_view assignment) {
       t->insert_or_assign(last, std::move(value));
     } else if (toml::array* a = cursor->as_array()) {
       const auto index = parse_index(last.str());
+      if (index && *index == a->size()) {
+        a->push_back(std::move(value));  // one past the end appends
+        return;
+      }
       if (!index || *index >= a->size()) {
         status = fail(ErrorKind::invalid_argument,
-                      fmt::format("'--set {}': '{}' has {} entries, '{}' is not one of them",
-                                  assignment, walked, a->size(), last.str()));
+                      fmt::format("'--set {}': '{}' has {} entries, '{}' is not one of them (the "
+                                  "index {} appends one)",
+                                  assignment, walked, a->size(), last.str(), a->size()));
         return;
       }
       a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(*index), std::move(value));

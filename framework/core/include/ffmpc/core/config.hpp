@@ -63,7 +63,8 @@ class Config {
   // `robot.urdf=robots/x.urdf` (a value that is not valid TOML is taken as a string). Creates the
   // key when missing: a key that nothing reads later is reported by check_unknown_keys(), with the
   // `--set` argument as its position. Path segments that are integers index arrays of tables
-  // (`cost.0.weight=2`).
+  // (`cost.0.weight=2`); the index one past the last entry appends one (`cost.9={type = ...}`
+  // or `cost.9.type="..."` on a config with nine [[cost]] tables).
   [[nodiscard]] Status apply_override(std::string_view assignment);
   [[nodiscard]] Status apply_overrides(std::span<const std::string> assignments);
 
