@@ -155,6 +155,66 @@ TEST_F(Cli, CheckPrintsTheTransport) {
 #endif
 }
 
+// The largest value of column `name` of a log.csv.
+double column_max(const fs::path& log, const std::string& name) {
+  std::ifstream f(log);
+  std::string line;
+  std::getline(f, line);
+  std::stringstream header(line);
+  int index = -1;
+  int i = 0;
+  for (std::string h; std::getline(header, h, ','); ++i) {
+    if (h == name) index = i;
+  }
+  EXPECT_GE(index, 0) << name;
+  double max = -1e300;
+  while (std::getline(f, line)) {
+    std::stringstream row(line);
+    std::string cell;
+    for (int k = 0; k <= index && std::getline(row, cell, ','); ++k) {
+    }
+    max = std::max(max, std::stod(cell));
+  }
+  return max;
+}
+
+// examples/plane_barrier from a plugin folder, appended to the polishing config as a ninth
+// [[cost]]: a wall at y = 0.04 m that the circle (radius 7 cm about y = 0) crosses. The tool
+// stays on its side with the barrier and crosses it without; its analytic derivatives pass
+// `ffmpc check --derivatives` with the wall through the initial pose (where its slope is 1/2).
+TEST_F(Cli, APlaneBarrierPluginKeepsTheToolOffAWall) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
+#endif
+  const fs::path plugins = plugin_folder("plane_barrier", {"plane_barrier"});
+  const std::string env = "FFMPC_PLUGIN_PATH=" + plugins.string();
+  const std::string config =
+      std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_force_feedback.toml";
+  const auto wall = [](const std::string& y, const std::string& margin) {
+    return "--set 'cost.8={type = \"plane_barrier\", name = \"wall\", weight = 3000.0, "
+           "terminal_weight = 3000.0, normal = [0.0, -1.0, 0.0], point = [0.65, " +
+           y + ", 0.0], margin = " + margin + "}'";
+  };
+  const Outcome with = ffmpc("run " + config + " --set plant.duration=5.0 " +
+                                 wall("0.04", "0.005") + " --out " + (dir_ / "with").string(),
+                             env);
+  ASSERT_EQ(with.exit_code, 0) << with.err;
+  EXPECT_NE(with.err.find("plugin 'plane_barrier'"), std::string::npos) << with.err;
+  const Outcome without =
+      ffmpc("run " + config + " --set plant.duration=5.0 --out " + (dir_ / "without").string());
+  ASSERT_EQ(without.exit_code, 0) << without.err;
+  const double with_y = column_max(dir_ / "with" / "log.csv", "p_y");
+  const double without_y = column_max(dir_ / "without" / "log.csv", "p_y");
+  std::printf("max p_y: %.4f m with the wall at 0.04 m, %.4f m without\n", with_y, without_y);
+  EXPECT_LT(with_y, 0.04);
+  EXPECT_GT(without_y, 0.06);
+
+  const Outcome derivatives =
+      ffmpc("check --derivatives " + config + " " + wall("0.0", "0.0"), env);
+  EXPECT_EQ(derivatives.exit_code, 0) << derivatives.out << derivatives.err;
+  EXPECT_NE(derivatives.out.find("derivatives checked"), std::string::npos) << derivatives.out;
+}
+
 TEST_F(Cli, CheckRefusesAMisspelledKeyWithFileLineAndKey) {
   const fs::path cfg = write("typo.toml", "[plugins]\npaths = []\n\n[controler]\nhorizon = 5\n");
   const Outcome r = ffmpc("check " + cfg.string());

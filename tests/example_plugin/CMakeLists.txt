@@ -47,7 +47,27 @@ foreach(p IN LISTS contact_model_plugins)
   add_dependencies(ffmpc_test_plugins ffmpc_plugin_${p})
 endforeach()
 
+# examples/plane_barrier, the out-of-tree cost term example, built in tree for the closed-loop
+# test (tests/apps, Cli.APlaneBarrierPluginKeepsTheToolOffAWall).
+ffmpc_add_plugin(plane_barrier SOURCES ${PROJECT_SOURCE_DIR}/examples/plane_barrier/plane_barrier.cpp
+  DEPS ffmpc::ocp ffmpc::plugin OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
+add_dependencies(ffmpc_test_plugins ffmpc_plugin_plane_barrier)
+
 # A cost term that turns NaN from its K-th calc call on, for the tests of failed solves.
 ffmpc_add_plugin(nan_cost SOURCES nan_cost.cpp DEPS ffmpc::ocp ffmpc::plugin
   OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
 add_dependencies(ffmpc_test_plugins ffmpc_plugin_nan_cost)
+
+# examples/plane_barrier built out of tree against the installed package, and its study run by
+# the installed ffmpc (not in the sanitizer build: the out-of-tree program is not instrumented).
+if(NOT FFMPC_SANITIZE)
+  add_test(NAME plane_barrier_out_of_tree
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${CMAKE_BINARY_DIR}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/plane_barrier
+      -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/plane_barrier_out_of_tree
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -DCXX=${CMAKE_CXX_COMPILER}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/plane_barrier_out_of_tree.cmake)
+  set_tests_properties(plane_barrier_out_of_tree PROPERTIES TIMEOUT 300 LABELS install)
+endif()
