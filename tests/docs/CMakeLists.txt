@@ -11,5 +11,5 @@ add_test(NAME Docs.ResultsCheckRefusesAHandEditedTable
 add_test(NAME Docs.TutorialCodeIsTheExamplesCode
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/doc_snippets.py --check)
 add_test(NAME Docs.TutorialCheckRefusesAnEditedCopy
-         COMMAND sh -c "tmp=$(mktemp) && sed '0,/^  calc/ s/^  calc/  kalc/' \"$1\" > \"$tmp\" && ! cmp -s \"$1\" \"$tmp\" && ! /usr/bin/python3 \"$2\" --check \"$tmp\"; rc=$?; rm -f \"$tmp\"; exit $rc"
+         COMMAND sh -c "tmp=$(mktemp) && sed '0,/void calc(/ s/void calc(/void kalc(/' \"$1\" > \"$tmp\" && ! cmp -s \"$1\" \"$tmp\" && ! /usr/bin/python3 \"$2\" --check \"$tmp\"; rc=$?; rm -f \"$tmp\"; exit $rc"
                  check ${PROJECT_SOURCE_DIR}/docs/tutorials/cost_term.md ${PROJECT_SOURCE_DIR}/scripts/doc_snippets.py)
