@@ -65,9 +65,11 @@ if(NOT FFMPC_SANITIZE)
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${CMAKE_BINARY_DIR}
       -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/plane_barrier
+      -DPLUGIN=plane_barrier
       -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/plane_barrier_out_of_tree
+      -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/plane_barrier_check.cmake
       -DGENERATOR=${CMAKE_GENERATOR}
       -DCXX=${CMAKE_CXX_COMPILER}
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/plane_barrier_out_of_tree.cmake)
+      -P ${PROJECT_SOURCE_DIR}/tests/support/out_of_tree_plugin.cmake)
   set_tests_properties(plane_barrier_out_of_tree PROPERTIES TIMEOUT 300 LABELS install)
 endif()
