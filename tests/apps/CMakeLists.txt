@@ -16,8 +16,10 @@ add_test(NAME install_out_of_tree_plugin
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${CMAKE_BINARY_DIR}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/hello_plugin
+    -DPLUGIN=hello_plugin
     -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/install_out_of_tree
+    -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/hello_plugin_check.cmake
     -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX=${CMAKE_CXX_COMPILER}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_out_of_tree.cmake)
+    -P ${PROJECT_SOURCE_DIR}/tests/support/out_of_tree_plugin.cmake)
 set_tests_properties(install_out_of_tree_plugin PROPERTIES TIMEOUT 300 LABELS install)
