@@ -7,6 +7,8 @@
 //                             [--dispatch auto|receive_thread|main_thread] [--malformed 1]
 //   transport_peer plant --domain D --prefix P --mode M --count N [--rate-hz R] [--max-seconds S]
 //                        [--plant-dispatch auto|receive_thread|main_thread]
+//   either: [--security DIR --identity NAME] (DDS Security with NAME's files of a folder made by
+//           scripts/dds_security_keys)
 //
 // `--malformed 1` (lockstep, main-thread dispatch): before each answer, the node's own command
 // writer sends four malformed commands for the same state, unstamped (another protocol version, a
@@ -61,6 +63,7 @@ std::optional<Args> parse(int argc, char** argv) {
   if (argc < 2) return std::nullopt;
   Args a;
   a.role = argv[1];
+  std::string security_dir, identity;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string_view key = argv[i];
     const std::string value = argv[i + 1];
@@ -88,12 +91,18 @@ std::optional<Args> parse(int argc, char** argv) {
       a.settings.plant_dispatch = *d;
     } else if (key == "--malformed") {
       a.malformed = value == "1";
+    } else if (key == "--security") {
+      security_dir = value;
+    } else if (key == "--identity") {
+      identity = value;
     } else if (key == "--lease-ms") {
       a.settings.liveliness_lease = std::chrono::milliseconds(std::stol(value));
     } else {
       return std::nullopt;
     }
   }
+  if (security_dir.empty() != identity.empty()) return std::nullopt;
+  if (!security_dir.empty()) a.settings.security = security_files_in(security_dir, identity);
   return a;
 }
 

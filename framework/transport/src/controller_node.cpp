@@ -29,7 +29,9 @@ Result<std::unique_ptr<ControllerNode>> ControllerNode::create(const TransportSe
 }
 
 Status ControllerNode::open() {
-  if (auto ok = detail::open_participant(settings_, domain_, participant_); !ok) return ok;
+  if (auto ok = detail::open_participant(settings_, log_, domain_, security_log_, participant_);
+      !ok)
+    return ok;
   auto sr =
       Reader<RobotState>::create(*participant_, state_topic_name(settings_), state_qos(settings_));
   if (!sr) return std::unexpected(sr.error());
@@ -57,7 +59,7 @@ Status ControllerNode::open() {
   log_(LogLevel::info,
        fmt::format("controller node up: domain {}, {} mode, topics '{}' and '{}'{}",
                    settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
-                   command_topic_name(settings_), detail::pinned_note(settings_)));
+                   command_topic_name(settings_), detail::setup_note(settings_)));
   return heartbeat_->update(steady_now_ns(), NodeStatus::running, false);
 }
 

@@ -23,6 +23,12 @@ dds_duration_t to_dds_duration(std::chrono::nanoseconds d) {
 namespace {
 
 Result<dds_entity_t> created(dds_entity_t handle, std::string_view what) {
+  if (handle == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    return fail(ErrorKind::transport,
+                fmt::format("{}: {}: the participant's permissions document "
+                            "(transport.security.permissions) grants no such reader or writer",
+                            what, dds_strretcode(handle)));
+  }
   if (handle < 0) {
     return fail(ErrorKind::transport, fmt::format("{}: {}", what, dds_strretcode(handle)));
   }
@@ -79,8 +85,8 @@ Result<std::shared_ptr<const Domain>> shared_domain(dds_domainid_t id, const std
   return shared;
 }
 
-Result<Participant> Participant::create(dds_domainid_t id) {
-  auto h = created(dds_create_participant(id, nullptr, nullptr),
+Result<Participant> Participant::create(dds_domainid_t id, const Qos* qos) {
+  auto h = created(dds_create_participant(id, qos ? qos->get() : nullptr, nullptr),
                    fmt::format("cannot create a DDS participant in domain {}", id));
   if (!h) return std::unexpected(h.error());
   return Participant(*h);

@@ -128,15 +128,22 @@ inline void tell_peer(NoticeLink& link, std::uint64_t seq, const Rejection& reje
   return {};
 }
 
-// ", pinned to CPU 0 (transport.cpus)" for a node's start-up line, or nothing.
-[[nodiscard]] inline std::string pinned_note(const TransportSettings& settings) {
-  if (settings.cpus.empty()) return {};
-  return fmt::format(", pinned to CPU {} (transport.cpus)", cpu_list(settings.cpus));
+// ", pinned to CPU 0 (transport.cpus)" and ", DDS Security on (...)" for a node's start-up
+// line, or nothing.
+[[nodiscard]] inline std::string setup_note(const TransportSettings& settings) {
+  std::string note;
+  if (!settings.cpus.empty()) {
+    note = fmt::format(", pinned to CPU {} (transport.cpus)", cpu_list(settings.cpus));
+  }
+  if (settings.security) note += ", " + describe(*settings.security);
+  return note;
 }
 
-// The domain (only with an explicit Cyclone config) and the participant of a node.
-[[nodiscard]] inline Status open_participant(const TransportSettings& settings,
+// The domain (only with an explicit Cyclone config) and the participant of a node; with
+// transport.security, the tap that hands Cyclone's security messages to `log` (security.hpp).
+[[nodiscard]] inline Status open_participant(const TransportSettings& settings, const LogSink& log,
                                              std::shared_ptr<const Domain>& domain,
+                                             std::unique_ptr<CycloneLogTap>& security_log,
                                              std::optional<Participant>& participant) {
   if (auto ok = validate(settings); !ok) return ok;
   // Before the domain exists, so that Cyclone's threads start pinned (pin_process moves the
@@ -147,7 +154,19 @@ inline void tell_peer(NoticeLink& link, std::uint64_t seq, const Rejection& reje
     if (!d) return std::unexpected(d.error());
     domain = std::move(*d);
   }
-  auto p = Participant::create(settings.domain);
+  std::optional<Qos> qos;
+  if (settings.security) {
+    auto q = security_qos(*settings.security);
+    if (!q) return std::unexpected(q.error());
+    qos.emplace(std::move(*q));
+    security_log = CycloneLogTap::open(log);
+  }
+  auto p = Participant::create(settings.domain, qos ? &*qos : nullptr);
+  if (!p && security_log) {
+    // Cyclone's own reason (a file that does not verify, a subject name that does not match).
+    return std::unexpected(p.error().note(
+        fmt::format("with DDS Security (transport.security): {}", security_log->last_error())));
+  }
   if (!p) return std::unexpected(p.error());
   participant.emplace(std::move(*p));
   return {};

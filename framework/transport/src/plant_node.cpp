@@ -43,7 +43,9 @@ Result<std::unique_ptr<PlantNode>> PlantNode::create(const TransportSettings& se
 }
 
 Status PlantNode::open() {
-  if (auto ok = detail::open_participant(settings_, domain_, participant_); !ok) return ok;
+  if (auto ok = detail::open_participant(settings_, log_, domain_, security_log_, participant_);
+      !ok)
+    return ok;
   if (settings_.wait_spin.count() > 0) {
     // On a single CPU the spin would hold off the very threads that deliver the answer (this
     // process's receive thread, and a controller pinned to the same CPU).
@@ -80,7 +82,7 @@ Status PlantNode::open() {
        fmt::format("plant node up: domain {}, {} mode, topics '{}' and '{}', watchdog {} ms{}",
                    settings_.domain, to_string(settings_.mode), state_topic_name(settings_),
                    command_topic_name(settings_), settings_.command_timeout.count() / 1e6,
-                   detail::pinned_note(settings_)));
+                   detail::setup_note(settings_)));
   return heartbeat_->update(steady_now_ns(), status(), false);
 }
 

@@ -67,6 +67,13 @@ Result<TransportSettings> read_transport_settings(const ConfigView& t) {
     }
     s.cpus.push_back(static_cast<int>(c));
   }
+  auto security = t.optional_table("security");
+  if (!security) return std::unexpected(security.error());
+  if (*security) {
+    auto files = read_security_files(**security);
+    if (!files) return std::unexpected(files.error());
+    s.security = std::move(*files);
+  }
   struct Duration {
     std::string_view key;
     nanoseconds* value;

@@ -81,7 +81,8 @@ class Domain : public Entity {
 
 class Participant : public Entity {
  public:
-  [[nodiscard]] static Result<Participant> create(dds_domainid_t id);
+  // `qos`: the participant's QoS (DDS Security's properties, security.hpp), or Cyclone's default.
+  [[nodiscard]] static Result<Participant> create(dds_domainid_t id, const Qos* qos = nullptr);
 
  private:
   explicit Participant(dds_entity_t handle) : Entity(handle) {}

@@ -49,6 +49,9 @@ class NodeBase {
   // the readers and writers of the node (members of the derived class, destroyed first).
   // Shared with the other nodes of this process on the same domain (see shared_domain).
   std::shared_ptr<const Domain> domain_;
+  // With transport.security: Cyclone's security messages in log_ (security.hpp); outlives the
+  // participant, whose teardown may still report.
+  std::unique_ptr<CycloneLogTap> security_log_;
   std::optional<Participant> participant_;
   std::optional<HeartbeatLink> heartbeat_;
   // The rejections this node tells the peer, and the peer's.

@@ -27,6 +27,7 @@
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/transport/dds.hpp"
+#include "ffmpc/transport/security.hpp"
 
 namespace ffmpc::transport {
 
@@ -90,6 +91,9 @@ struct TransportSettings {
   // process's affinity is left alone. On one host, the same single CPU for the plant and the
   // controller takes the cross-core wake-up out of each lockstep round trip.
   std::vector<int> cpus;
+  // DDS Security (transport.security, security.hpp): this node's identity, permissions and the
+  // domain's governance; unset: no security.
+  std::optional<SecurityFiles> security;
 };
 
 // The controller's dispatch in effect: `automatic` resolved by the mode.
@@ -100,7 +104,8 @@ struct TransportSettings {
 // Reads the [transport] table: domain, mode, timeout_ms, cyclone_config (a file, relative to the
 // config's directory; becomes a file:// URI), liveliness_ms, state_deadline_ms,
 // command_deadline_ms, max_state_age_ms, heartbeat_ms, topic_prefix, controller_dispatch,
-// plant_dispatch, wait_spin_us, cpus. Every key is optional (the
+// plant_dispatch, wait_spin_us, cpus, and the table security (read_security_files). Every key is
+// optional (the
 // defaults above); errors carry the file position and key path.
 [[nodiscard]] Result<TransportSettings> read_transport_settings(const ConfigView& table);
 
