@@ -113,9 +113,13 @@ Result<std::string> transport_line(const ConfigView& root) {
     cyclone = uri && *uri ? fmt::format("CYCLONEDDS_URI = {}", uri)
                           : "Cyclone's default (CYCLONEDDS_URI unset: every interface, multicast)";
   }
-  return fmt::format("transport: {} mode, DDS domain {}, topics '{}*', Cyclone config {}{}\n",
-                     transport::to_string(t.mode), t.domain, t.topic_prefix, cyclone,
-                     root.has("transport") ? "" : " (the defaults: the config has no [transport])");
+  return fmt::format(
+      "transport: {} mode, DDS domain {}, topics '{}*', Cyclone config {}{}\n{}",
+      transport::to_string(t.mode), t.domain, t.topic_prefix, cyclone,
+      root.has("transport") ? "" : " (the defaults: the config has no [transport])",
+      t.security ? fmt::format("transport: {}, permissions {}\n", transport::describe(*t.security),
+                               t.security->permissions.string())
+                 : "transport: DDS Security off (no [transport.security])\n");
 }
 
 int run_check(const CheckOptions& options) {

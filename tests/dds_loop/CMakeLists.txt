@@ -1,5 +1,5 @@
 # The experiment split over two processes (ffmpc plant, ffmpc controller) over Cyclone DDS, on
-# the loopback config only, in DDS domains 40-62, 64, 72-73 and 77 (the transport tests use others).
+# the loopback config only, in DDS domains 40-62, 64, 72-79 (the transport tests use others).
 if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
   return()
 endif()
@@ -11,9 +11,16 @@ target_compile_definitions(test_dds_loop PRIVATE FFMPC_EXE="$<TARGET_FILE:ffmpc>
 add_dependencies(test_dds_loop ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_classical ffmpc_plugin_tasks
                  ffmpc_plugin_torque_feedback ffmpc_plugin_force_feedback)
 ffmpc_set_warnings(test_dds_loop)
+# The DDS Security ones (keys made at test time by scripts/dds_security_keys) are labelled `dds`.
 gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  TEST_FILTER "-Security.*:*_secure"
   PROPERTIES ENVIRONMENT
   "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300)
+gtest_discover_tests(test_dds_loop WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+  TEST_FILTER "Security.*:*_secure"
+  PROPERTIES ENVIRONMENT
+  "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/configs/cyclonedds/loopback.xml" TIMEOUT 300
+  LABELS dds)
 
 # The split loop's pieces in one process (framework/split): the plans on the wire.
 add_executable(test_split_loop test_split_loop.cpp)

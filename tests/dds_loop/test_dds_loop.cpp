@@ -8,7 +8,11 @@
 // a foreign protocol version). SIGINT ends `ffmpc plant` with a flushed log and a summary that says
 // so (`ffmpc run`'s SIGINT test is in tests/apps). The plant's safety layer against a controller
 // sending 10x the torque limits or a square wave at them (domains 60-61). One writer per topic: a
-// second participant's command or state with seq 2^64-1 is ignored (domains 72-73).
+// second participant's command or state with seq 2^64-1 is ignored (domains 72-73). DDS Security
+// (keys made by scripts/dds_security_keys): lockstep equals `ffmpc run` with it on (domain 74); a
+// rogue command publisher reaches the plant without it (75) and never with it: without
+// credentials (76), with an identity not permitted to write commands (78), on a stack that skips
+// its own check (79).
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -159,19 +163,81 @@ void expect_logs_equal(const std::string& expected, const std::string& actual, d
   EXPECT_GT(columns, 30) << "the header of " << expected;
 }
 
+// --- DDS Security (docs/protocol.md, "Security") ------------------------------------------------
+
+// The files of scripts/dds_security_keys, made once per test process in a temporary folder
+// (removed at exit); `dir` empty and the reason in `why` when they cannot be made.
+struct SecurityKeys {
+  std::filesystem::path dir;
+  std::string why;
+  SecurityKeys() {
+    if (ffmpc::transport::security_plugin_dir().empty()) {
+      why = "this build found no Cyclone DDS Security plugins (libdds_security_auth.so)";
+      return;
+    }
+    const auto made = std::filesystem::temp_directory_path() /
+                      ("ffmpc_dds_security_" + std::to_string(::getpid()));
+    const std::string out = std::string(FFMPC_TEST_OUT) + "/dds_security_keys.txt";
+    if (run_to_end({"/bin/bash", "scripts/dds_security_keys", made.string()}, out) != 0) {
+      why = "scripts/dds_security_keys failed: " + read_file(out);
+      return;
+    }
+    dir = made;
+  }
+  SecurityKeys(const SecurityKeys&) = delete;
+  SecurityKeys& operator=(const SecurityKeys&) = delete;
+  ~SecurityKeys() {
+    std::error_code ec;
+    if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+  }
+};
+
+const SecurityKeys& security_keys() {
+  static const SecurityKeys keys;
+  return keys;
+}
+
+// `--set transport.security.*` for `identity`'s files.
+std::vector<std::string> security_sets(const std::string& identity) {
+  const ffmpc::transport::SecurityFiles f =
+      ffmpc::transport::security_files_in(security_keys().dir, identity);
+  std::vector<std::string> sets;
+  for (const auto& [key, path] : {std::pair{"governance", f.governance},
+                                  {"permissions", f.permissions},
+                                  {"permissions_ca", f.permissions_ca},
+                                  {"identity_ca", f.identity_ca},
+                                  {"identity_certificate", f.identity_certificate},
+                                  {"private_key", f.private_key}}) {
+    sets.insert(sets.end(),
+                {"--set", fmt::format("transport.security.{}=\"{}\"", key, path.string())});
+  }
+  return sets;
+}
+
+// `sets` and, when `secure`, `identity`'s security sets.
+std::vector<std::string> with_identity(std::vector<std::string> sets, bool secure,
+                                       const std::string& identity) {
+  if (!secure) return sets;
+  const auto more = security_sets(identity);
+  sets.insert(sets.end(), more.begin(), more.end());
+  return sets;
+}
+
 // The formulation, the DDS domain, the controller's transport.controller_dispatch, the
 // plant's transport.plant_dispatch ("auto": the receive thread in lockstep; "main_thread": the
-// wake-up of that side's main thread per cycle) and transport.cpus for both (empty: not set).
+// wake-up of that side's main thread per cycle), transport.cpus for both (empty: not set) and
+// whether both run with DDS Security (the plant's and the controller's identity).
 struct LockstepCase {
   std::string formulation;
   int domain = 0;
   std::string dispatch = "auto";
   std::string plant_dispatch = "auto";
   std::string cpus{};
+  bool secure = false;
   [[nodiscard]] std::string name() const {
     return formulation + (dispatch == "auto" ? "" : "_" + dispatch) +
            (plant_dispatch == "auto" ? "" : "_plant_" + plant_dispatch) +
-           (cpus.empty() ? "" : "_pinned");
+           (cpus.empty() ? "" : "_pinned") + (secure ? "_secure" : "");
   }
 };
 
@@ -182,7 +248,8 @@ void PrintTo(const LockstepCase& c, std::ostream* os) {
 class Lockstep : public ::testing::TestWithParam<LockstepCase> {};
 
 TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
-  const auto& [formulation, domain, dispatch, plant_dispatch, cpus] = GetParam();
+  const auto& [formulation, domain, dispatch, plant_dispatch, cpus, secure] = GetParam();
+  if (secure && security_keys().dir.empty()) GTEST_SKIP() << security_keys().why;
   const std::string config = "configs/polishing_" + formulation + ".toml";
   const std::string in = out_dir("lockstep_in_" + GetParam().name());
   const std::string split = out_dir("lockstep_split_" + GetParam().name());
@@ -200,11 +267,18 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
                                    "--set", "transport.controller_dispatch=\"" + dispatch + "\"",
                                    "--set", "transport.plant_dispatch=\"" + plant_dispatch + "\""};
   if (!cpus.empty()) sets.insert(sets.end(), {"--set", "transport.cpus=" + cpus});
-  auto controller = start("controller", config, "lockstep", sets, split);
+  auto controller =
+      start("controller", config, "lockstep", with_identity(sets, secure, "controller"), split);
   ASSERT_TRUE(controller);
-  ASSERT_EQ(run_plant(config, "lockstep", sets, split), 0)
+  ASSERT_EQ(run_plant(config, "lockstep", with_identity(sets, secure, "plant"), split), 0)
       << read_file(split + "/plant.txt") << read_file(split + "/controller.txt");
   EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(split + "/controller.txt");
+  if (secure) {
+    for (const char* side : {"/plant.txt", "/controller.txt"}) {
+      EXPECT_NE(read_file(split + side).find("DDS Security on (identity"), std::string::npos)
+          << side << ": " << read_file(split + side);
+    }
+  }
   if (!cpus.empty()) {
     // Both sides say so at start-up (the node pins its process before DDS starts its threads).
     for (const char* side : {"/plant.txt", "/controller.txt"}) {
@@ -235,7 +309,9 @@ INSTANTIATE_TEST_SUITE_P(
                       LockstepCase{"torque_feedback", 57, "auto", "main_thread"},
                       LockstepCase{"force_feedback", 58, "auto", "main_thread"},
                       // Both processes on CPU 0: the same run, alternating on one core.
-                      LockstepCase{"force_feedback", 47, "auto", "auto", "[0]"}),
+                      LockstepCase{"force_feedback", 47, "auto", "auto", "[0]"},
+                      // Both with DDS Security: authenticated, access-controlled, encrypted.
+                      LockstepCase{"force_feedback", 74, "auto", "auto", "", true}),
     [](const auto& info) { return info.param.name(); });
 
 // The controller process needs no plant plugin: a copy of the ffmpc binary outside the build tree
@@ -1090,6 +1166,158 @@ TEST(OneWriter, AnInjectedStateIsIgnoredAndTheControllerKeepsAnsweringTheGenuine
   EXPECT_NE(controller.find(", 0 rejected, 1 ignored (a second writer's)"), std::string::npos)
       << controller;
   EXPECT_EQ(json_number(read_file(r.out + "/summary.json"), "commands_ignored"), 0.0);
+}
+
+// --- A rogue publisher of commands and DDS Security (docs/protocol.md, "Security") -------------
+
+// Who publishes the rogue commands: a participant without credentials; one with the `rogue`
+// identity (its certificate is the CA's, its permissions grant no command writer), whose Cyclone
+// checks its own permissions; or the same identity on a stack that skips that check, made here
+// with a governance that leaves writes unchecked, signed by the same test CA.
+enum class Rogue { no_credentials, not_permitted, unchecked_stack };
+
+struct RogueRun : InjectedRun {
+  std::string writer_error;   // why the rogue could not create its command writer, or empty
+  long written = 0;           // rogue commands written
+  std::uint32_t matched = 0;  // the most plant readers the rogue's command writer matched
+  long states_seen = 0;       // states the rogue's own reader received
+};
+
+// The rogue identity's files, with the governance of a stack that does not check its own writes
+// for `Rogue::unchecked_stack`.
+std::optional<ffmpc::transport::SecurityFiles> rogue_files(Rogue rogue) {
+  if (rogue == Rogue::no_credentials) return std::nullopt;
+  auto files = ffmpc::transport::security_files_in(security_keys().dir, "rogue");
+  if (rogue == Rogue::unchecked_stack) {
+    const std::filesystem::path dir = security_keys().dir;
+    files.governance = dir / "governance_unchecked_writes.p7s";
+    const std::string sign = fmt::format(
+        "sed 's|<enable_write_access_control>true|<enable_write_access_control>false|' "
+        "'{0}/governance.xml' > '{0}/governance_unchecked_writes.xml' && openssl smime -sign -in "
+        "'{0}/governance_unchecked_writes.xml' -text -out '{1}' -signer '{0}/ca.pem' -inkey "
+        "'{0}/ca.key'",
+        dir.string(), files.governance.string());
+    EXPECT_EQ(run_to_end({"/bin/sh", "-c", sign}, dir.string() + "/unchecked.txt"), 0);
+  }
+  return files;
+}
+
+// `ffmpc controller` and `ffmpc plant` (lockstep, classical, 1.5 s; with transport.security when
+// `secure`) while a rogue participant of this process, from the moment the plant is commanded to
+// its end, writes a command every 5 ms (seq from 10^6, answering state 0, zero torque) and reads
+// the states.
+RogueRun run_with_rogue(const std::string& name, std::uint32_t domain, bool secure, Rogue rogue) {
+  const TransportSettings s = settings_for(domain, ffmpc::transport::Mode::lockstep);
+  RogueRun r;
+  r.out = out_dir(name);
+  std::optional<ffmpc::transport::Qos> qos;
+  if (const auto files = rogue_files(rogue)) {
+    auto q = ffmpc::transport::security_qos(*files);
+    EXPECT_TRUE(q) << q.error().message();
+    if (!q) return r;
+    qos.emplace(std::move(*q));
+  }
+  auto p = Participant::create(s.domain, qos ? &*qos : nullptr);
+  EXPECT_TRUE(p) << p.error().message();
+  if (!p) return r;
+  auto states = Reader<RobotState>::create(*p, ffmpc::transport::state_topic_name(s),
+                                           ffmpc::transport::state_qos(s));
+  EXPECT_TRUE(states) << states.error().message();
+  if (!states) return r;
+  auto w = Writer<JointCommand>::create(*p, ffmpc::transport::command_topic_name(s),
+                                        ffmpc::transport::command_writer_qos(s));
+  if (!w) r.writer_error = w.error().message();
+
+  const std::string config = "configs/polishing_classical.toml";
+  std::vector<std::string> sets = split_sets(domain, "1.5");
+  // Generous, as in Lockstep.TwoProcessRunEqualsTheInProcessRun: no safe mode from a slow solve.
+  sets.insert(sets.end(), {"--set", "transport.timeout_ms=5000"});
+  auto controller =
+      start("controller", config, "lockstep", with_identity(sets, secure, "controller"), r.out);
+  EXPECT_TRUE(controller);
+  if (!controller) return r;
+  auto plant = start("plant", config, "lockstep", with_identity(sets, secure, "plant"), r.out);
+  EXPECT_TRUE(plant);
+  if (!plant) return r;
+  EXPECT_TRUE(commanded(r.out)) << read_file(r.out + "/plant.txt");
+  std::atomic<bool> stop = false;
+  std::thread publisher([&] {
+    JointCommand c;
+    c.seq = 1'000'000;
+    c.state_seq = 0;
+    c.tau_ff = Eigen::VectorXd::Zero(6);
+    std::vector<RobotState> seen;
+    while (!stop.load()) {
+      if (w) {
+        if (w->write(c)) ++r.written;
+        ++c.seq;
+        if (auto m = w->matched_readers()) r.matched = std::max(r.matched, *m);
+      }
+      if (auto n = states->take(seen)) r.states_seen += static_cast<long>(*n);
+      std::this_thread::sleep_for(5ms);
+    }
+  });
+  r.plant_rc = plant->wait(120s).value_or(-1001);
+  stop = true;
+  publisher.join();
+  r.controller_rc = controller->wait(30s);
+  return r;
+}
+
+// The check that can fail: without security, the rogue's commands reach the plant (which ignores
+// them only because it follows the genuine controller's writer, docs/protocol.md "One writer per
+// topic").
+TEST(Security, WithoutItARoguePublisherReachesThePlant) {
+  const RogueRun r = run_with_rogue("rogue_insecure", 75, false, Rogue::no_credentials);
+  expect_genuine_run_complete(r);
+  EXPECT_GT(r.written, 0);
+  EXPECT_GT(r.matched, 0u);
+  EXPECT_GT(r.states_seen, 0);
+  const std::string summary = read_file(r.out + "/summary.json");
+  EXPECT_GT(json_number(summary, "commands_ignored"), 0.0) << summary;
+}
+
+// (b) A participant without credentials: never matched, nothing reaches the plant, and it reads
+// no state either.
+TEST(Security, AParticipantWithoutCredentialsNeverReachesThePlant) {
+  if (security_keys().dir.empty()) GTEST_SKIP() << security_keys().why;
+  const RogueRun r = run_with_rogue("rogue_no_credentials", 76, true, Rogue::no_credentials);
+  expect_genuine_run_complete(r);
+  EXPECT_GT(r.written, 0);
+  EXPECT_EQ(r.matched, 0u);
+  EXPECT_EQ(r.states_seen, 0);
+  const std::string summary = read_file(r.out + "/summary.json");
+  EXPECT_EQ(json_number(summary, "commands_ignored"), 0.0) << summary;
+}
+
+// (c) An authenticated identity whose permissions grant no command writer: its own Cyclone
+// refuses the writer, naming security, while it is admitted to read the states.
+TEST(Security, AnIdentityNotPermittedToWriteCommandsCannotPublishThem) {
+  if (security_keys().dir.empty()) GTEST_SKIP() << security_keys().why;
+  const RogueRun r = run_with_rogue("rogue_not_permitted", 78, true, Rogue::not_permitted);
+  expect_genuine_run_complete(r);
+  EXPECT_NE(r.writer_error.find("Not Allowed By Security"), std::string::npos) << r.writer_error;
+  EXPECT_EQ(r.written, 0);
+  EXPECT_GT(r.states_seen, 0);
+  const std::string summary = read_file(r.out + "/summary.json");
+  EXPECT_EQ(json_number(summary, "commands_ignored"), 0.0) << summary;
+}
+
+// (c) The same identity on a stack that skips its own check writes its commands, and the plant
+// does not match it (its governance requires checked writes: the endpoints' security attributes
+// differ, which the plant logs).
+TEST(Security, AStackThatSkipsItsOwnPermissionCheckIsNotMatchedByThePlant) {
+  if (security_keys().dir.empty()) GTEST_SKIP() << security_keys().why;
+  const RogueRun r = run_with_rogue("rogue_unchecked", 79, true, Rogue::unchecked_stack);
+  expect_genuine_run_complete(r);
+  EXPECT_TRUE(r.writer_error.empty()) << r.writer_error;
+  EXPECT_GT(r.written, 0);
+  EXPECT_EQ(r.matched, 0u);
+  const std::string summary = read_file(r.out + "/summary.json");
+  EXPECT_EQ(json_number(summary, "commands_ignored"), 0.0) << summary;
+  EXPECT_NE(read_file(r.out + "/plant.txt").find("Cyclone DDS: match_remote_writer"),
+            std::string::npos)
+      << read_file(r.out + "/plant.txt");
 }
 
 }  // namespace

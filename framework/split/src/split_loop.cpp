@@ -74,10 +74,18 @@ Status await_peer(const SplitSettings& split,
   auto found = wait(connect_timeout(split));
   if (!found) return std::unexpected(found.error());
   if (*found) return {};
-  return std::unexpected(Error(
+  Error error(
       ErrorKind::runtime,
       fmt::format("no {} on DDS domain {} within {} s (start `ffmpc {}` with the same config)",
-                  peer_command, split.transport.domain, split.connect_timeout_s, peer_command)));
+                  peer_command, split.transport.domain, split.connect_timeout_s, peer_command));
+  if (split.transport.security) {
+    // A peer refused by authentication or access control is never matched: nothing else says so.
+    error.note(
+        "with DDS Security on, a peer without credentials, with a certificate of another CA or "
+        "with permissions that do not grant its topics is never matched; Cyclone's reason, when "
+        "it gives one, is logged above as 'Cyclone DDS: ...'");
+  }
+  return std::unexpected(std::move(error));
 }
 
 void to_wire(const plant::Measurement& m, transport::RobotState& state) {
