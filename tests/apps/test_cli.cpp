@@ -155,6 +155,49 @@ TEST_F(Cli, CheckPrintsTheTransport) {
 #endif
 }
 
+// [transport.security]: `ffmpc check` says whether DDS Security is on, with the files relative to
+// the config; a file that is not what its key names, or a missing key, is an error naming the key.
+TEST_F(Cli, CheckPrintsTheSecurityAndNamesABadSecurityFile) {
+  const fs::path keys = dir_ / "keys";
+  if (std::system(("bash " FFMPC_SOURCE_DIR "/scripts/dds_security_keys " + keys.string() +
+                   " >/dev/null 2>&1")
+                      .c_str()) != 0) {
+    GTEST_SKIP() << "scripts/dds_security_keys failed (is openssl installed?)";
+  }
+  const std::string head = "[plugins]\npaths = []\n[transport]\ndomain = 9\n";
+  const Outcome off = ffmpc("check " + write("off.toml", head).string());
+  EXPECT_EQ(off.exit_code, 0) << off.err;
+  EXPECT_NE(off.out.find("transport: DDS Security off (no [transport.security])\n"),
+            std::string::npos)
+      << off.out;
+  const std::string files =
+      "permissions = \"keys/permissions_plant.p7s\"\npermissions_ca = \"keys/ca.pem\"\n"
+      "identity_ca = \"keys/ca.pem\"\nidentity_certificate = \"keys/plant.pem\"\n";
+  const std::string secure =
+      head + "[transport.security]\ngovernance = \"keys/governance.p7s\"\n" + files;
+  const Outcome on =
+      ffmpc("check " + write("on.toml", secure + "private_key = \"keys/plant.key\"\n").string());
+  EXPECT_EQ(on.exit_code, 0) << on.err;
+  EXPECT_NE(on.out.find("transport: DDS Security on (identity " + (keys / "plant.pem").string() +
+                        ", governance " + (keys / "governance.p7s").string() + "), permissions " +
+                        (keys / "permissions_plant.p7s").string() + "\n"),
+            std::string::npos)
+      << on.out;
+  const Outcome swapped = ffmpc(
+      "check " + write("swapped.toml", secure + "private_key = \"keys/plant.pem\"\n").string());
+  EXPECT_NE(swapped.exit_code, 0);
+  EXPECT_NE(swapped.err.find("'transport.security.private_key' '" + (keys / "plant.pem").string() +
+                             "' is not a PEM private key"),
+            std::string::npos)
+      << swapped.err;
+  const Outcome missing =
+      ffmpc("check " + write("missing.toml", head + "[transport.security]\n" + files +
+                                                 "private_key = \"keys/plant.key\"\n")
+                           .string());
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("transport.security.governance"), std::string::npos) << missing.err;
+}
+
 // The largest value of column `name` of a log.csv.
 double column_max(const fs::path& log, const std::string& name) {
   std::ifstream f(log);
