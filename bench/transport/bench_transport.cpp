@@ -24,6 +24,10 @@
 // * BM_RoundTripPinned/0, /1: BM_RoundTrip2kHz/0, /1 with transport.cpus = [0] on both sides
 //   (both processes on CPU 0; the plant then does not spin). The process's affinity is restored
 //   after each pinned row.
+// * BM_RoundTripSecurity/mode/secure: BM_RoundTrip2kHz/mode without (0) and with (1) DDS
+//   Security on both sides (transport.security with the keys scripts/dds_security_keys makes in
+//   a temporary folder: authenticated, access-controlled, data and metadata encrypted, as
+//   docs/protocol.md "Security" governs). The two rows of a mode side by side in one run.
 // * BM_Floor2kHz/0: raw UDP over 127.0.0.1 between the same two processes, the same payload sizes
 //   (the CDR sizes of the two samples), blocking receive on both sides: the platform's floor.
 //   BM_Floor2kHz/2: the same with both processes on CPU 0.
@@ -70,6 +74,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -478,7 +483,8 @@ struct PlantAndPeer {
     peer.emplace(
         std::vector<std::string>{"dds", std::string(to_string(s.mode)), s.topic_prefix,
                                  std::string(to_string(s.controller_dispatch)),
-                                 s.cpus.empty() ? "-" : fmt::format("{}", fmt::join(s.cpus, ","))});
+                                 s.cpus.empty() ? "-" : fmt::format("{}", fmt::join(s.cpus, ",")),
+                                 s.security ? s.security->governance.parent_path().string() : "-"});
     if (!peer->running()) {
       state.SkipWithError("cannot spawn the controller process");
       return;
@@ -493,9 +499,10 @@ struct PlantAndPeer {
   explicit operator bool() const { return plant != nullptr; }
 };
 
-// ", both on CPU 0" for the label of a pinned row.
-std::string pinned(const TransportSettings& s) {
-  return s.cpus.empty() ? std::string() : fmt::format(", both on CPU {}", cpu_list(s.cpus));
+// ", both on CPU 0" for the label of a pinned row, ", DDS Security" for a secure one.
+std::string label_suffix(const TransportSettings& s) {
+  return (s.cpus.empty() ? std::string() : fmt::format(", both on CPU {}", cpu_list(s.cpus))) +
+         (s.security ? ", DDS Security" : "");
 }
 
 // The state both DDS rows publish (7 joints, no force).
@@ -520,7 +527,7 @@ void dds_main_thread_round_trips(benchmark::State& state, const TransportSetting
   const std::string label = fmt::format(
       "dds {}, controller on the {}, plant on its main thread, spin {} us{}", to_string(s.mode),
       dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread",
-      plant->settings().wait_spin.count() / 1000, pinned(s));
+      plant->settings().wait_spin.count() / 1000, label_suffix(s));
   measure(
       state,
       [&](std::int64_t stamp_ns, std::chrono::nanoseconds timeout,
@@ -643,7 +650,7 @@ void dds_served_round_trips(benchmark::State& state, TransportSettings s) {
          stepper->peer_before, stepper->peer_after,
          fmt::format("dds lockstep, controller on the {}, plant on the receive thread{}",
                      dispatch_of(s) == Dispatch::receive_thread ? "receive thread" : "main thread",
-                     pinned(s)));
+                     label_suffix(s)));
 }
 
 // DDS with the given settings, the plant where transport.plant_dispatch says; the controller
@@ -688,6 +695,52 @@ void BM_RoundTripPinned(benchmark::State& state) {
 // The defaults of TransportSettings (controller_dispatch auto, wait_spin_us as shipped).
 void BM_RoundTrip2kHz(benchmark::State& state) {
   dds_round_trips(state, settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime));
+}
+
+// The keys of scripts/dds_security_keys in a temporary folder, made at the first secure row and
+// removed at exit; empty (with the script's output in `why`) when they cannot be made.
+struct BenchKeys {
+  std::filesystem::path dir;
+  std::string why;
+  BenchKeys() {
+    const auto made =
+        std::filesystem::temp_directory_path() / ("ffmpc_bench_keys_" + std::to_string(::getpid()));
+    const std::string log = made.string() + ".txt";
+    const std::string command = "bash " FFMPC_SOURCE_DIR "/scripts/dds_security_keys " +
+                                made.string() + " >" + log + " 2>&1";
+    if (std::system(command.c_str()) != 0) {
+      std::ifstream in(log);
+      why = "scripts/dds_security_keys failed: " +
+            std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } else {
+      dir = made;
+    }
+    std::filesystem::remove(log);
+  }
+  BenchKeys(const BenchKeys&) = delete;
+  BenchKeys& operator=(const BenchKeys&) = delete;
+  ~BenchKeys() {
+    std::error_code ec;
+    if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+  }
+};
+
+const BenchKeys& bench_keys() {
+  static const BenchKeys keys;
+  return keys;
+}
+
+// Mode (0 lockstep, 1 realtime) without (0) or with (1) DDS Security, the rest as shipped.
+void BM_RoundTripSecurity(benchmark::State& state) {
+  TransportSettings s = settings(state.range(0) == 0 ? Mode::lockstep : Mode::realtime);
+  if (state.range(1) == 1) {
+    if (bench_keys().dir.empty()) {
+      state.SkipWithError(bench_keys().why.c_str());
+      return;
+    }
+    s.security = security_files_in(bench_keys().dir, "plant");
+  }
+  dds_round_trips(state, s);
 }
 
 // Variants: mode (0 lockstep, 1 realtime), controller dispatch (0 main thread, 1 receive
@@ -783,6 +836,10 @@ void BM_PlantPoll(benchmark::State& state) {
 BENCHMARK(BM_Floor2kHz)->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RoundTrip2kHz)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RoundTripPinned)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RoundTripSecurity)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 // The hand-offs one at a time: the old configuration (main thread, no spin), the controller on
 // the receive thread, the plant spinning, both; realtime alike.
 BENCHMARK(BM_RoundTripVariant)
@@ -802,7 +859,7 @@ int main(int argc, char** argv) {
   setenv("CYCLONEDDS_URI", "file://" FFMPC_SOURCE_DIR "/configs/cyclonedds/loopback.xml", 0);
   using namespace ffmpc::transport;
   if (argc >= 2 && std::string(argv[1]) == "--transport-peer") {
-    if (argc == 7 && std::string(argv[2]) == "dds") {
+    if (argc == 8 && std::string(argv[2]) == "dds") {
       auto mode = parse_mode(argv[3]);
       auto dispatch = parse_dispatch(argv[5]);
       if (!mode || !dispatch) return 2;
@@ -812,6 +869,8 @@ int main(int argc, char** argv) {
       // transport.cpus as "0,1" ("-": none).
       std::istringstream cpus(std::string(argv[6]) == "-" ? "" : argv[6]);
       for (std::string c; std::getline(cpus, c, ',');) s.cpus.push_back(std::stoi(c));
+      // The keys folder of the plant's DDS Security ("-": none); this side is the controller.
+      if (std::string(argv[7]) != "-") s.security = security_files_in(argv[7], "controller");
       return run_dds_controller(s, kPeerSeconds);
     }
     if (argc == 5 && std::string(argv[2]) == "udp") {
