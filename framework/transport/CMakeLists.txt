@@ -1,6 +1,8 @@
 # The DDS transport: RAII wrappers of the Cyclone DDS C API, the wire types of interfaces/ffmpc.idl
 # and the plant-side and controller-side nodes. Built only with FFMPC_WITH_DDS.
 find_package(CycloneDDS REQUIRED)
+# Reads the identity files of transport.security to check them at load (security.cpp).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
 # idlc writes ffmpc.h/ffmpc.c into this folder's build directory; the generated C types stay
 # private to the library (the public headers expose C++ mirrors with Eigen vectors).
@@ -25,7 +27,7 @@ ffmpc_add_module(transport
     src/plant_node.cpp
     src/controller_node.cpp
   DEPS ffmpc::core Eigen3::Eigen CycloneDDS::ddsc
-  PRIVATE_DEPS ffmpc_wire fmt::fmt)
+  PRIVATE_DEPS ffmpc_wire fmt::fmt OpenSSL::Crypto)
 # Generated C code is not ours: compile it without our warning flags.
 set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/ffmpc.c PROPERTIES COMPILE_OPTIONS -w)
 

@@ -156,13 +156,17 @@ TEST_F(Cli, CheckPrintsTheTransport) {
 }
 
 // [transport.security]: `ffmpc check` says whether DDS Security is on, with the files relative to
-// the config; a file that is not what its key names, or a missing key, is an error naming the key.
+// the config; a file that is not what its key names, a key that is not the certificate's, a
+// certificate of another CA, or a missing key, is an error naming the key.
 TEST_F(Cli, CheckPrintsTheSecurityAndNamesABadSecurityFile) {
   const fs::path keys = dir_ / "keys";
-  if (std::system(("bash " FFMPC_SOURCE_DIR "/scripts/dds_security_keys " + keys.string() +
-                   " >/dev/null 2>&1")
-                      .c_str()) != 0) {
-    GTEST_SKIP() << "scripts/dds_security_keys failed (is openssl installed?)";
+  const fs::path other = dir_ / "other";
+  for (const fs::path& d : {keys, other}) {
+    if (std::system(("bash " FFMPC_SOURCE_DIR "/scripts/dds_security_keys " + d.string() +
+                     " >/dev/null 2>&1")
+                        .c_str()) != 0) {
+      GTEST_SKIP() << "scripts/dds_security_keys failed (is openssl installed?)";
+    }
   }
   const std::string head = "[plugins]\npaths = []\n[transport]\ndomain = 9\n";
   const Outcome off = ffmpc("check " + write("off.toml", head).string());
@@ -190,6 +194,24 @@ TEST_F(Cli, CheckPrintsTheSecurityAndNamesABadSecurityFile) {
                              "' is not a PEM private key"),
             std::string::npos)
       << swapped.err;
+  const Outcome wrong_key =
+      ffmpc("check " +
+            write("wrong_key.toml", secure + "private_key = \"keys/controller.key\"\n").string());
+  EXPECT_NE(wrong_key.exit_code, 0);
+  EXPECT_NE(
+      wrong_key.err.find("'transport.security.private_key' '" + (keys / "controller.key").string() +
+                         "' is not the key of the identity certificate"),
+      std::string::npos)
+      << wrong_key.err;
+  std::string other_ca = secure + "private_key = \"keys/plant.key\"\n";
+  other_ca.replace(other_ca.find("identity_ca = \"keys/"), 20, "identity_ca = \"other/");
+  const Outcome foreign = ffmpc("check " + write("other_ca.toml", other_ca).string());
+  EXPECT_NE(foreign.exit_code, 0);
+  EXPECT_NE(foreign.err.find(
+                "'transport.security.identity_certificate' '" + (keys / "plant.pem").string() +
+                "' is not signed by the identity CA '" + (other / "ca.pem").string() + "'"),
+            std::string::npos)
+      << foreign.err;
   const Outcome missing =
       ffmpc("check " + write("missing.toml", head + "[transport.security]\n" + files +
                                                  "private_key = \"keys/plant.key\"\n")

@@ -1,11 +1,14 @@
 #include "ffmpc/transport/security.hpp"
 
 #include <fmt/format.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -45,6 +48,58 @@ std::string head_of(const std::filesystem::path& path) {
   return text;
 }
 
+struct X509Free {
+  void operator()(X509* x) const { X509_free(x); }
+};
+struct KeyFree {
+  void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
+};
+
+std::unique_ptr<X509, X509Free> read_certificate(const std::filesystem::path& path) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "r"), &std::fclose);
+  if (!f) return nullptr;
+  return std::unique_ptr<X509, X509Free>(PEM_read_X509(f.get(), nullptr, nullptr, nullptr));
+}
+
+std::unique_ptr<EVP_PKEY, KeyFree> read_private_key(const std::filesystem::path& path) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "r"), &std::fclose);
+  if (!f) return nullptr;
+  return std::unique_ptr<EVP_PKEY, KeyFree>(
+      PEM_read_PrivateKey(f.get(), nullptr, nullptr, nullptr));
+}
+
+// What Cyclone checks only at the handshake, or not at all on this side: that the key belongs to
+// the certificate (a wrong one fails every handshake, reported by the peer only) and that the
+// identity CA signed the certificate.
+Status check_identity(const ConfigView& t, const SecurityFiles& files) {
+  const auto cert = read_certificate(files.identity_certificate);
+  if (!cert) {
+    return std::unexpected(t.error("identity_certificate", "cannot be read as a PEM certificate"));
+  }
+  const auto key = read_private_key(files.private_key);
+  if (!key) {
+    return std::unexpected(
+        t.error("private_key",
+                "cannot be read as a PEM private key without a password (Cyclone's "
+                "plugin takes none from ffmpc)"));
+  }
+  if (X509_check_private_key(cert.get(), key.get()) != 1) {
+    return std::unexpected(
+        t.error("private_key",
+                fmt::format("'{}' is not the key of the identity certificate '{}'",
+                            files.private_key.string(), files.identity_certificate.string())));
+  }
+  const auto ca = read_certificate(files.identity_ca);
+  if (!ca) return std::unexpected(t.error("identity_ca", "cannot be read as a PEM certificate"));
+  if (X509_verify(cert.get(), X509_get0_pubkey(ca.get())) != 1) {
+    return std::unexpected(
+        t.error("identity_certificate",
+                fmt::format("'{}' is not signed by the identity CA '{}'",
+                            files.identity_certificate.string(), files.identity_ca.string())));
+  }
+  return {};
+}
+
 }  // namespace
 
 Result<SecurityFiles> read_security_files(const ConfigView& t) {
@@ -57,6 +112,7 @@ Result<SecurityFiles> read_security_files(const ConfigView& t) {
     }
     files.*e.field = std::filesystem::absolute(*path).lexically_normal();
   }
+  if (auto ok = check_identity(t, files); !ok) return std::unexpected(ok.error());
   return files;
 }
 

@@ -32,7 +32,8 @@ struct SecurityFiles {
 
 // Reads [transport.security]: the six keys above, all required, each a file relative to the
 // config's directory, whose contents look like what the key names (a PEM certificate, a PEM
-// private key, an S/MIME signed document); an error names the key and its position otherwise.
+// private key, an S/MIME signed document), the key that of the certificate and the certificate
+// signed by the identity CA; an error names the key and its position otherwise.
 [[nodiscard]] Result<SecurityFiles> read_security_files(const ConfigView& table);
 
 // The files of `identity` ("plant", "controller", "rogue") in a folder made by
