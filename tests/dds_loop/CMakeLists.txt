@@ -1,5 +1,5 @@
 # The experiment split over two processes (ffmpc plant, ffmpc controller) over Cyclone DDS, on
-# the loopback config only, in DDS domains 40-62, 64, 72-79 (the transport tests use others).
+# the loopback config only, in DDS domains 40-62, 64, 72-81 (the transport tests use others).
 if(NOT FFMPC_WITH_DDS OR NOT TARGET ffmpc_plugin_sim_bullet)
   return()
 endif()

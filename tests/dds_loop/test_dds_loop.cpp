@@ -12,7 +12,8 @@
 // (keys made by scripts/dds_security_keys): lockstep equals `ffmpc run` with it on (domain 74); a
 // rogue command publisher reaches the plant without it (75) and never with it: without
 // credentials (76), with an identity not permitted to write commands (78), on a stack that skips
-// its own check (79).
+// its own check (79); a peer of another CA reported and never matched (80); a permissions
+// document of another identity stops the node with Cyclone's reason (81).
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -165,19 +166,20 @@ void expect_logs_equal(const std::string& expected, const std::string& actual, d
 
 // --- DDS Security (docs/protocol.md, "Security") ------------------------------------------------
 
-// The files of scripts/dds_security_keys, made once per test process in a temporary folder
-// (removed at exit); `dir` empty and the reason in `why` when they cannot be made.
+// The files of scripts/dds_security_keys (a CA of their own, `name`), made once per test process
+// in a temporary folder (removed at exit); `dir` empty and the reason in `why` when they cannot be
+// made.
 struct SecurityKeys {
   std::filesystem::path dir;
   std::string why;
-  SecurityKeys() {
+  explicit SecurityKeys(const std::string& name) {
     if (ffmpc::transport::security_plugin_dir().empty()) {
       why = "this build found no Cyclone DDS Security plugins (libdds_security_auth.so)";
       return;
     }
     const auto made = std::filesystem::temp_directory_path() /
-                      ("ffmpc_dds_security_" + std::to_string(::getpid()));
-    const std::string out = std::string(FFMPC_TEST_OUT) + "/dds_security_keys.txt";
+                      fmt::format("ffmpc_dds_security_{}_{}", name, ::getpid());
+    const std::string out = std::string(FFMPC_TEST_OUT) + "/dds_security_keys_" + name + ".txt";
     if (run_to_end({"/bin/bash", "scripts/dds_security_keys", made.string()}, out) != 0) {
       why = "scripts/dds_security_keys failed: " + read_file(out);
       return;
@@ -193,14 +195,18 @@ struct SecurityKeys {
 };
 
 const SecurityKeys& security_keys() {
-  static const SecurityKeys keys;
+  static const SecurityKeys keys("ca");
   return keys;
 }
 
-// `--set transport.security.*` for `identity`'s files.
-std::vector<std::string> security_sets(const std::string& identity) {
-  const ffmpc::transport::SecurityFiles f =
-      ffmpc::transport::security_files_in(security_keys().dir, identity);
+// The same identities of another CA.
+const SecurityKeys& other_ca_keys() {
+  static const SecurityKeys keys("other_ca");
+  return keys;
+}
+
+// `--set transport.security.*` for the files of `f`.
+std::vector<std::string> security_sets(const ffmpc::transport::SecurityFiles& f) {
   std::vector<std::string> sets;
   for (const auto& [key, path] : {std::pair{"governance", f.governance},
                                   {"permissions", f.permissions},
@@ -214,11 +220,12 @@ std::vector<std::string> security_sets(const std::string& identity) {
   return sets;
 }
 
-// `sets` and, when `secure`, `identity`'s security sets.
+// `sets` and, when `secure`, the security sets of `identity` of `keys`.
 std::vector<std::string> with_identity(std::vector<std::string> sets, bool secure,
-                                       const std::string& identity) {
+                                       const std::string& identity,
+                                       const SecurityKeys& keys = security_keys()) {
   if (!secure) return sets;
-  const auto more = security_sets(identity);
+  const auto more = security_sets(ffmpc::transport::security_files_in(keys.dir, identity));
   sets.insert(sets.end(), more.begin(), more.end());
   return sets;
 }
@@ -1318,6 +1325,51 @@ TEST(Security, AStackThatSkipsItsOwnPermissionCheckIsNotMatchedByThePlant) {
   EXPECT_NE(read_file(r.out + "/plant.txt").find("Cyclone DDS: match_remote_writer"),
             std::string::npos)
       << read_file(r.out + "/plant.txt");
+}
+
+// A plant of another CA: the handshake fails, the side that sees it logs Cyclone's reason, and
+// both end after their connect timeout, the note saying a peer refused by security is never
+// matched.
+TEST(Security, APeerOfAnotherCaIsReportedAndNeverMatched) {
+  if (security_keys().dir.empty()) GTEST_SKIP() << security_keys().why;
+  if (other_ca_keys().dir.empty()) GTEST_SKIP() << other_ca_keys().why;
+  const std::string out = out_dir("security_other_ca");
+  const std::string config = "configs/polishing_classical.toml";
+  std::vector<std::string> sets = split_sets(80, "0.5");
+  sets.insert(sets.end(), {"--set", "transport.connect_timeout_s=3"});
+  auto controller =
+      start("controller", config, "lockstep", with_identity(sets, true, "controller"), out);
+  ASSERT_TRUE(controller);
+  EXPECT_EQ(run_plant(config, "lockstep", with_identity(sets, true, "plant", other_ca_keys()), out),
+            1);
+  EXPECT_EQ(controller->wait(30s), std::optional<int>(1));
+  const std::string both = read_file(out + "/plant.txt") + read_file(out + "/controller.txt");
+  EXPECT_NE(both.find("Cyclone DDS: "), std::string::npos) << both;
+  EXPECT_NE(both.find("handshake"), std::string::npos) << both;
+  EXPECT_NE(read_file(out + "/plant.txt")
+                .find("with DDS Security on, a peer without credentials, with a certificate of "
+                      "another CA"),
+            std::string::npos)
+      << read_file(out + "/plant.txt");
+}
+
+// A permissions document of another identity: the participant is not created, and `ffmpc plant`
+// exits 1 at once with Cyclone's reason.
+TEST(Security, APermissionsDocumentOfAnotherIdentityStopsTheNodeWithCyclonesReason) {
+  if (security_keys().dir.empty()) GTEST_SKIP() << security_keys().why;
+  const std::string out = out_dir("security_other_permissions");
+  std::vector<std::string> sets = with_identity(split_sets(81, "0.5"), true, "plant");
+  sets.insert(
+      sets.end(),
+      {"--set", fmt::format("transport.security.permissions=\"{}\"",
+                            (security_keys().dir / "permissions_controller.p7s").string())});
+  EXPECT_EQ(run_plant("configs/polishing_classical.toml", "lockstep", sets, out), 1);
+  const std::string plant = read_file(out + "/plant.txt");
+  EXPECT_NE(plant.find("cannot create a DDS participant in domain 81"), std::string::npos) << plant;
+  EXPECT_NE(plant.find("with DDS Security (transport.security): Error occurred while validating "
+                       "local permissions: Subject name is invalid"),
+            std::string::npos)
+      << plant;
 }
 
 }  // namespace
