@@ -31,8 +31,9 @@ ffmpc_add_transport_test(test_transport_writer_gate test_writer_gate.cpp)
 ffmpc_add_transport_test(test_transport_cdr test_cdr.cpp)
 
 # scripts/dds_security_keys (DDS Security, docs/dds.md): a second run into the same folder changes
-# nothing; without openssl on PATH it fails saying so. No private key is under the repository,
-# and the check finds one where there is one (a folder the script filled).
+# nothing; without openssl on PATH it fails saying so; a folder of a git work tree is refused
+# unless git ignores it. No private key is under the repository, and the check finds one where
+# there is one (a folder the script filled).
 set(FFMPC_KEYS_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/dds_security_keys)
 set(FFMPC_NO_KEYS_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/check_no_private_keys)
 add_test(NAME Security.KeysScriptIsIdempotent
@@ -41,10 +42,14 @@ add_test(NAME Security.KeysScriptIsIdempotent
 add_test(NAME Security.KeysScriptSaysWhenOpensslIsMissing
          COMMAND sh -c "d=$(mktemp -d) && out=$(env PATH=/nonexistent /bin/bash \"$1\" \"$d/k\" 2>&1); rc=$?; rm -rf \"$d\"; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'openssl not found on PATH'"
                  check ${FFMPC_KEYS_SCRIPT})
+add_test(NAME Security.KeysScriptRefusesAFolderGitWouldCommit
+         COMMAND sh -c "d=$(mktemp -d) && git -C \"$d\" init -q && printf 'ignored/\\n' > \"$d/.gitignore\" && ! bash \"$1\" \"$d/keys\" 2>/dev/null && [ ! -e \"$d/keys/ca.key\" ] && bash \"$1\" \"$d/ignored\" >/dev/null; rc=$?; rm -rf \"$d\"; exit $rc"
+                 check ${FFMPC_KEYS_SCRIPT})
 add_test(NAME Security.NoPrivateKeyInTheRepository COMMAND ${FFMPC_NO_KEYS_SCRIPT} ${PROJECT_SOURCE_DIR})
 add_test(NAME Security.NoPrivateKeyCheckFindsAKey
          COMMAND sh -c "d=$(mktemp -d) && bash \"$1\" \"$d\" >/dev/null && ! \"$2\" \"$d\" 2>/dev/null; rc=$?; rm -rf \"$d\"; exit $rc"
                  check ${FFMPC_KEYS_SCRIPT} ${FFMPC_NO_KEYS_SCRIPT})
 set_tests_properties(Security.KeysScriptIsIdempotent Security.KeysScriptSaysWhenOpensslIsMissing
+                     Security.KeysScriptRefusesAFolderGitWouldCommit
                      Security.NoPrivateKeyInTheRepository Security.NoPrivateKeyCheckFindsAKey
                      PROPERTIES LABELS dds TIMEOUT 60)
