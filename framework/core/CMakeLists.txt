@@ -1,8 +1,9 @@
 find_package(tomlplusplus REQUIRED)
 
 ffmpc_add_module(core
-  SOURCES src/error.cpp src/config.cpp src/log.cpp src/json.cpp src/atomic_file.cpp
-  DEPS fmt::fmt
+  SOURCES src/error.cpp src/config.cpp src/log.cpp src/json.cpp src/atomic_file.cpp src/parameters.cpp
+  # Eigen: parameters.hpp reads vectors of a config into Eigen vectors.
+  DEPS fmt::fmt Eigen3::Eigen
   # toml++ stays behind the ConfigView API: plugins and apps never include it.
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 

@@ -11,7 +11,7 @@ set(plugin ${plugins}/ffmpc_plugin_hello_plugin.so)
 # The installed ffmpc finds plugins of its own prefix without any environment.
 run(${CMAKE_COMMAND} -E env --unset=FFMPC_PLUGIN_PATH ${prefix}/bin/ffmpc plugins --json)
 string(FIND "${run_output}"
-  "{\"name\": \"hello_plugin\", \"file\": \"${plugin}\", \"version\": \"1.0.0\", \"abi\": 3, \"shadowed\": false, \"provides\": [{\"kind\": \"greeting\", \"name\": \"hello\"}]}"
+  "{\"name\": \"hello_plugin\", \"file\": \"${plugin}\", \"version\": \"1.0.0\", \"abi\": 4, \"shadowed\": false, \"provides\": [{\"kind\": \"greeting\", \"name\": \"hello\"}]}"
   found)
 if(found EQUAL -1)
   message(FATAL_ERROR "`ffmpc plugins --json` does not list the sample plugin:\n${run_output}")

@@ -83,13 +83,17 @@ TEST_F(PluginFolders, RefusesAnOlderAbiSayingWhatChanged) {
   EXPECT_EQ(info.error().to_string(),
             built("old_abi").string() +
                 ": error: plugin 'old_abi' was built for plugin ABI version 1, this ffmpc has "
-                "version 3; version 2 records the instruction set and Eigen's alignment in the "
+                "version 4; version 2 records the instruction set and Eigen's alignment in the "
                 "descriptor (FFMPC_PLUGIN fills them in), moves LinearContactModel out of "
                 "ffmpc::mpc into the force_feedback plugin, and replaces ffmpc::mpc::Schedule "
                 "with the task plugin kind; version 3 makes ffmpc::ocp::State a manifold "
                 "(integrate, difference and their Jacobians), adds the solver plugin kind "
-                "(ffmpc::solver::Solver) and the ffmpc::solver::Plan a solve produces; rebuild "
-                "the plugin against this ffmpc");
+                "(ffmpc::solver::Solver) and the ffmpc::solver::Plan a solve produces; version 4 "
+                "adds declared parameters: a Registry entry carries the keys its factory reads "
+                "(Registry::add's third argument, ffmpc::keys<Parameters>() of "
+                "ffmpc/core/parameters.hpp) and the Registry the framework's own tables "
+                "(Registry::add_section), for ffmpc config-reference; rebuild the plugin against "
+                "this ffmpc");
   EXPECT_TRUE(registry.entries().empty());
 }
 

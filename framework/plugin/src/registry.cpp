@@ -24,7 +24,7 @@ Registry::SourceScope::~SourceScope() {
 }
 
 void Registry::add_erased(std::string_view kind, std::string name,
-                          std::shared_ptr<const void> factory, const char* type) {
+                          std::shared_ptr<const void> factory, const char* type, KeyList keys) {
   bool shadowed = false;
   for (const Slot& s : slots_) {
     if (s.entry.shadowed || s.entry.kind != kind || s.entry.name != name) continue;
@@ -37,8 +37,13 @@ void Registry::add_erased(std::string_view kind, std::string name,
     }
     shadowed = true;
   }
-  slots_.push_back(Slot{RegistryEntry{std::string(kind), std::move(name), current_, shadowed},
-                        std::move(factory), type});
+  slots_.push_back(
+      Slot{RegistryEntry{std::string(kind), std::move(name), current_, shadowed, std::move(keys)},
+           std::move(factory), type});
+}
+
+void Registry::add_section(Section section) {
+  sections_.push_back(std::move(section));
 }
 
 Result<const void*> Registry::find_erased(std::string_view kind, std::string_view name,

@@ -26,7 +26,7 @@ namespace ffmpc::plugin {
 
 // Bump whenever Descriptor, Registry or any registered interface changes incompatibly, and say
 // what changed in the loader's abi_changes (docs/architecture.md has the migration notes).
-inline constexpr std::uint32_t abi_version = 3;
+inline constexpr std::uint32_t abi_version = 4;
 inline constexpr std::string_view entry_symbol = "ffmpc_plugin_descriptor";
 // The framework version the code was compiled against (set by CMake).
 inline constexpr const char* framework_version = FFMPC_VERSION;

@@ -8,7 +8,8 @@
 //     using Factory = std::function<Result<std::unique_ptr<Cost>>(const ConfigView&, ...)>;
 //   };
 //
-// and registers with `registry.add<Cost>("ee_translation", factory)`. Built-in pieces register
+// and registers with `registry.add<Cost>("ee_translation", factory, ffmpc::keys<Parameters>())`,
+// the keys of its table declared (ffmpc/core/parameters.hpp) for `ffmpc config-reference`. Built-in pieces register
 // through the same calls as plugins do (a plain function call), so a user's plugin drops in
 // beside them. Factories point into plugin code: plugins stay loaded for the process's lifetime.
 
@@ -26,6 +27,7 @@
 #include <vector>
 
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 
 namespace ffmpc::plugin {
 
@@ -49,6 +51,15 @@ struct RegistryEntry {
   Provenance source;
   // An entry of the same kind and name from an earlier search level wins; this one is unused.
   bool shadowed = false;
+  KeyList keys;  // the keys its factory reads from its table
+};
+
+// A table of the config read by the framework itself ("controller", "plant.safety"), documented
+// beside the plugins' entries.
+struct Section {
+  std::string table;
+  std::string doc;
+  KeyList keys;
 };
 
 class Registry {
@@ -62,11 +73,15 @@ class Registry {
   // Registers `factory` as `I::plugin_kind`/`name`. A second entry with the same kind and name at
   // the same search level is an error (see errors()); from a later level it is kept as shadowed.
   template <Registrable I>
-  void add(std::string name, typename I::Factory factory) {
+  void add(std::string name, typename I::Factory factory, KeyList keys = {}) {
     add_erased(I::plugin_kind, std::move(name),
                std::make_shared<const typename I::Factory>(std::move(factory)),
-               typeid(typename I::Factory).name());
+               typeid(typename I::Factory).name(), std::move(keys));
   }
+
+  // Documents a table the framework reads (the built-ins register theirs).
+  void add_section(Section section);
+  [[nodiscard]] const std::vector<Section>& sections() const { return sections_; }
 
   // The factory registered as `I::plugin_kind`/`name`; unknown names give an error listing the
   // registered ones, with a "did you mean".
@@ -125,12 +140,13 @@ class Registry {
   };
 
   void add_erased(std::string_view kind, std::string name, std::shared_ptr<const void> factory,
-                  const char* type);
+                  const char* type, KeyList keys);
   [[nodiscard]] Result<const void*> find_erased(std::string_view kind, std::string_view name,
                                                 const char* type) const;
   [[nodiscard]] std::string describe(std::string_view kind, std::string_view name) const;
 
   std::vector<Slot> slots_;
+  std::vector<Section> sections_;
   std::vector<Error> errors_;
   std::vector<Error> broken_;
   Provenance current_;
