@@ -21,3 +21,14 @@ add_executable(ffmpc ffmpc/main.cpp)
 target_link_libraries(ffmpc PRIVATE ffmpc_commands)
 ffmpc_set_warnings(ffmpc)
 install(TARGETS ffmpc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# docs/config.md is the config reference with every in-tree plugin built (tests/docs checks it):
+# `cmake --build build --target config_reference` regenerates it.
+set(FFMPC_PLUGIN_TARGETS ${FFMPC_PLUGINS})
+list(TRANSFORM FFMPC_PLUGIN_TARGETS PREPEND ffmpc_plugin_)
+add_custom_target(config_reference
+  COMMAND ${CMAKE_COMMAND} -E env FFMPC_PLUGIN_PATH= $<TARGET_FILE:ffmpc> config-reference
+          --out ${PROJECT_SOURCE_DIR}/docs/config.md
+  DEPENDS ffmpc ${FFMPC_PLUGIN_TARGETS}
+  COMMENT "Writing docs/config.md"
+  VERBATIM)

@@ -8,3 +8,5 @@ foreach(plugin IN LISTS FFMPC_PLUGINS)
     add_subdirectory(${plugin})
   endif()
 endforeach()
+# apps/ builds docs/config.md with every one of them.
+set(FFMPC_PLUGINS ${FFMPC_PLUGINS} PARENT_SCOPE)

@@ -1,133 +1,83 @@
-// The Hunt-Crossley contact model as a plugin: along the contact normal n̂ (world axes), the
-// penetration δ = max(0, -n̂ᵀ(p - p_c)) and the force λ = (K δⁿ + B δⁿ δ̇) n̂, which pushes the
-// robot out of the surface. max(0, ·) is smoothed by s(δ) = (δ + √(δ² + ε²)) / 2 so that the
-// force rate has derivatives everywhere; the force uses s and its rate ṡ = s'(δ) δ̇:
+// The Hunt-Crossley contact model as a plugin: along the normal n̂ (world axes), penetration
+// δ = max(0, -n̂ᵀ(p - p_c)) and force λ = (K δⁿ + B δⁿ δ̇) n̂, away from the surface. max(0, ·) is
+// smoothed by s(δ) = (δ + √(δ² + ε²)) / 2 so that the force rate is smooth, with ṡ = s'(δ) δ̇:
 //   f = sⁿ (K + B ṡ),   ḟ = n sⁿ⁻¹ ṡ (K + B ṡ) + B sⁿ s̈,   s̈ = s''(δ) δ̇² + s'(δ) δ̈,
-// with δ̇ = -n̂ᵀṗ and δ̈ = -n̂ᵀp̈, and λ̇ = ḟ n̂ in the three axes (the framework keeps the
-// contact's). λ̇ does not depend on λ.
-// Keys of [controller.contact]: stiffness = [K] (N/mⁿ), damping = [B] (N·s/mⁿ⁺¹), exponent n
-// (>= 1, default 1.5), normal (default [0, 0, 1], normalised), smoothing ε (m, > 0, default 1e-4).
+// δ̇ = -n̂ᵀṗ, δ̈ = -n̂ᵀp̈ and λ̇ = ḟ n̂ in the three axes; λ̇ does not depend on λ.
 #include <cmath>
 #include <memory>
-#include <string>
-#include <utility>
-#include <vector>
 
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/contact_model.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
 namespace hunt_crossley {
 namespace {
 
-using ffmpc::ConfigView;
-using ffmpc::Result;
-using ffmpc::mpc::ContactKinematics;
-using ffmpc::mpc::ContactModel;
-using ffmpc::mpc::ContactModelData;
+namespace mpc = ffmpc::mpc;
 
+// The keys of [controller.contact]; K and B are one-value arrays, as the linear model's per axis.
 struct Parameters {
-  double stiffness = 0.0;
-  double damping = 0.0;
-  double exponent = 1.5;
-  double smoothing = 1e-4;
+  Eigen::Matrix<double, 1, 1> stiffness{1e4}, damping{1e2};
+  double exponent = 1.5, smoothing = 1e-4;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  static void declare(ffmpc::Declaration<Parameters>& d) {
+    d.key("stiffness", &Parameters::stiffness).bounds(ffmpc::non_negative()).unit("N/m^n").doc("K");
+    d.key("damping", &Parameters::damping).bounds(ffmpc::non_negative()).unit("N s/m^(n+1)");
+    d.key("exponent", &Parameters::exponent).bounds(ffmpc::at_least(1.0)).doc("n");
+    d.key("smoothing", &Parameters::smoothing).bounds(ffmpc::positive()).unit("m").doc("ε of s");
+    d.key("normal", &Parameters::normal).normalized().doc("n̂, world axes");
+  }
 };
 
-class HuntCrossley final : public ContactModel {
+class HuntCrossley final : public mpc::ContactModel {
  public:
   HuntCrossley(const ffmpc::ocp::ContactFrame& contact, const Parameters& p)
       : ContactModel(contact), p_(p) {}
-
-  void calc_law(ContactModelData& data, const ContactKinematics& k,
+  void calc_law(mpc::ContactModelData& data, const mpc::ContactKinematics& k,
                 const Eigen::Vector3d& /*lambda*/) const override {
-    data.law.rate = terms(k).fdot * p_.normal;
+    data.law.rate = law(k, nullptr) * p_.normal;
   }
-
-  void calc_law_diff(ContactModelData& data, const ContactKinematics& k,
+  void calc_law_diff(mpc::ContactModelData& data, const mpc::ContactKinematics& k,
                      const Eigen::Vector3d& /*lambda*/) const override {
-    const Terms t = terms(k);
-    const double n = p_.exponent, K = p_.stiffness, B = p_.damping;
-    const double sn = std::pow(t.s, n), sn1 = std::pow(t.s, n - 1.0), sn2 = std::pow(t.s, n - 2.0);
-    // ∂ḟ/∂δ, ∂ḟ/∂δ̇, ∂ḟ/∂δ̈ (see the header comment for ḟ).
-    const double dfdot_ddelta = n * (n - 1.0) * sn2 * t.s1 * t.sdot * (K + B * t.sdot) +
-                                n * sn1 * (t.s2 * t.delta_dot) * (K + 2.0 * B * t.sdot) +
-                                B * n * sn1 * t.s1 * t.sddot +
-                                B * sn * (t.s3 * t.delta_dot * t.delta_dot + t.s2 * t.delta_ddot);
-    const double dfdot_ddelta_dot =
-        n * sn1 * t.s1 * (K + 2.0 * B * t.sdot) + 2.0 * B * sn * t.s2 * t.delta_dot;
-    const double dfdot_ddelta_ddot = B * sn * t.s1;
-    // δ, δ̇, δ̈ are -n̂ᵀ of Δp, ṗ, p̈.
+    Eigen::Vector3d d;  // ∂ḟ/∂(δ, δ̇, δ̈), which are -n̂ᵀ of (Δp, ṗ, p̈)
+    law(k, &d);
     const Eigen::Matrix3d nn = p_.normal * p_.normal.transpose();
-    data.law.drate_ddeflection = -dfdot_ddelta * nn;
-    data.law.drate_dvelocity = -dfdot_ddelta_dot * nn;
-    data.law.drate_dacceleration = -dfdot_ddelta_ddot * nn;
+    data.law.drate_ddeflection = -d[0] * nn;
+    data.law.drate_dvelocity = -d[1] * nn;
+    data.law.drate_dacceleration = -d[2] * nn;
   }
 
  private:
-  struct Terms {
-    double delta, delta_dot, delta_ddot;  // penetration and its time derivatives
-    double s, s1, s2, s3;                 // smoothed penetration and its δ-derivatives
-    double sdot, sddot;                   // ṡ, s̈
-    double fdot;
-  };
-
-  [[nodiscard]] Terms terms(const ContactKinematics& k) const {
-    Terms t{};
-    t.delta = -p_.normal.dot(k.deflection);
-    t.delta_dot = -p_.normal.dot(k.velocity);
-    t.delta_ddot = -p_.normal.dot(k.acceleration);
-    const double e2 = p_.smoothing * p_.smoothing;
-    const double r = std::sqrt(t.delta * t.delta + e2);
-    t.s = 0.5 * (t.delta + r);
-    t.s1 = 0.5 * (1.0 + t.delta / r);
-    t.s2 = 0.5 * e2 / (r * r * r);
-    t.s3 = -1.5 * e2 * t.delta / (r * r * r * r * r);
-    t.sdot = t.s1 * t.delta_dot;
-    t.sddot = t.s2 * t.delta_dot * t.delta_dot + t.s1 * t.delta_ddot;
-    const double n = p_.exponent;
-    t.fdot = n * std::pow(t.s, n - 1.0) * t.sdot * (p_.stiffness + p_.damping * t.sdot) +
-             p_.damping * std::pow(t.s, n) * t.sddot;
-    return t;
+  // ḟ (header comment), and its derivatives by δ, δ̇, δ̈ into `d` when given.
+  double law(const mpc::ContactKinematics& k, Eigen::Vector3d* d) const {
+    const double dl = -p_.normal.dot(k.deflection), dd = -p_.normal.dot(k.velocity);
+    const double ddd = -p_.normal.dot(k.acceleration);
+    const double e2 = p_.smoothing * p_.smoothing, r = std::sqrt(dl * dl + e2);
+    const double s = 0.5 * (dl + r), s1 = 0.5 * (1.0 + dl / r), s2 = 0.5 * e2 / (r * r * r);
+    const double sdot = s1 * dd, sddot = s2 * dd * dd + s1 * ddd;
+    const double n = p_.exponent, K = p_.stiffness(0), B = p_.damping(0);
+    const double sn = std::pow(s, n), sn1 = std::pow(s, n - 1.0);
+    if (d != nullptr) {
+      const double s3 = -1.5 * e2 * dl / (r * r * r * r * r), sn2 = std::pow(s, n - 2.0);
+      (*d)[0] = n * (n - 1.0) * sn2 * s1 * sdot * (K + B * sdot) +
+                n * sn1 * (s2 * dd) * (K + 2.0 * B * sdot) + B * n * sn1 * s1 * sddot +
+                B * sn * (s3 * dd * dd + s2 * ddd);
+      (*d)[1] = n * sn1 * s1 * (K + 2.0 * B * sdot) + 2.0 * B * sn * s2 * dd;
+      (*d)[2] = B * sn * s1;
+    }
+    return n * sn1 * sdot * (K + B * sdot) + B * sn * sddot;
   }
-
   Parameters p_;
 };
 
-Result<double> single(const ConfigView& view, std::string_view key, double fallback) {
-  auto values = view.get_doubles(key, std::vector<double>{fallback}, ffmpc::non_negative());
-  if (!values) return std::unexpected(std::move(values.error()));
-  if (values->size() != 1) {
-    return std::unexpected(view.error(key, "needs 1 value along the normal (hunt_crossley)"));
-  }
-  return (*values)[0];
-}
-
-Result<std::unique_ptr<ContactModel>> make_hunt_crossley(
-    const ffmpc::mpc::ContactModelContext& context, const ConfigView& contact) {
-  Parameters p;
-  auto K = single(contact, "stiffness", 1e4);
-  if (!K) return std::unexpected(std::move(K.error()));
-  auto B = single(contact, "damping", 1e2);
-  if (!B) return std::unexpected(std::move(B.error()));
-  auto n = contact.get_double("exponent", 1.5, ffmpc::at_least(1.0));
-  if (!n) return std::unexpected(std::move(n.error()));
-  auto eps = contact.get_double("smoothing", 1e-4, ffmpc::positive());
-  if (!eps) return std::unexpected(std::move(eps.error()));
-  auto normal = contact.get_doubles("normal", std::vector<double>{0.0, 0.0, 1.0});
-  if (!normal) return std::unexpected(std::move(normal.error()));
-  if (normal->size() != 3) return std::unexpected(contact.error("normal", "needs 3 values"));
-  p.normal = Eigen::Vector3d((*normal)[0], (*normal)[1], (*normal)[2]);
-  if (p.normal.norm() < 1e-9) return std::unexpected(contact.error("normal", "must not be zero"));
-  p.normal.normalize();
-  p.stiffness = *K;
-  p.damping = *B;
-  p.exponent = *n;
-  p.smoothing = *eps;
-  return std::make_unique<HuntCrossley>(context.contact, p);
+ffmpc::Result<std::unique_ptr<mpc::ContactModel>> make(const mpc::ContactModelContext& context,
+                                                       const ffmpc::ConfigView& contact) {
+  return std::make_unique<HuntCrossley>(context.contact,
+                                        FFMPC_TRY(ffmpc::parse<Parameters>(contact)));
 }
 
 void register_factories(ffmpc::plugin::Registry& registry) {
-  registry.add<ContactModel>("hunt_crossley", make_hunt_crossley);
+  registry.add<mpc::ContactModel>("hunt_crossley", make, ffmpc::keys<Parameters>());
 }
 
 }  // namespace

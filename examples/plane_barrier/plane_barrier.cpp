@@ -3,14 +3,15 @@
 //   h(q) = n^T (p(q) - p0)                 signed distance of the frame to the plane (m)
 //   r(q) = s log(1 + exp((d - h) / s))     softplus: ~ d - h below the margin d, ~ 0 far above
 //   dr/dq = -sigmoid((d - h) / s) n^T J(q) with J the frame's linear LOCAL_WORLD_ALIGNED Jacobian
-// Keys: normal = [x, y, z] (the allowed side; need not be unit), point = [x, y, z] (m),
-// margin = d (m, >= 0, default 0.01), softness = s (m, > 0, default 0.005), frame (default: the
-// robot's contact_frame). docs/tutorials/cost_term.md walks through it.
+// Its keys are declared in Keys below. docs/tutorials/cost_term.md walks through it.
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include <Eigen/Core>
 
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/multibody/kinematics.hpp"
 #include "ffmpc/ocp/cost.hpp"
 #include "ffmpc/plugin/abi.hpp"
@@ -69,36 +70,39 @@ class PlaneBarrier final : public ocp::Cost {
   double d_, s_;
 };
 
-Result<Eigen::Vector3d> vector3(const ConfigView& t, std::string_view key) {
-  auto v = t.get_doubles(key);
-  if (!v) return std::unexpected(v.error());
-  if (v->size() != 3) return std::unexpected(t.error(key, "needs 3 values (world x, y, z)"));
-  return Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
-}
+// The keys of its [[cost]] table.
+struct Keys {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero(), point = Eigen::Vector3d::Zero();
+  double margin = 0.01, softness = 0.005;
+  std::optional<std::string> frame;
+  static void declare(Declaration<Keys>& d) {
+    d.key("normal", &Keys::normal)
+        .required()
+        .doc("the allowed side, world axes (need not be unit)");
+    d.key("point", &Keys::point).required().unit("m").doc("a point of the plane, world axes");
+    d.key("margin", &Keys::margin).bounds(non_negative()).unit("m").doc("d: the barrier's margin");
+    d.key("softness", &Keys::softness).bounds(positive()).unit("m").doc("s: the softplus' width");
+    d.key("frame", &Keys::frame).doc("the frame kept above the plane; default: the contact frame");
+    d.check([](const ConfigView& t, Keys& k) -> Status {
+      if (!(k.normal.norm() > 0.0)) return std::unexpected(t.error("normal", "must not be zero"));
+      return {};
+    });
+  }
+};
 
 Result<std::unique_ptr<ocp::Cost>> make(const ConfigView& t, const ocp::CostContext& c) {
+  const Keys k = FFMPC_TRY(parse<Keys>(t));
   multibody::FrameId frame = c.end_effector;
-  if (t.has("frame")) {
-    auto name = t.get_string("frame");
-    if (!name) return std::unexpected(name.error());
-    auto id = c.model->frame_id(*name);
+  if (k.frame) {
+    auto id = c.model->frame_id(*k.frame);
     if (!id) return std::unexpected(t.locate(std::move(id.error()), "frame"));
     frame = *id;
   }
-  auto normal = vector3(t, "normal");
-  if (!normal) return std::unexpected(normal.error());
-  if (!(normal->norm() > 0.0)) return std::unexpected(t.error("normal", "must not be zero"));
-  auto point = vector3(t, "point");
-  if (!point) return std::unexpected(point.error());
-  auto margin = t.get_double("margin", 0.01, non_negative());
-  if (!margin) return std::unexpected(margin.error());
-  auto softness = t.get_double("softness", 0.005, positive());
-  if (!softness) return std::unexpected(softness.error());
-  return std::make_unique<PlaneBarrier>(frame, *normal, *point, *margin, *softness);
+  return std::make_unique<PlaneBarrier>(frame, k.normal, k.point, k.margin, k.softness);
 }
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<ocp::Cost>("plane_barrier", make);
+  registry.add<ocp::Cost>("plane_barrier", make, keys<Keys>());
 }
 
 }  // namespace plane_barrier

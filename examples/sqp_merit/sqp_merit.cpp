@@ -3,12 +3,13 @@
 // in place of the filter: the first alpha = 1, 1/2, .., 2^-(steps - 1) with phi(alpha) < phi(0).
 // The iterate (SqpIterate), the Riccati step (RiccatiBackwardPass) and the outer loop (run_sqp)
 // are the framework's; only the LineSearch is this plugin's.
-// Keys of [controller]: max_iterations, kkt_tolerance (as "sqp"); [controller.sqp_merit]
-// penalty (> 0, default 100).
+// Keys: those of "sqp" in [controller], and [controller.sqp_merit] penalty (declared below).
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <span>
 
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/plugin/abi.hpp"
 #include "ffmpc/solver/backward_pass.hpp"
 #include "ffmpc/solver/line_search.hpp"
@@ -76,27 +77,43 @@ class MeritSqp final : public ffmpc::solver::Solver {
   MeritLineSearch search_;
 };
 
+// [controller.sqp_merit].
+struct MeritKeys {
+  double penalty = 100.0;
+  static void declare(ffmpc::Declaration<MeritKeys>& d) {
+    d.key("penalty", &MeritKeys::penalty)
+        .bounds(ffmpc::positive())
+        .doc("l1 merit's penalty on the gaps");
+  }
+};
+struct MeritTable {
+  std::optional<MeritKeys> sqp_merit;
+  static void declare(ffmpc::Declaration<MeritTable>& d) {
+    d.key("sqp_merit", &MeritTable::sqp_merit).doc("the merit line search's options");
+  }
+};
+
 Result<std::unique_ptr<ffmpc::solver::Solver>> make_merit_sqp(ffmpc::ocp::Problem& problem,
                                                               const ConfigView& controller) {
   if (problem.has_constraints()) {
     return ffmpc::fail(ffmpc::ErrorKind::config,
                        "solver 'sqp_merit' cannot enforce the nodes' constraints; use \"csqp\"");
   }
-  auto options = ffmpc::solver::read_sqp_options(controller);
-  if (!options) return std::unexpected(std::move(options.error()));
-  double penalty = 100.0;
-  auto table = controller.optional_table("sqp_merit");
-  if (!table) return std::unexpected(std::move(table.error()));
-  if (*table) {
-    auto p = (*table)->get_double("penalty", penalty, ffmpc::positive());
-    if (!p) return std::unexpected(std::move(p.error()));
-    penalty = *p;
-  }
-  return std::make_unique<MeritSqp>(problem, *options, penalty);
+  const ffmpc::solver::SqpOptions options = FFMPC_TRY(ffmpc::solver::read_sqp_options(controller));
+  const MeritKeys merit =
+      FFMPC_TRY(ffmpc::parse<MeritTable>(controller)).sqp_merit.value_or(MeritKeys{});
+  return std::make_unique<MeritSqp>(problem, options, merit.penalty);
+}
+
+// The solver's keys: the SQP's of [controller] and its own table.
+ffmpc::KeyList merit_keys() {
+  ffmpc::KeyList out = ffmpc::solver::sqp_option_keys();
+  for (ffmpc::KeyInfo& k : ffmpc::keys<MeritTable>()) out.push_back(std::move(k));
+  return out;
 }
 
 void register_factories(ffmpc::plugin::Registry& registry) {
-  registry.add<ffmpc::solver::Solver>("sqp_merit", make_merit_sqp);
+  registry.add<ffmpc::solver::Solver>("sqp_merit", make_merit_sqp, merit_keys());
 }
 
 }  // namespace

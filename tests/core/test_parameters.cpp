@@ -25,6 +25,13 @@ struct Phase {
   }
 };
 
+struct Common {
+  double dt = 0.0;
+  static void declare(Declaration<Common>& d) {
+    d.key("dt", &Common::dt).required().bounds(positive()).unit("s").doc("step");
+  }
+};
+
 struct Model {
   double stiffness = 1e4;
   int horizon = 5;
@@ -36,7 +43,8 @@ struct Model {
   std::optional<double> cutoff;
   std::optional<Circle> circle;
   std::vector<Phase> phases;
-  double dt = 0.0;
+  std::map<std::string, Circle> circles;
+  Common common;
 
   static void declare(Declaration<Model>& d) {
     d.key("stiffness", &Model::stiffness).bounds(non_negative()).unit("N/m").doc("spring K");
@@ -44,15 +52,17 @@ struct Model {
     d.key("enabled", &Model::enabled).doc("on or off");
     d.key("mode", &Model::mode).choices({"whole_horizon", "per_node"}).doc("switch");
     d.key("gains", &Model::gains).broadcast().bounds(non_negative()).doc("per axis");
-    d.key("normal", &Model::normal).doc("normal");
+    d.key("normal", &Model::normal).normalized().doc("normal");
     d.key("times", &Model::times).sizes({1, 2}).doc("times");
     d.key("cutoff", &Model::cutoff).bounds(positive()).unit("Hz").doc("filter");
     d.key("circle", &Model::circle).doc("a circle");
     d.key("phase", &Model::phases).doc("phases");
-    d.key("dt", &Model::dt).required().bounds(positive()).unit("s").doc("step");
+    d.key("circles", &Model::circles).doc("circles by name");
+    d.embed(&Model::common);
     d.check([](const ConfigView& view, Model& m) -> Status {
-      if (m.normal.norm() < 1e-9) return std::unexpected(view.error("normal", "must not be zero"));
-      m.normal.normalize();
+      if (m.times.size() == 2 && !(m.times[1] > m.times[0])) {
+        return std::unexpected(view.error("times", "must increase"));
+      }
       return {};
     });
   }
@@ -87,7 +97,7 @@ TEST(Parameters, DefaultsAreTheMembersInitialValues) {
   EXPECT_FALSE(m->cutoff.has_value());
   EXPECT_FALSE(m->circle.has_value());
   EXPECT_TRUE(m->phases.empty());
-  EXPECT_EQ(m->dt, 0.01);
+  EXPECT_EQ(m->common.dt, 0.01);
 }
 
 TEST(Parameters, ReadsEveryKindOfKey) {
@@ -95,14 +105,15 @@ TEST(Parameters, ReadsEveryKindOfKey) {
       "[model]\nstiffness = 50\nhorizon = 7\nenabled = false\nmode = \"per_node\"\n"
       "gains = [1.5]\nnormal = [0, 0, 2]\ntimes = [0.1, 0.2]\ncutoff = 30.0\ndt = 0.002\n"
       "circle = {radius = 0.1}\n[[model.phase]]\nname = \"reach\"\n[[model.phase]]\n"
-      "name = \"draw\"\nstart = 2.5\n");
+      "name = \"draw\"\nstart = 2.5\n[model.circles.big]\nradius = 2.0\n"
+      "[model.circles.small]\nomega = 0.5\n");
   ASSERT_TRUE(m) << m.error().to_string();
   EXPECT_EQ(m->stiffness, 50.0);
   EXPECT_EQ(m->horizon, 7);
   EXPECT_FALSE(m->enabled);
   EXPECT_EQ(m->mode, "per_node");
   EXPECT_EQ(m->gains, Eigen::Vector3d::Constant(1.5));
-  EXPECT_EQ(m->normal, Eigen::Vector3d::UnitZ());  // normalised by the check
+  EXPECT_EQ(m->normal, Eigen::Vector3d::UnitZ());  // normalised
   EXPECT_EQ(m->times, (std::vector<double>{0.1, 0.2}));
   EXPECT_EQ(m->cutoff, 30.0);
   ASSERT_TRUE(m->circle);
@@ -111,6 +122,10 @@ TEST(Parameters, ReadsEveryKindOfKey) {
   ASSERT_EQ(m->phases.size(), 2u);
   EXPECT_EQ(m->phases[0].name, "reach");
   EXPECT_EQ(m->phases[1].start, 2.5);
+  ASSERT_EQ(m->circles.size(), 2u);
+  EXPECT_EQ(m->circles.at("big").radius, 2.0);
+  EXPECT_EQ(m->circles.at("small").omega, 0.5);
+  EXPECT_EQ(m->circles.at("small").radius, 0.05);
 }
 
 TEST(Parameters, RequiredKeyMissingNamesTheTable) {
@@ -127,7 +142,8 @@ TEST(Parameters, BoundsAreCheckedAtTheKeysLine) {
   const std::string sub = error_of("[model]\ndt = 0.01\ncircle = {radius = 0.0}\n");
   EXPECT_EQ(sub.rfind("configs/m.toml:3:", 0), 0u) << sub;
   EXPECT_NE(sub.find("model.circle.radius"), std::string::npos) << sub;
-  const std::string array = error_of("[model]\ndt = 1\n[[model.phase]]\nname = \"a\"\nstart = -1\n");
+  const std::string array =
+      error_of("[model]\ndt = 1\n[[model.phase]]\nname = \"a\"\nstart = -1\n");
   EXPECT_EQ(array.rfind("configs/m.toml:5:", 0), 0u) << array;
 }
 
@@ -155,9 +171,12 @@ TEST(Parameters, ChoicesAndChecks) {
   const std::string choice = error_of("[model]\ndt = 0.01\nmode = \"per_nod\"\n");
   EXPECT_EQ(choice.rfind("configs/m.toml:3:", 0), 0u) << choice;
   EXPECT_NE(choice.find("per_node"), std::string::npos) << choice;
-  const std::string check = error_of("[model]\ndt = 0.01\nnormal = [0, 0, 0]\n");
+  const std::string zero = error_of("[model]\ndt = 0.01\nnormal = [0, 0, 0]\n");
+  EXPECT_EQ(zero.rfind("configs/m.toml:3:", 0), 0u) << zero;
+  EXPECT_NE(zero.find("'model.normal' must not be zero"), std::string::npos) << zero;
+  const std::string check = error_of("[model]\ndt = 0.01\ntimes = [2, 1]\n");
   EXPECT_EQ(check.rfind("configs/m.toml:3:", 0), 0u) << check;
-  EXPECT_NE(check.find("'model.normal' must not be zero"), std::string::npos) << check;
+  EXPECT_NE(check.find("'model.times' must increase"), std::string::npos) << check;
 }
 
 TEST(Parameters, UndeclaredKeyIsUnknown) {
@@ -165,13 +184,19 @@ TEST(Parameters, UndeclaredKeyIsUnknown) {
   EXPECT_EQ(e.rfind("configs/m.toml:3:", 0), 0u) << e;
   EXPECT_NE(e.find("unknown key 'stifness'"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'stiffness'"), std::string::npos) << e;
+  // An optional key left out is still a candidate.
+  const std::string optional = error_of("[model]\ndt = 0.01\ncutof = 3\n");
+  EXPECT_NE(optional.find("did you mean 'cutoff'"), std::string::npos) << optional;
   const std::string sub = error_of("[model]\ndt = 0.01\ncircle = {radius = 1, omegaa = 2}\n");
   EXPECT_NE(sub.find("unknown key 'omegaa'"), std::string::npos) << sub;
+  const std::string named = error_of("[model]\ndt = 0.01\n[model.circles.a]\nradiuss = 1\n");
+  EXPECT_EQ(named.rfind("configs/m.toml:4:", 0), 0u) << named;
+  EXPECT_NE(named.find("unknown key 'radiuss'"), std::string::npos) << named;
 }
 
 TEST(Parameters, KeysListTheDeclaration) {
   const KeyList keys = ffmpc::keys<Model>();
-  ASSERT_EQ(keys.size(), 15u);  // 11 keys, circle's 2, phase's 2
+  ASSERT_EQ(keys.size(), 18u);  // 12 keys, circle's 2, phase's 2, circles' 2
   EXPECT_EQ(keys[0].key, "stiffness");
   EXPECT_EQ(keys[0].type, "float");
   EXPECT_EQ(keys[0].default_value, "10000.0");
@@ -185,6 +210,7 @@ TEST(Parameters, KeysListTheDeclaration) {
   EXPECT_EQ(keys[4].type, "float[1 or 3]");
   EXPECT_EQ(keys[4].default_value, "[2.0, 2.0, 2.0]");
   EXPECT_EQ(keys[5].type, "float[3]");
+  EXPECT_EQ(keys[5].bounds, "not zero; normalised");
   EXPECT_EQ(keys[6].type, "float[1 or 2]");
   EXPECT_EQ(keys[7].default_value, "");  // absent: off
   EXPECT_EQ(keys[8].key, "circle");
@@ -195,9 +221,12 @@ TEST(Parameters, KeysListTheDeclaration) {
   EXPECT_EQ(keys[11].type, "table array");
   EXPECT_EQ(keys[12].key, "phase[].name");
   EXPECT_TRUE(keys[12].required);
-  EXPECT_EQ(keys[14].key, "dt");
-  EXPECT_TRUE(keys[14].required);
-  EXPECT_EQ(keys[14].default_value, "");
+  EXPECT_EQ(keys[14].key, "circles");
+  EXPECT_EQ(keys[14].type, "tables by name");
+  EXPECT_EQ(keys[15].key, "circles.<name>.radius");
+  EXPECT_EQ(keys[17].key, "dt");  // embedded: a key of this table
+  EXPECT_TRUE(keys[17].required);
+  EXPECT_EQ(keys[17].default_value, "");
   const std::string md = markdown_table(keys);
   EXPECT_NE(md.find("| `stiffness` | float | `10000.0` | " + non_negative().describe() +
                     " | N/m | spring K |"),

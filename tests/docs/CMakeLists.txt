@@ -13,3 +13,19 @@ add_test(NAME Docs.TutorialCodeIsTheExamplesCode
 add_test(NAME Docs.TutorialCheckRefusesAnEditedCopy
          COMMAND sh -c "tmp=$(mktemp) && sed '0,/void calc(/ s/void calc(/void kalc(/' \"$1\" > \"$tmp\" && ! cmp -s \"$1\" \"$tmp\" && ! /usr/bin/python3 \"$2\" --check \"$tmp\"; rc=$?; rm -f \"$tmp\"; exit $rc"
                  check ${PROJECT_SOURCE_DIR}/docs/tutorials/cost_term.md ${PROJECT_SOURCE_DIR}/scripts/doc_snippets.py)
+# docs/config.md is the output of `ffmpc config-reference` with every in-tree plugin built (the
+# target config_reference regenerates it), and lists every key the shipped configs use.
+# FFMPC_PLUGIN_PATH is emptied so that only the build tree's plugins are found; without the Bullet
+# plugin the reference lacks sim_bullet, so the first check needs it.
+if(FFMPC_WITH_BULLET)
+add_test(NAME Docs.ConfigReferenceIsCurrent
+         COMMAND $<TARGET_FILE:ffmpc> config-reference --check ${PROJECT_SOURCE_DIR}/docs/config.md)
+set_tests_properties(Docs.ConfigReferenceIsCurrent PROPERTIES LABELS docs
+                     ENVIRONMENT "FFMPC_PLUGIN_PATH=" TIMEOUT 60)
+endif()
+# The check itself can fail: a copy with one default changed is refused.
+add_test(NAME Docs.ConfigReferenceCheckRefusesAStaleCopy
+         COMMAND sh -c "tmp=$(mktemp) && sed '0,/| `[0-9]/ s/| `\\([0-9]\\)/| `9\\1/' \"$1\" > \"$tmp\" && ! cmp -s \"$1\" \"$tmp\" && ! \"$2\" config-reference --check \"$tmp\"; rc=$?; rm -f \"$tmp\"; exit $rc"
+                 check ${PROJECT_SOURCE_DIR}/docs/config.md $<TARGET_FILE:ffmpc>)
+set_tests_properties(Docs.ConfigReferenceCheckRefusesAStaleCopy
+                     PROPERTIES LABELS docs ENVIRONMENT "FFMPC_PLUGIN_PATH=" TIMEOUT 60)

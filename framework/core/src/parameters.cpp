@@ -39,9 +39,8 @@ Status KeyRule::check_size(const ConfigView& view, std::size_t size) const {
   for (int s : sizes) {
     if (static_cast<std::size_t>(s) == size) return {};
   }
-  const std::string needs = sizes.size() == 1
-                                ? values_phrase(sizes[0])
-                                : fmt::format("{} values", sizes_phrase(sizes));
+  const std::string needs =
+      sizes.size() == 1 ? values_phrase(sizes[0]) : fmt::format("{} values", sizes_phrase(sizes));
   return std::unexpected(
       view.error(name, fmt::format("needs {}{}, got {}", needs,
                                    broadcast ? " (1: the same for every entry)" : "", size)));

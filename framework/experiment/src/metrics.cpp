@@ -6,28 +6,33 @@
 
 namespace ffmpc::experiment {
 
+void MetricsSettings::declare(Declaration<MetricsSettings>& d) {
+  d.key("start", &MetricsSettings::start)
+      .bounds(non_negative())
+      .unit("s")
+      .doc("cycles before it only feed the filters");
+  d.key("filter_window", &MetricsSettings::filter_window)
+      .bounds(in(1.0, 100000.0))
+      .doc("samples of the causal moving average (1: no filter)");
+  d.key("break_threshold", &MetricsSettings::break_threshold)
+      .bounds(non_negative())
+      .unit("N")
+      .doc("a contact force below it is a contact break");
+  d.key("period", &MetricsSettings::period)
+      .bounds(non_negative())
+      .unit("s")
+      .doc("> 0: the errors per period from start too (the polishing circle's 2 pi / omega)");
+  d.key("push_window", &MetricsSettings::push_window)
+      .bounds(non_negative())
+      .unit("s")
+      .doc("after a push ends, the time that counts as its aftermath");
+}
+
 Result<MetricsSettings> read_metrics_settings(const ConfigView& root) {
-  MetricsSettings m;
-  auto view = root.optional_table("metrics");
-  if (!view) return std::unexpected(view.error());
-  if (!*view) return m;
-  const ConfigView& v = **view;
-  auto start = v.get_double("start", m.start, non_negative());
-  if (!start) return std::unexpected(start.error());
-  auto window = v.get_int("filter_window", m.filter_window, in(1.0, 100000.0));
-  if (!window) return std::unexpected(window.error());
-  auto threshold = v.get_double("break_threshold", m.break_threshold, non_negative());
-  if (!threshold) return std::unexpected(threshold.error());
-  auto period = v.get_double("period", m.period, non_negative());
-  if (!period) return std::unexpected(period.error());
-  auto push_window = v.get_double("push_window", m.push_window, non_negative());
-  if (!push_window) return std::unexpected(push_window.error());
-  if (auto s = v.finish(); !s) return std::unexpected(s.error());
-  m.start = *start;
-  m.filter_window = static_cast<int>(*window);
-  m.break_threshold = *threshold;
-  m.period = *period;
-  m.push_window = *push_window;
+  const std::optional<ConfigView> view = FFMPC_TRY(root.optional_table("metrics"));
+  if (!view) return MetricsSettings{};
+  const MetricsSettings m = FFMPC_TRY(parse<MetricsSettings>(*view));
+  FFMPC_TRY(view->finish());
   return m;
 }
 

@@ -90,39 +90,74 @@ std::string where(const SourcePosition& p) {
   return out;
 }
 
-Status read_variants(const ConfigView& study, StudyPlan& plan) {
-  auto configs = study.get_strings("configs", {});
-  if (!configs) return std::unexpected(std::move(configs.error()));
-  for (const std::string& name : *configs) {
+struct VariantKeys {
+  std::string name, config;
+  std::vector<std::string> set;
+  static void declare(Declaration<VariantKeys>& d) {
+    d.key("name", &VariantKeys::name)
+        .required()
+        .doc("the variant's name: its table rows and run folders (no '/', '\\' or spaces)");
+    d.key("config", &VariantKeys::config).required().doc("its config, beside the study config");
+    d.key("set", &VariantKeys::set).doc("its overrides (as --set), after the study's own");
+  }
+};
+
+// [study] (its sweep: read_sweep).
+struct StudyKeys {
+  std::vector<std::string> configs;
+  std::vector<VariantKeys> variants;
+  std::vector<bool> pid;
+  std::vector<std::int64_t> seeds;
+  std::vector<double> tilts_deg;
+  std::vector<std::string> set;
+  int threads = 0;
+  std::optional<std::string> paper_tables;
+  static void declare(Declaration<StudyKeys>& d) {
+    d.key("configs", &StudyKeys::configs)
+        .doc("configs run as they are, beside the study config (each a variant named after it)");
+    d.key("variant", &StudyKeys::variants).doc("configs with overrides, each a named variant");
+    d.key("pid", &StudyKeys::pid).required().doc("the low-level PID off and/or on, per run");
+    d.key("seeds", &StudyKeys::seeds).required().bounds(non_negative()).doc("plant seeds, per run");
+    d.key("tilts_deg", &StudyKeys::tilts_deg)
+        .required()
+        .bounds(in(-45.0, 45.0))
+        .unit("deg")
+        .doc("table tilts, per run");
+    d.key("set", &StudyKeys::set).doc("overrides (as --set) of every run");
+    d.key("threads", &StudyKeys::threads)
+        .bounds(in(0, 1024))
+        .doc("runs in parallel; 0: one per CPU");
+    d.key("paper_tables", &StudyKeys::paper_tables)
+        .doc(
+            "a paper-tables file (configs/paper_tables.toml): the paper's tables beside the "
+            "study's");
+  }
+};
+
+Status read_variants(const ConfigView& study, const StudyKeys& keys, StudyPlan& plan) {
+  for (const std::string& name : keys.configs) {
     auto path = study_config_path(study, "configs", name);
     if (!path) return std::unexpected(std::move(path.error()));
     plan.variants.push_back(StudyVariant{
         path->stem().string(), *path, {}, study.position("configs"), study.position("configs")});
   }
-  auto variants = study.tables("variant");
-  if (!variants) return std::unexpected(std::move(variants.error()));
-  for (const ConfigView& v : *variants) {
-    StudyVariant variant;
-    auto name = v.get_string("name");
-    if (!name) return std::unexpected(std::move(name.error()));
+  const std::vector<ConfigView> views = FFMPC_TRY(study.tables("variant"));
+  for (std::size_t i = 0; i < keys.variants.size(); ++i) {
+    const VariantKeys& k = keys.variants[i];
+    const ConfigView& v = views[i];
     // The name is a folder name and a table key: nothing that a path or a shell would split.
-    if (name->empty() || *name == "." || *name == ".." ||
-        name->find_first_of("/\\ \t\n") != std::string::npos) {
+    if (k.name.empty() || k.name == "." || k.name == ".." ||
+        k.name.find_first_of("/\\ \t\n") != std::string::npos) {
       return std::unexpected(
           v.error("name", "must be a non-empty name without '/', '\\' or spaces"));
     }
-    variant.name = std::move(*name);
-    auto config = v.get_string("config");
-    if (!config) return std::unexpected(std::move(config.error()));
-    auto path = study_config_path(v, "config", *config);
-    if (!path) return std::unexpected(std::move(path.error()));
-    variant.config = std::move(*path);
-    auto set = v.get_strings("set", {});
-    if (!set) return std::unexpected(std::move(set.error()));
-    variant.overrides = std::move(*set);
+    StudyVariant variant;
+    variant.name = k.name;
+    variant.config = FFMPC_TRY(study_config_path(v, "config", k.config));
+    variant.overrides = k.set;
     variant.position = v.position("name");
     variant.set_position = v.position("set");
-    if (auto s = v.finish(); !s) return s;
+    FFMPC_TRY(v.finish());
     plan.variants.push_back(std::move(variant));
   }
   if (plan.variants.empty()) {
@@ -174,6 +209,17 @@ Status read_sweep(const ConfigView& study, StudyPlan& plan) {
 
 }  // namespace
 
+KeyList study_keys() {
+  KeyList out = keys<StudyKeys>();
+  // The sweep's keys are config keys: read_sweep reads them as TOML values.
+  out.push_back(KeyInfo{"sweep", "table", "", false, "", "",
+                        "config keys (dotted, quoted) and the values each run is repeated at"});
+  out.push_back(
+      KeyInfo{"sweep.<name>", "array", "", false, "", "",
+              "the values of the config key <name>, e.g. \"controller.horizon\" = [5, 10]"});
+  return out;
+}
+
 Result<StudyPlan> read_study(const ConfigView& root) {
   auto study = root.table("study");
   if (!study) return std::unexpected(std::move(study.error()));
@@ -185,37 +231,22 @@ Result<StudyPlan> read_study(const ConfigView& root) {
         "is replaced by [[study.variant]]: a variant has a name, a config and its own `set` "
         "(name = \"...\", config = \"...\", set = [...])"));
   }
-  if (auto s = read_variants(*study, plan); !s) return std::unexpected(std::move(s.error()));
-  auto pid = study->get_bools("pid");
-  if (!pid) return std::unexpected(std::move(pid.error()));
-  plan.pid = *pid;
-  auto seeds = study->get_ints("seeds", non_negative());
-  if (!seeds) return std::unexpected(std::move(seeds.error()));
-  plan.seeds = *seeds;
-  auto tilts = study->get_doubles("tilts_deg", in(-45.0, 45.0));
-  if (!tilts) return std::unexpected(std::move(tilts.error()));
-  plan.tilts_deg = *tilts;
+  const StudyKeys keys = FFMPC_TRY(parse<StudyKeys>(*study));
+  FFMPC_TRY(read_variants(*study, keys, plan));
+  plan.pid = keys.pid;
+  plan.seeds = keys.seeds;
+  plan.tilts_deg = keys.tilts_deg;
   for (const auto& [key, empty] :
        {std::pair{"pid", plan.pid.empty()}, std::pair{"seeds", plan.seeds.empty()},
         std::pair{"tilts_deg", plan.tilts_deg.empty()}}) {
     if (empty) return std::unexpected(study->error(key, "is empty: the study has no run"));
   }
-  auto overrides = study->get_strings("set", {});
-  if (!overrides) return std::unexpected(std::move(overrides.error()));
-  plan.overrides = *overrides;
+  plan.overrides = keys.set;
   plan.set_position = study->position("set");
-  if (auto s = read_sweep(*study, plan); !s) return std::unexpected(std::move(s.error()));
-  auto threads = study->get_int("threads", 0, in(0, 1024));
-  if (!threads) return std::unexpected(std::move(threads.error()));
-  plan.threads = static_cast<int>(*threads);
-  if (study->has("paper_tables")) {
-    auto name = study->get_string("paper_tables");
-    if (!name) return std::unexpected(std::move(name.error()));
-    auto path = study_config_path(*study, "paper_tables", *name);
-    if (!path) return std::unexpected(std::move(path.error()));
-    plan.paper_tables = std::move(*path);
-  } else {
-    study->ignore("paper_tables");
+  FFMPC_TRY(read_sweep(*study, plan));
+  plan.threads = keys.threads;
+  if (keys.paper_tables) {
+    plan.paper_tables = FFMPC_TRY(study_config_path(*study, "paper_tables", *keys.paper_tables));
   }
   return plan;
 }

@@ -10,6 +10,43 @@
 
 namespace ffmpc::mpc {
 
+namespace {
+
+// The keys of [controller] that shape the problem. Every node is allocated before anything runs:
+// a bound on the horizon keeps a typo from eating memory.
+struct ProblemKeys {
+  std::string formulation;
+  int horizon = 5;
+  double dt = 0.003;
+  static void declare(Declaration<ProblemKeys>& d) {
+    d.key("formulation", &ProblemKeys::formulation)
+        .required()
+        .doc("the formulation: a registry entry of kind formulation");
+    d.key("horizon", &ProblemKeys::horizon).bounds(in(1, 1000)).doc("N, the nodes of the horizon");
+    d.key("dt", &ProblemKeys::dt).bounds(positive()).unit("s").doc("Δt, the step between nodes");
+  }
+};
+
+// [task] `plugin`; the task reads the other keys.
+struct TaskKeys {
+  std::string plugin;
+  static void declare(Declaration<TaskKeys>& d) {
+    d.key("plugin", &TaskKeys::plugin).required().doc("the task: a registry entry of kind task");
+  }
+};
+
+}  // namespace
+
+KeyList controller_keys() {
+  KeyList out = keys<ProblemKeys>();
+  for (KeyInfo& k : controller_settings_keys()) out.push_back(std::move(k));
+  return out;
+}
+
+KeyList task_keys() {
+  return keys<TaskKeys>();
+}
+
 Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
                                                      const plugin::Registry& registry,
                                                      const multibody::RobotSetup& robot) {
@@ -18,16 +55,10 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
   if (!cv) return std::unexpected(cv.error());
   auto settings = read_controller_settings(*cv);
   if (!settings) return std::unexpected(settings.error());
-  // Every node is allocated here, before anything runs: a bound keeps a typo from eating memory.
-  auto horizon = cv->get_int("horizon", 5, in(1, 1000));
-  if (!horizon) return std::unexpected(horizon.error());
-  auto dt = cv->get_double("dt", 0.003, positive());
-  if (!dt) return std::unexpected(dt.error());
-  auto name = cv->get_string("formulation");
-  if (!name) return std::unexpected(name.error());
-  const FormulationContext context{robot.model, robot.contact_frame, *dt, settings->rate_hz,
+  const ProblemKeys keys = FFMPC_TRY(parse<ProblemKeys>(*cv));
+  const FormulationContext context{robot.model, robot.contact_frame, keys.dt, settings->rate_hz,
                                    std::cref(registry)};
-  auto formulation = registry.create<Formulation>(*name, context, *cv);
+  auto formulation = registry.create<Formulation>(keys.formulation, context, *cv);
   if (!formulation)
     return std::unexpected(cv->locate(std::move(formulation.error()), "formulation"));
 
@@ -41,7 +72,7 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
   auto terminal = std::make_unique<ocp::Action>((*formulation)->dynamics(), true);
   if (auto s = running.set_constraints(*constraints); !s) return std::unexpected(s.error());
   if (auto s = terminal->set_constraints(*constraints); !s) return std::unexpected(s.error());
-  auto problem = ocp::Problem::make(x0, running, static_cast<int>(*horizon), std::move(terminal));
+  auto problem = ocp::Problem::make(x0, running, keys.horizon, std::move(terminal));
   if (!problem) return std::unexpected(problem.error());
   auto cost_views = root.tables("cost");
   if (!cost_views) return std::unexpected(cost_views.error());
@@ -56,11 +87,10 @@ Result<std::unique_ptr<Controller>> build_controller(const ConfigView& root,
   // [task]: the task plugin, which drives the cost terms by their names.
   auto tv = root.table("task");
   if (!tv) return std::unexpected(tv.error());
-  auto task_name = tv->get_string("plugin");
-  if (!task_name) return std::unexpected(task_name.error());
+  const TaskKeys task_keys = FFMPC_TRY(parse<TaskKeys>(*tv));
   auto task_context = make_task_context(*problem, cost_settings, robot.model, robot.contact_frame);
   if (!task_context) return std::unexpected(task_context.error());
-  auto task = registry.create<Task>(*task_name, *tv, *task_context);
+  auto task = registry.create<Task>(task_keys.plugin, *tv, *task_context);
   if (!task) return std::unexpected(tv->locate(std::move(task.error()), "plugin"));
   const ConfigView& controller = *cv;
   const std::string solver = settings->solver;
@@ -79,9 +109,7 @@ Result<ControllerOutline> read_controller_outline(const ConfigView& root) {
   if (!cv) return std::unexpected(cv.error());
   for (const std::string& key : cv->keys()) cv->ignore(key);
   ControllerOutline out;
-  auto name = cv->get_string("formulation");
-  if (!name) return std::unexpected(name.error());
-  out.formulation = std::move(*name);
+  out.formulation = FFMPC_TRY(parse<ProblemKeys>(*cv)).formulation;
   auto settings = read_controller_settings(*cv);
   if (!settings) return std::unexpected(settings.error());
   out.rate_hz = settings->rate_hz;

@@ -7,6 +7,30 @@
 
 namespace ffmpc::mpc {
 
+namespace {
+
+// [controller.constraints] (torque_limit: multibody::read_torque_limit).
+struct ConstraintKeys {
+  bool torque = false, normal_force = false;
+  double normal_force_min = 0.0, friction_cone = 0.0;
+  static void declare(Declaration<ConstraintKeys>& d) {
+    d.key("torque", &ConstraintKeys::torque)
+        .doc("bound the joint torques (tau or w) by torque_limit");
+    d.key("normal_force", &ConstraintKeys::normal_force)
+        .doc("bound the normal force state from below by normal_force_min");
+    d.key("normal_force_min", &ConstraintKeys::normal_force_min).unit("N").doc("that bound");
+    d.key("friction_cone", &ConstraintKeys::friction_cone)
+        .bounds(non_negative())
+        .doc("μ of a friction cone on a 3D force state; 0: none");
+  }
+};
+
+}  // namespace
+
+KeyList constraint_keys() {
+  return keys<ConstraintKeys>();
+}
+
 Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
                                               const Formulation& formulation) {
   constexpr double inf = std::numeric_limits<double>::infinity();
@@ -18,11 +42,10 @@ Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
   const ocp::SignalLayout& layout = formulation.dynamics()->signal_layout();
   const multibody::Model& model = formulation.model();
 
-  auto torque = c.get_bool("torque", false);
-  if (!torque) return std::unexpected(torque.error());
+  const ConstraintKeys keys = FFMPC_TRY(parse<ConstraintKeys>(c));
   auto limit = multibody::read_torque_limit(c, model);
   if (!limit) return std::unexpected(limit.error());
-  if (*torque) {
+  if (keys.torque) {
     const Eigen::VectorXd& upper = *limit;
     for (const ocp::Signal s : {ocp::Signal::tau, ocp::Signal::w}) {
       if (layout.has(s) && layout[s].dim == upper.size()) out.bounds.push_back({s, -upper, upper});
@@ -34,11 +57,7 @@ Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
     }
   }
 
-  auto normal = c.get_bool("normal_force", false);
-  if (!normal) return std::unexpected(normal.error());
-  auto normal_min = c.get_double("normal_force_min", 0.0);
-  if (!normal_min) return std::unexpected(normal_min.error());
-  if (*normal) {
+  if (keys.normal_force) {
     const ocp::SignalShape& s = layout[ocp::Signal::lambda];
     if (s.structure != ocp::SignalStructure::selection || s.dim == 0) {
       return std::unexpected(
@@ -48,14 +67,12 @@ Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
     ocp::SignalBound b{ocp::Signal::lambda, Eigen::VectorXd::Constant(s.dim, -inf),
                        Eigen::VectorXd::Constant(s.dim, inf)};
     for (int i = 0; i < s.dim; ++i) {
-      if (layout.contact.axes[static_cast<std::size_t>(i)] == 2) b.lower[i] = *normal_min;
+      if (layout.contact.axes[static_cast<std::size_t>(i)] == 2) b.lower[i] = keys.normal_force_min;
     }
     out.bounds.push_back(std::move(b));
   }
 
-  auto mu = c.get_double("friction_cone", 0.0, non_negative());
-  if (!mu) return std::unexpected(mu.error());
-  if (*mu > 0.0) out.friction_cone = ocp::FrictionCone{*mu};
+  if (keys.friction_cone > 0.0) out.friction_cone = ocp::FrictionCone{keys.friction_cone};
 
   if (Status ok = out.check(layout); !ok) {
     return std::unexpected(

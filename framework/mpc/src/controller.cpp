@@ -1,15 +1,40 @@
 #include "ffmpc/mpc/controller.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cassert>
 #include <cmath>
 
 namespace ffmpc::mpc {
 namespace {
 
-constexpr std::array<std::string_view, 2> kCommandChoices = {"hold", "riccati"};
-constexpr std::array<std::string_view, 2> kX0Choices = {"average", "newest"};
+// The keys of [controller] read_controller_settings reads. The counts are bounded so that they
+// fit the solver's ints.
+struct SettingsKeys {
+  double rate_hz = ControllerSettings{}.rate_hz;
+  std::string command = "hold", x0 = "average";
+  int offline_iterations = ControllerSettings{}.offline_iterations;
+  std::optional<std::vector<std::string>> offline_disable;
+  int max_bad_plans = ControllerSettings{}.max_bad_plans;
+  std::string solver = ControllerSettings{}.solver;
+  static void declare(Declaration<SettingsKeys>& d) {
+    d.key("rate_hz", &SettingsKeys::rate_hz).bounds(positive()).unit("Hz").doc("re-planning rate");
+    d.key("command", &SettingsKeys::command)
+        .choices({"hold", "riccati"})
+        .doc("the torque between plans: u0* held, or u0* + K0 (x̂ ⊖ x0*)");
+    d.key("x0", &SettingsKeys::x0)
+        .choices({"average", "newest"})
+        .doc("x0 from the mean of the measurements since the last plan, or the newest");
+    d.key("offline_iterations", &SettingsKeys::offline_iterations)
+        .bounds(in(0, 100000))
+        .doc("SQP iterations of the offline solve at t = 0");
+    d.key("offline_disable", &SettingsKeys::offline_disable)
+        .doc("cost terms (names) off in the offline solve; absent: the task's choice");
+    d.key("max_bad_plans", &SettingsKeys::max_bad_plans)
+        .bounds(in(1, 1000000))
+        .doc("consecutive bad plans before a safe hold");
+    d.key("solver", &SettingsKeys::solver).doc("the solver: a registry entry of kind solver");
+  }
+};
 
 bool all_finite(const std::vector<Eigen::VectorXd>& vs) {
   return std::ranges::all_of(vs, [](const Eigen::VectorXd& v) { return v.allFinite(); });
@@ -26,33 +51,21 @@ std::string_view to_string(PlanStatus status) {
   return "unknown";
 }
 
-// The counts are bounded so that they fit the solver's ints.
 Result<ControllerSettings> read_controller_settings(const ConfigView& c) {
+  SettingsKeys k = FFMPC_TRY(parse<SettingsKeys>(c));
   ControllerSettings s;
-  auto rate = c.get_double("rate_hz", s.rate_hz, positive());
-  if (!rate) return std::unexpected(rate.error());
-  s.rate_hz = *rate;
-  auto command = c.get_choice("command", kCommandChoices, "hold");
-  if (!command) return std::unexpected(command.error());
-  s.command = *command == "riccati" ? CommandMode::riccati : CommandMode::hold;
-  auto x0 = c.get_choice("x0", kX0Choices, "average");
-  if (!x0) return std::unexpected(x0.error());
-  s.x0 = *x0 == "newest" ? InitialStateFilter::newest : InitialStateFilter::average;
-  auto offline = c.get_int("offline_iterations", s.offline_iterations, in(0, 100000));
-  if (!offline) return std::unexpected(offline.error());
-  s.offline_iterations = static_cast<int>(*offline);
-  if (c.has("offline_disable")) {
-    auto disable = c.get_strings("offline_disable");
-    if (!disable) return std::unexpected(disable.error());
-    s.offline_disable = std::move(*disable);
-  }
-  auto bad = c.get_int("max_bad_plans", s.max_bad_plans, in(1, 1000000));
-  if (!bad) return std::unexpected(bad.error());
-  s.max_bad_plans = static_cast<int>(*bad);
-  auto solver = c.get_string("solver", s.solver);
-  if (!solver) return std::unexpected(solver.error());
-  s.solver = std::move(*solver);
+  s.rate_hz = k.rate_hz;
+  s.command = k.command == "riccati" ? CommandMode::riccati : CommandMode::hold;
+  s.x0 = k.x0 == "newest" ? InitialStateFilter::newest : InitialStateFilter::average;
+  s.offline_iterations = k.offline_iterations;
+  s.offline_disable = std::move(k.offline_disable);
+  s.max_bad_plans = k.max_bad_plans;
+  s.solver = std::move(k.solver);
   return s;
+}
+
+KeyList controller_settings_keys() {
+  return keys<SettingsKeys>();
 }
 
 Controller::Controller(Key /*only make()*/, std::unique_ptr<Formulation> formulation,

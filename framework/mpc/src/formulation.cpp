@@ -1,6 +1,5 @@
 #include "ffmpc/mpc/formulation.hpp"
 
-#include <array>
 #include <string>
 #include <utility>
 
@@ -27,13 +26,32 @@ Eigen::Vector3d Formulation::contact_position(FormulationData& data,
   return multibody::update_frame_placement(*model_, data.robot, contact().frame).translation;
 }
 
-Result<ocp::ContactFrame> read_contact_axes(const ConfigView& contact, multibody::FrameId frame) {
-  static constexpr std::array<std::string_view, 2> choices = {"z", "xyz"};
-  auto axes = contact.get_choice("axes", choices, "z");
-  if (!axes) return std::unexpected(std::move(axes.error()));
+void ContactAxesKeys::declare(Declaration<ContactAxesKeys>& d) {
+  d.key("axes", &ContactAxesKeys::axes)
+      .choices({"z", "xyz"})
+      .doc("the force components, LOCAL_WORLD_ALIGNED axes: the normal only, or all three");
+}
+
+void RigidContactKeys::declare(Declaration<RigidContactKeys>& d) {
+  d.embed(&RigidContactKeys::axes);
+  d.key("baumgarte", &RigidContactKeys::baumgarte)
+      .bounds(non_negative())
+      .doc("[K_p, K_d] of the rigid contact's a_ref = -K_p (p - p_anchor) - K_d ṗ");
+}
+
+namespace {
+
+struct RigidContactTable {
+  RigidContactKeys contact;
+  static void declare(Declaration<RigidContactTable>& d) {
+    d.key("contact", &RigidContactTable::contact).required().doc("the contact");
+  }
+};
+
+ocp::ContactFrame contact_frame(const ContactAxesKeys& keys, multibody::FrameId frame) {
   ocp::ContactFrame result;
   result.frame = frame;
-  if (*axes == "z") {
+  if (keys.axes == "z") {
     result.naxes = 1;
     result.axes = {2, 0, 0};
   } else {
@@ -43,21 +61,26 @@ Result<ocp::ContactFrame> read_contact_axes(const ConfigView& contact, multibody
   return result;
 }
 
+}  // namespace
+
+KeyList rigid_contact_formulation_keys() {
+  return keys<RigidContactTable>();
+}
+
+Result<ocp::ContactFrame> read_contact_axes(const ConfigView& contact, multibody::FrameId frame) {
+  return contact_frame(FFMPC_TRY(parse<ContactAxesKeys>(contact)), frame);
+}
+
 Result<multibody::RigidContact> read_rigid_contact(const ConfigView& contact,
                                                    multibody::FrameId frame) {
-  auto axes = read_contact_axes(contact, frame);
-  if (!axes) return std::unexpected(std::move(axes.error()));
-  auto gains = contact.get_doubles("baumgarte", {0.0, 10.0}, non_negative());
-  if (!gains) return std::unexpected(std::move(gains.error()));
-  if (gains->size() != 2) {
-    return std::unexpected(contact.error("baumgarte", "needs 2 values [K_p, K_d]"));
-  }
+  const RigidContactKeys keys = FFMPC_TRY(parse<RigidContactKeys>(contact));
+  const ocp::ContactFrame axes = contact_frame(keys.axes, frame);
   multibody::RigidContact rigid;
   rigid.frame = frame;
-  rigid.naxes = axes->naxes;
-  rigid.axes = axes->axes;
-  rigid.kp = (*gains)[0];
-  rigid.kd = (*gains)[1];
+  rigid.naxes = axes.naxes;
+  rigid.axes = axes.axes;
+  rigid.kp = keys.baumgarte[0];
+  rigid.kd = keys.baumgarte[1];
   return rigid;
 }
 

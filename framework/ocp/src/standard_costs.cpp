@@ -2,7 +2,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <array>
 #include <string>
 
 #include "ffmpc/ocp/costs/frame_costs.hpp"
@@ -15,57 +14,89 @@ namespace {
 
 using CostResult = Result<std::unique_ptr<Cost>>;
 
-// An optional fixed-size vector key.
-Result<std::optional<Eigen::VectorXd>> optional_vector(const ConfigView& t, std::string_view key,
-                                                       int size) {
-  if (!t.has(key)) return std::optional<Eigen::VectorXd>();
-  auto values = t.get_doubles(key);
-  if (!values) return std::unexpected(std::move(values.error()));
-  if (static_cast<int>(values->size()) != size) {
-    return std::unexpected(t.error(
-        key, "needs " + std::to_string(size) + " values, got " + std::to_string(values->size())));
+// The keys of the signal terms with a reference: one value per entry of the signal.
+struct SignalReference {
+  std::optional<Eigen::VectorXd> reference;
+  static void declare(Declaration<SignalReference>& d) {
+    d.key("reference", &SignalReference::reference)
+        .doc(
+            "the reference, one value per entry of the signal (joint_configuration: default q0; "
+            "contact_force: default 0)");
   }
-  return std::optional<Eigen::VectorXd>(
-      Eigen::Map<const Eigen::VectorXd>(values->data(), static_cast<Eigen::Index>(size)));
-}
+};
+
+struct FrameTranslationKeys {
+  std::string frame = "local_world_aligned";
+  std::optional<Eigen::Vector3d> reference;
+  static void declare(Declaration<FrameTranslationKeys>& d) {
+    d.key("frame", &FrameTranslationKeys::frame)
+        .choices({"local_world_aligned", "world"})
+        .doc("axes of the residual (both are world axes for a position)");
+    d.key("reference", &FrameTranslationKeys::reference)
+        .unit("m")
+        .doc("end-effector position reference, world axes (a task usually sets it)");
+  }
+};
+
+struct FrameRotationKeys {
+  std::optional<Eigen::Vector3d> reference_rpy;
+  static void declare(Declaration<FrameRotationKeys>& d) {
+    d.key("reference_rpy", &FrameRotationKeys::reference_rpy)
+        .unit("rad")
+        .doc("orientation reference as roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)");
+  }
+};
+
+struct FrameVelocityKeys {
+  std::string frame = "local_world_aligned";
+  std::optional<Eigen::Matrix<double, 6, 1>> reference;
+  static void declare(Declaration<FrameVelocityKeys>& d) {
+    d.key("frame", &FrameVelocityKeys::frame)
+        .choices({"local_world_aligned", "world"})
+        .doc("axes of the spatial velocity residual");
+    d.key("reference", &FrameVelocityKeys::reference)
+        .doc("spatial velocity reference (linear, angular)");
+  }
+};
 
 CostResult signal_term(const ConfigView& t, Signal s, const CostContext& c, bool has_reference,
                        const Eigen::VectorXd* default_reference) {
   const int dim = c.layout[s].dim;
   auto cost = std::make_unique<SignalRegularisation>(s, dim);
-  if (Status ok = cost->check(c.layout); !ok) return std::unexpected(std::move(ok.error()));
-  if (has_reference) {
-    auto ref = optional_vector(t, "reference", dim);
-    if (!ref) return std::unexpected(std::move(ref.error()));
-    if (*ref) {
-      cost->set_reference(**ref);
-    } else if (default_reference != nullptr && default_reference->size() == dim) {
-      cost->set_reference(*default_reference);
-    }
+  FFMPC_TRY(cost->check(c.layout));
+  if (!has_reference) return cost;
+  const SignalReference keys = FFMPC_TRY(parse<SignalReference>(t));
+  if (keys.reference && keys.reference->size() != dim) {
+    return std::unexpected(t.error("reference", "needs " + std::to_string(dim) + " values, got " +
+                                                    std::to_string(keys.reference->size())));
+  }
+  if (keys.reference) {
+    cost->set_reference(*keys.reference);
+  } else if (default_reference != nullptr && default_reference->size() == dim) {
+    cost->set_reference(*default_reference);
   }
   return cost;
-}
-
-Result<multibody::ReferenceFrame> read_frame(const ConfigView& t, bool world_means_world) {
-  static constexpr std::array<std::string_view, 2> choices = {"local_world_aligned", "world"};
-  auto frame = t.get_choice("frame", choices, "local_world_aligned");
-  if (!frame) return std::unexpected(std::move(frame.error()));
-  if (*frame == "world" && world_means_world) return multibody::ReferenceFrame::world;
-  return multibody::ReferenceFrame::local_world_aligned;
 }
 
 }  // namespace
 
 void register_standard_costs(plugin::Registry& registry) {
-  registry.add<Cost>("joint_configuration", [](const ConfigView& t, const CostContext& c) {
-    return signal_term(t, Signal::q, c, true, &c.q0);
-  });
+  const KeyList reference = keys<SignalReference>();
+  registry.add<Cost>(
+      "joint_configuration",
+      [](const ConfigView& t, const CostContext& c) {
+        return signal_term(t, Signal::q, c, true, &c.q0);
+      },
+      reference);
   registry.add<Cost>("joint_velocity", [](const ConfigView& t, const CostContext& c) {
     return signal_term(t, Signal::v, c, false, nullptr);
   });
-  registry.add<Cost>("contact_force", [](const ConfigView& t, const CostContext& c) {
-    return signal_term(t, Signal::lambda, c, true, nullptr);
-  });
+  registry.add<Cost>(
+      "contact_force",
+      [](const ConfigView& t, const CostContext& c) {
+        return signal_term(t, Signal::lambda, c, true, nullptr);
+      },
+      reference);
   registry.add<Cost>("contact_force_rate", [](const ConfigView& t, const CostContext& c) {
     return signal_term(t, Signal::lambda_rate, c, false, nullptr);
   });
@@ -75,38 +106,43 @@ void register_standard_costs(plugin::Registry& registry) {
   registry.add<Cost>("control_regularisation", [](const ConfigView&, const CostContext& c) {
     return CostResult(std::make_unique<StaticTorqueRegularisation>(c.model, Signal::w));
   });
-  registry.add<Cost>("ee_translation", [](const ConfigView& t, const CostContext& c) -> CostResult {
-    if (auto frame = read_frame(t, false); !frame) return std::unexpected(std::move(frame.error()));
-    auto cost = std::make_unique<FrameTranslation>(c.end_effector);
-    auto ref = optional_vector(t, "reference", 3);
-    if (!ref) return std::unexpected(std::move(ref.error()));
-    if (*ref) cost->set_reference(**ref);
-    return cost;
-  });
-  registry.add<Cost>("ee_orientation", [](const ConfigView& t, const CostContext& c) -> CostResult {
-    auto cost = std::make_unique<FrameRotation>(c.end_effector);
-    auto rpy = optional_vector(t, "reference_rpy", 3);
-    if (!rpy) return std::unexpected(std::move(rpy.error()));
-    if (*rpy) {
-      const Eigen::Vector3d a = **rpy;
-      // R = Rz(yaw) Ry(pitch) Rx(roll).
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()))
-                                    .toRotationMatrix();
-      cost->set_rotation_reference(R);
-    }
-    return cost;
-  });
-  registry.add<Cost>("ee_velocity", [](const ConfigView& t, const CostContext& c) -> CostResult {
-    auto frame = read_frame(t, true);
-    if (!frame) return std::unexpected(std::move(frame.error()));
-    auto cost = std::make_unique<FrameVelocity>(c.end_effector, *frame);
-    auto ref = optional_vector(t, "reference", 6);
-    if (!ref) return std::unexpected(std::move(ref.error()));
-    if (*ref) cost->set_reference(**ref);
-    return cost;
-  });
+  registry.add<Cost>(
+      "ee_translation",
+      [](const ConfigView& t, const CostContext& c) -> CostResult {
+        const auto keys = FFMPC_TRY(parse<FrameTranslationKeys>(t));
+        auto cost = std::make_unique<FrameTranslation>(c.end_effector);
+        if (keys.reference) cost->set_reference(*keys.reference);
+        return cost;
+      },
+      ffmpc::keys<FrameTranslationKeys>());
+  registry.add<Cost>(
+      "ee_orientation",
+      [](const ConfigView& t, const CostContext& c) -> CostResult {
+        const auto keys = FFMPC_TRY(parse<FrameRotationKeys>(t));
+        auto cost = std::make_unique<FrameRotation>(c.end_effector);
+        if (keys.reference_rpy) {
+          const Eigen::Vector3d a = *keys.reference_rpy;
+          // R = Rz(yaw) Ry(pitch) Rx(roll).
+          const Eigen::Matrix3d R = (Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
+                                     Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
+                                     Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()))
+                                        .toRotationMatrix();
+          cost->set_rotation_reference(R);
+        }
+        return cost;
+      },
+      ffmpc::keys<FrameRotationKeys>());
+  registry.add<Cost>(
+      "ee_velocity",
+      [](const ConfigView& t, const CostContext& c) -> CostResult {
+        const auto keys = FFMPC_TRY(parse<FrameVelocityKeys>(t));
+        const auto frame = keys.frame == "world" ? multibody::ReferenceFrame::world
+                                                 : multibody::ReferenceFrame::local_world_aligned;
+        auto cost = std::make_unique<FrameVelocity>(c.end_effector, frame);
+        if (keys.reference) cost->set_reference(*keys.reference);
+        return cost;
+      },
+      ffmpc::keys<FrameVelocityKeys>());
 }
 
 double NodeGain::at(int k) const {
@@ -117,40 +153,38 @@ double CostTermSettings::running_weight(int k) const {
   return node_gain ? weight * node_gain->at(k) : weight;
 }
 
+void NodeGain::declare(Declaration<NodeGain>& d) {
+  d.key("slope", &NodeGain::slope).required().bounds(non_negative()).doc("gain per node");
+  d.key("cap", &NodeGain::cap).required().bounds(non_negative()).doc("largest gain");
+}
+
+void CostTermSettings::declare(Declaration<CostTermSettings>& d) {
+  d.key("type", &CostTermSettings::type)
+      .required()
+      .doc("the cost term: a registry entry of kind cost");
+  d.key("name", &CostTermSettings::name)
+      .doc("the term's name, unique in the problem (tasks use it); default: its type");
+  d.key("active", &CostTermSettings::active).doc("whether the term counts at first");
+  d.key("weight", &CostTermSettings::weight)
+      .required()
+      .bounds(non_negative())
+      .doc("weight c on the running nodes (times Δt)");
+  d.key("terminal_weight", &CostTermSettings::terminal_weight)
+      .bounds(non_negative())
+      .doc("weight on the terminal node; absent: not on the terminal node");
+  d.key("axes_weights", &CostTermSettings::axes_weights)
+      .bounds(non_negative())
+      .doc("one weight per residual entry; absent: ones");
+  d.key("node_gain", &CostTermSettings::node_gain)
+      .doc("running weight at node k: weight * min(slope * k, cap)");
+  d.check([](const ConfigView&, CostTermSettings& s) -> Status {
+    if (s.name.empty()) s.name = s.type;
+    return {};
+  });
+}
+
 Result<CostTermSettings> read_cost_term_settings(const ConfigView& table) {
-  CostTermSettings s;
-  auto type = table.get_string("type");
-  if (!type) return std::unexpected(std::move(type.error()));
-  s.type = std::move(*type);
-  auto name = table.get_string("name", s.type);
-  if (!name) return std::unexpected(std::move(name.error()));
-  s.name = std::move(*name);
-  auto active = table.get_bool("active", true);
-  if (!active) return std::unexpected(std::move(active.error()));
-  s.active = *active;
-  auto weight = table.get_double("weight", non_negative());
-  if (!weight) return std::unexpected(std::move(weight.error()));
-  s.weight = *weight;
-  if (table.has("terminal_weight")) {
-    auto w = table.get_double("terminal_weight", non_negative());
-    if (!w) return std::unexpected(std::move(w.error()));
-    s.terminal_weight = *w;
-  }
-  if (table.has("axes_weights")) {
-    auto w = table.get_doubles("axes_weights", non_negative());
-    if (!w) return std::unexpected(std::move(w.error()));
-    s.axes_weights = Eigen::Map<const Eigen::VectorXd>(w->data(), std::ssize(*w));
-  }
-  auto node_gain = table.optional_table("node_gain");
-  if (!node_gain) return std::unexpected(std::move(node_gain.error()));
-  if (*node_gain) {
-    auto slope = (*node_gain)->get_double("slope", non_negative());
-    if (!slope) return std::unexpected(std::move(slope.error()));
-    auto cap = (*node_gain)->get_double("cap", non_negative());
-    if (!cap) return std::unexpected(std::move(cap.error()));
-    s.node_gain = NodeGain{*slope, *cap};
-  }
-  return s;
+  return parse<CostTermSettings>(table);
 }
 
 Result<CostTermSettings> add_configured_cost(Problem& problem, const ConfigView& table,

@@ -24,7 +24,8 @@ Registry::SourceScope::~SourceScope() {
 }
 
 void Registry::add_erased(std::string_view kind, std::string name,
-                          std::shared_ptr<const void> factory, const char* type, KeyList keys) {
+                          std::shared_ptr<const void> factory, const char* type, KeyList keys,
+                          std::string table) {
   bool shadowed = false;
   for (const Slot& s : slots_) {
     if (s.entry.shadowed || s.entry.kind != kind || s.entry.name != name) continue;
@@ -37,9 +38,9 @@ void Registry::add_erased(std::string_view kind, std::string name,
     }
     shadowed = true;
   }
-  slots_.push_back(
-      Slot{RegistryEntry{std::string(kind), std::move(name), current_, shadowed, std::move(keys)},
-           std::move(factory), type});
+  slots_.push_back(Slot{RegistryEntry{std::string(kind), std::move(name), current_, shadowed,
+                                      std::move(keys), std::move(table)},
+                        std::move(factory), type});
 }
 
 void Registry::add_section(Section section) {

@@ -90,20 +90,40 @@ const SolveReport& run_sqp(SqpIterate& it, BackwardPass& step, LineSearch& searc
   return r;
 }
 
-// The counts are bounded so that they fit the solver's ints (and the filter, allocated up front,
-// stays small).
+namespace {
+
+// The keys of [controller] (the defaults are the controller's, not SqpOptions'). The counts are
+// bounded so that they fit the solver's ints (and the filter, allocated up front, stays small).
+struct SqpKeys {
+  int max_iterations = 8;
+  double kkt_tolerance = 1e-4;
+  int filter_size = 1;
+  static void declare(Declaration<SqpKeys>& d) {
+    d.key("max_iterations", &SqpKeys::max_iterations)
+        .bounds(in(1, 1000))
+        .doc("SQP iterations per solve");
+    d.key("kkt_tolerance", &SqpKeys::kkt_tolerance)
+        .bounds(positive())
+        .doc("a solve stops when the KKT residual is below it");
+    d.key("filter_size", &SqpKeys::filter_size)
+        .bounds(in(1, 1000))
+        .doc("entries of the line search's filter");
+  }
+};
+
+}  // namespace
+
 Result<SqpOptions> read_sqp_options(const ConfigView& c) {
+  const SqpKeys k = FFMPC_TRY(parse<SqpKeys>(c));
   SqpOptions o;
-  auto iterations = c.get_int("max_iterations", 8, in(1, 1000));
-  if (!iterations) return std::unexpected(iterations.error());
-  o.max_iterations = static_cast<int>(*iterations);
-  auto tolerance = c.get_double("kkt_tolerance", 1e-4, positive());
-  if (!tolerance) return std::unexpected(tolerance.error());
-  o.kkt_tolerance = *tolerance;
-  auto filter = c.get_int("filter_size", 1, in(1, 1000));
-  if (!filter) return std::unexpected(filter.error());
-  o.filter_size = static_cast<int>(*filter);
+  o.max_iterations = k.max_iterations;
+  o.kkt_tolerance = k.kkt_tolerance;
+  o.filter_size = k.filter_size;
   return o;
+}
+
+KeyList sqp_option_keys() {
+  return keys<SqpKeys>();
 }
 
 SqpSolver::SqpSolver(ocp::Problem& problem, SqpOptions options)

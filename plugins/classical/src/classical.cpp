@@ -1,7 +1,7 @@
 // Classical MPC (section III-C): x = (q, v), u = τ. In contact the dynamics are the rigid
 // contact's KKT solution (eq. 4, Baumgarte-stabilised) and the contact force λʳ(x, u) is a dense
 // signal (eq. 5b, 8b); out of contact the free dynamics. Semi-implicit Euler (eq. 8). Command u₀*.
-// Keys: [controller.contact] axes, baumgarte (mpc::read_rigid_contact).
+// Its keys: [controller.contact] (mpc::RigidContactKeys, listed in docs/config.md).
 #include <memory>
 #include <utility>
 
@@ -72,7 +72,8 @@ Result<std::unique_ptr<mpc::Formulation>> make_classical(const mpc::FormulationC
 }
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<mpc::Formulation>("classical", make_classical);
+  registry.add<mpc::Formulation>("classical", make_classical,
+                                 mpc::rigid_contact_formulation_keys());
 }
 
 }  // namespace

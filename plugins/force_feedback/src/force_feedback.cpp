@@ -5,8 +5,7 @@
 // errata: eq. 23a's last product is J ∂q̈/∂q, and λ fixed in world axes has its own q-derivative).
 // Semi-implicit Euler for (q, v), explicit Euler for λ (eq. 24). Command u₀*.
 // Out of contact: free dynamics, λ' = λ, λ̇ = 0 (measurement_to_state puts 0 in the force state).
-// Keys: [controller.contact] axes (mpc::read_contact_axes), model = "linear" (the ContactModel by
-// its registered name, which reads its own keys there; linear: stiffness, damping).
+// Its keys (declared below, listed in docs/config.md): [controller.contact] and its model's.
 #include <array>
 #include <memory>
 #include <utility>
@@ -256,18 +255,33 @@ class ForceFeedbackDynamics final : public mpc::SecondOrderDynamics {
   std::unique_ptr<mpc::ContactModel> contact_model_;
 };
 
+// Its keys of [controller.contact] (the contact model reads its own there too).
+struct ContactKeys {
+  mpc::ContactAxesKeys axes;
+  std::string model = "linear";
+  static void declare(Declaration<ContactKeys>& d) {
+    d.embed(&ContactKeys::axes);
+    d.key("model", &ContactKeys::model)
+        .doc("the contact model: a registry entry of kind contact_model");
+  }
+};
+struct ContactTable {
+  ContactKeys contact;
+  static void declare(Declaration<ContactTable>& d) {
+    d.key("contact", &ContactTable::contact).required().doc("the contact and its model");
+  }
+};
+
 Result<std::unique_ptr<mpc::Formulation>> make_force_feedback(
     const mpc::FormulationContext& context, const ConfigView& controller) {
   auto contact = controller.table("contact");
   if (!contact) return std::unexpected(std::move(contact.error()));
-  auto axes = mpc::read_contact_axes(*contact, context.contact_frame);
-  if (!axes) return std::unexpected(std::move(axes.error()));
-  auto model_name = contact->get_string("model", "linear");
-  if (!model_name) return std::unexpected(std::move(model_name.error()));
+  const ContactKeys keys = FFMPC_TRY(parse<ContactKeys>(*contact));
+  const ocp::ContactFrame axes = FFMPC_TRY(mpc::read_contact_axes(*contact, context.contact_frame));
   auto model = context.registry.get().create<mpc::ContactModel>(
-      *model_name, mpc::ContactModelContext{*axes}, *contact);
+      keys.model, mpc::ContactModelContext{axes}, *contact);
   if (!model) return std::unexpected(contact->locate(std::move(model.error()), "model"));
-  if ((*model)->dim() != axes->naxes) {
+  if ((*model)->dim() != axes.naxes) {
     return std::unexpected(
         contact->error("model", "the contact model's dimension does not match `axes`"));
   }
@@ -279,8 +293,8 @@ Result<std::unique_ptr<mpc::Formulation>> make_force_feedback(
 }
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<mpc::Formulation>("force_feedback", make_force_feedback);
-  registry.add<mpc::ContactModel>("linear", make_linear_contact_model);
+  registry.add<mpc::Formulation>("force_feedback", make_force_feedback, keys<ContactTable>());
+  registry.add<mpc::ContactModel>("linear", make_linear_contact_model, linear_contact_model_keys());
 }
 
 }  // namespace

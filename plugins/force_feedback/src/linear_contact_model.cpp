@@ -1,23 +1,27 @@
 #include "linear_contact_model.hpp"
 
-#include <string>
-#include <string_view>
-#include <utility>
-#include <vector>
+#include "ffmpc/core/parameters.hpp"
 
 namespace ffmpc::formulations {
 namespace {
 
-// One value for every axis, or one per axis (x, y, z).
-Result<Eigen::Vector3d> per_axis(const ConfigView& view, std::string_view key,
-                                 std::vector<double> fallback) {
-  auto values = view.get_doubles(key, std::move(fallback), non_negative());
-  if (!values) return std::unexpected(std::move(values.error()));
-  if (values->size() == 1) return Eigen::Vector3d::Constant((*values)[0]);
-  if (values->size() == 3) return Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
-  return std::unexpected(view.error(key, "needs 1 value (all axes) or 3 values (x, y, z), got " +
-                                             std::to_string(values->size())));
-}
+// The keys of [controller.contact] it reads (the formulation reads the others).
+struct Parameters {
+  Eigen::Vector3d stiffness = Eigen::Vector3d::Constant(1000.0);
+  Eigen::Vector3d damping = Eigen::Vector3d::Constant(100.0);
+  static void declare(Declaration<Parameters>& d) {
+    d.key("stiffness", &Parameters::stiffness)
+        .broadcast()
+        .bounds(non_negative())
+        .unit("N/m")
+        .doc("K of eq. 18, one value for every axis or one per axis (x, y, z)");
+    d.key("damping", &Parameters::damping)
+        .broadcast()
+        .bounds(non_negative())
+        .unit("N s/m")
+        .doc("B of eq. 18, one value for every axis or one per axis (x, y, z)");
+  }
+};
 
 class LinearContactModel final : public mpc::ContactModel {
  public:
@@ -47,11 +51,12 @@ class LinearContactModel final : public mpc::ContactModel {
 
 Result<std::unique_ptr<mpc::ContactModel>> make_linear_contact_model(
     const mpc::ContactModelContext& context, const ConfigView& contact) {
-  auto stiffness = per_axis(contact, "stiffness", {1000.0});
-  if (!stiffness) return std::unexpected(std::move(stiffness.error()));
-  auto damping = per_axis(contact, "damping", {100.0});
-  if (!damping) return std::unexpected(std::move(damping.error()));
-  return std::make_unique<LinearContactModel>(context.contact, *stiffness, *damping);
+  const Parameters p = FFMPC_TRY(parse<Parameters>(contact));
+  return std::make_unique<LinearContactModel>(context.contact, p.stiffness, p.damping);
+}
+
+KeyList linear_contact_model_keys() {
+  return keys<Parameters>();
 }
 
 }  // namespace ffmpc::formulations

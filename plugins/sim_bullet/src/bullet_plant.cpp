@@ -44,47 +44,60 @@ LinkFrame principal_frame(const multibody::Inertia& inertia) {
   return frame;
 }
 
-#define FFMPC_TRY(var, expr)                                       \
-  auto var##_result = (expr);                                      \
-  if (!var##_result) return std::unexpected(var##_result.error()); \
-  auto var = std::move(*var##_result)
+struct MeasuredForceKey {
+  std::string measured_force = "world_z";
+  static void declare(Declaration<MeasuredForceKey>& d) {
+    d.key("measured_force", &MeasuredForceKey::measured_force)
+        .choices({"world_z", "table_normal"})
+        .doc("the contact force the plant reports: along world z or the table's normal");
+  }
+};
 
 }  // namespace
 
-Result<BulletPlantSettings> read_settings(const ConfigView& plant) {
-  BulletPlantSettings s;
-  FFMPC_TRY(rate, plant.get_double("rate_hz", s.rate_hz, positive()));
-  FFMPC_TRY(damping, plant.get_double("link_damping", s.link_damping, non_negative()));
-  FFMPC_TRY(radius, plant.get_double("contact_radius", s.contact_radius, positive()));
-  FFMPC_TRY(friction, plant.get_double("contact_friction", s.contact_friction, non_negative()));
-  FFMPC_TRY(iterations, plant.get_int("solver_iterations", s.solver_iterations, in(1, 100000)));
-  constexpr std::array<std::string_view, 2> forces = {"world_z", "table_normal"};
-  FFMPC_TRY(force, plant.get_choice("measured_force", forces, "world_z"));
-  s.rate_hz = rate;
-  s.link_damping = damping;
-  s.contact_radius = radius;
-  s.contact_friction = friction;
-  s.solver_iterations = static_cast<int>(iterations);
-  s.measured_force = force == "world_z" ? MeasuredForce::world_z : MeasuredForce::table_normal;
+void TableSettings::declare(Declaration<TableSettings>& d) {
+  d.key("position", &TableSettings::position).unit("m").doc("a point of the table top, world axes");
+  d.key("tilt_deg", &TableSettings::tilt_deg)
+      .bounds(in(-89.0, 89.0))
+      .unit("deg")
+      .doc("rotation of the table about the world x axis");
+  d.key("stiffness", &TableSettings::stiffness).bounds(positive()).unit("N/m").doc("contact K");
+  d.key("damping", &TableSettings::damping).bounds(non_negative()).unit("N s/m").doc("contact B");
+  d.key("friction", &TableSettings::friction)
+      .bounds(non_negative())
+      .doc("friction coefficient (Bullet multiplies the two surfaces')");
+}
 
-  FFMPC_TRY(table, plant.optional_table("table"));
-  if (table) {
-    const Eigen::Vector3d p = s.table.position;
-    FFMPC_TRY(position, table->get_doubles("position", std::vector<double>{p.x(), p.y(), p.z()}));
-    if (position.size() != 3) {
-      return std::unexpected(table->error("position", "needs 3 values [x, y, z] (m)"));
-    }
-    FFMPC_TRY(tilt, table->get_double("tilt_deg", s.table.tilt_deg, in(-89.0, 89.0)));
-    FFMPC_TRY(stiffness, table->get_double("stiffness", s.table.stiffness, positive()));
-    FFMPC_TRY(table_damping, table->get_double("damping", s.table.damping, non_negative()));
-    FFMPC_TRY(table_friction, table->get_double("friction", s.table.friction, non_negative()));
-    s.table.position = Eigen::Vector3d(position[0], position[1], position[2]);
-    s.table.tilt_deg = tilt;
-    s.table.stiffness = stiffness;
-    s.table.damping = table_damping;
-    s.table.friction = table_friction;
-  }
+void BulletPlantSettings::declare(Declaration<BulletPlantSettings>& d) {
+  d.key("rate_hz", &BulletPlantSettings::rate_hz).bounds(positive()).unit("Hz").doc("plant rate");
+  d.key("link_damping", &BulletPlantSettings::link_damping)
+      .bounds(non_negative())
+      .doc("Bullet's body damping d: -d (1 + |v|) m v on each link");
+  d.key("contact_radius", &BulletPlantSettings::contact_radius)
+      .bounds(positive())
+      .unit("m")
+      .doc("radius of the contact sphere at the contact frame");
+  d.key("contact_friction", &BulletPlantSettings::contact_friction)
+      .bounds(non_negative())
+      .doc("friction coefficient of the contact sphere");
+  d.key("solver_iterations", &BulletPlantSettings::solver_iterations)
+      .bounds(in(1, 100000))
+      .doc("Bullet's constraint solver iterations");
+  d.key("table", &BulletPlantSettings::table).doc("the table the robot polishes");
+}
+
+Result<BulletPlantSettings> read_settings(const ConfigView& plant) {
+  BulletPlantSettings s = FFMPC_TRY(parse<BulletPlantSettings>(plant));
+  const MeasuredForceKey force = FFMPC_TRY(parse<MeasuredForceKey>(plant));
+  s.measured_force =
+      force.measured_force == "world_z" ? MeasuredForce::world_z : MeasuredForce::table_normal;
   return s;
+}
+
+KeyList settings_keys() {
+  KeyList out = keys<BulletPlantSettings>();
+  for (KeyInfo& k : keys<MeasuredForceKey>()) out.push_back(std::move(k));
+  return out;
 }
 
 Result<std::unique_ptr<BulletPlant>> BulletPlant::create(const plant::PlantSetup& setup,

@@ -22,6 +22,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/plant/plant.hpp"
 
 static_assert(sizeof(btScalar) == sizeof(double), "sim_bullet needs Bullet's -float64 build");
@@ -45,6 +46,7 @@ struct TableSettings {
   double damping = 1e2;
   // Bullet multiplies the friction coefficients of the two surfaces in contact.
   double friction = 0.5;
+  static void declare(Declaration<TableSettings>& d);
 };
 
 struct BulletPlantSettings {
@@ -59,12 +61,12 @@ struct BulletPlantSettings {
   int solver_iterations = 50;  // PyBullet's default
   MeasuredForce measured_force = MeasuredForce::world_z;
   TableSettings table;
+  static void declare(Declaration<BulletPlantSettings>& d);
 };
 
-// [plant] keys rate_hz, link_damping, contact_radius, contact_friction, solver_iterations,
-// measured_force = "world_z" | "table_normal", and [plant.table] position, tilt_deg, stiffness,
-// damping, friction.
+// The keys of [plant] and [plant.table] (docs/config.md).
 [[nodiscard]] Result<BulletPlantSettings> read_settings(const ConfigView& plant);
+[[nodiscard]] KeyList settings_keys();
 
 class BulletPlant final : public plant::Plant {
  public:

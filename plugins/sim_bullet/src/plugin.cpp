@@ -6,15 +6,15 @@ namespace {
 
 ffmpc::Result<std::unique_ptr<ffmpc::plant::Plant>> make_bullet_plant(
     const ffmpc::ConfigView& plant, const ffmpc::plant::PlantSetup& setup) {
-  auto settings = ffmpc::sim_bullet::read_settings(plant);
-  if (!settings) return std::unexpected(settings.error());
-  auto made = ffmpc::sim_bullet::BulletPlant::create(setup, *settings);
+  const auto settings = FFMPC_TRY(ffmpc::sim_bullet::read_settings(plant));
+  auto made = ffmpc::sim_bullet::BulletPlant::create(setup, settings);
   if (!made) return std::unexpected(plant.locate(std::move(made.error()), "plugin"));
   return std::unique_ptr<ffmpc::plant::Plant>(std::move(*made));
 }
 
 void register_factories(ffmpc::plugin::Registry& registry) {
-  registry.add<ffmpc::plant::Plant>("sim_bullet", make_bullet_plant);
+  registry.add<ffmpc::plant::Plant>("sim_bullet", make_bullet_plant,
+                                    ffmpc::sim_bullet::settings_keys());
 }
 
 }  // namespace

@@ -10,9 +10,9 @@ namespace ffmpc::tasks {
 namespace {
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<mpc::Task>("polishing", make_polishing);
-  registry.add<mpc::Task>("force_profile", make_force_profile);
-  registry.add<mpc::Task>("trajectory_file", make_trajectory_file);
+  registry.add<mpc::Task>("polishing", make_polishing, polishing_keys());
+  registry.add<mpc::Task>("force_profile", make_force_profile, force_profile_keys());
+  registry.add<mpc::Task>("trajectory_file", make_trajectory_file, trajectory_file_keys());
 }
 
 }  // namespace

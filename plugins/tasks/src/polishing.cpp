@@ -70,15 +70,18 @@ class Polishing final : public mpc::Task {
 
 Result<std::unique_ptr<mpc::Task>> make_polishing(const ConfigView& task,
                                                   const mpc::TaskContext& context) {
-  auto translation = cost_term(task, context, "translation_cost", "translation", {3});
-  if (!translation) return std::unexpected(translation.error());
-  auto rotation = cost_term(task, context, "rotation_cost", "rotation", {9});
-  if (!rotation) return std::unexpected(rotation.error());
-  auto force = cost_term(task, context, "force_cost", "force", {1, 3});
-  if (!force) return std::unexpected(force.error());
+  const CostNames names = FFMPC_TRY(parse<CostNames>(task));
+  const CostHandles terms = FFMPC_TRY(find_cost_terms(task, context, names));
   auto schedule = Schedule::from_config(task, context.terms, context.horizon, context.dt);
   if (!schedule) return std::unexpected(schedule.error());
-  return std::make_unique<Polishing>(std::move(*schedule), *translation, *rotation, *force);
+  return std::make_unique<Polishing>(std::move(*schedule), terms.translation, terms.rotation,
+                                     terms.force);
+}
+
+KeyList polishing_keys() {
+  KeyList out = keys<CostNames>();
+  for (KeyInfo& k : Schedule::keys()) out.push_back(std::move(k));
+  return out;
 }
 
 }  // namespace ffmpc::tasks

@@ -1,10 +1,11 @@
 #include "schedule.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cassert>
 #include <cmath>
-#include <numbers>
+#include <map>
+
+#include "tracking.hpp"
 
 namespace ffmpc::tasks {
 namespace {
@@ -13,71 +14,110 @@ namespace {
 // t + N dt is 1.0 up to round-off.
 constexpr double kTimeEpsilon = 1e-9;
 
-constexpr std::array<std::string_view, 2> kSwitchChoices = {"whole_horizon", "per_node"};
-constexpr std::array<std::string_view, 3> kTranslationChoices = {"target", "contact_switch",
-                                                                 "circle"};
+struct ForceRampKeys {
+  double from = 0.0, to = 0.0, until = 0.0;
+  static void declare(Declaration<ForceRampKeys>& d) {
+    d.key("from", &ForceRampKeys::from).required().unit("N").doc("the force at the phase's start");
+    d.key("to", &ForceRampKeys::to).required().unit("N").doc("the force from `until` on");
+    d.key("until", &ForceRampKeys::until).required().unit("s").doc("the end of the ramp");
+  }
+};
 
-Result<Eigen::Vector3d> read_vector3(const ConfigView& view, std::string_view key,
-                                     const Eigen::Vector3d& fallback) {
-  if (!view.has(key)) return fallback;
-  auto values = view.get_doubles(key);
-  if (!values) return std::unexpected(values.error());
-  if (values->size() != 3) return std::unexpected(view.error(key, "needs 3 values"));
-  return Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
-}
+// A phase's override of one term's settings; what it leaves out stays as the previous phase's.
+struct PhaseCostKeys {
+  std::optional<bool> active;
+  std::optional<double> weight, terminal_weight;
+  std::optional<Eigen::VectorXd> axes_weights;
+  std::optional<ocp::NodeGain> node_gain;
+  static void declare(Declaration<PhaseCostKeys>& d) {
+    d.key("active", &PhaseCostKeys::active).doc("whether the term counts");
+    d.key("weight", &PhaseCostKeys::weight)
+        .bounds(non_negative())
+        .doc("running weight; drops the node gain unless node_gain is given again");
+    d.key("terminal_weight", &PhaseCostKeys::terminal_weight)
+        .bounds(non_negative())
+        .doc("terminal weight");
+    d.key("axes_weights", &PhaseCostKeys::axes_weights)
+        .bounds(non_negative())
+        .doc("one per residual entry");
+    d.key("node_gain", &PhaseCostKeys::node_gain).doc("as the [[cost]] key");
+  }
+};
 
-Result<std::optional<ocp::NodeGain>> read_node_gain(const ConfigView& view) {
-  auto table = view.optional_table("node_gain");
-  if (!table) return std::unexpected(table.error());
-  if (!table->has_value()) return std::optional<ocp::NodeGain>();
-  const ConfigView& g = **table;
-  auto slope = g.get_double("slope", non_negative());
-  if (!slope) return std::unexpected(slope.error());
-  auto cap = g.get_double("cap", non_negative());
-  if (!cap) return std::unexpected(cap.error());
-  return std::optional<ocp::NodeGain>(ocp::NodeGain{*slope, *cap});
+struct PhaseKeys {
+  std::string name;
+  double start = 0.0;
+  std::optional<bool> contact;
+  bool reset_anchor = false;
+  std::optional<std::string> translation;
+  std::optional<double> force_ref;
+  std::optional<ForceRampKeys> force_ramp;
+  std::map<std::string, PhaseCostKeys> cost;
+  static void declare(Declaration<PhaseKeys>& d) {
+    d.key("name", &PhaseKeys::name).required().doc("the phase's name (in messages)");
+    d.key("start", &PhaseKeys::start)
+        .required()
+        .bounds(non_negative())
+        .unit("s")
+        .doc("its start: the first at 0, each after the previous");
+    d.key("contact", &PhaseKeys::contact)
+        .doc("whether the nodes are in contact; absent: as the previous phase (first: false)");
+    d.key("reset_anchor", &PhaseKeys::reset_anchor)
+        .doc("on entry, the anchor and p_s become the contact frame's position");
+    d.key("translation", &PhaseKeys::translation)
+        .choices({"target", "contact_switch", "circle"})
+        .doc("what the translation term tracks; absent: as the previous phase (first: target)");
+    d.key("force_ref", &PhaseKeys::force_ref).unit("N").doc("a constant normal-force reference");
+    d.key("force_ramp", &PhaseKeys::force_ramp).doc("a linear normal-force ramp from the start");
+    d.key("cost", &PhaseKeys::cost).doc("overrides of the [[cost]] terms' settings, by name");
+  }
+};
+
+struct PolishingKeys {
+  std::string switch_mode = "whole_horizon";
+  Eigen::Vector3d target = ScheduleSettings{}.target;
+  Eigen::Vector3d rotation_rpy = tool_down_rpy;
+  std::optional<Circle> circle;
+  std::vector<PhaseKeys> phases;
+  static void declare(Declaration<PolishingKeys>& d) {
+    d.key("switch", &PolishingKeys::switch_mode)
+        .choices({"whole_horizon", "per_node"})
+        .doc("a phase starts on the whole horizon once t + N dt reaches it, or node by node");
+    d.key("target", &PolishingKeys::target).unit("m").doc("the point reached first, world axes");
+    d.key("rotation_rpy", &PolishingKeys::rotation_rpy)
+        .unit("rad")
+        .doc("the tool orientation held (roll, pitch, yaw); default: pointing down");
+    d.key("circle", &PolishingKeys::circle).doc("the circle drawn in the phases that track it");
+    d.key("phase", &PolishingKeys::phases).doc("the phases, in time order (at least one)");
+  }
+};
+
+// Applies a phase's override of a term over `setting`; `nr` is the term's number of axes weights.
+Status apply_cost_setting(const ConfigView& view, const PhaseCostKeys& k, CostSetting& setting,
+                          Eigen::Index nr) {
+  if (k.active) setting.active = *k.active;
+  if (k.weight) {
+    setting.weight = *k.weight;
+    setting.node_gain.reset();
+  }
+  if (k.terminal_weight) setting.terminal_weight = *k.terminal_weight;
+  if (k.axes_weights) {
+    if (k.axes_weights->size() != nr) {
+      return std::unexpected(
+          view.error("axes_weights", "needs " + std::to_string(nr) +
+                                         " values (the term's residual size), "
+                                         "got " +
+                                         std::to_string(k.axes_weights->size())));
+    }
+    setting.axes_weights = *k.axes_weights;
+  }
+  if (k.node_gain) setting.node_gain = *k.node_gain;
+  return {};
 }
 
 // A term's setting before any phase: its [[cost]] table's.
 CostSetting base_setting(const ocp::CostTermSettings& c) {
   return {c.active, c.weight, c.terminal_weight.value_or(c.weight), c.axes_weights, c.node_gain};
-}
-
-// Reads the keys of a phase's override of a term present in `view` over `setting`; `nr` is the
-// term's number of axes weights. A new `weight` drops the node gain unless `node_gain` is given
-// again.
-Status read_cost_setting(const ConfigView& view, CostSetting& setting, Eigen::Index nr) {
-  if (auto active = view.get_bool("active", setting.active); active) {
-    setting.active = *active;
-  } else {
-    return std::unexpected(active.error());
-  }
-  if (view.has("weight")) {
-    auto w = view.get_double("weight", non_negative());
-    if (!w) return std::unexpected(w.error());
-    setting.weight = *w;
-    setting.node_gain.reset();
-  }
-  if (view.has("terminal_weight")) {
-    auto w = view.get_double("terminal_weight", non_negative());
-    if (!w) return std::unexpected(w.error());
-    setting.terminal_weight = *w;
-  }
-  if (view.has("axes_weights")) {
-    auto w = view.get_doubles("axes_weights", non_negative());
-    if (!w) return std::unexpected(w.error());
-    if (std::ssize(*w) != nr) {
-      return std::unexpected(view.error("axes_weights", "needs " + std::to_string(nr) +
-                                                            " values (the term's residual size), "
-                                                            "got " +
-                                                            std::to_string(w->size())));
-    }
-    setting.axes_weights = Eigen::Map<const Eigen::VectorXd>(w->data(), std::ssize(*w));
-  }
-  auto gain = read_node_gain(view);
-  if (!gain) return std::unexpected(gain.error());
-  if (gain->has_value()) setting.node_gain = *gain;
-  return {};
 }
 
 TranslationTarget translation_from(std::string_view s) {
@@ -87,6 +127,16 @@ TranslationTarget translation_from(std::string_view s) {
 }
 
 }  // namespace
+
+void Circle::declare(Declaration<Circle>& d) {
+  d.key("radius", &Circle::radius).bounds(non_negative()).unit("m").doc("R");
+  d.key("omega", &Circle::omega).unit("rad/s").doc("w, its angular rate");
+  d.key("start", &Circle::start).bounds(non_negative()).unit("s").doc("t_c, when it starts");
+}
+
+KeyList Schedule::keys() {
+  return ffmpc::keys<PolishingKeys>();
+}
 
 double CostSetting::running_weight(int k) const {
   return node_gain ? weight * node_gain->at(k) : weight;
@@ -154,99 +204,54 @@ Result<Schedule> Schedule::from_config(const ConfigView& task, std::span<const m
     base.push_back(base_setting(t.configured));
   }
 
+  const PolishingKeys config = FFMPC_TRY(parse<PolishingKeys>(task));
   ScheduleSettings settings;
   settings.horizon = horizon;
   settings.dt = dt;
-  auto mode = task.get_choice("switch", kSwitchChoices, "whole_horizon");
-  if (!mode) return std::unexpected(mode.error());
-  settings.mode = *mode == "per_node" ? PhaseSwitch::per_node : PhaseSwitch::whole_horizon;
-  auto target = read_vector3(task, "target", settings.target);
-  if (!target) return std::unexpected(target.error());
-  settings.target = *target;
-  auto rpy =
-      read_vector3(task, "rotation_rpy", Eigen::Vector3d(std::numbers::pi, 0.0, std::numbers::pi));
-  if (!rpy) return std::unexpected(rpy.error());
-  settings.rotation = rpy_to_matrix(*rpy);
-  auto circle = task.optional_table("circle");
-  if (!circle) return std::unexpected(circle.error());
-  if (circle->has_value()) {
-    const ConfigView& c = **circle;
-    auto r = c.get_double("radius", settings.circle.radius, non_negative());
-    auto w = c.get_double("omega", settings.circle.omega);
-    auto s = c.get_double("start", settings.circle.start, non_negative());
-    for (const auto* v : {&r, &w, &s}) {
-      if (!*v) return std::unexpected(v->error());
-    }
-    settings.circle = {*r, *w, *s};
-  }
-  auto phase_views = task.tables("phase");
-  if (!phase_views) return std::unexpected(phase_views.error());
-  if (phase_views->empty()) {
+  settings.mode =
+      config.switch_mode == "per_node" ? PhaseSwitch::per_node : PhaseSwitch::whole_horizon;
+  settings.target = config.target;
+  settings.rotation = rpy_to_matrix(config.rotation_rpy);
+  if (config.circle) settings.circle = *config.circle;
+  const std::vector<ConfigView> phase_views = FFMPC_TRY(task.tables("phase"));
+  if (config.phases.empty()) {
     return std::unexpected(task.error("phase", "the task needs at least one [[task.phase]]"));
   }
   std::vector<Phase> phases;
   Phase current;
   current.costs = base;
-  for (const ConfigView& pv : *phase_views) {
+  for (std::size_t i = 0; i < config.phases.size(); ++i) {
+    const PhaseKeys& k = config.phases[i];
+    const ConfigView& pv = phase_views[i];
     Phase p = current;
-    p.reset_anchor = false;
-    auto name = pv.get_string("name");
-    if (!name) return std::unexpected(name.error());
-    p.name = *name;
-    auto start = pv.get_double("start", non_negative());
-    if (!start) return std::unexpected(start.error());
-    p.start = *start;
+    p.name = k.name;
+    p.start = k.start;
     if (!phases.empty() && !(p.start > phases.back().start)) {
       return std::unexpected(pv.error("start", "must be after the previous phase's start (" +
                                                    std::to_string(phases.back().start) + " s)"));
     }
-    auto contact = pv.get_bool("contact", p.contact);
-    if (!contact) return std::unexpected(contact.error());
-    p.contact = *contact;
-    auto reset = pv.get_bool("reset_anchor", false);
-    if (!reset) return std::unexpected(reset.error());
-    p.reset_anchor = *reset;
-    if (pv.has("translation")) {
-      auto t = pv.get_choice("translation", kTranslationChoices);
-      if (!t) return std::unexpected(t.error());
-      p.translation = translation_from(*t);
-    }
-    if (pv.has("force_ref")) {
-      auto f = pv.get_double("force_ref");
-      if (!f) return std::unexpected(f.error());
-      p.force = {*f, *f, p.start, p.start};
-    }
-    auto ramp = pv.optional_table("force_ramp");
-    if (!ramp) return std::unexpected(ramp.error());
-    if (ramp->has_value()) {
-      const ConfigView& r = **ramp;
-      auto from = r.get_double("from");
-      auto to = r.get_double("to");
-      auto until = r.get_double("until");
-      for (const auto* v : {&from, &to, &until}) {
-        if (!*v) return std::unexpected(v->error());
+    if (k.contact) p.contact = *k.contact;
+    p.reset_anchor = k.reset_anchor;
+    if (k.translation) p.translation = translation_from(*k.translation);
+    if (k.force_ref) p.force = {*k.force_ref, *k.force_ref, p.start, p.start};
+    if (k.force_ramp) {
+      if (!(k.force_ramp->until > p.start)) {
+        return std::unexpected(
+            FFMPC_TRY(pv.table("force_ramp")).error("until", "must be after the phase's start"));
       }
-      if (!(*until > p.start)) {
-        return std::unexpected(r.error("until", "must be after the phase's start"));
-      }
-      p.force = {*from, *to, p.start, *until};
+      p.force = {k.force_ramp->from, k.force_ramp->to, p.start, k.force_ramp->until};
     }
-    auto overrides = pv.optional_table("cost");
-    if (!overrides) return std::unexpected(overrides.error());
-    if (overrides->has_value()) {
-      for (const std::string& key : (*overrides)->keys()) {
-        const auto it = std::ranges::find(names, key);
+    if (!k.cost.empty()) {
+      const ConfigView overrides = FFMPC_TRY(pv.table("cost"));
+      for (const auto& [name, override] : k.cost) {
+        const auto it = std::ranges::find(names, name);
         if (it == names.end()) {
-          return std::unexpected(
-              (*overrides)
-                  ->error(key, "names no [[cost]] term '" + key + "'" + did_you_mean(key, names)));
+          return std::unexpected(overrides.error(
+              name, "names no [[cost]] term '" + name + "'" + did_you_mean(name, names)));
         }
-        auto ov = (*overrides)->table(key);
-        if (!ov) return std::unexpected(ov.error());
-        const auto i = static_cast<std::size_t>(it - names.begin());
-        if (auto st = read_cost_setting(*ov, p.costs[i], terms[i].nr); !st) {
-          return std::unexpected(st.error());
-        }
+        const auto t = static_cast<std::size_t>(it - names.begin());
+        FFMPC_TRY(apply_cost_setting(FFMPC_TRY(overrides.table(name)), override, p.costs[t],
+                                     terms[t].nr));
       }
     }
     if (p.translation != TranslationTarget::point &&
@@ -259,7 +264,7 @@ Result<Schedule> Schedule::from_config(const ConfigView& task, std::span<const m
     phases.push_back(std::move(p));
   }
   if (phases.front().start > 0.0) {
-    return std::unexpected((*phase_views)[0].error("start", "the first phase must start at 0 s"));
+    return std::unexpected(phase_views[0].error("start", "the first phase must start at 0 s"));
   }
   return make(std::move(settings), std::move(phases), std::move(names));
 }

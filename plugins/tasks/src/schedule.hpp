@@ -19,6 +19,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/task.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
 
@@ -66,6 +67,7 @@ struct Circle {
   double radius = 0.07;
   double omega = 3.0;
   double start = 3.0;
+  static void declare(Declaration<Circle>& d);
 };
 
 struct ScheduleSettings {
@@ -84,6 +86,8 @@ class Schedule {
   [[nodiscard]] static Result<Schedule> from_config(const ConfigView& task,
                                                     std::span<const mpc::CostTerm> terms,
                                                     int horizon, double dt);
+  // The declaration of those keys.
+  [[nodiscard]] static KeyList keys();
   [[nodiscard]] static Result<Schedule> make(ScheduleSettings settings, std::vector<Phase> phases,
                                              std::vector<std::string> cost_names);
 

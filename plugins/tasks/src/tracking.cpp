@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cassert>
-#include <numbers>
 #include <string>
 
 namespace ffmpc::tasks {
@@ -109,68 +108,101 @@ template class Profile<double>;
 template class Profile<Eigen::Vector3d>;
 template class Profile<Eigen::Quaterniond>;
 
-Result<Eigen::Quaterniond> read_rpy(const ConfigView& view, std::string_view key) {
-  auto rpy = view.get_doubles(key, std::vector<double>{std::numbers::pi, 0.0, std::numbers::pi});
-  if (!rpy) return std::unexpected(rpy.error());
-  if (rpy->size() != 3)
-    return std::unexpected(view.error(key, "needs 3 values (roll, pitch, yaw)"));
-  const auto& a = *rpy;
+Eigen::Quaterniond rpy_quaternion(const Eigen::Vector3d& a) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
                             Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
                             Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()));
 }
 
+void CostNames::declare(Declaration<CostNames>& d) {
+  d.key("translation_cost", &CostNames::translation)
+      .doc("the [[cost]] term (its name) that tracks the position");
+  d.key("rotation_cost", &CostNames::rotation)
+      .doc("the [[cost]] term (its name) that holds the orientation");
+  d.key("force_cost", &CostNames::force)
+      .doc("the [[cost]] term (its name) that tracks the normal force");
+}
+
+namespace {
+
+// The term `key` of `task` names (`name`; `role` its default), whose reference must have one of
+// `sizes` values.
 Result<std::optional<mpc::CostHandle>> cost_term(const ConfigView& task,
                                                  const mpc::TaskContext& context,
-                                                 std::string_view key, std::string_view fallback,
+                                                 std::string_view key, const std::string& name,
+                                                 std::string_view role,
                                                  std::initializer_list<Eigen::Index> sizes) {
-  auto name = task.get_string(key, std::string(fallback));
-  if (!name) return std::unexpected(name.error());
-  auto handle = context.find(*name, task, key);
+  auto handle = context.find(name, task, key);
   if (!handle) {
     if (task.has(key)) return std::unexpected(handle.error());
     return std::optional<mpc::CostHandle>();
   }
   const Eigen::Index size = context.term(*handle).reference_size;
   if (std::ranges::find(sizes, size) == sizes.end()) {
-    return std::unexpected(
-        task.error(key, "names the cost term '" + *name + "' as the " + std::string(fallback) +
-                            " term, but its reference has " + std::to_string(size) + " values"));
+    return std::unexpected(task.error(key, "names the cost term '" + name + "' as the " +
+                                               std::string(role) + " term, but its reference has " +
+                                               std::to_string(size) + " values"));
   }
   return std::optional<mpc::CostHandle>(*handle);
+}
+
+}  // namespace
+
+Result<CostHandles> find_cost_terms(const ConfigView& task, const mpc::TaskContext& context,
+                                    const CostNames& names) {
+  CostHandles h;
+  h.translation = FFMPC_TRY(
+      cost_term(task, context, "translation_cost", names.translation, "translation", {3}));
+  h.rotation =
+      FFMPC_TRY(cost_term(task, context, "rotation_cost", names.rotation, "rotation", {9}));
+  h.force = FFMPC_TRY(cost_term(task, context, "force_cost", names.force, "force", {1, 3}));
+  return h;
+}
+
+namespace {
+
+struct TrackingKeys {
+  CostNames names;
+  std::optional<Eigen::VectorXd> contact_axes_weights;
+  static void declare(Declaration<TrackingKeys>& d) {
+    d.embed(&TrackingKeys::names);
+    d.key("contact_axes_weights", &TrackingKeys::contact_axes_weights)
+        .bounds(non_negative())
+        .doc("the translation term's axes weights at the nodes in contact; absent: its own");
+  }
+};
+
+}  // namespace
+
+KeyList tracking_keys() {
+  return keys<TrackingKeys>();
 }
 
 Result<std::unique_ptr<mpc::Task>> make_tracking_task(const ConfigView& task,
                                                       const mpc::TaskContext& context,
                                                       Profiles profiles) {
-  auto translation = cost_term(task, context, "translation_cost", "translation", {3});
-  if (!translation) return std::unexpected(translation.error());
-  auto rotation = cost_term(task, context, "rotation_cost", "rotation", {9});
-  if (!rotation) return std::unexpected(rotation.error());
-  auto force = cost_term(task, context, "force_cost", "force", {1, 3});
-  if (!force) return std::unexpected(force.error());
-  if (!profiles.force.empty() && !*force) {
+  const TrackingKeys k = FFMPC_TRY(parse<TrackingKeys>(task));
+  const auto [translation, rotation, force] = FFMPC_TRY(find_cost_terms(task, context, k.names));
+  if (!profiles.force.empty() && !force) {
     return std::unexpected(
         task.error("force_cost",
                    "the task has a force reference but no [[cost]] term is named 'force'; "
                    "name the contact-force term here"));
   }
-  if (task.has("contact_axes_weights")) {
-    auto w = task.get_doubles("contact_axes_weights", non_negative());
-    if (!w) return std::unexpected(w.error());
-    if (!*translation) {
+  if (k.contact_axes_weights) {
+    if (!translation) {
       return std::unexpected(
           task.error("contact_axes_weights", "needs a translation term (translation_cost)"));
     }
-    const Eigen::Index nr = context.term(**translation).nr;
-    if (std::ssize(*w) != nr) {
+    const Eigen::Index nr = context.term(*translation).nr;
+    if (k.contact_axes_weights->size() != nr) {
       return std::unexpected(
-          task.error("contact_axes_weights",
-                     "needs " + std::to_string(nr) + " values, got " + std::to_string(w->size())));
+          task.error("contact_axes_weights", "needs " + std::to_string(nr) + " values, got " +
+                                                 std::to_string(k.contact_axes_weights->size())));
     }
-    profiles.contact_axes_weights = Eigen::Map<const Eigen::VectorXd>(w->data(), nr);
+    profiles.contact_axes_weights = *k.contact_axes_weights;
   }
-  return std::make_unique<Tracking>(std::move(profiles), *translation, *rotation, *force, context);
+  return std::make_unique<Tracking>(std::move(profiles), translation, rotation, force, context);
 }
 
 }  // namespace ffmpc::tasks

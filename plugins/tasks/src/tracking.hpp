@@ -7,7 +7,9 @@
 // are this task with profiles from their keys or from a file.
 #include <initializer_list>
 #include <memory>
+#include <numbers>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -16,6 +18,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/task.hpp"
 
 namespace ffmpc::tasks {
@@ -50,21 +53,33 @@ struct Profiles {
   Eigen::VectorXd contact_axes_weights;
 };
 
-// Reads `translation_cost`, `rotation_cost`, `force_cost` (defaults "translation", "rotation",
-// "force"; a default name no term has leaves that reference alone; the force term is needed when
-// `profiles.force` is not empty) and `contact_axes_weights` of `task`, and makes the task.
+// Reads the keys of TrackingKeys from `task` and makes the task. A cost name left at its default
+// that no term has leaves that reference alone; the force term is needed when `profiles.force`
+// is not empty.
 [[nodiscard]] Result<std::unique_ptr<mpc::Task>> make_tracking_task(const ConfigView& task,
                                                                     const mpc::TaskContext& context,
                                                                     Profiles profiles);
+// Their declaration, which the tasks built on it add to their own.
+[[nodiscard]] KeyList tracking_keys();
 
-// The cost term the key `key` of `task` names (`fallback` when absent; a fallback no term has
-// gives nullopt), whose reference must have one of `sizes` values.
-[[nodiscard]] Result<std::optional<mpc::CostHandle>> cost_term(
-    const ConfigView& task, const mpc::TaskContext& context, std::string_view key,
-    std::string_view fallback, std::initializer_list<Eigen::Index> sizes);
+// The keys of [task] that name the [[cost]] terms a task drives.
+struct CostNames {
+  std::string translation = "translation", rotation = "rotation", force = "force";
+  static void declare(Declaration<CostNames>& d);
+};
+struct CostHandles {
+  std::optional<mpc::CostHandle> translation, rotation, force;
+};
+// The terms `names` names in `task`'s context. A name given in `task` that no term has is an
+// error, a default one leaves that handle empty; a term whose reference has the wrong size is an
+// error.
+[[nodiscard]] Result<CostHandles> find_cost_terms(const ConfigView& task,
+                                                  const mpc::TaskContext& context,
+                                                  const CostNames& names);
 
-// The roll-pitch-yaw key `key` of `view` (default (pi, 0, pi): the tool pointing down), as a
-// rotation R = Rz(yaw) Ry(pitch) Rx(roll).
-[[nodiscard]] Result<Eigen::Quaterniond> read_rpy(const ConfigView& view, std::string_view key);
+// Roll, pitch, yaw as a rotation R = Rz(yaw) Ry(pitch) Rx(roll); the tasks' default is (pi, 0,
+// pi): the tool pointing down.
+inline const Eigen::Vector3d tool_down_rpy(std::numbers::pi, 0.0, std::numbers::pi);
+[[nodiscard]] Eigen::Quaterniond rpy_quaternion(const Eigen::Vector3d& rpy);
 
 }  // namespace ffmpc::tasks

@@ -130,22 +130,42 @@ Result<Profiles> parse_trajectory(std::string_view text, const std::string& file
   return p;
 }
 
+namespace {
+
+struct TrajectoryFileKeys {
+  std::filesystem::path file;
+  Eigen::Vector3d rotation_rpy = tool_down_rpy;
+  static void declare(Declaration<TrajectoryFileKeys>& d) {
+    d.key("file", &TrajectoryFileKeys::file)
+        .required()
+        .doc("the CSV file (t, x, y, z[, qw, qx, qy, qz][, force]), beside the config");
+    d.key("rotation_rpy", &TrajectoryFileKeys::rotation_rpy)
+        .unit("rad")
+        .doc("the orientation held when the file has none (roll, pitch, yaw); default: down");
+  }
+};
+
+}  // namespace
+
 Result<std::unique_ptr<mpc::Task>> make_trajectory_file(const ConfigView& task,
                                                         const mpc::TaskContext& context) {
-  auto path = task.get_existing_path("file");
-  if (!path) return std::unexpected(path.error());
-  auto rotation = read_rpy(task, "rotation_rpy");
-  if (!rotation) return std::unexpected(rotation.error());
-  std::ifstream in(*path);
+  const TrajectoryFileKeys k = FFMPC_TRY(parse<TrajectoryFileKeys>(task));
+  std::ifstream in(k.file);
   std::stringstream text;
   text << in.rdbuf();
   if (!in) {
     return std::unexpected(
-        task.error("file", "cannot read '" + path->string() + "'", ErrorKind::io));
+        task.error("file", "cannot read '" + k.file.string() + "'", ErrorKind::io));
   }
-  auto profiles = parse_trajectory(text.str(), path->string(), *rotation);
+  auto profiles = parse_trajectory(text.str(), k.file.string(), rpy_quaternion(k.rotation_rpy));
   if (!profiles) return std::unexpected(task.locate(std::move(profiles.error()), "file"));
   return make_tracking_task(task, context, std::move(*profiles));
+}
+
+KeyList trajectory_file_keys() {
+  KeyList out = keys<TrajectoryFileKeys>();
+  for (KeyInfo& k : tracking_keys()) out.push_back(std::move(k));
+  return out;
 }
 
 }  // namespace ffmpc::tasks

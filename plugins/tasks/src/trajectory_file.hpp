@@ -1,11 +1,7 @@
 #pragma once
 // The trajectory_file task: end-effector positions, optionally orientations and normal-force
 // references, from a CSV file with a time column, linearly interpolated (orientations by slerp)
-// and held before the first and after the last row. Keys of [task]:
-//   plugin        = "trajectory_file"
-//   file          = "path.csv"   relative to the config's folder (then the working directory)
-//   rotation_rpy  = [r, p, y]    the orientation held when the file has none (default [pi, 0, pi])
-//   contact_axes_weights, translation_cost, rotation_cost, force_cost: tracking.hpp
+// and held before the first and after the last row. Its keys of [task]: docs/config.md.
 // The file: `#` comment lines and blank lines are skipped; the first other line names the
 // columns, in any order: t (s), x, y, z (m, world) required; qw, qx, qy, qz (a quaternion, all
 // four or none); force (N, normal; the contact is on where it is positive). Then one row of
@@ -17,6 +13,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/task.hpp"
 #include "tracking.hpp"
 
@@ -29,5 +26,6 @@ namespace ffmpc::tasks {
 
 [[nodiscard]] Result<std::unique_ptr<mpc::Task>> make_trajectory_file(
     const ConfigView& task, const mpc::TaskContext& context);
+[[nodiscard]] KeyList trajectory_file_keys();
 
 }  // namespace ffmpc::tasks

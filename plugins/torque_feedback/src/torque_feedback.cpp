@@ -3,8 +3,7 @@
 // (q, v) block is the rigid-contact (or free) dynamics driven by the state's τ, semi-implicit
 // Euler (eq. 14); λʳ(x) depends on the state only (eq. 10b). The command is the interpolation
 // τ̃ = τ̂ + ε (τ₁* - τ̂), ε = (1 / MPC rate) / Δt (eq. 15).
-// Keys: [controller.contact] axes, baumgarte (mpc::read_rigid_contact); [controller.actuation]
-// cutoff_hz = 50.0, f_c of the low-pass actuation (eq. 9, 13).
+// Its keys (declared below, listed in docs/config.md): [controller.contact], [controller.actuation].
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -103,19 +102,42 @@ class TorqueFeedback final : public mpc::SecondOrderFormulation {
   double epsilon_;
 };
 
+// [controller.actuation]: f_c is bounded by the Nyquist frequency 1 / (2 Δt) (section IV-C);
+// infinity means α = 0.
+struct ActuationKeys {
+  double cutoff_hz = 0.0;
+  static void declare(Declaration<ActuationKeys>& d) {
+    Bounds cutoff = positive();
+    cutoff.infinity_allowed = true;
+    d.key("cutoff_hz", &ActuationKeys::cutoff_hz)
+        .required()
+        .bounds(cutoff)
+        .unit("Hz")
+        .doc("f_c of the torque filter (eq. 14), α = exp(-2π f_c Δt); inf: no filter");
+  }
+};
+struct ActuationTable {
+  ActuationKeys actuation;
+  static void declare(Declaration<ActuationTable>& d) {
+    d.key("actuation", &ActuationTable::actuation).required().doc("the actuation model");
+  }
+};
+
+KeyList torque_feedback_keys() {
+  KeyList out = mpc::rigid_contact_formulation_keys();
+  for (KeyInfo& k : keys<ActuationTable>()) out.push_back(std::move(k));
+  return out;
+}
+
 Result<std::unique_ptr<mpc::Formulation>> make_torque_feedback(
     const mpc::FormulationContext& context, const ConfigView& controller) {
   auto rigid = mpc::read_controller_rigid_contact(controller, context.contact_frame);
   if (!rigid) return std::unexpected(std::move(rigid.error()));
   auto actuation = controller.table("actuation");
   if (!actuation) return std::unexpected(std::move(actuation.error()));
-  // f_c is bounded by the Nyquist frequency 1 / (2 Δt) (section IV-C); infinity means α = 0.
-  Bounds cutoff_bounds = positive();
-  cutoff_bounds.infinity_allowed = true;
-  auto cutoff = actuation->get_double("cutoff_hz", cutoff_bounds);
-  if (!cutoff) return std::unexpected(std::move(cutoff.error()));
-  if (auto done = actuation->finish(); !done) return std::unexpected(std::move(done.error()));
-  const double alpha = std::exp(-2.0 * std::numbers::pi * *cutoff * context.dt);
+  const ActuationKeys keys = FFMPC_TRY(parse<ActuationKeys>(*actuation));
+  FFMPC_TRY(actuation->finish());
+  const double alpha = std::exp(-2.0 * std::numbers::pi * keys.cutoff_hz * context.dt);
   ocp::ContactFrame frame{context.contact_frame, rigid->naxes, rigid->axes};
   auto dynamics = std::make_shared<const TorqueFeedbackDynamics>(context.model, *rigid, frame,
                                                                  context.dt, alpha);
@@ -123,7 +145,7 @@ Result<std::unique_ptr<mpc::Formulation>> make_torque_feedback(
 }
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<mpc::Formulation>("torque_feedback", make_torque_feedback);
+  registry.add<mpc::Formulation>("torque_feedback", make_torque_feedback, torque_feedback_keys());
 }
 
 }  // namespace

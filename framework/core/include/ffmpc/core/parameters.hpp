@@ -22,13 +22,15 @@
 // std::filesystem::path (an existing file, ConfigView::get_existing_path), std::vector of bool,
 // int64, double or string, fixed-size and dynamic Eigen vectors of double, std::optional of any
 // of these (absent: nullopt), and a struct with its own declare() (a sub-table; std::optional of
-// it when the sub-table may be absent, std::vector of it for an array of tables [[key]]).
+// it when the sub-table may be absent, std::vector of it for an array of tables [[key]],
+// std::map<std::string, it> for a table of such tables by name, `key.<name>.x`).
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <deque>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,6 +40,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/try.hpp"
 
 namespace ffmpc {
 
@@ -59,9 +62,10 @@ struct KeyRule {
   Bounds bounds;
   bool has_bounds = false;
   bool required = false;
-  std::vector<int> sizes;           // allowed array sizes; empty: any
-  bool broadcast = false;           // a fixed-size vector also takes 1 value, for every entry
+  std::vector<int> sizes;            // allowed array sizes; empty: any
+  bool broadcast = false;            // a fixed-size vector also takes 1 value, for every entry
   std::vector<std::string> choices;  // allowed strings; empty: any
+  bool normalized = false;           // a direction: not zero, divided by its norm
 
   // "needs 3 values, got 2" at the key when `size` breaks the size rule.
   [[nodiscard]] Status check_size(const ConfigView& view, std::size_t size) const;
@@ -72,7 +76,9 @@ struct ValueTraits;
 
 namespace detail {
 template <class T>
-concept Declared = requires { &T::declare; };
+concept Declared = requires {
+  &T::declare;
+};
 [[nodiscard]] std::string toml_number(double value);
 [[nodiscard]] std::string toml_string(std::string_view value);
 template <class T>
@@ -84,6 +90,13 @@ template <class T>
   return out + "]";
 }
 [[nodiscard]] std::string array_type(std::string_view element, const KeyRule& rule);
+// An absent key's value: `fallback`; the key is marked as asked for, as a getter would, so that a
+// misspelling of it gets a "did you mean".
+template <class T>
+[[nodiscard]] T absent(const ConfigView& view, const KeyRule& rule, T fallback) {
+  view.ignore(rule.name);
+  return fallback;
+}
 template <class T>
 constexpr bool is_optional_table = false;
 template <Declared T>
@@ -92,6 +105,10 @@ template <class T>
 constexpr bool is_table_array = false;
 template <Declared T>
 constexpr bool is_table_array<std::vector<T>> = true;
+template <class T>
+constexpr bool is_table_map = false;
+template <Declared T>
+constexpr bool is_table_map<std::map<std::string, T>> = true;
 }  // namespace detail
 
 // How a member type is read and shown. `fallback` is null for a required key.
@@ -140,24 +157,26 @@ struct ValueTraits<std::string> {
 template <>
 struct ValueTraits<std::filesystem::path> {
   static std::string type(const KeyRule&) { return "path"; }
-  static std::string text(const std::filesystem::path& v) { return detail::toml_string(v.string()); }
+  static std::string text(const std::filesystem::path& v) {
+    return detail::toml_string(v.string());
+  }
   static Result<std::filesystem::path> read(const ConfigView& v, const KeyRule& r,
                                             const std::filesystem::path* fallback) {
-    if (fallback && !v.has(r.name)) return *fallback;
+    if (fallback && !v.has(r.name)) return detail::absent(v, r, *fallback);
     return v.get_existing_path(r.name);
   }
 };
 template <class T>
-  requires(std::is_same_v<T, double> || std::is_same_v<T, std::int64_t> ||
-           std::is_same_v<T, std::string> || std::is_same_v<T, bool>)
-struct ValueTraits<std::vector<T>> {
+requires(std::is_same_v<T, double> || std::is_same_v<T, std::int64_t> ||
+         std::is_same_v<T, std::string> ||
+         std::is_same_v<T, bool>) struct ValueTraits<std::vector<T>> {
   static std::string type(const KeyRule& r) {
     return detail::array_type(ValueTraits<T>::type(KeyRule{}), r);
   }
   static std::string text(const std::vector<T>& v) { return detail::toml_array(v); }
   static Result<std::vector<T>> read(const ConfigView& v, const KeyRule& r,
                                      const std::vector<T>* fallback) {
-    if (fallback && !v.has(r.name)) return *fallback;
+    if (fallback && !v.has(r.name)) return detail::absent(v, r, *fallback);
     Result<std::vector<T>> values = [&]() -> Result<std::vector<T>> {
       if constexpr (std::is_same_v<T, double>) {
         return v.get_doubles(r.name, r.bounds);
@@ -189,15 +208,22 @@ struct ValueTraits<Eigen::Matrix<double, N, 1>> {
     return detail::toml_array(std::vector<double>(v.data(), v.data() + v.size()));
   }
   static Result<Vector> read(const ConfigView& v, const KeyRule& r, const Vector* fallback) {
-    if (fallback && !v.has(r.name)) return *fallback;
+    if (fallback && !v.has(r.name)) return detail::absent(v, r, *fallback);
     KeyRule sized = r;
     if (N != Eigen::Dynamic && sized.sizes.empty()) sized.sizes = allowed(r);
     auto values = ValueTraits<std::vector<double>>::read(v, sized, nullptr);
     if (!values) return std::unexpected(std::move(values.error()));
-    if constexpr (N != Eigen::Dynamic) {
-      if (values->size() == 1) return Vector::Constant((*values)[0]);
+    Vector out;
+    if (N != Eigen::Dynamic && values->size() == 1) {
+      out.setConstant((*values)[0]);
+    } else {
+      out = Eigen::Map<const Eigen::VectorXd>(values->data(), std::ssize(*values));
     }
-    return Vector(Eigen::Map<const Eigen::VectorXd>(values->data(), std::ssize(*values)));
+    if (r.normalized) {
+      if (out.norm() < 1e-9) return std::unexpected(v.error(r.name, "must not be zero"));
+      out.normalize();
+    }
+    return out;
   }
   static std::vector<int> allowed(const KeyRule& r) {
     if (r.broadcast) return {1, N};
@@ -212,7 +238,7 @@ struct ValueTraits<std::optional<T>> {
   }
   static Result<std::optional<T>> read(const ConfigView& v, const KeyRule& r,
                                        const std::optional<T>* fallback) {
-    if (!v.has(r.name)) return fallback ? *fallback : std::optional<T>();
+    if (!v.has(r.name)) return detail::absent(v, r, fallback ? *fallback : std::optional<T>());
     auto value = ValueTraits<T>::read(v, r, nullptr);
     if (!value) return std::unexpected(std::move(value.error()));
     return std::optional<T>(std::move(*value));
@@ -221,6 +247,10 @@ struct ValueTraits<std::optional<T>> {
 
 template <class P>
 class Declaration;
+template <detail::Declared P>
+[[nodiscard]] Result<P> parse(const ConfigView& view);
+template <detail::Declared P>
+[[nodiscard]] KeyList keys();
 
 // One declared key; the setters describe it (they return the field, to chain).
 template <class P>
@@ -254,6 +284,11 @@ class Field {
     rule_.broadcast = true;
     return *this;
   }
+  // A direction: a zero vector is an error, another is divided by its norm.
+  Field& normalized() {
+    rule_.normalized = true;
+    return *this;
+  }
   Field& choices(std::vector<std::string> allowed) {
     rule_.choices = std::move(allowed);
     return *this;
@@ -266,6 +301,7 @@ class Field {
   std::function<Status(const ConfigView&, const KeyRule&, P&)> read_;
   std::function<void(const KeyRule&, const P&, KeyInfo&)> describe_;
   std::function<KeyList()> sub_keys_;  // the keys of a sub-table
+  bool embedded_ = false;              // sub_keys_ are this table's own (embed())
 };
 
 template <class P>
@@ -285,6 +321,8 @@ class Declaration {
       bind_table<typename T::value_type>(f, member, true);
     } else if constexpr (detail::is_table_array<T>) {
       bind_table_array<typename T::value_type>(f, member);
+    } else if constexpr (detail::is_table_map<T>) {
+      bind_table_map<typename T::mapped_type>(f, member);
     } else {
       f.read_ = [member](const ConfigView& view, const KeyRule& rule, P& p) -> Status {
         const T fallback = p.*member;
@@ -299,6 +337,20 @@ class Declaration {
       };
     }
     return f;
+  }
+
+  // The keys of S, declared once for several tables, read from this same table into `member`.
+  template <detail::Declared S>
+  void embed(S P::*member) {
+    Field<P>& f = fields_.emplace_back();
+    f.read_ = [member](const ConfigView& view, const KeyRule&, P& p) -> Status {
+      auto value = ffmpc::parse<S>(view);
+      if (!value) return std::unexpected(std::move(value.error()));
+      p.*member = std::move(*value);
+      return {};
+    };
+    f.sub_keys_ = [] { return ffmpc::keys<S>(); };
+    f.embedded_ = true;
   }
 
   // A check across keys (or a conversion) run after every key was read, in declaration order;
@@ -321,14 +373,22 @@ class Declaration {
     const P defaults{};
     KeyList out;
     for (const Field<P>& f : fields_) {
+      if (f.embedded_) {
+        for (KeyInfo k : f.sub_keys_()) out.push_back(std::move(k));
+        continue;
+      }
       KeyInfo info = f.info_;
       info.required = f.rule_.required;
       if (f.rule_.has_bounds) info.bounds = f.rule_.bounds.describe();
+      if (f.rule_.normalized) info.bounds = "not zero; normalised";
       if (f.describe_) f.describe_(f.rule_, defaults, info);
       out.push_back(info);
       if (!f.sub_keys_) continue;
       for (KeyInfo sub : f.sub_keys_()) {
-        sub.key = info.key + (info.type == "table array" ? "[]." : ".") + sub.key;
+        const std::string_view joint = info.type == "table array"      ? "[]."
+                                       : info.type == "tables by name" ? ".<name>."
+                                                                       : ".";
+        sub.key = info.key + std::string(joint) + sub.key;
         out.push_back(std::move(sub));
       }
     }
@@ -340,6 +400,8 @@ class Declaration {
   void bind_table(Field<P>& f, M P::*member, bool optional);
   template <class S>
   void bind_table_array(Field<P>& f, std::vector<S> P::*member);
+  template <class S>
+  void bind_table_map(Field<P>& f, std::map<std::string, S> P::*member);
 
   std::deque<Field<P>> fields_;  // a deque: key() hands out references that stay valid
   std::vector<Check> checks_;
@@ -409,6 +471,28 @@ void Declaration<P>::bind_table_array(Field<P>& f, std::vector<S> P::*member) {
     return {};
   };
   f.describe_ = [](const KeyRule&, const P&, KeyInfo& info) { info.type = "table array"; };
+  f.sub_keys_ = [] { return ffmpc::keys<S>(); };
+}
+
+template <class P>
+template <class S>
+void Declaration<P>::bind_table_map(Field<P>& f, std::map<std::string, S> P::*member) {
+  f.read_ = [member](const ConfigView& view, const KeyRule& rule, P& p) -> Status {
+    auto table = view.optional_table(rule.name);
+    if (!table) return std::unexpected(std::move(table.error()));
+    if (!*table) return {};
+    std::map<std::string, S> values;
+    for (const std::string& name : (*table)->keys()) {
+      auto sub = (*table)->table(name);
+      if (!sub) return std::unexpected(std::move(sub.error()));
+      auto value = ffmpc::parse<S>(*sub);
+      if (!value) return std::unexpected(std::move(value.error()));
+      values.emplace(name, std::move(*value));
+    }
+    p.*member = std::move(values);
+    return {};
+  };
+  f.describe_ = [](const KeyRule&, const P&, KeyInfo& info) { info.type = "tables by name"; };
   f.sub_keys_ = [] { return ffmpc::keys<S>(); };
 }
 

@@ -24,6 +24,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 
 namespace ffmpc::experiment {
 
@@ -33,15 +34,10 @@ struct MetricsSettings {
   double break_threshold = 1e-3;  // N
   double period = 0.0;            // s; > 0: errors per period from start (0: none)
   double push_window = 0.5;       // s after a push ends that count as its aftermath
+  static void declare(Declaration<MetricsSettings>& d);
 };
 
-// [metrics] of a config, every key optional (the defaults above):
-//   [metrics]
-//   start = 3.0                      # s
-//   filter_window = 20               # samples
-//   break_threshold = 1e-3           # N
-//   period = 2.0943951023931953      # s; the polishing circle's 2 pi / omega
-//   push_window = 0.5                # s
+// [metrics] of a config, every key optional (the defaults above; docs/config.md).
 [[nodiscard]] Result<MetricsSettings> read_metrics_settings(const ConfigView& root);
 
 // One plant cycle, world axes (a caller keeps one and refills it: no allocation per cycle).

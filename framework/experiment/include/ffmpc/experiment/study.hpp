@@ -44,6 +44,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/experiment/metrics.hpp"
 #include "ffmpc/plugin/registry.hpp"
@@ -94,6 +95,8 @@ struct StudyPlan {
 
 // Reads and checks [study] of `root` (every config file must exist).
 [[nodiscard]] Result<StudyPlan> read_study(const ConfigView& root);
+// The declaration of [study]'s keys.
+[[nodiscard]] KeyList study_keys();
 
 // A variant's config as read once, when the study was expanded.
 struct ConfigSnapshot {

@@ -17,6 +17,10 @@ namespace ffmpc::mpc {
 // `root` is the whole config; `robot` its [robot] (multibody::read_robot).
 [[nodiscard]] Result<std::unique_ptr<Controller>> build_controller(
     const ConfigView& root, const plugin::Registry& registry, const multibody::RobotSetup& robot);
+// The declarations of the keys it reads itself: [controller]'s (with controller_settings_keys())
+// and [task]'s.
+[[nodiscard]] KeyList controller_keys();
+[[nodiscard]] KeyList task_keys();
 
 // What the other side of a split run knows of the controller without building it: [controller]'s
 // formulation (the name a summary reports) and its settings' rate_hz, read as data. The other

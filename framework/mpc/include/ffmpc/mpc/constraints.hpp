@@ -16,11 +16,14 @@
 // its key.
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/ocp/constraints.hpp"
 
 namespace ffmpc::mpc {
 
+// The declaration of its keys (torque_limit's: multibody::read_torque_limit).
+[[nodiscard]] KeyList constraint_keys();
 [[nodiscard]] Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
                                                             const Formulation& formulation);
 

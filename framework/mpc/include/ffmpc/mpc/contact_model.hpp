@@ -112,6 +112,7 @@ struct ContactModelData {
 class ContactModel {
  public:
   static constexpr std::string_view plugin_kind = "contact_model";
+  static constexpr std::string_view config_table = "controller.contact";
   // `contact` is the config's [controller.contact] table.
   using Factory = std::function<Result<std::unique_ptr<ContactModel>>(
       const ContactModelContext& context, const ConfigView& contact)>;

@@ -33,6 +33,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/mpc/task.hpp"
 #include "ffmpc/ocp/problem.hpp"
@@ -58,10 +59,11 @@ struct ControllerSettings {
   int max_bad_plans = 3;  // consecutive bad plans before a safe hold
 };
 
-// Reads [controller] rate_hz, command, x0, offline_iterations, offline_disable, max_bad_plans
-// (>= 1, default 3) and solver (a name of kind "solver", default "sqp"; the solver's factory reads
-// its own keys, the formulation its own, read_constraints the constraints').
+// Reads the settings' keys of [controller] (the solver's factory reads its own keys, the
+// formulation its own, read_constraints the constraints'); controller_settings_keys() declares
+// them.
 [[nodiscard]] Result<ControllerSettings> read_controller_settings(const ConfigView& controller);
+[[nodiscard]] KeyList controller_settings_keys();
 
 class Controller {
   // Construction goes through make() only: the key's type is private.

@@ -11,12 +11,8 @@
 //
 // Config keys: a formulation's factory reads its own keys of [controller] and its sub-tables
 // (each plugin documents them; unknown keys are errors) and leaves the others to the framework.
-// The framework's helpers for them:
-//   [controller.contact]
-//     axes       = "z" | "xyz"   force components in LOCAL_WORLD_ALIGNED axes (default "z"),
-//                                read_contact_axes
-//     baumgarte  = [K_p, K_d]    rigid contact: a_ref = -K_p (p - p_anchor) - K_d ṗ
-//                                (default [0, 10], the study's), read_rigid_contact
+// The framework's helpers for them: [controller.contact] `axes` (read_contact_axes) and, for a
+// rigid contact, `baumgarte` (read_rigid_contact); docs/config.md lists them.
 //
 // Measurement convention: q̂, v̂, τ̂ as the plant measured them, and λ̂ the 3D force the
 // environment applies on the robot at the contact frame, in world axes (+z when pressing down on
@@ -30,6 +26,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/multibody/contact_dynamics.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/model.hpp"
@@ -73,6 +70,7 @@ struct FormulationData {
 class Formulation {
  public:
   static constexpr std::string_view plugin_kind = "formulation";
+  static constexpr std::string_view config_table = "controller";
   // `controller` is the config's [controller] table; the formulation reads its sub-tables
   // [controller.contact] and [controller.actuation] (see the header comment).
   using Factory = std::function<Result<std::unique_ptr<Formulation>>(
@@ -127,11 +125,24 @@ class Formulation {
   std::shared_ptr<const ocp::Dynamics> dynamics_;
 };
 
-// Parses [controller.contact] `axes` ("z" | "xyz", default "z") into the force axes of `frame`.
+// [controller.contact] `axes`: the force components, in LOCAL_WORLD_ALIGNED axes.
+struct ContactAxesKeys {
+  std::string axes = "z";
+  static void declare(Declaration<ContactAxesKeys>& d);
+};
+// ... and for a rigid contact the Baumgarte gains of a_ref = -K_p (p - p_anchor) - K_d ṗ.
+struct RigidContactKeys {
+  ContactAxesKeys axes;
+  Eigen::Vector2d baumgarte = Eigen::Vector2d(0.0, 10.0);  // the study's
+  static void declare(Declaration<RigidContactKeys>& d);
+};
+// The keys of [controller] a rigid-contact formulation reads: the table contact and its keys.
+[[nodiscard]] KeyList rigid_contact_formulation_keys();
+
+// Parses [controller.contact] `axes` into the force axes of `frame`.
 [[nodiscard]] Result<ocp::ContactFrame> read_contact_axes(const ConfigView& contact,
                                                           multibody::FrameId frame);
-// The rigid contact of classical and torque_feedback from [controller.contact]: `axes` and
-// `baumgarte` = [K_p, K_d] (>= 0, default [0, 10]).
+// The rigid contact of classical and torque_feedback from [controller.contact] (RigidContactKeys).
 [[nodiscard]] Result<multibody::RigidContact> read_rigid_contact(const ConfigView& contact,
                                                                  multibody::FrameId frame);
 // The same from the [controller] table: reads its [controller.contact] table with

@@ -119,6 +119,7 @@ struct TaskInput {
 class Task {
  public:
   static constexpr std::string_view plugin_kind = "task";
+  static constexpr std::string_view config_table = "task";
   // `task` is the config's [task] table (the factory reads every key it accepts).
   using Factory =
       std::function<Result<std::unique_ptr<Task>>(const ConfigView& task, const TaskContext&)>;

@@ -121,6 +121,7 @@ class Cost {
   // term-specific keys of its [[cost]] table (the node-level keys type, weight,
   // terminal_weight, axes_weights, node_gain are read by add_configured_cost).
   static constexpr std::string_view plugin_kind = "cost";
+  static constexpr std::string_view config_table = "cost[]";
   using Factory =
       std::function<Result<std::unique_ptr<Cost>>(const ConfigView&, const CostContext&)>;
 

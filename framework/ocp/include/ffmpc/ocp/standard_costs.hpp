@@ -3,25 +3,18 @@
 // plugin's would, and the problem-building step that turns one [[cost]] table into a term on
 // every node.
 //
-//   type                    residual                              term-specific keys
-//   joint_configuration     q - q_bar              (eq. 25.1)     reference = [nv] (default q0)
+//   type                    residual
+//   joint_configuration     q - q_bar              (eq. 25.1)
 //   joint_velocity          v                      (eq. 25.2)
 //   torque_regularisation   tau - tau_g(q, lambda) (eq. 25.3)
-//   ee_translation          p(q) - p_bar(t)        (eq. 25.4)     reference = [3] (world),
-//                                                                 frame = "world" |
-//                                                                 "local_world_aligned" (same axes)
-//   ee_orientation          log3(R_bar^T R(q))                    reference_rpy = [3] (rad)
-//   ee_velocity             v_ee(q, v)             (eq. 25.5)     frame = "local_world_aligned"
-//                                                                 (default) | "world"
-//   contact_force           lambda - lambda_bar(t) (eq. 25.6)     reference = [nc]
+//   ee_translation          p(q) - p_bar(t)        (eq. 25.4)
+//   ee_orientation          log3(R_bar^T R(q))
+//   ee_velocity             v_ee(q, v)             (eq. 25.5)
+//   contact_force           lambda - lambda_bar(t) (eq. 25.6)
 //   control_regularisation  w - tau_g(q, lambda)   (eq. 28)
 //   contact_force_rate      lambda_rate            (eq. 29)
 //
-// Node-level keys of every [[cost]] table (read by read_cost_term_settings):
-//   type (required), name (default: type; unique), weight (running nodes; required),
-//   terminal_weight (the terminal node; without it the term is not on the terminal node),
-//   axes_weights = [nr] (default ones), node_gain = { slope, cap }: the running weight at node k
-//   is weight * min(slope * k, cap), active = true | false (default true).
+// Their keys and the node-level keys of every [[cost]] table (CostTermSettings): docs/config.md.
 // A task (mpc/task.hpp) starts from these settings and changes them between solves.
 #include <optional>
 #include <string>
@@ -29,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "ffmpc/core/config.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/ocp/cost.hpp"
 #include "ffmpc/ocp/problem.hpp"
 #include "ffmpc/plugin/registry.hpp"
@@ -42,6 +36,7 @@ struct NodeGain {
   double slope = 0.0;
   double cap = 1.0;
   [[nodiscard]] double at(int k) const;
+  static void declare(Declaration<NodeGain>& d);
 };
 
 // The node-level keys of one [[cost]] table.
@@ -55,6 +50,7 @@ struct CostTermSettings {
   std::optional<NodeGain> node_gain;
   // The weight of running node k.
   [[nodiscard]] double running_weight(int k) const;
+  static void declare(Declaration<CostTermSettings>& d);
 };
 
 // Reads the node-level keys of a [[cost]] table (not the term-specific ones).

@@ -39,6 +39,7 @@ struct PlantSetup {
 class Plant {
  public:
   static constexpr std::string_view plugin_kind = "plant";
+  static constexpr std::string_view config_table = "plant";
   // `plant` is the config's [plant] table; the factory reads its own keys there (and in its
   // sub-tables) and leaves the rest to the framework.
   using Factory = std::function<Result<std::unique_ptr<Plant>>(const ConfigView& plant,

@@ -9,9 +9,10 @@
 //   };
 //
 // and registers with `registry.add<Cost>("ee_translation", factory, ffmpc::keys<Parameters>())`,
-// the keys of its table declared (ffmpc/core/parameters.hpp) for `ffmpc config-reference`. Built-in pieces register
-// through the same calls as plugins do (a plain function call), so a user's plugin drops in
-// beside them. Factories point into plugin code: plugins stay loaded for the process's lifetime.
+// the keys of its table declared (ffmpc/core/parameters.hpp) for `ffmpc config-reference`. Built-in
+// pieces register through the same calls as plugins do (a plain function call), so a user's plugin
+// drops in beside them. Factories point into plugin code: plugins stay loaded for the process's
+// lifetime.
 
 #include <concepts>
 #include <cstring>
@@ -31,12 +32,22 @@
 
 namespace ffmpc::plugin {
 
-// An interface that can be registered: it names its kind and its factory type.
+// An interface that can be registered: it names its kind and its factory type, and may name the
+// config table its factories read (`static constexpr std::string_view config_table`).
 template <class I>
 concept Registrable = requires {
   { I::plugin_kind } -> std::convertible_to<std::string_view>;
   typename I::Factory;
 };
+
+template <Registrable I>
+[[nodiscard]] std::string config_table_of() {
+  if constexpr (requires { I::config_table; }) {
+    return std::string(I::config_table);
+  } else {
+    return {};
+  }
+}
 
 // Who registered an entry.
 struct Provenance {
@@ -51,7 +62,8 @@ struct RegistryEntry {
   Provenance source;
   // An entry of the same kind and name from an earlier search level wins; this one is unused.
   bool shadowed = false;
-  KeyList keys;  // the keys its factory reads from its table
+  KeyList keys;       // the keys its factory reads from its table
+  std::string table;  // that table, the interface's config_table: "controller.contact", "cost"
 };
 
 // A table of the config read by the framework itself ("controller", "plant.safety"), documented
@@ -76,7 +88,7 @@ class Registry {
   void add(std::string name, typename I::Factory factory, KeyList keys = {}) {
     add_erased(I::plugin_kind, std::move(name),
                std::make_shared<const typename I::Factory>(std::move(factory)),
-               typeid(typename I::Factory).name(), std::move(keys));
+               typeid(typename I::Factory).name(), std::move(keys), config_table_of<I>());
   }
 
   // Documents a table the framework reads (the built-ins register theirs).
@@ -140,7 +152,7 @@ class Registry {
   };
 
   void add_erased(std::string_view kind, std::string name, std::shared_ptr<const void> factory,
-                  const char* type, KeyList keys);
+                  const char* type, KeyList keys, std::string table);
   [[nodiscard]] Result<const void*> find_erased(std::string_view kind, std::string_view name,
                                                 const char* type) const;
   [[nodiscard]] std::string describe(std::string_view kind, std::string_view name) const;

@@ -46,6 +46,7 @@ struct SolveReport {
 class Solver {
  public:
   static constexpr std::string_view plugin_kind = "solver";
+  static constexpr std::string_view config_table = "controller";
   // `controller` is the [controller] table; the problem must outlive the solver. A factory
   // refuses a problem it cannot solve (e.g. node constraints it does not enforce).
   using Factory =

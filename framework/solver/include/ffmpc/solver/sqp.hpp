@@ -42,6 +42,7 @@
 
 #include <Eigen/Core>
 
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/ocp/problem.hpp"
 #include "ffmpc/solver/backward_pass.hpp"
 #include "ffmpc/solver/line_search.hpp"
@@ -53,6 +54,8 @@ namespace ffmpc::solver {
 // [controller] max_iterations (8), kkt_tolerance (1e-4), filter_size (1): the options a solver
 // factory of this family reads.
 [[nodiscard]] Result<SqpOptions> read_sqp_options(const ConfigView& controller);
+// Their declaration (ffmpc/core/parameters.hpp), for a solver's registry entry.
+[[nodiscard]] KeyList sqp_option_keys();
 
 // The SQP's outer loop on `it` with the two strategies: evaluate, then per iteration the model,
 // the step, the KKT test, the search and the regularisation update. Writes it.report.
