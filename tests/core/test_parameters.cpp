@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <map>
 #include <string>
 
 #include "ffmpc/core/parameters.hpp"
@@ -44,6 +45,7 @@ struct Model {
   std::optional<Circle> circle;
   std::vector<Phase> phases;
   std::map<std::string, Circle> circles;
+  std::map<std::string, double> lock;
   Common common;
 
   static void declare(Declaration<Model>& d) {
@@ -58,6 +60,7 @@ struct Model {
     d.key("circle", &Model::circle).doc("a circle");
     d.key("phase", &Model::phases).doc("phases");
     d.key("circles", &Model::circles).doc("circles by name");
+    d.key("lock", &Model::lock).bounds(in(-1.0, 1.0)).unit("rad").doc("joints held");
     d.embed(&Model::common);
     d.check([](const ConfigView& view, Model& m) -> Status {
       if (m.times.size() == 2 && !(m.times[1] > m.times[0])) {
@@ -106,7 +109,7 @@ TEST(Parameters, ReadsEveryKindOfKey) {
       "gains = [1.5]\nnormal = [0, 0, 2]\ntimes = [0.1, 0.2]\ncutoff = 30.0\ndt = 0.002\n"
       "circle = {radius = 0.1}\n[[model.phase]]\nname = \"reach\"\n[[model.phase]]\n"
       "name = \"draw\"\nstart = 2.5\n[model.circles.big]\nradius = 2.0\n"
-      "[model.circles.small]\nomega = 0.5\n");
+      "[model.circles.small]\nomega = 0.5\n[model.lock]\nA1 = 0.5\nA7 = -0.25\n");
   ASSERT_TRUE(m) << m.error().to_string();
   EXPECT_EQ(m->stiffness, 50.0);
   EXPECT_EQ(m->horizon, 7);
@@ -126,6 +129,7 @@ TEST(Parameters, ReadsEveryKindOfKey) {
   EXPECT_EQ(m->circles.at("big").radius, 2.0);
   EXPECT_EQ(m->circles.at("small").omega, 0.5);
   EXPECT_EQ(m->circles.at("small").radius, 0.05);
+  EXPECT_EQ(m->lock, (std::map<std::string, double>{{"A1", 0.5}, {"A7", -0.25}}));
 }
 
 TEST(Parameters, RequiredKeyMissingNamesTheTable) {
@@ -189,6 +193,9 @@ TEST(Parameters, UndeclaredKeyIsUnknown) {
   EXPECT_NE(optional.find("did you mean 'cutoff'"), std::string::npos) << optional;
   const std::string sub = error_of("[model]\ndt = 0.01\ncircle = {radius = 1, omegaa = 2}\n");
   EXPECT_NE(sub.find("unknown key 'omegaa'"), std::string::npos) << sub;
+  const std::string bounded = error_of("[model]\ndt = 0.01\nlock = {A1 = 3.0}\n");
+  EXPECT_EQ(bounded.rfind("configs/m.toml:3:", 0), 0u) << bounded;
+  EXPECT_NE(bounded.find("model.lock.A1"), std::string::npos) << bounded;
   const std::string named = error_of("[model]\ndt = 0.01\n[model.circles.a]\nradiuss = 1\n");
   EXPECT_EQ(named.rfind("configs/m.toml:4:", 0), 0u) << named;
   EXPECT_NE(named.find("unknown key 'radiuss'"), std::string::npos) << named;
@@ -196,7 +203,7 @@ TEST(Parameters, UndeclaredKeyIsUnknown) {
 
 TEST(Parameters, KeysListTheDeclaration) {
   const KeyList keys = ffmpc::keys<Model>();
-  ASSERT_EQ(keys.size(), 18u);  // 12 keys, circle's 2, phase's 2, circles' 2
+  ASSERT_EQ(keys.size(), 20u);  // 13 keys, circle's 2, phase's 2, circles' 2, lock's entry
   EXPECT_EQ(keys[0].key, "stiffness");
   EXPECT_EQ(keys[0].type, "float");
   EXPECT_EQ(keys[0].default_value, "10000.0");
@@ -224,9 +231,13 @@ TEST(Parameters, KeysListTheDeclaration) {
   EXPECT_EQ(keys[14].key, "circles");
   EXPECT_EQ(keys[14].type, "tables by name");
   EXPECT_EQ(keys[15].key, "circles.<name>.radius");
-  EXPECT_EQ(keys[17].key, "dt");  // embedded: a key of this table
-  EXPECT_TRUE(keys[17].required);
-  EXPECT_EQ(keys[17].default_value, "");
+  EXPECT_EQ(keys[17].key, "lock");
+  EXPECT_EQ(keys[18].key, "lock.<name>");
+  EXPECT_EQ(keys[18].type, "float");
+  EXPECT_EQ(keys[18].unit, "rad");
+  EXPECT_EQ(keys[19].key, "dt");  // embedded: a key of this table
+  EXPECT_TRUE(keys[19].required);
+  EXPECT_EQ(keys[19].default_value, "");
   const std::string md = markdown_table(keys);
   EXPECT_NE(md.find("| `stiffness` | float | `10000.0` | " + non_negative().describe() +
                     " | N/m | spring K |"),

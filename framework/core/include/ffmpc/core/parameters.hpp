@@ -107,7 +107,7 @@ template <Declared T>
 constexpr bool is_table_array<std::vector<T>> = true;
 template <class T>
 constexpr bool is_table_map = false;
-template <Declared T>
+template <class T>
 constexpr bool is_table_map<std::map<std::string, T>> = true;
 }  // namespace detail
 
@@ -300,8 +300,8 @@ class Field {
   KeyInfo info_;
   std::function<Status(const ConfigView&, const KeyRule&, P&)> read_;
   std::function<void(const KeyRule&, const P&, KeyInfo&)> describe_;
-  std::function<KeyList()> sub_keys_;  // the keys of a sub-table
-  bool embedded_ = false;              // sub_keys_ are this table's own (embed())
+  std::function<KeyList(const KeyRule&, const KeyInfo&)> sub_keys_;  // a sub-table's keys
+  bool embedded_ = false;  // sub_keys_ are this table's own (embed())
 };
 
 template <class P>
@@ -349,7 +349,7 @@ class Declaration {
       p.*member = std::move(*value);
       return {};
     };
-    f.sub_keys_ = [] { return ffmpc::keys<S>(); };
+    f.sub_keys_ = [](const KeyRule&, const KeyInfo&) { return ffmpc::keys<S>(); };
     f.embedded_ = true;
   }
 
@@ -374,7 +374,7 @@ class Declaration {
     KeyList out;
     for (const Field<P>& f : fields_) {
       if (f.embedded_) {
-        for (KeyInfo k : f.sub_keys_()) out.push_back(std::move(k));
+        for (KeyInfo k : f.sub_keys_(f.rule_, f.info_)) out.push_back(std::move(k));
         continue;
       }
       KeyInfo info = f.info_;
@@ -384,7 +384,7 @@ class Declaration {
       if (f.describe_) f.describe_(f.rule_, defaults, info);
       out.push_back(info);
       if (!f.sub_keys_) continue;
-      for (KeyInfo sub : f.sub_keys_()) {
+      for (KeyInfo sub : f.sub_keys_(f.rule_, info)) {
         const std::string_view joint = info.type == "table array"      ? "[]."
                                        : info.type == "tables by name" ? ".<name>."
                                                                        : ".";
@@ -449,7 +449,7 @@ void Declaration<P>::bind_table(Field<P>& f, M P::*member, bool optional) {
     return {};
   };
   f.describe_ = [](const KeyRule&, const P&, KeyInfo& info) { info.type = "table"; };
-  f.sub_keys_ = [] { return ffmpc::keys<S>(); };
+  f.sub_keys_ = [](const KeyRule&, const KeyInfo&) { return ffmpc::keys<S>(); };
 }
 
 template <class P>
@@ -471,7 +471,7 @@ void Declaration<P>::bind_table_array(Field<P>& f, std::vector<S> P::*member) {
     return {};
   };
   f.describe_ = [](const KeyRule&, const P&, KeyInfo& info) { info.type = "table array"; };
-  f.sub_keys_ = [] { return ffmpc::keys<S>(); };
+  f.sub_keys_ = [](const KeyRule&, const KeyInfo&) { return ffmpc::keys<S>(); };
 }
 
 template <class P>
@@ -483,17 +483,35 @@ void Declaration<P>::bind_table_map(Field<P>& f, std::map<std::string, S> P::*me
     if (!*table) return {};
     std::map<std::string, S> values;
     for (const std::string& name : (*table)->keys()) {
-      auto sub = (*table)->table(name);
-      if (!sub) return std::unexpected(std::move(sub.error()));
-      auto value = ffmpc::parse<S>(*sub);
+      Result<S> value = [&]() -> Result<S> {
+        if constexpr (detail::Declared<S>) {
+          auto sub = (*table)->table(name);
+          if (!sub) return std::unexpected(std::move(sub.error()));
+          return ffmpc::parse<S>(*sub);
+        } else {
+          KeyRule entry = rule;
+          entry.name = name;
+          return ValueTraits<S>::read(**table, entry, nullptr);
+        }
+      }();
       if (!value) return std::unexpected(std::move(value.error()));
       values.emplace(name, std::move(*value));
     }
     p.*member = std::move(values);
     return {};
   };
-  f.describe_ = [](const KeyRule&, const P&, KeyInfo& info) { info.type = "tables by name"; };
-  f.sub_keys_ = [] { return ffmpc::keys<S>(); };
+  if constexpr (detail::Declared<S>) {
+    f.describe_ = [](const KeyRule&, const P&, KeyInfo& info) { info.type = "tables by name"; };
+    f.sub_keys_ = [](const KeyRule&, const KeyInfo&) { return ffmpc::keys<S>(); };
+  } else {
+    // The entries' row, `key.<name>`: S's type, the field's bounds and unit.
+    f.describe_ = [](const KeyRule&, const P&, KeyInfo& info) { info.type = "table"; };
+    f.sub_keys_ = [](const KeyRule& rule, const KeyInfo& table) {
+      KeyInfo entry{"<name>", ValueTraits<S>::type(rule), "", false, table.bounds, table.unit,
+                    table.doc};
+      return KeyList{std::move(entry)};
+    };
+  }
 }
 
 // The keys as a Markdown table (key, type, default, bounds, unit, doc), one row per key.
