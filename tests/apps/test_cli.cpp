@@ -433,7 +433,7 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const std::string first = "{\"name\": \"example\", \"file\": \"" +
                             (a / "ffmpc_plugin_example.so").string() +
-                            "\", \"version\": \"1.2.3\", \"abi\": 3, \"shadowed\": false, "
+                            "\", \"version\": \"1.2.3\", \"abi\": 4, \"shadowed\": false, "
                             "\"provides\": [{\"kind\": \"greeter\", \"name\": \"hello\"}]}";
   const std::string shadowed = "{\"name\": \"example\", \"file\": \"" +
                                (b / "ffmpc_plugin_example.so").string() +
@@ -453,7 +453,7 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
 
   const Outcome text = ffmpc("plugins", "FFMPC_PLUGIN_PATH=" + a.string() + ":" + b.string());
   EXPECT_EQ(text.exit_code, 0);
-  EXPECT_NE(text.out.find("example 1.2.3 (abi 3)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("example 1.2.3 (abi 4)"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("greeter hello"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("shadowed"), std::string::npos) << text.out;
 }

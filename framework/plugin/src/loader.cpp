@@ -46,6 +46,9 @@ constexpr std::array<std::string_view, abi_version + 1> abi_changes = {
     "version 3 makes ffmpc::ocp::State a manifold (integrate, difference and their Jacobians), "
     "adds the solver plugin kind (ffmpc::solver::Solver) and the ffmpc::solver::Plan a solve "
     "produces",
+    "version 4 adds declared parameters: a Registry entry carries the keys its factory reads "
+    "(Registry::add's third argument, ffmpc::keys<Parameters>() of ffmpc/core/parameters.hpp) and "
+    "the Registry the framework's own tables (Registry::add_section), for ffmpc config-reference",
 };
 
 std::string abi_changes_since(std::uint32_t old_version) {

@@ -3,7 +3,7 @@
 // (q, v) block is the rigid-contact (or free) dynamics driven by the state's τ, semi-implicit
 // Euler (eq. 14); λʳ(x) depends on the state only (eq. 10b). The command is the interpolation
 // τ̃ = τ̂ + ε (τ₁* - τ̂), ε = (1 / MPC rate) / Δt (eq. 15).
-// Its keys (declared below, listed in docs/config.md): [controller.contact], [controller.actuation].
+// Its keys (declared below; docs/config.md): [controller.contact], [controller.actuation].
 #include <cmath>
 #include <memory>
 #include <numbers>
