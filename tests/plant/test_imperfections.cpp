@@ -160,6 +160,28 @@ TEST(SensingModel, DelayIsExactWithoutNoise) {
   }
 }
 
+// A plant whose force sensor does not read the true force (PlantState::sensed_force): the
+// measurement is that reading, delayed as the rest; without one, the true force again.
+TEST(SensingModel, ReadsTheSensedForceWhenThePlantHasOne) {
+  SensingSettings settings;
+  settings.delay_cycles = 1;
+  settings.state_noise.reset();
+  settings.force_noise.reset();
+  SensingModel sensing(settings, 1, 1);
+  Rng rng(1);
+  Measurement m;
+  sensing.reset(sample_state(1, 0.0), rng, m);
+  PlantState faulty = sample_state(1, 1.0);
+  faulty.sensed_force = Eigen::Vector3d(1.0, 2.0, 3.0);
+  sensing.sense(faulty, rng, m);
+  EXPECT_EQ(m.normal_force, 0.0);  // the sample of cycle 0
+  sensing.sense(sample_state(1, 2.0), rng, m);
+  EXPECT_EQ(m.contact_force, Eigen::Vector3d(1.0, 2.0, 3.0));
+  EXPECT_EQ(m.normal_force, 3.0);
+  sensing.sense(sample_state(1, 3.0), rng, m);
+  EXPECT_EQ(m.normal_force, 20.0);
+}
+
 TEST(SensingModel, NoiseHasTheConfiguredDeviations) {
   SensingSettings settings;
   settings.delay_cycles = 0;

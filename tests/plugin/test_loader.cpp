@@ -92,8 +92,9 @@ TEST_F(PluginFolders, RefusesAnOlderAbiSayingWhatChanged) {
                 "adds declared parameters: a Registry entry carries the keys its factory reads "
                 "(Registry::add's third argument, ffmpc::keys<Parameters>() of "
                 "ffmpc/core/parameters.hpp) and the Registry the framework's own tables "
-                "(Registry::add_section), for ffmpc config-reference; rebuild the plugin against "
-                "this ffmpc");
+                "(Registry::add_section), for ffmpc config-reference, and gives "
+                "ffmpc::plant::PlantState a sensed_force (what a plant's force sensor reads) and "
+                "ffmpc::plant::PlantSetup the registry; rebuild the plugin against this ffmpc");
   EXPECT_TRUE(registry.entries().empty());
 }
 

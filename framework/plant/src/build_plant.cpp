@@ -29,7 +29,7 @@ Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& reg
   if (!duration) return std::unexpected(duration.error());
   auto seed = pv->get_int("seed", 0, non_negative());
   if (!seed) return std::unexpected(seed.error());
-  const PlantSetup setup{robot.model, robot.contact_frame};
+  const PlantSetup setup{robot.model, robot.contact_frame, &registry};
   auto plant = registry.create<Plant>(*plugin_name, *pv, setup);
   if (!plant) return std::unexpected(pv->locate(std::move(plant.error()), "plugin"));
   auto imperfections = read_imperfections(*pv, (*plant)->nv());

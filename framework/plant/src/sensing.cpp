@@ -17,7 +17,7 @@ void SensingModel::pack(const PlantState& state) {
   assert(state.q.size() == nq_ && state.v.size() == nv_);
   sample_.head(nq_) = state.q;
   sample_.segment(nq_, nv_) = state.v;
-  sample_.segment<3>(nq_ + nv_) = state.contact_force;
+  sample_.segment<3>(nq_ + nv_) = state.sensed_force.value_or(state.contact_force);
   sample_.tail<3>() = state.force_axis;
 }
 

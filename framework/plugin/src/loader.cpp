@@ -48,7 +48,9 @@ constexpr std::array<std::string_view, abi_version + 1> abi_changes = {
     "produces",
     "version 4 adds declared parameters: a Registry entry carries the keys its factory reads "
     "(Registry::add's third argument, ffmpc::keys<Parameters>() of ffmpc/core/parameters.hpp) and "
-    "the Registry the framework's own tables (Registry::add_section), for ffmpc config-reference",
+    "the Registry the framework's own tables (Registry::add_section), for ffmpc config-reference, "
+    "and gives ffmpc::plant::PlantState a sensed_force (what a plant's force sensor reads) and "
+    "ffmpc::plant::PlantSetup the registry",
 };
 
 std::string abi_changes_since(std::uint32_t old_version) {

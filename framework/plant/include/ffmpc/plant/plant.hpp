@@ -6,11 +6,16 @@
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string_view>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/multibody/model.hpp"
+
+namespace ffmpc::plugin {
+class Registry;
+}  // namespace ffmpc::plugin
 
 namespace ffmpc::plant {
 
@@ -27,13 +32,19 @@ struct PlantState {
   double normal_force = 0.0;
   // Origin of the contact frame.
   Eigen::Vector3d contact_position = Eigen::Vector3d::Zero();
+  // What the force sensor reads (world axes) when a plant models a sensor that does not read
+  // contact_force, e.g. a fault; nullopt: it reads contact_force. The sensing (eq. 32) delays and
+  // noises this reading; logs and metrics keep the true force.
+  std::optional<Eigen::Vector3d> sensed_force;
 };
 
 // What a plant factory gets besides its [plant] table: the robot as the controller models it
-// (URDF with the configured joints locked), so that a simulator builds the same robot.
+// (URDF with the configured joints locked), so that a simulator builds the same robot, and the
+// registry the plant is made from, so that a plant wrapping another creates it by name.
 struct PlantSetup {
   std::shared_ptr<const multibody::Model> model;
   multibody::FrameId contact_frame;
+  const plugin::Registry* registry = nullptr;
 };
 
 class Plant {

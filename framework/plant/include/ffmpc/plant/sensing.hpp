@@ -1,6 +1,7 @@
 #pragma once
 // Imperfect sensing, eq. (30) and (32): the measurement at cycle k is the true sample of cycle
-// k - δ_s plus zero-mean Gaussian noise on q, v and the contact force.
+// k - δ_s plus zero-mean Gaussian noise on q, v and the contact force (the plant's sensed_force
+// where it has one).
 
 #include <Eigen/Core>
 #include <optional>
