@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "ffmpc_test/child_process.hpp"
 
@@ -100,12 +102,14 @@ TEST_F(Cli, CheckAcceptsAValidConfig) {
 }
 
 // Every config shipped in configs/ (experiments and studies, whose every variant is built) passes
-// `ffmpc check`; the contact-model study loads the Hunt-Crossley example from the test plugins.
+// `ffmpc check`; the configs of the examples (the contact-model study, figure_eight.toml,
+// sensor_fault.toml) load their plugins from the test plugins.
 TEST_F(Cli, EveryShippedConfigPassesCheck) {
 #ifndef FFMPC_TEST_HAVE_BULLET
   GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET) to open the configs";
 #endif
-  const fs::path plugins = plugin_folder("hunt_crossley", {"hunt_crossley"});
+  const fs::path plugins =
+      plugin_folder("examples", {"hunt_crossley", "figure_eight", "sensor_fault"});
   int checked = 0;
   for (const auto& entry : fs::directory_iterator(fs::path(FFMPC_SOURCE_DIR) / "configs")) {
     // paper_tables.toml is the study's data, not a config.
@@ -117,7 +121,7 @@ TEST_F(Cli, EveryShippedConfigPassesCheck) {
     EXPECT_EQ(r.exit_code, 0) << entry.path() << "\n" << r.err;
     ++checked;
   }
-  EXPECT_GE(checked, 15);
+  EXPECT_GE(checked, 17);
 }
 
 // `ffmpc check` says which transport `ffmpc plant` / `ffmpc controller` would use: the defaults
@@ -220,8 +224,8 @@ TEST_F(Cli, CheckPrintsTheSecurityAndNamesABadSecurityFile) {
   EXPECT_NE(missing.err.find("transport.security.governance"), std::string::npos) << missing.err;
 }
 
-// The largest value of column `name` of a log.csv.
-double column_max(const fs::path& log, const std::string& name) {
+// The values of column `name` of a log.csv, row by row.
+std::vector<double> column(const fs::path& log, const std::string& name) {
   std::ifstream f(log);
   std::string line;
   std::getline(f, line);
@@ -232,15 +236,34 @@ double column_max(const fs::path& log, const std::string& name) {
     if (h == name) index = i;
   }
   EXPECT_GE(index, 0) << name;
-  double max = -1e300;
-  while (std::getline(f, line)) {
+  std::vector<double> values;
+  while (index >= 0 && std::getline(f, line)) {
     std::stringstream row(line);
     std::string cell;
     for (int k = 0; k <= index && std::getline(row, cell, ','); ++k) {
     }
-    max = std::max(max, std::stod(cell));
+    values.push_back(std::stod(cell));
   }
-  return max;
+  return values;
+}
+
+// The largest value of column `name` of a log.csv.
+double column_max(const fs::path& log, const std::string& name) {
+  const std::vector<double> values = column(log, name);
+  return values.empty() ? -1e300 : *std::ranges::max_element(values);
+}
+
+// The number (or boolean, as 1 or 0) of key `key` of a summary.json's text.
+double summary_number(const std::string& summary, const std::string& key) {
+  const std::regex re("\"" + key + "\": *([-+0-9.eE]+|true|false)");
+  std::smatch m;
+  if (!std::regex_search(summary, m, re)) {
+    ADD_FAILURE() << "no " << key << " in " << summary;
+    return std::nan("");
+  }
+  if (m[1] == "true") return 1.0;
+  if (m[1] == "false") return 0.0;
+  return std::stod(m[1]);
 }
 
 // examples/plane_barrier from a plugin folder, appended to the polishing config as a ninth
@@ -381,49 +404,198 @@ TEST_F(Cli, CheckDerivativesPassesTheShippedConfigsAndNamesAWrongBlock) {
     EXPECT_NE(r.out.find("ok   running node: Lz"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(", derivatives checked)"), std::string::npos) << r.out;
   }
-  // The force-feedback config with the spring's key in place of the linear model's (the first
-  // stiffness and damping, [controller.contact]'s).
-  std::string text =
-      slurp(std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_force_feedback.toml");
-  text = std::regex_replace(text, std::regex("\"\\.\\./robots/"),
-                            "\"" + std::string(FFMPC_SOURCE_DIR) + "/robots/");
-  text = std::regex_replace(text, std::regex("\"cyclonedds/"),
-                            "\"" + std::string(FFMPC_SOURCE_DIR) + "/configs/cyclonedds/");
-  text = std::regex_replace(text, std::regex("\nstiffness = [^\n]*\ndamping = [^\n]*"),
-                            "\ngain = 1000.0", std::regex_constants::format_first_only);
-  const std::string force_feedback = write("spring.toml", text).string();
-  const fs::path models = plugin_folder("models", {"spring", "wrong_spring"});
+  // examples/hardening_spring (its law only) on the force-feedback config as it ships, and the
+  // same model with one wrong analytic derivative.
+  const std::string force_feedback =
+      std::string(FFMPC_SOURCE_DIR) + "/configs/polishing_force_feedback.toml";
+  const fs::path models = plugin_folder("models", {"hardening_spring", "wrong_hardening_spring"});
   const std::string path = "FFMPC_PLUGIN_PATH=" + models.string();
-  const Outcome calc_only = ffmpc(
-      "check --derivatives " + force_feedback + " --set controller.contact.model=spring", path);
+  const Outcome calc_only = ffmpc("check --derivatives " + force_feedback +
+                                      " --set 'controller.contact.model=\"hardening_spring\"'",
+                                  path);
   EXPECT_EQ(calc_only.exit_code, 0) << calc_only.out << calc_only.err;
-  EXPECT_NE(calc_only.out.find("ok   contact model 'spring': d(rate)/d(velocity)"),
+  EXPECT_NE(calc_only.out.find("ok   contact model 'hardening_spring': d(rate)/d(velocity)"),
             std::string::npos)
       << calc_only.out;
   EXPECT_NE(calc_only.err.find("is differentiated numerically: central differences of its calc"),
             std::string::npos)
       << calc_only.err;
 
-  const Outcome wrong = ffmpc(
-      "check --derivatives " + force_feedback + " --set controller.contact.model=wrong_spring",
-      path);
+  const Outcome wrong = ffmpc("check --derivatives " + force_feedback +
+                                  " --set 'controller.contact.model=\"wrong_hardening_spring\"'",
+                              path);
   EXPECT_EQ(wrong.exit_code, 1) << wrong.out << wrong.err;
-  EXPECT_NE(wrong.out.find("FAIL contact model 'wrong_spring': d(rate)/d(velocity): error "
-                           "1.00e-03 at entry (0, 0)"),
+  EXPECT_NE(wrong.out.find("FAIL contact model 'wrong_hardening_spring': d(rate)/d(deflection): "
+                           "error "),
             std::string::npos)
       << wrong.out;
-  EXPECT_NE(wrong.out.find("ok   contact model 'wrong_spring': d(rate)/d(deflection)"),
+  EXPECT_NE(wrong.out.find("ok   contact model 'wrong_hardening_spring': d(rate)/d(velocity)"),
             std::string::npos)
       << wrong.out;
-  EXPECT_NE(wrong.out.find("FAIL formulation 'force_feedback': d(lambda_rate)/dz"),
-            std::string::npos)
-      << wrong.out;
-  EXPECT_NE(wrong.err.find(force_feedback + ": error: derivatives over the tolerance 1.0e-05: "
-                                            "formulation 'force_feedback': "),
+  EXPECT_NE(wrong.err.find(force_feedback + ": error: derivatives over the tolerance 1.0e-05: "),
             std::string::npos)
       << wrong.err;
-  EXPECT_NE(wrong.err.find("contact model 'wrong_spring': d(rate)/d(velocity)"), std::string::npos)
+  EXPECT_NE(wrong.err.find("contact model 'wrong_hardening_spring': d(rate)/d(deflection)"),
+            std::string::npos)
       << wrong.err;
+}
+
+// examples/hardening_spring, its law only, runs the force-feedback polishing config: the run
+// completes on good plans, the log says once that the model is differentiated numerically, and
+// the tool stays on the circle with the force near its reference.
+TEST_F(Cli, AContactModelWithItsLawOnlyRunsThePolishingConfig) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
+#endif
+  const fs::path plugins = plugin_folder("models", {"hardening_spring"});
+  const Outcome r = ffmpc("run " + std::string(FFMPC_SOURCE_DIR) +
+                              "/configs/polishing_force_feedback.toml --set plant.duration=4.0 "
+                              "--set 'controller.contact.model=\"hardening_spring\"' --out " +
+                              (dir_ / "run").string(),
+                          "FFMPC_PLUGIN_PATH=" + plugins.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string notice = "is differentiated numerically";
+  const std::size_t first = r.err.find(notice);
+  EXPECT_NE(first, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(notice, first + 1), std::string::npos) << r.err;
+  const std::string summary = slurp(dir_ / "run" / "summary.json");
+  const double e_p = summary_number(summary, "E_P_mm"), e_l = summary_number(summary, "E_lambda_N");
+  std::printf("hardening_spring, 4 s: E_P = %.3f mm, E_lambda = %.3f N\n", e_p, e_l);
+  EXPECT_EQ(summary_number(summary, "completed"), 1.0);
+  EXPECT_LT(e_p, 5.0);  // the linear model: 3.167 mm, 1.529 N on this run
+  EXPECT_LT(e_l, 3.0);
+}
+
+// The rows of a log whose time is in [from, to).
+std::vector<std::size_t> rows_between(const std::vector<double>& t, double from, double to) {
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= from && t[i] < to) rows.push_back(i);
+  }
+  return rows;
+}
+
+// examples/figure_eight from configs/figure_eight.toml, through one figure eight (3 s to 7 s):
+// the reference the log records is a figure eight about the configured centre (0.65, 0), 10 cm
+// long: it passes the centre at 3 s and 5 s in two different directions (it crosses itself),
+// reaches the lobes' tips y = +-5 cm at 4 s and 6 s, and the force reference is 30 N at the
+// crossings and 50 N at the tips; the tool follows it (E_P, E_lambda bounded).
+TEST_F(Cli, AFigureEightTaskTracesItsPathWithItsForceProfile) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
+#endif
+  const fs::path plugins = plugin_folder("tasks", {"figure_eight"});
+  const std::string env = "FFMPC_PLUGIN_PATH=" + plugins.string();
+  const std::string config = std::string(FFMPC_SOURCE_DIR) + "/configs/figure_eight.toml";
+  const Outcome r =
+      ffmpc("run " + config + " --set plant.duration=7.0 --out " + (dir_ / "run").string(), env);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path log = dir_ / "run" / "log.csv";
+  const std::vector<double> t = column(log, "t"), x = column(log, "pref_x"),
+                            y = column(log, "pref_y"), f = column(log, "lambda_ref_z");
+  ASSERT_EQ(x.size(), t.size());
+  // The reference at (the plan in use at) time `at`: plans come every 2 ms.
+  const auto at = [&](double time) {
+    const auto rows = rows_between(t, time, time + 1e-3);
+    EXPECT_FALSE(rows.empty()) << time;
+    return rows.empty() ? std::size_t{0} : rows.front();
+  };
+  const double c_x = 0.65, c_y = 0.0, a = 0.05, tol = 2e-3;
+  for (double crossing : {3.0, 5.0}) {
+    const std::size_t i = at(crossing + 2e-3);
+    EXPECT_NEAR(x[i], c_x, tol) << crossing;
+    EXPECT_NEAR(y[i], c_y, tol) << crossing;
+    EXPECT_NEAR(f[i], 30.0, 0.1) << crossing;
+  }
+  // Leaving the centre: x grows both times, y grows at 3 s and falls at 5 s (a figure eight; a
+  // circle would not come back to its start after half a period).
+  const std::size_t first = at(3.1), second = at(5.1);
+  EXPECT_GT(x[first] - c_x, 0.005);
+  EXPECT_GT(x[second] - c_x, 0.005);
+  EXPECT_GT(y[first] - c_y, 0.005);
+  EXPECT_LT(y[second] - c_y, -0.005);
+  EXPECT_NEAR(y[at(4.0)], c_y + a, tol);
+  EXPECT_NEAR(y[at(6.0)], c_y - a, tol);
+  EXPECT_NEAR(x[at(4.0)], c_x, tol);
+  EXPECT_NEAR(f[at(4.0)], 50.0, 0.1);
+  EXPECT_NEAR(f[at(6.0)], 50.0, 0.1);
+  const auto figure = rows_between(t, 3.0, 7.0);
+  double x_lo = 1e9, x_hi = -1e9, y_lo = 1e9, y_hi = -1e9;
+  for (std::size_t i : figure) {
+    x_lo = std::min(x_lo, x[i]);
+    x_hi = std::max(x_hi, x[i]);
+    y_lo = std::min(y_lo, y[i]);
+    y_hi = std::max(y_hi, y[i]);
+  }
+  EXPECT_NEAR(x_hi - x_lo, a, tol);  // the width of the eight: a/2 each side
+  EXPECT_NEAR(y_hi - y_lo, 2.0 * a, tol);
+  const std::string summary = slurp(dir_ / "run" / "summary.json");
+  const double e_p = summary_number(summary, "E_P_mm"), e_l = summary_number(summary, "E_lambda_N");
+  std::printf("figure_eight, 3-7 s: E_P = %.3f mm, E_lambda = %.3f N\n", e_p, e_l);
+  EXPECT_LT(e_p, 5.0);
+  EXPECT_LT(e_l, 3.0);
+
+  // Its keys are checked, with the config's file and line.
+  const Outcome one_force = ffmpc("check " + config + " --set 'task.forces=[30.0]'", env);
+  EXPECT_EQ(one_force.exit_code, 2);
+  EXPECT_NE(one_force.err.find("error: 'task.forces' needs 2 values, got 1"), std::string::npos)
+      << one_force.err;
+  const Outcome early = ffmpc("check " + config + " --set task.start=1.0", env);
+  EXPECT_EQ(early.exit_code, 2);
+  EXPECT_NE(early.err.find("'task.start'"), std::string::npos) << early.err;
+  const Outcome no_term = ffmpc("check " + config + " --set 'task.force_cost=\"forse\"'", env);
+  EXPECT_EQ(no_term.exit_code, 2);
+  EXPECT_NE(no_term.err.find("'task.force_cost'"), std::string::npos) << no_term.err;
+}
+
+// examples/sensor_fault from configs/sensor_fault.toml: sim_bullet, made through the registry,
+// with a force sensor that reads 20 N too much from 5 s to 6 s (the one-cycle sensing delay
+// shifts it by 0.5 ms). The fault shows in lambda_meas_z only, in its window only, and the
+// controller completes the run on good plans; "stuck" holds the reading, "dropout" reads 0.
+TEST_F(Cli, ASensorFaultPlantShowsItsFaultInTheMeasuredForce) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
+#endif
+  const fs::path plugins = plugin_folder("plants", {"sensor_fault"});
+  const std::string env = "FFMPC_PLUGIN_PATH=" + plugins.string();
+  const std::string config = std::string(FFMPC_SOURCE_DIR) + "/configs/sensor_fault.toml";
+  const auto run = [&](const std::string& name, const std::string& set) {
+    const Outcome r = ffmpc(
+        "run " + config + " --set plant.duration=6.5 " + set + " --out " + (dir_ / name).string(),
+        env);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const std::string summary = slurp(dir_ / name / "summary.json");
+    EXPECT_EQ(summary_number(summary, "completed"), 1.0) << summary;
+    const fs::path log = dir_ / name / "log.csv";
+    return std::array{column(log, "t"), column(log, "lambda_meas_z"), column(log, "lambda_true_z")};
+  };
+  const auto [t, meas, truth] = run("bias", "");
+  ASSERT_EQ(meas.size(), t.size());
+  const auto mean_gap = [&](double from, double to) {
+    const auto rows = rows_between(t, from, to);
+    double sum = 0.0;
+    for (std::size_t i : rows) sum += meas[i] - truth[i];
+    return rows.empty() ? std::nan("") : sum / static_cast<double>(rows.size());
+  };
+  std::printf("bias: meas - true %.3f N before, %.3f N during, %.3f N after\n",
+              mean_gap(4.0, 4.999), mean_gap(5.001, 5.999), mean_gap(6.001, 6.5));
+  EXPECT_NEAR(mean_gap(4.0, 4.999), 0.0, 0.1);
+  EXPECT_NEAR(mean_gap(5.001, 5.999), 20.0, 0.1);
+  EXPECT_NEAR(mean_gap(6.001, 6.5), 0.0, 0.1);
+
+  const auto [ts, stuck, stuck_truth] =
+      run("stuck", "--set 'plant.sensor_fault.kind=\"stuck\"' --set plant.sensor_fault.bias=0.0");
+  double lo = 1e9, hi = -1e9, true_lo = 1e9, true_hi = -1e9;
+  for (std::size_t i : rows_between(ts, 5.001, 5.999)) {
+    lo = std::min(lo, stuck[i]);
+    hi = std::max(hi, stuck[i]);
+    true_lo = std::min(true_lo, stuck_truth[i]);
+    true_hi = std::max(true_hi, stuck_truth[i]);
+  }
+  std::printf("stuck: measured in [%.3f, %.3f] N, true in [%.3f, %.3f] N\n", lo, hi, true_lo,
+              true_hi);
+  EXPECT_LT(hi - lo, 0.2);  // the sensor noise only (sigma 0.01 N)
+  EXPECT_GT(true_hi - true_lo, 1.0);
 }
 
 TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
@@ -525,17 +697,7 @@ TEST_F(Cli, SigintEndsARunWithAFlushedLogAndASummaryOfWhatRan) {
 
   const std::string summary = slurp(out / "summary.json");
   ASSERT_FALSE(summary.empty()) << "no summary.json: " << printed;
-  const auto number = [&](const std::string& key) {
-    const std::regex re("\"" + key + "\": *([-+0-9.eE]+|true|false)");
-    std::smatch m;
-    if (!std::regex_search(summary, m, re)) {
-      ADD_FAILURE() << "no " << key << " in " << summary;
-      return std::nan("");
-    }
-    if (m[1] == "true") return 1.0;
-    if (m[1] == "false") return 0.0;
-    return std::stod(m[1]);
-  };
+  const auto number = [&](const std::string& key) { return summary_number(summary, key); };
   EXPECT_EQ(number("completed"), 0.0);
   EXPECT_EQ(number("interrupted"), 1.0);
   const double t_end = number("t_end_s");

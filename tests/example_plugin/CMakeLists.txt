@@ -28,8 +28,9 @@ add_custom_target(ffmpc_test_plugins)
 add_dependencies(ffmpc_test_plugins ${test_plugin_targets})
 
 # Contact models for the derivative tests: contact_model.hpp's how-to snippet as it stands in the
-# header (its lines between the markers, the comment marks removed), the same with one wrong
-# analytic derivative, and examples/hunt_crossley.
+# header (its lines between the markers, the comment marks removed), examples/hunt_crossley,
+# examples/hardening_spring (the tutorial's, its law only) and the same with one wrong analytic
+# derivative.
 set(contact_model_header ${PROJECT_SOURCE_DIR}/framework/mpc/include/ffmpc/mpc/contact_model.hpp)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${contact_model_header})
 file(READ ${contact_model_header} header_text)
@@ -37,39 +38,50 @@ string(REGEX MATCH "// contact-model-snippet-begin\n(.*)// contact-model-snippet
   "${header_text}")
 string(REGEX REPLACE "\n//(   )?" "\n" snippet "\n${CMAKE_MATCH_1}")
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/spring.cpp CONTENT "${snippet}" @ONLY)
-set(contact_model_plugins spring wrong_spring hunt_crossley)
+set(contact_model_plugins spring hunt_crossley hardening_spring wrong_hardening_spring)
 set(spring_source ${CMAKE_CURRENT_BINARY_DIR}/spring.cpp)
-set(wrong_spring_source wrong_spring.cpp)
 set(hunt_crossley_source ${PROJECT_SOURCE_DIR}/examples/hunt_crossley/hunt_crossley.cpp)
+set(hardening_spring_source ${PROJECT_SOURCE_DIR}/examples/hardening_spring/hardening_spring.cpp)
+set(wrong_hardening_spring_source wrong_hardening_spring.cpp)
 foreach(p IN LISTS contact_model_plugins)
   ffmpc_add_plugin(${p} SOURCES ${${p}_source} DEPS ffmpc::mpc ffmpc::plugin
     OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
   add_dependencies(ffmpc_test_plugins ffmpc_plugin_${p})
 endforeach()
 
-# examples/plane_barrier, the out-of-tree cost term example, built in tree for the closed-loop
-# test (tests/apps, Cli.APlaneBarrierPluginKeepsTheToolOffAWall).
-ffmpc_add_plugin(plane_barrier SOURCES ${PROJECT_SOURCE_DIR}/examples/plane_barrier/plane_barrier.cpp
-  DEPS ffmpc::ocp ffmpc::plugin OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
-add_dependencies(ffmpc_test_plugins ffmpc_plugin_plane_barrier)
+# The out-of-tree examples of a cost term, a task and a plant, built in tree for the closed-loop
+# tests (tests/apps: Cli.APlaneBarrierPluginKeepsTheToolOffAWall, Cli.AFigureEightTask...,
+# Cli.ASensorFaultPlant...).
+set(plane_barrier_deps ffmpc::ocp)
+set(figure_eight_deps ffmpc::mpc)
+set(sensor_fault_deps ffmpc::plant)
+foreach(p IN ITEMS plane_barrier figure_eight sensor_fault)
+  ffmpc_add_plugin(${p} SOURCES ${PROJECT_SOURCE_DIR}/examples/${p}/${p}.cpp
+    DEPS ${${p}_deps} ffmpc::plugin OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
+  add_dependencies(ffmpc_test_plugins ffmpc_plugin_${p})
+endforeach()
 
 # A cost term that turns NaN from its K-th calc call on, for the tests of failed solves.
 ffmpc_add_plugin(nan_cost SOURCES nan_cost.cpp DEPS ffmpc::ocp ffmpc::plugin
   OUTPUT_DIRECTORY ${FFMPC_TEST_PLUGIN_DIR} NO_INSTALL)
 add_dependencies(ffmpc_test_plugins ffmpc_plugin_nan_cost)
 
-# examples/plane_barrier built out of tree against the installed package, and its study run by
-# the installed ffmpc (not in the sanitizer build: the out-of-tree program is not instrumented).
+# The examples built out of tree against the installed package with their tutorials' commands,
+# and run by the installed ffmpc as <example>_check.cmake says (not in the sanitizer build: the
+# out-of-tree program is not instrumented).
 if(NOT FFMPC_SANITIZE)
-  add_test(NAME plane_barrier_out_of_tree
-    COMMAND ${CMAKE_COMMAND}
-      -DBUILD_DIR=${CMAKE_BINARY_DIR}
-      -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/plane_barrier
-      -DPLUGIN=plane_barrier
-      -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/plane_barrier_out_of_tree
-      -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/plane_barrier_check.cmake
-      -DGENERATOR=${CMAKE_GENERATOR}
-      -DCXX=${CMAKE_CXX_COMPILER}
-      -P ${PROJECT_SOURCE_DIR}/tests/support/out_of_tree_plugin.cmake)
-  set_tests_properties(plane_barrier_out_of_tree PROPERTIES TIMEOUT 300 LABELS install)
+  foreach(p IN ITEMS plane_barrier hardening_spring figure_eight sensor_fault)
+    add_test(NAME ${p}_out_of_tree
+      COMMAND ${CMAKE_COMMAND}
+        -DBUILD_DIR=${CMAKE_BINARY_DIR}
+        -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/${p}
+        -DPLUGIN=${p}
+        -DWORK_DIR=${CMAKE_BINARY_DIR}/tests/${p}_out_of_tree
+        -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/${p}_check.cmake
+        -DCONFIGS=${PROJECT_SOURCE_DIR}/configs
+        -DGENERATOR=${CMAKE_GENERATOR}
+        -DCXX=${CMAKE_CXX_COMPILER}
+        -P ${PROJECT_SOURCE_DIR}/tests/support/out_of_tree_plugin.cmake)
+    set_tests_properties(${p}_out_of_tree PROPERTIES TIMEOUT 300 LABELS install)
+  endforeach()
 endif()
