@@ -5,28 +5,22 @@
 //   f(t) = f_lo (1 - cos π(t - t_c)/(t_s - t_c)) / 2                          (t_c <= t < t_s)
 //   f(t) = f_lo + (f_hi - f_lo) (1 - cos 2θ) / 2                             (t >= t_s)
 // so the path crosses itself at c (θ = 0, π) with the force at f_lo, and the force peaks at f_hi
-// at the tips of the lobes (y = c_y ± a). Keys of [task]:
-//   center = [x, y, z] (m, world), half_length = a (m, > 0, default 0.05),
-//   period = T (s, > 0, default 4), contact = t_c (s, >= 0, default 1), start = t_s (s, > t_c,
-//   default 3), forces = [f_lo, f_hi] (N, > 0), rotation_rpy = [r, p, y] (the tool's held
-//   orientation, default [π, 0, π]: pointing down), contact_weight and contact_axes_weights (the
-//   translation term's weight, running and terminal nodes, and axes weights in contact; default
-//   its [[cost]] weight and [1, 1, 0]: the normal is the force term's), and the
-//   names of the terms it drives: translation_cost, rotation_cost, force_cost (defaults
-//   "translation", "rotation", "force"). docs/tutorials/task.md walks through it.
+// at the tips of the lobes (y = c_y ± a). Its keys are declared in Keys below (`ffmpc
+// config-reference` lists them); docs/tutorials/task.md walks through it.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/task.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
@@ -110,82 +104,69 @@ class FigureEight final : public mpc::Task {
   bool was_in_contact_ = false;
 };
 
-// `key = [n values]` of `task`, bounded.
-Result<std::vector<double>> values(const ConfigView& task, std::string_view key, std::size_t n,
-                                   std::vector<double> fallback, const Bounds& bounds = {}) {
-  auto v = fallback.empty() ? task.get_doubles(key, bounds)
-                            : task.get_doubles(key, std::move(fallback), bounds);
-  if (v && v->size() != n) {
-    return std::unexpected(task.error(
-        key, "needs " + std::to_string(n) + " values, got " + std::to_string(v->size())));
+// The keys of [task].
+struct Keys {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero(), rotation_rpy{pi, 0.0, pi};
+  double half_length = 0.05, period = 4.0, contact = 1.0, start = 3.0;
+  Eigen::Vector2d forces = Eigen::Vector2d::Zero();
+  std::optional<double> contact_weight;
+  Eigen::Vector3d contact_axes_weights{1.0, 1.0, 0.0};
+  std::string translation_cost = "translation", rotation_cost = "rotation", force_cost = "force";
+  static void declare(Declaration<Keys>& d) {
+    d.key("center", &Keys::center).required().unit("m").doc("c: where the path crosses itself");
+    d.key("half_length", &Keys::half_length).bounds(positive()).unit("m").doc("a");
+    d.key("period", &Keys::period).bounds(positive()).unit("s").doc("T: one figure eight");
+    d.key("contact", &Keys::contact).bounds(non_negative()).unit("s").doc("t_c: contact on");
+    d.key("start", &Keys::start).unit("s").doc("t_s: the figure begins (> t_c)");
+    d.key("forces", &Keys::forces).required().bounds(positive()).unit("N").doc("[f_lo, f_hi]");
+    d.key("rotation_rpy", &Keys::rotation_rpy).unit("rad").doc("the tool's held orientation");
+    d.key("contact_weight", &Keys::contact_weight)
+        .bounds(non_negative())
+        .doc("the translation term's weight in contact; default: its [[cost]] weight");
+    d.key("contact_axes_weights", &Keys::contact_axes_weights)
+        .bounds(non_negative())
+        .doc("the translation term's axes weights in contact (the normal: the force term's)");
+    d.key("translation_cost", &Keys::translation_cost).doc("the [[cost]] name it drives");
+    d.key("rotation_cost", &Keys::rotation_cost).doc("the [[cost]] name it drives");
+    d.key("force_cost", &Keys::force_cost).doc("the [[cost]] name it drives");
+    d.check([](const ConfigView& task, Keys& k) -> Status {
+      if (k.start > k.contact) return {};
+      return std::unexpected(task.error("start", "must be after 'contact', the contact's time"));
+    });
   }
-  return v;
-}
+};
 
 // The cost term `key` names, whose reference has one of `sizes` values.
 using Sizes = std::array<Eigen::Index, 2>;
 Result<mpc::CostHandle> term(const ConfigView& task, const mpc::TaskContext& context,
-                             std::string_view key, const char* fallback, const Sizes& sizes) {
-  auto name = task.get_string(key, fallback);
-  if (!name) return std::unexpected(name.error());
-  auto h = context.find(*name, task, key);
-  if (!h) return h;
-  const Eigen::Index size = context.term(*h).reference_size;
+                             std::string_view key, const std::string& name, const Sizes& sizes) {
+  const mpc::CostHandle h = FFMPC_TRY(context.find(name, task, key));
+  const Eigen::Index size = context.term(h).reference_size;
   if (std::ranges::find(sizes, size) == sizes.end()) {
     return std::unexpected(task.error(
-        key, "names '" + *name + "', whose reference has " + std::to_string(size) + " values"));
+        key, "names '" + name + "', whose reference has " + std::to_string(size) + " values"));
   }
   return h;
 }
 
 Result<std::unique_ptr<mpc::Task>> make(const ConfigView& task, const mpc::TaskContext& context) {
-  Path p;
-  auto center = values(task, "center", 3, {});
-  if (!center) return std::unexpected(center.error());
-  p.center = Eigen::Vector3d((*center)[0], (*center)[1], (*center)[2]);
-  for (auto [key, out, fallback] :
-       {std::tuple{"half_length", &p.half_length, 0.05}, std::tuple{"period", &p.period, 4.0}}) {
-    auto v = task.get_double(key, fallback, positive());
-    if (!v) return std::unexpected(v.error());
-    *out = *v;
-  }
-  auto contact = task.get_double("contact", 1.0, non_negative());
-  if (!contact) return std::unexpected(contact.error());
-  Bounds after_contact = positive();  // start > contact
-  after_contact.min = *contact;
-  auto start = task.get_double("start", 3.0, after_contact);
-  if (!start) return std::unexpected(start.error());
-  p.contact = *contact;
-  p.start = *start;
-  auto forces = values(task, "forces", 2, {}, positive());
-  if (!forces) return std::unexpected(forces.error());
-  p.f_lo = (*forces)[0];
-  p.f_hi = (*forces)[1];
-  auto rpy = values(task, "rotation_rpy", 3, {pi, 0.0, pi});
-  if (!rpy) return std::unexpected(rpy.error());
-  const Eigen::Matrix3d rotation = (Eigen::AngleAxisd((*rpy)[2], Eigen::Vector3d::UnitZ()) *
-                                    Eigen::AngleAxisd((*rpy)[1], Eigen::Vector3d::UnitY()) *
-                                    Eigen::AngleAxisd((*rpy)[0], Eigen::Vector3d::UnitX()))
+  const Keys k = FFMPC_TRY(parse<Keys>(task));
+  const Path p{k.center, k.half_length, k.period, k.contact, k.start, k.forces[0], k.forces[1]};
+  const Eigen::Matrix3d rotation = (Eigen::AngleAxisd(k.rotation_rpy[2], Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(k.rotation_rpy[1], Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(k.rotation_rpy[0], Eigen::Vector3d::UnitX()))
                                        .toRotationMatrix();
-  auto axes_weights = values(task, "contact_axes_weights", 3, {1.0, 1.0, 0.0}, non_negative());
-  if (!axes_weights) return std::unexpected(axes_weights.error());
-  std::vector<mpc::CostHandle> terms;
-  for (auto [key, fallback, sizes] : {std::tuple{"translation_cost", "translation", Sizes{3, 3}},
-                                      std::tuple{"rotation_cost", "rotation", Sizes{9, 9}},
-                                      std::tuple{"force_cost", "force", Sizes{1, 3}}}) {
-    auto h = term(task, context, key, fallback, sizes);
-    if (!h) return std::unexpected(h.error());
-    terms.push_back(*h);
-  }
-  auto weight =
-      task.get_double("contact_weight", context.term(terms[0]).configured.weight, non_negative());
-  if (!weight) return std::unexpected(weight.error());
-  InContact in_contact{*weight, Eigen::Map<const Eigen::VectorXd>(axes_weights->data(), 3)};
+  const std::vector<mpc::CostHandle> terms{
+      FFMPC_TRY(term(task, context, "translation_cost", k.translation_cost, {3, 3})),
+      FFMPC_TRY(term(task, context, "rotation_cost", k.rotation_cost, {9, 9})),
+      FFMPC_TRY(term(task, context, "force_cost", k.force_cost, {1, 3}))};
+  InContact in_contact{k.contact_weight.value_or(context.term(terms[0]).configured.weight),
+                       k.contact_axes_weights};
   return std::make_unique<FigureEight>(p, rotation, std::move(in_contact), terms, context);
 }
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<mpc::Task>("figure_eight", make);
+  registry.add<mpc::Task>("figure_eight", make, keys<Keys>());
 }
 
 }  // namespace figure_eight

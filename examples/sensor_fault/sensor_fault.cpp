@@ -7,17 +7,16 @@
 //   kind = "dropout": zero,
 // and the true force again afterwards. The plant's true state is untouched: the log's
 // lambda_true_z and the metrics keep the true force, lambda_meas_z (and the controller) see the
-// fault, after the sensing delay and noise of [plant.imperfections]. Keys of [plant.sensor_fault]:
-// wraps = "sim_bullet" (the plant it wraps, which reads the rest of [plant]), kind, start (s,
-// >= 0), duration (s, > 0), bias. docs/tutorials/plant.md walks through it.
-#include <algorithm>
-#include <array>
+// fault, after the sensing delay and noise of [plant.imperfections]. The keys of
+// [plant.sensor_fault] are declared in Fault below (`ffmpc config-reference` lists them);
+// docs/tutorials/plant.md walks through it.
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/plant/plant.hpp"
 #include "ffmpc/plugin/abi.hpp"
 #include "ffmpc/plugin/registry.hpp"
@@ -27,17 +26,41 @@ namespace sensor_fault {
 using namespace ffmpc;
 
 enum class Kind { bias, stuck, dropout };
-constexpr std::array<std::string_view, 3> kinds = {"bias", "stuck", "dropout"};
 
+// The keys of [plant.sensor_fault].
 struct Fault {
-  Kind kind = Kind::bias;
+  std::string wraps = "sim_bullet", kind = "bias";
   double start = 0.0, duration = 0.0, bias = 0.0;
+  static void declare(Declaration<Fault>& d) {
+    d.key("wraps", &Fault::wraps).doc("the plant wrapped, which reads the rest of [plant]");
+    d.key("kind", &Fault::kind)
+        .choices({"bias", "stuck", "dropout"})
+        .doc("the reading: the true force, the one of the fault's first cycle, or zero; + bias");
+    d.key("start", &Fault::start).required().bounds(non_negative()).unit("s");
+    d.key("duration", &Fault::duration).required().bounds(positive()).unit("s");
+    d.key("bias", &Fault::bias).unit("N").doc("added along the measured axis during the fault");
+    d.check([](const ConfigView& view, Fault& f) -> Status {
+      if (f.wraps == "sensor_fault")
+        return std::unexpected(view.error("wraps", "cannot be itself"));
+      return {};
+    });
+  }
+};
+struct Keys {
+  Fault sensor_fault;
+  static void declare(Declaration<Keys>& d) {
+    d.key("sensor_fault", &Keys::sensor_fault).doc("the force sensor's fault");
+  }
 };
 
 class SensorFault final : public plant::Plant {
  public:
   SensorFault(std::unique_ptr<plant::Plant> plant, const Fault& fault)
-      : plant_(std::move(plant)), fault_(fault) {}
+      : plant_(std::move(plant)),
+        fault_(fault),
+        kind_(fault.kind == "stuck"     ? Kind::stuck
+              : fault.kind == "dropout" ? Kind::dropout
+                                        : Kind::bias) {}
 
   [[nodiscard]] int nq() const override { return plant_->nq(); }
   [[nodiscard]] int nv() const override { return plant_->nv(); }
@@ -73,7 +96,7 @@ class SensorFault final : public plant::Plant {
     }
     const Eigen::Vector3d bias = fault_.bias * truth.force_axis;
     const Eigen::Vector3d read = truth.sensed_force.value_or(truth.contact_force);
-    switch (fault_.kind) {
+    switch (kind_) {
       case Kind::bias: state_.sensed_force = read + bias; break;
       case Kind::stuck:  // the reading of the fault's first cycle, held
         if (!held_) held_ = read + bias;
@@ -85,41 +108,25 @@ class SensorFault final : public plant::Plant {
 
   std::unique_ptr<plant::Plant> plant_;
   Fault fault_;
+  Kind kind_;
   plant::PlantState state_;
   std::optional<Eigen::Vector3d> held_;  // "stuck": the reading held since the fault began
 };
 
 Result<std::unique_ptr<plant::Plant>> make(const ConfigView& plant,
                                            const plant::PlantSetup& setup) {
-  auto view = plant.table("sensor_fault");
-  if (!view) return std::unexpected(view.error());
-  auto wraps = view->get_string("wraps", "sim_bullet");
-  if (!wraps) return std::unexpected(wraps.error());
-  if (*wraps == "sensor_fault") return std::unexpected(view->error("wraps", "cannot wrap itself"));
-  auto kind = view->get_choice("kind", kinds);
-  if (!kind) return std::unexpected(kind.error());
-  Fault f;
-  f.kind = static_cast<Kind>(std::ranges::find(kinds, *kind) - kinds.begin());
-  auto start = view->get_double("start", non_negative());
-  if (!start) return std::unexpected(start.error());
-  auto duration = view->get_double("duration", positive());
-  if (!duration) return std::unexpected(duration.error());
-  f.start = *start;
-  f.duration = *duration;
-  auto bias = view->get_double("bias", 0.0);
-  if (!bias) return std::unexpected(bias.error());
-  f.bias = *bias;
-  if (auto s = view->finish(); !s) return std::unexpected(s.error());
+  const Keys k = FFMPC_TRY(parse<Keys>(plant));
+  const ConfigView view = FFMPC_TRY(plant.table("sensor_fault"));
   if (setup.registry == nullptr) {
-    return std::unexpected(view->error("wraps", "cannot be made: the plant setup has no registry"));
+    return std::unexpected(view.error("wraps", "cannot be made: the plant setup has no registry"));
   }
-  auto wrapped = setup.registry->create<plant::Plant>(*wraps, plant, setup);
-  if (!wrapped) return std::unexpected(view->locate(std::move(wrapped.error()), "wraps"));
-  return std::make_unique<SensorFault>(std::move(*wrapped), f);
+  auto wrapped = setup.registry->create<plant::Plant>(k.sensor_fault.wraps, plant, setup);
+  if (!wrapped) return std::unexpected(view.locate(std::move(wrapped.error()), "wraps"));
+  return std::make_unique<SensorFault>(std::move(*wrapped), k.sensor_fault);
 }
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<plant::Plant>("sensor_fault", make);
+  registry.add<plant::Plant>("sensor_fault", make, keys<Keys>());
 }
 
 }  // namespace sensor_fault

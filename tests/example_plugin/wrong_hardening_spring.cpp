@@ -1,9 +1,8 @@
 // examples/hardening_spring with analytic derivatives, one of them wrong: ∂λ̇/∂Δp lacks the 2 of
 // d(Δp²)/dΔp. `ffmpc check --derivatives` must name that block and pass the others.
 #include <memory>
-#include <utility>
-#include <vector>
 
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/mpc/contact_model.hpp"
 #include "ffmpc/plugin/abi.hpp"
 
@@ -11,10 +10,20 @@ namespace {
 
 using namespace ffmpc;
 
+struct Parameters {
+  Eigen::Matrix<double, 1, 1> stiffness{1e3}, damping{1e2};
+  double hardening = 0.01;
+  static void declare(Declaration<Parameters>& d) {
+    d.key("stiffness", &Parameters::stiffness).bounds(non_negative()).unit("N/m").doc("K");
+    d.key("damping", &Parameters::damping).bounds(non_negative()).unit("N s/m").doc("B");
+    d.key("hardening", &Parameters::hardening).bounds(positive()).unit("m").doc("d: 2K at d");
+  }
+};
+
 class WrongHardeningSpring final : public mpc::ContactModel {
  public:
-  WrongHardeningSpring(const mpc::ContactModelContext& c, double k, double b, double d)
-      : ContactModel(c.contact), k_(k), b_(b), d_(d) {}
+  WrongHardeningSpring(const mpc::ContactModelContext& c, const Parameters& p)
+      : ContactModel(c.contact), k_(p.stiffness[0]), b_(p.damping[0]), d_(p.hardening) {}
   void calc_law(mpc::ContactModelData& data, const mpc::ContactKinematics& kin,
                 const Eigen::Vector3d&) const override {
     const Eigen::Array3d k = k_ * (1.0 + kin.deflection.array().square() / (d_ * d_));
@@ -32,22 +41,13 @@ class WrongHardeningSpring final : public mpc::ContactModel {
   double k_, b_, d_;
 };
 
-Result<double> one(const ConfigView& contact, std::string_view key) {
-  auto v = contact.get_doubles(key, non_negative());
-  if (v && v->size() == 1) return (*v)[0];
-  return std::unexpected(v ? contact.error(key, "needs 1 value") : v.error());
-}
-
 Result<std::unique_ptr<mpc::ContactModel>> make(const mpc::ContactModelContext& context,
                                                 const ConfigView& contact) {
-  auto k = one(contact, "stiffness"), b = one(contact, "damping");
-  auto d = contact.get_double("hardening", 0.01, positive());
-  if (!k || !b || !d) return std::unexpected(!k ? k.error() : !b ? b.error() : d.error());
-  return std::make_unique<WrongHardeningSpring>(context, *k, *b, *d);
+  return std::make_unique<WrongHardeningSpring>(context, FFMPC_TRY(parse<Parameters>(contact)));
 }
 
 void register_factories(plugin::Registry& registry) {
-  registry.add<mpc::ContactModel>("wrong_hardening_spring", make);
+  registry.add<mpc::ContactModel>("wrong_hardening_spring", make, keys<Parameters>());
 }
 
 }  // namespace
