@@ -15,7 +15,13 @@
 #include "ffmpc/experiment/study.hpp"
 #include "ffmpc/mpc/build_controller.hpp"
 #include "ffmpc/mpc/constraints.hpp"
+#include "ffmpc/multibody/robot_setup.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
+#include "ffmpc/plant/build_plant.hpp"
+#include "ffmpc/plant/disturbance.hpp"
+#include "ffmpc/plant/safety.hpp"
+#include "ffmpc/split/split_loop.hpp"
+#include "ffmpc/transport/qos.hpp"
 #include "registrations.hpp"
 
 namespace ffmpc::app {
@@ -149,6 +155,8 @@ const CommandRegistration registration{15, add_reference_command};
 
 // The tables the framework reads, in the order of a config.
 const BuiltinsRegistration sections{[](plugin::Registry& registry) {
+  registry.add_section({"plugins", "Where else to look for plugins.", plugin::plugins_keys()});
+  registry.add_section({"robot", "The robot and its initial state.", multibody::robot_keys()});
   registry.add_section({"controller",
                         "The controller: the formulation (its keys below, under kind formulation), "
                         "the problem's shape and the solver (its keys under kind solver).",
@@ -162,6 +170,31 @@ const BuiltinsRegistration sections{[](plugin::Registry& registry) {
                         "are under kind cost, below.",
                         keys<ocp::CostTermSettings>()});
   registry.add_section({"task", "The task (its keys under kind task, below).", mpc::task_keys()});
+  registry.add_section({"plant",
+                        "The plant (its own keys under kind plant, below), the imperfections "
+                        "between it and the controller and the low-level torque PID.",
+                        plant::plant_keys()});
+  registry.add_section({"plant.safety",
+                        "The safety layer between the commands and the robot (docs/protocol.md).",
+                        plant::safety_keys()});
+  registry.add_section({"plant.disturbance[]", "External pushes on a frame of the robot.",
+                        plant::disturbance_keys()});
+  registry.add_section({"metrics", "How the run's errors are measured (summary.json).",
+                        keys<experiment::MetricsSettings>()});
+  KeyList transport = transport::transport_keys();
+  for (KeyInfo& k : split::split_keys()) transport.push_back(std::move(k));
+  registry.add_section({"transport",
+                        "The DDS transport of a split run (ffmpc plant, ffmpc controller; "
+                        "docs/dds.md).",
+                        std::move(transport)});
+  registry.add_section({"study",
+                        "A study config: runs of other configs over seeds, PID on/off, table "
+                        "tilts, variants and sweeps (docs/studies.md).",
+                        experiment::study_keys()});
+  registry.add_section({"",
+                        "A paper-tables file (study.paper_tables, configs/paper_tables.toml): "
+                        "published numbers printed beside a study's, keyed by formulation.",
+                        experiment::paper_tables_keys()});
 }};
 
 }  // namespace

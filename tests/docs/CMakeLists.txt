@@ -27,5 +27,13 @@ endif()
 add_test(NAME Docs.ConfigReferenceCheckRefusesAStaleCopy
          COMMAND sh -c "tmp=$(mktemp) && sed '0,/| `[0-9]/ s/| `\\([0-9]\\)/| `9\\1/' \"$1\" > \"$tmp\" && ! cmp -s \"$1\" \"$tmp\" && ! \"$2\" config-reference --check \"$tmp\"; rc=$?; rm -f \"$tmp\"; exit $rc"
                  check ${PROJECT_SOURCE_DIR}/docs/config.md $<TARGET_FILE:ffmpc>)
+add_test(NAME Docs.ConfigReferenceHasEveryShippedKey
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/config_keys.py
+                 ${PROJECT_SOURCE_DIR}/docs/config.md ${PROJECT_SOURCE_DIR}/configs)
+# ... and that check can fail: a config with a key nobody declares is refused.
+add_test(NAME Docs.ConfigKeysCheckRefusesAnUndeclaredKey
+         COMMAND sh -c "dir=$(mktemp -d) && printf '[controller]\\nhorizonn = 3\\n' > \"$dir/x.toml\" && ! /usr/bin/python3 \"$2\" \"$1\" \"$dir\"; rc=$?; rm -rf \"$dir\"; exit $rc"
+                 check ${PROJECT_SOURCE_DIR}/docs/config.md ${PROJECT_SOURCE_DIR}/scripts/config_keys.py)
 set_tests_properties(Docs.ConfigReferenceCheckRefusesAStaleCopy
+                     Docs.ConfigReferenceHasEveryShippedKey Docs.ConfigKeysCheckRefusesAnUndeclaredKey
                      PROPERTIES LABELS docs ENVIRONMENT "FFMPC_PLUGIN_PATH=" TIMEOUT 60)

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <exception>
 #include <fstream>
+#include <initializer_list>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -1289,88 +1291,95 @@ std::string study_json(const StudyInfo& info, const StudyTables& tables,
 
 namespace {
 
-Result<Stat> paper_stat(const ConfigView& cell, std::string_view key) {
-  if (!cell.has(key)) {
-    cell.ignore(key);
-    return Stat{std::nan(""), std::nan("")};
-  }
-  auto v = cell.get_doubles(key);
-  if (!v) return std::unexpected(std::move(v.error()));
-  if (v->size() != 2) return std::unexpected(cell.error(key, "must be [mean, std]"));
-  return Stat{(*v)[0], (*v)[1]};
-}
+constexpr double kNotGiven = std::numeric_limits<double>::quiet_NaN();
 
-Result<double> paper_number(const ConfigView& cell, std::string_view key) {
-  return cell.get_double(key, std::nan(""));
-}
+// One published cell: [mean, std] pairs and numbers, each optional (NaN when not given).
+using Pair = std::optional<std::vector<double>>;
 
-Status read_paper_setting(const ConfigView& root, std::string_view key,
-                          std::map<std::string, PaperCell>& out) {
-  auto setting = root.optional_table(key);
-  if (!setting) return std::unexpected(std::move(setting.error()));
-  if (!*setting) return {};
-  for (const std::string& name : (*setting)->keys()) {
-    auto cell = (*setting)->table(name);
-    if (!cell) return std::unexpected(std::move(cell.error()));
-    PaperCell c;
-    for (const auto& [stat_key, target] :
-         {std::pair{"E_P_mm", &c.position_mm}, std::pair{"E_lambda_N", &c.force_n},
-          std::pair{"E_tau_Nm", &c.torque_nm}}) {
-      auto stat = paper_stat(*cell, stat_key);
-      if (!stat) return std::unexpected(std::move(stat.error()));
-      *target = *stat;
-    }
-    for (const auto& [number_key, target] :
-         {std::pair{"lambda_max_N", &c.force_max_n}, std::pair{"t_break_pct", &c.break_pct}}) {
-      auto v = paper_number(*cell, number_key);
-      if (!v) return std::unexpected(std::move(v.error()));
-      *target = *v;
-    }
-    if (auto s = cell->finish(); !s) return s;
-    out[name] = c;
+Status check_pairs(const ConfigView& view,
+                   std::initializer_list<std::pair<std::string_view, const Pair*>> pairs) {
+  for (const auto& [key, pair] : pairs) {
+    if (*pair && (*pair)->size() != 2)
+      return std::unexpected(view.error(key, "must be [mean, std]"));
   }
   return {};
 }
 
+struct CellKeys {
+  Pair position, force, torque;
+  double force_max = kNotGiven, break_pct = kNotGiven;
+  static void declare(Declaration<CellKeys>& d) {
+    d.key("E_P_mm", &CellKeys::position).unit("mm").doc("E_P: [mean, std]");
+    d.key("E_lambda_N", &CellKeys::force).unit("N").doc("E_λ: [mean, std]");
+    d.key("E_tau_Nm", &CellKeys::torque).unit("N m").doc("E_τ: [mean, std]");
+    d.key("lambda_max_N", &CellKeys::force_max).unit("N").doc("the largest contact force");
+    d.key("t_break_pct", &CellKeys::break_pct).unit("%").doc("the time out of contact");
+    d.check([](const ConfigView& view, CellKeys& k) {
+      return check_pairs(
+          view, {{"E_P_mm", &k.position}, {"E_lambda_N", &k.force}, {"E_tau_Nm", &k.torque}});
+    });
+  }
+};
+
+struct DeltaKeys {
+  Pair force, torque;
+  static void declare(Declaration<DeltaKeys>& d) {
+    d.key("dE_lambda_N", &DeltaKeys::force).unit("N").doc("ΔE_λ (Table IV): [mean, std]");
+    d.key("dE_tau_Nm", &DeltaKeys::torque).unit("N m").doc("ΔE_τ (Table IV): [mean, std]");
+    d.check([](const ConfigView& view, DeltaKeys& k) {
+      return check_pairs(view, {{"dE_lambda_N", &k.force}, {"dE_tau_Nm", &k.torque}});
+    });
+  }
+};
+
+// A paper-tables file (study.paper_tables), keyed by formulation.
+struct PaperKeys {
+  std::string title;
+  std::int64_t runs = 0;
+  std::string torque_note;
+  std::map<std::string, CellKeys> with_pid, without_pid;
+  std::map<std::string, DeltaKeys> table_iv;
+  static void declare(Declaration<PaperKeys>& d) {
+    d.key("title", &PaperKeys::title).required().doc("what the tables are");
+    d.key("runs", &PaperKeys::runs).bounds(non_negative()).doc("runs per cell");
+    d.key("torque_note", &PaperKeys::torque_note).doc("where its E_τ comes from");
+    d.key("with_pid", &PaperKeys::with_pid).doc("Table III's cells, by formulation");
+    d.key("without_pid", &PaperKeys::without_pid).doc("Table II's cells, by formulation");
+    d.key("table_iv", &PaperKeys::table_iv).doc("Table IV's cells, by formulation");
+  }
+};
+
+Stat stat(const Pair& v) {
+  return v ? Stat{(*v)[0], (*v)[1]} : Stat{kNotGiven, kNotGiven};
+}
+
+std::map<std::string, PaperCell> cells(const std::map<std::string, CellKeys>& keys) {
+  std::map<std::string, PaperCell> out;
+  for (const auto& [name, k] : keys) {
+    out[name] =
+        PaperCell{stat(k.position), stat(k.force), stat(k.torque), k.force_max, k.break_pct};
+  }
+  return out;
+}
+
 }  // namespace
+
+KeyList paper_tables_keys() {
+  return keys<PaperKeys>();
+}
 
 Result<PaperTables> read_paper_tables(const fs::path& file) {
   auto config = Config::load(file);
   if (!config) return std::unexpected(std::move(config.error()));
-  const ConfigView root = config->root();
+  const PaperKeys k = FFMPC_TRY(parse<PaperKeys>(config->root()));
   PaperTables paper;
-  auto title = root.get_string("title");
-  if (!title) return std::unexpected(std::move(title.error()));
-  paper.title = std::move(*title);
-  auto runs = root.get_int("runs", 0, non_negative());
-  if (!runs) return std::unexpected(std::move(runs.error()));
-  paper.runs = *runs;
-  auto note = root.get_string("torque_note", "");
-  if (!note) return std::unexpected(std::move(note.error()));
-  paper.torque_note = std::move(*note);
-  if (auto s = read_paper_setting(root, "with_pid", paper.with_pid); !s) {
-    return std::unexpected(std::move(s.error()));
-  }
-  if (auto s = read_paper_setting(root, "without_pid", paper.without_pid); !s) {
-    return std::unexpected(std::move(s.error()));
-  }
-  auto deltas = root.optional_table("table_iv");
-  if (!deltas) return std::unexpected(std::move(deltas.error()));
-  if (*deltas) {
-    for (const std::string& name : (*deltas)->keys()) {
-      auto cell = (*deltas)->table(name);
-      if (!cell) return std::unexpected(std::move(cell.error()));
-      PaperDelta d;
-      auto force = paper_stat(*cell, "dE_lambda_N");
-      if (!force) return std::unexpected(std::move(force.error()));
-      auto torque = paper_stat(*cell, "dE_tau_Nm");
-      if (!torque) return std::unexpected(std::move(torque.error()));
-      d.force_n = *force;
-      d.torque_nm = *torque;
-      if (auto s = cell->finish(); !s) return std::unexpected(std::move(s.error()));
-      paper.table_iv[name] = d;
-    }
-  }
+  paper.title = k.title;
+  paper.runs = k.runs;
+  paper.torque_note = k.torque_note;
+  paper.with_pid = cells(k.with_pid);
+  paper.without_pid = cells(k.without_pid);
+  for (const auto& [name, d] : k.table_iv)
+    paper.table_iv[name] = PaperDelta{stat(d.force), stat(d.torque)};
   if (auto s = config->check_unknown_keys(); !s) return std::unexpected(std::move(s.error()));
   return paper;
 }

@@ -9,7 +9,7 @@ namespace ffmpc::mpc {
 
 namespace {
 
-// [controller.constraints] (torque_limit: multibody::read_torque_limit).
+// [controller.constraints] (torque_limit: multibody::read_torque_limit's).
 struct ConstraintKeys {
   bool torque = false, normal_force = false;
   double normal_force_min = 0.0, friction_cone = 0.0;
@@ -28,7 +28,9 @@ struct ConstraintKeys {
 }  // namespace
 
 KeyList constraint_keys() {
-  return keys<ConstraintKeys>();
+  KeyList out = keys<ConstraintKeys>();
+  for (KeyInfo& k : keys<multibody::TorqueLimitKeys>()) out.push_back(std::move(k));
+  return out;
 }
 
 Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,

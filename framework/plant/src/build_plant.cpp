@@ -17,20 +17,35 @@ Error at_plant_key(const ConfigView& plant, Error error) {
   return std::move(error).at(p.file, p.line, p.column);
 }
 
+// [plant]'s own keys (the plant plugin reads its own there too).
+struct PlantKeys {
+  std::string plugin;
+  double duration = 10.0;
+  std::int64_t seed = 0;
+  static void declare(Declaration<PlantKeys>& d) {
+    d.key("plugin", &PlantKeys::plugin).required().doc("the plant: a registry entry of kind plant");
+    d.key("duration", &PlantKeys::duration).bounds(positive()).unit("s").doc("the run's length");
+    d.key("seed", &PlantKeys::seed)
+        .bounds(non_negative())
+        .doc("the seed of every random draw of the run (noise, bias, pushes)");
+  }
+};
+
 }  // namespace
+
+KeyList plant_keys() {
+  KeyList out = keys<PlantKeys>();
+  for (KeyInfo& k : imperfection_keys()) out.push_back(std::move(k));
+  return out;
+}
 
 Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& registry,
                              const multibody::RobotSetup& robot) {
   auto pv = root.table("plant");
   if (!pv) return std::unexpected(pv.error());
-  auto plugin_name = pv->get_string("plugin");
-  if (!plugin_name) return std::unexpected(plugin_name.error());
-  auto duration = pv->get_double("duration", 10.0, positive());
-  if (!duration) return std::unexpected(duration.error());
-  auto seed = pv->get_int("seed", 0, non_negative());
-  if (!seed) return std::unexpected(seed.error());
+  const PlantKeys keys = FFMPC_TRY(parse<PlantKeys>(*pv));
   const PlantSetup setup{robot.model, robot.contact_frame, &registry};
-  auto plant = registry.create<Plant>(*plugin_name, *pv, setup);
+  auto plant = registry.create<Plant>(keys.plugin, *pv, setup);
   if (!plant) return std::unexpected(pv->locate(std::move(plant.error()), "plugin"));
   auto imperfections = read_imperfections(*pv, (*plant)->nv());
   if (!imperfections) return std::unexpected(imperfections.error());
@@ -50,8 +65,8 @@ Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& reg
                                           SafeTorque(robot.model, *damping),
                                           Disturbances(std::move(*disturbances)));
   if (!imperfect) return std::unexpected(at_plant_key(*pv, std::move(imperfect.error())));
-  return PlantRun{std::make_unique<ImperfectPlant>(std::move(*imperfect)), *duration,
-                  static_cast<std::uint64_t>(*seed)};
+  return PlantRun{std::make_unique<ImperfectPlant>(std::move(*imperfect)), keys.duration,
+                  static_cast<std::uint64_t>(keys.seed)};
 }
 
 }  // namespace ffmpc::plant

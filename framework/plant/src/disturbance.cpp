@@ -12,83 +12,112 @@ namespace {
 constexpr std::uint64_t kDisturbanceStream = 0x9e3779b97f4a7c15ULL;
 constexpr double kTimeTolerance = 1e-9;  // s
 
-Result<Eigen::Vector3d> read_vector3(const ConfigView& view, std::string_view key) {
-  auto values = view.get_doubles(key);
-  if (!values) return std::unexpected(values.error());
-  if (values->size() != 3) {
-    return std::unexpected(
-        view.error(key, fmt::format("needs 3 values (world x, y, z), got {}", values->size())));
+// `duration = 0.1` (s), or a range [min, max] drawn per push.
+struct Duration {
+  double min = 0.0, max = 0.0;
+};
+
+}  // namespace
+}  // namespace ffmpc::plant
+
+template <>
+struct ffmpc::ValueTraits<ffmpc::plant::Duration> {
+  static std::string type(const KeyRule&) { return "float or float[2]"; }
+  static std::string text(const plant::Duration& d) {
+    return fmt::format("[{}, {}]", detail::toml_number(d.min), detail::toml_number(d.max));
   }
-  return Eigen::Vector3d((*values)[0], (*values)[1], (*values)[2]);
-}
+  static Result<plant::Duration> read(const ConfigView& v, const KeyRule& r,
+                                      const plant::Duration*) {
+    if (auto one = v.get_double(r.name, positive())) return plant::Duration{*one, *one};
+    if (auto range = v.get_doubles(r.name, positive());
+        range && range->size() == 2 && (*range)[0] <= (*range)[1]) {
+      return plant::Duration{(*range)[0], (*range)[1]};
+    }
+    return std::unexpected(
+        v.error(r.name, "needs a time > 0 (s) or a range [min, max] (s) with 0 < min <= max"));
+  }
+};
+
+namespace ffmpc::plant {
+namespace {
+
+// One [[plant.disturbance]]: a fixed force, or a random one (magnitude, direction, cone_deg).
+struct DisturbanceKeys {
+  std::string frame;
+  double start = 0.0, period = 0.0, cone_deg = 0.0;
+  Duration duration;
+  std::optional<Eigen::Vector3d> force, direction, torque;
+  std::optional<std::vector<double>> magnitude;
+  static void declare(Declaration<DisturbanceKeys>& d) {
+    d.key("frame", &DisturbanceKeys::frame).required().doc("the frame (or link) pushed");
+    d.key("start", &DisturbanceKeys::start)
+        .required()
+        .bounds(non_negative())
+        .unit("s")
+        .doc("the first push's start");
+    d.key("duration", &DisturbanceKeys::duration)
+        .required()
+        .unit("s")
+        .doc("a push's length, or [min, max] drawn per push");
+    d.key("period", &DisturbanceKeys::period)
+        .bounds(non_negative())
+        .unit("s")
+        .doc("the pushes' period; 0: once");
+    d.key("force", &DisturbanceKeys::force).unit("N").doc("a fixed force, world axes");
+    d.key("magnitude", &DisturbanceKeys::magnitude)
+        .bounds(non_negative())
+        .unit("N")
+        .doc("a random force's [min, max] magnitude");
+    d.key("direction", &DisturbanceKeys::direction).doc("a random force's mean direction");
+    d.key("cone_deg", &DisturbanceKeys::cone_deg)
+        .bounds(in(0.0, 180.0))
+        .unit("deg")
+        .doc("a random force's directions: uniform in this cone about `direction`");
+    d.key("torque", &DisturbanceKeys::torque).unit("N m").doc("a torque, world axes");
+  }
+};
 
 Result<DisturbanceSettings> read_one(const ConfigView& view, const multibody::Model& model) {
+  const DisturbanceKeys k = FFMPC_TRY(parse<DisturbanceKeys>(view));
   DisturbanceSettings d;
-  auto frame = view.get_string("frame");
-  if (!frame) return std::unexpected(frame.error());
-  auto id = model.frame_id(*frame);
+  auto id = model.frame_id(k.frame);
   if (!id) return std::unexpected(view.locate(std::move(id.error()), "frame"));
-  d.frame_name = *frame;
+  d.frame_name = k.frame;
   d.frame = *id;
-  auto start = view.get_double("start", non_negative());
-  if (!start) return std::unexpected(start.error());
-  d.start = *start;
-  // duration = 0.1 (s), or a range [min, max] drawn per push.
-  if (auto one = view.get_double("duration", positive())) {
-    d.duration = d.duration_max = *one;
-  } else if (auto range = view.get_doubles("duration", positive());
-             range && range->size() == 2 && (*range)[0] <= (*range)[1]) {
-    d.duration = (*range)[0];
-    d.duration_max = (*range)[1];
-  } else {
-    return std::unexpected(view.error(
-        "duration", "needs a time > 0 (s) or a range [min, max] (s) with 0 < min <= max"));
-  }
-  auto period = view.get_double("period", 0.0, non_negative());
-  if (!period) return std::unexpected(period.error());
-  if (*period != 0.0 && !(*period > d.duration_max)) {
+  d.start = k.start;
+  d.duration = k.duration.min;
+  d.duration_max = k.duration.max;
+  if (k.period != 0.0 && !(k.period > d.duration_max)) {
     return std::unexpected(view.error(
         "period", fmt::format("must be 0 (once) or longer than duration = {} s", d.duration_max)));
   }
-  d.period = *period;
-  const bool fixed = view.has("force");
-  const bool random = view.has("magnitude");
-  if (fixed == random) {
+  d.period = k.period;
+  if (k.force.has_value() == k.magnitude.has_value()) {
     return std::unexpected(
         view.error("force",
                    "give either force = [x, y, z] or a random magnitude = [min, max] "
                    "(with direction and cone_deg), not both or neither"));
   }
-  if (fixed) {
-    auto force = read_vector3(view, "force");
-    if (!force) return std::unexpected(force.error());
-    d.force = *force;
+  if (k.force) {
+    if (k.direction || view.has("cone_deg")) {
+      return std::unexpected(view.error(k.direction ? "direction" : "cone_deg",
+                                        "is for a random force (magnitude), not a fixed one"));
+    }
+    d.force = *k.force;
   } else {
-    RandomForce r;
-    auto magnitude = view.get_doubles("magnitude", non_negative());
-    if (!magnitude) return std::unexpected(magnitude.error());
-    if (magnitude->size() != 2 || !((*magnitude)[0] <= (*magnitude)[1])) {
+    const std::vector<double>& m = *k.magnitude;
+    if (m.size() != 2 || !(m[0] <= m[1])) {
       return std::unexpected(view.error("magnitude", "needs [min, max] N with min <= max"));
     }
-    r.magnitude_min = (*magnitude)[0];
-    r.magnitude_max = (*magnitude)[1];
-    auto direction = read_vector3(view, "direction");
-    if (!direction) return std::unexpected(direction.error());
-    if (!(direction->norm() > 0.0)) {
+    if (!k.direction) return std::unexpected(view.error("direction", "is needed by magnitude"));
+    if (!(k.direction->norm() > 0.0)) {
       return std::unexpected(view.error("direction", "must not be zero"));
     }
-    r.direction = direction->normalized();
-    auto cone = view.get_double("cone_deg", 0.0, in(0.0, 180.0));
-    if (!cone) return std::unexpected(cone.error());
-    r.cone_rad = *cone * std::numbers::pi / 180.0;
-    d.random = r;
+    d.random =
+        RandomForce{m[0], m[1], k.direction->normalized(), k.cone_deg * std::numbers::pi / 180.0};
   }
-  if (view.has("torque")) {
-    auto torque = read_vector3(view, "torque");
-    if (!torque) return std::unexpected(torque.error());
-    d.torque = *torque;
-  }
-  if (auto s = view.finish(); !s) return std::unexpected(s.error());
+  if (k.torque) d.torque = *k.torque;
+  FFMPC_TRY(view.finish());
   return d;
 }
 
@@ -103,6 +132,10 @@ Eigen::Vector3d draw_direction(const RandomForce& r, Rng& rng) {
 }
 
 }  // namespace
+
+KeyList disturbance_keys() {
+  return keys<DisturbanceKeys>();
+}
 
 Result<std::vector<DisturbanceSettings>> read_disturbances(const ConfigView& plant,
                                                            const multibody::Model& model) {

@@ -1,161 +1,227 @@
 #include "ffmpc/plant/imperfection_config.hpp"
 
 #include <fmt/format.h>
-#include <array>
 #include <optional>
 
 namespace ffmpc::plant {
 
 namespace {
 
-// Propagates the error of a Result-returning expression.
-#define FFMPC_TRY(var, expr)                                       \
-  auto var##_result = (expr);                                      \
-  if (!var##_result) return std::unexpected(var##_result.error()); \
-  auto var = std::move(*var##_result)
-
-// The table `name` of [plant.imperfections]: present or not, and switched on or not. A table that
-// is switched off is still read, so that its values are checked and its keys are known.
-struct Section {
-  std::optional<ConfigView> view;
+// A table of [plant.imperfections]: switched on by its own `enabled` and the master switch. A
+// table that is switched off is still read, so that its values are checked and its keys known.
+template <class K>
+struct Switchable {
   bool enabled = true;
+  K keys;
+  static void declare(Declaration<Switchable>& d) {
+    d.key("enabled", &Switchable::enabled).doc("this imperfection on (if the master switch is)");
+    d.embed(&Switchable::keys);
+  }
 };
 
-Result<Section> section(const std::optional<ConfigView>& parent, std::string_view name,
-                        bool all_enabled) {
-  Section s;
-  s.enabled = all_enabled;
-  if (!parent) return s;
-  FFMPC_TRY(view, parent->optional_table(name));
-  s.view = view;
-  if (s.view) {
-    FFMPC_TRY(enabled, s.view->get_bool("enabled", true));
-    s.enabled = all_enabled && enabled;
+struct Cycles {
+  int cycles = 1;
+  static void declare(Declaration<Cycles>& d) {
+    d.key("cycles", &Cycles::cycles).bounds(in(0, 100000)).doc("the delay in plant cycles");
   }
-  return s;
-}
+};
 
-Result<double> number(const Section& s, std::string_view key, double fallback,
-                      const Bounds& bounds) {
-  if (!s.view) return fallback;
-  return s.view->get_double(key, fallback, bounds);
-}
-
-Result<int> cycles(const Section& s, std::int64_t fallback) {
-  if (!s.view) return static_cast<int>(fallback);
-  FFMPC_TRY(value, s.view->get_int("cycles", fallback, in(0, 100000)));
-  return static_cast<int>(value);
-}
-
-// [low, high] with low <= high.
-Result<std::array<double, 2>> range(const Section& s, std::string_view key,
-                                    std::array<double, 2> fallback) {
-  if (!s.view) return fallback;
-  FFMPC_TRY(values, s.view->get_doubles(key, std::vector<double>{fallback[0], fallback[1]}));
-  if (values.size() != 2 || values[0] > values[1]) {
-    return std::unexpected(s.view->error(key, "must be a range [low, high] with low <= high"));
+struct StateNoiseKeys {
+  double sigma_q = StateNoise{}.sigma_q, sigma_v = StateNoise{}.sigma_v;
+  static void declare(Declaration<StateNoiseKeys>& d) {
+    d.key("sigma_q", &StateNoiseKeys::sigma_q).bounds(non_negative()).unit("rad").doc("σ of q̂");
+    d.key("sigma_v", &StateNoiseKeys::sigma_v).bounds(non_negative()).unit("rad/s").doc("σ of v̂");
   }
-  return std::array<double, 2>{values[0], values[1]};
+};
+
+struct ForceNoiseKeys {
+  double sigma = ForceNoise{}.sigma;
+  static void declare(Declaration<ForceNoiseKeys>& d) {
+    d.key("sigma", &ForceNoiseKeys::sigma)
+        .bounds(non_negative())
+        .unit("N")
+        .doc("σ of each world component of λ̂");
+  }
+};
+
+Status check_range(const ConfigView& view, std::string_view key, const std::vector<double>& v) {
+  if (v.size() == 2 && v[0] <= v[1]) return {};
+  return std::unexpected(view.error(key, "must be a range [low, high] with low <= high"));
 }
+
+struct TorqueBiasKeys {
+  std::vector<double> scale{0.8, 1.2}, offset{2.0, 2.0};
+  static void declare(Declaration<TorqueBiasKeys>& d) {
+    d.key("scale", &TorqueBiasKeys::scale).doc("[low, high] of the factor a, per joint");
+    d.key("offset", &TorqueBiasKeys::offset).unit("N m").doc("[low, high] of the offset b");
+    d.check([](const ConfigView& view, TorqueBiasKeys& k) -> Status {
+      FFMPC_TRY(check_range(view, "scale", k.scale));
+      return check_range(view, "offset", k.offset);
+    });
+  }
+};
+
+struct TorqueNoiseKeys {
+  std::optional<Eigen::VectorXd> sigma;
+  static void declare(Declaration<TorqueNoiseKeys>& d) {
+    d.key("sigma", &TorqueNoiseKeys::sigma)
+        .bounds(non_negative())
+        .unit("N m")
+        .doc("σ_τ per joint; default: the study's, for the 6-DoF iiwa");
+  }
+};
+
+struct StaticFrictionKeys {
+  double coefficient = StaticFriction{}.coefficient, sharpness = StaticFriction{}.sharpness;
+  static void declare(Declaration<StaticFrictionKeys>& d) {
+    d.key("coefficient", &StaticFrictionKeys::coefficient)
+        .bounds(non_negative())
+        .unit("N m")
+        .doc("μ_s");
+    d.key("sharpness", &StaticFrictionKeys::sharpness)
+        .bounds(positive())
+        .unit("s/rad")
+        .doc("k of tanh(k v̂)");
+  }
+};
+
+struct ViscousFrictionKeys {
+  double coefficient = ViscousFriction{}.coefficient;
+  static void declare(Declaration<ViscousFrictionKeys>& d) {
+    d.key("coefficient", &ViscousFrictionKeys::coefficient)
+        .bounds(non_negative())
+        .unit("N m s/rad")
+        .doc("μ_v");
+  }
+};
+
+struct OcpDelayKeys {
+  double delay_ms = 5.0;
+  static void declare(Declaration<OcpDelayKeys>& d) {
+    d.key("delay_ms", &OcpDelayKeys::delay_ms)
+        .bounds(non_negative())
+        .unit("ms")
+        .doc("δ_o, the solve's delay (whole plant cycles)");
+  }
+};
+
+struct ImperfectionsKeys {
+  bool enabled = true;
+  Switchable<Cycles> sensing_delay, actuation_delay;
+  Switchable<StateNoiseKeys> state_noise;
+  Switchable<ForceNoiseKeys> force_noise;
+  Switchable<TorqueBiasKeys> torque_bias;
+  Switchable<TorqueNoiseKeys> torque_noise;
+  Switchable<StaticFrictionKeys> static_friction;
+  Switchable<ViscousFrictionKeys> viscous_friction;
+  Switchable<OcpDelayKeys> ocp_delay;
+  static void declare(Declaration<ImperfectionsKeys>& d) {
+    d.key("enabled", &ImperfectionsKeys::enabled).doc("the master switch (false: an ideal robot)");
+    d.key("sensing_delay", &ImperfectionsKeys::sensing_delay).doc("eq. 30, 32");
+    d.key("state_noise", &ImperfectionsKeys::state_noise).doc("eq. 30");
+    d.key("force_noise", &ImperfectionsKeys::force_noise).doc("eq. 32");
+    d.key("torque_bias", &ImperfectionsKeys::torque_bias).doc("τ = a τ^d + b, eq. 31");
+    d.key("torque_noise", &ImperfectionsKeys::torque_noise).doc("eq. 31");
+    d.key("static_friction", &ImperfectionsKeys::static_friction).doc("eq. 31");
+    d.key("viscous_friction", &ImperfectionsKeys::viscous_friction).doc("eq. 31");
+    d.key("actuation_delay", &ImperfectionsKeys::actuation_delay).doc("eq. 31");
+    d.key("ocp_delay", &ImperfectionsKeys::ocp_delay).doc("eq. 33a");
+  }
+};
+
+struct PidKeys {
+  bool enabled = true;
+  double kp = PidGains{}.kp, ki = PidGains{}.ki, kd = PidGains{}.kd;
+  static void declare(Declaration<PidKeys>& d) {
+    d.key("enabled", &PidKeys::enabled).doc("the low-level PID on (not an imperfection)");
+    d.key("kp", &PidKeys::kp).bounds(non_negative()).doc("K_P of eq. 33");
+    d.key("ki", &PidKeys::ki).bounds(non_negative()).doc("K_I");
+    d.key("kd", &PidKeys::kd).bounds(non_negative()).doc("K_D");
+  }
+};
+
+struct PlantKeys {
+  double low_level_rate_hz = 1000.0;
+  ImperfectionsKeys imperfections;
+  PidKeys pid;
+  static void declare(Declaration<PlantKeys>& d) {
+    d.key("low_level_rate_hz", &PlantKeys::low_level_rate_hz)
+        .bounds(positive())
+        .unit("Hz")
+        .doc("rate of the low-level torque PID");
+    d.key("imperfections", &PlantKeys::imperfections)
+        .doc("sensing and actuation imperfections; every table on by default");
+    d.key("pid", &PlantKeys::pid).doc("the low-level torque controller (eq. 33)");
+  }
+};
 
 }  // namespace
 
+KeyList imperfection_keys() {
+  return keys<PlantKeys>();
+}
+
 Result<ImperfectionSettings> read_imperfections(const ConfigView& plant, int nv) {
+  const PlantKeys k = FFMPC_TRY(parse<PlantKeys>(plant));
+  const ImperfectionsKeys& im = k.imperfections;
+  const auto on = [&](const auto& table) { return im.enabled && table.enabled; };
   ImperfectionSettings settings;
-  FFMPC_TRY(low_level_rate, plant.get_double("low_level_rate_hz", 1000.0, positive()));
-  settings.low_level_rate_hz = low_level_rate;
-
-  FFMPC_TRY(imperfections, plant.optional_table("imperfections"));
-  bool all = true;
-  if (imperfections) {
-    FFMPC_TRY(enabled, imperfections->get_bool("enabled", true));
-    all = enabled;
-  }
-
+  settings.low_level_rate_hz = k.low_level_rate_hz;
   // Sensing, eq. (30) and (32).
-  FFMPC_TRY(sensing_delay, section(imperfections, "sensing_delay", all));
-  FFMPC_TRY(sensing_cycles, cycles(sensing_delay, 1));
-  settings.sensing.delay_cycles = sensing_delay.enabled ? sensing_cycles : 0;
-
-  FFMPC_TRY(state_noise, section(imperfections, "state_noise", all));
-  FFMPC_TRY(sigma_q, number(state_noise, "sigma_q", 1e-3, non_negative()));
-  FFMPC_TRY(sigma_v, number(state_noise, "sigma_v", 1e-3, non_negative()));
+  settings.sensing.delay_cycles = on(im.sensing_delay) ? im.sensing_delay.keys.cycles : 0;
   settings.sensing.state_noise.reset();
-  if (state_noise.enabled) settings.sensing.state_noise = StateNoise{sigma_q, sigma_v};
-
-  FFMPC_TRY(force_noise, section(imperfections, "force_noise", all));
-  FFMPC_TRY(sigma_force, number(force_noise, "sigma", 0.01, non_negative()));
+  if (on(im.state_noise)) {
+    settings.sensing.state_noise =
+        StateNoise{im.state_noise.keys.sigma_q, im.state_noise.keys.sigma_v};
+  }
   settings.sensing.force_noise.reset();
-  if (force_noise.enabled) settings.sensing.force_noise = ForceNoise{sigma_force};
-
+  if (on(im.force_noise)) settings.sensing.force_noise = ForceNoise{im.force_noise.keys.sigma};
   // Actuation, eq. (31).
-  FFMPC_TRY(bias, section(imperfections, "torque_bias", all));
-  FFMPC_TRY(scale, range(bias, "scale", {0.8, 1.2}));
-  FFMPC_TRY(offset, range(bias, "offset", {2.0, 2.0}));
   settings.actuation.bias.reset();
-  if (bias.enabled) settings.actuation.bias = TorqueBias{scale, offset};
-
-  FFMPC_TRY(torque_noise, section(imperfections, "torque_noise", all));
+  if (on(im.torque_bias)) {
+    const TorqueBiasKeys& b = im.torque_bias.keys;
+    settings.actuation.bias = TorqueBias{{b.scale[0], b.scale[1]}, {b.offset[0], b.offset[1]}};
+  }
+  const std::optional<ConfigView> imperfections = FFMPC_TRY(plant.optional_table("imperfections"));
+  std::optional<ConfigView> noise_view;
+  if (imperfections) noise_view = FFMPC_TRY(imperfections->optional_table("torque_noise"));
   Eigen::VectorXd sigma_tau;
-  if (torque_noise.view && torque_noise.view->has("sigma")) {
-    FFMPC_TRY(values, torque_noise.view->get_doubles("sigma", non_negative()));
-    if (std::ssize(values) != nv) {
-      return std::unexpected(torque_noise.view->error(
-          "sigma", fmt::format("needs one value per joint ({}), got {}", nv, values.size())));
+  if (const auto& sigma = im.torque_noise.keys.sigma) {
+    if (sigma->size() != nv) {
+      return std::unexpected(noise_view->error(
+          "sigma", fmt::format("needs one value per joint ({}), got {}", nv, sigma->size())));
     }
-    sigma_tau = Eigen::Map<const Eigen::VectorXd>(values.data(), nv);
-  } else if (torque_noise.enabled) {
+    sigma_tau = *sigma;
+  } else if (on(im.torque_noise)) {
     if (nv != 6) {
       const Error missing(ErrorKind::config,
                           fmt::format("[plant.imperfections.torque_noise] needs 'sigma' (one value "
                                       "per joint, {}): the default is for the 6-DoF iiwa",
                                       nv));
-      return std::unexpected(torque_noise.view ? torque_noise.view->locate(missing, "sigma")
-                                               : plant.locate(missing, "imperfections"));
+      return std::unexpected(noise_view ? noise_view->locate(missing, "sigma")
+                                        : plant.locate(missing, "imperfections"));
     }
     sigma_tau = reference_torque_noise();
   }
   settings.actuation.noise.reset();
-  if (torque_noise.enabled) settings.actuation.noise = TorqueNoise{sigma_tau};
-
-  FFMPC_TRY(static_friction, section(imperfections, "static_friction", all));
-  FFMPC_TRY(mu_s, number(static_friction, "coefficient", 1.0, non_negative()));
-  FFMPC_TRY(sharpness, number(static_friction, "sharpness", 10.0, positive()));
+  if (on(im.torque_noise)) settings.actuation.noise = TorqueNoise{sigma_tau};
   settings.actuation.static_friction.reset();
-  if (static_friction.enabled) settings.actuation.static_friction = StaticFriction{mu_s, sharpness};
-
-  FFMPC_TRY(viscous_friction, section(imperfections, "viscous_friction", all));
-  FFMPC_TRY(mu_v, number(viscous_friction, "coefficient", 0.5, non_negative()));
-  settings.actuation.viscous_friction.reset();
-  if (viscous_friction.enabled) settings.actuation.viscous_friction = ViscousFriction{mu_v};
-
-  FFMPC_TRY(actuation_delay, section(imperfections, "actuation_delay", all));
-  FFMPC_TRY(actuation_cycles, cycles(actuation_delay, 1));
-  settings.actuation.delay_cycles = actuation_delay.enabled ? actuation_cycles : 0;
-
-  // OCP resolution delay, eq. (33a).
-  FFMPC_TRY(ocp_delay, section(imperfections, "ocp_delay", all));
-  FFMPC_TRY(delay_ms, number(ocp_delay, "delay_ms", 5.0, non_negative()));
-  settings.ocp_delay.reset();
-  if (ocp_delay.enabled) settings.ocp_delay = OcpDelay{delay_ms * 1e-3};
-
-  // Low-level torque controller, eq. (33). Not an imperfection: the master switch leaves it alone.
-  FFMPC_TRY(pid_view, plant.optional_table("pid"));
-  PidGains gains;
-  bool pid_enabled = true;
-  if (pid_view) {
-    FFMPC_TRY(enabled, pid_view->get_bool("enabled", true));
-    FFMPC_TRY(kp, pid_view->get_double("kp", gains.kp, non_negative()));
-    FFMPC_TRY(ki, pid_view->get_double("ki", gains.ki, non_negative()));
-    FFMPC_TRY(kd, pid_view->get_double("kd", gains.kd, non_negative()));
-    pid_enabled = enabled;
-    gains = PidGains{kp, ki, kd};
+  if (on(im.static_friction)) {
+    settings.actuation.static_friction =
+        StaticFriction{im.static_friction.keys.coefficient, im.static_friction.keys.sharpness};
   }
+  settings.actuation.viscous_friction.reset();
+  if (on(im.viscous_friction)) {
+    settings.actuation.viscous_friction = ViscousFriction{im.viscous_friction.keys.coefficient};
+  }
+  settings.actuation.delay_cycles = on(im.actuation_delay) ? im.actuation_delay.keys.cycles : 0;
+  // OCP resolution delay, eq. (33a).
+  settings.ocp_delay.reset();
+  if (on(im.ocp_delay)) settings.ocp_delay = OcpDelay{im.ocp_delay.keys.delay_ms * 1e-3};
+  // Low-level torque controller, eq. (33). Not an imperfection: the master switch leaves it alone.
   settings.pid.reset();
-  if (pid_enabled) settings.pid = gains;
+  if (k.pid.enabled) settings.pid = PidGains{k.pid.kp, k.pid.ki, k.pid.kd};
   return settings;
 }
-
-#undef FFMPC_TRY
 
 }  // namespace ffmpc::plant

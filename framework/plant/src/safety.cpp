@@ -22,41 +22,61 @@ void SafeTorque::operator()(const Eigen::Ref<const Eigen::VectorXd>& q,
   tau = multibody::compute_generalized_gravity(*model_, *data_, q) - damping_ * v;
 }
 
+namespace {
+
+struct SafetyKeys {
+  bool enabled = true;
+  multibody::TorqueLimitKeys limit;
+  std::optional<double> torque_rate_limit;
+  double reject_factor = SafetySettings{}.reject_factor;
+  double position_margin = SafetySettings{}.position_margin;
+  double damping = SafetySettings{}.damping;
+  static void declare(Declaration<SafetyKeys>& d) {
+    d.key("enabled", &SafetyKeys::enabled).doc("the safety layer on; damping counts either way");
+    d.embed(&SafetyKeys::limit);
+    d.key("torque_rate_limit", &SafetyKeys::torque_rate_limit)
+        .bounds(positive())
+        .unit("N m/s")
+        .doc("the largest change of the applied torque; absent: none");
+    d.key("reject_factor", &SafetyKeys::reject_factor)
+        .bounds(at_least(1.0))
+        .doc("a desired torque beyond this many torque limits is refused");
+    d.key("position_margin", &SafetyKeys::position_margin)
+        .bounds(non_negative())
+        .unit("rad")
+        .doc("beyond the URDF's position limits by this, the safe torque takes over");
+    d.key("damping", &SafetyKeys::damping)
+        .bounds(non_negative())
+        .unit("N m s/rad")
+        .doc("d of the safe torque g(q) - d v (safe mode, watchdog, safe hold)");
+  }
+};
+
+}  // namespace
+
+KeyList safety_keys() {
+  return keys<SafetyKeys>();
+}
+
 Result<double> read_safe_damping(const ConfigView& plant) {
-  auto table = plant.optional_table("safety");
-  if (!table) return std::unexpected(table.error());
-  if (!*table) return SafetySettings{}.damping;
-  return (*table)->get_double("damping", SafetySettings{}.damping, non_negative());
+  const std::optional<ConfigView> table = FFMPC_TRY(plant.optional_table("safety"));
+  if (!table) return SafetySettings{}.damping;
+  return FFMPC_TRY(parse<SafetyKeys>(*table)).damping;
 }
 
 Result<std::optional<SafetySettings>> read_safety(const ConfigView& plant,
                                                   const multibody::Model& model) {
-  auto table = plant.optional_table("safety");
-  if (!table) return std::unexpected(table.error());
+  const std::optional<ConfigView> table = FFMPC_TRY(plant.optional_table("safety"));
   SafetySettings s;
   s.torque_limit = model.effort_limit;
-  if (!*table) return s;
-  const ConfigView& view = **table;
-  auto enabled = view.get_bool("enabled", true);
-  if (!enabled) return std::unexpected(enabled.error());
-  auto limit = multibody::read_torque_limit(view, model);
-  if (!limit) return std::unexpected(limit.error());
-  s.torque_limit = std::move(*limit);
-  if (view.has("torque_rate_limit")) {
-    auto rate = view.get_double("torque_rate_limit", positive());
-    if (!rate) return std::unexpected(rate.error());
-    s.torque_rate_limit = *rate;
-  }
-  auto reject = view.get_double("reject_factor", s.reject_factor, at_least(1.0));
-  if (!reject) return std::unexpected(reject.error());
-  s.reject_factor = *reject;
-  auto margin = view.get_double("position_margin", s.position_margin, non_negative());
-  if (!margin) return std::unexpected(margin.error());
-  s.position_margin = *margin;
-  auto damping = read_safe_damping(plant);
-  if (!damping) return std::unexpected(damping.error());
-  s.damping = *damping;
-  if (!*enabled) return std::nullopt;
+  if (!table) return s;
+  const SafetyKeys keys = FFMPC_TRY(parse<SafetyKeys>(*table));
+  s.torque_limit = FFMPC_TRY(multibody::read_torque_limit(*table, model));
+  s.torque_rate_limit = keys.torque_rate_limit;
+  s.reject_factor = keys.reject_factor;
+  s.position_margin = keys.position_margin;
+  s.damping = keys.damping;
+  if (!keys.enabled) return std::nullopt;
   return s;
 }
 

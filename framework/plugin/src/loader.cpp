@@ -109,15 +109,30 @@ std::vector<SearchDirectory> default_search_path() {
   return out;
 }
 
+namespace {
+
+struct PluginsKeys {
+  std::vector<std::string> paths;
+  static void declare(Declaration<PluginsKeys>& d) {
+    d.key("paths", &PluginsKeys::paths)
+        .doc("folders searched for plugins after the default path; relative: beside the config");
+  }
+};
+
+}  // namespace
+
+KeyList plugins_keys() {
+  return keys<PluginsKeys>();
+}
+
 Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root) {
   std::vector<SearchDirectory> out;
   auto plugins = root.optional_table("plugins");
   if (!plugins) return std::unexpected(std::move(plugins.error()));
   if (!*plugins) return out;
   const ConfigView& table = **plugins;
-  auto paths = table.get_strings("paths", {});
-  if (!paths) return std::unexpected(std::move(paths.error()));
-  for (const std::string& p : *paths) {
+  const PluginsKeys keys = FFMPC_TRY(parse<PluginsKeys>(table));
+  for (const std::string& p : keys.paths) {
     // Beside the config only, never the working folder: which code a config loads must not
     // depend on where it is run from.
     const std::filesystem::path dir = std::filesystem::path(p).is_relative()

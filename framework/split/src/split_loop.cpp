@@ -9,6 +9,28 @@
 
 namespace ffmpc::split {
 
+namespace {
+
+// [transport]'s key of the split run (the transport's are read_transport_settings').
+struct SplitKeys {
+  double connect_timeout_s = SplitSettings{}.connect_timeout_s;
+  static void declare(Declaration<SplitKeys>& d) {
+    // At most one day: a larger value would overflow its conversion to nanoseconds.
+    Bounds connect = positive();
+    connect.max = 86'400.0;
+    d.key("connect_timeout_s", &SplitKeys::connect_timeout_s)
+        .bounds(connect)
+        .unit("s")
+        .doc("how long each side waits for the other at the start");
+  }
+};
+
+}  // namespace
+
+KeyList split_keys() {
+  return keys<SplitKeys>();
+}
+
 Result<SplitSettings> read_split_settings(const ConfigView& root, const std::string& mode) {
   SplitSettings out;
   auto table = root.optional_table("transport");
@@ -18,12 +40,7 @@ Result<SplitSettings> read_split_settings(const ConfigView& root, const std::str
     auto settings = transport::read_transport_settings(t);
     if (!settings) return std::unexpected(settings.error());
     out.transport = std::move(*settings);
-    // At most one day: a larger value would overflow its conversion to nanoseconds.
-    Bounds connect_bounds = positive();
-    connect_bounds.max = 86'400.0;
-    auto connect = t.get_double("connect_timeout_s", out.connect_timeout_s, connect_bounds);
-    if (!connect) return std::unexpected(connect.error());
-    out.connect_timeout_s = *connect;
+    out.connect_timeout_s = FFMPC_TRY(parse<SplitKeys>(t)).connect_timeout_s;
   }
   if (!mode.empty()) {
     auto m = transport::parse_mode(mode);

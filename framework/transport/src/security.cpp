@@ -102,15 +102,20 @@ Status check_identity(const ConfigView& t, const SecurityFiles& files) {
 
 }  // namespace
 
-Result<SecurityFiles> read_security_files(const ConfigView& t) {
-  SecurityFiles files;
+void SecurityFiles::declare(Declaration<SecurityFiles>& d) {
   for (const Expected& e : kFiles) {
-    auto path = t.get_existing_path(e.key);
-    if (!path) return std::unexpected(path.error());
-    if (head_of(*path).find(e.marker) == std::string::npos) {
-      return std::unexpected(t.error(e.key, fmt::format("'{}' is not {}", path->string(), e.what)));
+    d.key(std::string(e.key), e.field).required().doc(fmt::format("{}, beside the config", e.what));
+  }
+}
+
+Result<SecurityFiles> read_security_files(const ConfigView& t) {
+  SecurityFiles files = FFMPC_TRY(parse<SecurityFiles>(t));
+  for (const Expected& e : kFiles) {
+    std::filesystem::path& path = files.*e.field;
+    if (head_of(path).find(e.marker) == std::string::npos) {
+      return std::unexpected(t.error(e.key, fmt::format("'{}' is not {}", path.string(), e.what)));
     }
-    files.*e.field = std::filesystem::absolute(*path).lexically_normal();
+    path = std::filesystem::absolute(path).lexically_normal();
   }
   if (auto ok = check_identity(t, files); !ok) return std::unexpected(ok.error());
   return files;

@@ -1,6 +1,5 @@
 #include <fmt/format.h>
 
-#include <array>
 #include <string_view>
 
 #include "ffmpc/transport/affinity.hpp"
@@ -14,81 +13,125 @@ namespace {
 // duration is held in (a larger value would overflow the conversion).
 constexpr double kMaxDurationMs = 86'400'000.0;
 
-// A duration key in milliseconds (integers or floats) with a default, at most kMaxDurationMs.
-Result<nanoseconds> read_ms(const ConfigView& t, std::string_view key, nanoseconds fallback,
-                            Bounds bounds) {
-  bounds.max = kMaxDurationMs;
-  auto ms = t.get_double(key, static_cast<double>(fallback.count()) / 1e6, bounds);
-  if (!ms) return std::unexpected(ms.error());
-  return nanoseconds(static_cast<std::int64_t>(*ms * 1e6));
+double ms(nanoseconds d) {
+  return static_cast<double>(d.count()) / 1e6;
+}
+
+Bounds duration_bounds(Bounds b) {
+  b.max = kMaxDurationMs;
+  return b;
+}
+
+struct TransportKeys {
+  TransportSettings defaults;
+  std::int64_t domain = defaults.domain;
+  std::string mode{to_string(defaults.mode)};
+  std::optional<std::filesystem::path> cyclone_config;
+  std::string topic_prefix = defaults.topic_prefix;
+  std::string controller_dispatch{to_string(defaults.controller_dispatch)};
+  std::string plant_dispatch{to_string(defaults.plant_dispatch)};
+  double wait_spin_us = static_cast<double>(defaults.wait_spin.count()) / 1e3;
+  std::vector<std::int64_t> cpus;
+  std::optional<SecurityFiles> security;
+  double timeout_ms = ms(defaults.command_timeout), liveliness_ms = ms(defaults.liveliness_lease);
+  double state_deadline_ms = ms(defaults.state_deadline),
+         command_deadline_ms = ms(defaults.command_deadline);
+  double max_state_age_ms = ms(defaults.max_state_age),
+         heartbeat_ms = ms(defaults.heartbeat_period);
+  static void declare(Declaration<TransportKeys>& d) {
+    const std::vector<std::string> dispatches{"auto", "receive_thread", "main_thread"};
+    d.key("domain", &TransportKeys::domain).bounds(in(0, 230)).doc("the DDS domain");
+    d.key("mode", &TransportKeys::mode)
+        .choices({"lockstep", "realtime"})
+        .doc("lockstep: the plant waits for each command; realtime: it does not");
+    d.key("cyclone_config", &TransportKeys::cyclone_config)
+        .doc("a Cyclone DDS XML config (configs/cyclonedds/); absent: CYCLONEDDS_URI");
+    d.key("topic_prefix", &TransportKeys::topic_prefix).doc("the topics' names start with it");
+    d.key("controller_dispatch", &TransportKeys::controller_dispatch)
+        .choices(dispatches)
+        .doc("where the controller handles a state (docs/dds.md)");
+    d.key("plant_dispatch", &TransportKeys::plant_dispatch)
+        .choices(dispatches)
+        .doc("where the plant handles a command (docs/dds.md)");
+    d.key("wait_spin_us", &TransportKeys::wait_spin_us)
+        .bounds(in(0.0, static_cast<double>(TransportSettings::kMaxWaitSpin.count()) / 1e3))
+        .unit("us")
+        .doc("a wait spins this long before it sleeps");
+    d.key("cpus", &TransportKeys::cpus)
+        .bounds(non_negative())
+        .doc("the CPUs the node's process runs on; empty: any");
+    d.key("security", &TransportKeys::security)
+        .doc("DDS Security on, with these files (docs/dds.md); absent: off");
+    d.key("timeout_ms", &TransportKeys::timeout_ms)
+        .bounds(duration_bounds(positive()))
+        .unit("ms")
+        .doc("the plant's watchdog: no command for this long, the safe torque");
+    d.key("liveliness_ms", &TransportKeys::liveliness_ms)
+        .bounds(duration_bounds(positive()))
+        .unit("ms")
+        .doc("the writers' liveliness lease");
+    d.key("state_deadline_ms", &TransportKeys::state_deadline_ms)
+        .bounds(duration_bounds(non_negative()))
+        .unit("ms")
+        .doc("the states' DDS deadline; 0: none");
+    d.key("command_deadline_ms", &TransportKeys::command_deadline_ms)
+        .bounds(duration_bounds(non_negative()))
+        .unit("ms")
+        .doc("the commands' DDS deadline; 0: none");
+    d.key("max_state_age_ms", &TransportKeys::max_state_age_ms)
+        .bounds(duration_bounds(non_negative()))
+        .unit("ms")
+        .doc("the controller refuses a state older than this; 0: no limit");
+    d.key("heartbeat_ms", &TransportKeys::heartbeat_ms)
+        .bounds(duration_bounds(positive()))
+        .unit("ms")
+        .doc("the heartbeats' period");
+    d.check([](const ConfigView& t, TransportKeys& k) -> Status {
+      if (k.topic_prefix.empty())
+        return std::unexpected(t.error("topic_prefix", "must not be empty"));
+      return {};
+    });
+  }
+};
+
+nanoseconds from_ms(double value) {
+  return nanoseconds(static_cast<std::int64_t>(value * 1e6));
 }
 
 }  // namespace
 
+KeyList transport_keys() {
+  return keys<TransportKeys>();
+}
+
 Result<TransportSettings> read_transport_settings(const ConfigView& t) {
+  const TransportKeys k = FFMPC_TRY(parse<TransportKeys>(t));
   TransportSettings s;
-  auto domain = t.get_int("domain", s.domain, in(0, 230));
-  if (!domain) return std::unexpected(domain.error());
-  s.domain = static_cast<std::uint32_t>(*domain);
-  constexpr std::array<std::string_view, 2> modes{"lockstep", "realtime"};
-  auto mode = t.get_choice("mode", modes, std::string(to_string(s.mode)));
-  if (!mode) return std::unexpected(mode.error());
-  s.mode = *parse_mode(*mode);
-  if (t.has("cyclone_config")) {
-    auto path = t.get_existing_path("cyclone_config");
-    if (!path) return std::unexpected(path.error());
-    s.cyclone_config = "file://" + std::filesystem::absolute(*path).lexically_normal().string();
+  s.domain = static_cast<std::uint32_t>(k.domain);
+  s.mode = *parse_mode(k.mode);
+  if (k.cyclone_config) {
+    s.cyclone_config =
+        "file://" + std::filesystem::absolute(*k.cyclone_config).lexically_normal().string();
   }
-  auto prefix = t.get_string("topic_prefix", s.topic_prefix);
-  if (!prefix) return std::unexpected(prefix.error());
-  if (prefix->empty()) return std::unexpected(t.error("topic_prefix", "must not be empty"));
-  s.topic_prefix = *prefix;
-  constexpr std::array<std::string_view, 3> dispatches{"auto", "receive_thread", "main_thread"};
-  auto dispatch = t.get_choice("controller_dispatch", dispatches,
-                               std::string(to_string(s.controller_dispatch)));
-  if (!dispatch) return std::unexpected(dispatch.error());
-  s.controller_dispatch = *parse_dispatch(*dispatch);
-  auto plant_dispatch =
-      t.get_choice("plant_dispatch", dispatches, std::string(to_string(s.plant_dispatch)));
-  if (!plant_dispatch) return std::unexpected(plant_dispatch.error());
-  s.plant_dispatch = *parse_dispatch(*plant_dispatch, "transport.plant_dispatch");
-  auto spin =
-      t.get_double("wait_spin_us", static_cast<double>(s.wait_spin.count()) / 1e3,
-                   in(0.0, static_cast<double>(TransportSettings::kMaxWaitSpin.count()) / 1e3));
-  if (!spin) return std::unexpected(spin.error());
-  s.wait_spin = nanoseconds(static_cast<std::int64_t>(*spin * 1e3));
-  auto cpus = t.get_ints("cpus", {}, non_negative());
-  if (!cpus) return std::unexpected(cpus.error());
+  s.topic_prefix = k.topic_prefix;
+  s.controller_dispatch = *parse_dispatch(k.controller_dispatch);
+  s.plant_dispatch = *parse_dispatch(k.plant_dispatch, "transport.plant_dispatch");
+  s.wait_spin = nanoseconds(static_cast<std::int64_t>(k.wait_spin_us * 1e3));
   const int machine = machine_cpus();
-  for (const std::int64_t c : *cpus) {
+  for (const std::int64_t c : k.cpus) {
     if (machine > 0 && c >= machine) {
       return std::unexpected(t.error(
           "cpus", fmt::format("lists CPU {}, but this machine has CPUs 0-{}", c, machine - 1)));
     }
     s.cpus.push_back(static_cast<int>(c));
   }
-  auto security = t.optional_table("security");
-  if (!security) return std::unexpected(security.error());
-  if (*security) {
-    auto files = read_security_files(**security);
-    if (!files) return std::unexpected(files.error());
-    s.security = std::move(*files);
-  }
-  struct Duration {
-    std::string_view key;
-    nanoseconds* value;
-    Bounds bounds;
-  };
-  for (const Duration& d : {Duration{"timeout_ms", &s.command_timeout, positive()},
-                            Duration{"liveliness_ms", &s.liveliness_lease, positive()},
-                            Duration{"state_deadline_ms", &s.state_deadline, non_negative()},
-                            Duration{"command_deadline_ms", &s.command_deadline, non_negative()},
-                            Duration{"max_state_age_ms", &s.max_state_age, non_negative()},
-                            Duration{"heartbeat_ms", &s.heartbeat_period, positive()}}) {
-    auto v = read_ms(t, d.key, *d.value, d.bounds);
-    if (!v) return std::unexpected(v.error());
-    *d.value = *v;
-  }
+  if (k.security) s.security = FFMPC_TRY(read_security_files(FFMPC_TRY(t.table("security"))));
+  s.command_timeout = from_ms(k.timeout_ms);
+  s.liveliness_lease = from_ms(k.liveliness_ms);
+  s.state_deadline = from_ms(k.state_deadline_ms);
+  s.command_deadline = from_ms(k.command_deadline_ms);
+  s.max_state_age = from_ms(k.max_state_age_ms);
+  s.heartbeat_period = from_ms(k.heartbeat_ms);
   return s;
 }
 

@@ -295,6 +295,8 @@ struct PaperTables {
   std::map<std::string, PaperDelta> table_iv;
 };
 [[nodiscard]] Result<PaperTables> read_paper_tables(const std::filesystem::path& file);
+// The declaration of a paper-tables file's keys.
+[[nodiscard]] KeyList paper_tables_keys();
 
 struct StudyInfo {
   std::string config;  // the study config as given

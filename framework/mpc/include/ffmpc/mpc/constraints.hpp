@@ -22,7 +22,7 @@
 
 namespace ffmpc::mpc {
 
-// The declaration of its keys (torque_limit's: multibody::read_torque_limit).
+// The declaration of its keys.
 [[nodiscard]] KeyList constraint_keys();
 [[nodiscard]] Result<ocp::NodeConstraints> read_constraints(const ConfigView& controller,
                                                             const Formulation& formulation);

@@ -5,12 +5,14 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/multibody/model.hpp"
 
 namespace ffmpc::multibody {
@@ -26,11 +28,17 @@ struct RobotSetup {
 using FileTexts = std::map<std::filesystem::path, std::string>;
 
 // The URDF is read from `texts` when it holds robot.urdf's path, else from the file.
+// The declaration of [robot]'s keys.
+[[nodiscard]] KeyList robot_keys();
 [[nodiscard]] Result<RobotSetup> read_robot(const ConfigView& robot,
                                             const FileTexts* texts = nullptr);
 
 // `torque_limit` of `view` (N m, positive, one per joint of the reduced model), by default the
 // URDF's effort limits: the key the plant's safety layer and the MPC's constraints share.
+struct TorqueLimitKeys {
+  std::optional<Eigen::VectorXd> torque_limit;
+  static void declare(Declaration<TorqueLimitKeys>& d);
+};
 [[nodiscard]] Result<Eigen::VectorXd> read_torque_limit(const ConfigView& view, const Model& model);
 
 }  // namespace ffmpc::multibody

@@ -23,6 +23,9 @@ struct PlantRun {
   std::uint64_t seed = 0;  // of the imperfections' draws
 };
 
+// The declaration of [plant]'s own keys (with imperfection_keys()).
+[[nodiscard]] KeyList plant_keys();
+
 // `root` is the whole config; `robot` its [robot] (multibody::read_robot).
 [[nodiscard]] Result<PlantRun> build_plant(const ConfigView& root, const plugin::Registry& registry,
                                            const multibody::RobotSetup& robot);

@@ -20,6 +20,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/multibody/model.hpp"
 #include "ffmpc/plant/plant.hpp"
 #include "ffmpc/plant/random.hpp"
@@ -46,6 +47,8 @@ struct DisturbanceSettings {
 };
 
 // Every [[plant.disturbance]] of [plant] (none when absent), each checked against the model.
+// The declaration of a [[plant.disturbance]]'s keys.
+[[nodiscard]] KeyList disturbance_keys();
 [[nodiscard]] Result<std::vector<DisturbanceSettings>> read_disturbances(
     const ConfigView& plant, const multibody::Model& model);
 

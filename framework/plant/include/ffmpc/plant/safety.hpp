@@ -20,6 +20,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/model.hpp"
 
@@ -51,10 +52,9 @@ class SafeTorque {
 // [plant.safety] damping (N·m·s/rad, default 2, >= 0): the safe torque's, read whether or not the
 // layer is enabled (the watchdog and a safe hold need it either way).
 [[nodiscard]] Result<double> read_safe_damping(const ConfigView& plant);
+[[nodiscard]] KeyList safety_keys();
 
-// [plant.safety]: enabled = true, torque_limit = [...] (default the URDF's effort limits),
-// torque_rate_limit (N·m/s, absent: off), reject_factor = 3, position_margin = 0.05 (rad),
-// damping = 2 (N·m·s/rad). std::nullopt when enabled = false.
+// [plant.safety] (its keys: safety_keys(), docs/config.md); std::nullopt when enabled = false.
 [[nodiscard]] Result<std::optional<SafetySettings>> read_safety(const ConfigView& plant,
                                                                 const multibody::Model& model);
 

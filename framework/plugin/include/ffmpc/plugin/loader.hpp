@@ -27,6 +27,8 @@ struct SearchDirectory {
 [[nodiscard]] std::vector<SearchDirectory> default_search_path();
 // `[plugins] paths = [...]` of a config (relative: beside the config, never in the working
 // folder); each must exist. Reads the whole [plugins] table, so its unknown keys are reported.
+// The declaration of [plugins]' keys.
+[[nodiscard]] KeyList plugins_keys();
 [[nodiscard]] Result<std::vector<SearchDirectory>> config_search_path(const ConfigView& root);
 
 struct ProvidedEntry {

@@ -49,6 +49,8 @@ struct SplitSettings {
 // transport.mode.
 [[nodiscard]] Result<SplitSettings> read_split_settings(const ConfigView& root,
                                                         const std::string& mode);
+// The declaration of `connect_timeout_s`.
+[[nodiscard]] KeyList split_keys();
 
 // What the plant process starts from: the split settings of `root` (read_split_settings, `mode`
 // applied) and the plant's half of its experiment (no controller is built).

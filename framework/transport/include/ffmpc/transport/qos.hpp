@@ -26,6 +26,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/transport/dds.hpp"
 #include "ffmpc/transport/security.hpp"
 
@@ -108,6 +109,8 @@ struct TransportSettings {
 // optional (the
 // defaults above); errors carry the file position and key path.
 [[nodiscard]] Result<TransportSettings> read_transport_settings(const ConfigView& table);
+// The declaration of [transport]'s keys.
+[[nodiscard]] KeyList transport_keys();
 
 // Checks the values that make no sense (non-positive timeout or lease, negative deadlines, the
 // plant on the receive thread in realtime, a negative CPU).

@@ -14,6 +14,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
 #include "ffmpc/transport/dds.hpp"
 #include "ffmpc/transport/log.hpp"
 
@@ -28,6 +29,7 @@ struct SecurityFiles {
   std::filesystem::path identity_ca;
   std::filesystem::path identity_certificate;
   std::filesystem::path private_key;
+  static void declare(Declaration<SecurityFiles>& d);
 };
 
 // Reads [transport.security]: the six keys above, all required, each a file relative to the
