@@ -3,7 +3,9 @@
 
 config_keys.py docs/config.md configs/  exits 1 listing each key of a configs/**/*.toml that
 docs/config.md (the output of `ffmpc config-reference`) does not declare. A key `a[].b` of the
-reference matches `b` in each table of the array `a`; a segment `<name>` matches any name.
+reference matches `b` in each table of the array `a`; a segment `<name>` matches any name. A
+config that names a registry entry the reference lacks (an out-of-tree plugin's, e.g. the
+examples') is skipped with a note: that plugin's keys are in its own `ffmpc config-reference`.
 """
 import pathlib
 import re
@@ -13,6 +15,11 @@ import tomllib
 HEADING = re.compile(r"^### (`\[\[?([^\]]*)\]\]?`|the top level)")
 READS = re.compile(r"reads `\[(\[?)([^\]]*)\]\]?`")
 ROW = re.compile(r"^\| `([^`]+)` \|")
+ENTRY = re.compile(r"^### (\w+) `([^`]+)`")
+# The keys that name a registry entry: (path, kind); "cost[]" is every [[cost]] table.
+SELECTORS = [(("task", "plugin"), "task"), (("plant", "plugin"), "plant"),
+             (("controller", "formulation"), "formulation"), (("controller", "solver"), "solver"),
+             (("controller", "contact", "model"), "contact_model"), (("cost[]", "type"), "cost")]
 
 
 def reference_keys(markdown):
@@ -34,6 +41,24 @@ def reference_keys(markdown):
 def split(path):
     # "task.phase[].cost.<name>.weight" -> ["task", "phase[]", "cost", "<name>", "weight"]
     return [s for s in re.split(r"\.(?![^<]*>)", path) if s]
+
+
+def entries(markdown):
+    return {(m.group(1), m.group(2)) for line in markdown.splitlines() if (m := ENTRY.match(line))}
+
+
+def named_entries(config):
+    """The (kind, name) pairs a parsed config selects."""
+    for path, kind in SELECTORS:
+        tables = [config]
+        for segment in path[:-1]:
+            if segment.endswith("[]"):
+                tables = [t for table in tables for t in table.get(segment[:-2], [])]
+            else:
+                tables = [table[segment] for table in tables if isinstance(table.get(segment), dict)]
+        for table in tables:
+            if isinstance(table.get(path[-1]), str):
+                yield kind, table[path[-1]]
 
 
 def config_keys(value, prefix=()):
@@ -68,13 +93,21 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     reference = pathlib.Path(sys.argv[1])
-    keys = reference_keys(reference.read_text())
+    text = reference.read_text()
+    keys = reference_keys(text)
+    known = entries(text)
     if not keys:
         sys.exit(f"{reference}: no keys found (is it the output of ffmpc config-reference?)")
     missing = []
     for config in sorted(pathlib.Path(sys.argv[2]).rglob("*.toml")):
         with config.open("rb") as f:
             parsed = tomllib.load(f)
+        unknown = sorted(set(named_entries(parsed)) - known)
+        if unknown:
+            kind, name = unknown[0]
+            print(f"{config}: skipped: it uses {kind} '{name}', which {reference} does not list "
+                  "(an out-of-tree plugin; its keys: ffmpc config-reference with it loaded)")
+            continue
         for path in sorted(set(config_keys(parsed))):
             if not declared(list(path), keys):
                 missing.append(f"{config}: key '{'.'.join(path)}' is not in {reference}")
