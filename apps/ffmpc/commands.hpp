@@ -23,6 +23,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -69,8 +70,18 @@ struct BuiltinsRegistration {
 
 // --- Helpers for subcommands ------------------------------------------------------------------
 
-// Positional CONFIG argument (must be an existing file: else exit code 2).
+// What ffmpc ships beside its binary, `relative` to share/ffmpc of the install (e.g.
+// "scripts/plot_run.py", "configs"), else to the first parent of the binary's folder that holds
+// it (the source tree of a build folder); nullopt when neither has it.
+[[nodiscard]] std::optional<std::filesystem::path> find_shipped(
+    const std::filesystem::path& relative);
+// A CONFIG argument: an existing file, else the shipped config NAME or NAME.toml (find_shipped
+// "configs"); anything else is refused, listing the shipped configs.
+[[nodiscard]] Result<std::filesystem::path> resolve_config(const std::string& name);
+// Positional CONFIG argument, resolved by resolve_config (a failure is exit code 2).
 void add_config_argument(CLI::App& cmd, std::string& config);
+// The same for an option that takes a config (`ffmpc study CONFIG`).
+[[nodiscard]] CLI::Validator config_validator();
 // Repeatable `--set key.path=value`.
 void add_set_option(CLI::App& cmd, std::vector<std::string>& overrides);
 // `--out DIR`; see output_directory().

@@ -25,6 +25,7 @@
 #include "commands.hpp"
 #include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/transport/controller_node.hpp"
+#include "progress.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -33,6 +34,7 @@ struct ControllerOptions {
   std::string config;
   std::vector<std::string> overrides;
   std::string mode;
+  std::string progress;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -172,7 +174,12 @@ int run_controller(const ControllerOptions& options) {
     return false;
   };
   bool serving = false;
+  Progress progress(options.progress, "controller");
   for (;;) {
+    if (const std::int64_t seq = newest_seq; cycles > 0 && seq >= 0) {
+      progress.update(static_cast<double>(seq + 1) / static_cast<double>(cycles),
+                      fmt::format("state {} of {}", seq + 1, cycles));
+    }
     if (serving) {
       // The receive thread answers; wake up now and then for the bookkeeping and the ends.
       const std::int64_t seen = newest_seq;
@@ -210,6 +217,7 @@ int run_controller(const ControllerOptions& options) {
   if (serving) {
     if (auto ok = (*node)->serve({}); !ok) return report(ok.error());
   }
+  progress.finish();
   const transport::ControllerCounters& c = (*node)->counters();
   const experiment::SolverStatistics st =
       cycle ? cycle->statistics() : experiment::SolverStatistics{};
@@ -253,6 +261,7 @@ void add_controller_command(CLI::App& app, Context& ctx) {
   add_config_argument(*cmd, options->config);
   add_set_option(*cmd, options->overrides);
   cmd->add_option("--mode", options->mode, "lockstep or realtime (overrides transport.mode)");
+  add_progress_option(*cmd, options->progress);
   cmd->callback([&ctx, options] { ctx.exit_code = run_controller(*options); });
 }
 

@@ -20,6 +20,7 @@
 #include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/transport/plant_node.hpp"
 #include "interrupt.hpp"
+#include "progress.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -29,6 +30,7 @@ struct PlantOptions {
   std::vector<std::string> overrides;
   std::string out;
   std::string mode;
+  std::string progress;
 };
 
 void print(const std::string& text) {
@@ -72,6 +74,11 @@ int run_plant(const PlantOptions& options) {
   split::PlantChannel channel(plant, **node, split, events);
   experiment::RunControl control;
   control.stop = &stop_flag();
+  Progress progress(options.progress, "plant");
+  control.progress = [&progress](double t, double duration) {
+    progress.update(duration > 0 ? t / duration : 1.0,
+                    fmt::format("{:.2f} / {:.2f} s", t, duration));
+  };
   Result<experiment::RunSummary> ran;
   {
     const InterruptGuard guard;
@@ -92,6 +99,7 @@ int run_plant(const PlantOptions& options) {
       ran = experiment::run_closed_loop(plant, channel, *log, control);
     }
   }
+  progress.finish();
   if (!ran) return report(ran.error());
   const experiment::RunSummary& summary = *ran;
   const split::PlantChannelCounts counts = channel.counts();
@@ -155,6 +163,7 @@ void add_plant_command(CLI::App& app, Context& ctx) {
   add_set_option(*cmd, options->overrides);
   add_out_option(*cmd, options->out);
   cmd->add_option("--mode", options->mode, "lockstep or realtime (overrides transport.mode)");
+  add_progress_option(*cmd, options->progress);
   cmd->callback([&ctx, options] { ctx.exit_code = run_plant(*options); });
 }
 

@@ -26,24 +26,14 @@ struct PlotOptions {
   std::string directory;
 };
 
-// FFMPC_PLOT_SCRIPT, else scripts/plot_run.py of the source tree this program was built in (a
-// parent of the build folder), else the install's share/ffmpc/scripts.
+// FFMPC_PLOT_SCRIPT, else the shipped scripts/<name> (the install's share/ffmpc/scripts, or the
+// source tree this program was built in).
 std::optional<fs::path> find_script(const std::string& name = "plot_run.py") {
   if (const char* env = std::getenv("FFMPC_PLOT_SCRIPT");
       name == "plot_run.py" && env != nullptr && *env != '\0') {
     return fs::path(env);
   }
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return std::nullopt;
-  const fs::path installed = exe.parent_path().parent_path() / "share/ffmpc/scripts" / name;
-  if (fs::exists(installed, ec)) return installed;
-  for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
-       dir = dir.parent_path()) {
-    const fs::path candidate = dir / "scripts" / name;
-    if (fs::exists(candidate, ec)) return candidate;
-  }
-  return std::nullopt;
+  return find_shipped(fs::path("scripts") / name);
 }
 
 int run_plot(const PlotOptions& options) {

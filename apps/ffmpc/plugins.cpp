@@ -117,7 +117,7 @@ void add_plugins_command(CLI::App& app, Context& ctx) {
   CLI::App* cmd = app.add_subcommand(
       "plugins", "List the plugins found on the search path and what each provides");
   cmd->add_option("CONFIG", options->config, "Also search the [plugins] paths of this config")
-      ->check(CLI::ExistingFile);
+      ->transform(config_validator());
   cmd->add_flag("--json", options->json,
                 "Print a JSON array of {name, file, version, abi, shadowed, provides: [{kind, "
                 "name}]}");

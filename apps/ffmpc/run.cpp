@@ -3,7 +3,6 @@
 // the result folder and prints the metrics. The whole config is checked (plugins, frames, keys)
 // before anything runs. Ctrl-C ends the run early with a flushed log and the summary of what ran.
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +12,7 @@
 #include "ffmpc/ocp/standard_costs.hpp"
 #include "ffmpc/solver/solver.hpp"
 #include "interrupt.hpp"
+#include "progress.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -21,20 +21,11 @@ struct RunOptions {
   std::string config;
   std::vector<std::string> overrides;
   std::string out;
+  std::string progress;
 };
 
 void print(const std::string& text) {
   std::fwrite(text.data(), 1, text.size(), stdout);
-}
-
-void draw_progress(double t, double duration) {
-  constexpr int width = 40;
-  const double f = duration > 0 ? std::min(1.0, t / duration) : 1.0;
-  const int filled = static_cast<int>(f * width);
-  const std::string bar = fmt::format("\r[{}{}] {:5.2f} / {:.2f} s", std::string(filled, '#'),
-                                      std::string(width - filled, ' '), t, duration);
-  std::fwrite(bar.data(), 1, bar.size(), stderr);
-  std::fflush(stderr);
 }
 
 int run_run(const RunOptions& options) {
@@ -52,14 +43,17 @@ int run_run(const RunOptions& options) {
 
   experiment::RunControl control;
   control.stop = &stop_flag();
-  const bool tty = isatty(STDERR_FILENO) == 1;
-  if (tty) control.progress = draw_progress;
+  Progress progress(options.progress, "run");
+  control.progress = [&progress](double t, double duration) {
+    progress.update(duration > 0 ? t / duration : 1.0,
+                    fmt::format("{:.2f} / {:.2f} s", t, duration));
+  };
   Result<experiment::RunSummary> summary;
   {
     const InterruptGuard guard;
     summary = (*experiment)->run(*log, control);
   }
-  if (tty) std::fputs("\n", stderr);
+  progress.finish();
   if (!summary) return report(summary.error());
   const std::filesystem::path summary_path = out / "summary.json";
   if (auto s = experiment::summary_json(*summary, (*experiment)->plant_side()).write(summary_path);
@@ -121,6 +115,7 @@ void add_run_command(CLI::App& app, Context& ctx) {
   add_config_argument(*cmd, options->config);
   add_set_option(*cmd, options->overrides);
   add_out_option(*cmd, options->out);
+  add_progress_option(*cmd, options->progress);
   cmd->callback([&ctx, options] { ctx.exit_code = run_run(*options); });
 }
 

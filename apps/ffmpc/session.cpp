@@ -1,5 +1,6 @@
 // Shared machinery of the subcommands: self-registration lists, common options, sessions.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <array>
@@ -45,10 +46,63 @@ std::span<const std::string_view> config_sections() {
   return sections;
 }
 
+std::optional<std::filesystem::path> find_shipped(const std::filesystem::path& relative) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return std::nullopt;
+  const fs::path installed = exe.parent_path().parent_path() / "share/ffmpc" / relative;
+  if (fs::exists(installed, ec)) return installed;
+  for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
+       dir = dir.parent_path()) {
+    const fs::path candidate = dir / relative;
+    if (fs::exists(candidate, ec)) return candidate;
+  }
+  return std::nullopt;
+}
+
+Result<std::filesystem::path> resolve_config(const std::string& name) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_regular_file(name, ec)) return fs::path(name);
+  const auto shipped = find_shipped("configs");
+  if (shipped && !name.empty() && fs::path(name).filename() == fs::path(name)) {
+    for (const fs::path& candidate : {*shipped / name, *shipped / (name + ".toml")}) {
+      if (fs::is_regular_file(candidate, ec)) return candidate;
+    }
+  }
+  std::vector<std::string> names;
+  if (shipped) {
+    for (const fs::directory_entry& e : fs::directory_iterator(*shipped, ec)) {
+      if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return fail(ErrorKind::not_found,
+              shipped ? fmt::format("'{}' is neither a file nor a shipped config ({}): {}", name,
+                                    shipped->string(), fmt::join(names, ", "))
+                      : fmt::format("'{}' is not a file (and no shipped configs were found beside "
+                                    "this ffmpc)",
+                                    name));
+}
+
+CLI::Validator config_validator() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        auto path = resolve_config(value);
+        if (!path) return path.error().message();
+        value = path->string();
+        return {};
+      },
+      "CONFIG");
+}
+
 void add_config_argument(CLI::App& cmd, std::string& config) {
-  cmd.add_option("CONFIG", config, "Experiment config (TOML), e.g. configs/polishing.toml")
+  cmd.add_option("CONFIG", config,
+                 "Experiment config (TOML): a file, or the name of a shipped config, e.g. "
+                 "polishing_force_feedback")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->transform(config_validator());
 }
 
 void add_set_option(CLI::App& cmd, std::vector<std::string>& overrides) {

@@ -34,6 +34,7 @@
 #include "ffmpc/core/atomic_file.hpp"
 #include "ffmpc/experiment/study.hpp"
 #include "interrupt.hpp"
+#include "progress.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -51,6 +52,7 @@ struct StudyOptions {
   std::vector<std::string> run;    // --run NAME DIR
   std::string merge;               // --merge DIR
   std::string resume;              // --resume DIR
+  std::string progress;            // --progress
 };
 
 void print(const std::string& text) {
@@ -62,23 +64,17 @@ Error bad_argument(std::string message) {
   return Error(ErrorKind::invalid_argument, std::move(message));
 }
 
-// The progress bar on a terminal.
-std::function<void(std::size_t, std::size_t, std::size_t)> progress_bar(
-    std::chrono::steady_clock::time_point started) {
-  return [started](std::size_t done, std::size_t total, std::size_t failed) {
-    constexpr int width = 40;
+// The progress of a study: runs done, failed, elapsed and left.
+std::function<void(std::size_t, std::size_t, std::size_t)> study_progress(
+    Progress& progress, std::chrono::steady_clock::time_point started) {
+  return [&progress, started](std::size_t done, std::size_t total, std::size_t failed) {
     const double f = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
-    const int filled = static_cast<int>(f * width);
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     const double eta =
         done > 0 ? elapsed * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
-    const std::string bar =
-        fmt::format("\r[{}{}] {}/{} runs, {} failed, {:.0f} s elapsed, ~{:.0f} s left ",
-                    std::string(filled, '#'), std::string(width - filled, ' '), done, total, failed,
-                    elapsed, eta);
-    std::fwrite(bar.data(), 1, bar.size(), stderr);
-    std::fflush(stderr);
+    progress.update(f, fmt::format("{}/{} runs, {} failed, {:.0f} s elapsed, ~{:.0f} s left", done,
+                                   total, failed, elapsed, eta));
   };
 }
 
@@ -225,8 +221,8 @@ int run_planned(const experiment::PlannedStudy& planned, std::span<const experim
       if (!s && written) written = std::move(s);
     };
   }
-  const bool tty = isatty(STDERR_FILENO) == 1;
-  if (tty) study.progress = progress_bar(started);
+  Progress progress(options.progress, "study");
+  study.progress = study_progress(progress, started);
   print(fmt::format("{} runs on {} threads -> {}\n", runs.size(), threads, planned.dir.string()));
   {
     const InterruptGuard guard;  // SIGINT and SIGTERM: no new run starts, running ones end early
@@ -236,11 +232,11 @@ int run_planned(const experiment::PlannedStudy& planned, std::span<const experim
           return sessions->at(run.variant).registry;
         },
         study);
+    progress.finish();
     for (const experiment::RunOutcome& o : outcomes) {
       if (!o.ok) std::fputs(fmt::format("failed: {}: {}\n", o.run.name(), o.error).c_str(), stderr);
     }
   }
-  if (tty) std::fputs("\n", stderr);
   if (!written) return report(written.error());
   return 0;
 }
@@ -386,14 +382,16 @@ void add_study_command(CLI::App& app, Context& ctx) {
   auto options = std::make_shared<StudyOptions>();
   CLI::App* cmd = app.add_subcommand(
       "study", "Run the randomized study of [study] in parallel: study.json, tables.md");
-  cmd->add_option("CONFIG", options->config, "Study config (TOML), e.g. configs/study.toml")
-      ->check(CLI::ExistingFile);
+  cmd->add_option("CONFIG", options->config,
+                  "Study config (TOML): a file or the name of a shipped one, e.g. study")
+      ->transform(config_validator());
   add_set_option(*cmd, options->overrides);
   add_out_option(*cmd, options->out);
   cmd->add_option("--threads", options->threads,
                   "Worker threads (default: study.threads, else all cores)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--keep-logs", options->keep_logs, "Keep each run's log.csv and timing.csv");
+  add_progress_option(*cmd, options->progress);
   cmd->add_option("--plan", options->plan,
                   "Plan the study of CONFIG into DIR (snapshot, commands.txt); run nothing")
       ->type_name("DIR");

@@ -23,3 +23,10 @@ add_test(NAME install_out_of_tree_plugin
     -DCXX=${CMAKE_CXX_COMPILER}
     -P ${PROJECT_SOURCE_DIR}/tests/support/out_of_tree_plugin.cmake)
 set_tests_properties(install_out_of_tree_plugin PROPERTIES TIMEOUT 300 LABELS install)
+
+# Install into a temporary prefix and run what a user runs (`run` of a shipped config by name,
+# `plot`, `study`, `inspect`) with the source and build trees hidden.
+add_test(NAME install_user_commands
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/installed_ffmpc.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_user_commands PROPERTIES TIMEOUT 300 LABELS install
+  SKIP_RETURN_CODE 77)

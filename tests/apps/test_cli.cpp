@@ -746,4 +746,67 @@ TEST_F(Cli, AFailedLogWriteEndsTheRunWithExitOneNamingTheFile) {
   EXPECT_LT(std::count(timing.begin(), timing.end(), '\n'), 300) << timing.size() << " bytes";
 }
 
+// A CONFIG that is not a file is a shipped config by name (NAME or NAME.toml; here those of the
+// source tree the binary was built in, an install's share/ffmpc/configs for an installed one);
+// another name is refused, listing the shipped configs.
+TEST_F(Cli, AConfigIsAFileOrAShippedNameAndAnUnknownNameListsTheShippedOnes) {
+  const Outcome named = ffmpc("check polishing_force_feedback");
+  EXPECT_EQ(named.exit_code, 0) << named.err;
+  EXPECT_NE(named.out.find("polishing_force_feedback.toml: ok"), std::string::npos) << named.out;
+  EXPECT_EQ(ffmpc("check study.toml").exit_code, 0);
+  const Outcome unknown = ffmpc("run no_such_config");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("'no_such_config' is neither a file nor a shipped config"),
+            std::string::npos)
+      << unknown.err;
+  for (const char* shipped : {"polishing_classical", "polishing_force_feedback", "study"}) {
+    EXPECT_NE(unknown.err.find(shipped), std::string::npos) << unknown.err;
+  }
+  // A path is never looked up among the shipped configs.
+  EXPECT_EQ(ffmpc("check ./polishing_force_feedback").exit_code, 2);
+}
+
+// Off a terminal (stderr is a file here) `run` and `study` print a progress line every 10 % of
+// the work (or 10 s): a bounded number whatever the length; none with --progress none; a bad
+// value is refused naming the option.
+TEST_F(Cli, ProgressLinesOffATerminalAreBoundedAndCanBeTurnedOff) {
+#ifndef FFMPC_TEST_HAVE_BULLET
+  GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
+#endif
+  const auto lines = [](const std::string& text, const std::string& prefix) {
+    std::istringstream in(text);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) n += line.rfind(prefix, 0) == 0 ? 1 : 0;
+    return n;
+  };
+  const std::string run = "run polishing_classical --set plant.duration=0.5 --out ";
+  const Outcome shown = ffmpc(run + (dir_ / "shown").string());
+  ASSERT_EQ(shown.exit_code, 0) << shown.err;
+  EXPECT_GE(lines(shown.err, "run: "), 5) << shown.err;
+  EXPECT_LE(lines(shown.err, "run: "), 11) << shown.err;
+  EXPECT_EQ(shown.err.find('\r'), std::string::npos) << "a bar off a terminal: " << shown.err;
+  EXPECT_NE(shown.err.find("run:  90 % (0.45 / 0.50 s)"), std::string::npos) << shown.err;
+
+  const Outcome quiet = ffmpc(run + (dir_ / "quiet").string() + " --progress none");
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(lines(quiet.err, "run: "), 0) << quiet.err;
+
+  const Outcome bad = ffmpc(run + (dir_ / "bad").string() + " --progress sometimes");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--progress"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+
+  const fs::path study =
+      write("study.toml",
+            "[study]\npid = [true]\nseeds = [3, 5]\n"
+            "tilts_deg = [0.0]\nset = [\"plant.duration=0.2\"]\n"
+            "[[study.variant]]\nname = \"classical\"\n"
+            "config = \"" FFMPC_SOURCE_DIR "/configs/polishing_classical.toml\"\n");
+  const Outcome studied =
+      ffmpc("study " + study.string() + " --threads 1 --out " + (dir_ / "study").string());
+  ASSERT_EQ(studied.exit_code, 0) << studied.err;
+  EXPECT_EQ(lines(studied.err, "study: "), 2) << studied.err;
+  EXPECT_NE(studied.err.find("study: 100 % (2/2 runs, 0 failed"), std::string::npos) << studied.err;
+}
+
 }  // namespace

@@ -274,12 +274,25 @@ TEST_P(Lockstep, TwoProcessRunEqualsTheInProcessRun) {
                                    "--set", "transport.controller_dispatch=\"" + dispatch + "\"",
                                    "--set", "transport.plant_dispatch=\"" + plant_dispatch + "\""};
   if (!cpus.empty()) sets.insert(sets.end(), {"--set", "transport.cpus=" + cpus});
+  const auto started = std::chrono::steady_clock::now();
   auto controller =
       start("controller", config, "lockstep", with_identity(sets, secure, "controller"), split);
   ASSERT_TRUE(controller);
   ASSERT_EQ(run_plant(config, "lockstep", with_identity(sets, secure, "plant"), split), 0)
       << read_file(split + "/plant.txt") << read_file(split + "/controller.txt");
   EXPECT_EQ(controller->wait(30s), std::optional<int>(0)) << read_file(split + "/controller.txt");
+  // Off a terminal each side prints a progress line per 10 % of the run, or per 10 s.
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  for (const std::string side : {"plant", "controller"}) {
+    std::istringstream text(read_file(split + "/" + side + ".txt"));
+    int lines = 0;
+    for (std::string line; std::getline(text, line);) {
+      lines += line.rfind(side + ": ", 0) == 0 && line.find(" %") != std::string::npos ? 1 : 0;
+    }
+    EXPECT_GE(lines, 5) << read_file(split + "/" + side + ".txt");
+    EXPECT_LE(lines, 11 + static_cast<int>(wall / 10.0)) << read_file(split + "/" + side + ".txt");
+  }
   if (secure) {
     for (const char* side : {"/plant.txt", "/controller.txt"}) {
       EXPECT_NE(read_file(split + side).find("DDS Security on (identity"), std::string::npos)
