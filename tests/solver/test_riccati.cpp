@@ -92,8 +92,10 @@ TEST(Riccati, DynamicStepMatchesTheFormulasWithDenseInverses) {
 TEST(Riccati, FixedSizeStepsMatchTheDynamicOne) {
   std::srand(5);
   // The sizes of riccati.hpp: (q, v), (q, v, λ) 1D and 3D, (q, v, τ) of the 6- and 7-DoF robots.
-  const std::set<std::pair<int, int>> expected = {{12, 6}, {13, 6}, {15, 6}, {18, 6},
-                                                  {14, 7}, {15, 7}, {17, 7}, {21, 7}};
+  std::set<std::pair<int, int>> expected;
+  if (solver::kFixedRiccatiKernels)
+    expected = {{12, 6}, {13, 6}, {15, 6}, {14, 7}, {15, 7}, {17, 7}};
+  if (solver::kFixedKernelsForTorqueStates) expected.insert({{18, 6}, {21, 7}});
   std::set<std::pair<int, int>> compiled;
   for (int ndx = 1; ndx <= 24; ++ndx) {
     for (int nu = 1; nu <= 8; ++nu) {

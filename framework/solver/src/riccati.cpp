@@ -223,8 +223,10 @@ bool riccati_step_dynamic(const RiccatiInput& in, RiccatiOutput& out, RiccatiWor
 }
 
 RiccatiStep riccati_step_fixed(int ndx, int nu) {
+  if (!kFixedRiccatiKernels) return nullptr;
   for (const auto& of_dof : kFixedKernels) {
     for (const FixedKernel& kernel : of_dof) {
+      if (!kFixedKernelsForTorqueStates && kernel.ndx == 3 * kernel.nu) continue;
       if (kernel.ndx == ndx && kernel.nu == nu) return kernel.step;
     }
   }

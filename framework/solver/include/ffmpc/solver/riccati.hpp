@@ -56,10 +56,21 @@ using RiccatiStep = bool (*)(const RiccatiInput&, RiccatiOutput&, RiccatiWorkspa
 
 // The dynamic-size kernel (any ndx, nu >= 0).
 bool riccati_step_dynamic(const RiccatiInput& in, RiccatiOutput& out, RiccatiWorkspace& ws);
-// The fixed-size kernel for (ndx, nu), or nullptr when none is compiled for these sizes. Compiled:
-// for robots of nv = 6 and 7 joints (nu = nv), the formulations' state sizes 2 nv ((q, v)),
-// 2 nv + 1 and 2 nv + 3 ((q, v, λ), 1D or 3D force) and 3 nv ((q, v, τ)): (12, 13, 15, 18; 6) and
-// (14, 15, 17, 21; 7).
+// Which sizes have a fixed-size kernel depends on the ISA, as bench_solver's BM_RiccatiStep
+// measures it on each (docs/performance.md, "Riccati step"): with AVX-512 every size below wins;
+// with AVX2's 16 vector registers the (q, v, τ) kernels spill and lose, so only the others are
+// used; with SSE2 alone (x86-64) most lose by 1.5-3×, so none is.
+#if defined(__AVX512F__)
+inline constexpr bool kFixedRiccatiKernels = true, kFixedKernelsForTorqueStates = true;
+#elif defined(__AVX2__)
+inline constexpr bool kFixedRiccatiKernels = true, kFixedKernelsForTorqueStates = false;
+#else
+inline constexpr bool kFixedRiccatiKernels = false, kFixedKernelsForTorqueStates = false;
+#endif
+// The fixed-size kernel for (ndx, nu), or nullptr when there is none for these sizes. When
+// kFixedRiccatiKernels: for robots of nv = 6 and 7 joints (nu = nv), the formulations' state sizes
+// 2 nv ((q, v)), 2 nv + 1 and 2 nv + 3 ((q, v, λ), 1D or 3D force) and, when
+// kFixedKernelsForTorqueStates, 3 nv ((q, v, τ)): (12, 13, 15, 18; 6) and (14, 15, 17, 21; 7).
 [[nodiscard]] RiccatiStep riccati_step_fixed(int ndx, int nu);
 // The fixed-size kernel when there is one, else the dynamic one.
 [[nodiscard]] RiccatiStep select_riccati_step(int ndx, int nu);
