@@ -2,7 +2,7 @@
 """docs/performance.md's headline table: the same benchmarks from two or more builds, alternated.
 
   bench/headline.py [--rounds R] [--cpu C] [--no-study] [--no-transport] LABEL=BUILD_DIR ...
-  e.g. bench/headline.py native=build-native x86-64-v3=build-v3
+  e.g. bench/headline.py --rounds 3 native=build-native x86-64-v3=build-v3
 
 Each round runs every benchmark of the table once per build, the builds' order alternating from
 round to round, pinned to one CPU (taskset -c C). A figure is the median over the rounds of the
@@ -28,6 +28,7 @@ ROWS = [
     ("ABA, 7 DoF", "multibody", "BM_ABA/7", None),
     ("RNEA derivatives, 7 DoF", "multibody", "BM_RNEADerivatives/7", None),
     ("**ABA derivatives, 7 DoF** (∂ABA)", "multibody", "BM_ABADerivatives/7", None),
+    ("Riccati step (12, 6), dynamic / fixed", "solver", "BM_RiccatiStep/[01]/12/6", None),
     ("Riccati step (13, 6), dynamic / fixed", "solver", "BM_RiccatiStep/[01]/13/6", None),
     ("Riccati step (15, 6), dynamic / fixed", "solver", "BM_RiccatiStep/[01]/15/6", None),
     ("Riccati step (18, 6), dynamic / fixed", "solver", "BM_RiccatiStep/[01]/18/6", None),
@@ -79,8 +80,9 @@ def study_cpu_seconds(build, cpu):
     exe = os.path.join(build, "bin", "ffmpc")
     with tempfile.TemporaryDirectory() as out:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run(["taskset", "-c", str(cpu), exe, "study", "configs/study.toml", "--out", out,
-                        "--set", "study.seeds=[19]", "--set", "study.threads=1"],
+        subprocess.run(["taskset", "-c", str(cpu), exe, "study", "configs/study.toml", "--out",
+                        os.path.join(out, "study"), "--set", "study.seeds=[19]", "--set",
+                        "study.threads=1"],
                        capture_output=True, check=True)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu_s = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -117,7 +119,7 @@ def main():
         return text
 
     labels = [label for label, _ in builds]
-    print("| figure | " + " | ".join(labels) + " | benchmark |")
+    print("| CPU µs (× ∂ABA) | " + " | ".join(labels) + " | benchmark |")
     print("|---|" + "---|" * len(labels) + "---|")
     for row, binary, pattern, _ in ROWS:
         if "[01]" in pattern:
