@@ -105,6 +105,16 @@ struct Session {
   std::vector<plugin::PluginInfo> plugins;
 };
 
+// The built-ins and the plugins of the default search path and, when `config` is not empty, of
+// its `[plugins] paths`, building nothing (`ffmpc plugins`, `ffmpc config-reference`). A plugin
+// that fails to load is in `plugins` with its error.
+struct Plugins {
+  plugin::Registry registry;
+  std::vector<plugin::SearchDirectory> search_path;
+  std::vector<plugin::PluginInfo> plugins;
+};
+[[nodiscard]] Result<Plugins> open_plugins(const std::filesystem::path& config);
+
 // Loads the config, applies the overrides, registers the built-ins and loads the plugins of the
 // default search path and of `[plugins] paths`. Any failure is refused (input errors exit 2),
 // except a plugin that fails to load: a warning, and an error only if the config needs it.

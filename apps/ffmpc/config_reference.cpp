@@ -22,7 +22,6 @@
 #include "ffmpc/plant/safety.hpp"
 #include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/transport/qos.hpp"
-#include "registrations.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -105,20 +104,10 @@ int first_difference(const std::string& expected, const std::string& actual) {
 }
 
 int run_reference(const ReferenceOptions& options) {
-  plugin::Registry registry;
-  for (RegisterBuiltins add : registered_builtins()) add(registry);
-  if (auto errors = registry.take_errors(); !errors.empty()) return report(errors.front());
-  std::vector<plugin::SearchDirectory> path = plugin::default_search_path();
-  if (!options.config.empty()) {
-    auto config = Config::load(options.config);
-    if (!config) return report(config.error());
-    auto extra = plugin::config_search_path(config->root());
-    if (!extra) return report(extra.error());
-    path.insert(path.end(), extra->begin(), extra->end());
-  }
-  const std::vector<plugin::PluginInfo> plugins = plugin::load_plugins(path, registry);
-  if (auto s = plugin::first_error(plugins); !s) return report(s.error());
-  const std::string text = reference(registry);
+  auto loaded = open_plugins(options.config);
+  if (!loaded) return report(loaded.error());
+  if (auto s = plugin::first_error(loaded->plugins); !s) return report(s.error());
+  const std::string text = reference(loaded->registry);
   if (!options.check.empty()) {
     auto current = read_text(options.check);
     if (!current) return report(current.error());

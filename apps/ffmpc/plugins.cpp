@@ -6,7 +6,6 @@
 #include "commands.hpp"
 #include "ffmpc/core/json.hpp"
 #include "ffmpc/plugin/abi.hpp"
-#include "registrations.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -92,18 +91,9 @@ std::string to_text(const plugin::Registry& registry,
 }
 
 int run_plugins(const PluginsOptions& options) {
-  plugin::Registry registry;
-  for (RegisterBuiltins add : registered_builtins()) add(registry);
-  if (auto errors = registry.take_errors(); !errors.empty()) return report(errors.front());
-  std::vector<plugin::SearchDirectory> path = plugin::default_search_path();
-  if (!options.config.empty()) {
-    auto config = Config::load(options.config);
-    if (!config) return report(config.error());
-    auto extra = plugin::config_search_path(config->root());
-    if (!extra) return report(extra.error());
-    path.insert(path.end(), extra->begin(), extra->end());
-  }
-  const std::vector<plugin::PluginInfo> plugins = plugin::load_plugins(path, registry);
+  auto loaded = open_plugins(options.config);
+  if (!loaded) return report(loaded.error());
+  const auto& [registry, path, plugins] = *loaded;
   const std::string text =
       options.json ? to_json(registry, plugins) : to_text(registry, path, plugins);
   std::fwrite(text.data(), 1, text.size(), stdout);

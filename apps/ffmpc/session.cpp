@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 
 #include "commands.hpp"
 #include "ffmpc/core/atomic_file.hpp"
@@ -164,19 +165,56 @@ Result<Session> open_session(const std::filesystem::path& config,
   return open_session(std::move(*loaded));
 }
 
-Result<Session> open_session(Config config) {
-  Session session{std::move(config), {}, plugin::default_search_path(), {}};
-  for (RegisterBuiltins add : registered_builtins()) add(session.registry);
-  if (auto errors = session.registry.take_errors(); !errors.empty()) {
+namespace {
+
+// Registers the built-ins, then loads the plugins of the default search path and, when `config`
+// is given, of its `[plugins] paths`. A plugin that fails to load is a warning (logged by the
+// loader): it becomes an error only when a config asks for a name that nobody registered.
+Status load_builtins_and_plugins(plugin::Registry& registry,
+                                 std::vector<plugin::SearchDirectory>& search_path,
+                                 std::vector<plugin::PluginInfo>& plugins,
+                                 const std::optional<ConfigView>& config) {
+  for (RegisterBuiltins add : registered_builtins()) add(registry);
+  if (auto errors = registry.take_errors(); !errors.empty()) {
     return std::unexpected(std::move(errors.front()));
   }
-  auto extra = plugin::config_search_path(session.config.root());
-  if (!extra) return std::unexpected(std::move(extra.error()));
-  session.search_path.insert(session.search_path.end(), extra->begin(), extra->end());
-  // A plugin that fails to load is a warning (logged by the loader): it becomes an error only
-  // when the config asks for a name that nobody registered.
-  session.plugins = plugin::load_plugins(session.search_path, session.registry);
+  search_path = plugin::default_search_path();
+  if (config) {
+    auto extra = plugin::config_search_path(*config);
+    if (!extra) return std::unexpected(std::move(extra.error()));
+    search_path.insert(search_path.end(), extra->begin(), extra->end());
+  }
+  plugins = plugin::load_plugins(search_path, registry);
+  return {};
+}
+
+}  // namespace
+
+Result<Session> open_session(Config config) {
+  Session session{std::move(config), {}, {}, {}};
+  if (Status s = load_builtins_and_plugins(session.registry, session.search_path, session.plugins,
+                                           session.config.root());
+      !s) {
+    return std::unexpected(std::move(s.error()));
+  }
   return session;
+}
+
+Result<Plugins> open_plugins(const std::filesystem::path& config) {
+  std::optional<Config> loaded;
+  if (!config.empty()) {
+    auto c = Config::load(config);
+    if (!c) return std::unexpected(std::move(c.error()));
+    loaded = std::move(*c);
+  }
+  Plugins p;
+  if (Status s = load_builtins_and_plugins(
+          p.registry, p.search_path, p.plugins,
+          loaded ? std::optional<ConfigView>(loaded->root()) : std::nullopt);
+      !s) {
+    return std::unexpected(std::move(s.error()));
+  }
+  return p;
 }
 
 namespace {
