@@ -18,7 +18,6 @@
 // `--set study.*` changes the study config; any other `--set` applies to every run's config
 // (e.g. `--set plant.duration=3.5`), after the study's own overrides.
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
