@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """Every key of the shipped configs is in the config reference.
 
-config_keys.py docs/config.md configs/  exits 1 listing each key of a configs/**/*.toml that
-docs/config.md (the output of `ffmpc config-reference`) does not declare. A key `a[].b` of the
-reference matches `b` in each table of the array `a`; a segment `<name>` matches any name. A
-config that names a registry entry the reference lacks (an out-of-tree plugin's, e.g. the
-examples') is skipped with a note: that plugin's keys are in its own `ffmpc config-reference`.
+config_keys.py REFERENCE.md FOLDER  exits 1 listing each key of a FOLDER/**/*.toml that
+REFERENCE.md (the output of `ffmpc config-reference`) does not declare, and each registry entry
+(formulation, contact model, cost, task, plant, solver) a config names that the reference does not
+list. A key `a[].b` of the reference matches `b` in each table of the array `a`; a segment `<name>`
+matches any name. docs/config.md covers configs/ (the built-in plugins); an example's config is
+checked against the reference of an ffmpc with the example's plugin installed.
 """
 import pathlib
 import re
@@ -102,12 +103,9 @@ def main():
     for config in sorted(pathlib.Path(sys.argv[2]).rglob("*.toml")):
         with config.open("rb") as f:
             parsed = tomllib.load(f)
-        unknown = sorted(set(named_entries(parsed)) - known)
-        if unknown:
-            kind, name = unknown[0]
-            print(f"{config}: skipped: it uses {kind} '{name}', which {reference} does not list "
-                  "(an out-of-tree plugin; its keys: ffmpc config-reference with it loaded)")
-            continue
+        for kind, name in sorted(set(named_entries(parsed)) - known):
+            missing.append(f"{config}: {kind} '{name}' is not in {reference} (an out-of-tree "
+                           "plugin's? check against the reference of an ffmpc that loads it)")
         for path in sorted(set(config_keys(parsed))):
             if not declared(list(path), keys):
                 missing.append(f"{config}: key '{'.'.join(path)}' is not in {reference}")

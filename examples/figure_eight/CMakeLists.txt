@@ -3,7 +3,7 @@
 # (docs/tutorials/task.md).
 #   cmake -S examples/figure_eight -B build-f8 -DCMAKE_PREFIX_PATH=<ffmpc prefix>
 #   cmake --build build-f8 && cmake --install build-f8 --prefix <ffmpc prefix>
-#   <ffmpc prefix>/bin/ffmpc run configs/figure_eight.toml --out runs/figure_eight
+#   <ffmpc prefix>/bin/ffmpc run examples/figure_eight/figure_eight.toml --out runs/figure_eight
 cmake_minimum_required(VERSION 3.25)
 project(figure_eight LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 23)

@@ -3,7 +3,7 @@
 # (docs/tutorials/plant.md).
 #   cmake -S examples/sensor_fault -B build-sf -DCMAKE_PREFIX_PATH=<ffmpc prefix>
 #   cmake --build build-sf && cmake --install build-sf --prefix <ffmpc prefix>
-#   <ffmpc prefix>/bin/ffmpc run configs/sensor_fault.toml --out runs/sensor_fault
+#   <ffmpc prefix>/bin/ffmpc run examples/sensor_fault/sensor_fault.toml --out runs/sensor_fault
 cmake_minimum_required(VERSION 3.25)
 project(sensor_fault LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 23)

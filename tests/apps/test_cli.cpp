@@ -102,26 +102,38 @@ TEST_F(Cli, CheckAcceptsAValidConfig) {
 }
 
 // Every config shipped in configs/ (experiments and studies, whose every variant is built) passes
-// `ffmpc check`; the configs of the examples (the contact-model study, figure_eight.toml,
-// sensor_fault.toml) load their plugins from the test plugins.
+// `ffmpc check` with the built-in plugins alone; the configs beside the examples
+// (examples/*/*.toml) pass it with the example plugins, built as test plugins.
 TEST_F(Cli, EveryShippedConfigPassesCheck) {
 #ifndef FFMPC_TEST_HAVE_BULLET
   GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET) to open the configs";
 #endif
-  const fs::path plugins =
-      plugin_folder("examples", {"hunt_crossley", "figure_eight", "sensor_fault"});
+  const fs::path source(FFMPC_SOURCE_DIR);
   int checked = 0;
-  for (const auto& entry : fs::directory_iterator(fs::path(FFMPC_SOURCE_DIR) / "configs")) {
+  for (const auto& entry : fs::directory_iterator(source / "configs")) {
     // paper_tables.toml is the study's data, not a config.
     if (entry.path().extension() != ".toml" || entry.path().filename() == "paper_tables.toml") {
+      continue;
+    }
+    const Outcome r = ffmpc("check " + entry.path().string(), "FFMPC_PLUGIN_PATH=");
+    EXPECT_EQ(r.exit_code, 0) << entry.path() << "\n" << r.err;
+    ++checked;
+  }
+  EXPECT_GE(checked, 16);
+  const fs::path plugins = plugin_folder(
+      "examples",
+      {"hunt_crossley", "hardening_spring", "plane_barrier", "figure_eight", "sensor_fault"});
+  int examples = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(source / "examples")) {
+    if (entry.path().extension() != ".toml") {
       continue;
     }
     const Outcome r =
         ffmpc("check " + entry.path().string(), "FFMPC_PLUGIN_PATH=" + plugins.string());
     EXPECT_EQ(r.exit_code, 0) << entry.path() << "\n" << r.err;
-    ++checked;
+    ++examples;
   }
-  EXPECT_GE(checked, 17);
+  EXPECT_GE(examples, 5);
 }
 
 // `ffmpc check` says which transport `ffmpc plant` / `ffmpc controller` would use: the defaults
@@ -475,18 +487,19 @@ std::vector<std::size_t> rows_between(const std::vector<double>& t, double from,
   return rows;
 }
 
-// examples/figure_eight from configs/figure_eight.toml, through one figure eight (3 s to 7 s):
-// the reference the log records is a figure eight about the configured centre (0.65, 0), 10 cm
-// long: it passes the centre at 3 s and 5 s in two different directions (it crosses itself),
-// reaches the lobes' tips y = +-5 cm at 4 s and 6 s, and the force reference is 30 N at the
-// crossings and 50 N at the tips; the tool follows it (E_P, E_lambda bounded).
+// examples/figure_eight from its config, examples/figure_eight/figure_eight.toml, through one
+// figure eight (3 s to 7 s): the reference the log records is a figure eight about the configured
+// centre (0.65, 0), 10 cm long: it passes the centre at 3 s and 5 s in two different directions
+// (it crosses itself), reaches the lobes' tips y = +-5 cm at 4 s and 6 s, and the force reference
+// is 30 N at the crossings and 50 N at the tips; the tool follows it (E_P, E_lambda bounded).
 TEST_F(Cli, AFigureEightTaskTracesItsPathWithItsForceProfile) {
 #ifndef FFMPC_TEST_HAVE_BULLET
   GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
 #endif
   const fs::path plugins = plugin_folder("tasks", {"figure_eight"});
   const std::string env = "FFMPC_PLUGIN_PATH=" + plugins.string();
-  const std::string config = std::string(FFMPC_SOURCE_DIR) + "/configs/figure_eight.toml";
+  const std::string config =
+      std::string(FFMPC_SOURCE_DIR) + "/examples/figure_eight/figure_eight.toml";
   const Outcome r =
       ffmpc("run " + config + " --set plant.duration=7.0 --out " + (dir_ / "run").string(), env);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -548,17 +561,18 @@ TEST_F(Cli, AFigureEightTaskTracesItsPathWithItsForceProfile) {
   EXPECT_NE(no_term.err.find("'task.force_cost'"), std::string::npos) << no_term.err;
 }
 
-// examples/sensor_fault from configs/sensor_fault.toml: sim_bullet, made through the registry,
-// with a force sensor that reads 20 N too much from 5 s to 6 s (the one-cycle sensing delay
-// shifts it by 0.5 ms). The fault shows in lambda_meas_z only, in its window only, and the
-// controller completes the run on good plans; "stuck" holds the reading, "dropout" reads 0.
+// examples/sensor_fault from its config, examples/sensor_fault/sensor_fault.toml: sim_bullet, made
+// through the registry, with a force sensor that reads 20 N too much from 5 s to 6 s (the one-cycle
+// sensing delay shifts it by 0.5 ms). The fault shows in lambda_meas_z only, in its window only,
+// and the controller completes the run on good plans; "stuck" holds the reading, "dropout" reads 0.
 TEST_F(Cli, ASensorFaultPlantShowsItsFaultInTheMeasuredForce) {
 #ifndef FFMPC_TEST_HAVE_BULLET
   GTEST_SKIP() << "needs the Bullet plant (FFMPC_WITH_BULLET)";
 #endif
   const fs::path plugins = plugin_folder("plants", {"sensor_fault"});
   const std::string env = "FFMPC_PLUGIN_PATH=" + plugins.string();
-  const std::string config = std::string(FFMPC_SOURCE_DIR) + "/configs/sensor_fault.toml";
+  const std::string config =
+      std::string(FFMPC_SOURCE_DIR) + "/examples/sensor_fault/sensor_fault.toml";
   const auto run = [&](const std::string& name, const std::string& set) {
     const Outcome r = ffmpc(
         "run " + config + " --set plant.duration=6.5 " + set + " --out " + (dir_ / name).string(),

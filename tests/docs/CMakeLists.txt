@@ -34,6 +34,11 @@ add_test(NAME Docs.ConfigReferenceHasEveryShippedKey
 add_test(NAME Docs.ConfigKeysCheckRefusesAnUndeclaredKey
          COMMAND sh -c "dir=$(mktemp -d) && printf '[controller]\\nhorizonn = 3\\n' > \"$dir/x.toml\" && ! /usr/bin/python3 \"$2\" \"$1\" \"$dir\"; rc=$?; rm -rf \"$dir\"; exit $rc"
                  check ${PROJECT_SOURCE_DIR}/docs/config.md ${PROJECT_SOURCE_DIR}/scripts/config_keys.py)
+# ... and a config naming a plugin the reference does not list (an example's, in configs/).
+add_test(NAME Docs.ConfigKeysCheckRefusesAnUnlistedPlugin
+         COMMAND sh -c "dir=$(mktemp -d) && printf '[task]\\nplugin = \"figure_eight\"\\n' > \"$dir/x.toml\" && ! /usr/bin/python3 \"$2\" \"$1\" \"$dir\"; rc=$?; rm -rf \"$dir\"; exit $rc"
+                 check ${PROJECT_SOURCE_DIR}/docs/config.md ${PROJECT_SOURCE_DIR}/scripts/config_keys.py)
 set_tests_properties(Docs.ConfigReferenceCheckRefusesAStaleCopy
                      Docs.ConfigReferenceHasEveryShippedKey Docs.ConfigKeysCheckRefusesAnUndeclaredKey
+                     Docs.ConfigKeysCheckRefusesAnUnlistedPlugin
                      PROPERTIES LABELS docs ENVIRONMENT "FFMPC_PLUGIN_PATH=" TIMEOUT 60)

@@ -1,8 +1,8 @@
-# Included by tests/support/out_of_tree_plugin.cmake: the installed ffmpc runs the shipped
+# Included by tests/support/out_of_tree_plugin.cmake: the installed ffmpc runs the example's
 # figure-eight config with the installed task plugin through the first figure eight and its
 # tracking is sane (Cli.AFigureEightTaskTracesItsPath checks the path the log records).
 set(out ${WORK_DIR}/run)
-run(${prefix}/bin/ffmpc run ${CONFIGS}/figure_eight.toml --set plant.duration=7.0 --out ${out})
+run(${prefix}/bin/ffmpc run ${SOURCE_DIR}/figure_eight.toml --set plant.duration=7.0 --out ${out})
 file(READ ${out}/summary.json summary)
 string(JSON position_error GET "${summary}" E_P_mm)
 string(JSON force_error GET "${summary}" E_lambda_N)

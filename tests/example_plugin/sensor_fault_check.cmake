@@ -1,8 +1,8 @@
-# Included by tests/support/out_of_tree_plugin.cmake: the installed ffmpc runs the shipped
+# Included by tests/support/out_of_tree_plugin.cmake: the installed ffmpc runs the example's
 # sensor-fault config with the installed plant plugin, which makes sim_bullet through the
 # registry, to the end (Cli.ASensorFaultPlant... checks the fault in the log).
 set(out ${WORK_DIR}/run)
-run(${prefix}/bin/ffmpc run ${CONFIGS}/sensor_fault.toml --out ${out})
+run(${prefix}/bin/ffmpc run ${SOURCE_DIR}/sensor_fault.toml --out ${out})
 file(READ ${out}/summary.json summary)
 string(JSON completed GET "${summary}" completed)
 string(JSON plans_ok GET "${summary}" plans ok)

@@ -2,7 +2,8 @@
 #       -DGENERATOR=... -DCXX=... -P out_of_tree_plugin.cmake
 # Installs ffmpc into a temporary prefix, builds the example plugin against the installed package
 # (find_package(ffmpc)), installs it there, then includes CHECK, which runs the installed ffmpc
-# (${prefix}/bin/ffmpc) with the plugin through run().
+# (${prefix}/bin/ffmpc) with the plugin through run(), and checks the keys of the example's configs
+# against that ffmpc's config reference (scripts/config_keys.py).
 set(prefix ${WORK_DIR}/prefix)
 file(REMOVE_RECURSE ${WORK_DIR})
 
@@ -25,4 +26,12 @@ if(NOT EXISTS ${plugins}/ffmpc_plugin_${PLUGIN}.so)
   message(FATAL_ERROR "not installed: ${plugins}/ffmpc_plugin_${PLUGIN}.so")
 endif()
 include(${CHECK})
+# The example's own configs use only keys declared by the framework or by the plugins the
+# installed ffmpc loads (its config reference with the example installed).
+file(GLOB_RECURSE example_configs ${SOURCE_DIR}/*.toml)
+if(example_configs)
+  run(${prefix}/bin/ffmpc config-reference --out ${WORK_DIR}/config.md)
+  run(/usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/../../scripts/config_keys.py ${WORK_DIR}/config.md
+    ${SOURCE_DIR})
+endif()
 file(REMOVE_RECURSE ${WORK_DIR})

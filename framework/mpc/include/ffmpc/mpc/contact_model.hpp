@@ -21,12 +21,24 @@
 //   chosen per entry; 2 (9 + dim) + 1 calls), and the log says so once. `ffmpc check
 //   --derivatives` checks an analytic calc_law_diff against the same differences.
 //
-// How to write one (see examples/hunt_crossley for a complete out-of-tree plugin; a test
+// How to write one (complete out-of-tree plugins: examples/hardening_spring, its law only, and
+// examples/hunt_crossley, with analytic derivatives; docs/tutorials/contact_model.md; a test
 // compiles and checks this snippet, the lines between its markers):
 // clang-format off
 // contact-model-snippet-begin
+//   #include "ffmpc/core/parameters.hpp"
 //   #include "ffmpc/mpc/contact_model.hpp"
 //   #include "ffmpc/plugin/abi.hpp"
+//
+//   // The keys of [controller.contact] this model reads, declared once: parsed, checked and
+//   // listed by `ffmpc config-reference`.
+//   struct SpringParameters {
+//     double gain = 1000.0;
+//     static void declare(ffmpc::Declaration<SpringParameters>& d) {
+//       d.key("gain", &SpringParameters::gain).bounds(ffmpc::non_negative()).unit("N/m")
+//           .doc("k of the rate law");
+//     }
+//   };
 //
 //   // λ̇ = -k ṗ, in the three axes (the framework keeps the configured ones).
 //   class Spring final : public ffmpc::mpc::ContactModel {
@@ -44,19 +56,19 @@
 //
 //   ffmpc::Result<std::unique_ptr<ffmpc::mpc::ContactModel>> make_spring(
 //       const ffmpc::mpc::ContactModelContext& context, const ffmpc::ConfigView& contact) {
-//     auto k = contact.get_double("gain", 1000.0, ffmpc::non_negative());
-//     if (!k) return std::unexpected(std::move(k.error()));
-//     return std::make_unique<Spring>(context, *k);
+//     const SpringParameters p = FFMPC_TRY(ffmpc::parse<SpringParameters>(contact));
+//     return std::make_unique<Spring>(context, p.gain);
 //   }
 //
 //   void register_factories(ffmpc::plugin::Registry& registry) {
-//     registry.add<ffmpc::mpc::ContactModel>("spring", make_spring);
+//     registry.add<ffmpc::mpc::ContactModel>("spring", make_spring,
+//                                            ffmpc::keys<SpringParameters>());
 //   }
 //   FFMPC_PLUGIN("1.0.0", register_factories)
 // contact-model-snippet-end
 // clang-format on
 // The factory reads its own keys of `[controller.contact]` (every other key of that table is the
-// formulation's) and fails on bad values with view.error(key, ...).
+// formulation's); parse<P> names a bad value's key and position.
 #include <functional>
 #include <memory>
 #include <mutex>
