@@ -5,6 +5,7 @@ option(FFMPC_WITH_BULLET "Build the Bullet plant plugin" ON)
 option(FFMPC_WITH_DDS "Build the Cyclone DDS transport" ON)
 option(FFMPC_BUILD_TESTS "Build the tests" ON)
 option(FFMPC_BUILD_BENCH "Build the benchmarks" ON)
+option(FFMPC_WITH_PYTHON "Build the Python package (pybind11, for /usr/bin/python3)" ON)
 # The instruction set everything is compiled for (-march=<FFMPC_ARCH>): "native" (the host CPU)
 # for a developer build, e.g. "x86-64-v3" or "x86-64" for a portable one.
 set(FFMPC_ARCH native CACHE STRING "Instruction set to compile for (-march=...): native, x86-64-v3, x86-64, ...")
@@ -26,7 +27,9 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 # Plugins land in their own folder so that the loader finds them without an install.
 set(FFMPC_PLUGIN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/plugins)
-set(FFMPC_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/ffmpc/plugins)
+# Plugins install beside the framework's libraries, in ffmpc/plugins of their folder.
+set(FFMPC_PLUGIN_SUBDIR ffmpc/plugins)
+set(FFMPC_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/${FFMPC_PLUGIN_SUBDIR})
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 add_compile_options(-march=${FFMPC_ARCH})
@@ -48,6 +51,9 @@ find_package(fmt REQUIRED)
 add_subdirectory(framework)
 add_subdirectory(plugins)
 add_subdirectory(apps)
+if(FFMPC_WITH_PYTHON)
+  add_subdirectory(framework/python)
+endif()
 
 if(FFMPC_BUILD_TESTS)
   enable_testing()

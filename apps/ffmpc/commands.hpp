@@ -70,9 +70,10 @@ struct BuiltinsRegistration {
 
 // --- Helpers for subcommands ------------------------------------------------------------------
 
-// What ffmpc ships beside its binary, `relative` to share/ffmpc of the install (e.g.
-// "scripts/plot_run.py", "configs"), else to the first parent of the binary's folder that holds
-// it (the source tree of a build folder); nullopt when neither has it.
+// What ffmpc ships, `relative` to share/ffmpc of the install (e.g. "scripts/plot_run.py",
+// "configs"), else to the first parent folder that holds it (the source tree of a build folder),
+// looked for above the program's folder, then above the file this code is linked into (the
+// Python package's module); nullopt when none has it.
 [[nodiscard]] std::optional<std::filesystem::path> find_shipped(
     const std::filesystem::path& relative);
 // A CONFIG argument: an existing file, else the shipped config NAME or NAME.toml (find_shipped

@@ -8,11 +8,13 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "ffmpc/core/try.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
 #include "ffmpc/solver/solver.hpp"
 #include "interrupt.hpp"
 #include "progress.hpp"
+#include "run.hpp"
 
 namespace ffmpc::app {
 namespace {
@@ -28,41 +30,49 @@ void print(const std::string& text) {
   std::fwrite(text.data(), 1, text.size(), stdout);
 }
 
+}  // namespace
+
+Result<RunOutcome> run_experiment(const Session& session, const std::filesystem::path& config,
+                                  const std::string& out, const experiment::RunControl& control) {
+  RunOutcome outcome;
+  outcome.experiment =
+      FFMPC_TRY(experiment::Experiment::from_config(session.config.root(), session.registry));
+  outcome.folder = FFMPC_TRY(create_run_folder(out, config, session.config));
+  outcome.log =
+      FFMPC_TRY(experiment::RunLog::create(outcome.folder, outcome.experiment->nq(),
+                                           outcome.experiment->nv(), outcome.experiment->nv()));
+  outcome.summary = FFMPC_TRY(outcome.experiment->run(*outcome.log, control));
+  outcome.summary_path = outcome.folder / "summary.json";
+  if (auto s = experiment::summary_json(outcome.summary, outcome.experiment->plant_side())
+                   .write(outcome.summary_path);
+      !s) {
+    return std::unexpected(std::move(s.error()));
+  }
+  return outcome;
+}
+
+namespace {
+
 int run_run(const RunOptions& options) {
   auto session = open_checked_session(options.config, options.overrides);
   if (!session) return session.error();
-  auto experiment = experiment::Experiment::from_config(session->config.root(), session->registry);
-  if (!experiment) return report(experiment.error());
-
-  auto folder = create_run_folder(options.out, options.config, session->config);
-  if (!folder) return report(folder.error());
-  const std::filesystem::path& out = *folder;
-  auto log = experiment::RunLog::create(out, (*experiment)->nq(), (*experiment)->nv(),
-                                        (*experiment)->nv());
-  if (!log) return report(log.error());
-
+  Progress progress(options.progress, "run");
   experiment::RunControl control;
   control.stop = &stop_flag();
-  Progress progress(options.progress, "run");
   control.progress = [&progress](double t, double duration) {
     progress.update(duration > 0 ? t / duration : 1.0,
                     fmt::format("{:.2f} / {:.2f} s", t, duration));
   };
-  Result<experiment::RunSummary> summary;
+  Result<RunOutcome> outcome;
   {
     const InterruptGuard guard;
-    summary = (*experiment)->run(*log, control);
+    outcome = run_experiment(*session, options.config, options.out, control);
   }
   progress.finish();
-  if (!summary) return report(summary.error());
-  const std::filesystem::path summary_path = out / "summary.json";
-  if (auto s = experiment::summary_json(*summary, (*experiment)->plant_side()).write(summary_path);
-      !s) {
-    return report(s.error());
-  }
-
-  const experiment::RunSummary& s = *summary;
-  const experiment::MetricsSettings& metrics = (*experiment)->plant_side().metrics;
+  if (!outcome) return report(outcome.error());
+  const experiment::Experiment& e = *outcome->experiment;
+  const experiment::RunSummary& s = outcome->summary;
+  const experiment::MetricsSettings& metrics = e.plant_side().metrics;
   std::string text;
   if (!s.completed) {
     text += fmt::format("interrupted at t = {:.3f} s of {:.3f} s; the files hold what ran\n",
@@ -78,11 +88,12 @@ int run_run(const RunOptions& options) {
       "  solver     {} plans, {:.2f} iterations on average (max {}), {} converged, "
       "solve {:.3f} ms mean, {:.3f} ms max\n"
       "files:\n  {}\n  {}\n  {}\n",
-      (*experiment)->formulation_name(), (*experiment)->seed(), s.t_end, s.real_time_factor,
-      s.metrics.position_error_mm, metrics.start, s.metrics.force_error_n, s.metrics.force_max_n,
-      s.metrics.break_pct, s.metrics.torque_error_nm, s.solver.plans, s.solver.mean_iterations,
-      s.solver.max_iterations, s.solver.converged, s.solver.mean_solve_ms, s.solver.max_solve_ms,
-      log->log_path().string(), log->timing_path().string(), summary_path.string());
+      e.formulation_name(), e.seed(), s.t_end, s.real_time_factor, s.metrics.position_error_mm,
+      metrics.start, s.metrics.force_error_n, s.metrics.force_max_n, s.metrics.break_pct,
+      s.metrics.torque_error_nm, s.solver.plans, s.solver.mean_iterations, s.solver.max_iterations,
+      s.solver.converged, s.solver.mean_solve_ms, s.solver.max_solve_ms,
+      outcome->log->log_path().string(), outcome->log->timing_path().string(),
+      outcome->summary_path.string());
   if (metrics.period > 0.0) {
     const experiment::PeriodStats st = experiment::period_stats(s.metrics.periods);
     text += fmt::format(

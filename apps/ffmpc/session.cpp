@@ -1,4 +1,5 @@
 // Shared machinery of the subcommands: self-registration lists, common options, sessions.
+#include <dlfcn.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -50,14 +51,26 @@ std::span<const std::string_view> config_sections() {
 std::optional<std::filesystem::path> find_shipped(const std::filesystem::path& relative) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return std::nullopt;
-  const fs::path installed = exe.parent_path().parent_path() / "share/ffmpc" / relative;
-  if (fs::exists(installed, ec)) return installed;
-  for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
-       dir = dir.parent_path()) {
-    const fs::path candidate = dir / relative;
-    if (fs::exists(candidate, ec)) return candidate;
+  // From the program (bin/ffmpc) and from the file this code is in (the program again, or the
+  // Python package's module in lib/python3.x/dist-packages/ffmpc/), each ancestor folder's
+  // share/ffmpc (an install), then the ancestor itself (the source tree above a build folder).
+  std::vector<fs::path> origins;
+  if (const fs::path exe = fs::read_symlink("/proc/self/exe", ec); !ec) {
+    origins.push_back(exe.parent_path());
+  }
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<const void*>(&find_shipped), &info) != 0 && info.dli_fname) {
+    if (const fs::path self = fs::canonical(info.dli_fname, ec); !ec) {
+      origins.push_back(self.parent_path());
+    }
+  }
+  for (const fs::path& origin : origins) {
+    for (fs::path dir = origin; !dir.empty(); dir = dir.parent_path()) {
+      const fs::path installed = dir / "share/ffmpc" / relative;
+      if (fs::exists(installed, ec)) return installed;
+      if (const fs::path candidate = dir / relative; fs::exists(candidate, ec)) return candidate;
+      if (dir == dir.root_path()) break;
+    }
   }
   return std::nullopt;
 }

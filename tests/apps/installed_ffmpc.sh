@@ -2,7 +2,7 @@
 # tests/apps/installed_ffmpc.sh BUILD_DIR SOURCE_DIR
 # Installs the build into a temporary prefix outside both trees, then runs what a user runs with
 # the installed ffmpc only: `run` of a shipped config by name, `plot`, a 2-run `study`, `inspect`,
-# and a name that is no config. The source and build trees are hidden for those commands behind
+# a name that is no config, and ffmpc.run from the installed Python package. The source and build trees are hidden for those commands behind
 # empty tmpfs mounts in a private mount namespace (unshare), so anything found there fails.
 set -eu
 build=$(cd "$1" && pwd -P)
@@ -62,5 +62,17 @@ grep -q "^2 runs" study.txt || { echo "FAIL: study"; cat study.txt; exit 1; }
 if "$ffmpc" run no_such_config 2>bad.txt; then echo "FAIL: an unknown config ran"; exit 1; fi
 grep -q "polishing_force_feedback" bad.txt ||
   { echo "FAIL: the error does not list the shipped configs"; cat bad.txt; exit 1; }
-echo "installed ffmpc: run, plot, study, inspect and the unknown-config error all passed"
+
+# The Python package, when built: from the install alone, a shipped config by name with the
+# installed plugins.
+site=$(ls -d "$T"/prefix/lib/python3*/dist-packages 2>/dev/null || true)
+if [ -n "$site" ] && [ -d "$site/ffmpc" ]; then
+  PYTHONPATH="$site" /usr/bin/python3 -c "
+import ffmpc
+run = ffmpc.run('polishing_force_feedback', set={'plant.duration': 0.5}, out='py')
+assert run.summary['completed'] and len(run.log) == run.summary['plant_cycles'], run.summary
+print('python', ffmpc.__version__, run.folder)" >python.txt ||
+    { echo "FAIL: the installed Python package"; cat python.txt; exit 1; }
+fi
+echo "installed ffmpc: run, plot, study, inspect, the unknown-config error and Python all passed"
 EOF

@@ -334,10 +334,12 @@ INSTANTIATE_TEST_SUITE_P(
                       LockstepCase{"force_feedback", 74, "auto", "auto", "", true}),
     [](const auto& info) { return info.param.name(); });
 
-// The controller process needs no plant plugin: a copy of the ffmpc binary outside the build tree
-// (so that it does not search the build's plugin folder) with FFMPC_PLUGIN_PATH = a folder of
-// every plugin but sim_bullet cannot run the experiment in process, but runs its controller
-// against `ffmpc plant` in lockstep, and the run equals the in-process one.
+// The controller process needs no plant plugin: a copy of the ffmpc binary and of the framework's
+// libraries outside the build tree (LD_LIBRARY_PATH points the copy at the copied libraries, so
+// that the loader, finding its plugins from libffmpc_plugin's folder, does not search the build's
+// plugin folder) with FFMPC_PLUGIN_PATH = a folder of every plugin but sim_bullet cannot run the
+// experiment in process, but runs its controller against `ffmpc plant` in lockstep, and the run
+// equals the in-process one.
 TEST(LockstepController, RunsWithoutThePlantPlugin) {
   const std::string config = "configs/polishing_classical.toml";
   const std::string in = out_dir("no_plant_plugin_in");
@@ -351,6 +353,14 @@ TEST(LockstepController, RunsWithoutThePlantPlugin) {
   std::filesystem::create_directories(root / "plugins");
   const std::filesystem::path exe = root / "bin" / "ffmpc";
   std::filesystem::copy_file(kExe, exe);
+  std::filesystem::create_directories(root / "lib");
+  for (const auto& entry : std::filesystem::directory_iterator(
+           std::filesystem::path(kExe).parent_path() / ".." / "lib")) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with("libffmpc_") || name.find(".so") == std::string::npos) continue;
+    std::filesystem::copy(entry.path(), root / "lib" / name,
+                          std::filesystem::copy_options::copy_symlinks);
+  }
   int linked = 0;
   for (const auto& entry : std::filesystem::directory_iterator(FFMPC_PLUGIN_DIR)) {
     const std::string name = entry.path().filename().string();
@@ -365,6 +375,7 @@ TEST(LockstepController, RunsWithoutThePlantPlugin) {
       "--set", duration, "--set", "transport.domain=62", "--set", "transport.timeout_ms=5000"};
   // The copy's search path is FFMPC_PLUGIN_PATH alone: `ffmpc run` cannot find the plant there.
   ASSERT_EQ(::setenv("FFMPC_PLUGIN_PATH", (root / "plugins").c_str(), 1), 0);
+  ASSERT_EQ(::setenv("LD_LIBRARY_PATH", (root / "lib").c_str(), 1), 0);
   const int in_process =
       run_to_end({exe.string(), "run", config, "--set", duration, "--out", split + "/run"},
                  split + "/run.txt");
@@ -372,6 +383,7 @@ TEST(LockstepController, RunsWithoutThePlantPlugin) {
   argv[0] = exe.string();
   auto controller = ChildProcess::spawn(argv, split + "/controller.txt");
   ::unsetenv("FFMPC_PLUGIN_PATH");
+  ::unsetenv("LD_LIBRARY_PATH");
   EXPECT_EQ(in_process, 2) << read_file(split + "/run.txt");
   EXPECT_NE(read_file(split + "/run.txt").find("sim_bullet"), std::string::npos)
       << read_file(split + "/run.txt");

@@ -18,17 +18,17 @@ namespace {
 constexpr std::string_view file_prefix = "ffmpc_plugin_";
 constexpr std::string_view file_suffix = ".so";
 
-std::filesystem::path executable_dir() {
+// The folder of this library (libffmpc_plugin.so) as loaded: whatever program or Python module
+// uses it, the plugins built or installed with it are found from there.
+std::filesystem::path library_dir() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<const void*>(&default_search_path), &info) == 0 ||
+      info.dli_fname == nullptr) {
+    return {};
+  }
   std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::path{} : exe.parent_path();
-}
-
-// True for the build tree's own programs: they live in its bin/ or bench/ folder.
-bool is_build_tree_program(const std::filesystem::path& exe_dir) {
-  const std::filesystem::path root = FFMPC_BUILD_ROOT;
-  const auto dir = exe_dir.lexically_normal();
-  return dir == (root / "bin").lexically_normal() || dir == (root / "bench").lexically_normal();
+  const auto library = std::filesystem::canonical(info.dli_fname, ec);
+  return ec ? std::filesystem::path{} : library.parent_path();
 }
 
 Error plugin_error(const std::filesystem::path& file, std::string message) {
@@ -86,16 +86,18 @@ std::string_view major_minor(std::string_view version) {
 std::vector<SearchDirectory> default_search_path() {
   std::vector<SearchDirectory> out;
   std::error_code ec;
-  const std::filesystem::path exe_dir = executable_dir();
-  // The build tree's folder serves only programs of that build tree, so that an installed ffmpc
-  // never picks up plugins from the build it was installed from.
-  if (!exe_dir.empty() && is_build_tree_program(exe_dir) &&
-      std::filesystem::is_directory(FFMPC_BUILD_PLUGIN_DIR, ec)) {
-    out.push_back({FFMPC_BUILD_PLUGIN_DIR, "build tree"});
-  }
-  if (!exe_dir.empty()) {
-    const auto installed = (exe_dir / ".." / FFMPC_INSTALL_PLUGIN_DIR).lexically_normal();
-    if (std::filesystem::is_directory(installed, ec)) out.push_back({installed, "install"});
+  const std::filesystem::path lib_dir = library_dir();
+  // The build tree's plugin folder serves only that build tree's library, so that an installed
+  // ffmpc never picks up plugins from the build it was installed from.
+  if (!lib_dir.empty()) {
+    if (lib_dir == std::filesystem::weakly_canonical(FFMPC_BUILD_LIB_DIR, ec)) {
+      if (std::filesystem::is_directory(FFMPC_BUILD_PLUGIN_DIR, ec)) {
+        out.push_back({FFMPC_BUILD_PLUGIN_DIR, "build tree"});
+      }
+    } else if (const auto installed = lib_dir / FFMPC_PLUGIN_SUBDIR;
+               std::filesystem::is_directory(installed, ec)) {
+      out.push_back({installed, "install"});
+    }
   }
   if (const char* env = std::getenv("FFMPC_PLUGIN_PATH")) {
     std::string_view rest = env;

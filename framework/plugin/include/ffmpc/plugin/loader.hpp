@@ -23,7 +23,8 @@ struct SearchDirectory {
   std::string origin;  // "build tree", "install", "FFMPC_PLUGIN_PATH", "configs/x.toml [plugins]"
 };
 
-// Build tree and install folders (when they exist), then the FFMPC_PLUGIN_PATH folders.
+// The plugin folder of the build tree or install that libffmpc_plugin.so was loaded from (when it
+// exists), then the FFMPC_PLUGIN_PATH folders.
 [[nodiscard]] std::vector<SearchDirectory> default_search_path();
 // `[plugins] paths = [...]` of a config (relative: beside the config, never in the working
 // folder); each must exist. Reads the whole [plugins] table, so its unknown keys are reported.

@@ -1,0 +1,37 @@
+#pragma once
+// NumPy arguments of the bindings: float64 arrays of a given shape, taken without a copy when
+// they already are float64 and C-contiguous (else converted once), and a ValueError naming the
+// argument and the expected shape otherwise, never a crash or a silent resize.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+#include <string>
+
+#include "ffmpc/core/error.hpp"
+
+namespace ffmpc::python {
+
+namespace py = pybind11;
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// A vector of `size` floats: `name` is the argument's name for the error.
+Eigen::Map<const Eigen::VectorXd> vector_argument(const py::handle& value, const char* name,
+                                                  Eigen::Index size, Array& keep);
+
+// Raised for errors of the framework (a broken URDF, a config error): ffmpc.Error, a ValueError.
+struct FrameworkError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+[[noreturn]] void raise(const Error& error);
+
+template <class T>
+T value_or_raise(Result<T> result) {
+  if (!result) raise(result.error());
+  return std::move(*result);
+}
+
+}  // namespace ffmpc::python

@@ -1,0 +1,11 @@
+#pragma once
+// The parts of the _ffmpc extension module, one translation unit each (pybind11 is slow to
+// compile: one file per area keeps rebuilds short).
+#include <pybind11/pybind11.h>
+
+namespace ffmpc::python {
+
+void bind_multibody(pybind11::module_& m);
+void bind_experiment(pybind11::module_& m);
+
+}  // namespace ffmpc::python

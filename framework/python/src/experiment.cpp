@@ -1,0 +1,86 @@
+// ffmpc.run's compiled half: the steps of `ffmpc run` (apps/ffmpc: the config by path or shipped
+// name, the overrides, the built-ins and plugins of the default search path and [plugins], the
+// whole config checked, then run_experiment) with the GIL released while the loop runs.
+// Ctrl-C (SIGINT) ends the run as it ends `ffmpc run`: the files hold what ran; the Python side
+// then raises KeyboardInterrupt.
+#include <fmt/format.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "commands.hpp"
+#include "interrupt.hpp"
+#include "run.hpp"
+
+namespace ffmpc::python {
+namespace {
+
+// Every error of the config, as `ffmpc check` prints them.
+[[noreturn]] void raise_all(const std::vector<Error>& errors) {
+  std::string message;
+  for (const Error& e : errors) message += (message.empty() ? "" : "\n") + e.to_string();
+  throw FrameworkError(message);
+}
+
+app::Session checked_session(const std::string& config, const std::vector<std::string>& overrides,
+                             std::filesystem::path& path) {
+  path = value_or_raise(app::resolve_config(config));
+  app::Session session = value_or_raise(app::open_session(path, overrides));
+  if (auto errors = app::validate(session); !errors.empty()) raise_all(errors);
+  return session;
+}
+
+py::dict run(const std::string& config, const std::vector<std::string>& overrides,
+             const std::string& out, const py::object& progress) {
+  std::filesystem::path path;
+  const app::Session session = checked_session(config, overrides, path);
+  std::atomic<bool> stop{false};
+  // A progress callback that raised: rethrown once the run has ended.
+  std::optional<py::error_already_set> callback_error;
+  experiment::RunControl control;
+  control.stop = &stop;
+  control.progress = [&](double t, double duration) {
+    if (app::stop_flag().load()) stop = true;
+    if (progress.is_none() || callback_error) return;
+    const py::gil_scoped_acquire gil;
+    try {
+      progress(t, duration);
+    } catch (py::error_already_set& e) {
+      callback_error = std::move(e);
+      stop = true;
+    }
+  };
+  Result<app::RunOutcome> outcome;
+  {
+    const py::gil_scoped_release released;
+    const app::InterruptGuard guard;
+    outcome = app::run_experiment(session, path, out, control);
+  }
+  if (callback_error) throw std::move(*callback_error);
+  if (!outcome) raise(outcome.error());
+  py::dict result;
+  result["folder"] = outcome->folder.string();
+  result["interrupted"] = app::stop_flag().load();
+  return result;
+}
+
+}  // namespace
+
+void bind_experiment(py::module_& m) {
+  m.def("_run", &run, py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("progress"));
+  m.def(
+      "_check",
+      [](const std::string& config, const std::vector<std::string>& overrides) {
+        std::filesystem::path path;
+        (void)checked_session(config, overrides, path);
+        return path.string();
+      },
+      py::arg("config"), py::arg("overrides"));
+}
+
+}  // namespace ffmpc::python
