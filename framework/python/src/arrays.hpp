@@ -18,9 +18,14 @@ namespace py = pybind11;
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-// A vector of `size` floats: `name` is the argument's name for the error.
+// A vector of `size` floats: `name` is the argument's name for the error; `keep` holds the
+// converted array for as long as the returned map is used.
 Eigen::Map<const Eigen::VectorXd> vector_argument(const py::handle& value, const char* name,
-                                                  Eigen::Index size, Array& keep);
+                                                  Eigen::Index size, py::object& keep);
+
+// New NumPy arrays holding a copy of `value` (C order).
+py::array_t<double> to_array(const Eigen::VectorXd& value);
+py::array_t<double> to_array(const Eigen::MatrixXd& value);
 
 // Raised for errors of the framework (a broken URDF, a config error): ffmpc.Error, a ValueError.
 struct FrameworkError : std::runtime_error {

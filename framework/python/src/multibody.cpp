@@ -50,8 +50,9 @@ FrameId frame_argument(const Model& model, const py::handle& frame) {
                                     py::str(frame.get_type()).cast<std::string>()));
 }
 
+// Keeps the converted arguments alive for the call (empty handles: no allocation).
 struct Vectors {
-  Array keep[3];
+  py::object keep[3];
 };
 
 void bind_model(py::module_& m) {
@@ -132,10 +133,9 @@ void bind_algorithms(py::module_& m) {
       [](const Model& model, Data& data, py::handle q, py::handle v, py::handle a) {
         check_data(model, data);
         Vectors k;
-        return Eigen::VectorXd(multibody::rnea(model, data,
-                                               vector_argument(q, "q", model.nq, k.keep[0]),
-                                               vector_argument(v, "v", model.nv, k.keep[1]),
-                                               vector_argument(a, "a", model.nv, k.keep[2])));
+        return to_array(multibody::rnea(model, data, vector_argument(q, "q", model.nq, k.keep[0]),
+                                        vector_argument(v, "v", model.nv, k.keep[1]),
+                                        vector_argument(a, "a", model.nv, k.keep[2])));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"),
       "Inverse dynamics: tau = M(q) a + C(q, v) v + g(q)");
@@ -144,10 +144,9 @@ void bind_algorithms(py::module_& m) {
       [](const Model& model, Data& data, py::handle q, py::handle v, py::handle tau) {
         check_data(model, data);
         Vectors k;
-        return Eigen::VectorXd(multibody::aba(model, data,
-                                              vector_argument(q, "q", model.nq, k.keep[0]),
-                                              vector_argument(v, "v", model.nv, k.keep[1]),
-                                              vector_argument(tau, "tau", model.nv, k.keep[2])));
+        return to_array(multibody::aba(model, data, vector_argument(q, "q", model.nq, k.keep[0]),
+                                       vector_argument(v, "v", model.nv, k.keep[1]),
+                                       vector_argument(tau, "tau", model.nv, k.keep[2])));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"),
       "Forward dynamics (articulated-body algorithm): the joint accelerations");
@@ -156,8 +155,7 @@ void bind_algorithms(py::module_& m) {
       [](const Model& model, Data& data, py::handle q) {
         check_data(model, data);
         Vectors k;
-        return Eigen::MatrixXd(
-            multibody::crba(model, data, vector_argument(q, "q", model.nq, k.keep[0])));
+        return to_array(multibody::crba(model, data, vector_argument(q, "q", model.nq, k.keep[0])));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), "The joint-space inertia matrix M(q)");
   m.def(
@@ -165,7 +163,7 @@ void bind_algorithms(py::module_& m) {
       [](const Model& model, Data& data, py::handle q) {
         check_data(model, data);
         Vectors k;
-        return Eigen::MatrixXd(
+        return to_array(
             multibody::compute_minverse(model, data, vector_argument(q, "q", model.nq, k.keep[0])));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), "M(q)^-1, from the ABA recursion");
@@ -174,7 +172,7 @@ void bind_algorithms(py::module_& m) {
       [](const Model& model, Data& data, py::handle q) {
         check_data(model, data);
         Vectors k;
-        return Eigen::VectorXd(multibody::compute_generalized_gravity(
+        return to_array(multibody::compute_generalized_gravity(
             model, data, vector_argument(q, "q", model.nq, k.keep[0])));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), "g(q)");
@@ -183,9 +181,9 @@ void bind_algorithms(py::module_& m) {
       [](const Model& model, Data& data, py::handle q, py::handle v) {
         check_data(model, data);
         Vectors k;
-        return Eigen::VectorXd(
-            multibody::nonlinear_effects(model, data, vector_argument(q, "q", model.nq, k.keep[0]),
-                                         vector_argument(v, "v", model.nv, k.keep[1])));
+        return to_array(multibody::nonlinear_effects(model, data,
+                                                     vector_argument(q, "q", model.nq, k.keep[0]),
+                                                     vector_argument(v, "v", model.nv, k.keep[1])));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), "C(q, v) v + g(q)");
   m.def(
@@ -197,8 +195,7 @@ void bind_algorithms(py::module_& m) {
                                            vector_argument(q, "q", model.nq, k.keep[0]),
                                            vector_argument(v, "v", model.nv, k.keep[1]),
                                            vector_argument(tau, "tau", model.nv, k.keep[2]));
-        return py::make_tuple(Eigen::MatrixXd(data.ddq_dq), Eigen::MatrixXd(data.ddq_dv),
-                              Eigen::MatrixXd(data.Minv));
+        return py::make_tuple(to_array(data.ddq_dq), to_array(data.ddq_dv), to_array(data.Minv));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("tau"),
       "The derivatives of ABA: (ddq/dq, ddq/dv, ddq/dtau = M^-1); data.ddq holds ABA");
@@ -211,7 +208,7 @@ void bind_algorithms(py::module_& m) {
                                             vector_argument(q, "q", model.nq, k.keep[0]),
                                             vector_argument(v, "v", model.nv, k.keep[1]),
                                             vector_argument(a, "a", model.nv, k.keep[2]));
-        return py::make_tuple(Eigen::MatrixXd(data.dtau_dq), Eigen::MatrixXd(data.dtau_dv));
+        return py::make_tuple(to_array(data.dtau_dq), to_array(data.dtau_dv));
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"),
       "The derivatives of RNEA: (dtau/dq, dtau/dv); dtau/da is M");
