@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """The price of a call from Python (docs/performance.md, "Python"): ffmpc.aba on the 7-DoF iiwa
 from Python against the same machine's C++ call (bench_multibody BM_ABA/7, run between the Python
-rounds) and a no-op pybind11 call, CPU time, medians over the rounds.
+rounds) and a no-op pybind11 call, CPU time, medians over the rounds; and the price of a contact
+model written in Python: a 3 s polishing run with the built-in linear model and with the same law
+in Python (with its calc_diff), the CPU difference divided by the Python calls made.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/python_calls.py --build build [--rounds 5]
 """
@@ -10,6 +12,7 @@ import json
 import pathlib
 import statistics
 import subprocess
+import tempfile
 import time
 
 import numpy as np
@@ -41,6 +44,43 @@ def cpp_aba_us(build):
     return row["cpu_time"] / 1e3 if row["time_unit"] == "ns" else row["cpu_time"]
 
 
+class Linear(ffmpc.ContactModel):
+    """The built-in linear model's law (eq. 18) in Python, with its derivatives; counts calls."""
+    parameters = {"stiffness": [1000.0], "damping": [100.0]}
+    calls = 0
+
+    def __init__(self, stiffness, damping):
+        self.K = np.broadcast_to(np.asarray(stiffness, float), 3).copy()
+        self.B = np.broadcast_to(np.asarray(damping, float), 3).copy()
+
+    def calc(self, deflection, velocity, acceleration, force):
+        Linear.calls += 1
+        return -(self.B * acceleration) - self.K * velocity
+
+    def calc_diff(self, deflection, velocity, acceleration, force):
+        Linear.calls += 1
+        zero = np.zeros((3, 3))
+        return zero, np.diag(-self.K), np.diag(-self.B), zero
+
+
+def python_model_call_us(rounds):
+    ffmpc.register_contact_model("bench_py_linear", Linear)
+    extra = []
+    calls = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(rounds):
+            cpu = {}
+            for model in ("linear", "bench_py_linear"):
+                Linear.calls = 0
+                start = time.process_time()
+                ffmpc.run("polishing_force_feedback", out=f"{tmp}/{model}{r}",
+                          set={"plant.duration": 3.0, "controller.contact.model": model})
+                cpu[model] = time.process_time() - start
+            calls = Linear.calls
+            extra.append((cpu["bench_py_linear"] - cpu["linear"]) / calls * 1e6)
+    return statistics.median(extra), calls
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build", default="build", type=pathlib.Path)
@@ -58,9 +98,12 @@ def main():
         rows["noop"].append(per_call_us(_ffmpc._noop, args.calls))
         rows["cpp"].append(cpp_aba_us(args.build))
     python, cpp, noop = (statistics.median(rows[k]) for k in ("python", "cpp", "noop"))
+    model_us, calls = python_model_call_us(args.rounds)
     print(f"ffmpc.aba from Python, 7 DoF   {python:7.3f} us  ({python / cpp:.2f}x the C++ call)")
     print(f"aba from C++ (BM_ABA/7)        {cpp:7.3f} us")
     print(f"no-op pybind11 call            {noop:7.3f} us")
+    print(f"a Python contact model, per call (calc or calc_diff, {calls} calls per 3 s run) "
+          f"{model_us:7.3f} us")
 
 
 if __name__ == "__main__":

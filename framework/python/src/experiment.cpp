@@ -15,6 +15,7 @@
 #include "bindings.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
+#include "models.hpp"
 #include "run.hpp"
 
 namespace ffmpc::python {
@@ -27,10 +28,13 @@ namespace {
   throw FrameworkError(message);
 }
 
+// The command's session plus the contact models registered from Python (models.hpp).
 app::Session checked_session(const std::string& config, const std::vector<std::string>& overrides,
-                             std::filesystem::path& path) {
+                             std::filesystem::path& path,
+                             const std::shared_ptr<PythonErrors>& errors) {
   path = value_or_raise(app::resolve_config(config));
   app::Session session = value_or_raise(app::open_session(path, overrides));
+  add_python_models(session.registry, errors);
   if (auto errors = app::validate(session); !errors.empty()) raise_all(errors);
   return session;
 }
@@ -38,7 +42,8 @@ app::Session checked_session(const std::string& config, const std::vector<std::s
 py::dict run(const std::string& config, const std::vector<std::string>& overrides,
              const std::string& out, const py::object& progress) {
   std::filesystem::path path;
-  const app::Session session = checked_session(config, overrides, path);
+  auto model_errors = std::make_shared<PythonErrors>();
+  const app::Session session = checked_session(config, overrides, path, model_errors);
   std::atomic<bool> stop{false};
   // A progress callback that raised: rethrown once the run has ended.
   std::optional<py::error_already_set> callback_error;
@@ -46,6 +51,7 @@ py::dict run(const std::string& config, const std::vector<std::string>& override
   control.stop = &stop;
   control.progress = [&](double t, double duration) {
     if (app::stop_flag().load()) stop = true;
+    if (model_errors->any()) stop = true;
     if (progress.is_none() || callback_error) return;
     const py::gil_scoped_acquire gil;
     try {
@@ -62,6 +68,7 @@ py::dict run(const std::string& config, const std::vector<std::string>& override
     outcome = app::run_experiment(session, path, out, control);
   }
   if (callback_error) throw std::move(*callback_error);
+  model_errors->raise_if_any();
   if (!outcome) raise(outcome.error());
   py::dict result;
   result["folder"] = outcome->folder.string();
@@ -77,7 +84,9 @@ void bind_experiment(py::module_& m) {
       "_check",
       [](const std::string& config, const std::vector<std::string>& overrides) {
         std::filesystem::path path;
-        (void)checked_session(config, overrides, path);
+        auto errors = std::make_shared<PythonErrors>();
+        (void)checked_session(config, overrides, path, errors);
+        errors->raise_if_any();
         return path.string();
       },
       py::arg("config"), py::arg("overrides"));

@@ -14,6 +14,7 @@ PYBIND11_MODULE(_ffmpc, m) {
   py::register_exception<ffmpc::python::FrameworkError>(m, "Error", PyExc_ValueError);
   ffmpc::python::bind_multibody(m);
   ffmpc::python::bind_experiment(m);
+  ffmpc::python::bind_models(m);
   // The cost of a call through pybind11 alone, for bench/python_calls.py.
   m.def("_noop", [] {});
 }

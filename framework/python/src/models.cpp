@@ -1,0 +1,208 @@
+// Contact models written in Python (ffmpc.ContactModel, framework/python/ffmpc/models.py): an
+// adapter that calls the Python object's calc (and calc_diff when the class defines one; otherwise
+// the framework differentiates calc numerically) with the GIL held for each call, and the factory
+// that makes one from [controller.contact] for the registry of ffmpc.run / ffmpc.check.
+// A Python exception inside a solve cannot unwind through the solver: the law is NaN from then on
+// (the solve fails, the controller keeps its last good plan or holds), and the exception is raised
+// when the run ends.
+#include <fmt/format.h>
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "ffmpc/mpc/contact_model.hpp"
+#include "ffmpc/testing/derivatives.hpp"
+#include "models.hpp"
+
+namespace ffmpc::python {
+namespace {
+
+class PythonContactModel : public mpc::ContactModel {
+ public:
+  PythonContactModel(const ocp::ContactFrame& contact, py::object instance,
+                     std::shared_ptr<PythonErrors> errors)
+      : ContactModel(contact), instance_(std::move(instance)), errors_(std::move(errors)) {}
+  ~PythonContactModel() override {
+    const py::gil_scoped_acquire gil;
+    instance_ = py::object();
+  }
+  PythonContactModel(const PythonContactModel&) = delete;
+  PythonContactModel& operator=(const PythonContactModel&) = delete;
+
+  void calc_law(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
+                const Eigen::Vector3d& lambda) const override {
+    const py::gil_scoped_acquire gil;
+    if (!errors_->any()) {
+      try {
+        const py::object rate = instance_.attr("calc")(kinematics.deflection, kinematics.velocity,
+                                                       kinematics.acceleration, lambda);
+        data.law.rate = three(rate, "calc");
+        return;
+      } catch (py::error_already_set& e) {
+        errors_->python = std::move(e);
+      } catch (const std::exception& e) {
+        errors_->message = e.what();
+      }
+    }
+    data.law.rate.setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+
+ protected:
+  // calc's return value: three floats, else an error naming the method.
+  static Eigen::Vector3d three(const py::handle& value, const char* method) {
+    py::object keep;
+    return vector_argument(value, fmt::format("{}() of a Python contact model", method).c_str(), 3,
+                           keep);
+  }
+  py::object instance_;
+  std::shared_ptr<PythonErrors> errors_;
+};
+
+// The same with the class's own calc_diff: (∂λ̇/∂Δp, ∂λ̇/∂ṗ, ∂λ̇/∂p̈, ∂λ̇/∂λ), each 3 x 3.
+class PythonContactModelWithDerivatives final : public PythonContactModel {
+ public:
+  using PythonContactModel::PythonContactModel;
+  void calc_law_diff(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
+                     const Eigen::Vector3d& lambda) const override {
+    const py::gil_scoped_acquire gil;
+    if (!errors_->any()) {
+      try {
+        const py::tuple d = instance_.attr("calc_diff")(kinematics.deflection, kinematics.velocity,
+                                                        kinematics.acceleration, lambda);
+        if (d.size() != 4) throw py::value_error("calc_diff() must return four 3 x 3 matrices");
+        data.law.drate_ddeflection = d[0].cast<Eigen::Matrix3d>();
+        data.law.drate_dvelocity = d[1].cast<Eigen::Matrix3d>();
+        data.law.drate_dacceleration = d[2].cast<Eigen::Matrix3d>();
+        data.law.drate_dlambda = d[3].cast<Eigen::Matrix3d>();
+        return;
+      } catch (py::error_already_set& e) {
+        errors_->python = std::move(e);
+      } catch (const std::exception& e) {
+        errors_->message = e.what();
+      }
+    }
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    data.law.drate_ddeflection.setConstant(nan);
+    data.law.drate_dvelocity.setConstant(nan);
+    data.law.drate_dacceleration.setConstant(nan);
+    data.law.drate_dlambda.setConstant(nan);
+  }
+};
+
+bool defines_calc_diff(const py::object& cls) {
+  const py::object base = py::module_::import("ffmpc.models").attr("ContactModel");
+  return !cls.attr("calc_diff").is(base.attr("calc_diff"));
+}
+
+// The Python object of `cls` for the parameters of [controller.contact] it declares
+// (cls.parameters: name -> default, a float or a list of floats).
+py::object instantiate(const py::object& cls, const ConfigView& contact) {
+  py::dict kwargs;
+  for (const auto& [key, fallback] : cls.attr("parameters").cast<py::dict>()) {
+    const auto name = key.cast<std::string>();
+    if (py::isinstance<py::float_>(fallback) || py::isinstance<py::int_>(fallback)) {
+      kwargs[key] = value_or_raise(contact.get_double(name, fallback.cast<double>()));
+    } else {
+      kwargs[key] = value_or_raise(contact.get_doubles(name, fallback.cast<std::vector<double>>()));
+    }
+  }
+  return cls(**kwargs);
+}
+
+std::unique_ptr<mpc::ContactModel> make(const py::object& cls, const ocp::ContactFrame& contact,
+                                        const ConfigView& table,
+                                        std::shared_ptr<PythonErrors> errors) {
+  py::object instance = instantiate(cls, table);
+  if (defines_calc_diff(cls)) {
+    return std::make_unique<PythonContactModelWithDerivatives>(contact, std::move(instance),
+                                                               std::move(errors));
+  }
+  return std::make_unique<PythonContactModel>(contact, std::move(instance), std::move(errors));
+}
+
+py::dict registered(const py::module_& m) {
+  return m.attr("_python_contact_models").cast<py::dict>();
+}
+
+}  // namespace
+
+void PythonErrors::raise_if_any() {
+  if (python) {
+    py::error_already_set e = std::move(*python);
+    python.reset();
+    throw std::move(e);
+  }
+  if (!message.empty()) throw py::value_error(message);
+}
+
+void add_python_models(plugin::Registry& registry, const std::shared_ptr<PythonErrors>& errors) {
+  const py::dict models = registered(py::module_::import("ffmpc._ffmpc"));
+  for (const auto& [name, cls] : models) {
+    registry.add<mpc::ContactModel>(
+        name.cast<std::string>(),
+        [cls = py::reinterpret_borrow<py::object>(cls), errors](
+            const mpc::ContactModelContext& context,
+            const ConfigView& table) -> Result<std::unique_ptr<mpc::ContactModel>> {
+          // Factories run while the GIL is held (check) or released (run).
+          const py::gil_scoped_acquire gil;
+          try {
+            return make(cls, context.contact, table, errors);
+          } catch (const FrameworkError& e) {
+            return std::unexpected(Error(ErrorKind::config, e.what()));
+          } catch (py::error_already_set& e) {
+            return std::unexpected(
+                Error(ErrorKind::config, fmt::format("a Python contact model: {}", e.what())));
+          }
+        });
+  }
+}
+
+void bind_models(py::module_& m) {
+  m.attr("_python_contact_models") = py::dict();
+  m.def(
+      "_check_contact_model",
+      [](const py::object& cls, const py::dict& parameters, const std::string& axes, int points,
+         std::uint64_t seed, double tolerance) {
+        ocp::ContactFrame contact;
+        contact.naxes = axes == "xyz" ? 3 : 1;
+        contact.axes = axes == "xyz" ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{2, 0, 0};
+        const py::object instance = cls(**parameters);
+        auto errors = std::make_shared<PythonErrors>();
+        std::unique_ptr<mpc::ContactModel> model =
+            defines_calc_diff(cls)
+                ? std::unique_ptr<mpc::ContactModel>(
+                      std::make_unique<PythonContactModelWithDerivatives>(contact, instance,
+                                                                          errors))
+                : std::make_unique<PythonContactModel>(contact, instance, errors);
+        // About a contact pressed 2 cm deep, moving and accelerating a little.
+        mpc::ContactKinematics center;
+        center.deflection = Eigen::Vector3d(0.0, 0.0, -0.02);
+        const auto sample = testing::random_contact_points(
+            model->dim(), center, Eigen::Vector3d(0.01, 0.1, 1.0), 50.0, points, seed);
+        const testing::DerivativeReport report = testing::check_contact_model(*model, sample);
+        errors->raise_if_any();
+        py::list blocks;
+        for (const testing::BlockError& b : report.blocks()) {
+          py::dict row;
+          row["block"] = b.block;
+          row["error"] = b.error;
+          row["entry"] = py::make_tuple(b.row, b.col);
+          row["analytic"] = b.analytic;
+          row["numeric"] = b.numeric;
+          blocks.append(row);
+        }
+        return py::make_tuple(report.passes(tolerance), report.to_string(tolerance), blocks);
+      },
+      py::arg("cls"), py::arg("parameters"), py::arg("axes"), py::arg("points"), py::arg("seed"),
+      py::arg("tolerance"));
+}
+
+}  // namespace ffmpc::python
