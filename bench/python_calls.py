@@ -81,6 +81,39 @@ def python_model_call_us(rounds):
     return statistics.median(extra), calls
 
 
+def plan_overhead(rounds):
+    """The warm-started MPC solve from Python: ffmpc.Controller of the force-feedback polishing
+    config fed the plant states of a 3 s run (every 2 kHz sample observed, a plan every 4th, as
+    the closed loop does), wall time of each plan() call from Python against the solver's own
+    time_total of that solve (C++, inside the call), over the contact phase (t >= 2 s)."""
+    ratios, py_us, cpp_us = [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        log = ffmpc.run("polishing_force_feedback", out=f"{tmp}/r",
+                        set={"plant.duration": 3.0}).log
+        nv = sum(1 for n in log.dtype.names if n.startswith("v_"))
+        rows = [(np.array([r[f"q_{i}"] for i in range(nv)]), np.array([r[f"v_{i}"] for i in range(nv)]),
+                 np.array([r[f"tau_meas_{i}"] for i in range(nv)]),
+                 np.array([0.0, 0.0, r["lambda_meas_z"]]), r["t"]) for r in log]
+        for _ in range(rounds):
+            controller = ffmpc.Controller.from_config("polishing_force_feedback")
+            controller.start(*rows[0][:4])
+            python, inside = 0.0, 0.0
+            for k, (q, v, tau, force, t) in enumerate(rows):
+                controller.observe(q, v, tau, force)
+                if k % 4 == 3:
+                    start = time.perf_counter()
+                    report = controller.plan(t)
+                    elapsed = time.perf_counter() - start
+                    if t >= 2.0:
+                        python += elapsed
+                        inside += report["time_total"]
+            ratios.append(python / inside)
+            n = sum(1 for r in rows[3::4] if r[4] >= 2.0)
+            py_us.append(python / n * 1e6)
+            cpp_us.append(inside / n * 1e6)
+    return statistics.median(py_us), statistics.median(cpp_us), statistics.median(ratios)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build", default="build", type=pathlib.Path)
@@ -99,9 +132,12 @@ def main():
         rows["cpp"].append(cpp_aba_us(args.build))
     python, cpp, noop = (statistics.median(rows[k]) for k in ("python", "cpp", "noop"))
     model_us, calls = python_model_call_us(args.rounds)
+    plan_py, plan_cpp, plan_ratio = plan_overhead(args.rounds)
     print(f"ffmpc.aba from Python, 7 DoF   {python:7.3f} us  ({python / cpp:.2f}x the C++ call)")
     print(f"aba from C++ (BM_ABA/7)        {cpp:7.3f} us")
     print(f"no-op pybind11 call            {noop:7.3f} us")
+    print(f"Controller.plan() from Python  {plan_py:7.1f} us wall, the solve inside it {plan_cpp:.1f} us "
+          f"({plan_ratio:.3f}x)")
     print(f"a Python contact model, per call (calc or calc_diff, {calls} calls per 3 s run) "
           f"{model_us:7.3f} us")
 

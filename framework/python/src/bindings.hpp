@@ -8,5 +8,6 @@ namespace ffmpc::python {
 void bind_multibody(pybind11::module_& m);
 void bind_experiment(pybind11::module_& m);
 void bind_models(pybind11::module_& m);
+void bind_controller(pybind11::module_& m);
 
 }  // namespace ffmpc::python
