@@ -34,25 +34,12 @@
 #include "ffmpc/experiment/study.hpp"
 #include "interrupt.hpp"
 #include "progress.hpp"
+#include "study.hpp"
 
 namespace ffmpc::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct StudyOptions {
-  std::string config;
-  std::vector<std::string> overrides;
-  std::string out;
-  int threads = 0;
-  bool keep_logs = false;
-  std::string plan;                // --plan DIR
-  std::vector<std::string> shard;  // --shard I/N DIR
-  std::vector<std::string> run;    // --run NAME DIR
-  std::string merge;               // --merge DIR
-  std::string resume;              // --resume DIR
-  std::string progress;            // --progress
-};
 
 void print(const std::string& text) {
   std::fwrite(text.data(), 1, text.size(), stdout);
@@ -301,6 +288,8 @@ Result<std::pair<std::size_t, std::size_t>> parse_shard(const std::string& text)
   return std::pair{i, n};
 }
 
+}  // namespace
+
 int run_study_command(const StudyOptions& options) {
   const auto started = std::chrono::steady_clock::now();
   const int modes = (options.config.empty() ? 0 : 1) + (options.shard.empty() ? 0 : 1) +
@@ -376,6 +365,8 @@ int run_study_command(const StudyOptions& options) {
   // A shard's failed runs are results, which --merge lists: the shard itself succeeded.
   return 0;
 }
+
+namespace {
 
 void add_study_command(CLI::App& app, Context& ctx) {
   auto options = std::make_shared<StudyOptions>();

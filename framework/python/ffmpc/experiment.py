@@ -106,3 +106,51 @@ def load_run(folder: PathLike) -> Run:
     return Run(folder=folder, summary=summary, log=read_csv(folder / "log.csv"),
                timing=read_csv(timing) if timing.is_file() else None,
                config=tomllib.loads(config.read_text()) if config.is_file() else {})
+
+
+@dataclasses.dataclass
+class Study:
+    """A study's result folder, read: `summary` is study.json (its "runs" one entry per run with
+    its metrics), `tables` tables.md's text, `runs` the folders of the runs that kept their log,
+    read as load_run reads them (keep_logs=True)."""
+    folder: pathlib.Path
+    summary: dict
+    tables: str
+    runs: dict
+
+
+def study(config: PathLike, set: Optional[Mapping[str, Any]] = None,
+          out: Optional[PathLike] = None, threads: int = 0, keep_logs: bool = False,
+          progress: str = "auto") -> Study:
+    """`ffmpc study CONFIG --set ... --out OUT --threads N [--keep-logs]`: the study of the
+    config's [study], its runs in parallel on `threads` workers (0: study.threads, else every
+    core), printing as the command does (progress: "auto", "bar", "lines" or "none"). Raises
+    ffmpc.Error when the study fails (its messages are printed above), KeyboardInterrupt on
+    Ctrl-C (the finished runs are kept: `ffmpc study --resume OUT` runs the rest)."""
+    result = _ffmpc._study(str(config), overrides(set), "" if out is None else str(out),
+                           int(threads), bool(keep_logs), progress)
+    if result["interrupted"]:
+        raise KeyboardInterrupt(f"ffmpc.study interrupted; {result['folder']} holds what ran")
+    if result["exit_code"] != 0:
+        raise _ffmpc.Error(f"ffmpc.study: the study in {result['folder']} failed (exit code "
+                           f"{result['exit_code']}; its messages are above)")
+    return load_study(result["folder"])
+
+
+def load_study(folder: PathLike) -> Study:
+    """A result folder of `ffmpc study` (or of ffmpc.study)."""
+    folder = pathlib.Path(folder)
+    path = folder / "study.json"
+    if not path.is_file():
+        raise _ffmpc.Error(f"{folder}: not a study folder (no study.json)")
+    with path.open() as f:
+        summary = json.load(f)
+    tables = folder / "tables.md"
+    runs = {}
+    runs_dir = folder / "runs"
+    if runs_dir.is_dir():
+        for run_dir in sorted(runs_dir.iterdir()):
+            if (run_dir / "summary.json").is_file() and (run_dir / "log.csv").is_file():
+                runs[run_dir.name] = load_run(run_dir)
+    return Study(folder=folder, summary=summary,
+                 tables=tables.read_text() if tables.is_file() else "", runs=runs)

@@ -17,6 +17,7 @@
 #include "interrupt.hpp"
 #include "models.hpp"
 #include "run.hpp"
+#include "study.hpp"
 
 namespace ffmpc::python {
 namespace {
@@ -76,9 +77,40 @@ py::dict run(const std::string& config, const std::vector<std::string>& override
   return result;
 }
 
+// `ffmpc study CONFIG --set ... --out OUT --threads N [--keep-logs]`, printing as the command.
+py::dict study(const std::string& config, const std::vector<std::string>& overrides,
+               const std::string& out, int threads, bool keep_logs, const std::string& progress) {
+  if (!py::dict(py::module_::import("ffmpc._ffmpc").attr("_python_contact_models")).empty()) {
+    // A study's runs build their own sessions, on worker threads: not with Python models.
+    py::module_::import("warnings")
+        .attr("warn")(
+            "ffmpc.study: the contact models registered from Python are not available "
+            "to a study's runs");
+  }
+  app::StudyOptions options;
+  options.config = value_or_raise(app::resolve_config(config)).string();
+  options.overrides = overrides;
+  options.out = app::output_directory(out, options.config).string();
+  options.threads = threads;
+  options.keep_logs = keep_logs;
+  options.progress = progress;
+  int code = 0;
+  {
+    const py::gil_scoped_release released;
+    code = app::run_study_command(options);
+  }
+  py::dict result;
+  result["folder"] = options.out;
+  result["exit_code"] = code;
+  result["interrupted"] = app::stop_flag().load();
+  return result;
+}
+
 }  // namespace
 
 void bind_experiment(py::module_& m) {
+  m.def("_study", &study, py::arg("config"), py::arg("overrides"), py::arg("out"),
+        py::arg("threads"), py::arg("keep_logs"), py::arg("progress"));
   m.def("_run", &run, py::arg("config"), py::arg("overrides"), py::arg("out"), py::arg("progress"));
   m.def(
       "_check",
