@@ -125,3 +125,33 @@ def test_registration_refuses_what_is_not_a_model():
         parameters = {"stiffness": "stiff"}
     with pytest.raises(ValueError, match=r"BadParameter.parameters\['stiffness'\]"):
         ffmpc.register_contact_model("bad", BadParameter)
+
+
+def test_a_study_runs_a_python_model_one_run_at_a_time(tmp_path, capfd):
+    study = tmp_path / "study.toml"
+    study.write_text(f"""
+[study]
+pid = [true]
+seeds = [3, 5]
+tilts_deg = [0.0]
+set = ["plant.duration=0.5"]
+threads = 2
+
+[[study.variant]]
+name = "python"
+config = "{CONFIG}"
+set = ['controller.contact.model="py_linear_d"']
+
+[[study.variant]]
+name = "builtin"
+config = "{CONFIG}"
+""")
+    result = ffmpc.study(study, out=tmp_path / "s", progress="none")
+    assert "4 runs on 1 threads" in capfd.readouterr().out
+    runs = {r["name"]: r for r in result.summary["runs"]}
+    assert len(runs) == 4 and all(r["ok"] for r in runs.values())
+    for seed in (3, 5):
+        python = runs[f"python-pid-s{seed}-t0"]
+        builtin = runs[f"builtin-pid-s{seed}-t0"]
+        for key in ("E_P_mm", "E_lambda_N", "lambda_max_N"):
+            assert python[key] == pytest.approx(builtin[key], rel=1e-9, abs=1e-12), key

@@ -43,10 +43,10 @@ py::dict report_dict(const solver::SolveReport& r) {
 class Controller {
  public:
   Controller(const std::string& config, const std::vector<std::string>& overrides)
-      : errors_(std::make_shared<PythonErrors>()) {
+      : errors_(&python_model_errors()) {
+    *errors_ = PythonErrors{};
     const auto path = value_or_raise(app::resolve_config(config));
     session_ = std::make_unique<app::Session>(value_or_raise(app::open_session(path, overrides)));
-    add_python_models(session_->registry, errors_);
     const ConfigView root = session_->config.root();
     robot_ = value_or_raise(multibody::read_robot(value_or_raise(root.table("robot"))));
     controller_ = value_or_raise(mpc::build_controller(root, session_->registry, robot_));
@@ -100,7 +100,7 @@ class Controller {
     return m;
   }
 
-  std::shared_ptr<PythonErrors> errors_;
+  PythonErrors* errors_;
   std::unique_ptr<app::Session> session_;
   multibody::RobotSetup robot_;
   std::unique_ptr<mpc::Controller> controller_;

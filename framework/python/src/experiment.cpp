@@ -31,11 +31,9 @@ namespace {
 
 // The command's session plus the contact models registered from Python (models.hpp).
 app::Session checked_session(const std::string& config, const std::vector<std::string>& overrides,
-                             std::filesystem::path& path,
-                             const std::shared_ptr<PythonErrors>& errors) {
+                             std::filesystem::path& path) {
   path = value_or_raise(app::resolve_config(config));
   app::Session session = value_or_raise(app::open_session(path, overrides));
-  add_python_models(session.registry, errors);
   if (auto errors = app::validate(session); !errors.empty()) raise_all(errors);
   return session;
 }
@@ -43,8 +41,9 @@ app::Session checked_session(const std::string& config, const std::vector<std::s
 py::dict run(const std::string& config, const std::vector<std::string>& overrides,
              const std::string& out, const py::object& progress) {
   std::filesystem::path path;
-  auto model_errors = std::make_shared<PythonErrors>();
-  const app::Session session = checked_session(config, overrides, path, model_errors);
+  PythonErrors* model_errors = &python_model_errors();
+  *model_errors = PythonErrors{};
+  const app::Session session = checked_session(config, overrides, path);
   std::atomic<bool> stop{false};
   // A progress callback that raised: rethrown once the run has ended.
   std::optional<py::error_already_set> callback_error;
@@ -80,13 +79,8 @@ py::dict run(const std::string& config, const std::vector<std::string>& override
 // `ffmpc study CONFIG --set ... --out OUT --threads N [--keep-logs]`, printing as the command.
 py::dict study(const std::string& config, const std::vector<std::string>& overrides,
                const std::string& out, int threads, bool keep_logs, const std::string& progress) {
-  if (!py::dict(py::module_::import("ffmpc._ffmpc").attr("_python_contact_models")).empty()) {
-    // A study's runs build their own sessions, on worker threads: not with Python models.
-    py::module_::import("warnings")
-        .attr("warn")(
-            "ffmpc.study: the contact models registered from Python are not available "
-            "to a study's runs");
-  }
+  // Python models hold the GIL for each call: worker threads would only wait for one another.
+  if (python_models_registered()) threads = 1;
   app::StudyOptions options;
   options.config = value_or_raise(app::resolve_config(config)).string();
   options.overrides = overrides;
@@ -95,10 +89,12 @@ py::dict study(const std::string& config, const std::vector<std::string>& overri
   options.keep_logs = keep_logs;
   options.progress = progress;
   int code = 0;
+  python_model_errors() = PythonErrors{};
   {
     const py::gil_scoped_release released;
     code = app::run_study_command(options);
   }
+  python_model_errors().raise_if_any();
   py::dict result;
   result["folder"] = options.out;
   result["exit_code"] = code;
@@ -116,9 +112,9 @@ void bind_experiment(py::module_& m) {
       "_check",
       [](const std::string& config, const std::vector<std::string>& overrides) {
         std::filesystem::path path;
-        auto errors = std::make_shared<PythonErrors>();
-        (void)checked_session(config, overrides, path, errors);
-        errors->raise_if_any();
+        python_model_errors() = PythonErrors{};
+        (void)checked_session(config, overrides, path);
+        python_model_errors().raise_if_any();
         return path.string();
       },
       py::arg("config"), py::arg("overrides"));

@@ -18,6 +18,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "commands.hpp"
 #include "ffmpc/mpc/contact_model.hpp"
 #include "ffmpc/testing/derivatives.hpp"
 #include "models.hpp"
@@ -27,9 +28,8 @@ namespace {
 
 class PythonContactModel : public mpc::ContactModel {
  public:
-  PythonContactModel(const ocp::ContactFrame& contact, py::object instance,
-                     std::shared_ptr<PythonErrors> errors)
-      : ContactModel(contact), instance_(std::move(instance)), errors_(std::move(errors)) {}
+  PythonContactModel(const ocp::ContactFrame& contact, py::object instance)
+      : ContactModel(contact), instance_(std::move(instance)), errors_(&python_model_errors()) {}
   ~PythonContactModel() override {
     const py::gil_scoped_acquire gil;
     instance_ = py::object();
@@ -63,7 +63,7 @@ class PythonContactModel : public mpc::ContactModel {
                            keep);
   }
   py::object instance_;
-  std::shared_ptr<PythonErrors> errors_;
+  PythonErrors* errors_;
 };
 
 // The same with the class's own calc_diff: (∂λ̇/∂Δp, ∂λ̇/∂ṗ, ∂λ̇/∂p̈, ∂λ̇/∂λ), each 3 x 3.
@@ -118,14 +118,12 @@ py::object instantiate(const py::object& cls, const ConfigView& contact) {
 }
 
 std::unique_ptr<mpc::ContactModel> make(const py::object& cls, const ocp::ContactFrame& contact,
-                                        const ConfigView& table,
-                                        std::shared_ptr<PythonErrors> errors) {
+                                        const ConfigView& table) {
   py::object instance = instantiate(cls, table);
   if (defines_calc_diff(cls)) {
-    return std::make_unique<PythonContactModelWithDerivatives>(contact, std::move(instance),
-                                                               std::move(errors));
+    return std::make_unique<PythonContactModelWithDerivatives>(contact, std::move(instance));
   }
-  return std::make_unique<PythonContactModel>(contact, std::move(instance), std::move(errors));
+  return std::make_unique<PythonContactModel>(contact, std::move(instance));
 }
 
 py::dict registered(const py::module_& m) {
@@ -143,18 +141,33 @@ void PythonErrors::raise_if_any() {
   if (!message.empty()) throw py::value_error(message);
 }
 
-void add_python_models(plugin::Registry& registry, const std::shared_ptr<PythonErrors>& errors) {
+PythonErrors& python_model_errors() {
+  static PythonErrors* errors = new PythonErrors();  // never destroyed: it may hold a Python object
+  return *errors;
+}
+
+bool python_models_registered() {
+  const py::gil_scoped_acquire gil;
+  return !registered(py::module_::import("ffmpc._ffmpc")).empty();
+}
+
+namespace {
+
+// Every class of ffmpc.register_contact_model under its name, in each session's registry (a
+// built-in registration of the command's session code: ffmpc.run, check, study, Controller).
+void add_python_models(plugin::Registry& registry) {
+  const py::gil_scoped_acquire gil;
   const py::dict models = registered(py::module_::import("ffmpc._ffmpc"));
   for (const auto& [name, cls] : models) {
     registry.add<mpc::ContactModel>(
         name.cast<std::string>(),
-        [cls = py::reinterpret_borrow<py::object>(cls), errors](
+        [cls = std::make_shared<py::object>(py::reinterpret_borrow<py::object>(cls))](
             const mpc::ContactModelContext& context,
             const ConfigView& table) -> Result<std::unique_ptr<mpc::ContactModel>> {
           // Factories run while the GIL is held (check) or released (run).
           const py::gil_scoped_acquire gil;
           try {
-            return make(cls, context.contact, table, errors);
+            return make(*cls, context.contact, table);
           } catch (const FrameworkError& e) {
             return std::unexpected(Error(ErrorKind::config, e.what()));
           } catch (py::error_already_set& e) {
@@ -165,8 +178,11 @@ void add_python_models(plugin::Registry& registry, const std::shared_ptr<PythonE
   }
 }
 
+}  // namespace
+
 void bind_models(py::module_& m) {
   m.attr("_python_contact_models") = py::dict();
+  static const app::BuiltinsRegistration registration{add_python_models};
   m.def(
       "_check_contact_model",
       [](const py::object& cls, const py::dict& parameters, const std::string& axes, int points,
@@ -175,20 +191,20 @@ void bind_models(py::module_& m) {
         contact.naxes = axes == "xyz" ? 3 : 1;
         contact.axes = axes == "xyz" ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{2, 0, 0};
         const py::object instance = cls(**parameters);
-        auto errors = std::make_shared<PythonErrors>();
+        PythonErrors& errors = python_model_errors();
+        errors = PythonErrors{};
         std::unique_ptr<mpc::ContactModel> model =
             defines_calc_diff(cls)
                 ? std::unique_ptr<mpc::ContactModel>(
-                      std::make_unique<PythonContactModelWithDerivatives>(contact, instance,
-                                                                          errors))
-                : std::make_unique<PythonContactModel>(contact, instance, errors);
+                      std::make_unique<PythonContactModelWithDerivatives>(contact, instance))
+                : std::make_unique<PythonContactModel>(contact, instance);
         // About a contact pressed 2 cm deep, moving and accelerating a little.
         mpc::ContactKinematics center;
         center.deflection = Eigen::Vector3d(0.0, 0.0, -0.02);
         const auto sample = testing::random_contact_points(
             model->dim(), center, Eigen::Vector3d(0.01, 0.1, 1.0), 50.0, points, seed);
         const testing::DerivativeReport report = testing::check_contact_model(*model, sample);
-        errors->raise_if_any();
+        errors.raise_if_any();
         py::list blocks;
         for (const testing::BlockError& b : report.blocks()) {
           py::dict row;

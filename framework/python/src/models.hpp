@@ -19,7 +19,10 @@ struct PythonErrors {
   void raise_if_any();
 };
 
-// Registers every class of ffmpc.register_contact_model under its name. Call with the GIL held.
-void add_python_models(plugin::Registry& registry, const std::shared_ptr<PythonErrors>& errors);
+// The errors of the Python models of this process (the models of every session share them): a
+// run clears them first and raises the first one when it ends.
+[[nodiscard]] PythonErrors& python_model_errors();
+// Whether any class was registered by ffmpc.register_contact_model.
+[[nodiscard]] bool python_models_registered();
 
 }  // namespace ffmpc::python
