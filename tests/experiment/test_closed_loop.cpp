@@ -115,6 +115,32 @@ TEST(ClosedLoopRun, SameSeedGivesAByteIdenticalLog) {
   EXPECT_NE(la, slurp(c.dir / "log.csv"));
 }
 
+// A study run without --keep-logs writes no log: the run, its metrics and solver statistics
+// are those of the run that writes one.
+TEST(ClosedLoopRun, ADiscardingLogWritesNoFileAndChangesNoResult) {
+  const std::vector<std::string> overrides{"plant.duration=1.5", "metrics.start=1.0"};
+  const RunResult kept = run("force_feedback", "kept", overrides);
+  LoadedConfig l = load_polishing("force_feedback", overrides);
+  auto e = Experiment::from_config(l.config.root(), l.registry);
+  ASSERT_TRUE(e) << e.error().to_string();
+  RunLog discarding = RunLog::discarding();
+  EXPECT_TRUE(discarding.log_path().empty());
+  auto s = (*e)->run(discarding, {});
+  ASSERT_TRUE(s) << s.error().to_string();
+  EXPECT_TRUE(s->completed);
+  EXPECT_GT(s->metrics.cycles, 0);
+  EXPECT_EQ(s->metrics.cycles, kept.summary.metrics.cycles);
+  EXPECT_EQ(s->metrics.position_error_mm, kept.summary.metrics.position_error_mm);
+  EXPECT_EQ(s->metrics.force_error_n, kept.summary.metrics.force_error_n);
+  EXPECT_EQ(s->metrics.force_max_n, kept.summary.metrics.force_max_n);
+  EXPECT_EQ(s->metrics.torque_error_nm, kept.summary.metrics.torque_error_nm);
+  EXPECT_EQ(s->solver.plans, kept.summary.solver.plans);
+  EXPECT_EQ(s->solver.mean_iterations, kept.summary.solver.mean_iterations);
+  EXPECT_EQ(s->solver.mean_kkt, kept.summary.solver.mean_kkt);
+  EXPECT_TRUE(discarding.status());
+  EXPECT_TRUE(discarding.sync());
+}
+
 TEST(ClosedLoopRun, StopLeavesAFlushedLogOfWhatRan) {
   std::atomic<bool> stop{false};
   RunControl control;

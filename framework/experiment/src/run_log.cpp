@@ -135,7 +135,8 @@ Result<RunLog> RunLog::create(const std::filesystem::path& directory, int nq, in
 }
 
 void RunLog::write(const LogRow& r) {
-  std::string& out = log_.row();
+  if (!log_) return;
+  std::string& out = log_->row();
   append_number(out, r.t);
   out += ',';
   append_vector(out, r.q);
@@ -153,11 +154,12 @@ void RunLog::write(const LogRow& r) {
   out += std::to_string(r.sqp_iterations);
   out += ',';
   append_number(out, r.kkt);
-  log_.end_row();
+  log_->end_row();
 }
 
 void RunLog::write_timing(double t, double solve_seconds, int iterations, double kkt) {
-  std::string& out = timing_.row();
+  if (!timing_) return;
+  std::string& out = timing_->row();
   append_number(out, t);
   out += ',';
   append_number(out, 1e3 * solve_seconds);
@@ -165,22 +167,25 @@ void RunLog::write_timing(double t, double solve_seconds, int iterations, double
   out += std::to_string(iterations);
   out += ',';
   append_number(out, kkt);
-  timing_.end_row();
+  timing_->end_row();
 }
 
 Status RunLog::flush() {
-  if (auto s = log_.flush(); !s) return s;
-  return timing_.flush();
+  if (!log_) return {};
+  if (auto s = log_->flush(); !s) return s;
+  return timing_->flush();
 }
 
 Status RunLog::status() const {
-  if (auto s = log_.status(); !s) return s;
-  return timing_.status();
+  if (!log_) return {};
+  if (auto s = log_->status(); !s) return s;
+  return timing_->status();
 }
 
 Status RunLog::sync() {
-  if (auto s = log_.sync(); !s) return s;
-  return timing_.sync();
+  if (!log_) return {};
+  if (auto s = log_->sync(); !s) return s;
+  return timing_->sync();
 }
 
 JsonObject& JsonObject::add(std::string key, double value) {

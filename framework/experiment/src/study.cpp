@@ -1018,18 +1018,16 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
   if (!experiment) return fail_with(experiment.error());
   if (auto s = config->check_unknown_keys(); !s) return fail_with(s.error());
 
-  // The log is the runner's output and is dropped unless asked for; summary.json stays.
+  // The log is the runner's output and is not written unless asked for; summary.json stays.
   Result<RunSummary> summary;
   {
-    auto log = RunLog::create(dir, (*experiment)->nq(), (*experiment)->nv(), (*experiment)->nv());
+    auto log = options.keep_logs ? RunLog::create(dir, (*experiment)->nq(), (*experiment)->nv(),
+                                                  (*experiment)->nv())
+                                 : RunLog::discarding();
     if (!log) return fail_with(log.error());
     RunControl control;
     control.stop = options.stop;
     summary = (*experiment)->run(*log, control);
-    if (summary && !options.keep_logs) {
-      fs::remove(log->log_path(), ec);
-      fs::remove(log->timing_path(), ec);
-    }
   }
   if (!summary) return fail_with(summary.error());
   const RunOutcome verdict = outcome_from_summary(run, *summary, summary->wall_seconds);

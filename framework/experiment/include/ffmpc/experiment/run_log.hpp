@@ -78,11 +78,14 @@ class CsvFile {
   std::optional<Error> error_;
 };
 
-// log.csv writer.
+// log.csv and timing.csv writer.
 class RunLog {
  public:
   [[nodiscard]] static Result<RunLog> create(const std::filesystem::path& directory, int nq, int nv,
                                              int nu);
+  // A log that keeps nothing: no file, no row formatted (a study run whose log would be deleted;
+  // formatting its rows cost about 6 % of the run, docs/performance.md).
+  [[nodiscard]] static RunLog discarding() { return RunLog(std::nullopt, std::nullopt); }
   void write(const LogRow& row);
   // Wall-clock time of one plan (timing.csv): plan time t, solve time, iterations, KKT.
   void write_timing(double t, double solve_seconds, int iterations, double kkt);
@@ -91,13 +94,15 @@ class RunLog {
   [[nodiscard]] Status status() const;
   // flush and fsync both files (the end of a run).
   [[nodiscard]] Status sync();
-  [[nodiscard]] const std::filesystem::path& log_path() const { return log_.path(); }
-  [[nodiscard]] const std::filesystem::path& timing_path() const { return timing_.path(); }
+  // The files' paths (empty for a discarding log).
+  [[nodiscard]] std::filesystem::path log_path() const { return log_ ? log_->path() : ""; }
+  [[nodiscard]] std::filesystem::path timing_path() const { return timing_ ? timing_->path() : ""; }
 
  private:
-  RunLog(CsvFile log, CsvFile timing) : log_(std::move(log)), timing_(std::move(timing)) {}
-  CsvFile log_;
-  CsvFile timing_;
+  RunLog(std::optional<CsvFile> log, std::optional<CsvFile> timing)
+      : log_(std::move(log)), timing_(std::move(timing)) {}
+  std::optional<CsvFile> log_;
+  std::optional<CsvFile> timing_;
 };
 
 // A flat JSON object written in insertion order (summary.json).
