@@ -54,6 +54,13 @@ void BM_BulletStep(benchmark::State& state) {
 }
 BENCHMARK(BM_BulletStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// Building the Bullet world, once per closed-loop run (a study builds one per run).
+void BM_BulletPlantCreate(benchmark::State& state) {
+  const Robot r = robot();
+  for (auto _ : state) benchmark::DoNotOptimize(bullet(r, 0.002));
+}
+BENCHMARK(BM_BulletPlantCreate)->Unit(benchmark::kMicrosecond);
+
 void BM_ImperfectBulletStep(benchmark::State& state) {
   const Robot r = robot();
   plant::ImperfectionSettings settings;  // the study's imperfections, PID on

@@ -44,6 +44,16 @@ LinkFrame principal_frame(const multibody::Inertia& inertia) {
   return frame;
 }
 
+// Bullet's default pools hold 4096 contact manifolds and 4096 collision algorithms (megabytes,
+// all written at construction: about 5 % of a 10 s study run's CPU). This world has one contact
+// pair; a pool that runs out falls back to the heap, so the sizes change memory, not physics.
+btDefaultCollisionConstructionInfo small_pools() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 4;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 8;
+  return info;
+}
+
 struct MeasuredForceKey {
   std::string measured_force = "world_z";
   static void declare(Declaration<MeasuredForceKey>& d) {
@@ -136,7 +146,7 @@ BulletPlant::BulletPlant(Key, const plant::PlantSetup& setup, const BulletPlantS
     : settings_(settings),
       nv_(setup.model->nv),
       dt_(1.0 / settings.rate_hz),
-      collision_configuration_(std::make_unique<btDefaultCollisionConfiguration>()),
+      collision_configuration_(std::make_unique<btDefaultCollisionConfiguration>(small_pools())),
       dispatcher_(std::make_unique<btCollisionDispatcher>(collision_configuration_.get())),
       broadphase_(std::make_unique<btDbvtBroadphase>()),
       solver_(std::make_unique<btMultiBodyConstraintSolver>()),
