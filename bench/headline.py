@@ -1,13 +1,16 @@
 #!/usr/bin/python3
 """docs/performance.md's headline table: the same benchmarks from two or more builds, alternated.
 
-  bench/headline.py [--rounds R] [--cpu C] [--no-study] [--no-transport] LABEL=BUILD_DIR ...
+  bench/headline.py [--rounds R] [--cpu C] [--rows REGEX] [--no-study] [--no-transport]
+                    LABEL=BUILD_DIR ...
   e.g. bench/headline.py --rounds 3 native=build-native x86-64-v3=build-v3
+       bench/headline.py --rows Bullet --no-transport native=build-native x86-64-v3=build-v3
 
 Each round runs every benchmark of the table once per build, the builds' order alternating from
 round to round, pinned to one CPU (taskset -c C). A figure is the median over the rounds of the
 benchmark's CPU time (or of the named counter), and each is also given as a multiple of the same
-build's BM_ABADerivatives/7 in the same rounds. Prints the Markdown table, then the raw medians as
+build's BM_ABADerivatives/7 in the same rounds. --rows keeps the rows whose label matches REGEX (and
+∂ABA, which the ratios need). Prints the Markdown table, then the raw medians as
 JSON on stderr. The study row times `ffmpc study configs/study.toml` on one seed (42 runs, one
 thread) by the children's CPU seconds; the DDS rows are the native build's only (the ISA does not
 enter a round trip). CYCLONEDDS_URI must pin Cyclone to loopback (configs/cyclonedds/loopback.xml).
@@ -47,7 +50,9 @@ ROWS = [
      "MpcLoop/force_feedback/numerical/iterations:1", "solve_cpu_us"),
     ("Bullet plant cycle", "plant", "BM_BulletStep/0", None),
     ("Bullet plant cycle behind the imperfections", "plant", "BM_ImperfectBulletStep", None),
+    ("Bullet plant construction (once per run)", "plant", "BM_BulletPlantCreate", None),
 ]
+ABA = "BM_ABADerivatives/7"
 TRANSPORT = [
     ("DDS round trip, lockstep, defaults (median / p99)", "BM_RoundTrip2kHz/0/iterations:1"),
     ("DDS round trip, lockstep, both on one CPU (median / p99)", "BM_RoundTripPinned/0/iterations:1"),
@@ -94,15 +99,17 @@ def main():
     parser.add_argument("builds", nargs="+", help="LABEL=BUILD_DIR")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--cpu", type=int, default=1)
+    parser.add_argument("--rows", default="", help="only the rows whose label matches (regex)")
     parser.add_argument("--no-study", action="store_true")
     parser.add_argument("--no-transport", action="store_true")
     args = parser.parse_args()
     builds = [b.split("=", 1) for b in args.builds]
+    rows = [r for r in ROWS if r[2] == ABA or re.search(args.rows, r[0])]
     values = {label: {} for label, _ in builds}
     for r in range(args.rounds):
         order = builds if r % 2 == 0 else builds[::-1]
         for label, build in order:
-            for _, binary, pattern, counter in ROWS:
+            for _, binary, pattern, counter in rows:
                 for entry in run_bench(build, binary, pattern, args.cpu):
                     name = entry["run_name"]
                     values[label].setdefault(name, []).append(figure(entry, counter, name))
@@ -115,19 +122,19 @@ def main():
         v = med[label][name]
         text = f"{v:.3g}" if v < 100 else f"{v:.0f}"
         if ratio:
-            text += f" ({v / med[label]['BM_ABADerivatives/7']:.1f}×)"
+            text += f" ({v / med[label][ABA]:.1f}×)"
         return text
 
     labels = [label for label, _ in builds]
     print("| CPU µs (× ∂ABA) | " + " | ".join(labels) + " | benchmark |")
     print("|---|" + "---|" * len(labels) + "---|")
-    for row, binary, pattern, _ in ROWS:
+    for row, binary, pattern, _ in rows:
         if "[01]" in pattern:
             dyn, fix = pattern.replace("[01]", "0"), pattern.replace("[01]", "1")
             cells = [f"{cell(l, dyn, False)} / {cell(l, fix, False)}" for l in labels]
         else:
             name = next(k for k in med[labels[0]] if re.fullmatch(pattern, k))
-            cells = [cell(l, name, name != "BM_ABADerivatives/7") for l in labels]
+            cells = [cell(l, name, name != ABA) for l in labels]
         print(f"| {row} | " + " | ".join(cells) + f" | `bench_{binary}` `{pattern}` |")
     if not args.no_study:
         cells = [f"{med[l]['study']:.2f} s" for l in labels]
