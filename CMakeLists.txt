@@ -47,6 +47,11 @@ include(ffmpc_plugin)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.10 QUIET)
+if(NOT nlohmann_json_FOUND)
+  message(FATAL_ERROR "nlohmann-json 3.10 or later not found: install nlohmann-json3-dev "
+                      "(scripts/bootstrap installs it)")
+endif()
 
 add_subdirectory(framework)
 add_subdirectory(plugins)

@@ -90,24 +90,20 @@ std::string num(double x) {
   if (!std::isfinite(x)) return x > 0 ? "inf" : (x < 0 ? "-inf" : "nan");
   return fmt::format("{}", x);
 }
-std::string json_num(double x) {
-  return std::isfinite(x) ? fmt::format("{}", x) : "null";
-}
-
 template <class Vec>
-std::string json_vector(const Vec& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json_num(v[i]);
-  return s + "]";
+Json json_vector(const Vec& v) {
+  Json out = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v[i]);
+  return out;
 }
 
 template <class Mat>
-std::string json_rows(const Mat& m) {
-  std::string s = "[";
+Json json_rows(const Mat& m) {
+  Json out = Json::array();
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    s += (r ? ", " : "") + json_vector(Eigen::VectorXd(m.row(r).transpose()));
+    out.push_back(json_vector(Eigen::VectorXd(m.row(r).transpose())));
   }
-  return s + "]";
+  return out;
 }
 
 template <class Mat>
@@ -176,41 +172,35 @@ int run_inspect(const InspectOptions& o) {
 
   std::string out;
   if (o.json) {
-    std::string names = "[";
-    for (std::size_t i = 1; i < model.njoints(); ++i) {
-      names += (i > 1 ? ", " : "") + json_string(model.joints[i].name);
-    }
-    names += "]";
-    std::string frames = "[";
-    for (std::size_t i = 0; i < model.nframes(); ++i) {
-      frames += (i ? ", " : "") + json_string(model.frames[i].name);
-    }
-    frames += "]";
-    out += "{\n";
-    out += fmt::format("  \"model\": {},\n", json_string(model.name));
-    out += fmt::format("  \"nq\": {},\n  \"nv\": {},\n", model.nq, model.nv);
-    out += fmt::format("  \"joint_names\": {},\n", names);
-    out += fmt::format("  \"total_mass\": {},\n", json_num(model.total_mass()));
-    out +=
-        fmt::format("  \"lower_position_limit\": {},\n", json_vector(model.lower_position_limit));
-    out +=
-        fmt::format("  \"upper_position_limit\": {},\n", json_vector(model.upper_position_limit));
-    out += fmt::format("  \"velocity_limit\": {},\n", json_vector(model.velocity_limit));
-    out += fmt::format("  \"effort_limit\": {},\n", json_vector(model.effort_limit));
-    out += fmt::format("  \"damping\": {},\n", json_vector(model.damping));
-    out += fmt::format("  \"friction\": {},\n", json_vector(model.friction));
-    out += fmt::format("  \"frames\": {},\n", frames);
-    out += fmt::format("  \"q\": {},\n  \"v\": {},\n  \"tau\": {},\n", json_vector(*q),
-                       json_vector(*v), json_vector(*tau));
-    out += fmt::format("  \"mass_matrix\": {},\n", json_rows(M));
-    out += fmt::format("  \"nonlinear_effects\": {},\n", json_vector(h));
-    out += fmt::format("  \"gravity\": {},\n", json_vector(g));
-    out += fmt::format("  \"aba\": {},\n", json_vector(ddq));
-    out += fmt::format(
-        "  \"frame\": {{\"name\": {}, \"translation\": {}, \"rotation\": {}, \"jacobian\": {}}}\n",
-        json_string(frame_name), json_vector(oMf.translation), json_rows(oMf.rotation),
-        json_rows(J));
-    out += "}\n";
+    Json names = Json::array();
+    for (std::size_t i = 1; i < model.njoints(); ++i) names.push_back(model.joints[i].name);
+    Json frames = Json::array();
+    for (std::size_t i = 0; i < model.nframes(); ++i) frames.push_back(model.frames[i].name);
+    const Json json = {{"model", model.name},
+                       {"nq", model.nq},
+                       {"nv", model.nv},
+                       {"joint_names", std::move(names)},
+                       {"total_mass", model.total_mass()},
+                       {"lower_position_limit", json_vector(model.lower_position_limit)},
+                       {"upper_position_limit", json_vector(model.upper_position_limit)},
+                       {"velocity_limit", json_vector(model.velocity_limit)},
+                       {"effort_limit", json_vector(model.effort_limit)},
+                       {"damping", json_vector(model.damping)},
+                       {"friction", json_vector(model.friction)},
+                       {"frames", std::move(frames)},
+                       {"q", json_vector(*q)},
+                       {"v", json_vector(*v)},
+                       {"tau", json_vector(*tau)},
+                       {"mass_matrix", json_rows(M)},
+                       {"nonlinear_effects", json_vector(h)},
+                       {"gravity", json_vector(g)},
+                       {"aba", json_vector(ddq)},
+                       {"frame",
+                        {{"name", frame_name},
+                         {"translation", json_vector(oMf.translation)},
+                         {"rotation", json_rows(oMf.rotation)},
+                         {"jacobian", json_rows(J)}}}};
+    out = dump_json(json) + '\n';
   } else {
     out += fmt::format("model '{}' from {}\n", model.name, o.urdf);
     if (!locks->empty()) {

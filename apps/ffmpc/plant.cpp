@@ -16,6 +16,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "ffmpc/core/json.hpp"
 #include "ffmpc/core/log.hpp"
 #include "ffmpc/split/split_loop.hpp"
 #include "ffmpc/transport/plant_node.hpp"
@@ -114,10 +115,10 @@ int run_plant(const PlantOptions& options) {
                              d.commands, d.late_commands, d.period_ms, d.missed_periods, d.overruns,
                              d.latency_median_ms, d.latency_p99_ms, d.latency_max_ms));
   }
-  experiment::JsonObject js = experiment::summary_json(summary, plant);
-  js.add("transport", split::transport_json(ts, c, counts));
+  Json js = experiment::summary_json(summary, plant);
+  js["transport"] = split::transport_json(ts, c, counts);
   const std::filesystem::path summary_path = out / "summary.json";
-  if (auto s = js.write(summary_path); !s) return report(s.error());
+  if (auto s = write_json(summary_path, js); !s) return report(s.error());
   std::string text;
   if (summary.interrupted) {
     text += fmt::format("interrupted at t = {:.3f} s of {:.3f} s; the files hold what ran\n",

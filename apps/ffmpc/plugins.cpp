@@ -15,12 +15,10 @@ struct PluginsOptions {
   std::string config;  // optional: adds its [plugins] paths to the search path
 };
 
-std::string provides_json(const std::vector<plugin::ProvidedEntry>& entries) {
-  std::string out;
-  for (const plugin::ProvidedEntry& e : entries) {
-    out += fmt::format("{}{{\"kind\": {}, \"name\": {}}}", out.empty() ? "" : ", ",
-                       json_string(e.kind), json_string(e.name));
-  }
+Json provides_json(const std::vector<plugin::ProvidedEntry>& entries) {
+  Json out = Json::array();
+  for (const plugin::ProvidedEntry& e : entries)
+    out.push_back({{"kind", e.kind}, {"name", e.name}});
   return out;
 }
 
@@ -35,23 +33,24 @@ std::vector<plugin::ProvidedEntry> builtin_entries(const plugin::Registry& regis
 // The built-ins first, as the entry "builtin" without a file, then every plugin found.
 std::string to_json(const plugin::Registry& registry,
                     const std::vector<plugin::PluginInfo>& plugins) {
-  std::string out = fmt::format(
-      "[\n  {{\"name\": \"builtin\", \"file\": null, \"version\": {}, \"abi\": {}, "
-      "\"shadowed\": false, \"provides\": [{}]}}",
-      json_string(plugin::framework_version), plugin::abi_version,
-      provides_json(builtin_entries(registry)));
+  Json out = Json::array();
+  out.push_back({{"name", "builtin"},
+                 {"file", nullptr},
+                 {"version", plugin::framework_version},
+                 {"abi", plugin::abi_version},
+                 {"shadowed", false},
+                 {"provides", provides_json(builtin_entries(registry))}});
   for (const plugin::PluginInfo& p : plugins) {
-    out += fmt::format(
-        ",\n  {{\"name\": {}, \"file\": {}, \"version\": {}, \"abi\": {}, \"shadowed\": {}, "
-        "\"provides\": [{}]",
-        json_string(p.name), json_string(p.file.string()),
-        p.version.empty() ? "null" : json_string(p.version),
-        p.abi == 0 ? "null" : std::to_string(p.abi), p.shadowed ? "true" : "false",
-        provides_json(p.provides));
-    if (p.error) out += fmt::format(", \"error\": {}", json_string(p.error->to_string()));
-    out += "}";
+    Json entry = {{"name", p.name},
+                  {"file", p.file.string()},
+                  {"version", p.version.empty() ? Json() : Json(p.version)},
+                  {"abi", p.abi == 0 ? Json() : Json(p.abi)},
+                  {"shadowed", p.shadowed},
+                  {"provides", provides_json(p.provides)}};
+    if (p.error) entry["error"] = p.error->to_string();
+    out.push_back(std::move(entry));
   }
-  return out + "\n]\n";
+  return dump_json(out) + '\n';
 }
 
 std::string provides_text(const std::vector<plugin::ProvidedEntry>& entries) {

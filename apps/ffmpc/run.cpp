@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "ffmpc/core/json.hpp"
 #include "ffmpc/core/try.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/ocp/standard_costs.hpp"
@@ -43,8 +44,9 @@ Result<RunOutcome> run_experiment(const Session& session, const std::filesystem:
                                            outcome.experiment->nv(), outcome.experiment->nv()));
   outcome.summary = FFMPC_TRY(outcome.experiment->run(*outcome.log, control));
   outcome.summary_path = outcome.folder / "summary.json";
-  if (auto s = experiment::summary_json(outcome.summary, outcome.experiment->plant_side())
-                   .write(outcome.summary_path);
+  if (auto s =
+          write_json(outcome.summary_path,
+                     experiment::summary_json(outcome.summary, outcome.experiment->plant_side()));
       !s) {
     return std::unexpected(std::move(s.error()));
   }

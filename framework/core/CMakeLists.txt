@@ -3,7 +3,8 @@ find_package(tomlplusplus REQUIRED)
 ffmpc_add_module(core
   SOURCES src/error.cpp src/config.cpp src/log.cpp src/json.cpp src/atomic_file.cpp src/parameters.cpp
   # Eigen: parameters.hpp reads vectors of a config into Eigen vectors.
-  DEPS fmt::fmt Eigen3::Eigen
+  # nlohmann-json: json.hpp's Json is the value type of the JSON writers' and readers' APIs.
+  DEPS fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json
   # toml++ stays behind the ConfigView API: plugins and apps never include it.
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 

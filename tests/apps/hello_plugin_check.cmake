@@ -10,10 +10,19 @@ endforeach()
 set(plugin ${plugins}/ffmpc_plugin_hello_plugin.so)
 # The installed ffmpc finds plugins of its own prefix without any environment.
 run(${CMAKE_COMMAND} -E env --unset=FFMPC_PLUGIN_PATH ${prefix}/bin/ffmpc plugins --json)
-string(FIND "${run_output}"
-  "{\"name\": \"hello_plugin\", \"file\": \"${plugin}\", \"version\": \"1.0.0\", \"abi\": 4, \"shadowed\": false, \"provides\": [{\"kind\": \"greeting\", \"name\": \"hello\"}]}"
-  found)
-if(found EQUAL -1)
+# The plugin's entry, every key and value as `ffmpc plugins` lists them (EQUAL: the same JSON).
+set(expected "{\"name\": \"hello_plugin\", \"file\": \"${plugin}\", \"version\": \"1.0.0\", \"abi\": 4, \"shadowed\": false, \"provides\": [{\"kind\": \"greeting\", \"name\": \"hello\"}]}")
+set(found FALSE)
+string(JSON entries LENGTH "${run_output}")
+math(EXPR last "${entries} - 1")
+foreach(i RANGE ${last})
+  string(JSON entry GET "${run_output}" ${i})
+  string(JSON same EQUAL "${entry}" "${expected}")
+  if(same)
+    set(found TRUE)
+  endif()
+endforeach()
+if(NOT found)
   message(FATAL_ERROR "`ffmpc plugins --json` does not list the sample plugin:\n${run_output}")
 endif()
 # Nothing of the build tree leaks into the installed command (whose prefix is inside the build

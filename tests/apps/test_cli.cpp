@@ -10,13 +10,13 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "ffmpc_test/child_process.hpp"
+#include "ffmpc_test/json.hpp"
 
 namespace {
 
@@ -267,15 +267,17 @@ double column_max(const fs::path& log, const std::string& name) {
 
 // The number (or boolean, as 1 or 0) of key `key` of a summary.json's text.
 double summary_number(const std::string& summary, const std::string& key) {
-  const std::regex re("\"" + key + "\": *([-+0-9.eE]+|true|false)");
-  std::smatch m;
-  if (!std::regex_search(summary, m, re)) {
-    ADD_FAILURE() << "no " << key << " in " << summary;
-    return std::nan("");
+  return ffmpc::test::number_at(ffmpc::test::parse_json(summary, "summary.json"), key);
+}
+
+// The entry named `name` of `ffmpc plugins --json`'s list whose file is `file` (null: any).
+ffmpc::test::Json plugin_entry(const ffmpc::test::Json& list, const std::string& name,
+                               const ffmpc::test::Json& file = nullptr) {
+  for (const ffmpc::test::Json& e : list) {
+    if (e.at("name") == name && (file.is_null() || e.at("file") == file)) return e;
   }
-  if (m[1] == "true") return 1.0;
-  if (m[1] == "false") return 0.0;
-  return std::stod(m[1]);
+  ADD_FAILURE() << "no plugin " << name << " " << file.dump() << " in " << list.dump(2);
+  return nullptr;
 }
 
 // examples/plane_barrier from a plugin folder, appended to the polishing config as a ninth
@@ -617,24 +619,36 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
   const fs::path b = plugin_folder("b", {"example", "twin_a"});
   const Outcome r = ffmpc("plugins --json", "FFMPC_PLUGIN_PATH=" + a.string() + ":" + b.string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  const std::string first = "{\"name\": \"example\", \"file\": \"" +
-                            (a / "ffmpc_plugin_example.so").string() +
-                            "\", \"version\": \"1.2.3\", \"abi\": 4, \"shadowed\": false, "
-                            "\"provides\": [{\"kind\": \"greeter\", \"name\": \"hello\"}]}";
-  const std::string shadowed = "{\"name\": \"example\", \"file\": \"" +
-                               (b / "ffmpc_plugin_example.so").string() +
-                               "\", \"version\": null, \"abi\": null, \"shadowed\": true, "
-                               "\"provides\": []}";
-  EXPECT_NE(r.out.find(first), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find(shadowed), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"name\": \"twin_a\""), std::string::npos) << r.out;
-  EXPECT_TRUE(r.out.starts_with("[")) << r.out;
+  using ffmpc::test::Json;
+  const Json list = ffmpc::test::parse_json(r.out, "plugins --json");
+  ASSERT_TRUE(list.is_array()) << r.out;
+  const std::string file_a = (a / "ffmpc_plugin_example.so").string();
+  const std::string file_b = (b / "ffmpc_plugin_example.so").string();
+  // Every entry's keys in this order, the loaded plugin's values and the shadowed copy's nulls.
+  EXPECT_EQ(plugin_entry(list, "example", file_a),
+            Json({{"name", "example"},
+                  {"file", file_a},
+                  {"version", "1.2.3"},
+                  {"abi", 4},
+                  {"shadowed", false},
+                  {"provides", {{{"kind", "greeter"}, {"name", "hello"}}}}}))
+      << r.out;
+  EXPECT_EQ(plugin_entry(list, "example", file_b), Json({{"name", "example"},
+                                                         {"file", file_b},
+                                                         {"version", nullptr},
+                                                         {"abi", nullptr},
+                                                         {"shadowed", true},
+                                                         {"provides", Json::array()}}))
+      << r.out;
+  plugin_entry(list, "twin_a");
   // The built-ins come first, the solvers among them.
-  EXPECT_TRUE(r.out.starts_with("[\n  {\"name\": \"builtin\", \"file\": null")) << r.out;
+  ASSERT_FALSE(list.empty());
+  EXPECT_EQ(list[0].at("name"), "builtin");
+  EXPECT_TRUE(list[0].at("file").is_null());
   for (const char* solver : {"sqp", "csqp"}) {
-    EXPECT_NE(r.out.find(std::string("{\"kind\": \"solver\", \"name\": \"") + solver + "\"}"),
-              std::string::npos)
-        << r.out;
+    const Json entry = {{"kind", "solver"}, {"name", solver}};
+    const Json& provides = list[0].at("provides");
+    EXPECT_NE(std::find(provides.begin(), provides.end(), entry), provides.end()) << solver;
   }
 
   const Outcome text = ffmpc("plugins", "FFMPC_PLUGIN_PATH=" + a.string() + ":" + b.string());
@@ -648,11 +662,12 @@ TEST_F(Cli, PluginsListsWhatEachProvidesAsJson) {
 TEST_F(Cli, PluginsListsTheTasks) {
   const Outcome r = ffmpc("plugins --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("{\"name\": \"tasks\", \"file\": "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"provides\": [{\"kind\": \"task\", \"name\": \"polishing\"}, "
-                       "{\"kind\": \"task\", \"name\": \"force_profile\"}, "
-                       "{\"kind\": \"task\", \"name\": \"trajectory_file\"}]"),
-            std::string::npos)
+  const ffmpc::test::Json tasks =
+      plugin_entry(ffmpc::test::parse_json(r.out, "plugins --json"), "tasks");
+  EXPECT_EQ(tasks.at("provides"),
+            ffmpc::test::Json({{{"kind", "task"}, {"name", "polishing"}},
+                               {{"kind", "task"}, {"name", "force_profile"}},
+                               {{"kind", "task"}, {"name", "trajectory_file"}}}))
       << r.out;
 }
 
@@ -661,10 +676,8 @@ TEST_F(Cli, PluginsSearchesTheConfigsPaths) {
   const fs::path cfg = write("x.toml", "[plugins]\npaths = [\"mine\"]\n");
   const Outcome r = ffmpc("plugins --json " + cfg.string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"name\": \"twin_a\", \"file\": \"" +
-                       (dir_ / "mine" / "ffmpc_plugin_twin_a.so").string()),
-            std::string::npos)
-      << r.out;
+  plugin_entry(ffmpc::test::parse_json(r.out, "plugins --json"), "twin_a",
+               (dir_ / "mine" / "ffmpc_plugin_twin_a.so").string());
   const fs::path typo = write("y.toml", "[plugins]\npath = [\"mine\"]\n");
   EXPECT_EQ(ffmpc("plugins " + typo.string()).exit_code, 2);
 }

@@ -1,83 +1,106 @@
-#include <gtest/gtest.h>
-
-#include <cstdlib>
-#include <string>
-
 #include "ffmpc/core/json.hpp"
 
-namespace {
+#include <gtest/gtest.h>
 
-TEST(JsonString, QuotesPlainText) {
-  EXPECT_EQ(ffmpc::json_string("contact"), "\"contact\"");
-}
-
-TEST(JsonString, EscapesQuotesBackslashesAndControlCharacters) {
-  EXPECT_EQ(ffmpc::json_string("a\"b\\c"), "\"a\\\"b\\\\c\"");
-  EXPECT_EQ(ffmpc::json_string("l1\nl2\tx\r"), "\"l1\\nl2\\tx\\r\"");
-  EXPECT_EQ(ffmpc::json_string(std::string("\x01\x1f", 2)), "\"\\u0001\\u001f\"");
-}
-
-TEST(JsonString, KeepsUtf8AndEmbeddedNul) {
-  EXPECT_EQ(ffmpc::json_string("λ_z"), "\"λ_z\"");
-  EXPECT_EQ(ffmpc::json_string(std::string("a\0b", 3)), "\"a\\u0000b\"");
-}
-
-}  // namespace
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
 
 namespace {
 
-using ffmpc::JsonValue;
-using ffmpc::parse_json;
+using ffmpc::Json;
 
-// What json_string writes, parse_json reads back.
-TEST(ParseJson, ReadsWhatTheWritersWrite) {
-  const std::string text = "{\"name\": " + ffmpc::json_string("a\"b\\c\n\x01λ") +
-                           ", \"list\": [1, -2.5e-3, true, false, null, []], \"empty\": {}}";
-  auto v = parse_json(text, "x.json");
-  ASSERT_TRUE(v) << v.error().to_string();
-  ASSERT_NE(v->find("name"), nullptr);
-  EXPECT_EQ(*v->find("name")->string(), "a\"b\\c\n\x01λ");
-  const JsonValue::Array& list = *v->find("list")->array();
-  ASSERT_EQ(list.size(), 6U);
-  EXPECT_EQ(*list[0].number(), 1.0);
-  EXPECT_EQ(*list[1].number(), -2.5e-3);
-  EXPECT_TRUE(*list[2].boolean());
-  EXPECT_FALSE(*list[3].boolean());
-  EXPECT_TRUE(list[4].is_null());
-  EXPECT_TRUE(list[5].array()->empty());
-  EXPECT_TRUE(v->find("empty")->object()->empty());
-  EXPECT_EQ(v->find("missing"), nullptr);
-  EXPECT_EQ(list[0].find("x"), nullptr);  // not an object
+// Objects list their keys in the order the writer added them, not sorted.
+TEST(DumpJson, KeepsTheInsertionOrderOfKeys) {
+  Json o;
+  o["zeta"] = 1;
+  o["alpha"] = 2;
+  o["mid"] = {{"b", 1}, {"a", 2}};
+  const std::string text = ffmpc::dump_json(o, -1);
+  EXPECT_EQ(text, R"({"zeta":1,"alpha":2,"mid":{"b":1,"a":2}})");  // json-by-hand: exact text
+}
+
+TEST(DumpJson, WritesNanAndInfinitiesAsNull) {
+  const Json a = {std::nan(""), std::numeric_limits<double>::infinity(),
+                  -std::numeric_limits<double>::infinity(), 1.5};
+  EXPECT_EQ(ffmpc::dump_json(a, -1), "[null,null,null,1.5]");
+}
+
+// A path of arbitrary bytes (Linux allows any but '/' and NUL) still makes valid JSON: each
+// invalid byte becomes U+FFFD, the rest is kept.
+TEST(DumpJson, ReplacesInvalidUtf8SoThatTheTextParses) {
+  const std::string path = "/tmp/run\xff\xfe-\xc3(x/\xce\xbb";  // 0xff 0xfe, a cut 2-byte, λ
+  const std::string text = ffmpc::dump_json(Json{{"file", path}});
+  auto back = ffmpc::parse_json(text, "t.json");
+  ASSERT_TRUE(back) << back.error().to_string();
+  EXPECT_EQ((*back)["file"].get<std::string>(),
+            "/tmp/run\xef\xbf\xbd\xef\xbf\xbd-\xef\xbf\xbd(x/\xce\xbb");
+}
+
+TEST(DumpJson, EscapesQuotesBackslashesAndControlCharacters) {
+  EXPECT_EQ(ffmpc::dump_json(Json(std::string("a\"b\\c\n\x01\0z", 9)), -1),
+            R"("a\"b\\c\n\u0001\u0000z")");
 }
 
 // A number in its shortest round-trip form reads back to the same double: the tables of a
 // merged study equal a one-machine run's to the last digit.
 TEST(ParseJson, NumbersReadBackToTheSameDouble) {
-  for (const char* text :
-       {"0.1", "1.4000000000000001", "2.2250738585072014e-308", "-1e+300", "12.256789012345678"}) {
-    auto v = parse_json(text, "n.json");
-    ASSERT_TRUE(v) << text;
-    EXPECT_EQ(*v->number(), std::strtod(text, nullptr)) << text;
+  for (const double x : {0.1, 1.4000000000000001, 2.2250738585072014e-308, -1e300,
+                         12.256789012345678, 1.0 / 3.0, 5e-324}) {
+    auto v = ffmpc::parse_json(ffmpc::dump_json(Json(x)), "n.json");
+    ASSERT_TRUE(v);
+    EXPECT_EQ(v->get<double>(), x) << ffmpc::dump_json(Json(x));
   }
+}
+
+TEST(ParseJson, ReadsBackWhatItWroteWithTheSameKeyOrder) {
+  const Json o = {{"name", "a\"b\\c\n\x01λ"},
+                  {"list", {1, -2.5e-3, true, false, nullptr, Json::array()}},
+                  {"empty", Json::object()}};
+  auto v = ffmpc::parse_json(ffmpc::dump_json(o), "x.json");
+  ASSERT_TRUE(v) << v.error().to_string();
+  EXPECT_EQ(*v, o);
+  EXPECT_EQ(ffmpc::dump_json(*v), ffmpc::dump_json(o));
 }
 
 TEST(ParseJson, ErrorsNameTheFileLineAndColumn) {
   const auto error = [](const std::string& text) {
-    auto v = parse_json(text, "bad.json");
+    auto v = ffmpc::parse_json(text, "bad.json");
     EXPECT_FALSE(v) << text;
     return v ? std::string() : v.error().to_string();
   };
-  EXPECT_EQ(error("{\n  \"a\": [1,\n  }"), "bad.json:3:3: error: invalid JSON: expected a value");
-  EXPECT_EQ(error("{\"a\": 1, \"a\": 2}"),
-            "bad.json:1:10: error: invalid JSON: the key \"a\" is repeated");
+  EXPECT_EQ(error("{\n  \"a\": [1,\n  }"),  // json-by-hand: broken on purpose
+            "bad.json:3:3: error: invalid JSON: syntax error while parsing value - unexpected "
+            "'}'; expected '[', '{', or a literal");
   EXPECT_EQ(error("[1] 2"),
-            "bad.json:1:5: error: invalid JSON: unexpected text after the JSON value");
-  EXPECT_EQ(error("\"open"),
-            "bad.json:1:6: error: invalid JSON: a string without its closing quote");
-  EXPECT_EQ(error("1."), "bad.json:1:3: error: invalid JSON: expected a digit after '.'");
-  EXPECT_EQ(error(""), "bad.json:1:1: error: invalid JSON: unexpected end of the file");
-  // Deep nesting is refused, not a stack overflow.
-  EXPECT_NE(error(std::string(100000, '[')).find("nested too deeply"), std::string::npos);
+            "bad.json:1:5: error: invalid JSON: syntax error while parsing value - unexpected "
+            "number literal; expected end of input");
+  EXPECT_NE(error("\"open").find("bad.json:1:5: error: invalid JSON: syntax error while parsing "
+                                 "value - invalid string: missing closing quote"),
+            std::string::npos);
+  EXPECT_NE(error("").find("bad.json:1:1: error: invalid JSON"), std::string::npos);
+  // Deep nesting is a parse of its own stack, not a recursion that overflows ours.
+  EXPECT_NE(error(std::string(100000, '[')).find("bad.json:1:"), std::string::npos);
+}
+
+TEST(ReadJson, NamesAFileThatCannotBeRead) {
+  auto v = ffmpc::read_json("/nonexistent/summary.json");
+  ASSERT_FALSE(v);
+  EXPECT_NE(v.error().to_string().find("/nonexistent/summary.json"), std::string::npos);
+}
+
+TEST(WriteJson, WritesTheTextAndANewline) {
+  const auto file = std::filesystem::temp_directory_path() / "ffmpc-test-write-json.json";
+  ASSERT_TRUE(ffmpc::write_json(file, Json{{"a", 1}}));
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "{\n  \"a\": 1\n}\n");  // json-by-hand: the exact text write_json gives
+  auto back = ffmpc::read_json(file);
+  ASSERT_TRUE(back);
+  EXPECT_EQ((*back)["a"], 1);
+  std::filesystem::remove(file);
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include "ffmpc/multibody/rnea.hpp"
 #include "ffmpc/plugin/loader.hpp"
 #include "ffmpc_test/child_process.hpp"
+#include "ffmpc_test/json.hpp"
 #include "ffmpc_test/polishing_config.hpp"
 
 namespace ffmpc::experiment {
@@ -94,11 +95,11 @@ std::vector<double> column(const fs::path& log, const std::string& name) {
   return out;
 }
 
-// The integer after "key": in a summary.json (the first occurrence), or -1.
+// The integer of the first member `key` of a summary.json's text, or -1 when it has none.
 long long json_int(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\": *(-?[0-9]+)"))) return -1;
-  return std::stoll(m[1]);
+  const ffmpc::test::Json summary = ffmpc::test::parse_json(json);
+  const ffmpc::test::Json* v = ffmpc::test::find_key(summary, key);
+  return v != nullptr && v->is_number_integer() ? v->get<long long>() : -1;
 }
 
 // The in-process controller, with what each cycle commanded and what the test expects of it.
@@ -337,7 +338,9 @@ TEST(BadPlans, ATransientFailureRecoversAndExitsZero) {
     EXPECT_EQ(run_to_end(run_args(config, out / "run"), out / "run.txt"), 0)
         << read_file((out / "run.txt").string());
     const std::string summary = read_file((out / "run" / "summary.json").string());
-    EXPECT_NE(summary.find("\"ended_in\": \"good\""), std::string::npos) << summary;
+    const ffmpc::test::Json parsed = ffmpc::test::parse_json(summary);
+    const ffmpc::test::Json* ended_in = ffmpc::test::find_key(parsed, "ended_in");
+    EXPECT_TRUE(ended_in != nullptr && *ended_in == "good") << summary;
     EXPECT_GE(json_int(summary, "bad_plans"), 1) << summary;
     EXPECT_GT(json_int(summary, "first_bad_cycle"), 0) << summary;
     EXPECT_EQ(json_int(summary, "bad_since_cycle"), -1) << summary;

@@ -39,6 +39,7 @@
 #include "ffmpc/transport/channel.hpp"
 #include "ffmpc/transport/qos.hpp"
 #include "ffmpc_test/child_process.hpp"
+#include "ffmpc_test/json.hpp"
 
 namespace {
 
@@ -55,17 +56,9 @@ std::string out_dir(const std::string& name) {
   return dir;
 }
 
-// The number after "key": in summary.json (the first occurrence).
+// The number (a boolean as 1 or 0) of the first member `key` of a summary.json's text.
 double json_number(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\": *([-+0-9.eE]+|true|false)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) {
-    ADD_FAILURE() << "no " << key << " in " << json;
-    return NAN;
-  }
-  if (m[1] == "true") return 1.0;
-  if (m[1] == "false") return 0.0;
-  return std::stod(m[1]);
+  return ffmpc::test::number_at(ffmpc::test::parse_json(json, "summary.json"), key);
 }
 
 int run_to_end(const std::vector<std::string>& argv, const std::string& output) {

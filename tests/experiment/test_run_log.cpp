@@ -97,15 +97,5 @@ TEST(CsvFile, AWriteErrorIsStickyAndNamesTheFile) {
   EXPECT_FALSE(csv->sync());
 }
 
-TEST(JsonObject, WritesInInsertionOrderWithNesting) {
-  JsonObject inner;
-  inner.add("plans", 10LL).add("ok", true);
-  JsonObject o;
-  o.add("E_P_mm", 1.5).add("name", "a\"b").add("nan", std::nan("")).add("solver", inner);
-  EXPECT_EQ(o.dump(),
-            "{\n  \"E_P_mm\": 1.5,\n  \"name\": \"a\\\"b\",\n  \"nan\": null,\n  \"solver\": {\n"
-            "    \"plans\": 10,\n    \"ok\": true\n  }\n}");
-}
-
 }  // namespace
 }  // namespace ffmpc::experiment

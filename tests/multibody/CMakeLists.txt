@@ -20,7 +20,8 @@ endif()
 
 # `ffmpc inspect`, run as a user would (the command exists once apps/ffmpc is built).
 if(TARGET ffmpc)
-  ffmpc_add_test(test_ffmpc_inspect SOURCES test_inspect.cpp DEPS ffmpc::multibody)
+  ffmpc_add_test(test_ffmpc_inspect SOURCES test_inspect.cpp DEPS ffmpc::multibody
+                 ffmpc_test_process)
   target_compile_definitions(test_ffmpc_inspect PRIVATE FFMPC_BINARY="$<TARGET_FILE:ffmpc>")
   add_dependencies(test_ffmpc_inspect ffmpc)
 endif()

@@ -5,9 +5,10 @@
 
 #include <array>
 #include <cstdio>
-#include <regex>
 #include <string>
+#include <vector>
 
+#include "ffmpc_test/json.hpp"
 #include "test_models.hpp"
 
 namespace ffmpc::multibody::test {
@@ -29,16 +30,10 @@ CommandResult ffmpc(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
-// The numbers of a flat JSON array under `key`.
-Eigen::VectorXd json_array(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\": \\[([^\\[\\]]*)\\]");
-  std::smatch m;
-  EXPECT_TRUE(std::regex_search(json, m, re)) << key;
-  std::vector<double> v;
-  std::stringstream ss(m[1].str());
-  std::string item;
-  while (std::getline(ss, item, ',')) v.push_back(std::stod(item));
-  return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+// The numbers of the JSON array `v`.
+Eigen::VectorXd vector_of(const ffmpc::test::Json& v) {
+  const std::vector<double> x = v.get<std::vector<double>>();
+  return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
 }
 
 TEST(FfmpcInspect, JsonMatchesTheLibraryOnTheReducedIiwa) {
@@ -47,12 +42,14 @@ TEST(FfmpcInspect, JsonMatchesTheLibraryOnTheReducedIiwa) {
       ffmpc("inspect --urdf robots/iiwa14_ft_shell.urdf --lock A7=0 --frame contact --q " + q +
             " --v 0.5,0,0,0,0,1 --tau 1,2,3,4,5,6 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_NE(r.out.find("\"nq\": 6"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"joint_names\": [\"A1\", \"A2\", \"A3\", \"A4\", \"A5\", \"A6\"]"),
-            std::string::npos);
-  for (const char* key : {"mass_matrix", "rotation", "jacobian", "translation"}) {
-    EXPECT_NE(r.out.find(std::string("\"") + key + "\""), std::string::npos) << key;
-  }
+  const ffmpc::test::Json json = ffmpc::test::parse_json(r.out, "inspect --json");
+  EXPECT_EQ(json.at("nq"), 6) << r.out;
+  EXPECT_EQ(json.at("joint_names"), ffmpc::test::Json({"A1", "A2", "A3", "A4", "A5", "A6"}));
+  EXPECT_EQ(json.at("mass_matrix").size(), 6U);
+  EXPECT_EQ(json.at("mass_matrix")[0].size(), 6U);
+  EXPECT_EQ(json.at("frame").at("name"), "contact");
+  EXPECT_EQ(json.at("frame").at("rotation").size(), 3U);
+  EXPECT_EQ(json.at("frame").at("jacobian").size(), 6U);
   const Model m = iiwa({{"A7", 0.0}});
   Data d(m);
   Eigen::VectorXd qv(6), vv(6), tv(6);
@@ -60,12 +57,12 @@ TEST(FfmpcInspect, JsonMatchesTheLibraryOnTheReducedIiwa) {
   vv << 0.5, 0, 0, 0, 0, 1;
   tv << 1, 2, 3, 4, 5, 6;
   // Full precision: the printed numbers read back to the library's exactly.
-  EXPECT_EQ(json_array(r.out, "gravity"), compute_generalized_gravity(m, d, qv));
-  EXPECT_EQ(json_array(r.out, "nonlinear_effects"), nonlinear_effects(m, d, qv, vv));
-  EXPECT_EQ(json_array(r.out, "aba"), aba(m, d, qv, vv, tv));
+  EXPECT_EQ(vector_of(json.at("gravity")), compute_generalized_gravity(m, d, qv));
+  EXPECT_EQ(vector_of(json.at("nonlinear_effects")), nonlinear_effects(m, d, qv, vv));
+  EXPECT_EQ(vector_of(json.at("aba")), aba(m, d, qv, vv, tv));
   forward_kinematics(m, d, qv);
   const SE3& p = update_frame_placement(m, d, *m.frame_id("contact"));
-  EXPECT_EQ(json_array(r.out, "translation"), Eigen::VectorXd(p.translation));
+  EXPECT_EQ(vector_of(json.at("frame").at("translation")), Eigen::VectorXd(p.translation));
 }
 
 TEST(FfmpcInspect, TextSummary) {

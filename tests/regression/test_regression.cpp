@@ -22,25 +22,11 @@
 #include <vector>
 
 #include "ffmpc_test/child_process.hpp"
+#include "ffmpc_test/instruction_set.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// The vector instruction sets that change floating-point results, as this build sees them.
-std::string instruction_set() {
-#if defined(__AVX512F__)
-  return "avx512";
-#elif defined(__AVX2__) && defined(__FMA__)
-  return "avx2_fma";
-#elif defined(__AVX__)
-  return "avx";
-#elif defined(__SSE2__)
-  return "sse2";
-#else
-  return "generic";
-#endif
-}
 
 struct Case {
   std::string name;
@@ -138,7 +124,7 @@ class Regression : public testing::TestWithParam<Case> {};
 
 TEST_P(Regression, LogEqualsTheBaseline) {
   const Case& c = GetParam();
-  const std::string isa = instruction_set();
+  const std::string isa = ffmpc::test::instruction_set();
   const fs::path baseline =
       fs::path(FFMPC_SOURCE_DIR) / "tests/regression/data" / isa / (c.name + ".csv.gz");
   const bool regenerate = std::getenv("FFMPC_REGRESSION_REGENERATE") != nullptr;

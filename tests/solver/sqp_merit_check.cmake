@@ -2,7 +2,8 @@
 # beside the built-in solvers, and runs the classical polishing config (CONFIG) with it.
 run(${prefix}/bin/ffmpc plugins --json)
 foreach(name sqp csqp sqp_merit)
-  if(NOT run_output MATCHES "\"kind\": *\"solver\", *\"name\": *\"${name}\"")
+  plugins_provide("${run_output}" solver ${name} listed)
+  if(NOT listed)
     message(FATAL_ERROR "`ffmpc plugins --json` lists no solver '${name}':\n${run_output}")
   endif()
 endforeach()

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ffmpc_test/child_process.hpp"
+#include "ffmpc_test/json.hpp"
 
 namespace {
 
@@ -176,8 +177,11 @@ TEST(StudyDistributed, BadInputIsRefusedNamingWhatIsWrong) {
   const fs::path folder = planned / "runs" / "tiny-pid-s19-t+2";
   fs::create_directories(folder);
   const std::string stranger =
-      "{\"study\": {\"id\": \"0123456789abcdef\", \"run\": \"tiny-pid-s19-t+2\", \"ok\": true}, "
-      "\"wall_s\": 1}\n";
+      ffmpc::test::Json(
+          {{"study", {{"id", "0123456789abcdef"}, {"run", "tiny-pid-s19-t+2"}, {"ok", true}}},
+           {"wall_s", 1}})
+          .dump() +
+      "\n";
   std::ofstream(folder / "summary.json") << stranger;
   const std::string foreign = (folder / "summary.json").string() +
                               ": error: was written by the run 'tiny-pid-s19-t+2' of the study "
@@ -200,15 +204,17 @@ TEST(StudyDistributed, BadInputIsRefusedNamingWhatIsWrong) {
   edited("\"plant.seed=71\"", "\"plant.seed=72\"");
   refused("study --shard 0/1 " + planned.string(),
           "snapshot.json: error: plan.id: snapshot.json was edited after the study was planned");
-  edited("\"ffmpc\": \"", "\"ffmpc\": \"0.0.1-");
+  edited("\"ffmpc\": \"", "\"ffmpc\": \"0.0.1-");  // json-by-hand: a file edited by hand
   refused("study --merge " + planned.string(), "plan.ffmpc: the study was planned by ffmpc 0.0.1-");
   std::ofstream(planned / "snapshot.json") << snapshot;
   std::ofstream(planned / "configs" / "tiny.toml", std::ios::app) << "# edited\n";
   refused("study --resume " + planned.string(),
           "configs[0].fnv1a64: configs/tiny.toml was edited after the study was planned");
-  std::ofstream(planned / "snapshot.json") << "{\"configs\": [}";
+  std::ofstream(planned / "snapshot.json") << "{\"configs\": [}";  // json-by-hand: broken
   refused("study --merge " + planned.string(),
-          (planned / "snapshot.json").string() + ":1:14: error: invalid JSON: expected a value");
+          (planned / "snapshot.json").string() +
+              ":1:14: error: invalid JSON: syntax error while parsing value - "
+              "unexpected '}'");
   EXPECT_EQ(summaries(planned / "runs"), 0U);  // nothing ran
   fs::remove_all(dir);
 }

@@ -22,8 +22,8 @@
 
 #include "ffmpc/experiment/study.hpp"
 #include "ffmpc_test/child_process.hpp"
+#include "ffmpc_test/json.hpp"
 #include "ffmpc_test/polishing_config.hpp"
-#include "json_reader.hpp"
 
 namespace ffmpc::experiment {
 namespace {
@@ -67,7 +67,7 @@ fs::path fresh_directory(const std::string& name) {
 
 std::vector<std::string> strings(const test::Json& array) {
   std::vector<std::string> out;
-  for (const test::Json& s : array.array()) out.push_back(s.string());
+  for (const test::Json& s : array) out.push_back(s.get<std::string>());
   return out;
 }
 
@@ -89,8 +89,8 @@ double pop_std(const std::vector<double>& v) {
 }
 
 void expect_stat(const test::Json& stat, const std::vector<double>& v, const std::string& what) {
-  EXPECT_NEAR(stat["mean"].number(), mean(v), 1e-9 * (1.0 + std::abs(mean(v)))) << what;
-  EXPECT_NEAR(stat["std"].number(), pop_std(v), 1e-9 * (1.0 + pop_std(v))) << what;
+  EXPECT_NEAR(stat.at("mean").get<double>(), mean(v), 1e-9 * (1.0 + std::abs(mean(v)))) << what;
+  EXPECT_NEAR(stat.at("std").get<double>(), pop_std(v), 1e-9 * (1.0 + pop_std(v))) << what;
 }
 
 TEST(StudyCommand, SmallStudyWritesTablesComputedFromItsRuns) {
@@ -106,40 +106,40 @@ TEST(StudyCommand, SmallStudyWritesTablesComputedFromItsRuns) {
   ASSERT_EQ(status, 0) << slurp(out.string() + ".txt");
 
   const test::Json json = test::parse_json(slurp(out / "study.json"));
-  const auto& runs = json["runs"].array();
+  const auto& runs = json.at("runs");
   ASSERT_EQ(runs.size(), 24U);
-  EXPECT_EQ(json["study"]["failed"].number(), 0.0);
+  EXPECT_EQ(json.at("study").at("failed").get<double>(), 0.0);
   std::map<std::pair<std::string, bool>, Cell> cells;
   std::map<std::string, std::map<std::pair<double, double>, std::pair<double, double>>> by_pair[2];
   for (const test::Json& r : runs) {
-    ASSERT_TRUE(r["ok"].boolean()) << r["error"].string();
+    ASSERT_TRUE(r.at("ok").get<bool>()) << r.at("error").get<std::string>();
     for (const char* key : {"E_P_mm", "E_lambda_N", "lambda_max_N", "t_break_pct", "E_tau_Nm"}) {
-      ASSERT_TRUE(std::isfinite(r[key].number())) << key;
-      EXPECT_GE(r[key].number(), 0.0) << key;
+      ASSERT_TRUE(std::isfinite(r.at(key).get<double>())) << key;
+      EXPECT_GE(r.at(key).get<double>(), 0.0) << key;
     }
-    const std::string f = r["formulation"].string();
-    const bool pid = r["pid"].boolean();
+    const std::string f = r.at("formulation").get<std::string>();
+    const bool pid = r.at("pid").get<bool>();
     Cell& c = cells[{f, pid}];
-    c.ep.push_back(r["E_P_mm"].number());
-    c.el.push_back(r["E_lambda_N"].number());
-    c.et.push_back(r["E_tau_Nm"].number());
-    c.lmax = std::max(c.lmax, r["lambda_max_N"].number());
-    c.tb = std::max(c.tb, r["t_break_pct"].number());
-    by_pair[pid ? 1 : 0][f][{r["seed"].number(), r["tilt_deg"].number()}] = {
-        r["E_lambda_N"].number(), r["E_tau_Nm"].number()};
+    c.ep.push_back(r.at("E_P_mm").get<double>());
+    c.el.push_back(r.at("E_lambda_N").get<double>());
+    c.et.push_back(r.at("E_tau_Nm").get<double>());
+    c.lmax = std::max(c.lmax, r.at("lambda_max_N").get<double>());
+    c.tb = std::max(c.tb, r.at("t_break_pct").get<double>());
+    by_pair[pid ? 1 : 0][f][{r.at("seed").get<double>(), r.at("tilt_deg").get<double>()}] = {
+        r.at("E_lambda_N").get<double>(), r.at("E_tau_Nm").get<double>()};
   }
   ASSERT_EQ(cells.size(), 6U);
   for (const auto& [key, c] : cells) {
     const auto& [f, pid] = key;
     const std::string what = f + (pid ? " with PID" : " without PID");
     ASSERT_EQ(c.ep.size(), 4U) << what;
-    const test::Json& cell = json["tables"][pid ? "with_pid" : "without_pid"][f];
-    EXPECT_EQ(cell["runs"].number(), 4.0) << what;
-    expect_stat(cell["E_P_mm"], c.ep, what + " E_P");
-    expect_stat(cell["E_lambda_N"], c.el, what + " E_lambda");
-    expect_stat(cell["E_tau_Nm"], c.et, what + " E_tau");
-    EXPECT_DOUBLE_EQ(cell["lambda_max_N"].number(), c.lmax) << what;
-    EXPECT_DOUBLE_EQ(cell["t_break_pct"].number(), c.tb) << what;
+    const test::Json& cell = json.at("tables").at(pid ? "with_pid" : "without_pid").at(f);
+    EXPECT_EQ(cell.at("runs").get<double>(), 4.0) << what;
+    expect_stat(cell.at("E_P_mm"), c.ep, what + " E_P");
+    expect_stat(cell.at("E_lambda_N"), c.el, what + " E_lambda");
+    expect_stat(cell.at("E_tau_Nm"), c.et, what + " E_tau");
+    EXPECT_DOUBLE_EQ(cell.at("lambda_max_N").get<double>(), c.lmax) << what;
+    EXPECT_DOUBLE_EQ(cell.at("t_break_pct").get<double>(), c.tb) << what;
   }
   for (const char* f : {"classical", "torque_feedback", "force_feedback"}) {
     std::vector<double> dl, dt;
@@ -148,10 +148,10 @@ TEST(StudyCommand, SmallStudyWritesTablesComputedFromItsRuns) {
       dl.push_back(without.first - with.first);
       dt.push_back(without.second - with.second);
     }
-    const test::Json& d = json["tables"]["table_iv"][f];
-    EXPECT_EQ(d["pairs"].number(), 4.0);
-    expect_stat(d["dE_lambda_N"], dl, std::string(f) + " dE_lambda");
-    expect_stat(d["dE_tau_Nm"], dt, std::string(f) + " dE_tau");
+    const test::Json& d = json.at("tables").at("table_iv").at(f);
+    EXPECT_EQ(d.at("pairs").get<double>(), 4.0);
+    expect_stat(d.at("dE_lambda_N"), dl, std::string(f) + " dE_lambda");
+    expect_stat(d.at("dE_tau_Nm"), dt, std::string(f) + " dE_tau");
   }
 
   const std::string md = slurp(out / "tables.md");
@@ -267,29 +267,29 @@ TEST(StudyRuns, AConfigOrURDFEditedOrDeletedDuringTheStudyChangesNoRun) {
                                    StudyOrigin{"study.toml", "9.9", "/opt/ffmpc/bin/ffmpc"}));
   EXPECT_EQ(slurp(out / "configs" / "tiny.toml"), original);
   const test::Json json = test::parse_json(slurp(out / "snapshot.json"));
-  ASSERT_EQ(json["configs"].array().size(), 1U);
-  const test::Json& c = json["configs"].array()[0];
-  EXPECT_EQ(c["file"].string(), config.string());
-  EXPECT_EQ(c["copy"].string(), "configs/tiny.toml");
-  EXPECT_EQ(c["fnv1a64"].string(), hash);
-  EXPECT_EQ(c["bytes"].number(), static_cast<double>(original.size()));
-  ASSERT_EQ(json["variants"].array().size(), 1U);
-  const test::Json& v = json["variants"].array()[0];
-  EXPECT_EQ(v["name"].string(), "tiny");
-  EXPECT_EQ(v["config"].string(), "configs/tiny.toml");
-  EXPECT_EQ(v["formulation"].string(), "force_feedback");
-  ASSERT_EQ(v["files"].array().size(), 1U);
-  const test::Json& f = v["files"].array()[0];
-  EXPECT_EQ(f["file"].string(), urdf.string());
-  EXPECT_EQ(f["copy"].string(), "robots/iiwa.urdf");
-  EXPECT_EQ(f["fnv1a64"].string(), ConfigSnapshot::hash(robot));
+  ASSERT_EQ(json.at("configs").size(), 1U);
+  const test::Json& c = json.at("configs")[0];
+  EXPECT_EQ(c.at("file").get<std::string>(), config.string());
+  EXPECT_EQ(c.at("copy").get<std::string>(), "configs/tiny.toml");
+  EXPECT_EQ(c.at("fnv1a64").get<std::string>(), hash);
+  EXPECT_EQ(c.at("bytes").get<double>(), static_cast<double>(original.size()));
+  ASSERT_EQ(json.at("variants").size(), 1U);
+  const test::Json& v = json.at("variants")[0];
+  EXPECT_EQ(v.at("name").get<std::string>(), "tiny");
+  EXPECT_EQ(v.at("config").get<std::string>(), "configs/tiny.toml");
+  EXPECT_EQ(v.at("formulation").get<std::string>(), "force_feedback");
+  ASSERT_EQ(v.at("files").size(), 1U);
+  const test::Json& f = v.at("files")[0];
+  EXPECT_EQ(f.at("file").get<std::string>(), urdf.string());
+  EXPECT_EQ(f.at("copy").get<std::string>(), "robots/iiwa.urdf");
+  EXPECT_EQ(f.at("fnv1a64").get<std::string>(), ConfigSnapshot::hash(robot));
   EXPECT_EQ(slurp(out / "robots" / "iiwa.urdf"), robot);
-  ASSERT_EQ(json["runs"].array().size(), 2U);
-  const test::Json& second = json["runs"].array()[1];
-  EXPECT_EQ(second["name"].string(), "tiny-pid-s71-t0");
-  EXPECT_EQ(second["variant"].string(), "tiny");
-  EXPECT_EQ(second["config"].string(), "configs/tiny.toml");
-  EXPECT_EQ(strings(second["overrides"]),
+  ASSERT_EQ(json.at("runs").size(), 2U);
+  const test::Json& second = json.at("runs")[1];
+  EXPECT_EQ(second.at("name").get<std::string>(), "tiny-pid-s71-t0");
+  EXPECT_EQ(second.at("variant").get<std::string>(), "tiny");
+  EXPECT_EQ(second.at("config").get<std::string>(), "configs/tiny.toml");
+  EXPECT_EQ(strings(second.at("overrides")),
             (std::vector<std::string>{"plant.duration=3.2", "plant.duration=3.05",
                                       "plant.pid.enabled=true", "plant.seed=71",
                                       "plant.table.tilt_deg=0.0"}));
@@ -320,18 +320,19 @@ TEST(StudyCommand, RecordsItsSnapshotAndIgnoresAConfigEditedWhileItRuns) {
       << slurp(dir / "study.txt");
 
   const test::Json result = test::parse_json(slurp(out / "study.json"));
-  ASSERT_EQ(result["runs"].array().size(), 2U);
-  EXPECT_EQ(result["study"]["failed"].number(), 0.0) << slurp(dir / "study.txt");
+  ASSERT_EQ(result.at("runs").size(), 2U);
+  EXPECT_EQ(result.at("study").at("failed").get<double>(), 0.0) << slurp(dir / "study.txt");
   const test::Json snapshot = test::parse_json(slurp(out / "snapshot.json"));
-  ASSERT_EQ(snapshot["configs"].array().size(), 1U);
-  EXPECT_EQ(snapshot["configs"].array()[0]["fnv1a64"].string(), ConfigSnapshot::hash(original));
+  ASSERT_EQ(snapshot.at("configs").size(), 1U);
+  EXPECT_EQ(snapshot.at("configs")[0].at("fnv1a64").get<std::string>(),
+            ConfigSnapshot::hash(original));
   EXPECT_EQ(slurp(out / "configs" / "tiny.toml"), original);
-  ASSERT_EQ(snapshot["runs"].array().size(), 2U);
+  ASSERT_EQ(snapshot.at("runs").size(), 2U);
   for (std::size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(snapshot["runs"].array()[i]["name"].string(),
-              result["runs"].array()[i]["name"].string());
+    EXPECT_EQ(snapshot.at("runs")[i].at("name").get<std::string>(),
+              result.at("runs")[i].at("name").get<std::string>());
   }
-  EXPECT_EQ(strings(snapshot["runs"].array()[0]["overrides"]),
+  EXPECT_EQ(strings(snapshot.at("runs")[0].at("overrides")),
             (std::vector<std::string>{"plant.duration=3.05", "plant.pid.enabled=true",
                                       "plant.seed=19", "plant.table.tilt_deg=0.0"}));
   EXPECT_TRUE(fs::exists(out / "study.toml"));
@@ -353,18 +354,18 @@ TEST(StudyCommand, TwoVariantsOfOneFormulationAreTwoRowsInDisjointFolders) {
                           " --threads 2 > " + (dir / "study.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "study.txt");
   const test::Json json = test::parse_json(slurp(out / "study.json"));
-  const auto& rows = json["tables"]["with_pid"].object();
+  const test::Json& rows = json.at("tables").at("with_pid");
   ASSERT_EQ(rows.size(), 2U) << slurp(out / "study.json");
   EXPECT_TRUE(rows.contains("soft") && rows.contains("stiff")) << slurp(out / "study.json");
-  for (const auto& [name, row] : rows) EXPECT_EQ(row["runs"].number(), 1.0) << name;
-  const auto& runs = json["runs"].array();
+  for (const auto& [name, row] : rows.items()) EXPECT_EQ(row.at("runs").get<double>(), 1.0) << name;
+  const auto& runs = json.at("runs");
   ASSERT_EQ(runs.size(), 2U);
-  EXPECT_NE(runs[0]["name"].string(), runs[1]["name"].string());
+  EXPECT_NE(runs[0].at("name").get<std::string>(), runs[1].at("name").get<std::string>());
   for (const test::Json& r : runs) {
-    EXPECT_TRUE(r["ok"].boolean()) << r["error"].string();
-    EXPECT_EQ(r["formulation"].string(), "force_feedback");
-    EXPECT_TRUE(fs::exists(out / "runs" / r["name"].string() / "summary.json"))
-        << r["name"].string();
+    EXPECT_TRUE(r.at("ok").get<bool>()) << r.at("error").get<std::string>();
+    EXPECT_EQ(r.at("formulation").get<std::string>(), "force_feedback");
+    EXPECT_TRUE(fs::exists(out / "runs" / r.at("name").get<std::string>() / "summary.json"))
+        << r.at("name").get<std::string>();
   }
   std::size_t folders = 0;
   for (const auto& entry : fs::directory_iterator(out / "runs")) folders += entry.is_directory();
@@ -388,7 +389,7 @@ std::vector<std::string> listed_runs(const fs::path& study_json) {
   std::vector<std::string> names;
   if (!fs::exists(study_json)) return names;
   const test::Json json = test::parse_json(slurp(study_json));
-  for (const test::Json& r : json["runs"].array()) names.push_back(r["name"].string());
+  for (const test::Json& r : json.at("runs")) names.push_back(r.at("name").get<std::string>());
   return names;
 }
 
@@ -412,8 +413,8 @@ TEST(StudyCommand, AStudyKilledMidWayLeavesAStudyJsonOfItsFinishedRuns) {
   ASSERT_GE(listed.size(), 2U) << slurp(dir / "study.txt");
   ASSERT_LT(listed.size(), 6U) << "the study ended before it was killed";
   const test::Json json = test::parse_json(slurp(out / "study.json"));
-  EXPECT_EQ(json["study"]["planned"].number(), 6.0);
-  EXPECT_EQ(json["tables"]["with_pid"]["tiny"]["runs"].number(),
+  EXPECT_EQ(json.at("study").at("planned").get<double>(), 6.0);
+  EXPECT_EQ(json.at("tables").at("with_pid").at("tiny").at("runs").get<double>(),
             static_cast<double>(listed.size()));
   std::vector<std::string> summaries;
   for (const auto& entry : fs::directory_iterator(out / "runs")) {
@@ -446,9 +447,10 @@ TEST(StudyCommand, SigtermEndsTheStudyWithItsResultsWritten) {
   EXPECT_EQ(study->stop(SIGTERM, std::chrono::seconds(120)), std::optional<int>(1))
       << slurp(dir / "study.txt");
   const test::Json json = test::parse_json(slurp(out / "study.json"));
-  ASSERT_EQ(json["runs"].array().size(), 6U);
-  EXPECT_TRUE(json["runs"].array()[0]["ok"].boolean());
-  EXPECT_EQ(json["runs"].array()[5]["error"].string(), "not run: the study was interrupted");
+  ASSERT_EQ(json.at("runs").size(), 6U);
+  EXPECT_TRUE(json.at("runs")[0].at("ok").get<bool>());
+  EXPECT_EQ(json.at("runs")[5].at("error").get<std::string>(),
+            "not run: the study was interrupted");
   EXPECT_TRUE(fs::exists(out / "tables.md"));
   fs::remove_all(dir);
 }
@@ -468,15 +470,15 @@ TEST(StudyCommand, ASweepGivesOneRowPerPointWithThatPointsConfig) {
                           (dir / "study.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "study.txt");
   const test::Json json = test::parse_json(slurp(out / "study.json"));
-  ASSERT_EQ(json["rows"].array().size(), 2U);
-  EXPECT_EQ(json["rows"].array()[1]["name"].string(), "tiny controller.horizon=8");
-  EXPECT_EQ(json["rows"].array()[1]["sweep"]["controller.horizon"].number(), 8.0);
-  const test::Json& rows = json["tables"]["with_pid"];
-  EXPECT_NE(rows["tiny controller.horizon=3"]["E_P_mm"]["mean"].number(),
-            rows["tiny controller.horizon=8"]["E_P_mm"]["mean"].number());
+  ASSERT_EQ(json.at("rows").size(), 2U);
+  EXPECT_EQ(json.at("rows")[1].at("name").get<std::string>(), "tiny controller.horizon=8");
+  EXPECT_EQ(json.at("rows")[1].at("sweep").at("controller.horizon").get<double>(), 8.0);
+  const test::Json& rows = json.at("tables").at("with_pid");
+  EXPECT_NE(rows.at("tiny controller.horizon=3").at("E_P_mm").at("mean").get<double>(),
+            rows.at("tiny controller.horizon=8").at("E_P_mm").at("mean").get<double>());
   EXPECT_TRUE(fs::exists(out / "runs" / "tiny-controller.horizon=8-pid-s19-t0" / "summary.json"));
   const test::Json snapshot = test::parse_json(slurp(out / "snapshot.json"));
-  EXPECT_EQ(strings(snapshot["runs"].array()[1]["overrides"])[1], "controller.horizon=8");
+  EXPECT_EQ(strings(snapshot.at("runs")[1].at("overrides"))[1], "controller.horizon=8");
   fs::remove_all(dir);
 }
 

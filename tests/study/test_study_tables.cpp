@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "ffmpc/experiment/study.hpp"
-#include "json_reader.hpp"
+#include "ffmpc_test/json.hpp"
 
 namespace ffmpc::experiment {
 namespace {
@@ -75,16 +75,21 @@ TEST(StudyTables, MeanPopulationStdAndMaxima) {
 
   // study.json holds the same numbers, and null metrics for the failed run.
   const test::Json json = test::parse_json(study_json({"study.toml", 1.0, 2, {}}, t, runs));
-  const test::Json& cell = json["tables"]["with_pid"]["force_feedback"];
-  EXPECT_DOUBLE_EQ(cell["E_P_mm"]["mean"].number(), 4.0);
-  EXPECT_DOUBLE_EQ(cell["lambda_max_N"].number(), 70.0);
-  EXPECT_DOUBLE_EQ(json["tables"]["table_iv"]["force_feedback"]["dE_lambda_N"]["std"].number(),
+  const test::Json& cell = json.at("tables").at("with_pid").at("force_feedback");
+  EXPECT_DOUBLE_EQ(cell.at("E_P_mm").at("mean").get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(cell.at("lambda_max_N").get<double>(), 70.0);
+  EXPECT_DOUBLE_EQ(json.at("tables")
+                       .at("table_iv")
+                       .at("force_feedback")
+                       .at("dE_lambda_N")
+                       .at("std")
+                       .get<double>(),
                    0.5);
-  ASSERT_EQ(json["runs"].array().size(), runs.size());
-  EXPECT_FALSE(json["runs"].array()[5]["ok"].boolean());
-  EXPECT_TRUE(json["runs"].array()[5]["E_lambda_N"].is_null());
-  EXPECT_EQ(json["runs"].array()[5]["error"].string(), "broken");
-  EXPECT_EQ(json["study"]["failed"].number(), 1.0);
+  ASSERT_EQ(json.at("runs").size(), runs.size());
+  EXPECT_FALSE(json.at("runs")[5].at("ok").get<bool>());
+  EXPECT_TRUE(json.at("runs")[5].at("E_lambda_N").is_null());
+  EXPECT_EQ(json.at("runs")[5].at("error").get<std::string>(), "broken");
+  EXPECT_EQ(json.at("study").at("failed").get<double>(), 1.0);
 
   // The paper's numbers come from the data file, looked up by each row's formulation.
   auto paper = read_paper_tables("configs/paper_tables.toml");
@@ -421,9 +426,9 @@ TEST_F(StudyConfig, ASweepCrossesItsKeysWithEveryVariant) {
   EXPECT_EQ(tables.rows[7], run.row());
   EXPECT_EQ(tables.row_info.at(run.row()).formulation, "force_feedback");
   const test::Json json = test::parse_json(study_json({"s.toml", 1.0, 1, {}}, tables, outcomes));
-  EXPECT_EQ(json["rows"].array()[7]["sweep"]["controller.horizon"].number(), 5.0);
-  EXPECT_EQ(json["runs"].array()[7]["sweep"]["task.circle.omega"].number(), 6.0);
-  EXPECT_EQ(json["runs"].array()[7]["variant"].string(), "polishing_force_feedback");
+  EXPECT_EQ(json.at("rows")[7].at("sweep").at("controller.horizon").get<double>(), 5.0);
+  EXPECT_EQ(json.at("runs")[7].at("sweep").at("task.circle.omega").get<double>(), 6.0);
+  EXPECT_EQ(json.at("runs")[7].at("variant").get<std::string>(), "polishing_force_feedback");
 
   for (const auto& [body, needle] : std::vector<std::pair<std::string, std::string>>{
            {"[study.sweep]\n\"plant.seed\" = [1, 2]\n",

@@ -10,6 +10,8 @@ ffmpc_set_warnings(ffmpc_test_support)
 # framework).
 add_library(ffmpc_test_process INTERFACE)
 target_include_directories(ffmpc_test_process INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# ffmpc_test/json.hpp: the tests read the JSON ffmpc writes with nlohmann-json.
+target_link_libraries(ffmpc_test_process INTERFACE nlohmann_json::nlohmann_json)
 
 # The project's configs and plugins as `ffmpc run` opens them, for the closed-loop tests (with
 # GoogleTest: its failures are test failures; not built where bench/ adds this folder alone).

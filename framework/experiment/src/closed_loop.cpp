@@ -189,36 +189,29 @@ std::string plans_text(const RunSummary& s) {
 
 namespace {
 
-JsonObject tracking_json(const TrackingErrors& e) {
-  JsonObject o;
-  o.add("E_P_mm", e.position_error_mm)
-      .add("E_lambda_N", e.force_error_n)
-      .add("cycles", static_cast<long long>(e.cycles));
-  return o;
+Json tracking_json(const TrackingErrors& e) {
+  return {{"E_P_mm", e.position_error_mm}, {"E_lambda_N", e.force_error_n}, {"cycles", e.cycles}};
 }
 
-JsonObject counts_json(const PlanCounts& c, std::string_view unit) {
-  JsonObject o;
-  o.add("ok", !plan_failure(c))
-      .add("ended_in", mpc::to_string(c.last))
-      .add(fmt::format("fallback_{}", unit), static_cast<long long>(c.fallback))
-      .add(fmt::format("safe_hold_{}", unit), static_cast<long long>(c.safe_hold));
-  if (c.first_bad_cycle) o.add("first_bad_cycle", static_cast<long long>(*c.first_bad_cycle));
-  if (c.bad_since_cycle) o.add("bad_since_cycle", static_cast<long long>(*c.bad_since_cycle));
-  if (c.safe_hold_since_cycle) {
-    o.add("safe_hold_since_cycle", static_cast<long long>(*c.safe_hold_since_cycle));
-  }
+Json counts_json(const PlanCounts& c, std::string_view unit) {
+  Json o = {{"ok", !plan_failure(c)},
+            {"ended_in", mpc::to_string(c.last)},
+            {fmt::format("fallback_{}", unit), c.fallback},
+            {fmt::format("safe_hold_{}", unit), c.safe_hold}};
+  if (c.first_bad_cycle) o["first_bad_cycle"] = *c.first_bad_cycle;
+  if (c.bad_since_cycle) o["bad_since_cycle"] = *c.bad_since_cycle;
+  if (c.safe_hold_since_cycle) o["safe_hold_since_cycle"] = *c.safe_hold_since_cycle;
   return o;
 }
 
 }  // namespace
 
-JsonObject plans_json(const RunSummary& s) {
-  JsonObject o = counts_json(s.plans, "cycles");
+Json plans_json(const RunSummary& s) {
+  Json o = counts_json(s.plans, "cycles");
   if (s.controller_plans) {
-    JsonObject c = counts_json(*s.controller_plans, "commands");
-    c.add("bad_plans", static_cast<long long>(s.bad_plans));
-    o.add("controller", c);
+    Json c = counts_json(*s.controller_plans, "commands");
+    c["bad_plans"] = s.bad_plans;
+    o["controller"] = std::move(c);
   }
   return o;
 }
@@ -395,21 +388,20 @@ Result<RunSummary> Experiment::run(RunLog& log, const RunControl& control) {
   return summary;
 }
 
-JsonObject safety_json(const RunSummary& s) {
-  JsonObject o;
-  o.add("enabled", s.safety.has_value());
+Json safety_json(const RunSummary& s) {
+  Json o = {{"enabled", s.safety.has_value()}};
   if (!s.safety) return o;
   const plant::SafetyCounts& c = *s.safety;
-  o.add("ok", !safety_failure(s))
-      .add("command_accepted", c.command_accepted)
-      .add("rejected_commands", static_cast<long long>(c.rejected_commands))
-      .add("clamped_cycles", static_cast<long long>(c.clamped_cycles))
-      .add("rate_limited_cycles", static_cast<long long>(c.rate_limited_cycles))
-      .add("position_limit_cycles", static_cast<long long>(c.position_limit_cycles))
-      .add("velocity_limit_cycles", static_cast<long long>(c.velocity_limit_cycles))
-      .add("safe_cycles", static_cast<long long>(c.safe_cycles))
-      .add("safe_cycles_after_command", static_cast<long long>(c.safe_cycles_after_command));
-  if (c.first_safe_cycle) o.add("safe_mode_cycle", static_cast<long long>(*c.first_safe_cycle));
+  o["ok"] = !safety_failure(s);
+  o["command_accepted"] = c.command_accepted;
+  o["rejected_commands"] = c.rejected_commands;
+  o["clamped_cycles"] = c.clamped_cycles;
+  o["rate_limited_cycles"] = c.rate_limited_cycles;
+  o["position_limit_cycles"] = c.position_limit_cycles;
+  o["velocity_limit_cycles"] = c.velocity_limit_cycles;
+  o["safe_cycles"] = c.safe_cycles;
+  o["safe_cycles_after_command"] = c.safe_cycles_after_command;
+  if (c.first_safe_cycle) o["safe_mode_cycle"] = *c.first_safe_cycle;
   return o;
 }
 
@@ -445,60 +437,49 @@ std::optional<std::string> safety_failure(const RunSummary& s) {
   return std::nullopt;
 }
 
-JsonObject summary_json(const RunSummary& s, const PlantSide& p) {
-  JsonObject solver;
-  solver.add("plans", static_cast<long long>(s.solver.plans))
-      .add("converged_plans", static_cast<long long>(s.solver.converged))
-      .add("mean_iterations", s.solver.mean_iterations)
-      .add("max_iterations", static_cast<long long>(s.solver.max_iterations))
-      .add("mean_kkt", s.solver.mean_kkt)
-      .add("max_kkt", s.solver.max_kkt)
-      .add("mean_solve_ms", s.solver.mean_solve_ms)
-      .add("max_solve_ms", s.solver.max_solve_ms)
-      .add("offline_iterations", static_cast<long long>(s.solver.offline_iterations))
-      .add("offline_kkt", s.solver.offline_kkt);
-  JsonObject o;
-  o.add("formulation", p.controller.formulation)
-      .add("seed", static_cast<long long>(p.plant.seed))
-      .add("completed", s.completed)
-      .add("interrupted", s.interrupted)
-      .add("duration_s", s.duration)
-      .add("t_end_s", s.t_end)
-      .add("plant_cycles", static_cast<long long>(s.plant_cycles))
-      .add("metric_cycles", static_cast<long long>(s.metrics.cycles))
-      .add("E_P_mm", s.metrics.position_error_mm)
-      .add("E_lambda_N", s.metrics.force_error_n)
-      .add("lambda_max_N", s.metrics.force_max_n)
-      .add("t_break_pct", s.metrics.break_pct)
-      .add("E_tau_Nm", s.metrics.torque_error_nm);
+Json summary_json(const RunSummary& s, const PlantSide& p) {
+  Json o = {{"formulation", p.controller.formulation},
+            {"seed", p.plant.seed},
+            {"completed", s.completed},
+            {"interrupted", s.interrupted},
+            {"duration_s", s.duration},
+            {"t_end_s", s.t_end},
+            {"plant_cycles", s.plant_cycles},
+            {"metric_cycles", s.metrics.cycles},
+            {"E_P_mm", s.metrics.position_error_mm},
+            {"E_lambda_N", s.metrics.force_error_n},
+            {"lambda_max_N", s.metrics.force_max_n},
+            {"t_break_pct", s.metrics.break_pct},
+            {"E_tau_Nm", s.metrics.torque_error_nm}};
   if (p.metrics.period > 0.0) {
-    std::vector<JsonObject> periods;
-    periods.reserve(s.metrics.periods.size());
+    Json periods = Json::array();
     for (const TrackingErrors& e : s.metrics.periods) periods.push_back(tracking_json(e));
     const PeriodStats st = period_stats(s.metrics.periods);
-    JsonObject block;
-    block.add("period_s", p.metrics.period)
-        .add("count", static_cast<long long>(s.metrics.periods.size()))
-        .add("E_P_mm_mean", st.position_mean_mm)
-        .add("E_P_mm_std", st.position_std_mm)
-        .add("E_lambda_N_mean", st.force_mean_n)
-        .add("E_lambda_N_std", st.force_std_n)
-        .add("each", periods);
-    o.add("periods", block);
+    o["periods"] = {{"period_s", p.metrics.period},       {"count", s.metrics.periods.size()},
+                    {"E_P_mm_mean", st.position_mean_mm}, {"E_P_mm_std", st.position_std_mm},
+                    {"E_lambda_N_mean", st.force_mean_n}, {"E_lambda_N_std", st.force_std_n},
+                    {"each", std::move(periods)}};
   }
   if (s.metrics.pushes) {
-    JsonObject block;
-    block.add("window_s", p.metrics.push_window)
-        .add("during", tracking_json(s.metrics.pushes->during))
-        .add("after", tracking_json(s.metrics.pushes->after))
-        .add("clear", tracking_json(s.metrics.pushes->clear));
-    o.add("pushes", block);
+    o["pushes"] = {{"window_s", p.metrics.push_window},
+                   {"during", tracking_json(s.metrics.pushes->during)},
+                   {"after", tracking_json(s.metrics.pushes->after)},
+                   {"clear", tracking_json(s.metrics.pushes->clear)}};
   }
-  o.add("solver", solver)
-      .add("safety", safety_json(s))
-      .add("plans", plans_json(s))
-      .add("wall_s", s.wall_seconds)
-      .add("real_time_factor", s.real_time_factor);
+  o["solver"] = {{"plans", s.solver.plans},
+                 {"converged_plans", s.solver.converged},
+                 {"mean_iterations", s.solver.mean_iterations},
+                 {"max_iterations", s.solver.max_iterations},
+                 {"mean_kkt", s.solver.mean_kkt},
+                 {"max_kkt", s.solver.max_kkt},
+                 {"mean_solve_ms", s.solver.mean_solve_ms},
+                 {"max_solve_ms", s.solver.max_solve_ms},
+                 {"offline_iterations", s.solver.offline_iterations},
+                 {"offline_kkt", s.solver.offline_kkt}};
+  o["safety"] = safety_json(s);
+  o["plans"] = plans_json(s);
+  o["wall_s"] = s.wall_seconds;
+  o["real_time_factor"] = s.real_time_factor;
   return o;
 }
 

@@ -9,7 +9,6 @@
 #include <cmath>
 
 #include "ffmpc/core/atomic_file.hpp"
-#include "ffmpc/core/json.hpp"
 
 namespace ffmpc::experiment {
 namespace {
@@ -186,70 +185,6 @@ Status RunLog::sync() {
   if (!log_) return {};
   if (auto s = log_->sync(); !s) return s;
   return timing_->sync();
-}
-
-JsonObject& JsonObject::add(std::string key, double value) {
-  std::string text;
-  if (std::isfinite(value)) {
-    append_number(text, value);
-  } else {
-    text = "null";  // JSON has no NaN or infinity
-  }
-  entries_.emplace_back(std::move(key), std::move(text));
-  return *this;
-}
-
-JsonObject& JsonObject::add(std::string key, long long value) {
-  entries_.emplace_back(std::move(key), std::to_string(value));
-  return *this;
-}
-
-JsonObject& JsonObject::add(std::string key, bool value) {
-  entries_.emplace_back(std::move(key), value ? "true" : "false");
-  return *this;
-}
-
-JsonObject& JsonObject::add(std::string key, std::string_view value) {
-  entries_.emplace_back(std::move(key), json_string(value));
-  return *this;
-}
-
-JsonObject& JsonObject::add(std::string key, const JsonObject& value) {
-  entries_.emplace_back(std::move(key), value.dump(2));
-  return *this;
-}
-
-JsonObject& JsonObject::add(std::string key, std::span<const JsonObject> values) {
-  std::string text = "[";
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    text += (i == 0 ? "\n    " : ",\n    ") + values[i].dump_one_line();
-  }
-  text += values.empty() ? "]" : "\n  ]";
-  entries_.emplace_back(std::move(key), std::move(text));
-  return *this;
-}
-
-std::string JsonObject::dump_one_line() const {
-  std::string out = "{";
-  for (std::size_t i = 0; i < entries_.size(); ++i) {
-    out += (i == 0 ? "" : ", ") + json_string(entries_[i].first) + ": " + entries_[i].second;
-  }
-  return out + "}";
-}
-
-std::string JsonObject::dump(int indent) const {
-  const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
-  std::string out = "{";
-  for (std::size_t i = 0; i < entries_.size(); ++i) {
-    out += i == 0 ? "\n" : ",\n";
-    out += pad + json_string(entries_[i].first) + ": " + entries_[i].second;
-  }
-  out += "\n" + std::string(static_cast<std::size_t>(indent), ' ') + "}";
-  return out;
-}
-
-Status JsonObject::write(const std::filesystem::path& path) const {
-  return write_file_atomically(path, dump() + '\n');
 }
 
 }  // namespace ffmpc::experiment

@@ -29,22 +29,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string number(double value) {
-  if (!std::isfinite(value)) return "null";
-  std::string out;
-  append_number(out, value);
-  return out;
-}
-
-std::string stat_json(const Stat& s) {
-  return fmt::format("{{\"mean\": {}, \"std\": {}}}", number(s.mean), number(s.std));
-}
-
-std::string json_strings(std::span<const std::string> values) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < values.size(); ++i)
-    out += (i > 0 ? ", " : "") + json_string(values[i]);
-  return out + "]";
+Json stat_json(const Stat& s) {
+  return {{"mean", s.mean}, {"std", s.std}};
 }
 
 // A word for a POSIX shell: quoted unless it is made of safe characters only.
@@ -59,8 +45,16 @@ std::string shell_quoted(const std::string& word) {
 }
 
 // snapshot.json's layout: a plan of another format is refused, not misread.
-constexpr int plan_format = 1;
+constexpr int plan_format = 2;
 constexpr const char* paper_tables_copy = "paper_tables.toml";
+
+// The FNV-1a hash of snapshot.json without its "plan" entry, as dump_json writes it: the same
+// for the values written and for the file read back, whatever its layout.
+std::string plan_hash(const Json& snapshot) {
+  Json body = snapshot;
+  body.erase("plan");
+  return ConfigSnapshot::hash(dump_json(body));
+}
 
 std::string tilt_text(double tilt) {
   // "+4", "-2.5", "0": short and sign-explicit, for folder names.
@@ -518,7 +512,7 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
   std::map<fs::path, std::string> file_copies;
   std::set<std::string> file_names;
   std::map<std::size_t, const ConfigSnapshot*> variants;
-  std::string configs_json, variants_json;
+  Json configs_json = Json::array(), variants_json = Json::array();
   for (const StudyRun& run : runs) {
     if (run.snapshot == nullptr) {
       return fail(ErrorKind::invalid_argument,
@@ -534,12 +528,12 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
       names.insert(name);
       copy->second = "configs/" + name;
       if (auto s = write_file_atomically(dir / copy->second, snapshot.text); !s) return s;
-      configs_json += fmt::format(
-          "{}\n    {{\"file\": {}, \"copy\": {}, \"bytes\": {}, \"fnv1a64\": {}}}",
-          configs_json.empty() ? "" : ",", json_string(fs::absolute(snapshot.file).string()),
-          json_string(copy->second), snapshot.text.size(), json_string(snapshot.hash()));
+      configs_json.push_back({{"file", fs::absolute(snapshot.file).string()},
+                              {"copy", copy->second},
+                              {"bytes", snapshot.text.size()},
+                              {"fnv1a64", snapshot.hash()}});
     }
-    std::string files_json;
+    Json files_json = Json::array();
     for (const auto& [path, text] : snapshot.files) {
       auto [known, new_file] = file_copies.try_emplace(path);
       if (new_file) {
@@ -552,21 +546,20 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
         fs::create_directories(dir / "robots", ec);
         if (auto s = write_file_atomically(dir / known->second, text); !s) return s;
       }
-      files_json += fmt::format("{}{{\"file\": {}, \"copy\": {}, \"bytes\": {}, \"fnv1a64\": {}}}",
-                                files_json.empty() ? "" : ", ", json_string(path.string()),
-                                json_string(known->second), text.size(),
-                                json_string(ConfigSnapshot::hash(text)));
+      files_json.push_back({{"file", path.string()},
+                            {"copy", known->second},
+                            {"bytes", text.size()},
+                            {"fnv1a64", ConfigSnapshot::hash(text)}});
     }
-    const std::string set =
-        json_strings(run.variant < plan.variants.size() ? plan.variants[run.variant].overrides
-                                                        : std::vector<std::string>{});
-    variants_json += fmt::format(
-        "{}\n    {{\"name\": {}, \"config\": {}, \"formulation\": {}, \"set\": {}, "
-        "\"files\": [{}]}}",
-        variants_json.empty() ? "" : ",", json_string(run.variant_name), json_string(copy->second),
-        json_string(snapshot.formulation), set, files_json);
+    variants_json.push_back(
+        {{"name", run.variant_name},
+         {"config", copy->second},
+         {"formulation", snapshot.formulation},
+         {"set", run.variant < plan.variants.size() ? plan.variants[run.variant].overrides
+                                                    : std::vector<std::string>{}},
+         {"files", std::move(files_json)}});
   }
-  std::string paper = "null";
+  Json paper;
   if (!plan.paper_tables.empty()) {
     auto text = read_whole(plan.paper_tables);
     if (!text) {
@@ -574,38 +567,37 @@ Status write_study_snapshot(const fs::path& dir, std::span<const StudyRun> runs,
                   fmt::format("cannot read study.paper_tables '{}'", plan.paper_tables.string()));
     }
     if (auto s = write_file_atomically(dir / paper_tables_copy, *text); !s) return s;
-    paper = json_string(paper_tables_copy);
+    paper = paper_tables_copy;
   }
-  std::string body = fmt::format(
-      "  \"study\": {{\"config\": {}, \"set\": {}, \"extra\": {}, \"threads\": {}, "
-      "\"paper_tables\": {}}},\n",
-      json_string(origin.config), json_strings(plan.overrides), json_strings(extra), plan.threads,
-      paper);
-  body += "  \"configs\": [" + configs_json + "\n  ],\n  \"variants\": [" + variants_json +
-          "\n  ],\n  \"runs\": [";
+  Json run_list = Json::array();
   std::string commands;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    const StudyRun& run = runs[i];
-    std::string tilt;
-    append_number(tilt, run.tilt_deg);
+  for (const StudyRun& run : runs) {
     const std::string command = run_command(origin, dir, run);
     commands += command + "\n";
-    body += fmt::format(
-        "{}\n    {{\"name\": {}, \"variant\": {}, \"config\": {}, \"sweep\": {}, \"pid\": {}, "
-        "\"seed\": {}, \"tilt_deg\": {}, \"overrides\": {}, \"command\": {}}}",
-        i > 0 ? "," : "", json_string(run.name()), json_string(run.variant_name),
-        json_string(copies.at(run.snapshot->file)), json_strings(run.sweep),
-        run.pid ? "true" : "false", run.seed, tilt, json_strings(plan.overrides_of(run, extra)),
-        json_string(command));
+    run_list.push_back({{"name", run.name()},
+                        {"variant", run.variant_name},
+                        {"config", copies.at(run.snapshot->file)},
+                        {"sweep", run.sweep},
+                        {"pid", run.pid},
+                        {"seed", run.seed},
+                        {"tilt_deg", run.tilt_deg},
+                        {"overrides", plan.overrides_of(run, extra)},
+                        {"command", command}});
   }
-  body += "\n  ]\n}\n";
-  // The header's id is the hash of the body: a plan edited by hand is refused when read back.
-  const std::string out =
-      fmt::format("{{\n  \"plan\": {{\"format\": {}, \"ffmpc\": {}, \"id\": {}}},\n", plan_format,
-                  json_string(origin.version), json_string(ConfigSnapshot::hash(body))) +
-      body;
+  Json snapshot_json = {{"plan", {{"format", plan_format}, {"ffmpc", origin.version}}},
+                        {"study",
+                         {{"config", origin.config},
+                          {"set", plan.overrides},
+                          {"extra", extra},
+                          {"threads", plan.threads},
+                          {"paper_tables", std::move(paper)}}},
+                        {"configs", std::move(configs_json)},
+                        {"variants", std::move(variants_json)},
+                        {"runs", std::move(run_list)}};
+  // The plan's id is the hash of the rest: a plan edited by hand is refused when read back.
+  snapshot_json["plan"]["id"] = plan_hash(snapshot_json);
   if (auto s = write_file_atomically(dir / "commands.txt", commands); !s) return s;
-  return write_file_atomically(dir / "snapshot.json", out);
+  return write_json(dir / "snapshot.json", snapshot_json);
 }
 
 std::string run_command(const StudyOrigin& origin, const fs::path& dir, const StudyRun& run) {
@@ -619,59 +611,63 @@ namespace {
 // ("runs[3].seed").
 class JsonFields {
  public:
-  JsonFields(const JsonValue& value, std::string entry, const fs::path& file)
+  JsonFields(const Json& value, std::string entry, const fs::path& file)
       : value_(value), entry_(std::move(entry)), file_(file.string()) {}
 
   [[nodiscard]] Error error(std::string_view key, std::string_view what) const {
     return Error(ErrorKind::parse, fmt::format("{}: {}", name(key), what)).at(file_);
   }
-  [[nodiscard]] Result<const JsonValue*> get(std::string_view key) const {
-    const JsonValue* v = value_.find(key);
+  [[nodiscard]] const Json* find(std::string_view key) const {
+    if (!value_.is_object()) return nullptr;
+    const auto it = value_.find(key);
+    return it == value_.end() ? nullptr : &*it;
+  }
+  [[nodiscard]] Result<const Json*> get(std::string_view key) const {
+    const Json* v = find(key);
     if (v == nullptr) {
       return std::unexpected(
-          error(key, value_.object() == nullptr ? "the entry is not an object" : "is missing"));
+          error(key, value_.is_object() ? "is missing" : "the entry is not an object"));
     }
     return v;
   }
   [[nodiscard]] Result<std::string> string(std::string_view key) const {
     auto v = get(key);
     if (!v) return std::unexpected(std::move(v.error()));
-    if ((*v)->string() == nullptr) return std::unexpected(error(key, "is not a string"));
-    return *(*v)->string();
+    if (!(*v)->is_string()) return std::unexpected(error(key, "is not a string"));
+    return (*v)->get<std::string>();
   }
   [[nodiscard]] Result<double> number(std::string_view key) const {
     auto v = get(key);
     if (!v) return std::unexpected(std::move(v.error()));
-    if ((*v)->number() == nullptr) return std::unexpected(error(key, "is not a number"));
-    return *(*v)->number();
+    if (!(*v)->is_number()) return std::unexpected(error(key, "is not a number"));
+    return (*v)->get<double>();
   }
   [[nodiscard]] Result<bool> boolean(std::string_view key) const {
     auto v = get(key);
     if (!v) return std::unexpected(std::move(v.error()));
-    if ((*v)->boolean() == nullptr) return std::unexpected(error(key, "is not true or false"));
-    return *(*v)->boolean();
+    if (!(*v)->is_boolean()) return std::unexpected(error(key, "is not true or false"));
+    return (*v)->get<bool>();
   }
-  [[nodiscard]] Result<const JsonValue::Array*> array(std::string_view key) const {
+  [[nodiscard]] Result<const Json*> array(std::string_view key) const {
     auto v = get(key);
     if (!v) return std::unexpected(std::move(v.error()));
-    if ((*v)->array() == nullptr) return std::unexpected(error(key, "is not an array"));
-    return (*v)->array();
+    if (!(*v)->is_array()) return std::unexpected(error(key, "is not an array"));
+    return *v;
   }
   [[nodiscard]] Result<std::vector<std::string>> strings(std::string_view key) const {
     auto a = array(key);
     if (!a) return std::unexpected(std::move(a.error()));
     std::vector<std::string> out;
-    for (const JsonValue& v : **a) {
-      if (v.string() == nullptr) return std::unexpected(error(key, "is not a list of strings"));
-      out.push_back(*v.string());
+    for (const Json& v : **a) {
+      if (!v.is_string()) return std::unexpected(error(key, "is not a list of strings"));
+      out.push_back(v.get<std::string>());
     }
     return out;
   }
-  [[nodiscard]] JsonFields member(std::string_view key, const JsonValue& value) const {
+  [[nodiscard]] JsonFields member(std::string_view key, const Json& value) const {
     return {value, name(key), file_};
   }
-  [[nodiscard]] JsonFields element(std::string_view key, std::size_t i,
-                                   const JsonValue& value) const {
+  [[nodiscard]] JsonFields element(std::string_view key, std::size_t i, const Json& value) const {
     return {value, fmt::format("{}[{}]", name(key), i), file_};
   }
 
@@ -679,7 +675,7 @@ class JsonFields {
   [[nodiscard]] std::string name(std::string_view key) const {
     return entry_.empty() ? std::string(key) : fmt::format("{}.{}", entry_, key);
   }
-  const JsonValue& value_;
+  const Json& value_;
   std::string entry_;
   std::string file_;
 };
@@ -805,11 +801,9 @@ Result<PlannedStudy> read_planned_study(const fs::path& dir, std::string_view ve
                             "CONFIG --plan {}` plans one)",
                             dir.string(), dir.string()));
   }
-  auto text = read_whole(file);
-  if (!text) return fail(ErrorKind::io, fmt::format("cannot read '{}'", file.string()));
-  FFMPC_READ(json, parse_json(*text, file.string()));
+  FFMPC_READ(json, read_json(file));
   const JsonFields root(*json, "", file);
-  const JsonValue* header = json->find("plan");
+  const Json* header = root.find("plan");
   if (header == nullptr) {
     return std::unexpected(
         root.error("plan",
@@ -826,14 +820,11 @@ Result<PlannedStudy> read_planned_study(const fs::path& dir, std::string_view ve
                              "{} (format {}): plan it again with this one",
                              *planned_by, *format, version, plan_format)));
   }
-  const std::size_t first = text->find('\n');
-  const std::size_t second = first == std::string::npos ? first : text->find('\n', first + 1);
-  const std::string body = second == std::string::npos ? "" : text->substr(second + 1);
-  if (ConfigSnapshot::hash(body) != *id) {
+  if (const std::string hash = plan_hash(*json); hash != *id) {
     return std::unexpected(plan.error(
         "id", fmt::format("snapshot.json was edited after the study was planned (its hash is {}, "
                           "the plan's {}): plan the study again",
-                          ConfigSnapshot::hash(body), *id)));
+                          hash, *id)));
   }
   PlannedStudy out;
   out.dir = dir;
@@ -850,7 +841,7 @@ Result<PlannedStudy> read_planned_study(const fs::path& dir, std::string_view ve
   FFMPC_READ(threads, study.number("threads"));
   out.plan.threads = static_cast<int>(*threads);
   FFMPC_READ(paper, study.get("paper_tables"));
-  if (const std::string* copy = (*paper)->string()) out.plan.paper_tables = dir / *copy;
+  if ((*paper)->is_string()) out.plan.paper_tables = dir / (*paper)->get<std::string>();
   std::vector<std::shared_ptr<const ConfigSnapshot>> snapshots;
   if (auto s = read_planned_variants(root, out, snapshots); !s) {
     return std::unexpected(std::move(s.error()));
@@ -865,7 +856,7 @@ Result<RunOutcome> run_outcome_from_json(const StudyRun& run, std::string_view t
                                          const std::string& file, std::string_view id) {
   FFMPC_READ(json, parse_json(text, file));
   const JsonFields root(*json, "", file);
-  const JsonValue* stamp = json->find("study");
+  const Json* stamp = root.find("study");
   if (stamp == nullptr) {
     return std::unexpected(root.error(
         "study", fmt::format("is missing: the folder was not written by a study (expected the "
@@ -893,7 +884,7 @@ Result<RunOutcome> run_outcome_from_json(const StudyRun& run, std::string_view t
   }
   FFMPC_READ(wall, root.number("wall_s"));
   outcome.wall_seconds = *wall;
-  if (json->find("solver") != nullptr) {
+  if (root.find("solver") != nullptr) {
     FFMPC_READ(solver_value, root.get("solver"));
     const JsonFields solver = root.member("solver", **solver_value);
     FFMPC_READ(plans, solver.number("plans"));
@@ -943,18 +934,18 @@ Result<RunOutcome> read_run_outcome(const StudyRun& run, const fs::path& runs,
 namespace {
 
 // The study's stamp of a run's record: which study and run wrote it, and its verdict.
-JsonObject study_stamp(const StudyRun& run, const StudyOptions& options, bool ok,
-                       const std::string& error) {
-  JsonObject stamp;
-  stamp.add("id", options.study_id).add("run", run.name()).add("ok", ok);
-  return ok ? stamp : stamp.add("error", error);
+Json study_stamp(const StudyRun& run, const StudyOptions& options, bool ok,
+                 const std::string& error) {
+  Json stamp = {{"id", options.study_id}, {"run", run.name()}, {"ok", ok}};
+  if (!ok) stamp["error"] = error;
+  return stamp;
 }
 
 // A record's text read back into the outcome, as --merge reads it from the run's folder: the one
 // path from a run's result to study.json. `name` is the record's file in the run's folder.
-RunOutcome recorded(const StudyRun& run, const StudyOptions& options, const JsonObject& record,
+RunOutcome recorded(const StudyRun& run, const StudyOptions& options, const Json& record,
                     const fs::path& dir, const char* name) {
-  const std::string text = record.dump() + '\n';
+  const std::string text = dump_json(record) + '\n';
   RunOutcome outcome;
   outcome.run = run;
   if (!options.run_directory.empty()) {
@@ -978,8 +969,8 @@ RunOutcome recorded(const StudyRun& run, const StudyOptions& options, const Json
 // A run that has no summary: failed.json with the reason, read back.
 RunOutcome record_failure(const StudyRun& run, const StudyOptions& options, const fs::path& dir,
                           const std::string& error, double wall_seconds) {
-  JsonObject record;
-  record.add("study", study_stamp(run, options, false, error)).add("wall_s", wall_seconds);
+  const Json record = {{"study", study_stamp(run, options, false, error)},
+                       {"wall_s", wall_seconds}};
   return recorded(run, options, record, dir, "failed.json");
 }
 
@@ -1031,8 +1022,8 @@ RunOutcome run_one(const StudyRun& run, const StudyPlan& plan, const plugin::Reg
   }
   if (!summary) return fail_with(summary.error());
   const RunOutcome verdict = outcome_from_summary(run, *summary, summary->wall_seconds);
-  JsonObject record = summary_json(*summary, (*experiment)->plant_side());
-  record.add("study", study_stamp(run, options, verdict.ok, verdict.error));
+  Json record = summary_json(*summary, (*experiment)->plant_side());
+  record["study"] = study_stamp(run, options, verdict.ok, verdict.error);
   RunOutcome outcome = recorded(run, options, record, dir, "summary.json");
   if (options.run_directory.empty()) fs::remove_all(dir, ec);
   return outcome;
@@ -1195,28 +1186,27 @@ StudyTables compute_tables(std::span<const RunOutcome> outcomes) {
 
 namespace {
 
-std::string setting_json(const StudyTables& tables, const std::map<std::string, ControllerStats>& m,
-                         const std::string& indent) {
-  std::string out = "{";
-  bool first = true;
+Json setting_json(const StudyTables& tables, const std::map<std::string, ControllerStats>& m) {
+  Json out = Json::object();
   for (const std::string& f : tables.rows) {
     const auto it = m.find(f);
     if (it == m.end()) continue;
     const ControllerStats& s = it->second;
-    out += fmt::format(
-        "{}\n{}  {}: {{\"runs\": {}, \"failed\": {}, \"E_P_mm\": {}, \"E_lambda_N\": {}, "
-        "\"E_tau_Nm\": {}, \"lambda_max_N\": {}, \"t_break_pct\": {}}}",
-        first ? "" : ",", indent, json_string(f), s.runs, s.failed, stat_json(s.position_mm),
-        stat_json(s.force_n), stat_json(s.torque_nm), number(s.force_max_n), number(s.break_pct));
-    first = false;
+    out[f] = {{"runs", s.runs},
+              {"failed", s.failed},
+              {"E_P_mm", stat_json(s.position_mm)},
+              {"E_lambda_N", stat_json(s.force_n)},
+              {"E_tau_Nm", stat_json(s.torque_nm)},
+              {"lambda_max_N", s.force_max_n},
+              {"t_break_pct", s.break_pct}};
   }
-  return out + "\n" + indent + "}";
+  return out;
 }
 
 // A sweep point as a JSON object: a value that is a finite number is a number, else its TOML
 // text as a string.
-std::string sweep_json(std::span<const std::string> sweep) {
-  std::string out = "{";
+Json sweep_json(std::span<const std::string> sweep) {
+  Json out = Json::object();
   for (const std::string& assignment : sweep) {
     const std::size_t eq = assignment.find('=');
     const std::string key = assignment.substr(0, eq);
@@ -1224,10 +1214,9 @@ std::string sweep_json(std::span<const std::string> sweep) {
     char* end = nullptr;
     const double x = std::strtod(value.c_str(), &end);
     const bool numeric = !value.empty() && end == value.c_str() + value.size() && std::isfinite(x);
-    out += fmt::format("{}{}: {}", out.size() > 1 ? ", " : "", json_string(key),
-                       numeric ? number(x) : json_string(value));
+    out[key] = numeric ? Json(x) : Json(value);
   }
-  return out + "}";
+  return out;
 }
 
 }  // namespace
@@ -1236,55 +1225,62 @@ std::string study_json(const StudyInfo& info, const StudyTables& tables,
                        std::span<const RunOutcome> outcomes) {
   std::size_t failed = 0;
   for (const RunOutcome& o : outcomes) failed += o.ok ? 0 : 1;
-  const std::string overrides = json_strings(info.overrides);
-  std::string out = "{\n";
-  out += fmt::format(
-      "  \"study\": {{\"config\": {}, \"planned\": {}, \"runs\": {}, \"failed\": {}, "
-      "\"threads\": {}, \"wall_seconds\": {}, \"overrides\": {}}},\n",
-      json_string(info.config), std::max(info.planned, outcomes.size()), outcomes.size(), failed,
-      info.threads, number(info.wall_seconds), overrides);
-  out += "  \"rows\": [";
-  for (std::size_t i = 0; i < tables.rows.size(); ++i) {
-    const StudyRow& row = tables.row_info.at(tables.rows[i]);
-    out +=
-        fmt::format("{}\n    {{\"name\": {}, \"variant\": {}, \"formulation\": {}, \"sweep\": {}}}",
-                    i > 0 ? "," : "", json_string(tables.rows[i]), json_string(row.variant),
-                    json_string(row.formulation), sweep_json(row.sweep));
+  Json rows = Json::array();
+  for (const std::string& name : tables.rows) {
+    const StudyRow& row = tables.row_info.at(name);
+    rows.push_back({{"name", name},
+                    {"variant", row.variant},
+                    {"formulation", row.formulation},
+                    {"sweep", sweep_json(row.sweep)}});
   }
-  out += "\n  ],\n  \"tables\": {\n";
-  out += "    \"with_pid\": " + setting_json(tables, tables.with_pid, "    ") + ",\n";
-  out += "    \"without_pid\": " + setting_json(tables, tables.without_pid, "    ") + ",\n";
-  out += "    \"table_iv\": {";
-  bool first = true;
+  Json table_iv = Json::object();
   for (const std::string& f : tables.rows) {
     const auto it = tables.table_iv.find(f);
     if (it == tables.table_iv.end()) continue;
-    out += fmt::format("{}\n      {}: {{\"pairs\": {}, \"dE_lambda_N\": {}, \"dE_tau_Nm\": {}}}",
-                       first ? "" : ",", json_string(f), it->second.pairs,
-                       stat_json(it->second.force_n), stat_json(it->second.torque_nm));
-    first = false;
+    table_iv[f] = {{"pairs", it->second.pairs},
+                   {"dE_lambda_N", stat_json(it->second.force_n)},
+                   {"dE_tau_Nm", stat_json(it->second.torque_nm)}};
   }
-  out += "\n    }\n  },\n  \"runs\": [";
-  for (std::size_t i = 0; i < outcomes.size(); ++i) {
-    const RunOutcome& o = outcomes[i];
+  Json runs = Json::array();
+  for (const RunOutcome& o : outcomes) {
     const Metrics& m = o.metrics;
-    const auto metric = [&](double v) { return o.ok ? number(v) : std::string("null"); };
-    out += fmt::format(
-        "{}\n    {{\"name\": {}, \"row\": {}, \"variant\": {}, \"formulation\": {}, "
-        "\"config\": {}, \"sweep\": {}, \"pid\": {}, \"seed\": {}, \"tilt_deg\": {}, \"ok\": {}, "
-        "\"E_P_mm\": {}, \"E_lambda_N\": {}, \"lambda_max_N\": {}, \"t_break_pct\": {}, "
-        "\"E_tau_Nm\": {}, \"plans\": {}, \"converged_plans\": {}, \"wall_seconds\": {}, "
-        "\"error\": {}}}",
-        i > 0 ? "," : "", json_string(o.run.name()), json_string(o.run.row()),
-        json_string(o.run.variant_name), json_string(o.run.formulation),
-        json_string(o.run.config.filename().string()), sweep_json(o.run.sweep),
-        o.run.pid ? "true" : "false", o.run.seed, number(o.run.tilt_deg), o.ok ? "true" : "false",
-        metric(m.position_error_mm), metric(m.force_error_n), metric(m.force_max_n),
-        metric(m.break_pct), metric(m.torque_error_nm), o.plans, o.converged_plans,
-        number(o.wall_seconds), o.ok ? std::string("null") : json_string(o.error));
+    // A failed run has no metrics: null, as JSON writes NaN.
+    const auto metric = [&](double v) { return o.ok ? Json(v) : Json(); };
+    runs.push_back({{"name", o.run.name()},
+                    {"row", o.run.row()},
+                    {"variant", o.run.variant_name},
+                    {"formulation", o.run.formulation},
+                    {"config", o.run.config.filename().string()},
+                    {"sweep", sweep_json(o.run.sweep)},
+                    {"pid", o.run.pid},
+                    {"seed", o.run.seed},
+                    {"tilt_deg", o.run.tilt_deg},
+                    {"ok", o.ok},
+                    {"E_P_mm", metric(m.position_error_mm)},
+                    {"E_lambda_N", metric(m.force_error_n)},
+                    {"lambda_max_N", metric(m.force_max_n)},
+                    {"t_break_pct", metric(m.break_pct)},
+                    {"E_tau_Nm", metric(m.torque_error_nm)},
+                    {"plans", o.plans},
+                    {"converged_plans", o.converged_plans},
+                    {"wall_seconds", o.wall_seconds},
+                    {"error", o.ok ? Json() : Json(o.error)}});
   }
-  out += "\n  ]\n}\n";
-  return out;
+  const Json out = {{"study",
+                     {{"config", info.config},
+                      {"planned", std::max(info.planned, outcomes.size())},
+                      {"runs", outcomes.size()},
+                      {"failed", failed},
+                      {"threads", info.threads},
+                      {"wall_seconds", info.wall_seconds},
+                      {"overrides", info.overrides}}},
+                    {"rows", std::move(rows)},
+                    {"tables",
+                     {{"with_pid", setting_json(tables, tables.with_pid)},
+                      {"without_pid", setting_json(tables, tables.without_pid)},
+                      {"table_iv", std::move(table_iv)}}},
+                    {"runs", std::move(runs)}};
+  return dump_json(out) + '\n';
 }
 
 namespace {

@@ -377,34 +377,29 @@ PlantChannelCounts PlantChannel::counts() const {
   return c;
 }
 
-experiment::JsonObject transport_json(const transport::TransportSettings& ts,
-                                      const transport::PlantCounters& c,
-                                      const PlantChannelCounts& counts) {
+Json transport_json(const transport::TransportSettings& ts, const transport::PlantCounters& c,
+                    const PlantChannelCounts& counts) {
   const transport::DeadlineCounts& d = counts.deadlines;
-  experiment::JsonObject deadlines;
-  deadlines.add("control_period_ms", d.period_ms)
-      .add("commands", static_cast<long long>(d.commands))
-      .add("late_commands", static_cast<long long>(d.late_commands))
-      .add("missed_periods", static_cast<long long>(d.missed_periods))
-      .add("plant_overruns", static_cast<long long>(d.overruns))
-      .add("round_trip_median_ms", d.latency_median_ms)
-      .add("round_trip_p99_ms", d.latency_p99_ms)
-      .add("round_trip_max_ms", d.latency_max_ms);
-  experiment::JsonObject tj;
-  tj.add("mode", transport::to_string(ts.mode))
-      .add("domain", static_cast<long long>(ts.domain))
-      .add("states_published", static_cast<long long>(c.states_published))
-      .add("commands_accepted", static_cast<long long>(c.commands_accepted))
-      .add("commands_rejected", static_cast<long long>(c.commands_rejected))
-      .add("commands_ignored", static_cast<long long>(c.commands_ignored))
-      .add("safe_mode_entries", static_cast<long long>(c.safe_mode_entries))
-      .add("safe_mode_cycles", static_cast<long long>(counts.safe_mode_cycles))
-      .add("safe_mode_cycles_after_command",
-           static_cast<long long>(counts.safe_mode_cycles_after_command))
-      .add("unanswered_states", static_cast<long long>(counts.unanswered_states))
-      .add("controller_lost", counts.controller_lost)
-      .add("deadlines", deadlines);
-  return tj;
+  return {{"mode", transport::to_string(ts.mode)},
+          {"domain", ts.domain},
+          {"states_published", c.states_published},
+          {"commands_accepted", c.commands_accepted},
+          {"commands_rejected", c.commands_rejected},
+          {"commands_ignored", c.commands_ignored},
+          {"safe_mode_entries", c.safe_mode_entries},
+          {"safe_mode_cycles", counts.safe_mode_cycles},
+          {"safe_mode_cycles_after_command", counts.safe_mode_cycles_after_command},
+          {"unanswered_states", counts.unanswered_states},
+          {"controller_lost", counts.controller_lost},
+          {"deadlines",
+           {{"control_period_ms", d.period_ms},
+            {"commands", d.commands},
+            {"late_commands", d.late_commands},
+            {"missed_periods", d.missed_periods},
+            {"plant_overruns", d.overruns},
+            {"round_trip_median_ms", d.latency_median_ms},
+            {"round_trip_p99_ms", d.latency_p99_ms},
+            {"round_trip_max_ms", d.latency_max_ms}}}};
 }
 
 }  // namespace ffmpc::split

@@ -1,54 +1,32 @@
 #pragma once
-// JSON text helpers shared by every writer of JSON (summary.json, study.json, `--json` output),
-// and a reader for the files ffmpc reads back (a study's snapshot.json and its runs'
-// summary.json).
+// The JSON of every file ffmpc writes and reads (summary.json, study.json, snapshot.json,
+// `--json` output): nlohmann-json values whose objects keep their keys in insertion order, so
+// that a file lists its keys in the order the writer added them and a file read back and written
+// again is the same.
 
-#include <map>
-#include <memory>
-#include <optional>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-#include <variant>
-#include <vector>
 
 #include "ffmpc/core/error.hpp"
 
 namespace ffmpc {
 
-// `text` as a JSON string literal, quotes included: `"`, `\` and control characters escaped.
-[[nodiscard]] std::string json_string(std::string_view text);
+using Json = nlohmann::ordered_json;
 
-// A parsed JSON value. Numbers are doubles (strtod: a number written in its shortest round-trip
-// form reads back to the same double). Objects keep their keys sorted; a repeated key is an
-// error of the parser.
-class JsonValue {
- public:
-  using Array = std::vector<JsonValue>;
-  using Object = std::map<std::string, JsonValue, std::less<>>;
+// `value` as JSON text, pretty-printed with `indent` spaces per level (-1: on one line). NaN and
+// infinities are written as null (JSON has neither); a string that is not valid UTF-8 (a path
+// made of arbitrary bytes) gets U+FFFD for each invalid byte, so that the text is always JSON.
+[[nodiscard]] std::string dump_json(const Json& value, int indent = 2);
 
-  JsonValue() = default;
-  explicit JsonValue(bool b) : value_(b) {}
-  explicit JsonValue(double x) : value_(x) {}
-  explicit JsonValue(std::string s) : value_(std::move(s)) {}
-  explicit JsonValue(Array a) : value_(std::make_shared<const Array>(std::move(a))) {}
-  explicit JsonValue(Object o) : value_(std::make_shared<const Object>(std::move(o))) {}
+// dump_json(value) and a newline, written with write_file_atomically.
+[[nodiscard]] Status write_json(const std::filesystem::path& path, const Json& value);
 
-  [[nodiscard]] bool is_null() const { return std::holds_alternative<std::monostate>(value_); }
-  [[nodiscard]] const bool* boolean() const { return std::get_if<bool>(&value_); }
-  [[nodiscard]] const double* number() const { return std::get_if<double>(&value_); }
-  [[nodiscard]] const std::string* string() const { return std::get_if<std::string>(&value_); }
-  [[nodiscard]] const Array* array() const;
-  [[nodiscard]] const Object* object() const;
-  // The member `key` of an object; nullptr when this is not an object or has no such key.
-  [[nodiscard]] const JsonValue* find(std::string_view key) const;
+// Parses `text`; the error names `file`, the line and the column where the parser stopped.
+[[nodiscard]] Result<Json> parse_json(std::string_view text, const std::string& file);
 
- private:
-  std::variant<std::monostate, bool, double, std::string, std::shared_ptr<const Array>,
-               std::shared_ptr<const Object>>
-      value_;
-};
-
-// Parses `text`; the error names `file`, the line and the column.
-[[nodiscard]] Result<JsonValue> parse_json(std::string_view text, const std::string& file);
+// The file at `path`, parsed; an io error when it cannot be read.
+[[nodiscard]] Result<Json> read_json(const std::filesystem::path& path);
 
 }  // namespace ffmpc

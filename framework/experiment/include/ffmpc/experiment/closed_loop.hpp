@@ -25,6 +25,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/json.hpp"
 #include "ffmpc/experiment/metrics.hpp"
 #include "ffmpc/experiment/run_log.hpp"
 #include "ffmpc/mpc/build_controller.hpp"
@@ -93,7 +94,7 @@ struct RunSummary {
 // The printed lines: the counts when a command was not good, and the failure; "" otherwise.
 [[nodiscard]] std::string plans_text(const RunSummary& summary);
 // summary.json's "plans" (docs/run_files.md).
-[[nodiscard]] JsonObject plans_json(const RunSummary& summary);
+[[nodiscard]] Json plans_json(const RunSummary& summary);
 
 // Why the run failed the plant's safety rules, if it did: safe-mode cycles after the first
 // accepted command, or no command accepted at all (the command exits 1 then).
@@ -101,7 +102,7 @@ struct RunSummary {
 // The printed lines: the counts when any event happened, and the failure; "" for a clean run.
 [[nodiscard]] std::string safety_text(const RunSummary& summary);
 // summary.json's "safety": enabled, ok and the SafetyCounts.
-[[nodiscard]] JsonObject safety_json(const RunSummary& summary);
+[[nodiscard]] Json safety_json(const RunSummary& summary);
 
 // The controller's half of one plant cycle, in Experiment::run's order:
 //   start(m0) once (the offline solve), then per cycle i: observe(m_i); plan(i / rate) when
@@ -316,6 +317,6 @@ class Experiment {
 };
 
 // summary.json: the metrics under the names, the solver statistics and the run's extent.
-[[nodiscard]] JsonObject summary_json(const RunSummary& summary, const PlantSide& plant);
+[[nodiscard]] Json summary_json(const RunSummary& summary, const PlantSide& plant);
 
 }  // namespace ffmpc::experiment

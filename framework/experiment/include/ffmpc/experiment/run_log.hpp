@@ -5,7 +5,7 @@
 //               byte-identical;
 //   timing.csv  one row per plan with the wall-clock solve time (kept apart from log.csv, which
 //               must not depend on the machine's speed);
-//   summary.json the metrics and solver statistics.
+//   summary.json the metrics and solver statistics (closed_loop.hpp, summary_json).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -103,27 +103,6 @@ class RunLog {
       : log_(std::move(log)), timing_(std::move(timing)) {}
   std::optional<CsvFile> log_;
   std::optional<CsvFile> timing_;
-};
-
-// A flat JSON object written in insertion order (summary.json).
-class JsonObject {
- public:
-  JsonObject& add(std::string key, double value);
-  JsonObject& add(std::string key, long long value);
-  JsonObject& add(std::string key, bool value);
-  JsonObject& add(std::string key, std::string_view value);
-  JsonObject& add(std::string key, const char* value) {
-    return add(std::move(key), std::string_view(value));
-  }
-  JsonObject& add(std::string key, const JsonObject& value);
-  // An array of objects, one per line.
-  JsonObject& add(std::string key, std::span<const JsonObject> values);
-  [[nodiscard]] std::string dump(int indent = 0) const;
-  [[nodiscard]] std::string dump_one_line() const;  // {"a": 1, "b": 2}
-  [[nodiscard]] Status write(const std::filesystem::path& path) const;
-
- private:
-  std::vector<std::pair<std::string, std::string>> entries_;  // key, JSON text of the value
 };
 
 }  // namespace ffmpc::experiment

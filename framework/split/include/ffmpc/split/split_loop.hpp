@@ -28,6 +28,7 @@
 
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/json.hpp"
 #include "ffmpc/experiment/closed_loop.hpp"
 #include "ffmpc/mpc/controller.hpp"
 #include "ffmpc/mpc/formulation.hpp"
@@ -215,8 +216,8 @@ class PlantChannel final : public experiment::CommandChannel, public transport::
 };
 
 // JSON of the plant side's transport figures (summary.json's "transport").
-[[nodiscard]] experiment::JsonObject transport_json(const transport::TransportSettings& settings,
-                                                    const transport::PlantCounters& node,
-                                                    const PlantChannelCounts& counts);
+[[nodiscard]] Json transport_json(const transport::TransportSettings& settings,
+                                  const transport::PlantCounters& node,
+                                  const PlantChannelCounts& counts);
 
 }  // namespace ffmpc::split
