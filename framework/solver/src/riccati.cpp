@@ -59,12 +59,21 @@ inline void mul_block(const MatA& A, const MatB& B, MatC& C, int j) {
   for (int jj = 0; jj < JB; ++jj) C.col(j + jj) = c[jj];
 }
 
+// Columns formed together for C of M rows, so that their accumulators fill the register file
+// without spilling: with AVX-512's 32 registers 8-9 packets; with AVX2's 16, 8-12 (four columns
+// of 16 rows, 16 accumulators, spilled: BM_RiccatiStep (13, 6) ran 1.7x slower).
+constexpr int column_block(int M) {
+  if (kPacket >= 8) return M <= 8 ? 8 : (M <= 16 ? 4 : (M <= 24 ? 3 : 2));
+  const int packets = M / kPacket;
+  return packets <= 1 ? 8 : (packets <= 3 ? 4 : 2);
+}
+
 // C[:, 0..N) = A[:, 0..K) B[0..K, 0..N), A column-major with M rows (padded to whole SIMD
 // packets), B read by coefficient.
 template <int K, int N, class MatA, class MatB, class MatC>
 inline void mul_into(const MatA& A, const MatB& B, MatC& C) {
   constexpr int M = MatA::RowsAtCompileTime;
-  constexpr int JB = M <= 8 ? 8 : (M <= 16 ? 4 : (M <= 24 ? 3 : 2));
+  constexpr int JB = column_block(M);
   int j = 0;
   for (; j + JB <= N; j += JB) mul_block<JB, K>(A, B, C, j);
   if constexpr (N % JB != 0) mul_block<N % JB, K>(A, B, C, j);
