@@ -69,3 +69,4 @@ if(FFMPC_BUILD_BENCH)
 endif()
 
 include(ffmpc_install)
+include(ffmpc_package)

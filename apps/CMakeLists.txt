@@ -32,3 +32,22 @@ add_custom_target(config_reference
   DEPENDS ffmpc ${FFMPC_PLUGIN_TARGETS}
   COMMENT "Writing docs/config.md"
   VERBATIM)
+
+# The man page and the bash completion, written by ffmpc itself from its command-line definitions
+# (`ffmpc manual`, `ffmpc completion`), so that they list every subcommand and option it has.
+set(FFMPC_MAN_PAGE ${CMAKE_BINARY_DIR}/share/man/man1/ffmpc.1)
+set(FFMPC_BASH_COMPLETION ${CMAKE_BINARY_DIR}/share/bash-completion/completions/ffmpc)
+add_custom_command(OUTPUT ${FFMPC_MAN_PAGE} ${FFMPC_MAN_PAGE}.gz ${FFMPC_BASH_COMPLETION}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/share/man/man1
+          ${CMAKE_BINARY_DIR}/share/bash-completion/completions
+  COMMAND sh -c "\"$0\" manual >\"$1\" && gzip -9nkf \"$1\" && \"$0\" completion >\"$2\""
+          $<TARGET_FILE:ffmpc> ${FFMPC_MAN_PAGE} ${FFMPC_BASH_COMPLETION}
+  DEPENDS ffmpc
+  COMMENT "Writing the ffmpc man page and bash completion"
+  VERBATIM)
+add_custom_target(ffmpc_shell_files ALL DEPENDS ${FFMPC_MAN_PAGE}.gz ${FFMPC_BASH_COMPLETION})
+# tests/apps checks both.
+set(FFMPC_MAN_PAGE ${FFMPC_MAN_PAGE} PARENT_SCOPE)
+set(FFMPC_BASH_COMPLETION ${FFMPC_BASH_COMPLETION} PARENT_SCOPE)
+install(FILES ${FFMPC_MAN_PAGE}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${FFMPC_BASH_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)

@@ -76,6 +76,8 @@ struct BuiltinsRegistration {
 // Python package's module); nullopt when none has it.
 [[nodiscard]] std::optional<std::filesystem::path> find_shipped(
     const std::filesystem::path& relative);
+// The names of the shipped configs (find_shipped "configs": NAME of each NAME.toml), sorted.
+[[nodiscard]] std::vector<std::string> shipped_config_names();
 // A CONFIG argument: an existing file, else the shipped config NAME or NAME.toml (find_shipped
 // "configs"); anything else is refused, listing the shipped configs.
 [[nodiscard]] Result<std::filesystem::path> resolve_config(const std::string& name);

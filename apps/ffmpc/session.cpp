@@ -75,6 +75,19 @@ std::optional<std::filesystem::path> find_shipped(const std::filesystem::path& r
   return std::nullopt;
 }
 
+std::vector<std::string> shipped_config_names() {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  const auto shipped = find_shipped("configs");
+  if (!shipped) return names;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(*shipped, ec)) {
+    if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 Result<std::filesystem::path> resolve_config(const std::string& name) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -85,13 +98,7 @@ Result<std::filesystem::path> resolve_config(const std::string& name) {
       if (fs::is_regular_file(candidate, ec)) return candidate;
     }
   }
-  std::vector<std::string> names;
-  if (shipped) {
-    for (const fs::directory_entry& e : fs::directory_iterator(*shipped, ec)) {
-      if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
-    }
-  }
-  std::sort(names.begin(), names.end());
+  const std::vector<std::string> names = shipped_config_names();
   return fail(ErrorKind::not_found,
               shipped ? fmt::format("'{}' is neither a file nor a shipped config ({}): {}", name,
                                     shipped->string(), fmt::join(names, ", "))

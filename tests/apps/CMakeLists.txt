@@ -30,3 +30,10 @@ add_test(NAME install_user_commands
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/installed_ffmpc.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_user_commands PROPERTIES TIMEOUT 300 LABELS install
   SKIP_RETURN_CODE 77)
+
+# The man page and the bash completion the build writes (apps/CMakeLists.txt).
+add_test(NAME man_page COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/man_page.sh $<TARGET_FILE:ffmpc>
+  ${FFMPC_MAN_PAGE}.gz)
+add_test(NAME bash_completion
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bash_completion.sh $<TARGET_FILE:ffmpc> ${FFMPC_BASH_COMPLETION})
+set_tests_properties(man_page bash_completion PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
