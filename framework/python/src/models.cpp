@@ -39,23 +39,31 @@ class PythonContactModel : public mpc::ContactModel {
 
   void calc_law(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
                 const Eigen::Vector3d& lambda) const override {
-    const py::gil_scoped_acquire gil;
-    if (!errors_->any()) {
-      try {
-        const py::object rate = instance_.attr("calc")(kinematics.deflection, kinematics.velocity,
-                                                       kinematics.acceleration, lambda);
-        data.law.rate = three(rate, "calc");
-        return;
-      } catch (py::error_already_set& e) {
-        errors_->python = std::move(e);
-      } catch (const std::exception& e) {
-        errors_->message = e.what();
-      }
-    }
-    data.law.rate.setConstant(std::numeric_limits<double>::quiet_NaN());
+    const bool ok = call([&] {
+      const py::object rate = instance_.attr("calc")(kinematics.deflection, kinematics.velocity,
+                                                     kinematics.acceleration, lambda);
+      data.law.rate = three(rate, "calc");
+    });
+    if (!ok) data.law.rate.setConstant(std::numeric_limits<double>::quiet_NaN());
   }
 
  protected:
+  // Runs `f` with the GIL held unless a model already failed; the first exception is kept in
+  // errors_ (it cannot unwind through the solver). False when `f` did not complete.
+  template <class F>
+  bool call(F&& f) const {
+    const py::gil_scoped_acquire gil;
+    if (errors_->any()) return false;
+    try {
+      f();
+      return true;
+    } catch (py::error_already_set& e) {
+      errors_->python = std::move(e);
+    } catch (const std::exception& e) {
+      errors_->message = e.what();
+    }
+    return false;
+  }
   // calc's return value: three floats, else an error naming the method.
   static Eigen::Vector3d three(const py::handle& value, const char* method) {
     py::object keep;
@@ -72,23 +80,16 @@ class PythonContactModelWithDerivatives final : public PythonContactModel {
   using PythonContactModel::PythonContactModel;
   void calc_law_diff(mpc::ContactModelData& data, const mpc::ContactKinematics& kinematics,
                      const Eigen::Vector3d& lambda) const override {
-    const py::gil_scoped_acquire gil;
-    if (!errors_->any()) {
-      try {
-        const py::tuple d = instance_.attr("calc_diff")(kinematics.deflection, kinematics.velocity,
-                                                        kinematics.acceleration, lambda);
-        if (d.size() != 4) throw py::value_error("calc_diff() must return four 3 x 3 matrices");
-        data.law.drate_ddeflection = d[0].cast<Eigen::Matrix3d>();
-        data.law.drate_dvelocity = d[1].cast<Eigen::Matrix3d>();
-        data.law.drate_dacceleration = d[2].cast<Eigen::Matrix3d>();
-        data.law.drate_dlambda = d[3].cast<Eigen::Matrix3d>();
-        return;
-      } catch (py::error_already_set& e) {
-        errors_->python = std::move(e);
-      } catch (const std::exception& e) {
-        errors_->message = e.what();
-      }
-    }
+    const bool ok = call([&] {
+      const py::tuple d = instance_.attr("calc_diff")(kinematics.deflection, kinematics.velocity,
+                                                      kinematics.acceleration, lambda);
+      if (d.size() != 4) throw py::value_error("calc_diff() must return four 3 x 3 matrices");
+      data.law.drate_ddeflection = d[0].cast<Eigen::Matrix3d>();
+      data.law.drate_dvelocity = d[1].cast<Eigen::Matrix3d>();
+      data.law.drate_dacceleration = d[2].cast<Eigen::Matrix3d>();
+      data.law.drate_dlambda = d[3].cast<Eigen::Matrix3d>();
+    });
+    if (ok) return;
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     data.law.drate_ddeflection.setConstant(nan);
     data.law.drate_dvelocity.setConstant(nan);
@@ -117,9 +118,9 @@ py::object instantiate(const py::object& cls, const ConfigView& contact) {
   return cls(**kwargs);
 }
 
-std::unique_ptr<mpc::ContactModel> make(const py::object& cls, const ocp::ContactFrame& contact,
-                                        const ConfigView& table) {
-  py::object instance = instantiate(cls, table);
+// The adapter of an instance of `cls`: with the class's calc_diff when it defines one.
+std::unique_ptr<mpc::ContactModel> wrap(const py::object& cls, const ocp::ContactFrame& contact,
+                                        py::object instance) {
   if (defines_calc_diff(cls)) {
     return std::make_unique<PythonContactModelWithDerivatives>(contact, std::move(instance));
   }
@@ -167,7 +168,7 @@ void add_python_models(plugin::Registry& registry) {
           // Factories run while the GIL is held (check) or released (run).
           const py::gil_scoped_acquire gil;
           try {
-            return make(*cls, context.contact, table);
+            return wrap(*cls, context.contact, instantiate(*cls, table));
           } catch (const FrameworkError& e) {
             return std::unexpected(Error(ErrorKind::config, e.what()));
           } catch (py::error_already_set& e) {
@@ -190,14 +191,9 @@ void bind_models(py::module_& m) {
         ocp::ContactFrame contact;
         contact.naxes = axes == "xyz" ? 3 : 1;
         contact.axes = axes == "xyz" ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{2, 0, 0};
-        const py::object instance = cls(**parameters);
         PythonErrors& errors = python_model_errors();
         errors = PythonErrors{};
-        std::unique_ptr<mpc::ContactModel> model =
-            defines_calc_diff(cls)
-                ? std::unique_ptr<mpc::ContactModel>(
-                      std::make_unique<PythonContactModelWithDerivatives>(contact, instance))
-                : std::make_unique<PythonContactModel>(contact, instance);
+        const std::unique_ptr<mpc::ContactModel> model = wrap(cls, contact, cls(**parameters));
         // About a contact pressed 2 cm deep, moving and accelerating a little.
         mpc::ContactKinematics center;
         center.deflection = Eigen::Vector3d(0.0, 0.0, -0.02);
