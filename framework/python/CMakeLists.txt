@@ -14,7 +14,7 @@ endif()
 set(package_dir ${CMAKE_BINARY_DIR}/python/ffmpc)
 # NO_EXTRAS: no link-time optimisation or stripping (the framework's libraries have neither).
 pybind11_add_module(_ffmpc MODULE NO_EXTRAS src/module.cpp src/arrays.cpp src/multibody.cpp
-  src/experiment.cpp src/models.cpp src/controller.cpp)
+  src/experiment.cpp src/models.cpp src/controller.cpp src/ocp.cpp)
 # The experiment half links the `ffmpc` command's own session and run code (apps/ffmpc), so that
 # ffmpc.run goes through the same steps as `ffmpc run`.
 target_link_libraries(_ffmpc PRIVATE ffmpc_commands ffmpc::multibody fmt::fmt)
@@ -24,7 +24,7 @@ set_target_properties(_ffmpc PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir}
 ffmpc_set_warnings(_ffmpc)
 
 # The pure-Python files, copied beside the module at build time.
-set(python_files __init__.py experiment.py models.py _ffmpc.pyi py.typed)
+set(python_files __init__.py experiment.py models.py ocp.py _ffmpc.pyi py.typed)
 foreach(f IN LISTS python_files)
   add_custom_command(OUTPUT ${package_dir}/${f}
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/ffmpc/${f} ${package_dir}/${f}

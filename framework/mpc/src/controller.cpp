@@ -75,7 +75,6 @@ Controller::Controller(Key /*only make()*/, std::unique_ptr<Formulation> formula
       data_(formulation_->make_data()),
       problem_(std::move(problem)),
       task_(std::move(task)),
-      plan_(problem_),
       settings_(std::move(settings)) {
   const int nq = formulation_->model().nq;
   const int nv = formulation_->model().nv;
@@ -84,7 +83,7 @@ Controller::Controller(Key /*only make()*/, std::unique_ptr<Formulation> formula
   for (auto* v : {&sum_v_, &last_v_, &plan_v_, &sum_tau_, &last_tau_, &plan_tau_, &tau_plan_}) {
     *v = Eigen::VectorXd::Zero(nv);
   }
-  for (auto* v : {&x0_, &x_hat_}) *v = Eigen::VectorXd::Zero(nx);
+  x_hat_ = Eigen::VectorXd::Zero(nx);
   dx_ = Eigen::VectorXd::Zero(formulation_->state()->ndx());
 }
 
@@ -105,7 +104,10 @@ Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation
   }
   auto c = std::make_unique<Controller>(Key{}, std::move(formulation), std::move(problem),
                                         std::move(task), std::move(settings));
-  if (auto s = c->bind_costs(); !s) return std::unexpected(s.error());
+  auto nodes =
+      TaskNodes::make(*c->formulation_, c->problem_, *c->task_, c->settings_.offline_disable);
+  if (!nodes) return std::unexpected(std::move(nodes.error()));
+  c->nodes_.emplace(std::move(*nodes));
   auto made = make_solver(c->problem_);
   if (!made) return std::unexpected(std::move(made.error()));
   c->solver_ = std::move(*made);
@@ -115,26 +117,37 @@ Result<std::unique_ptr<Controller>> Controller::make(std::unique_ptr<Formulation
   return c;
 }
 
-Status Controller::bind_costs() {
-  const int n = problem_.horizon();
-  const std::vector<std::string> names = cost_term_names(problem_);
-  costs_.assign(static_cast<std::size_t>(n) + 1, std::vector<ocp::Cost*>(names.size(), nullptr));
+TaskNodes::TaskNodes(const Formulation& formulation, ocp::Problem& problem, Task& task)
+    : formulation_(&formulation),
+      problem_(&problem),
+      task_(&task),
+      data_(formulation.make_data()),
+      plan_(problem),
+      x0_(Eigen::VectorXd::Zero(formulation.nx())) {}
+
+Result<TaskNodes> TaskNodes::make(const Formulation& formulation, ocp::Problem& problem, Task& task,
+                                  const std::optional<std::vector<std::string>>& offline_disable) {
+  TaskNodes out(formulation, problem, task);
+  const int n = problem.horizon();
+  const std::vector<std::string> names = cost_term_names(problem);
+  out.costs_.assign(static_cast<std::size_t>(n) + 1,
+                    std::vector<ocp::Cost*>(names.size(), nullptr));
   for (int k = 0; k <= n; ++k) {
-    ocp::Action& a = k < n ? problem_.running(k) : problem_.terminal();
+    ocp::Action& a = k < n ? problem.running(k) : problem.terminal();
     for (std::size_t i = 0; i < names.size(); ++i) {
-      costs_[static_cast<std::size_t>(k)][i] = a.find_cost(names[i]);
+      out.costs_[static_cast<std::size_t>(k)][i] = a.find_cost(names[i]);
     }
   }
   const auto disable_term = [&](std::size_t i) {
-    for (const auto& node : costs_) {
-      if (node[i] != nullptr) offline_off_.push_back(node[i]);
+    for (const auto& node : out.costs_) {
+      if (node[i] != nullptr) out.offline_off_.push_back(node[i]);
     }
   };
-  if (!settings_.offline_disable) {
-    for (const CostHandle h : task_->offline_disabled()) disable_term(h.index());
-    return {};
+  if (!offline_disable) {
+    for (const CostHandle h : task.offline_disabled()) disable_term(h.index());
+    return out;
   }
-  for (const std::string& name : *settings_.offline_disable) {
+  for (const std::string& name : *offline_disable) {
     const auto it = std::ranges::find(names, name);
     if (it == names.end()) {
       return fail(ErrorKind::config, "controller.offline_disable names no cost term '" + name +
@@ -142,15 +155,15 @@ Status Controller::bind_costs() {
     }
     disable_term(static_cast<std::size_t>(it - names.begin()));
   }
-  return {};
+  return out;
 }
 
-void Controller::apply_task(double t) {
-  const Measurement x0{plan_q_, plan_v_, plan_tau_, plan_force_};
-  task_->update({t, x0, formulation_->contact_position(*data_, x0_)}, plan_);
-  const int n = problem_.horizon();
+void TaskNodes::prepare(double t, const Measurement& m) {
+  formulation_->measurement_to_state(*data_, m, problem_->running(0).contact(), x0_);
+  task_->update({t, m, formulation_->contact_position(*data_, x0_)}, plan_);
+  const int n = problem_->horizon();
   for (int k = 0; k <= n; ++k) {
-    ocp::Action& a = k < n ? problem_.running(k) : problem_.terminal();
+    ocp::Action& a = k < n ? problem_->running(k) : problem_->terminal();
     const NodeSetting& node = plan_.node(k);
     a.contact() = node.contact;
     const auto& costs = costs_[static_cast<std::size_t>(k)];
@@ -164,6 +177,20 @@ void Controller::apply_task(double t) {
       cost->set_reference(s.reference);
     }
   }
+  // Node 0's contact mode may have changed: a force state is 0 out of contact.
+  formulation_->measurement_to_state(*data_, m, problem_->running(0).contact(), x0_);
+  problem_->set_x0(x0_);
+}
+
+void TaskNodes::prepare_offline(const Measurement& m) {
+  // No contact, no task costs.
+  const int n = problem_->horizon();
+  for (int k = 0; k <= n; ++k) {
+    (k < n ? problem_->running(k) : problem_->terminal()).contact().active = false;
+  }
+  for (ocp::Cost* c : offline_off_) c->set_active(false);
+  formulation_->measurement_to_state(*data_, m, problem_->running(0).contact(), x0_);
+  problem_->set_x0(x0_);
 }
 
 void Controller::observe(const Measurement& m) {
@@ -197,35 +224,21 @@ void Controller::update_x0() {
   sum_tau_.setZero();
   sum_force_.setZero();
   samples_ = 0;
-  formulation_->measurement_to_state(*data_, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_},
-                                     problem_.running(0).contact(), x0_);
 }
 
 void Controller::set_rest_guess() {
-  // At rest at x0 with u = tau_g(q0) (the offline solve's guess).
-  const int n = problem_.horizon();
-  std::vector<Eigen::VectorXd>& xs = shifted_.xs;
-  std::vector<Eigen::VectorXd>& us = shifted_.us;
-  std::fill(xs.begin(), xs.end(), x0_);
-  formulation_->initial_control(*data_, x0_, problem_.running(0).contact(), Eigen::Vector3d::Zero(),
-                                us[0]);
-  std::fill(us.begin() + 1, us.begin() + n, us[0]);
-  solver_->set_initial_guess(xs, us);
+  formulation_->rest_guess(*data_, nodes_->x0(), problem_.running(0).contact(), shifted_.xs,
+                           shifted_.us);
+  solver_->set_initial_guess(shifted_.xs, shifted_.us);
 }
 
 const solver::SolveReport& Controller::start(const Measurement& m) {
   observe(m);
   update_x0();
-  apply_task(0.0);
   // The offline solve: no contact, no task costs; a guess at rest at x0 with u = tau_g(q0).
-  const int n = problem_.horizon();
-  for (int k = 0; k <= n; ++k) {
-    (k < n ? problem_.running(k) : problem_.terminal()).contact().active = false;
-  }
-  for (ocp::Cost* c : offline_off_) c->set_active(false);
-  formulation_->measurement_to_state(*data_, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_},
-                                     problem_.running(0).contact(), x0_);
-  problem_.set_x0(x0_);
+  const Measurement x0{plan_q_, plan_v_, plan_tau_, plan_force_};
+  nodes_->prepare(0.0, x0);
+  nodes_->prepare_offline(x0);
   set_rest_guess();
   solver_->set_max_iterations(std::max(1, settings_.offline_iterations));
   const solver::SolveReport& report = solver_->solve(0.0);
@@ -237,11 +250,7 @@ const solver::SolveReport& Controller::start(const Measurement& m) {
 
 const solver::SolveReport& Controller::plan(double t) {
   update_x0();
-  apply_task(t);
-  // Node 0's contact mode may have changed: a force state is 0 out of contact.
-  formulation_->measurement_to_state(*data_, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_},
-                                     problem_.running(0).contact(), x0_);
-  problem_.set_x0(x0_);
+  nodes_->prepare(t, Measurement{plan_q_, plan_v_, plan_tau_, plan_force_});
   // The offline solve was at t = 0: the first plan starts from it unshifted.
   if (plans_ > 0) solver_->shift();
   const solver::SolveReport& report = solver_->solve(t);

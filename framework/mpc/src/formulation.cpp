@@ -1,5 +1,6 @@
 #include "ffmpc/mpc/formulation.hpp"
 
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -24,6 +25,15 @@ Eigen::Vector3d Formulation::contact_position(FormulationData& data,
   const int nq = state_->nq();
   multibody::forward_kinematics(*model_, data.robot, x.head(nq));
   return multibody::update_frame_placement(*model_, data.robot, contact().frame).translation;
+}
+
+void Formulation::rest_guess(FormulationData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const ocp::ContactMode& contact, std::span<Eigen::VectorXd> xs,
+                             std::span<Eigen::VectorXd> us) const {
+  std::fill(xs.begin(), xs.end(), x);
+  if (us.empty()) return;
+  initial_control(data, x, contact, Eigen::Vector3d::Zero(), us[0]);
+  std::fill(us.begin() + 1, us.end(), us[0]);
 }
 
 void ContactAxesKeys::declare(Declaration<ContactAxesKeys>& d) {

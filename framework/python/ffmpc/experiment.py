@@ -30,23 +30,39 @@ class Run:
     config: dict
 
 
-def toml_value(value: Any) -> str:
-    """A Python value as a TOML value for an override (`--set key=value`)."""
+def toml_value(value: Any, what: str = "set") -> str:
+    """A Python value as a TOML value for an override (`--set key=value`); `what` names the
+    argument in an error."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, np.integer)):
         return str(int(value))
     if isinstance(value, (float, np.floating)):
         if not math.isfinite(value):
-            raise ValueError(f"set: {value} is not a finite number")
+            raise ValueError(f"{what}: {value} is not a finite number")
         return repr(float(value))
     if isinstance(value, str):
         return json.dumps(value)  # a TOML basic string: JSON's escapes are TOML's
     if isinstance(value, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+        return "[" + ", ".join(toml_value(v, what) for v in value) + "]"
     if isinstance(value, Mapping):
-        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
-    raise ValueError(f"set: cannot write a {type(value).__name__} as a config value")
+        return "{" + ", ".join(f"{k} = {toml_value(v, what)}" for k, v in value.items()) + "}"
+    raise ValueError(f"{what}: cannot write a {type(value).__name__} as a config value")
+
+
+def toml_document(tables: Mapping[str, Any], what: str) -> str:
+    """Config tables given as dicts ({"controller": {...}, "cost": [{...}, ...]}) as a TOML
+    document, one `[table]` or `[[table]]` per entry and one line per key, so that the framework
+    reads them as it reads a file (errors name the key and its line in this text)."""
+    lines: list[str] = []
+    for name, table in tables.items():
+        entries = [table] if isinstance(table, Mapping) else list(table)
+        for entry in entries:
+            if not isinstance(entry, Mapping):
+                raise ValueError(f"{what}: [{name}] must be a dict, got {type(entry).__name__}")
+            lines.append(f"[{name}]" if isinstance(table, Mapping) else f"[[{name}]]")
+            lines += [f"{key} = {toml_value(value, what)}" for key, value in entry.items()]
+    return "\n".join(lines) + "\n"
 
 
 def overrides(set: Optional[Mapping[str, Any]]) -> list[str]:

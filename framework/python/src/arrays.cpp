@@ -37,6 +37,12 @@ void raise(const Error& error) {
   throw FrameworkError(error.to_string());
 }
 
+void raise_all(const std::vector<Error>& errors) {
+  std::string message;
+  for (const Error& e : errors) message += (message.empty() ? "" : "\n") + e.to_string();
+  throw FrameworkError(message);
+}
+
 }  // namespace ffmpc::python
 
 namespace ffmpc::python {

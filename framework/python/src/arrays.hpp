@@ -9,6 +9,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "ffmpc/core/error.hpp"
 
@@ -32,6 +33,8 @@ struct FrameworkError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 [[noreturn]] void raise(const Error& error);
+// Every error of a config, one a line, as `ffmpc check` prints them.
+[[noreturn]] void raise_all(const std::vector<Error>& errors);
 
 template <class T>
 T value_or_raise(Result<T> result) {

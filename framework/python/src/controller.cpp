@@ -17,9 +17,9 @@
 #include "ffmpc/mpc/build_controller.hpp"
 #include "ffmpc/multibody/robot_setup.hpp"
 #include "models.hpp"
+#include "solver.hpp"
 
 namespace ffmpc::python {
-namespace {
 
 py::dict report_dict(const solver::SolveReport& r) {
   py::dict d;
@@ -38,6 +38,8 @@ py::dict report_dict(const solver::SolveReport& r) {
   d["time_total"] = r.time_total;
   return d;
 }
+
+namespace {
 
 // The session outlives the controller: its registry's plugins made the controller's pieces.
 class Controller {

@@ -22,13 +22,6 @@
 namespace ffmpc::python {
 namespace {
 
-// Every error of the config, as `ffmpc check` prints them.
-[[noreturn]] void raise_all(const std::vector<Error>& errors) {
-  std::string message;
-  for (const Error& e : errors) message += (message.empty() ? "" : "\n") + e.to_string();
-  throw FrameworkError(message);
-}
-
 // The command's session plus the contact models registered from Python (models.hpp).
 app::Session checked_session(const std::string& config, const std::vector<std::string>& overrides,
                              std::filesystem::path& path) {

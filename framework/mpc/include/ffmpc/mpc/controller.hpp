@@ -65,6 +65,42 @@ struct ControllerSettings {
 [[nodiscard]] Result<ControllerSettings> read_controller_settings(const ConfigView& controller);
 [[nodiscard]] KeyList controller_settings_keys();
 
+// The nodes of a problem as its task sets them before each solve: the Controller's steps, for a
+// caller that solves the problem itself too (the Python Problem). Holds the problem's cost terms
+// by CostHandle; the formulation, problem and task must outlive it at the same addresses.
+class TaskNodes {
+ public:
+  // `offline_disable`: the cost terms (names) off in the offline solve; none: the task's choice.
+  [[nodiscard]] static Result<TaskNodes> make(
+      const Formulation& formulation, ocp::Problem& problem, Task& task,
+      const std::optional<std::vector<std::string>>& offline_disable);
+
+  // Before a solve at time t from measurement m: x0 from m under node 0's contact mode, the
+  // task's plan at (t, m) applied to every node, then x0 under node 0's new mode, which becomes
+  // the problem's x0.
+  void prepare(double t, const Measurement& m);
+  // The offline solve's nodes, after prepare(0, m): every contact off, the offline terms off, x0
+  // from m again.
+  void prepare_offline(const Measurement& m);
+  // The problem's x0 as prepare() set it.
+  [[nodiscard]] const Eigen::VectorXd& x0() const { return x0_; }
+  // What the task wrote last (node 0's references for logs and metrics).
+  [[nodiscard]] const TaskPlan& plan() const { return plan_; }
+
+ private:
+  TaskNodes(const Formulation& formulation, ocp::Problem& problem, Task& task);
+
+  const Formulation* formulation_;
+  ocp::Problem* problem_;
+  Task* task_;
+  std::unique_ptr<FormulationData> data_;
+  TaskPlan plan_;
+  // costs_[k][i]: node k's term of CostHandle i, or nullptr.
+  std::vector<std::vector<ocp::Cost*>> costs_;
+  std::vector<ocp::Cost*> offline_off_;  // every node's terms disabled for the offline solve
+  Eigen::VectorXd x0_;
+};
+
 class Controller {
   // Construction goes through make() only: the key's type is private.
   struct Key {
@@ -101,9 +137,9 @@ class Controller {
   // Node 0's references of the last plan as the task reported them (end-effector position, world
   // axes; normal force, N), for logs and metrics.
   [[nodiscard]] const Eigen::Vector3d& translation_reference() const {
-    return plan_.translation_reference;
+    return nodes_->plan().translation_reference;
   }
-  [[nodiscard]] double force_reference() const { return plan_.force_reference; }
+  [[nodiscard]] double force_reference() const { return nodes_->plan().force_reference; }
   [[nodiscard]] int plans() const { return plans_; }
   // The newest plan's command before any Riccati correction (u0* for classical and
   // force_feedback, eq. 15 for torque_feedback): what command() holds between plans.
@@ -120,10 +156,7 @@ class Controller {
   [[nodiscard]] int bad_plans() const { return bad_plans_; }  // over the run
 
  private:
-  [[nodiscard]] Status bind_costs();
-  // The task's update at time t from x0, then its plan applied to every node.
-  void apply_task(double t);
-  // x0_ from the averaged (or newest) samples.
+  // The measurement of the next plan from the averaged (or newest) samples.
   void update_x0();
   // The solver's iterate at rest at x0 with u = tau_g(q0) (through shifted_).
   void set_rest_guess();
@@ -138,18 +171,15 @@ class Controller {
   std::unique_ptr<FormulationData> data_;
   ocp::Problem problem_;
   std::unique_ptr<Task> task_;
-  TaskPlan plan_;
+  std::optional<TaskNodes> nodes_;  // made by make() on problem_ and task_
   ControllerSettings settings_;
   std::unique_ptr<solver::Solver> solver_;
   int max_iterations_ = 0;  // the solver's, restored after the offline solve
-  // costs_[k][i]: node k's term of CostHandle i, or nullptr.
-  std::vector<std::vector<ocp::Cost*>> costs_;
-  std::vector<ocp::Cost*> offline_off_;  // every node's terms disabled for the offline solve
   // Anti-aliasing sums since the last plan, and the newest sample.
   Eigen::VectorXd sum_q_, sum_v_, sum_tau_, last_q_, last_v_, last_tau_;
   Eigen::Vector3d sum_force_ = Eigen::Vector3d::Zero(), last_force_ = Eigen::Vector3d::Zero();
   int samples_ = 0;
-  Eigen::VectorXd x0_, x_hat_, tau_plan_, dx_;
+  Eigen::VectorXd x_hat_, tau_plan_, dx_;
   Eigen::VectorXd plan_q_, plan_v_, plan_tau_;
   Eigen::Vector3d plan_force_ = Eigen::Vector3d::Zero();
   int plans_ = 0;

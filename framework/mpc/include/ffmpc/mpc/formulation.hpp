@@ -113,6 +113,12 @@ class Formulation {
                        std::span<const Eigen::VectorXd> us, const Measurement& measurement,
                        Eigen::Ref<Eigen::VectorXd> tau) const = 0;
 
+  // The guess at rest at x: every state x, every control initial_control(x) with no force (the
+  // offline solve's guess, u = τ_g(q0)). xs has N + 1 entries, us N.
+  void rest_guess(FormulationData& data, const Eigen::Ref<const Eigen::VectorXd>& x,
+                  const ocp::ContactMode& contact, std::span<Eigen::VectorXd> xs,
+                  std::span<Eigen::VectorXd> us) const;
+
   // Position of the contact frame's origin at x's q (world), e.g. the anchor at activation.
   [[nodiscard]] Eigen::Vector3d contact_position(FormulationData& data,
                                                  const Eigen::Ref<const Eigen::VectorXd>& x) const;
