@@ -17,6 +17,10 @@
 //   task, the cost of carrying them), or with lambda_z >= 50 N, the reference, so that the bound
 //   is active about half of the time ("active"). Extra counter: qp_iterations, the ADMM inner
 //   iterations (Riccati passes) per solve; compare with MpcLoop/force_feedback of the same run.
+// - Workspace/<formulation>: the heap one node holds (allocation_counter.hpp), from the same
+//   contact OCP built with N = 5 and N = 105 nodes: problem_node_bytes (the node's action and its
+//   data, with its initial-guess x and u), solver_node_bytes (the SQP solver's, after one solve),
+//   node_bytes (both).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -36,6 +40,7 @@
 #include "ffmpc/plugin/loader.hpp"
 #include "ffmpc/solver/csqp.hpp"
 #include "ffmpc/solver/sqp.hpp"
+#include "ffmpc_test/allocation_counter.hpp"
 #include "ffmpc_test/contact_ocp.hpp"
 
 namespace {
@@ -251,6 +256,36 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
   if (bounds != Bounds::off) state.counters["qp_iterations"] = qp_iterations / n;
 }
 
+struct HeldBytes {
+  double problem = 0.0;
+  double solver = 0.0;
+};
+
+HeldBytes held_bytes(const mpc::Formulation& f, const Robot& robot, int horizon) {
+  const std::size_t before = test::live_bytes();
+  auto ocp = test::make_contact_ocp(f, robot.model, robot.q0, horizon, 50.0);
+  const std::size_t built = test::live_bytes();
+  solver::SqpOptions options;
+  options.max_iterations = 1;
+  solver::SqpSolver sqp(*ocp.problem, options);
+  sqp.set_initial_guess(ocp.xs, ocp.us);
+  sqp.solve(0.0);
+  return {static_cast<double>(built - before), static_cast<double>(test::live_bytes() - built)};
+}
+
+void workspace(benchmark::State& state, const std::string& name, const Robot& robot) {
+  auto f = make(name, robot);
+  for (auto _ : state) {
+    const HeldBytes small = held_bytes(*f, robot, 5);
+    const HeldBytes large = held_bytes(*f, robot, 105);
+    state.counters["problem_node_bytes"] = (large.problem - small.problem) / 100.0;
+    state.counters["solver_node_bytes"] = (large.solver - small.solver) / 100.0;
+    state.counters["node_bytes"] =
+        (large.problem + large.solver - small.problem - small.solver) / 100.0;
+  }
+  state.counters["nx"] = f->nx();
+}
+
 void register_all() {
   static const Robot robot = iiwa();
   static const Robot chain6 = chain(6);
@@ -261,6 +296,10 @@ void register_all() {
     })->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("MpcLoop/" + name).c_str(),
                                  [name](benchmark::State& s) { mpc_loop(s, name, robot); })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
+    benchmark::RegisterBenchmark(("Workspace/" + name).c_str(),
+                                 [name](benchmark::State& s) { workspace(s, name, robot); })
         ->Unit(benchmark::kMillisecond)
         ->Iterations(1);
     if (name == "force_feedback") {

@@ -2,7 +2,9 @@
 // (free space, dt = 10 ms) for several horizons, split into derivatives / backward pass / line
 // search from the solver's own report; with ABA derivatives and one node's calc + calc_diff
 // measured in the same run for scale. Each timed solve starts from the same iterate (two SQP
-// iterations into the cold solve) and takes exactly one iteration.
+// iterations into the cold solve) and takes exactly one iteration. Counter node_bytes: the heap
+// the problem and the solver hold per node (allocation_counter.hpp), from the same build at N and
+// at N + 100 nodes.
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -11,6 +13,7 @@
 #include "ffmpc/multibody/static_torque.hpp"
 #include "ffmpc/solver/riccati.hpp"
 #include "ffmpc/solver/sqp.hpp"
+#include "ffmpc_test/allocation_counter.hpp"
 #include "ffmpc_test/iiwa_reach.hpp"
 
 namespace {
@@ -20,6 +23,17 @@ using namespace ffmpc;
 const std::shared_ptr<const multibody::Model>& iiwa() {
   static const std::shared_ptr<const multibody::Model> model = test::load_iiwa();
   return model;
+}
+
+// The bytes a reach problem of `horizon` nodes and its solver hold after one solve.
+double held_bytes(int horizon) {
+  const std::size_t before = test::live_bytes();
+  ocp::Problem problem = test::make_iiwa_reach(iiwa(), horizon, 0.01);
+  solver::SqpOptions options;
+  options.max_iterations = 1;
+  solver::SqpSolver sqp(problem, options);
+  sqp.solve();
+  return static_cast<double>(test::live_bytes() - before);
 }
 
 void BM_SqpIteration(benchmark::State& state) {
@@ -53,6 +67,7 @@ void BM_SqpIteration(benchmark::State& state) {
   state.counters["backward_us"] = backward * us_per;
   state.counters["linesearch_us"] = line_search * us_per;
   state.counters["alpha"] = steps / n;
+  state.counters["node_bytes"] = (held_bytes(N + 100) - held_bytes(N)) / 100.0;
 }
 BENCHMARK(BM_SqpIteration)
     ->Arg(5)
@@ -60,6 +75,7 @@ BENCHMARK(BM_SqpIteration)
     ->Arg(20)
     ->Arg(50)
     ->Arg(100)
+    ->Arg(200)
     ->Unit(benchmark::kMicrosecond);
 
 // A warm-started MPC loop as in the study's controller (N = 5, dt = 3 ms, at most 8 iterations,

@@ -160,7 +160,7 @@ class JsonFormats : public ::testing::Test {
 TEST_F(JsonFormats, AStudyWritesTheStudyJsonSnapshotAndRecordsOfBefore) {
   // The fixture's study, its variant's config taken from this source tree.
   std::string study = slurp(kBefore / "tiny_study.toml");
-  const std::string from = "/work/wt/json/configs/";
+  const std::string from = "@SOURCE_DIR@/configs/";
   const std::size_t at = study.find(from);
   ASSERT_NE(at, std::string::npos) << study;
   study.replace(at, from.size(), std::string(FFMPC_SOURCE_DIR) + "/configs/");

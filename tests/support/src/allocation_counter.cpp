@@ -2,6 +2,8 @@
 // glibc's malloc family too; both count into one counter.
 #include "ffmpc_test/allocation_counter.hpp"
 
+#include <malloc.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstdlib>
@@ -17,35 +19,49 @@ void __libc_free(void* p);
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};
+std::atomic<std::size_t> g_live_bytes{0};
 void count() {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+// p: the block just allocated (may be null).
+void* held(void* p) {
+  if (p != nullptr) g_live_bytes.fetch_add(malloc_usable_size(p), std::memory_order_relaxed);
+  return p;
+}
+void release(void* p) {
+  if (p != nullptr) g_live_bytes.fetch_sub(malloc_usable_size(p), std::memory_order_relaxed);
+  __libc_free(p);
 }
 }  // namespace
 
 extern "C" {
 void* malloc(std::size_t size) {
   count();
-  return __libc_malloc(size);
+  return held(__libc_malloc(size));
 }
 void* calloc(std::size_t n, std::size_t size) {
   count();
-  return __libc_calloc(n, size);
+  return held(__libc_calloc(n, size));
 }
 void* realloc(void* p, std::size_t size) {
   count();
-  return __libc_realloc(p, size);
+  const std::size_t before = p != nullptr ? malloc_usable_size(p) : 0;
+  void* out = __libc_realloc(p, size);
+  // A failed realloc keeps p; a successful one frees it (size 0 included).
+  if (out != nullptr || size == 0) g_live_bytes.fetch_sub(before, std::memory_order_relaxed);
+  return held(out);
 }
 void* aligned_alloc(std::size_t alignment, std::size_t size) {
   count();
-  return __libc_memalign(alignment, size);
+  return held(__libc_memalign(alignment, size));
 }
 int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
   count();
-  *out = __libc_memalign(alignment, size);
+  *out = held(__libc_memalign(alignment, size));
   return *out == nullptr ? ENOMEM : 0;
 }
 void free(void* p) {
-  __libc_free(p);
+  release(p);
 }
 }
 
@@ -56,7 +72,7 @@ void* counted_new(std::size_t size, std::size_t alignment) {
   void* p = alignment > alignof(std::max_align_t) ? __libc_memalign(alignment, size)
                                                   : __libc_malloc(size);
   if (p == nullptr) throw std::bad_alloc();
-  return p;
+  return held(p);
 }
 }  // namespace
 
@@ -73,28 +89,28 @@ void* operator new[](std::size_t size, std::align_val_t al) {
   return counted_new(size, static_cast<std::size_t>(al));
 }
 void operator delete(void* p) noexcept {
-  __libc_free(p);
+  release(p);
 }
 void operator delete[](void* p) noexcept {
-  __libc_free(p);
+  release(p);
 }
 void operator delete(void* p, std::size_t) noexcept {
-  __libc_free(p);
+  release(p);
 }
 void operator delete[](void* p, std::size_t) noexcept {
-  __libc_free(p);
+  release(p);
 }
 void operator delete(void* p, std::align_val_t) noexcept {
-  __libc_free(p);
+  release(p);
 }
 void operator delete[](void* p, std::align_val_t) noexcept {
-  __libc_free(p);
+  release(p);
 }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  __libc_free(p);
+  release(p);
 }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  __libc_free(p);
+  release(p);
 }
 
 namespace ffmpc::test {
@@ -104,6 +120,9 @@ void reset_allocation_count() {
 }
 std::size_t allocation_count() {
   return g_allocations.load();
+}
+std::size_t live_bytes() {
+  return g_live_bytes.load();
 }
 
 }  // namespace ffmpc::test
