@@ -20,7 +20,8 @@
 // - Workspace/<formulation>: the heap one node holds (allocation_counter.hpp), from the same
 //   contact OCP built with N = 5 and N = 105 nodes: problem_node_bytes (the node's action and its
 //   data, with its initial-guess x and u), solver_node_bytes (the SQP solver's, after one solve),
-//   node_bytes (both).
+//   node_bytes (both); robot_data_bytes: one multibody::Data of the robot, for scale (each node's
+//   dynamics holds at least one).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -282,6 +283,11 @@ void workspace(benchmark::State& state, const std::string& name, const Robot& ro
     state.counters["solver_node_bytes"] = (large.solver - small.solver) / 100.0;
     state.counters["node_bytes"] =
         (large.problem + large.solver - small.problem - small.solver) / 100.0;
+  }
+  const std::size_t before = test::live_bytes();
+  {
+    const multibody::Data data(*robot.model);
+    state.counters["robot_data_bytes"] = static_cast<double>(test::live_bytes() - before);
   }
   state.counters["nx"] = f->nx();
 }
