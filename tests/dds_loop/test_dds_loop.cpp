@@ -978,7 +978,8 @@ Eigen::VectorXd effort_limits() {
 }
 
 // Plays the controller of `ffmpc plant` (lockstep): heartbeats as a matched controller and
-// answers every state with tau_ff = law(state seq) and no feedback, until `stop`.
+// answers every state with tau_ff = law(state seq) and no feedback, until `stop`; a state whose
+// law is empty goes unanswered.
 void scripted_controller(const TransportSettings& s,
                          const std::function<Eigen::VectorXd(std::uint64_t)>& law,
                          const std::atomic<bool>& stop) {
@@ -1009,6 +1010,7 @@ void scripted_controller(const TransportSettings& s,
     for (const RobotState& st : states) {
       c.state_seq = st.seq;
       c.tau_ff = law(st.seq);
+      if (c.tau_ff.size() == 0) continue;
       ASSERT_TRUE(cw->write(c));
       ++c.seq;
     }
@@ -1046,16 +1048,23 @@ std::pair<double, double> worst_torque_ratios(const std::string& log) {
 }
 
 // 10x the limits from the first state on: every command is rejected, the plant holds itself with
-// its safe torque and never applies more than the limits; no command accepted: exit 1.
+// its safe torque and never applies more than the limits; no command accepted: exit 1. Five
+// states go unanswered (and on a loaded machine a few more may time out): their cycles get the
+// watchdog's safe torque, which the plant applies as its own, not as an accepted command.
 TEST(PlantSafety, TenTimesTheLimitsOverDdsAreRejectedAndNeverApplied) {
   const std::string out = out_dir("safety_ten_times");
-  const int rc = plant_against(
-      60, out, [](std::uint64_t) -> Eigen::VectorXd { return 10.0 * effort_limits(); });
+  const int rc = plant_against(60, out, [](std::uint64_t seq) -> Eigen::VectorXd {
+    if (seq >= 100 && seq < 105) return {};
+    return 10.0 * effort_limits();
+  });
   EXPECT_EQ(rc, 1) << read_file(out + "/plant.txt");
   const auto [applied, requested] = worst_torque_ratios(out + "/log.csv");
   EXPECT_LE(applied, 1.0);
   const std::string summary = read_file(out + "/summary.json");
-  EXPECT_EQ(json_number(summary, "rejected_commands"), 1000.0) << summary;
+  EXPECT_GE(json_number(summary, "unanswered_states"), 5.0) << summary;
+  EXPECT_EQ(json_number(summary, "rejected_commands") + json_number(summary, "unanswered_states"),
+            1000.0)
+      << summary;
   EXPECT_EQ(json_number(summary, "command_accepted"), 0.0) << summary;
   EXPECT_EQ(json_number(summary, "ok"), 0.0) << summary;
   EXPECT_NE(read_file(out + "/plant.txt").find("command rejected: joint A1 asks 3200 N·m"),

@@ -285,7 +285,7 @@ Status ClosedLoop::step(Eigen::Ref<const Eigen::VectorXd> tau) {
   }
   const mpc::PlanStatus status = channel_.plan_status();
   plans_.add(i_, status);
-  const bool hold = status == mpc::PlanStatus::safe_hold;
+  const bool hold = status == mpc::PlanStatus::safe_hold || channel_.safe_torque();
   if (hold) {
     plant.step_safe_hold();
   } else {

@@ -305,7 +305,7 @@ Status PlantChannel::exchange(std::int64_t i, double t, const plant::Measurement
     if (auto s = node_.poll(); !s) return s;
   }
   note_new_command(now_ns());
-  node_.torque(state_, tau);
+  safe_torque_ = node_.torque(state_, tau);
   if (const auto& c = node_.command()) take_plan_log(&*c);
   count_safe_mode(node_.safe_mode());
   return {};
@@ -336,6 +336,7 @@ Result<bool> PlantChannel::step(const transport::PlantStep& step,
                                 transport::RobotState& next) {
   if (step.command == nullptr) ++counts_.unanswered_states;
   take_plan_log(step.command);
+  safe_torque_ = step.safe_torque;
   note_new_command(now_ns());
   count_safe_mode(step.safe_mode);
   if (auto s = loop_->step(tau); !s) return std::unexpected(s.error());

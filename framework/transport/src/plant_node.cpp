@@ -246,14 +246,15 @@ Result<bool> PlantNode::wait_for_command(std::uint64_t state_seq,
   }
 }
 
-void PlantNode::torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau) {
+bool PlantNode::torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau) {
   assert(tau.size() == dims_.nu);
   on_watchdog(watchdog_.update(steady_now_ns()));
   if (watchdog_.safe_mode() || !command_ || command_->plan_status == PlanStatus::safe_hold) {
     safe_torque_(measured, tau);
-    return;
+    return true;
   }
   command_torque(*command_, measured, x_scratch_, tau);
+  return false;
 }
 
 Status PlantNode::serve(PlantStepper& stepper, RobotState first,
@@ -344,9 +345,9 @@ void PlantNode::on_commands_arrived() {
 }
 
 void PlantNode::step_awaited(bool answered) {
-  torque(served_state_, served_tau_);
+  const bool safe_torque = torque(served_state_, served_tau_);
   const PlantStep step{served_state_.seq, answered ? &*command_ : nullptr, watchdog_.safe_mode(),
-                       command_arrival_ns_};
+                       safe_torque, command_arrival_ns_};
   awaiting_ = false;
   auto go_on = stepper_->step(step, served_tau_, served_state_);
   if (!go_on) return end_serving(go_on.error());

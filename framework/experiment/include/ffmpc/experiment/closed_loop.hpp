@@ -172,6 +172,10 @@ class CommandChannel {
   // The status of the plan in use: in a safe hold the plant applies its safe torque, whatever
   // the torque exchange wrote.
   [[nodiscard]] virtual mpc::PlanStatus plan_status() const { return mpc::PlanStatus::good; }
+  // The torque exchange wrote is the plant's safe torque for want of a command in force (a
+  // remote plant's watchdog in safe mode, or no command yet): the plant applies it as its safe
+  // torque, not as a command through its safety layer and low level.
+  [[nodiscard]] virtual bool safe_torque() const { return false; }
 };
 
 // The controller in this process.
@@ -255,10 +259,10 @@ class ClosedLoop {
   [[nodiscard]] std::int64_t cycle() const { return i_; }
   [[nodiscard]] double time() const;
   [[nodiscard]] const plant::Measurement& measurement() const;
-  // Steps cycle() with `tau` (or, when the channel's plan is in a safe hold, the plant's safe
-  // torque), logs its row and metrics sample, calls after_step. An error
-  // flushes the log first (what ran stays readable); a failed log write is an error naming the
-  // file.
+  // Steps cycle() with `tau` (or, when the channel's plan is in a safe hold or its torque is the
+  // safe torque, the plant's safe torque), logs its row and metrics sample, calls after_step. An
+  // error flushes the log first (what ran stays readable); a failed log write is an error naming
+  // the file.
   [[nodiscard]] Status step(Eigen::Ref<const Eigen::VectorXd> tau);
   // Flushes the log after an error of the caller's (a failed exchange).
   void abandon() { (void)log_.flush(); }

@@ -166,6 +166,7 @@ class PlantChannel final : public experiment::CommandChannel, public transport::
   [[nodiscard]] int iterations() const override { return iterations_; }
   [[nodiscard]] double kkt() const override { return kkt_; }
   [[nodiscard]] mpc::PlanStatus plan_status() const override { return plan_status_; }
+  [[nodiscard]] bool safe_torque() const override { return safe_torque_; }
   [[nodiscard]] PlantChannelCounts counts() const;
 
   // Lockstep on the receive thread: runs `loop` (started) to its end through node.serve and
@@ -197,6 +198,7 @@ class PlantChannel final : public experiment::CommandChannel, public transport::
   int iterations_ = 0;
   double kkt_ = 0.0;
   mpc::PlanStatus plan_status_ = mpc::PlanStatus::good;
+  bool safe_torque_ = false;  // this cycle's torque is the node's safe torque
   transport::PlantNode& node_;
   EventLog& events_;
   bool lockstep_;

@@ -58,7 +58,9 @@ struct PlantStep {
   // The command that answered it (valid during the call), or nullptr when none came within its
   // timeout (the step runs on the main thread then, and the torque is the safe torque).
   const JointCommand* command = nullptr;
-  bool safe_mode = false;       // the torque is the safe torque
+  bool safe_mode = false;  // the watchdog is in safe mode (so the torque is the safe torque)
+  // The torque is the safe torque: safe mode, no command yet, or a safe-hold command.
+  bool safe_torque = false;
   std::int64_t arrival_ns = 0;  // PlantNode::command_arrival_ns of `command`
 };
 
@@ -116,9 +118,10 @@ class PlantNode : public NodeBase {
                                               std::chrono::nanoseconds timeout);
 
   // The torque to apply now for `measured` (sizes as the dims): evaluates the watchdog first;
-  // the safe torque in safe mode and for a safe-hold command.
+  // the safe torque in safe mode, before the first command and for a safe-hold command (then it
+  // returns true: the plant should apply it as its own safe torque, not as a command).
   // Not while serving.
-  void torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau);
+  bool torque(const RobotState& measured, Eigen::Ref<Eigen::VectorXd> tau);
 
   // Lockstep only. Publishes `first` (awaiting its answer) and from then on steps on Cyclone's
   // receive thread: the command reader's listener takes the commands and checks them (as
