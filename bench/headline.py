@@ -41,6 +41,8 @@ ROWS = [
     ("Riccati step (21, 7), dynamic / fixed", "solver", "BM_RiccatiStep/[01]/21/7", None),
     ("SQP iteration per node, N = 5", "solver", "BM_SqpIteration/5", "per_node"),
     ("SQP iteration per node, N = 100", "solver", "BM_SqpIteration/100", "per_node"),
+    ("SQP iteration per node, N = 200", "solver", "BM_SqpIteration/200", "per_node"),
+    ("workspace per node (KiB, not µs), reach", "solver", "BM_SqpIteration/5", "node_bytes"),
     ("MPC solve, classical", "formulations", "MpcLoop/classical/iterations:1", "solve_cpu_us"),
     ("MPC solve, torque_feedback", "formulations", "MpcLoop/torque_feedback/iterations:1",
      "solve_cpu_us"),
@@ -48,6 +50,12 @@ ROWS = [
      "solve_cpu_us"),
     ("MPC solve, force_feedback, numerical contact derivatives", "formulations",
      "MpcLoop/force_feedback/numerical/iterations:1", "solve_cpu_us"),
+    ("workspace per node (KiB, not µs), classical", "formulations",
+     "Workspace/classical/iterations:1", "node_bytes"),
+    ("workspace per node (KiB, not µs), torque_feedback", "formulations",
+     "Workspace/torque_feedback/iterations:1", "node_bytes"),
+    ("workspace per node (KiB, not µs), force_feedback", "formulations",
+     "Workspace/force_feedback/iterations:1", "node_bytes"),
     ("Bullet plant cycle", "plant", "BM_BulletStep/0", None),
     ("Bullet plant cycle behind the imperfections", "plant", "BM_ImperfectBulletStep", None),
     ("Bullet plant construction (once per run)", "plant", "BM_BulletPlantCreate", None),
@@ -72,6 +80,8 @@ def run_bench(build, binary, pattern, cpu):
 
 
 def figure(entry, counter, name):
+    if counter == "node_bytes":
+        return entry[counter] / 1024.0
     if counter == "per_node":
         return entry["cpu_time"] * TIME_UNIT[entry["time_unit"]] / int(name.rsplit("/", 1)[1])
     if counter:
@@ -112,7 +122,9 @@ def main():
             for _, binary, pattern, counter in rows:
                 for entry in run_bench(build, binary, pattern, args.cpu):
                     name = entry["run_name"]
-                    values[label].setdefault(name, []).append(figure(entry, counter, name))
+                    # A byte count is a second figure of a timed benchmark: its own key.
+                    key = name + "#" + counter if counter == "node_bytes" else name
+                    values[label].setdefault(key, []).append(figure(entry, counter, name))
             if not args.no_study and r < 2:
                 values[label].setdefault("study", []).append(study_cpu_seconds(build, args.cpu))
         print(f"round {r + 1} of {args.rounds} done", file=sys.stderr)
@@ -128,13 +140,15 @@ def main():
     labels = [label for label, _ in builds]
     print("| CPU µs (× ∂ABA) | " + " | ".join(labels) + " | benchmark |")
     print("|---|" + "---|" * len(labels) + "---|")
-    for row, binary, pattern, _ in rows:
+    for row, binary, pattern, counter in rows:
         if "[01]" in pattern:
             dyn, fix = pattern.replace("[01]", "0"), pattern.replace("[01]", "1")
             cells = [f"{cell(l, dyn, False)} / {cell(l, fix, False)}" for l in labels]
         else:
-            name = next(k for k in med[labels[0]] if re.fullmatch(pattern, k))
-            cells = [cell(l, name, name != ABA) for l in labels]
+            suffix = "#" + counter if counter == "node_bytes" else ""
+            name = next(k for k in med[labels[0]]
+                        if k.endswith(suffix) and re.fullmatch(pattern, k[:len(k) - len(suffix)]))
+            cells = [cell(l, name, name != ABA and not suffix) for l in labels]
         print(f"| {row} | " + " | ".join(cells) + f" | `bench_{binary}` `{pattern}` |")
     if not args.no_study:
         cells = [f"{med[l]['study']:.2f} s" for l in labels]
