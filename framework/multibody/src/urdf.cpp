@@ -13,6 +13,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "ffmpc/core/try.hpp"
 #include "ffmpc/multibody/lock_joints.hpp"
 
 namespace ffmpc::multibody {
@@ -178,12 +179,9 @@ Status check_no_format_directives(const TiXmlNode& node, const std::string& sour
   return {};
 }
 
-}  // namespace
-
-Result<Model> parse_urdf(std::string_view xml, std::string_view source_name,
-                         const LockedJoints& locked) {
-  const std::string source(source_name);
-  const std::string text(xml);
+// The urdfdom model of `xml`: malformed XML named with its line, urdfdom's errors captured.
+Result<urdf::ModelInterfaceSharedPtr> parse_urdf_model(const std::string& text,
+                                                       const std::string& source) {
   {
     // urdfdom does not report where XML is malformed: check it first to give the line.
     TiXmlDocument doc;
@@ -210,8 +208,85 @@ Result<Model> parse_urdf(std::string_view xml, std::string_view source_name,
                    "invalid URDF" + (urdf_error.empty() ? std::string() : ": " + urdf_error),
                    source);
   }
+  if (!urdf_model->getRoot()) return fail_at(ErrorKind::parse, "URDF has no root link", source);
+  return urdf_model;
+}
+
+std::optional<LinkShape> to_shape(const urdf::GeometrySharedPtr& geometry, const urdf::Pose& pose) {
+  if (!geometry) return std::nullopt;
+  LinkShape shape;
+  shape.origin = to_se3(pose);
+  switch (geometry->type) {
+    case urdf::Geometry::BOX: {
+      const auto& box = static_cast<const urdf::Box&>(*geometry);
+      shape.type = LinkShape::Type::box;
+      shape.size = Vector3(box.dim.x, box.dim.y, box.dim.z);
+      return shape;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cylinder = static_cast<const urdf::Cylinder&>(*geometry);
+      shape.type = LinkShape::Type::cylinder;
+      shape.radius = cylinder.radius;
+      shape.length = cylinder.length;
+      return shape;
+    }
+    case urdf::Geometry::SPHERE:
+      shape.type = LinkShape::Type::sphere;
+      shape.radius = static_cast<const urdf::Sphere&>(*geometry).radius;
+      return shape;
+    case urdf::Geometry::MESH: {
+      const auto& mesh = static_cast<const urdf::Mesh&>(*geometry);
+      shape.type = LinkShape::Type::mesh;
+      shape.filename = mesh.filename;
+      shape.size = Vector3(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+      return shape;
+    }
+    default: return std::nullopt;
+  }
+}
+
+void collect_geometry(const urdf::Link& link, std::vector<LinkGeometry>& out,
+                      std::set<std::string, std::less<>>& visited) {
+  if (!visited.insert(link.name).second) return;
+  LinkGeometry g;
+  g.name = link.name;
+  for (const auto& v : link.visual_array) {
+    if (auto shape = v ? to_shape(v->geometry, v->origin) : std::nullopt) {
+      g.visual.push_back(*shape);
+    }
+  }
+  for (const auto& c : link.collision_array) {
+    if (auto shape = c ? to_shape(c->geometry, c->origin) : std::nullopt) {
+      g.collision.push_back(*shape);
+    }
+  }
+  if (link.inertial) {
+    g.mass = link.inertial->mass;
+    g.center_of_mass = to_se3(link.inertial->origin).translation;
+  }
+  for (const urdf::JointSharedPtr& j : link.child_joints) {
+    g.child_joint_origins.push_back(to_se3(j->parent_to_joint_origin_transform).translation);
+  }
+  out.push_back(std::move(g));
+  for (const urdf::LinkSharedPtr& child : link.child_links) collect_geometry(*child, out, visited);
+}
+
+}  // namespace
+
+Result<std::vector<LinkGeometry>> parse_urdf_geometry(std::string_view xml,
+                                                      std::string_view source_name) {
+  const auto urdf_model = FFMPC_TRY(parse_urdf_model(std::string(xml), std::string(source_name)));
+  std::vector<LinkGeometry> links;
+  std::set<std::string, std::less<>> visited;
+  collect_geometry(*urdf_model->getRoot(), links, visited);
+  return links;
+}
+
+Result<Model> parse_urdf(std::string_view xml, std::string_view source_name,
+                         const LockedJoints& locked) {
+  const std::string source(source_name);
+  const auto urdf_model = FFMPC_TRY(parse_urdf_model(std::string(xml), source));
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
-  if (!root) return fail_at(ErrorKind::parse, "URDF has no root link", source);
 
   Builder b;
   b.source = source;
