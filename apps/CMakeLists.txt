@@ -7,6 +7,15 @@ list(REMOVE_ITEM FFMPC_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ffmpc/main.cpp)
 # The subcommands, their config validators and the session helpers without main(): the command
 # and the config fuzz target (tests/fuzz) link the same objects, so both validate alike.
 add_library(ffmpc_commands OBJECT ${FFMPC_APP_SOURCES})
+# The pages of `ffmpc view` (html, js, css), embedded into the program.
+file(GLOB FFMPC_VIEWER_ASSETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ffmpc/viewer/*)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp
+          "-DFILES=${FFMPC_VIEWER_ASSETS}" -P ${PROJECT_SOURCE_DIR}/cmake/ffmpc_embed_files.cmake
+  DEPENDS ${FFMPC_VIEWER_ASSETS} ${PROJECT_SOURCE_DIR}/cmake/ffmpc_embed_files.cmake
+  COMMENT "Embedding the pages of ffmpc view"
+  VERBATIM)
+target_sources(ffmpc_commands PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp)
 target_include_directories(ffmpc_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ffmpc)
 # The command links every framework module that exists.
 foreach(module core plugin multibody ocp solver plant mpc experiment transport split testing)

@@ -10,6 +10,15 @@ if(TARGET ffmpc_plugin_sim_bullet)
 endif()
 add_dependencies(test_apps_cli ffmpc ffmpc_test_plugins ffmpc_plugin_tasks)
 
+# `ffmpc view`: the pages' files and data, its errors and --serve (a real short run and study).
+if(TARGET ffmpc_plugin_sim_bullet)
+  ffmpc_add_test(test_apps_view SOURCES test_view.cpp DEPS ffmpc::core ffmpc_test_process)
+  target_compile_definitions(test_apps_view PRIVATE
+    FFMPC_BINARY="$<TARGET_FILE:ffmpc>"
+    FFMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_apps_view ffmpc ffmpc_plugin_sim_bullet ffmpc_plugin_tasks)
+endif()
+
 # Install into a temporary prefix, build examples/hello_plugin against the installed package,
 # install it there and check that the installed `ffmpc plugins` lists it.
 add_test(NAME install_out_of_tree_plugin
