@@ -27,7 +27,8 @@ set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "${FFMPC_PACKAGE_HOMEPAGE}")
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib")
 # A plugin built against the installed CMake package needs what ffmpcConfig.cmake finds.
-set(FFMPC_PACKAGE_RECOMMENDS libeigen3-dev libfmt-dev nlohmann-json3-dev)
+# libjs-three: the three.js `ffmpc view` copies beside its pages.
+set(FFMPC_PACKAGE_RECOMMENDS libeigen3-dev libfmt-dev nlohmann-json3-dev libjs-three)
 if(FFMPC_WITH_DDS)
   list(APPEND FFMPC_PACKAGE_RECOMMENDS cyclonedds-dev)
 endif()

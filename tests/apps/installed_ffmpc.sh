@@ -1,8 +1,9 @@
 #!/bin/sh
 # tests/apps/installed_ffmpc.sh BUILD_DIR SOURCE_DIR
 # Installs the build into a temporary prefix outside both trees, then runs what a user runs with
-# the installed ffmpc only: `run` of a shipped config by name, `plot`, a 2-run `study`, `inspect`,
-# a name that is no config, and ffmpc.run from the installed Python package. The source and build trees are hidden for those commands behind
+# the installed ffmpc only: `run` of a shipped config by name, `plot`, `view`, a 2-run `study` and
+# its `view`, `inspect`, a name that is no config, and ffmpc.run from the installed Python
+# package. The source and build trees are hidden for those commands behind
 # empty tmpfs mounts in a private mount namespace (unshare), so anything found there fails.
 set -eu
 build=$(cd "$1" && pwd -P)
@@ -40,6 +41,15 @@ for f in force.png position_error.png solver.png; do
   [ -s "r/$f" ] || { echo "FAIL: plot wrote no r/$f"; ls r; exit 1; }
 done
 
+# The replay page, its sources embedded in the binary and three.js from libjs-three; the run's
+# relative robot.urdf falls back to the installed robot.
+"$ffmpc" view r >view.txt 2>&1 || { echo "FAIL: view"; cat view.txt; exit 1; }
+for f in index.html data.js replay.js plot.js viewer.css three/three.min.js three/OrbitControls.js; do
+  [ -s "r/view/$f" ] || { echo "FAIL: view wrote no r/view/$f"; ls r/view; exit 1; }
+done
+grep -q "robots/iiwa14_ft_shell.urdf" r/view/data.js ||
+  { echo "FAIL: the replay names no robot"; cat view.txt; exit 1; }
+
 cat >study.toml <<TOML
 [study]
 pid = [true]
@@ -55,6 +65,8 @@ TOML
 "$ffmpc" study study.toml --out s >study.txt
 grep -q "^2 runs" study.txt || { echo "FAIL: study"; cat study.txt; exit 1; }
 [ -s s/study.json ] || { echo "FAIL: no s/study.json"; exit 1; }
+"$ffmpc" view s >view_study.txt 2>&1 && [ -s s/view/index.html ] && [ -s s/view/study.js ] ||
+  { echo "FAIL: view of the study"; cat view_study.txt; exit 1; }
 
 "$ffmpc" inspect --urdf "$T/prefix/share/ffmpc/robots/iiwa14_ft_shell.urdf" >inspect.txt
 [ -s inspect.txt ] || { echo "FAIL: inspect printed nothing"; exit 1; }
@@ -74,5 +86,5 @@ assert run.summary['completed'] and len(run.log) == run.summary['plant_cycles'],
 print('python', ffmpc.__version__, run.folder)" >python.txt ||
     { echo "FAIL: the installed Python package"; cat python.txt; exit 1; }
 fi
-echo "installed ffmpc: run, plot, study, inspect, the unknown-config error and Python all passed"
+echo "installed ffmpc: run, plot, view, study, inspect, the unknown-config error and Python all passed"
 EOF
