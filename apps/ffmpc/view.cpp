@@ -31,10 +31,11 @@ struct ViewOptions {
 };
 
 Status write_replay(const fs::path& dir, const fs::path& out, const std::string& urdf,
-                    const fs::path& three, bool verbose) {
+                    const ThreeFiles& three, bool verbose) {
   const RunFolder run = FFMPC_TRY(open_run_folder(dir, urdf));
   const RunPage page = FFMPC_TRY(run_page_data(run));
-  FFMPC_TRY(write_page(out, PageKind::replay, page.data, three));
+  FFMPC_TRY(write_page(out, PageKind::replay, page.data));
+  FFMPC_TRY(write_three(out, three));
   if (verbose) {
     std::printf("%s\n", fmt::format("replay of {} log rows ({} posed in 3D), {} plans; robot: {}; "
                                     "log.csv's p is the forward kinematics of its q to {:.1e} m",
@@ -62,23 +63,26 @@ Status view(const ViewOptions& options) {
                             "study.json)",
                             dir.string()));
   }
-  const fs::path three = FFMPC_TRY(find_three());
+  const ThreeFiles three = FFMPC_TRY(find_three());
   const fs::path out = options.out.empty() ? dir / "view" : fs::path(options.out);
   if (!study) {
     FFMPC_TRY(write_replay(dir, out, options.urdf, three, true));
   } else {
     int replays = 0;
+    FFMPC_TRY(write_three(out, three));
     const Json data =
         FFMPC_TRY(study_page_data(dir, [&](const std::string& name, const fs::path& run_dir) {
           // A run whose replay fails is a point without a link; the rest of the page stands.
-          if (Status s = write_replay(run_dir, run_dir / "view", options.urdf, three, false); !s) {
+          if (Status s =
+                  write_replay(run_dir, run_dir / "view", options.urdf, page_three(out), false);
+              !s) {
             log_warning("no replay of run '{}': {}", name, s.error().to_string());
             return false;
           }
           ++replays;
           return true;
         }));
-    FFMPC_TRY(write_page(out, PageKind::study, data, three));
+    FFMPC_TRY(write_page(out, PageKind::study, data));
     std::printf("%s\n", fmt::format("dashboard of {} runs, {} with a replay (runs/<name>/view)",
                                     data["runs"].size(), replays)
                             .c_str());
@@ -87,11 +91,21 @@ Status view(const ViewOptions& options) {
   std::printf("%s\n", fmt::format("page: file://{}", index.string()).c_str());
   std::fflush(stdout);
   if (!options.serve) return {};
+  // A study's dashboard is served from the study folder, so that its links to the runs'
+  // replays (../runs/<name>/view/) resolve.
+  fs::path root = out;
+  std::string path = "/";
+  if (const fs::path inside = fs::relative(out, dir, ec);
+      study && !ec && !inside.empty() && *inside.begin() != "..") {
+    root = dir;
+    path += inside.generic_string() + "/";
+  }
   const InterruptGuard guard;
   return serve_folder(
-      out, static_cast<std::uint16_t>(options.port), stop_flag(), [](std::uint16_t port) {
-        std::printf("%s\n",
-                    fmt::format("serving http://127.0.0.1:{}/ (Ctrl-C stops)", port).c_str());
+      root, static_cast<std::uint16_t>(options.port), stop_flag(), [&](std::uint16_t port) {
+        std::printf(
+            "%s\n",
+            fmt::format("serving http://127.0.0.1:{}{} (Ctrl-C stops)", port, path).c_str());
         std::fflush(stdout);
       });
 }

@@ -121,6 +121,14 @@ Json pose_json(const mb::SE3& m) {
       {m.translation.x(), m.translation.y(), m.translation.z(), q.x(), q.y(), q.z(), q.w()});
 }
 
+// A link's pose to 1e-7 (0.1 um, 1e-7 rad): the drawing is interpolated between posed rows
+// anyway, and data.js is half the size (the marker uses log.csv's p, every digit kept).
+Json rounded_pose_json(const mb::SE3& m) {
+  Json pose = pose_json(m);
+  for (Json& x : pose) x = std::round(x.get<double>() * 1e7) / 1e7;
+  return pose;
+}
+
 std::string base64(std::string_view bytes) {
   static constexpr std::string_view alphabet =
       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -431,7 +439,7 @@ Result<RunPage> run_page_data(const RunFolder& run) {
     frame_t.push_back(t[r]);
     Json frame = Json::array();
     for (const mb::FrameId f : drawing.frames) {
-      frame.push_back(pose_json(mb::update_frame_placement(model, data, f)));
+      frame.push_back(rounded_pose_json(mb::update_frame_placement(model, data, f)));
     }
     poses.push_back(std::move(frame));
   }
@@ -544,10 +552,11 @@ Result<Json> study_page_data(const fs::path& dir, const ReplayWriter& replay) {
               {"runs", std::move(runs)}};
 }
 
-Result<fs::path> find_three() {
+Result<ThreeFiles> find_three() {
   const char* env = std::getenv("FFMPC_THREE_DIR");
   const fs::path dir =
       env != nullptr && *env != '\0' ? fs::path(env) : "/usr/share/javascript/three";
+  ThreeFiles three;
   for (const std::string_view file : three_files) {
     std::error_code ec;
     if (!fs::is_regular_file(dir / file, ec)) {
@@ -556,13 +565,41 @@ Result<fs::path> find_three() {
                               "libjs-three beside the page: apt-get install libjs-three)",
                               (dir / file).string()));
     }
+    three.files.push_back(dir / file);
   }
-  return dir;
+  return three;
 }
 
-Status write_page(const fs::path& out, PageKind kind, const Json& data, const fs::path& three_dir) {
+ThreeFiles page_three(const fs::path& out) {
+  ThreeFiles three{{}, true};
+  for (const std::string_view file : three_files) {
+    three.files.push_back(out / "three" / fs::path(file).filename());
+  }
+  return three;
+}
+
+Status write_three(const fs::path& out, const ThreeFiles& three) {
   std::error_code ec;
   fs::create_directories(out / "three", ec);
+  if (ec) {
+    return fail(ErrorKind::io,
+                fmt::format("cannot create '{}': {}", (out / "three").string(), ec.message()));
+  }
+  for (const fs::path& file : three.files) {
+    const fs::path target = out / "three" / file.filename();
+    if (three.link) {
+      fs::remove(target, ec);
+      if (fs::create_hard_link(file, target, ec); !ec) continue;
+    }
+    const std::string contents = FFMPC_TRY(read_text(file));
+    FFMPC_TRY(write_file_atomically(target, contents));
+  }
+  return {};
+}
+
+Status write_page(const fs::path& out, PageKind kind, const Json& data) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
   if (ec) {
     return fail(ErrorKind::io, fmt::format("cannot create '{}': {}", out.string(), ec.message()));
   }
@@ -573,13 +610,8 @@ Status write_page(const fs::path& out, PageKind kind, const Json& data, const fs
     const fs::path file = out / (asset.name.ends_with(".html") ? "index.html" : asset.name);
     FFMPC_TRY(write_file_atomically(file, asset.contents));
   }
-  FFMPC_TRY(
-      write_file_atomically(out / "data.js", "window.FFMPC_DATA = " + dump_json(data, -1) + ";\n"));
-  for (const std::string_view file : three_files) {
-    const std::string contents = FFMPC_TRY(read_text(three_dir / file));
-    FFMPC_TRY(write_file_atomically(out / "three" / fs::path(file).filename(), contents));
-  }
-  return {};
+  return write_file_atomically(out / "data.js",
+                               "window.FFMPC_DATA = " + dump_json(data, -1) + ";\n");
 }
 
 }  // namespace ffmpc::app

@@ -52,12 +52,20 @@ using ReplayWriter =
                                            const ReplayWriter& replay);
 
 enum class PageKind { replay, study };
-// Writes `out`: index.html, data.js, the page's scripts and style, and three/ copied from
-// `three_dir` (Debian's libjs-three).
-[[nodiscard]] Status write_page(const std::filesystem::path& out, PageKind kind, const Json& data,
-                                const std::filesystem::path& three_dir);
-// FFMPC_THREE_DIR, else /usr/share/javascript/three; an error naming the missing file and the
-// package when it lacks one of the files the page loads.
-[[nodiscard]] Result<std::filesystem::path> find_three();
+// Writes `out`: index.html, data.js and the page's scripts and style.
+[[nodiscard]] Status write_page(const std::filesystem::path& out, PageKind kind, const Json& data);
+
+// The three.js files a page loads, copied into its three/ folder, or hard-linked (a study's
+// replays share its dashboard's copy; a copy where a link cannot be made).
+struct ThreeFiles {
+  std::vector<std::filesystem::path> files;
+  bool link = false;
+};
+// Debian's libjs-three: FFMPC_THREE_DIR, else /usr/share/javascript/three; an error naming the
+// missing file and the package when one of the files the page loads is not there.
+[[nodiscard]] Result<ThreeFiles> find_three();
+// The three/ folder of a page written by write_three, to link from.
+[[nodiscard]] ThreeFiles page_three(const std::filesystem::path& out);
+[[nodiscard]] Status write_three(const std::filesystem::path& out, const ThreeFiles& three);
 
 }  // namespace ffmpc::app

@@ -17,6 +17,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -80,6 +82,57 @@ std::map<std::string, std::vector<double>> read_log(const fs::path& file) {
     }
   }
   return columns;
+}
+
+// One HTTP/1.1 GET on 127.0.0.1:port: the status line and the body.
+std::pair<std::string, std::string> http_get(std::uint16_t port, const std::string& target) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(port);
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
+    ::close(fd);
+    return {"connect failed", ""};
+  }
+  const std::string request =
+      "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  ::send(fd, request.data(), request.size(), 0);
+  std::string response;
+  char buffer[65536];
+  for (ssize_t n; (n = ::recv(fd, buffer, sizeof buffer, 0)) > 0;) {
+    response.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  const std::size_t end = response.find("\r\n\r\n");
+  if (end == std::string::npos) return {response, ""};
+  return {response.substr(0, response.find("\r\n")), response.substr(end + 4)};
+}
+
+// `ffmpc view ARGS --serve 0` started, and the port and path of the URL it prints.
+struct Served {
+  std::optional<ffmpc::test::ChildProcess> child;
+  std::uint16_t port = 0;
+  std::string path;
+  std::string output;
+};
+Served serve(std::vector<std::string> argv, const fs::path& output) {
+  argv.insert(argv.begin(), {FFMPC_BINARY, "view"});
+  argv.insert(argv.end(), {"--serve", "0"});
+  Served served{ffmpc::test::ChildProcess::spawn(argv, output.string()), 0, "", ""};
+  const std::regex listening(R"(serving http://127\.0\.0\.1:([0-9]+)(/\S*) )");
+  std::smatch match;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (served.child && std::chrono::steady_clock::now() < deadline) {
+    served.output = ffmpc::test::read_file(output.string());
+    if (std::regex_search(served.output, match, listening)) {
+      served.port = static_cast<std::uint16_t>(std::stoi(match[1]));
+      served.path = match[2];
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return served;
 }
 
 class View : public ::testing::Test {
@@ -185,9 +238,10 @@ TEST_F(View, WritesTheReplayPageWithLogCsvsValues) {
     const std::size_t r = std::min(i * stride, rows - 1);
     ASSERT_EQ(data["frames"]["t"][i].get<double>(), log.at("t")[r]);
     const Json& pose = poses[i][contact];
-    EXPECT_NEAR(pose[0].get<double>(), log.at("p_x")[r], 1e-9) << "frame " << i;
-    EXPECT_NEAR(pose[1].get<double>(), log.at("p_y")[r], 1e-9) << "frame " << i;
-    EXPECT_NEAR(pose[2].get<double>(), log.at("p_z")[r], 1e-9) << "frame " << i;
+    // Poses are written to 1e-7 m.
+    EXPECT_NEAR(pose[0].get<double>(), log.at("p_x")[r], 1e-7) << "frame " << i;
+    EXPECT_NEAR(pose[1].get<double>(), log.at("p_y")[r], 1e-7) << "frame " << i;
+    EXPECT_NEAR(pose[2].get<double>(), log.at("p_z")[r], 1e-7) << "frame " << i;
   }
 
   // --out elsewhere; a second view of the same folder rewrites it.
@@ -390,66 +444,41 @@ TEST_F(View, DashboardOfAStudyLinksTheRunsThatKeptTheirLog) {
       const fs::path replay = (out / "view" / href).parent_path();
       ASSERT_TRUE(fs::exists(replay / "index.html")) << replay;
       // The run's replay is built from the study's snapshot of its config (its tilt included).
+      // Its three.js is the dashboard's, linked.
+      EXPECT_TRUE(fs::equivalent(replay / "three/three.min.js", out / "view/three/three.min.js"));
       const Json replay_data = page_data(replay);
       EXPECT_EQ(replay_data["table"]["tilt_deg"], run["tilt_deg"]);
       EXPECT_EQ(replay_data["log"]["t"].size(),
                 read_log(replay.parent_path() / "log.csv").at("t").size());
     }
+    if (!keep) continue;
+    // Served from the study folder, so that the dashboard's links resolve.
+    Served served = serve({out.string()}, dir_ / "serve.txt");
+    ASSERT_NE(served.port, 0) << served.output;
+    EXPECT_EQ(served.path, "/view/");
+    EXPECT_EQ(http_get(served.port, "/view/").second, slurp(out / "view/index.html"));
+    const std::string replay = "/runs/" + data["runs"][0]["name"].get<std::string>() + "/view/";
+    EXPECT_EQ(http_get(served.port, replay + "data.js").second,
+              slurp(out / ("." + replay) / "data.js"));
+    EXPECT_EQ(served.child->stop(SIGINT, std::chrono::seconds(5)), 0);
   }
-}
-
-// One HTTP/1.1 GET on 127.0.0.1:port: the status line and the body.
-std::pair<std::string, std::string> http_get(std::uint16_t port, const std::string& target) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(port);
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return {"connect failed", ""};
-  }
-  const std::string request =
-      "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-  ::send(fd, request.data(), request.size(), 0);
-  std::string response;
-  char buffer[65536];
-  for (ssize_t n; (n = ::recv(fd, buffer, sizeof buffer, 0)) > 0;) {
-    response.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  const std::size_t end = response.find("\r\n\r\n");
-  if (end == std::string::npos) return {response, ""};
-  return {response.substr(0, response.find("\r\n")), response.substr(end + 4)};
 }
 
 TEST_F(View, ServesThePageOnLocalhostUntilCtrlC) {
   const fs::path run = run_copy();
-  const std::string output = (dir_ / "serve.txt").string();
-  auto child = ffmpc::test::ChildProcess::spawn(
-      {FFMPC_BINARY, "view", run.string(), "--serve", "0"}, output);
-  ASSERT_TRUE(child);
-  const std::regex listening(R"(serving http://127\.0\.0\.1:([0-9]+)/)");
-  std::smatch match;
-  std::string text;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < deadline) {
-    text = ffmpc::test::read_file(output);
-    if (std::regex_search(text, match, listening)) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_TRUE(std::regex_search(text, match, listening)) << text;
-  const auto port = static_cast<std::uint16_t>(std::stoi(match[1]));
+  Served served = serve({run.string()}, dir_ / "serve.txt");
+  ASSERT_NE(served.port, 0) << served.output;
+  EXPECT_EQ(served.path, "/");
   for (const char* file : {"index.html", "data.js", "three/three.min.js"}) {
-    const auto [status, body] = http_get(port, std::string("/") + file);
+    const auto [status, body] = http_get(served.port, std::string("/") + file);
     EXPECT_EQ(status, "HTTP/1.1 200 OK") << file;
     EXPECT_EQ(body, slurp(run / "view" / file)) << file;
   }
-  EXPECT_EQ(http_get(port, "/").second, slurp(run / "view/index.html"));
-  EXPECT_EQ(http_get(port, "/missing.js").first, "HTTP/1.1 404 Not Found");
-  EXPECT_EQ(http_get(port, "/../log.csv").first, "HTTP/1.1 404 Not Found");
-  EXPECT_EQ(http_get(port, "/%2e%2e/log.csv").first, "HTTP/1.1 404 Not Found");
-  EXPECT_EQ(child->stop(SIGINT, std::chrono::seconds(5)), 0);
+  EXPECT_EQ(http_get(served.port, "/").second, slurp(run / "view/index.html"));
+  EXPECT_EQ(http_get(served.port, "/missing.js").first, "HTTP/1.1 404 Not Found");
+  EXPECT_EQ(http_get(served.port, "/../log.csv").first, "HTTP/1.1 404 Not Found");
+  EXPECT_EQ(http_get(served.port, "/%2e%2e/log.csv").first, "HTTP/1.1 404 Not Found");
+  EXPECT_EQ(served.child->stop(SIGINT, std::chrono::seconds(5)), 0);
 }
 
 }  // namespace
