@@ -452,6 +452,17 @@ TEST_F(View, DashboardOfAStudyLinksTheRunsThatKeptTheirLog) {
                 read_log(replay.parent_path() / "log.csv").at("t").size());
     }
     if (!keep) continue;
+    // A run whose replay cannot be built is a point without a link; the dashboard stands.
+    const std::string broken = data["runs"][1]["name"];
+    write_file(out / "runs" / broken / "log.csv", "t,q_0\n0.1,x\n");
+    o = ffmpc("view " + out.string());
+    ASSERT_EQ(o.exit_code, 0) << o.err;
+    EXPECT_NE(o.err.find("no replay of run '" + broken + "'"), std::string::npos) << o.err;
+    EXPECT_NE(o.err.find((out / "runs" / broken / "log.csv").string() + ":2:"), std::string::npos)
+        << o.err;
+    const Json partial = page_data(out / "view");
+    EXPECT_TRUE(partial["runs"][0]["href"].is_string());
+    EXPECT_TRUE(partial["runs"][1]["href"].is_null());
     // Served from the study folder, so that the dashboard's links resolve.
     Served served = serve({out.string()}, dir_ / "serve.txt");
     ASSERT_NE(served.port, 0) << served.output;
