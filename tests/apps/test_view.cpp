@@ -313,6 +313,26 @@ TEST_F(View, EmbedsThePlansAndDropsATrailingPartialRecord) {
   }
 }
 
+TEST_F(View, KeepsAtMost2500PlansEvenlySpaced) {
+  const fs::path run = run_copy();
+  std::vector<std::vector<double>> records;
+  for (int r = 0; r < 2501; ++r) {
+    std::vector<double> v(1 + 1 * (7 + 6), 0.0);
+    v[0] = 0.002 * r;
+    records.push_back(v);
+  }
+  write_file(run / "plans.bin", plans_file(1, 6, records));
+  const Outcome o = ffmpc("view " + run.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const Json plans = page_data(run / "view")["plans"];
+  EXPECT_EQ(plans["records"], 2501);
+  EXPECT_EQ(plans["every"], 2);
+  ASSERT_EQ(plans["t"].size(), 1251u);
+  for (std::size_t i = 0; i < 1251; ++i) {
+    ASSERT_EQ(plans["t"][i].get<double>(), records[2 * i][0]) << i;
+  }
+}
+
 TEST_F(View, RefusesBadInputNamingTheFile) {
   const auto expect_error = [&](const std::string& args, int code, const std::string& text,
                                 const std::string& env = "") {
