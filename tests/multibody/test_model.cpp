@@ -97,6 +97,58 @@ TEST(MultibodyModel, MalformedXmlGivesTheLine) {
   EXPECT_EQ(m.error().to_string().rfind("bad.urdf:", 0), 0u) << m.error().to_string();
 }
 
+TEST(MultibodyModel, GeometryOfTheLinksForDrawingThem) {
+  const std::string xml =
+      "<robot name=\"r\"><link name=\"base\"><collision><origin xyz=\"0.1 0 0\" rpy=\"0 "
+      "1.5707963267948966 0\"/><geometry><cylinder radius=\"0.07\" length=\"0.2\"/></geometry>"
+      "</collision></link>"
+      "<joint name=\"j\" type=\"revolute\"><origin xyz=\"0 0 0.3\"/><parent link=\"base\"/>"
+      "<child link=\"tool\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" "
+      "velocity=\"1\"/></joint>"
+      "<link name=\"tool\"><inertial><origin xyz=\"0 0 0.05\"/><mass value=\"2\"/><inertia "
+      "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>"
+      "<visual><geometry><mesh filename=\"package://p/tool.stl\" scale=\"0.001 0.001 "
+      "0.001\"/></geometry></visual><visual><origin xyz=\"0 0 0.1\"/><geometry><box size=\"1 2 "
+      "3\"/></geometry></visual><collision><geometry><sphere radius=\"0.015\"/></geometry>"
+      "</collision></link></robot>";
+  const auto links = parse_urdf_geometry(xml, "r.urdf");
+  ASSERT_TRUE(links.has_value()) << links.error().to_string();
+  ASSERT_EQ(links->size(), 2u);
+  const LinkGeometry& base = (*links)[0];
+  EXPECT_EQ(base.name, "base");
+  EXPECT_TRUE(base.visual.empty());
+  EXPECT_FALSE(base.mass.has_value());
+  ASSERT_EQ(base.collision.size(), 1u);
+  EXPECT_EQ(base.collision[0].type, LinkShape::Type::cylinder);
+  EXPECT_EQ(base.collision[0].radius, 0.07);
+  EXPECT_EQ(base.collision[0].length, 0.2);
+  EXPECT_TRUE(base.collision[0].origin.translation.isApprox(Vector3(0.1, 0, 0)));
+  // The cylinder's z axis along the link's x.
+  EXPECT_TRUE((base.collision[0].origin.rotation * Vector3::UnitZ()).isApprox(Vector3::UnitX()));
+  ASSERT_EQ(base.child_joint_origins.size(), 1u);
+  EXPECT_EQ(base.child_joint_origins[0], Vector3(0, 0, 0.3));
+
+  const LinkGeometry& tool = (*links)[1];
+  EXPECT_EQ(tool.mass, 2.0);
+  EXPECT_EQ(tool.center_of_mass, Vector3(0, 0, 0.05));
+  EXPECT_TRUE(tool.child_joint_origins.empty());
+  ASSERT_EQ(tool.visual.size(), 2u);
+  EXPECT_EQ(tool.visual[0].type, LinkShape::Type::mesh);
+  EXPECT_EQ(tool.visual[0].filename, "package://p/tool.stl");
+  EXPECT_EQ(tool.visual[0].size, Vector3(0.001, 0.001, 0.001));
+  EXPECT_EQ(tool.visual[1].type, LinkShape::Type::box);
+  EXPECT_EQ(tool.visual[1].size, Vector3(1, 2, 3));
+  EXPECT_EQ(tool.visual[1].origin.translation, Vector3(0, 0, 0.1));
+  ASSERT_EQ(tool.collision.size(), 1u);
+  EXPECT_EQ(tool.collision[0].type, LinkShape::Type::sphere);
+  EXPECT_EQ(tool.collision[0].radius, 0.015);
+
+  const auto iiwa =
+      parse_urdf_geometry("<robot name=\"r\">\n<link name=\"a\">\n</robot>\n", "bad.urdf");
+  ASSERT_FALSE(iiwa.has_value());
+  EXPECT_EQ(iiwa.error().to_string().rfind("bad.urdf:", 0), 0u) << iiwa.error().to_string();
+}
+
 // Found by fuzz_urdf (corpus/urdf/self_loop.urdf): urdfdom accepts a link that is its own child,
 // and the model builder recursed until the stack overflowed.
 TEST(MultibodyModel, AJointLoopIsAnErrorNotARecursion) {
@@ -105,6 +157,10 @@ TEST(MultibodyModel, AJointLoopIsAnErrorNotARecursion) {
       "<joint name=\"j1\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>"
       "<joint name=\"j2\" type=\"fixed\"><parent link=\"b\"/><child link=\"b\"/></joint>"
       "</robot>";
+  // Each link once for drawing, no recursion either.
+  const auto links = parse_urdf_geometry(xml, "loop.urdf");
+  ASSERT_TRUE(links.has_value());
+  EXPECT_EQ(links->size(), 2u);
   const Result<Model> m = parse_urdf(xml, "loop.urdf");
   ASSERT_FALSE(m.has_value());
   EXPECT_NE(m.error().message().find("link 'b' is reached twice"), std::string::npos)
