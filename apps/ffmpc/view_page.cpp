@@ -22,7 +22,7 @@
 #include "ffmpc/experiment/study.hpp"
 #include "ffmpc/multibody/kinematics.hpp"
 #include "ffmpc/multibody/urdf.hpp"
-#include "plans_file.hpp"
+#include "plans_reader.hpp"
 #include "viewer_assets.hpp"
 
 namespace ffmpc::app {
@@ -457,7 +457,7 @@ Result<RunPage> run_page_data(const RunFolder& run) {
 
   Json plans_json = nullptr;
   if (const fs::path path = run.dir / "plans.bin"; fs::exists(path)) {
-    const PlansFile plans = FFMPC_TRY(read_plans_file(path));
+    const RecordedPlans plans = FFMPC_TRY(read_plans(path));
     if (plans.dropped_bytes != 0) {
       log_warning("'{}' ends with a partial record ({} bytes, a run cut short): dropped",
                   path.string(), plans.dropped_bytes);

@@ -11,7 +11,7 @@
 
 namespace ffmpc::app {
 
-struct PlansFile {
+struct RecordedPlans {
   Json header;
   int nodes = 0;  // N + 1
   int nq = 0;
@@ -31,6 +31,6 @@ struct PlansFile {
 
 // The errors name the file: not a plans file, a version this ffmpc does not read, sizes that do
 // not match the record's column names.
-[[nodiscard]] Result<PlansFile> read_plans_file(const std::filesystem::path& path);
+[[nodiscard]] Result<RecordedPlans> read_plans(const std::filesystem::path& path);
 
 }  // namespace ffmpc::app

@@ -1,4 +1,4 @@
-#include "plans_file.hpp"
+#include "plans_reader.hpp"
 
 #include <fmt/format.h>
 
@@ -20,7 +20,7 @@ std::unexpected<Error> plans_error(const std::filesystem::path& path, std::strin
 
 }  // namespace
 
-Result<PlansFile> read_plans_file(const std::filesystem::path& path) {
+Result<RecordedPlans> read_plans(const std::filesystem::path& path) {
   static_assert(std::endian::native == std::endian::little, "plans.bin is little-endian");
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail(ErrorKind::io, fmt::format("cannot read '{}'", path.string()));
@@ -29,7 +29,7 @@ Result<PlansFile> read_plans_file(const std::filesystem::path& path) {
   if (newline == std::string::npos) {
     return plans_error(path, "no header line: not a plans file of `[log] plans = true`");
   }
-  PlansFile plans;
+  RecordedPlans plans;
   auto header = parse_json(std::string_view(bytes).substr(0, newline), path.string());
   if (!header || !header->is_object() || header->value("format", "") != "ffmpc-plans") {
     return plans_error(path,
