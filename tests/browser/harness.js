@@ -112,6 +112,16 @@ async function pixelStatistics(browser, png) {
   }
 }
 
+// Writes the screenshot to file and fails when it is blank: one colour, or colours too close to
+// tell apart.
+async function keepScreenshot(browser, png, file) {
+  fs.writeFileSync(file, png);
+  const stats = await pixelStatistics(browser, png);
+  console.log(`${file}: ${stats.width}x${stats.height}, grey level std ` +
+              `${stats.greyStd.toFixed(1)}, ${stats.colours} colours`);
+  if (!(stats.greyStd > 2 && stats.colours >= 3)) throw new Error(`${file} is blank`);
+}
+
 // Runs `ffmpc ARGS...`, throwing with its output when it fails.
 function ffmpc(binary, args, options = {}) {
   try {
@@ -123,4 +133,4 @@ function ffmpc(binary, args, options = {}) {
   }
 }
 
-module.exports = { launch, openPage, pixelStatistics, ffmpc, chromiumPath };
+module.exports = { launch, openPage, keepScreenshot, ffmpc, chromiumPath };

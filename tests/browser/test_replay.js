@@ -143,13 +143,7 @@ async function checkScreenshots(browser, page) {
   assert.ok(canvas, 'the page has no 3D view (a canvas that is not a plot)');
   shots['replay-3d.png'] = await canvas.screenshot();
   for (const [name, png] of Object.entries(shots)) {
-    const file = path.join(workDir, name);
-    fs.writeFileSync(file, png);
-    const stats = await harness.pixelStatistics(browser, png);
-    console.log(`${file}: ${stats.width}x${stats.height}, grey level std ` +
-                `${stats.greyStd.toFixed(1)}, ${stats.colours} colours`);
-    // Blank: one colour, or colours too close to tell apart.
-    assert.ok(stats.greyStd > 2 && stats.colours >= 3, `${file} is blank`);
+    await harness.keepScreenshot(browser, png, path.join(workDir, name));
   }
 }
 
