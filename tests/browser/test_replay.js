@@ -72,8 +72,10 @@ async function cursors(page) {
 }
 
 // Clicks the slider at two places (real mouse events, so the browser fires the input event):
-// each time every plot's cursor must be at the slider's new time.
-async function checkSlider(page) {
+// each time the replay moves to the slider's time (within a log sample: a page may show the
+// sample at or before it) and every plot's cursor moves there.
+async function checkSlider(page, log) {
+  const sample = log[1].t - log[0].t;
   const slider = page.locator('#time-slider');
   const box = await slider.boundingBox();
   assert.ok(box, 'no visible #time-slider');
@@ -85,14 +87,14 @@ async function checkSlider(page) {
     const value = Number(await slider.inputValue());
     const time = await page.evaluate(() => window.ffmpc.time);
     const after = await cursors(page);
-    assert.ok(Math.abs(time - value) < 1e-9,
+    assert.ok(Math.abs(time - value) <= sample * (1 + 1e-9),
               `slider at ${value} s but ffmpc.time is ${time} s after the click`);
     after.forEach((cursor, i) => {
       assert.notEqual(cursor, before[i], `plot ${i}'s cursor did not move (still ${cursor} s)`);
-      assert.ok(Math.abs(cursor - value) < 1e-9,
-                `plot ${i}'s cursor at ${cursor} s, the slider at ${value} s`);
+      assert.ok(Math.abs(cursor - time) < 1e-6,
+                `plot ${i}'s cursor at ${cursor} s, the replay at ${time} s`);
     });
-    console.log(`slider clicked at ${fraction * 100} %: t = ${value} s, ${after.length} plot ` +
+    console.log(`slider clicked at ${fraction * 100} %: t = ${time} s, ${after.length} plot ` +
                 'cursors there');
   }
 }
@@ -163,7 +165,7 @@ async function main() {
         await harness.openPage(browser, path.join(runDir, 'view/index.html'));
     console.log(`${url}: loaded, first frame after ${loadMs} ms`);
     await checkEndEffector(page, log);
-    await checkSlider(page);
+    await checkSlider(page, log);
     const frames = await frameTime(page, log);
     await checkScreenshots(browser, page);
     assert.deepEqual(problems, [], `the page reported problems:\n${problems.join('\n')}`);
