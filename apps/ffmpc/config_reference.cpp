@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "ffmpc/core/atomic_file.hpp"
 #include "ffmpc/experiment/metrics.hpp"
+#include "ffmpc/experiment/run_log.hpp"
 #include "ffmpc/experiment/study.hpp"
 #include "ffmpc/mpc/build_controller.hpp"
 #include "ffmpc/mpc/constraints.hpp"
@@ -170,6 +171,8 @@ const BuiltinsRegistration sections{[](plugin::Registry& registry) {
                         plant::disturbance_keys()});
   registry.add_section({"metrics", "How the run's errors are measured (summary.json).",
                         keys<experiment::MetricsSettings>()});
+  registry.add_section({"log", "What a run writes besides log.csv, timing.csv and summary.json.",
+                        keys<experiment::LogSettings>()});
   KeyList transport = transport::transport_keys();
   for (KeyInfo& k : split::split_keys()) transport.push_back(std::move(k));
   registry.add_section({"transport",

@@ -1,7 +1,8 @@
 // `ffmpc run CONFIG [--out DIR] [--set key=value ...]`: one closed-loop experiment. Writes
-// log.csv, timing.csv, summary.json and config.toml (the config as run, overrides applied) into
-// the result folder and prints the metrics. The whole config is checked (plugins, frames, keys)
-// before anything runs. Ctrl-C ends the run early with a flushed log and the summary of what ran.
+// log.csv, timing.csv, summary.json, config.toml (the config as run, overrides applied) and, with
+// [log] plans = true, plans.bin into the result folder and prints the metrics. The whole config is
+// checked (plugins, frames, keys) before anything runs. Ctrl-C ends the run early with a flushed
+// log and the summary of what ran.
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -42,6 +43,9 @@ Result<RunOutcome> run_experiment(const Session& session, const std::filesystem:
   outcome.log =
       FFMPC_TRY(experiment::RunLog::create(outcome.folder, outcome.experiment->nq(),
                                            outcome.experiment->nv(), outcome.experiment->nv()));
+  if (outcome.experiment->log_settings().plans) {
+    FFMPC_TRY(outcome.log->log_plans(outcome.experiment->controller()));
+  }
   outcome.summary = FFMPC_TRY(outcome.experiment->run(*outcome.log, control));
   outcome.summary_path = outcome.folder / "summary.json";
   if (auto s =
@@ -89,12 +93,15 @@ int run_run(const RunOptions& options) {
       "  E_tau      {:9.4f} N m  torque tracking error\n"
       "  solver     {} plans, {:.2f} iterations on average (max {}), {} converged, "
       "solve {:.3f} ms mean, {:.3f} ms max\n"
-      "files:\n  {}\n  {}\n  {}\n",
+      "files:\n  {}\n  {}\n{}  {}\n",
       e.formulation_name(), e.seed(), s.t_end, s.real_time_factor, s.metrics.position_error_mm,
       metrics.start, s.metrics.force_error_n, s.metrics.force_max_n, s.metrics.break_pct,
       s.metrics.torque_error_nm, s.solver.plans, s.solver.mean_iterations, s.solver.max_iterations,
       s.solver.converged, s.solver.mean_solve_ms, s.solver.max_solve_ms,
       outcome->log->log_path().string(), outcome->log->timing_path().string(),
+      outcome->log->plans_path().empty()
+          ? ""
+          : fmt::format("  {}\n", outcome->log->plans_path().string()),
       outcome->summary_path.string());
   if (metrics.period > 0.0) {
     const experiment::PeriodStats st = experiment::period_stats(s.metrics.periods);
@@ -145,7 +152,7 @@ const BuiltinsRegistration standard_costs{[](plugin::Registry& registry) {
 // running it), so that a missing plugin, an unknown frame or a bad value is refused up front.
 const ValidatorRegistration validator{
     ConfigValidator{"the experiment",
-                    {"robot", "controller", "cost", "task", "plant", "metrics"},
+                    {"robot", "controller", "cost", "task", "plant", "metrics", "log"},
                     [](const ConfigView& root, const plugin::Registry& registry) -> Status {
                       // A config of another kind (a study, a transport setup without a controller)
                       // is not ours.

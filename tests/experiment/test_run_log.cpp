@@ -77,15 +77,15 @@ TEST(RunLog, RefusesADirectoryThatDoesNotExist) {
   EXPECT_EQ(log.error().kind(), ErrorKind::io);
 }
 
-// /dev/full fails every write with ENOSPC: the first failed write (inside end_row, whose caller
+// /dev/full fails every write with ENOSPC: the first failed write (inside end_line, whose caller
 // cannot see it) is kept, and every later flush, status and sync returns it naming the file.
-TEST(CsvFile, AWriteErrorIsStickyAndNamesTheFile) {
-  auto csv = CsvFile::create("/dev/full", "a,b");
+TEST(StreamFile, AWriteErrorIsStickyAndNamesTheFile) {
+  auto csv = StreamFile::create("/dev/full", "a,b");
   ASSERT_TRUE(csv) << csv.error().to_string();
   EXPECT_TRUE(csv->status());
   for (int i = 0; i < 10000; ++i) {
-    csv->row() += "0.123456789,0.987654321";
-    csv->end_row();
+    csv->buffer() += "0.123456789,0.987654321";
+    csv->end_line();
   }
   const auto first = csv->status();
   ASSERT_FALSE(first) << "no write reached the file";

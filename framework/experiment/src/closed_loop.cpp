@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "ffmpc/core/try.hpp"
+
 namespace ffmpc::experiment {
 namespace {
 
@@ -76,8 +78,18 @@ Result<multibody::RobotSetup> read_robot_of(const ConfigView& root,
 
 }  // namespace
 
+Status refuse_plans_log(const ConfigView& root, std::string_view why) {
+  const std::optional<ConfigView> view = FFMPC_TRY(root.optional_table("log"));
+  if (!view) return {};
+  const LogSettings log = FFMPC_TRY(parse<LogSettings>(*view));
+  FFMPC_TRY(view->finish());
+  if (log.plans) return std::unexpected(view->error("plans", std::string(why)));
+  return {};
+}
+
 Result<PlantSide> build_plant_side(const ConfigView& root, const plugin::Registry& registry,
                                    const multibody::FileTexts* texts) {
+  FFMPC_TRY(refuse_plans_log(root, kSplitRunPlans));
   auto robot = read_robot_of(root, texts);
   if (!robot) return std::unexpected(robot.error());
   auto outline = mpc::read_controller_outline(root);
@@ -85,8 +97,9 @@ Result<PlantSide> build_plant_side(const ConfigView& root, const plugin::Registr
   return assemble_plant_side(root, registry, std::move(*robot), std::move(*outline));
 }
 
-Experiment::Experiment(PlantSide plant, std::unique_ptr<mpc::Controller> controller)
-    : plant_(std::move(plant)), controller_(std::move(controller)) {}
+Experiment::Experiment(PlantSide plant, std::unique_ptr<mpc::Controller> controller,
+                       LogSettings log)
+    : plant_(std::move(plant)), controller_(std::move(controller)), log_(log) {}
 
 Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& root,
                                                             const plugin::Registry& registry,
@@ -101,12 +114,14 @@ Result<std::unique_ptr<Experiment>> Experiment::from_config(const ConfigView& ro
                                  (*controller)->settings().rate_hz};
   auto plant = assemble_plant_side(root, registry, std::move(*robot), std::move(outline));
   if (!plant) return std::unexpected(plant.error());
-  return std::make_unique<Experiment>(std::move(*plant), std::move(*controller));
+  auto log = read_log_settings(root);
+  if (!log) return std::unexpected(log.error());
+  return std::make_unique<Experiment>(std::move(*plant), std::move(*controller), *log);
 }
 
 ControllerCycle::ControllerCycle(mpc::Controller& controller, int plan_divider,
-                                 double plant_rate_hz, RunLog* timing)
-    : controller_(controller), plan_divider_(plan_divider), rate_(plant_rate_hz), timing_(timing) {}
+                                 double plant_rate_hz, RunLog* log)
+    : controller_(controller), plan_divider_(plan_divider), rate_(plant_rate_hz), log_(log) {}
 
 const solver::SolveReport& ControllerCycle::start(const mpc::Measurement& m) {
   const solver::SolveReport& offline = controller_.start(m);
@@ -122,7 +137,10 @@ const solver::SolveReport& ControllerCycle::plan(double t) {
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   iterations_ = report.iterations;
   kkt_ = report.kkt;
-  if (timing_ != nullptr) timing_->write_timing(t, seconds, iterations_, kkt_);
+  if (log_ != nullptr) {
+    log_->write_timing(t, seconds, iterations_, kkt_);
+    log_->write_plan(controller_);
+  }
   ++st_.plans;
   st_.converged += report.converged ? 1 : 0;
   sum_iterations_ += iterations_;

@@ -1,19 +1,15 @@
 #include "ffmpc/experiment/run_log.hpp"
 
-#include <unistd.h>
-
 #include <array>
 #include <cassert>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 
-#include "ffmpc/core/atomic_file.hpp"
+#include "ffmpc/core/try.hpp"
 
 namespace ffmpc::experiment {
 namespace {
-
-constexpr std::size_t kWriteThreshold = 1 << 16;
 
 void append_vector(std::string& out, const Eigen::VectorXd& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) {
@@ -58,84 +54,17 @@ void append_number(std::string& out, double value) {
   out.append(buf.data(), end);
 }
 
-CsvFile::CsvFile(std::filesystem::path path, std::FILE* file)
-    : path_(std::move(path)), file_(file) {
-  buffer_.reserve(2 * kWriteThreshold);
-}
-
-CsvFile::CsvFile(CsvFile&& other) noexcept
-    : path_(std::move(other.path_)),
-      file_(std::exchange(other.file_, nullptr)),
-      buffer_(std::move(other.buffer_)),
-      error_(std::move(other.error_)) {}
-
-CsvFile& CsvFile::operator=(CsvFile&& other) noexcept {
-  if (this != &other) {
-    if (file_ != nullptr) {
-      (void)flush();
-      std::fclose(file_);
-    }
-    path_ = std::move(other.path_);
-    file_ = std::exchange(other.file_, nullptr);
-    buffer_ = std::move(other.buffer_);
-    error_ = std::move(other.error_);
-  }
-  return *this;
-}
-
-CsvFile::~CsvFile() {
-  if (file_ == nullptr) return;
-  (void)flush();
-  std::fclose(file_);
-}
-
-Result<CsvFile> CsvFile::create(const std::filesystem::path& path, std::string_view header) {
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) return std::unexpected(io_error("create", path, errno));
-  CsvFile csv(path, file);
-  csv.buffer_.append(header);
-  csv.end_row();
-  return csv;
-}
-
-void CsvFile::end_row() {
-  buffer_ += '\n';
-  if (buffer_.size() >= kWriteThreshold) (void)flush();
-}
-
-Status CsvFile::flush() {
-  assert(file_ != nullptr);
-  if (error_) return std::unexpected(*error_);
-  errno = 0;
-  const bool ok = std::fwrite(buffer_.data(), 1, buffer_.size(), file_) == buffer_.size() &&
-                  std::fflush(file_) == 0;
-  buffer_.clear();
-  if (!ok) error_ = io_error("write", path_, errno != 0 ? errno : EIO);
-  return status();
-}
-
-Status CsvFile::status() const {
-  if (error_) return std::unexpected(*error_);
-  return {};
-}
-
-Status CsvFile::sync() {
-  if (auto s = flush(); !s) return s;
-  if (::fsync(::fileno(file_)) != 0) error_ = io_error("write", path_, errno);
-  return status();
-}
-
 Result<RunLog> RunLog::create(const std::filesystem::path& directory, int nq, int nv, int nu) {
-  auto log = CsvFile::create(directory / "log.csv", log_header(nq, nv, nu));
+  auto log = StreamFile::create(directory / "log.csv", log_header(nq, nv, nu));
   if (!log) return std::unexpected(log.error());
-  auto timing = CsvFile::create(directory / "timing.csv", "t,solve_ms,sqp_iterations,kkt");
+  auto timing = StreamFile::create(directory / "timing.csv", "t,solve_ms,sqp_iterations,kkt");
   if (!timing) return std::unexpected(timing.error());
   return RunLog(std::move(*log), std::move(*timing));
 }
 
 void RunLog::write(const LogRow& r) {
   if (!log_) return;
-  std::string& out = log_->row();
+  std::string& out = log_->buffer();
   append_number(out, r.t);
   out += ',';
   append_vector(out, r.q);
@@ -153,12 +82,12 @@ void RunLog::write(const LogRow& r) {
   out += std::to_string(r.sqp_iterations);
   out += ',';
   append_number(out, r.kkt);
-  log_->end_row();
+  log_->end_line();
 }
 
 void RunLog::write_timing(double t, double solve_seconds, int iterations, double kkt) {
   if (!timing_) return;
-  std::string& out = timing_->row();
+  std::string& out = timing_->buffer();
   append_number(out, t);
   out += ',';
   append_number(out, 1e3 * solve_seconds);
@@ -166,25 +95,49 @@ void RunLog::write_timing(double t, double solve_seconds, int iterations, double
   out += std::to_string(iterations);
   out += ',';
   append_number(out, kkt);
-  timing_->end_row();
+  timing_->end_line();
+}
+
+Status RunLog::log_plans(const mpc::Controller& controller) {
+  assert(log_ && !plans_);
+  plans_ = FFMPC_TRY(PlansFile::create(log_->path().parent_path() / "plans.bin", controller));
+  return {};
 }
 
 Status RunLog::flush() {
   if (!log_) return {};
-  if (auto s = log_->flush(); !s) return s;
-  return timing_->flush();
+  FFMPC_TRY(log_->flush());
+  FFMPC_TRY(timing_->flush());
+  return plans_ ? plans_->file().flush() : Status{};
 }
 
 Status RunLog::status() const {
   if (!log_) return {};
-  if (auto s = log_->status(); !s) return s;
-  return timing_->status();
+  FFMPC_TRY(log_->status());
+  FFMPC_TRY(timing_->status());
+  return plans_ ? plans_->file().status() : Status{};
 }
 
 Status RunLog::sync() {
   if (!log_) return {};
-  if (auto s = log_->sync(); !s) return s;
-  return timing_->sync();
+  FFMPC_TRY(log_->sync());
+  FFMPC_TRY(timing_->sync());
+  return plans_ ? plans_->file().sync() : Status{};
+}
+
+void LogSettings::declare(Declaration<LogSettings>& d) {
+  d.key("plans", &LogSettings::plans)
+      .doc(
+          "write each solve's predicted trajectory to plans.bin (docs/run_files.md; ffmpc run "
+          "only: a study's runs and a split run do not log plans)");
+}
+
+Result<LogSettings> read_log_settings(const ConfigView& root) {
+  const std::optional<ConfigView> view = FFMPC_TRY(root.optional_table("log"));
+  if (!view) return LogSettings{};
+  const LogSettings s = FFMPC_TRY(parse<LogSettings>(*view));
+  FFMPC_TRY(view->finish());
+  return s;
 }
 
 }  // namespace ffmpc::experiment

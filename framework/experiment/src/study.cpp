@@ -130,6 +130,28 @@ struct StudyKeys {
   }
 };
 
+// A study's runs write no plans.bin (ffmpc run of one of them does); a study that asks for it is
+// refused at the key that does.
+constexpr std::string_view kStudyPlans =
+    "a study's runs do not log their plans: run one of them with `ffmpc run CONFIG --set "
+    "log.plans=true` to get its plans.bin";
+
+bool sets_plans_log(std::string_view key) {
+  const auto begin = key.find_first_not_of(" \t\"");
+  const auto end = key.find_last_not_of(" \t\"");
+  return begin != std::string_view::npos && key.substr(begin, end + 1 - begin) == "log.plans";
+}
+
+// `set` entries ("key=value") of `view` that turn plans on.
+Status refuse_plans_overrides(const ConfigView& view, std::span<const std::string> set) {
+  for (const std::string& assignment : set) {
+    if (sets_plans_log(std::string_view(assignment).substr(0, assignment.find('=')))) {
+      return std::unexpected(view.error("set", std::string(kStudyPlans)));
+    }
+  }
+  return {};
+}
+
 Status read_variants(const ConfigView& study, const StudyKeys& keys, StudyPlan& plan) {
   for (const std::string& name : keys.configs) {
     auto path = study_config_path(study, "configs", name);
@@ -150,6 +172,7 @@ Status read_variants(const ConfigView& study, const StudyKeys& keys, StudyPlan& 
     StudyVariant variant;
     variant.name = k.name;
     variant.config = FFMPC_TRY(study_config_path(v, "config", k.config));
+    FFMPC_TRY(refuse_plans_overrides(v, k.set));
     variant.overrides = k.set;
     variant.position = v.position("name");
     variant.set_position = v.position("set");
@@ -190,6 +213,7 @@ Status read_sweep(const ConfigView& study, StudyPlan& plan) {
         return std::unexpected((*sweep)->error(key, fmt::format("is set by {}", list)));
       }
     }
+    if (sets_plans_log(key)) return std::unexpected((*sweep)->error(key, std::string(kStudyPlans)));
     auto nested = (*sweep)->optional_table(key);
     if (nested && *nested) {
       return std::unexpected((*sweep)->error(
@@ -217,6 +241,7 @@ KeyList study_keys() {
 }
 
 Result<StudyPlan> read_study(const ConfigView& root) {
+  FFMPC_TRY(refuse_plans_log(root, kStudyPlans));
   auto study = root.table("study");
   if (!study) return std::unexpected(std::move(study.error()));
   StudyPlan plan;
@@ -237,6 +262,7 @@ Result<StudyPlan> read_study(const ConfigView& root) {
         std::pair{"tilts_deg", plan.tilts_deg.empty()}}) {
     if (empty) return std::unexpected(study->error(key, "is empty: the study has no run"));
   }
+  FFMPC_TRY(refuse_plans_overrides(*study, keys.set));
   plan.overrides = keys.set;
   plan.set_position = study->position("set");
   FFMPC_TRY(read_sweep(*study, plan));

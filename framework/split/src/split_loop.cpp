@@ -65,6 +65,9 @@ Result<SplitController> make_split_controller(const ConfigView& root,
                                               const std::string& mode) {
   auto settings = read_split_settings(root, mode);
   if (!settings) return std::unexpected(std::move(settings.error()));
+  if (auto s = experiment::refuse_plans_log(root, experiment::kSplitRunPlans); !s) {
+    return std::unexpected(std::move(s.error()));
+  }
   auto robot_view = root.table("robot");
   if (!robot_view) return std::unexpected(robot_view.error());
   auto robot = multibody::read_robot(*robot_view);

@@ -107,13 +107,14 @@ struct RunSummary {
 // The controller's half of one plant cycle, in Experiment::run's order:
 //   start(m0) once (the offline solve), then per cycle i: observe(m_i); plan(i / rate) when
 //   i % plan_divider == 0; command(m_i) -> tau_i.
-// Times each plan (wall clock), keeps the solver statistics and, with a RunLog, writes timing.csv.
+// Times each plan (wall clock), keeps the solver statistics and, with a RunLog, writes timing.csv
+// (and plans.bin when the log has it).
 // Used by the in-process loop and by `ffmpc controller` (lockstep: cycle() per received state;
 // realtime: observe() every state, plan() once per control period, command()).
 class ControllerCycle {
  public:
   ControllerCycle(mpc::Controller& controller, int plan_divider, double plant_rate_hz,
-                  RunLog* timing = nullptr);
+                  RunLog* log = nullptr);
   const solver::SolveReport& start(const mpc::Measurement& m);
   void cycle(std::int64_t i, const mpc::Measurement& m, Eigen::Ref<Eigen::VectorXd> tau);
   void observe(const mpc::Measurement& m) { controller_.observe(m); }
@@ -135,7 +136,7 @@ class ControllerCycle {
   mpc::Controller& controller_;
   int plan_divider_;
   double rate_;
-  RunLog* timing_;
+  RunLog* log_;
   SolverStatistics st_;
   PlanCounts plans_;
   double sum_iterations_ = 0.0, sum_kkt_ = 0.0, sum_ms_ = 0.0;
@@ -181,9 +182,8 @@ class CommandChannel {
 // The controller in this process.
 class InProcessChannel final : public CommandChannel {
  public:
-  InProcessChannel(mpc::Controller& controller, int plan_divider, double plant_rate_hz,
-                   RunLog* timing)
-      : cycle_(controller, plan_divider, plant_rate_hz, timing) {}
+  InProcessChannel(mpc::Controller& controller, int plan_divider, double plant_rate_hz, RunLog* log)
+      : cycle_(controller, plan_divider, plant_rate_hz, log) {}
   [[nodiscard]] Status start(const plant::Measurement& m0) override;
   [[nodiscard]] Status exchange(std::int64_t i, double t, const plant::Measurement& m,
                                 Eigen::Ref<Eigen::VectorXd> tau) override;
@@ -224,10 +224,19 @@ struct PlantSide {
                                           double t);
 
 // The robot, plant::build_plant, mpc::read_controller_outline and the rates' check (plan_divider).
-// `texts`: see multibody::read_robot.
+// [log] plans is refused: the plant process has no plans to log. `texts`: see
+// multibody::read_robot.
 [[nodiscard]] Result<PlantSide> build_plant_side(const ConfigView& root,
                                                  const plugin::Registry& registry,
                                                  const multibody::FileTexts* texts = nullptr);
+
+// [log] of a config whose runs write no plans.bin: `plans = true` is an error at the key, `why`
+// (a sentence) saying why and what to do instead.
+[[nodiscard]] Status refuse_plans_log(const ConfigView& root, std::string_view why);
+// Why both processes of a split run refuse it.
+inline constexpr std::string_view kSplitRunPlans =
+    "a split run does not log plans (the controller process has no result folder): run the "
+    "config with `ffmpc run` to get plans.bin";
 
 // Plant cycles per plan: the controller's rate must divide the plant's (an error at
 // `controller`'s rate_hz otherwise).
@@ -289,8 +298,9 @@ class ClosedLoop {
 // The in-process experiment: a PlantSide and the controller of mpc::build_controller.
 class Experiment {
  public:
-  // The robot, mpc::build_controller, plant::build_plant, and the check that the controller's
-  // rate divides the plant's. `texts`: see multibody::read_robot.
+  // The robot, mpc::build_controller, plant::build_plant, the check that the controller's rate
+  // divides the plant's, and [log] (what the caller's RunLog should hold: log_settings()).
+  // `texts`: see multibody::read_robot.
   [[nodiscard]] static Result<std::unique_ptr<Experiment>> from_config(
       const ConfigView& root, const plugin::Registry& registry,
       const multibody::FileTexts* texts = nullptr);
@@ -312,12 +322,14 @@ class Experiment {
   [[nodiscard]] int nv() const { return plant_.plant.plant->nv(); }
   [[nodiscard]] plant::ImperfectPlant& plant() { return *plant_.plant.plant; }
   [[nodiscard]] int plan_divider() const { return plant_.plan_divider; }
+  [[nodiscard]] const LogSettings& log_settings() const { return log_; }
 
-  Experiment(PlantSide plant, std::unique_ptr<mpc::Controller> controller);
+  Experiment(PlantSide plant, std::unique_ptr<mpc::Controller> controller, LogSettings log = {});
 
  private:
   PlantSide plant_;
   std::unique_ptr<mpc::Controller> controller_;
+  LogSettings log_;
 };
 
 // summary.json: the metrics under the names, the solver statistics and the run's extent.

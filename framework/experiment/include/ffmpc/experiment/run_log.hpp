@@ -5,6 +5,7 @@
 //               byte-identical;
 //   timing.csv  one row per plan with the wall-clock solve time (kept apart from log.csv, which
 //               must not depend on the machine's speed);
+//   plans.bin   with [log] plans = true, every solve's prediction (plans_file.hpp);
 //   summary.json the metrics and solver statistics (closed_loop.hpp, summary_json).
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +19,12 @@
 
 #include <Eigen/Core>
 
+#include "ffmpc/core/config.hpp"
 #include "ffmpc/core/error.hpp"
+#include "ffmpc/core/parameters.hpp"
+#include "ffmpc/experiment/plans_file.hpp"
+#include "ffmpc/experiment/stream_file.hpp"
+#include "ffmpc/mpc/controller.hpp"
 
 namespace ffmpc::experiment {
 
@@ -46,39 +52,15 @@ struct LogRow {
 // Appends `value` in its shortest round-trip form, %g style ("0.0005", "1e-12", "-3").
 void append_number(std::string& out, double value);
 
-class CsvFile {
- public:
-  // Creates (truncates) `path`; fails with an io error naming it. Rows stream to `path` as they
-  // come (a crashed run keeps its rows); the first failed write is kept and returned by every
-  // later flush, status and sync, so that no row is silently lost.
-  [[nodiscard]] static Result<CsvFile> create(const std::filesystem::path& path,
-                                              std::string_view header);
-  CsvFile(CsvFile&&) noexcept;
-  CsvFile& operator=(CsvFile&&) noexcept;
-  CsvFile(const CsvFile&) = delete;
-  CsvFile& operator=(const CsvFile&) = delete;
-  ~CsvFile();
-
-  // The row being built; end_row() terminates it and writes out when the buffer is large.
-  [[nodiscard]] std::string& row() { return buffer_; }
-  void end_row();
-  // Writes the buffer and flushes the file.
-  [[nodiscard]] Status flush();
-  // The first write error, if any (set by end_row's writes too).
-  [[nodiscard]] Status status() const;
-  // flush, then fsync: the rows are on disk.
-  [[nodiscard]] Status sync();
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-
- private:
-  CsvFile(std::filesystem::path path, std::FILE* file);
-  std::filesystem::path path_;
-  std::FILE* file_ = nullptr;  // owned
-  std::string buffer_;
-  std::optional<Error> error_;
+// [log]: what a run writes besides log.csv, timing.csv and summary.json.
+struct LogSettings {
+  bool plans = false;  // plans.bin
+  static void declare(Declaration<LogSettings>& d);
 };
+// [log] of a config, every key optional.
+[[nodiscard]] Result<LogSettings> read_log_settings(const ConfigView& root);
 
-// log.csv and timing.csv writer.
+// log.csv, timing.csv and, when asked for, plans.bin.
 class RunLog {
  public:
   [[nodiscard]] static Result<RunLog> create(const std::filesystem::path& directory, int nq, int nv,
@@ -89,20 +71,31 @@ class RunLog {
   void write(const LogRow& row);
   // Wall-clock time of one plan (timing.csv): plan time t, solve time, iterations, KKT.
   void write_timing(double t, double solve_seconds, int iterations, double kkt);
+  // Adds plans.bin beside log.csv, for the plans of `controller` (which must outlive the log).
+  [[nodiscard]] Status log_plans(const mpc::Controller& controller);
+  // The record of the controller's newest plan, when plans are logged (after each solve).
+  void write_plan(const mpc::Controller& controller) {
+    if (plans_) plans_->write(controller);
+  }
   [[nodiscard]] Status flush();
-  // The first write error of either file (the run stops on it).
+  // The first write error of any file (the run stops on it).
   [[nodiscard]] Status status() const;
-  // flush and fsync both files (the end of a run).
+  // flush and fsync every file (the end of a run).
   [[nodiscard]] Status sync();
   // The files' paths (empty for a discarding log).
   [[nodiscard]] std::filesystem::path log_path() const { return log_ ? log_->path() : ""; }
   [[nodiscard]] std::filesystem::path timing_path() const { return timing_ ? timing_->path() : ""; }
+  // Empty unless plans are logged.
+  [[nodiscard]] std::filesystem::path plans_path() const {
+    return plans_ ? plans_->file().path() : "";
+  }
 
  private:
-  RunLog(std::optional<CsvFile> log, std::optional<CsvFile> timing)
+  RunLog(std::optional<StreamFile> log, std::optional<StreamFile> timing)
       : log_(std::move(log)), timing_(std::move(timing)) {}
-  std::optional<CsvFile> log_;
-  std::optional<CsvFile> timing_;
+  std::optional<StreamFile> log_;
+  std::optional<StreamFile> timing_;
+  std::optional<PlansFile> plans_;
 };
 
 }  // namespace ffmpc::experiment
