@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "ffmpc_test/child_process.hpp"
@@ -771,6 +772,70 @@ TEST_F(Cli, AFailedLogWriteEndsTheRunWithExitOneNamingTheFile) {
   // the second, not the 500 of a run that went on.
   const std::string timing = slurp(out / "timing.csv");
   EXPECT_LT(std::count(timing.begin(), timing.end(), '\n'), 300) << timing.size() << " bytes";
+}
+
+// plans.bin is ffmpc run's: a study file that asks for it (its own [log], its set, a variant's
+// set, a sweep) and both processes of a split run are refused at the key, saying what to do;
+// the study's runs of a config that logs plans do not (documented in docs/studies.md).
+TEST_F(Cli, PlansAreLoggedByRunAndRefusedByAStudyOrASplitRunThatAsks) {
+  const std::string variant =
+      "[[study.variant]]\nname = \"classical\"\n"
+      "config = \"" FFMPC_SOURCE_DIR "/configs/polishing_classical.toml\"\n";
+  const std::string head = "[study]\npid = [true]\nseeds = [3]\ntilts_deg = [0.0]\n";
+  const std::string message =
+      "is not for a study: its runs do not log their plans; run one of them with `ffmpc run "
+      "CONFIG --set log.plans=true` to get its plans.bin";
+  for (const auto& [name, text, position] :
+       {std::tuple{"own", head + variant + "[log]\nplans = true\n", ":9:9: error: 'log.plans' "},
+        std::tuple{"set", head + "set = [\"log.plans=true\"]\n" + variant,
+                   ":5:7: error: 'study.set' "},
+        std::tuple{"variant", head + variant + "set = [\"log.plans = true\"]\n",
+                   ":8:7: error: 'study.variant[0].set' "},
+        std::tuple{"sweep", head + variant + "[study.sweep]\n\"log.plans\" = [true]\n",
+                   ":9:15: error: 'study.sweep.log.plans' "}}) {
+    SCOPED_TRACE(name);
+    const fs::path study = write(std::string(name) + ".toml", text);
+    const Outcome r = ffmpc("check " + study.string());
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(r.err.starts_with(study.string() + position + message)) << r.err;
+  }
+  for (const char* side : {"plant", "controller"}) {
+    SCOPED_TRACE(side);
+    const Outcome r =
+        ffmpc(std::string(side) + " " FFMPC_SOURCE_DIR
+                                  "/configs/polishing_classical.toml --set log.plans=true");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("'log.plans' is not for a split run: the controller process has no "
+                         "result folder; run the config with `ffmpc run` to get plans.bin"),
+              std::string::npos)
+        << r.err;
+  }
+
+  // A run config with plans on, beside the robots and DDS configs its paths name.
+  fs::create_directories(dir_ / "configs");
+  fs::create_directory_symlink(FFMPC_SOURCE_DIR "/robots", dir_ / "robots");
+  fs::create_directory_symlink(FFMPC_SOURCE_DIR "/configs/cyclonedds",
+                               dir_ / "configs" / "cyclonedds");
+  const fs::path config =
+      write("configs/plans_on.toml", slurp(FFMPC_SOURCE_DIR "/configs/polishing_classical.toml") +
+                                         "\n[log]\nplans = true\n");
+  const Outcome ran = ffmpc("run " + config.string() + " --set plant.duration=0.1 --out " +
+                            (dir_ / "run").string());
+  ASSERT_EQ(ran.exit_code, 0) << ran.err;
+  EXPECT_NE(ran.out.find((dir_ / "run" / "plans.bin").string()), std::string::npos) << ran.out;
+  EXPECT_TRUE(fs::exists(dir_ / "run" / "plans.bin"));
+  const fs::path study = write(
+      "study.toml", head + "set = [\"plant.duration=0.1\"]\n[[study.variant]]\nname = \"on\"\n" +
+                        "config = \"" + config.string() + "\"\n");
+  const Outcome studied = ffmpc("study " + study.string() + " --threads 1 --keep-logs --out " +
+                                (dir_ / "study").string());
+  ASSERT_EQ(studied.exit_code, 0) << studied.err;
+  int logs = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_ / "study")) {
+    logs += entry.path().filename() == "log.csv" ? 1 : 0;
+    EXPECT_NE(entry.path().filename(), "plans.bin") << entry.path();
+  }
+  EXPECT_EQ(logs, 1);
 }
 
 // A CONFIG that is not a file is a shipped config by name (NAME or NAME.toml; here those of the

@@ -13,3 +13,19 @@ if(FFMPC_WITH_BULLET)
   add_dependencies(test_experiment_numerical_derivatives ffmpc_plugin_sim_bullet
                    ffmpc_plugin_force_feedback ffmpc_plugin_tasks ffmpc_test_plugins)
 endif()
+# plans.bin of real runs through scripts/plans.py, against log.csv and timing.csv (needs NumPy).
+if(FFMPC_WITH_BULLET)
+  execute_process(COMMAND /usr/bin/python3 -c "import numpy" RESULT_VARIABLE numpy_missing
+    OUTPUT_QUIET ERROR_QUIET)
+  if(numpy_missing)
+    add_test(NAME Experiment.PlansFileOfRealRuns COMMAND ${CMAKE_COMMAND} -E echo
+      "skipped: /usr/bin/python3 lacks numpy (scripts/bootstrap installs python3-numpy)")
+    set_tests_properties(Experiment.PlansFileOfRealRuns PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  else()
+    add_test(NAME Experiment.PlansFileOfRealRuns
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plans.py $<TARGET_FILE:ffmpc>
+              ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plans_runs)
+    set_tests_properties(Experiment.PlansFileOfRealRuns PROPERTIES TIMEOUT 120
+      ENVIRONMENT "FFMPC_PLUGIN_PATH=")
+  endif()
+endif()

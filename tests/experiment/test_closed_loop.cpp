@@ -9,6 +9,8 @@
 #include <regex>
 #include <sstream>
 
+#include "ffmpc/core/json.hpp"
+#include "ffmpc/experiment/plans_file.hpp"
 #include "ffmpc/multibody/data.hpp"
 #include "ffmpc/multibody/rnea.hpp"
 #include "ffmpc_test/polishing_config.hpp"
@@ -139,6 +141,56 @@ TEST(ClosedLoopRun, ADiscardingLogWritesNoFileAndChangesNoResult) {
   EXPECT_EQ(s->solver.mean_kkt, kept.summary.solver.mean_kkt);
   EXPECT_TRUE(discarding.status());
   EXPECT_TRUE(discarding.sync());
+}
+
+// plans.bin beside the log: one record per plan (timing.csv's rows) after its header line, and
+// log.csv byte-identical to the run without it (the prediction has data of its own).
+TEST(ClosedLoopRun, LoggingPlansWritesARecordPerPlanAndChangesNoRow) {
+  const std::vector<std::string> overrides{"plant.duration=1.2"};
+  const RunResult off = run("classical", "plans_off", overrides);
+  LoadedConfig l = load_polishing("classical", overrides);
+  auto e = Experiment::from_config(l.config.root(), l.registry);
+  ASSERT_TRUE(e) << e.error().to_string();
+  const fs::path dir = fresh_dir("classical_plans_on");
+  auto log = RunLog::create(dir, (*e)->nq(), (*e)->nv(), (*e)->nv());
+  ASSERT_TRUE(log);
+  ASSERT_TRUE(log->log_plans((*e)->controller()));
+  EXPECT_EQ(log->plans_path(), dir / "plans.bin");
+  auto s = (*e)->run(*log, {});
+  ASSERT_TRUE(s) << s.error().to_string();
+  EXPECT_EQ(slurp(dir / "log.csv"), slurp(off.dir / "log.csv"));
+  const std::string plans = slurp(dir / "plans.bin");
+  const std::size_t header = plans.find('\n') + 1;
+  const Json h = nlohmann::ordered_json::parse(plans.substr(0, header));
+  EXPECT_EQ(h["format"], "ffmpc-plans");
+  EXPECT_EQ(h["nodes"], 6);
+  EXPECT_EQ(h["record_doubles"], 1 + 6 * (7 + 6));
+  EXPECT_EQ(h["record"].size(), 79u);
+  EXPECT_EQ(s->solver.plans, 600);
+  EXPECT_EQ(plans.size(), header + 600u * 79u * 8u);
+  EXPECT_EQ(plans.substr(0, header), dump_json(plans_header((*e)->controller()), -1) + "\n");
+}
+
+// A plans.bin that cannot be written (here /dev/full behind the name) ends the run at the failed
+// write as log.csv's does, naming the file, with the rows before it flushed.
+TEST(ClosedLoopRun, AFailedPlansWriteEndsTheRunNamingTheFile) {
+  LoadedConfig l = load_polishing("force_feedback", {"plant.duration=2.0"});
+  auto e = Experiment::from_config(l.config.root(), l.registry);
+  ASSERT_TRUE(e) << e.error().to_string();
+  const fs::path dir = fresh_dir("force_feedback_plans_full");
+  fs::create_symlink("/dev/full", dir / "plans.bin");
+  auto log = RunLog::create(dir, (*e)->nq(), (*e)->nv(), (*e)->nv());
+  ASSERT_TRUE(log);
+  ASSERT_TRUE(log->log_plans((*e)->controller()));
+  auto s = (*e)->run(*log, {});
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().kind(), ErrorKind::io);
+  EXPECT_EQ(s.error().message(),
+            "cannot write '" + (dir / "plans.bin").string() + "': No space left on device");
+  // It stopped at the first full buffer of records (about 100 plans, 0.2 s), not at the end.
+  const auto rows = column(dir / "log.csv", "t");
+  EXPECT_GT(rows.size(), 100u);
+  EXPECT_LT(rows.back().first, 0.5);
 }
 
 TEST(ClosedLoopRun, StopLeavesAFlushedLogOfWhatRan) {

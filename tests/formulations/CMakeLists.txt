@@ -12,8 +12,8 @@ add_dependencies(test_formulations ffmpc_plugin_classical ffmpc_plugin_torque_fe
 if(NOT FFMPC_SANITIZE)
   ffmpc_add_test(test_formulations_allocations
     SOURCES test_allocations.cpp ../support/src/allocation_counter.cpp
-    DEPS ffmpc::mpc ffmpc::solver ffmpc::ocp ffmpc::multibody ffmpc::plugin ffmpc::core
-      ffmpc_test_support ffmpc_test_polishing)
+    DEPS ffmpc::experiment ffmpc::mpc ffmpc::solver ffmpc::ocp ffmpc::multibody ffmpc::plugin
+      ffmpc::core ffmpc_test_support ffmpc_test_polishing)
   target_compile_definitions(test_formulations_allocations PRIVATE
     FFMPC_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
   add_dependencies(test_formulations_allocations ffmpc_plugin_classical

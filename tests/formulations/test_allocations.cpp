@@ -1,13 +1,16 @@
 // After setup, the formulations allocate nothing on the heap: the dynamics' calc and calc_diff
 // (every formulation × contact dimension × contact on/off), a warm-started MPC solve of the
-// study's contact phase, and the Controller's cycles of the shipped configs, task included
-// (docs/architecture.md: the real-time loop must not allocate).
+// study's contact phase, and the Controller's cycles of the shipped configs, task included, with
+// each plan's record written to plans.bin (docs/architecture.md: the real-time loop must not
+// allocate).
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <random>
 #include <string>
 #include <tuple>
 
+#include "ffmpc/experiment/plans_file.hpp"
 #include "ffmpc/mpc/build_controller.hpp"
 #include "ffmpc/solver/sqp.hpp"
 #include "ffmpc_test/allocation_counter.hpp"
@@ -105,7 +108,8 @@ INSTANTIATE_TEST_SUITE_P(Formulations, FormulationAllocations,
                          });
 
 // The controller's cycle (observe, plan with the task's update and the nodes' settings applied,
-// command) of each shipped config, over the task's phases: 0.2 s to 3.6 s, a plan every 10 ms.
+// command, plans.bin's record) of each shipped config, over the task's phases: 0.2 s to 3.6 s, a
+// plan every 10 ms.
 class ControllerAllocations : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(ControllerAllocations, PlansOfTheShippedConfigsAllocateNothing) {
@@ -120,17 +124,26 @@ TEST_P(ControllerAllocations, PlansOfTheShippedConfigsAllocateNothing) {
   const Eigen::VectorXd tau0 = Eigen::VectorXd::Zero(robot->v0.size());
   const mpc::Measurement m{robot->q0, robot->v0, tau0, Eigen::Vector3d(0.0, 0.0, 10.0)};
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(robot->v0.size());
+  const std::filesystem::path plans_path =
+      std::filesystem::temp_directory_path() / (std::string("ffmpc_allocations_") + GetParam());
+  auto plans = experiment::PlansFile::create(plans_path, controller);
+  ASSERT_TRUE(plans) << plans.error().to_string();
   controller.start(m);
   const auto cycle = [&](double t) {
     controller.observe(m);
     controller.plan(t);
     controller.command(m, tau);
+    plans->write(controller);
   };
   cycle(0.1);  // the first plan after the offline solve
   reset_allocation_count();
   for (int i = 20; i <= 360; ++i) cycle(0.01 * i);
   EXPECT_EQ(allocation_count(), 0u);
   EXPECT_EQ(controller.plans(), 342);
+  ASSERT_TRUE(plans->file().sync());
+  // The records reached the file: more than one buffer of them was written during the cycles.
+  EXPECT_GT(std::filesystem::file_size(plans_path), 3u << 16);
+  std::filesystem::remove(plans_path);
   EXPECT_GT(controller.force_reference(), 0.0);  // the task reached its contact phase
 }
 

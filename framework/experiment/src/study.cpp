@@ -133,8 +133,8 @@ struct StudyKeys {
 // A study's runs write no plans.bin (ffmpc run of one of them does); a study that asks for it is
 // refused at the key that does.
 constexpr std::string_view kStudyPlans =
-    "a study's runs do not log their plans: run one of them with `ffmpc run CONFIG --set "
-    "log.plans=true` to get its plans.bin";
+    "is not for a study: its runs do not log their plans; run one of them with `ffmpc run CONFIG "
+    "--set log.plans=true` to get its plans.bin";
 
 bool sets_plans_log(std::string_view key) {
   const auto begin = key.find_first_not_of(" \t\"");

@@ -231,12 +231,12 @@ struct PlantSide {
                                                  const multibody::FileTexts* texts = nullptr);
 
 // [log] of a config whose runs write no plans.bin: `plans = true` is an error at the key, `why`
-// (a sentence) saying why and what to do instead.
+// (what follows the key's name in the message) saying why and what to do instead.
 [[nodiscard]] Status refuse_plans_log(const ConfigView& root, std::string_view why);
 // Why both processes of a split run refuse it.
 inline constexpr std::string_view kSplitRunPlans =
-    "a split run does not log plans (the controller process has no result folder): run the "
-    "config with `ffmpc run` to get plans.bin";
+    "is not for a split run: the controller process has no result folder; run the config with "
+    "`ffmpc run` to get plans.bin";
 
 // Plant cycles per plan: the controller's rate must divide the plant's (an error at
 // `controller`'s rate_hz otherwise).
