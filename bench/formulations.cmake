@@ -1,7 +1,7 @@
 # The contact-phase OCP and the MPC loop's measurements come from tests/support (contact_ocp.hpp).
 ffmpc_add_bench(formulations SOURCES formulations/bench_formulations.cpp
   ${PROJECT_SOURCE_DIR}/tests/support/src/allocation_counter.cpp
-  DEPS ffmpc::mpc ffmpc::solver ffmpc::ocp ffmpc::multibody ffmpc::plugin ffmpc::core
+  DEPS ffmpc::experiment ffmpc::mpc ffmpc::solver ffmpc::ocp ffmpc::multibody ffmpc::plugin ffmpc::core
   ffmpc_test_support)
 target_compile_definitions(bench_formulations PRIVATE FFMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FFMPC_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")

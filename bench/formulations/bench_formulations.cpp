@@ -17,6 +17,10 @@
 //   task, the cost of carrying them), or with lambda_z >= 50 N, the reference, so that the bound
 //   is active about half of the time ("active"). Extra counter: qp_iterations, the ADMM inner
 //   iterations (Riccati passes) per solve; compare with MpcLoop/force_feedback of the same run.
+// - MpcLoop/<formulation>/plans: MpcLoop with each solve's plan written to a plans.bin in the
+//   temporary folder, as `[log] plans = true` does (experiment::PlansFile: the prediction at
+//   every node and the record streamed): the same solves, so that its solve_cpu_us less
+//   MpcLoop's is the logging's cost. Extra counter: plans_bytes_per_solve.
 // - Workspace/<formulation>: the heap one node holds (allocation_counter.hpp), from the same
 //   contact OCP built with N = 5 and N = 105 nodes: problem_node_bytes (the node's action and its
 //   data, with its initial-guess x and u), solver_node_bytes (the SQP solver's, after one solve),
@@ -27,8 +31,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -36,6 +42,7 @@
 #include <utility>
 
 #include "ffmpc/core/config.hpp"
+#include "ffmpc/experiment/plans_file.hpp"
 #include "ffmpc/mpc/contact_model.hpp"
 #include "ffmpc/multibody/multibody.hpp"
 #include "ffmpc/plugin/loader.hpp"
@@ -189,7 +196,8 @@ std::unique_ptr<solver::Solver> make_solver(ocp::Problem& problem, solver::SqpOp
 }
 
 void mpc_loop(benchmark::State& state, const std::string& name, const Robot& robot,
-              Bounds bounds = Bounds::off, const std::string& contact_model = "linear") {
+              Bounds bounds = Bounds::off, const std::string& contact_model = "linear",
+              bool log_plans = false) {
   auto f = make(name, robot, contact_model);
   auto ocp = test::make_contact_ocp(*f, robot.model, robot.q0, 5, 50.0);
   if (bounds != Bounds::off) add_bounds(*ocp.problem, *f, bounds);
@@ -203,6 +211,14 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
   double solve_time = 0.0, iterations = 0.0, passes = 0.0, derivative_time = 0.0;
   double backward_time = 0.0, converged = 0.0, cpu_time = 0.0, qp_iterations = 0.0;
   int solves = 0;
+  const std::filesystem::path plans_path =
+      std::filesystem::temp_directory_path() / ("bench_formulations_plans_" + name + ".bin");
+  std::optional<experiment::PlansFile> plans;
+  if (log_plans) {
+    auto file = experiment::PlansFile::create(plans_path, *f, ocp.problem->horizon());
+    if (!file) throw std::runtime_error(file.error().to_string());
+    plans.emplace(std::move(*file));
+  }
   for (auto _ : state) {
     state.PauseTiming();
     ocp.problem->set_x0(ocp.x0);
@@ -224,6 +240,7 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
       ocp.problem->set_x0(x0);
       sqp.shift();
       const auto& r = sqp.solve(0.0);
+      if (plans) plans->write(sqp.plan(), *ocp.problem);
       solve_time += r.time_total;
       iterations += r.iterations;
       // One calc_diff per iteration, plus the one of the final KKT check when it converged.
@@ -255,6 +272,15 @@ void mpc_loop(benchmark::State& state, const std::string& name, const Robot& rob
   state.counters["converged"] = converged / n;
   state.counters["nx"] = f->nx();
   if (bounds != Bounds::off) state.counters["qp_iterations"] = qp_iterations / n;
+  if (plans) {
+    if (!plans->file().sync()) throw std::runtime_error("bench: plans.bin not written");
+    const auto header =
+        dump_json(experiment::plans_header(*f, ocp.problem->horizon()), -1).size() + 1;
+    state.counters["plans_bytes_per_solve"] =
+        static_cast<double>(std::filesystem::file_size(plans_path) - header) / n;
+    plans.reset();
+    std::filesystem::remove(plans_path);
+  }
 }
 
 struct HeldBytes {
@@ -302,6 +328,11 @@ void register_all() {
     })->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("MpcLoop/" + name).c_str(),
                                  [name](benchmark::State& s) { mpc_loop(s, name, robot); })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1);
+    benchmark::RegisterBenchmark(
+        ("MpcLoop/" + name + "/plans").c_str(),
+        [name](benchmark::State& s) { mpc_loop(s, name, robot, Bounds::off, "linear", true); })
         ->Unit(benchmark::kMillisecond)
         ->Iterations(1);
     benchmark::RegisterBenchmark(("Workspace/" + name).c_str(),

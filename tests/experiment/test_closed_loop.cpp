@@ -168,7 +168,8 @@ TEST(ClosedLoopRun, LoggingPlansWritesARecordPerPlanAndChangesNoRow) {
   EXPECT_EQ(h["record"].size(), 79u);
   EXPECT_EQ(s->solver.plans, 600);
   EXPECT_EQ(plans.size(), header + 600u * 79u * 8u);
-  EXPECT_EQ(plans.substr(0, header), dump_json(plans_header((*e)->controller()), -1) + "\n");
+  EXPECT_EQ(plans.substr(0, header),
+            dump_json(plans_header((*e)->controller().formulation(), 5), -1) + "\n");
 }
 
 // A plans.bin that cannot be written (here /dev/full behind the name) ends the run at the failed

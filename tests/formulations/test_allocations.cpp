@@ -126,14 +126,15 @@ TEST_P(ControllerAllocations, PlansOfTheShippedConfigsAllocateNothing) {
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(robot->v0.size());
   const std::filesystem::path plans_path =
       std::filesystem::temp_directory_path() / (std::string("ffmpc_allocations_") + GetParam());
-  auto plans = experiment::PlansFile::create(plans_path, controller);
+  auto plans = experiment::PlansFile::create(plans_path, controller.formulation(),
+                                             controller.problem().horizon());
   ASSERT_TRUE(plans) << plans.error().to_string();
   controller.start(m);
   const auto cycle = [&](double t) {
     controller.observe(m);
     controller.plan(t);
     controller.command(m, tau);
-    plans->write(controller);
+    plans->write(controller.commanded_plan(), controller.problem());
   };
   cycle(0.1);  // the first plan after the offline solve
   reset_allocation_count();

@@ -19,10 +19,9 @@ std::string joint_unit(const multibody::Joint& joint) {
 
 }  // namespace
 
-Json plans_header(const mpc::Controller& controller) {
-  const mpc::Formulation& formulation = controller.formulation();
+Json plans_header(const mpc::Formulation& formulation, int horizon) {
   const multibody::Model& model = formulation.model();
-  const int nodes = controller.problem().horizon() + 1;
+  const int nodes = horizon + 1;
   const int nq = formulation.state()->nq();
   Json record = Json::array();
   Json units = Json::object();
@@ -53,22 +52,21 @@ Json plans_header(const mpc::Controller& controller) {
           {"contact_frame", model.frame(formulation.contact().frame).name}};
 }
 
-PlansFile::PlansFile(StreamFile file, const mpc::Controller& controller)
+PlansFile::PlansFile(StreamFile file, const mpc::Formulation& formulation, int horizon)
     : file_(std::move(file)),
-      prediction_(controller.formulation(), controller.problem().horizon()),
-      record_(static_cast<std::size_t>(
-          1 + prediction_.nodes() * node_doubles(controller.formulation().state()->nq()))) {}
+      prediction_(formulation, horizon),
+      record_(static_cast<std::size_t>(1 + prediction_.nodes() *
+                                               node_doubles(formulation.state()->nq()))) {}
 
 Result<PlansFile> PlansFile::create(const std::filesystem::path& path,
-                                    const mpc::Controller& controller) {
-  auto file = StreamFile::create(path, dump_json(plans_header(controller), -1));
+                                    const mpc::Formulation& formulation, int horizon) {
+  auto file = StreamFile::create(path, dump_json(plans_header(formulation, horizon), -1));
   if (!file) return std::unexpected(std::move(file.error()));
-  return PlansFile(std::move(*file), controller);
+  return PlansFile(std::move(*file), formulation, horizon);
 }
 
-void PlansFile::write(const mpc::Controller& controller) {
-  const solver::Plan& plan = controller.commanded_plan();
-  prediction_.evaluate(plan, controller.problem());
+void PlansFile::write(const solver::Plan& plan, const ocp::Problem& problem) {
+  prediction_.evaluate(plan, problem);
   double* out = record_.data();
   *out++ = plan.start_time;
   for (int k = 0; k < prediction_.nodes(); ++k) {

@@ -100,7 +100,8 @@ void RunLog::write_timing(double t, double solve_seconds, int iterations, double
 
 Status RunLog::log_plans(const mpc::Controller& controller) {
   assert(log_ && !plans_);
-  plans_ = FFMPC_TRY(PlansFile::create(log_->path().parent_path() / "plans.bin", controller));
+  plans_ = FFMPC_TRY(PlansFile::create(log_->path().parent_path() / "plans.bin",
+                                       controller.formulation(), controller.problem().horizon()));
   return {};
 }
 

@@ -11,31 +11,32 @@
 #include "ffmpc/core/error.hpp"
 #include "ffmpc/core/json.hpp"
 #include "ffmpc/experiment/stream_file.hpp"
-#include "ffmpc/mpc/controller.hpp"
+#include "ffmpc/mpc/formulation.hpp"
 #include "ffmpc/mpc/plan_prediction.hpp"
 
 namespace ffmpc::experiment {
 
 inline constexpr int kPlansVersion = 1;
 
-// The header of plans.bin for plans of `controller` (its formulation, horizon and contact frame).
-[[nodiscard]] Json plans_header(const mpc::Controller& controller);
+// The header of plans.bin for plans of `horizon` nodes of `formulation`.
+[[nodiscard]] Json plans_header(const mpc::Formulation& formulation, int horizon);
 
 class PlansFile {
  public:
-  // Creates `path` with the header of `controller`'s plans (which must outlive the file).
+  // Creates `path` with the header of plans of `horizon` nodes of `formulation` (which must
+  // outlive the file).
   [[nodiscard]] static Result<PlansFile> create(const std::filesystem::path& path,
-                                                const mpc::Controller& controller);
+                                                const mpc::Formulation& formulation, int horizon);
 
-  // Appends the record of the controller's plan in force (Controller::commanded_plan()) with the
-  // contact modes it was solved with. No allocation.
-  void write(const mpc::Controller& controller);
+  // Appends the record of `plan`, solved on `problem` (whose nodes hold its contact modes). No
+  // allocation.
+  void write(const solver::Plan& plan, const ocp::Problem& problem);
 
   [[nodiscard]] StreamFile& file() { return file_; }
   [[nodiscard]] const StreamFile& file() const { return file_; }
 
  private:
-  PlansFile(StreamFile file, const mpc::Controller& controller);
+  PlansFile(StreamFile file, const mpc::Formulation& formulation, int horizon);
   StreamFile file_;
   mpc::PlanPrediction prediction_;
   std::vector<double> record_;

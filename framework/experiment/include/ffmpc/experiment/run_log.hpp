@@ -73,9 +73,10 @@ class RunLog {
   void write_timing(double t, double solve_seconds, int iterations, double kkt);
   // Adds plans.bin beside log.csv, for the plans of `controller` (which must outlive the log).
   [[nodiscard]] Status log_plans(const mpc::Controller& controller);
-  // The record of the controller's newest plan, when plans are logged (after each solve).
+  // When plans are logged, the record of the controller's plan in force after a solve
+  // (Controller::commanded_plan(), with the contact modes of its problem).
   void write_plan(const mpc::Controller& controller) {
-    if (plans_) plans_->write(controller);
+    if (plans_) plans_->write(controller.commanded_plan(), controller.problem());
   }
   [[nodiscard]] Status flush();
   // The first write error of any file (the run stops on it).
