@@ -2,8 +2,9 @@
 """The price of a call from Python (docs/performance.md, "Python"): ffmpc.aba on the 7-DoF iiwa
 from Python against the same machine's C++ call (bench_multibody BM_ABA/7, run between the Python
 rounds) and a no-op pybind11 call, CPU time, medians over the rounds; and the price of a contact
-model written in Python: a 3 s polishing run with the built-in linear model and with the same law
-in Python (with its calc_diff), the CPU difference divided by the Python calls made.
+model and of a cost term written in Python: a 3 s polishing run with the built-in linear model
+(contact_force term) and with the same law (term) in Python, with its calc_diff, the CPU
+difference divided by the Python calls made.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/python_calls.py --build build [--rounds 5]
 """
@@ -14,6 +15,7 @@ import statistics
 import subprocess
 import tempfile
 import time
+import tomllib
 
 import numpy as np
 
@@ -63,22 +65,53 @@ class Linear(ffmpc.ContactModel):
         return zero, np.diag(-self.K), np.diag(-self.B), zero
 
 
-def python_model_call_us(rounds):
-    ffmpc.register_contact_model("bench_py_linear", Linear)
+class ContactForce(ffmpc.Cost):
+    """The built-in contact_force term (r = λ - λ̄, eq. 25.6) in Python, with its derivatives;
+    counts calls."""
+    signals = ("lambda",)
+    parameters = {"reference": []}
+    calls = 0
+
+    def __init__(self, reference):
+        self.reference = np.asarray(reference, float)
+
+    def shape(self, dims, q0):
+        n = dims["lambda"]
+        self.eye = np.eye(n)
+        return n, self.reference if len(self.reference) else np.zeros(n)
+
+    def calc(self, signals, reference):
+        ContactForce.calls += 1
+        return signals["lambda"] - reference
+
+    def calc_diff(self, signals, reference):
+        ContactForce.calls += 1
+        return {"lambda": self.eye}
+
+
+def python_call_us(rounds, counter, builtin, python):
+    """CPU µs per call of a Python model or term: a 3 s run with `builtin` overrides against one
+    with `python` overrides, the difference over the Python calls counted on `counter`."""
     extra = []
     calls = 0
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(rounds):
             cpu = {}
-            for model in ("linear", "bench_py_linear"):
-                Linear.calls = 0
+            for label, overrides in (("builtin", builtin), ("python", python)):
+                counter.calls = 0
                 start = time.process_time()
-                ffmpc.run("polishing_force_feedback", out=f"{tmp}/{model}{r}",
-                          set={"plant.duration": 3.0, "controller.contact.model": model})
-                cpu[model] = time.process_time() - start
-            calls = Linear.calls
-            extra.append((cpu["bench_py_linear"] - cpu["linear"]) / calls * 1e6)
+                ffmpc.run("polishing_force_feedback", out=f"{tmp}/{label}{r}",
+                          set={"plant.duration": 3.0, **overrides})
+                cpu[label] = time.process_time() - start
+            calls = counter.calls
+            extra.append((cpu["python"] - cpu["builtin"]) / calls * 1e6)
     return statistics.median(extra), calls
+
+
+def force_term_type_key():
+    with (SOURCE / "configs" / "polishing_force_feedback.toml").open("rb") as f:
+        names = [c["name"] for c in tomllib.load(f)["cost"]]
+    return f"cost.{names.index('force')}.type"
 
 
 def plan_overhead(rounds):
@@ -131,7 +164,12 @@ def main():
         rows["noop"].append(per_call_us(_ffmpc._noop, args.calls))
         rows["cpp"].append(cpp_aba_us(args.build))
     python, cpp, noop = (statistics.median(rows[k]) for k in ("python", "cpp", "noop"))
-    model_us, calls = python_model_call_us(args.rounds)
+    ffmpc.register_contact_model("bench_py_linear", Linear)
+    model_us, calls = python_call_us(args.rounds, Linear, {"controller.contact.model": "linear"},
+                                     {"controller.contact.model": "bench_py_linear"})
+    ffmpc.register_cost("bench_py_force", ContactForce)
+    cost_us, cost_calls = python_call_us(args.rounds, ContactForce, {},
+                                         {force_term_type_key(): "bench_py_force"})
     plan_py, plan_cpp, plan_ratio = plan_overhead(args.rounds)
     print(f"ffmpc.aba from Python, 7 DoF   {python:7.3f} us  ({python / cpp:.2f}x the C++ call)")
     print(f"aba from C++ (BM_ABA/7)        {cpp:7.3f} us")
@@ -140,6 +178,8 @@ def main():
           f"({plan_ratio:.3f}x)")
     print(f"a Python contact model, per call (calc or calc_diff, {calls} calls per 3 s run) "
           f"{model_us:7.3f} us")
+    print(f"a Python cost term, per call (calc or calc_diff, {cost_calls} calls per 3 s run) "
+          f"{cost_us:7.3f} us")
 
 
 if __name__ == "__main__":

@@ -23,9 +23,11 @@
 
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ffmpc/core/config.hpp"
@@ -144,5 +146,23 @@ struct Plugins {
 
 // Prints `error` to stderr; returns its exit code.
 int report(const Error& error);
+// Prints an error message of the command (one or more lines) to stderr: report()'s, and a study's
+// failed runs.
+void report_message(std::string_view message);
+// Collects every message report_message prints while it lives, from any thread, so that a caller
+// can pass them on (ffmpc.study raises them). One at a time.
+class ReportCapture {
+ public:
+  ReportCapture();
+  ~ReportCapture();
+  ReportCapture(const ReportCapture&) = delete;
+  ReportCapture& operator=(const ReportCapture&) = delete;
+  [[nodiscard]] std::vector<std::string> messages() const;
+
+ private:
+  friend void report_message(std::string_view message);
+  mutable std::mutex mutex_;
+  std::vector<std::string> messages_;
+};
 
 }  // namespace ffmpc::app

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -171,9 +172,34 @@ Result<std::filesystem::path> create_run_folder(const std::string& out,
   return folder;
 }
 
-int report(const Error& error) {
-  const std::string text = error.to_string() + "\n";
+namespace {
+std::atomic<ReportCapture*> active_capture{nullptr};
+}  // namespace
+
+ReportCapture::ReportCapture() {
+  active_capture = this;
+}
+
+ReportCapture::~ReportCapture() {
+  active_capture = nullptr;
+}
+
+std::vector<std::string> ReportCapture::messages() const {
+  const std::lock_guard lock(mutex_);
+  return messages_;
+}
+
+void report_message(std::string_view message) {
+  const std::string text = std::string(message) + "\n";
   std::fwrite(text.data(), 1, text.size(), stderr);
+  if (ReportCapture* capture = active_capture.load()) {
+    const std::lock_guard lock(capture->mutex_);
+    capture->messages_.emplace_back(message);
+  }
+}
+
+int report(const Error& error) {
+  report_message(error.to_string());
   return error.exit_code();
 }
 

@@ -220,7 +220,7 @@ int run_planned(const experiment::PlannedStudy& planned, std::span<const experim
         study);
     progress.finish();
     for (const experiment::RunOutcome& o : outcomes) {
-      if (!o.ok) std::fputs(fmt::format("failed: {}: {}\n", o.run.name(), o.error).c_str(), stderr);
+      if (!o.ok) report_message(fmt::format("failed: {}: {}", o.run.name(), o.error));
     }
   }
   if (!written) return report(written.error());
@@ -255,7 +255,7 @@ int merge_planned(const experiment::PlannedStudy& planned, double wall_seconds, 
   for (const experiment::RunOutcome& o : *outcomes) {
     if (o.ok) continue;
     ++failed;
-    std::fputs(fmt::format("failed: {}: {}\n", o.run.name(), o.error).c_str(), stderr);
+    report_message(fmt::format("failed: {}: {}", o.run.name(), o.error));
   }
   print(markdown);
   print(fmt::format("\n{} runs, {} failed; files:\n  {}\n  {}\n  {}\n", outcomes->size(), failed,

@@ -14,7 +14,7 @@ endif()
 set(package_dir ${CMAKE_BINARY_DIR}/python/ffmpc)
 # NO_EXTRAS: no link-time optimisation or stripping (the framework's libraries have neither).
 pybind11_add_module(_ffmpc MODULE NO_EXTRAS src/module.cpp src/arrays.cpp src/multibody.cpp
-  src/experiment.cpp src/models.cpp src/controller.cpp src/ocp.cpp)
+  src/experiment.cpp src/models.cpp src/costs.cpp src/controller.cpp src/ocp.cpp)
 # The experiment half links the `ffmpc` command's own session and run code (apps/ffmpc), so that
 # ffmpc.run goes through the same steps as `ffmpc run`.
 target_link_libraries(_ffmpc PRIVATE ffmpc_commands ffmpc::multibody fmt::fmt)

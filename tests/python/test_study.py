@@ -50,7 +50,9 @@ def test_a_study_from_python_equals_ffmpc_study(study_toml, tmp_path):
 
 
 def test_a_bad_study_raises(study_toml, tmp_path):
-    with pytest.raises(ffmpc.Error, match="failed"):
+    # The exception carries the study's errors, which name the key.
+    with pytest.raises(ffmpc.Error, match=r"failed \(exit code 2\):\n.*study.seeds") as raised:
         ffmpc.study(study_toml, set={"study.seeds": []}, out=tmp_path / "x", progress="none")
+    assert len(raised.value.errors) == 1 and "study.seeds" in raised.value.errors[0]
     with pytest.raises(ffmpc.Error, match="not a study folder"):
         ffmpc.load_study(tmp_path)

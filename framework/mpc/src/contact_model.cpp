@@ -1,5 +1,6 @@
 #include "ffmpc/mpc/contact_model.hpp"
 
+#include <string>
 #include <typeinfo>
 #include <utility>
 
@@ -48,13 +49,17 @@ void ContactModel::calc_diff(ContactModelData& data, const ContactKinematics& ki
   }
 }
 
+std::string ContactModel::differentiated_name() const {
+  return type_name(typeid(*this));
+}
+
 void ContactModel::calc_law_diff(ContactModelData& data, const ContactKinematics& kinematics,
                                  const Eigen::Vector3d& lambda) const {
   std::call_once(numerical_notice_, [this] {
     log_info(
         "contact model {} is differentiated numerically: central differences of its calc, {} "
         "calls per calc_diff",
-        type_name(differentiated_type()), 2 * (9 + dim()) + 1);
+        differentiated_name(), 2 * (9 + dim()) + 1);
   });
   ContactKinematics k = kinematics;
   Eigen::Vector3d l = lambda;

@@ -85,7 +85,7 @@ void Cost::calc_diff(CostData& data, const Signals& signals) const {
     log_info(
         "cost term {} is differentiated numerically: central differences of its calc over the "
         "signals",
-        type_name(typeid(*this)));
+        differentiated_name());
   });
   if (!data.numdiff) data.numdiff = std::make_unique<NumericalCostWorkspace>(signals, nr_);
   NumericalCostWorkspace& w = *data.numdiff;
@@ -127,6 +127,10 @@ void Cost::calc_diff(CostData& data, const Signals& signals) const {
   data.r = w.r;
   data.col_begin = 0;
   data.col_end = static_cast<int>(data.R.cols());
+}
+
+std::string Cost::differentiated_name() const {
+  return type_name(typeid(*this));
 }
 
 double Cost::value(const CostData& data) const {

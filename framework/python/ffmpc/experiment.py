@@ -141,15 +141,18 @@ def study(config: PathLike, set: Optional[Mapping[str, Any]] = None,
     """`ffmpc study CONFIG --set ... --out OUT --threads N [--keep-logs]`: the study of the
     config's [study], its runs in parallel on `threads` workers (0: study.threads, else every
     core), printing as the command does (progress: "auto", "bar", "lines" or "none"). Raises
-    ffmpc.Error when the study fails (its messages are printed above), KeyboardInterrupt on
-    Ctrl-C (the finished runs are kept: `ffmpc study --resume OUT` runs the rest)."""
+    ffmpc.Error when the study fails, its message and its `errors` (a list) the study's errors
+    (bad input, each failed run's `failed: NAME: error`); KeyboardInterrupt on Ctrl-C (the
+    finished runs are kept: `ffmpc study --resume OUT` runs the rest)."""
     result = _ffmpc._study(str(config), overrides(set), "" if out is None else str(out),
                            int(threads), bool(keep_logs), progress)
     if result["interrupted"]:
         raise KeyboardInterrupt(f"ffmpc.study interrupted; {result['folder']} holds what ran")
     if result["exit_code"] != 0:
-        raise _ffmpc.Error(f"ffmpc.study: the study in {result['folder']} failed (exit code "
-                           f"{result['exit_code']}; its messages are above)")
+        error = _ffmpc.Error(f"ffmpc.study: the study in {result['folder']} failed (exit code "
+                             f"{result['exit_code']}):\n" + "\n".join(result["errors"]))
+        error.errors = list(result["errors"])
+        raise error
     return load_study(result["folder"])
 
 

@@ -8,6 +8,7 @@ namespace ffmpc::python {
 void bind_multibody(pybind11::module_& m);
 void bind_experiment(pybind11::module_& m);
 void bind_models(pybind11::module_& m);
+void bind_costs(pybind11::module_& m);
 void bind_controller(pybind11::module_& m);
 void bind_ocp(pybind11::module_& m);  // after bind_controller (Plan)
 

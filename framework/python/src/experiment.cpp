@@ -83,6 +83,7 @@ py::dict study(const std::string& config, const std::vector<std::string>& overri
   options.progress = progress;
   int code = 0;
   python_model_errors() = PythonErrors{};
+  const app::ReportCapture errors;
   {
     const py::gil_scoped_release released;
     code = app::run_study_command(options);
@@ -91,6 +92,7 @@ py::dict study(const std::string& config, const std::vector<std::string>& overri
   py::dict result;
   result["folder"] = options.out;
   result["exit_code"] = code;
+  result["errors"] = errors.messages();
   result["interrupted"] = app::stop_flag().load();
   return result;
 }

@@ -28,8 +28,11 @@ namespace {
 
 class PythonContactModel : public mpc::ContactModel {
  public:
-  PythonContactModel(const ocp::ContactFrame& contact, py::object instance)
-      : ContactModel(contact), instance_(std::move(instance)), errors_(&python_model_errors()) {}
+  PythonContactModel(const ocp::ContactFrame& contact, py::object instance, std::string name)
+      : ContactModel(contact),
+        instance_(std::move(instance)),
+        name_(std::move(name)),
+        errors_(&python_model_errors()) {}
   ~PythonContactModel() override {
     const py::gil_scoped_acquire gil;
     instance_ = py::object();
@@ -46,23 +49,12 @@ class PythonContactModel : public mpc::ContactModel {
     });
     if (!ok) data.law.rate.setConstant(std::numeric_limits<double>::quiet_NaN());
   }
+  [[nodiscard]] std::string differentiated_name() const override { return name_; }
 
  protected:
-  // Runs `f` with the GIL held unless a model already failed; the first exception is kept in
-  // errors_ (it cannot unwind through the solver). False when `f` did not complete.
   template <class F>
   bool call(F&& f) const {
-    const py::gil_scoped_acquire gil;
-    if (errors_->any()) return false;
-    try {
-      f();
-      return true;
-    } catch (py::error_already_set& e) {
-      errors_->python = std::move(e);
-    } catch (const std::exception& e) {
-      errors_->message = e.what();
-    }
-    return false;
+    return guarded_call(*errors_, std::forward<F>(f));
   }
   // calc's return value: three floats, else an error naming the method.
   static Eigen::Vector3d three(const py::handle& value, const char* method) {
@@ -71,6 +63,7 @@ class PythonContactModel : public mpc::ContactModel {
                            keep);
   }
   py::object instance_;
+  std::string name_;  // the class's, for the numerical derivatives' notice
   PythonErrors* errors_;
 };
 
@@ -98,33 +91,14 @@ class PythonContactModelWithDerivatives final : public PythonContactModel {
   }
 };
 
-bool defines_calc_diff(const py::object& cls) {
-  const py::object base = py::module_::import("ffmpc.models").attr("ContactModel");
-  return !cls.attr("calc_diff").is(base.attr("calc_diff"));
-}
-
-// The Python object of `cls` for the parameters of [controller.contact] it declares
-// (cls.parameters: name -> default, a float or a list of floats).
-py::object instantiate(const py::object& cls, const ConfigView& contact) {
-  py::dict kwargs;
-  for (const auto& [key, fallback] : cls.attr("parameters").cast<py::dict>()) {
-    const auto name = key.cast<std::string>();
-    if (py::isinstance<py::float_>(fallback) || py::isinstance<py::int_>(fallback)) {
-      kwargs[key] = value_or_raise(contact.get_double(name, fallback.cast<double>()));
-    } else {
-      kwargs[key] = value_or_raise(contact.get_doubles(name, fallback.cast<std::vector<double>>()));
-    }
-  }
-  return cls(**kwargs);
-}
-
 // The adapter of an instance of `cls`: with the class's calc_diff when it defines one.
 std::unique_ptr<mpc::ContactModel> wrap(const py::object& cls, const ocp::ContactFrame& contact,
                                         py::object instance) {
-  if (defines_calc_diff(cls)) {
-    return std::make_unique<PythonContactModelWithDerivatives>(contact, std::move(instance));
+  if (overrides(cls, "ContactModel", "calc_diff")) {
+    return std::make_unique<PythonContactModelWithDerivatives>(contact, std::move(instance),
+                                                               python_class_name(cls));
   }
-  return std::make_unique<PythonContactModel>(contact, std::move(instance));
+  return std::make_unique<PythonContactModel>(contact, std::move(instance), python_class_name(cls));
 }
 
 py::dict registered(const py::module_& m) {
@@ -132,6 +106,43 @@ py::dict registered(const py::module_& m) {
 }
 
 }  // namespace
+
+py::object instantiate(const py::object& cls, const ConfigView& table) {
+  py::dict kwargs;
+  for (const auto& [key, fallback] : cls.attr("parameters").cast<py::dict>()) {
+    const auto name = key.cast<std::string>();
+    if (py::isinstance<py::float_>(fallback) || py::isinstance<py::int_>(fallback)) {
+      kwargs[key] = value_or_raise(table.get_double(name, fallback.cast<double>()));
+    } else {
+      kwargs[key] = value_or_raise(table.get_doubles(name, fallback.cast<std::vector<double>>()));
+    }
+  }
+  return cls(**kwargs);
+}
+
+std::string python_class_name(const py::handle& cls) {
+  return fmt::format("{}.{} (Python)", cls.attr("__module__").cast<std::string>(),
+                     cls.attr("__qualname__").cast<std::string>());
+}
+
+bool overrides(const py::object& cls, const char* base, const char* method) {
+  const py::object b = py::module_::import("ffmpc.models").attr(base);
+  return !cls.attr(method).is(b.attr(method));
+}
+
+py::tuple checker_result(const testing::DerivativeReport& report, double tolerance) {
+  py::list blocks;
+  for (const testing::BlockError& b : report.blocks()) {
+    py::dict row;
+    row["block"] = b.block;
+    row["error"] = b.error;
+    row["entry"] = py::make_tuple(b.row, b.col);
+    row["analytic"] = b.analytic;
+    row["numeric"] = b.numeric;
+    blocks.append(row);
+  }
+  return py::make_tuple(report.passes(tolerance), report.to_string(tolerance), blocks);
+}
 
 void PythonErrors::raise_if_any() {
   if (python) {
@@ -149,7 +160,8 @@ PythonErrors& python_model_errors() {
 
 bool python_models_registered() {
   const py::gil_scoped_acquire gil;
-  return !registered(py::module_::import("ffmpc._ffmpc")).empty();
+  const py::module_ m = py::module_::import("ffmpc._ffmpc");
+  return !registered(m).empty() || !m.attr("_python_costs").cast<py::dict>().empty();
 }
 
 namespace {
@@ -201,17 +213,7 @@ void bind_models(py::module_& m) {
             model->dim(), center, Eigen::Vector3d(0.01, 0.1, 1.0), 50.0, points, seed);
         const testing::DerivativeReport report = testing::check_contact_model(*model, sample);
         errors.raise_if_any();
-        py::list blocks;
-        for (const testing::BlockError& b : report.blocks()) {
-          py::dict row;
-          row["block"] = b.block;
-          row["error"] = b.error;
-          row["entry"] = py::make_tuple(b.row, b.col);
-          row["analytic"] = b.analytic;
-          row["numeric"] = b.numeric;
-          blocks.append(row);
-        }
-        return py::make_tuple(report.passes(tolerance), report.to_string(tolerance), blocks);
+        return checker_result(report, tolerance);
       },
       py::arg("cls"), py::arg("parameters"), py::arg("axes"), py::arg("points"), py::arg("seed"),
       py::arg("tolerance"));

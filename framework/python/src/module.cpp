@@ -15,6 +15,7 @@ PYBIND11_MODULE(_ffmpc, m) {
   ffmpc::python::bind_multibody(m);
   ffmpc::python::bind_experiment(m);
   ffmpc::python::bind_models(m);
+  ffmpc::python::bind_costs(m);
   ffmpc::python::bind_controller(m);
   ffmpc::python::bind_ocp(m);
   // The cost of a call through pybind11 alone, for bench/python_calls.py.

@@ -7,6 +7,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -112,6 +114,33 @@ class Problem {
   }
 
   [[nodiscard]] bool has_task() const { return nodes_.has_value(); }
+
+  // ffmpc.check_derivatives on a Python cost term: dr/dz on this problem's signals at `points`
+  // points about (x0, the rest control), out of contact and in contact at x0's contact position.
+  [[nodiscard]] py::tuple check_cost(const py::object& cls, const py::dict& parameters, int points,
+                                     std::uint64_t seed, double tolerance) const {
+    const mpc::Formulation& f = *parts_->formulation;
+    const ocp::CostContext context{robot_.model, f.dynamics()->signal_layout(),
+                                   robot_.contact_frame, robot_.q0};
+    PythonErrors& errors = python_model_errors();
+    errors = PythonErrors{};
+    const std::unique_ptr<ocp::Cost> cost = make_python_cost(cls, cls(**parameters), context);
+    if (auto s = cost->check(context.layout); !s) raise(s.error());
+    const ocp::Problem& p = ocp();
+    const auto data = f.make_data();
+    std::array<ocp::ContactMode, 2> modes{};
+    modes[1].active = true;
+    modes[1].anchor = f.contact_position(*data, p.x0());
+    Eigen::VectorXd u0(p.nu());
+    f.initial_control(*data, p.x0(), modes[0], Eigen::Vector3d::Zero(), u0);
+    testing::PointOptions options;
+    options.count = points;
+    options.seed = seed;
+    const auto sample = testing::random_points(p.x0(), u0, modes, options);
+    const testing::DerivativeReport report = testing::check_cost(*cost, *f.dynamics(), sample);
+    errors.raise_if_any();
+    return checker_result(report, tolerance);
+  }
 
  private:
   struct Keep {
@@ -280,7 +309,9 @@ void bind_ocp(py::module_& m) {
            py::arg("v") = py::none(), py::arg("tau") = py::none(), py::arg("force") = py::none(),
            "The controller's offline solve's nodes: contact off, the offline terms off")
       .def("rest_guess", &Problem::rest_guess,
-           "(xs, us) at rest at x0 with u = tau_g(q0): the offline solve's initial guess");
+           "(xs, us) at rest at x0 with u = tau_g(q0): the offline solve's initial guess")
+      .def("_check_cost", &Problem::check_cost, py::arg("cls"), py::arg("parameters"),
+           py::arg("points"), py::arg("seed"), py::arg("tolerance"));
 
   py::class_<Solver>(m, "Solver", "A solver of the registry on a Problem")
       .def(py::init<py::object, const std::optional<std::string>&, const py::object&>(),

@@ -72,8 +72,8 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <string_view>
-#include <typeinfo>
 
 #include <Eigen/Core>
 
@@ -152,9 +152,9 @@ class ContactModel {
   void calc_diff(ContactModelData& data, const ContactKinematics& kinematics,
                  const Eigen::Ref<const Eigen::VectorXd>& lambda) const;
 
- protected:
-  // The type the numerical calc_diff's notice names (a wrapper names the model it wraps).
-  [[nodiscard]] virtual const std::type_info& differentiated_type() const { return typeid(*this); }
+  // How the numerical calc_diff's notice names the model: its type (a wrapper names the model
+  // it wraps, a Python model its class).
+  [[nodiscard]] virtual std::string differentiated_name() const;
 
  private:
   ocp::ContactFrame contact_;
@@ -171,10 +171,8 @@ class ContactModelNumDiff final : public ContactModel {
   [[nodiscard]] std::unique_ptr<ContactModelData> make_data() const override;
   void calc_law(ContactModelData& data, const ContactKinematics& kinematics,
                 const Eigen::Vector3d& lambda) const override;
-
- protected:
-  [[nodiscard]] const std::type_info& differentiated_type() const override {
-    return typeid(*model_);
+  [[nodiscard]] std::string differentiated_name() const override {
+    return model_->differentiated_name();
   }
 
  private:

@@ -29,6 +29,7 @@
 #include <memory>
 #include <mutex>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -156,6 +157,8 @@ class Cost {
 
   // c * 1/2 * sum (w_i r_i)^2 of the residual in data (after calc).
   [[nodiscard]] double value(const CostData& data) const;
+  // How the numerical calc_diff's notice names the term: its type (a Python term its class).
+  [[nodiscard]] virtual std::string differentiated_name() const;
 
  protected:
   Cost(const Cost&) = default;
