@@ -69,10 +69,13 @@ def test_with_its_derivatives_it_runs_as_the_builtin_model(builtin, tmp_path):
                                    err_msg=name)
 
 
-def test_differentiated_numerically_it_runs_within_half_a_percent(builtin, tmp_path):
+def test_differentiated_numerically_it_runs_within_half_a_percent(builtin, tmp_path, capfd):
     ran = ffmpc.run(CONFIG, set={**SHORT, "controller.contact.model": "py_linear"},
                     out=tmp_path / "r")
     assert ran.summary["completed"]
+    # The log's notice names the Python class, not the C++ adapter.
+    assert ("contact model test_models.Linear (Python) is differentiated numerically"
+            in capfd.readouterr().err)
     for key in ("E_P_mm", "E_lambda_N", "lambda_max_N"):
         assert ran.summary[key] == pytest.approx(builtin.summary[key], rel=5e-3, abs=1e-9), key
     assert ran.summary["solver"]["mean_iterations"] == pytest.approx(
