@@ -154,7 +154,7 @@ async function main() {
   fs.rmSync(workDir, { recursive: true, force: true });
   fs.mkdirSync(workDir, { recursive: true });
   harness.ffmpc(ffmpcBinary, ['run', path.join(sourceDir, 'configs/polishing_force_feedback.toml'),
-                              '--set', 'plant.duration=4.0',
+                              '--set', 'plant.duration=4.0', '--set', 'log.plans=true',
                               '--out', runDir, '--progress', 'none']);
   harness.ffmpc(ffmpcBinary, ['view', runDir]);
   const log = readLog(path.join(runDir, 'log.csv'));
