@@ -313,6 +313,49 @@ TEST_F(View, EmbedsThePlansAndDropsATrailingPartialRecord) {
   }
 }
 
+TEST_F(View, ReplaysThePlansARunRecorded) {
+  const fs::path run = dir_ / "planned";
+  Outcome o = ffmpc(std::string("run ") + FFMPC_SOURCE_DIR +
+                    "/configs/polishing_force_feedback.toml --set plant.duration=0.4 --set "
+                    "log.plans=true --progress none --out " +
+                    run.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  o = ffmpc("view " + run.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  // plans.bin read here as its format says: the header line, then records of R doubles.
+  const std::string bytes = slurp(run / "plans.bin");
+  const std::size_t newline = bytes.find('\n');
+  ASSERT_NE(newline, std::string::npos);
+  const Json header = ffmpc::test::parse_json(bytes.substr(0, newline), "plans.bin");
+  const std::size_t record = header["record_doubles"];
+  const std::size_t nodes = header["nodes"];
+  const std::size_t nq = header["nq"];
+  ASSERT_EQ((bytes.size() - newline - 1) % (record * 8), 0u);
+  const std::size_t records = (bytes.size() - newline - 1) / (record * 8);
+  std::vector<double> values(records * record);
+  std::memcpy(values.data(), bytes.data() + newline + 1, values.size() * sizeof(double));
+
+  const Json plans = page_data(run / "view")["plans"];
+  ASSERT_EQ(plans["records"], records);
+  ASSERT_EQ(plans["every"], 1);
+  ASSERT_EQ(plans["nodes"], nodes);
+  ASSERT_EQ(plans["t"].size(), records);
+  for (std::size_t r = 0; r < records; ++r) {
+    const double* v = values.data() + r * record;
+    ASSERT_EQ(plans["t"][r].get<double>(), v[0]);
+    for (std::size_t k = 0; k < nodes; ++k) {
+      const double* node = v + 1 + k * (7 + nq);
+      ASSERT_EQ(plans["time"][r * nodes + k].get<double>(), node[0]);
+      for (std::size_t a = 0; a < 3; ++a) {
+        ASSERT_EQ(plans["p"][(r * nodes + k) * 3 + a].get<double>(), node[1 + a]);
+        ASSERT_EQ(plans["lambda"][(r * nodes + k) * 3 + a].get<double>(), node[4 + a]);
+      }
+    }
+  }
+  // One plan per solve of timing.csv.
+  EXPECT_EQ(records, read_log(run / "timing.csv").at("t").size());
+}
+
 TEST_F(View, KeepsAtMost2500PlansEvenlySpaced) {
   const fs::path run = run_copy();
   std::vector<std::vector<double>> records;
