@@ -117,9 +117,11 @@ def force_term_type_key():
 def plan_overhead(rounds):
     """The warm-started MPC solve from Python: ffmpc.Controller of the force-feedback polishing
     config fed the plant states of a 3 s run (every 2 kHz sample observed, a plan every 4th, as
-    the closed loop does), wall time of each plan() call from Python against the solver's own
-    time_total of that solve (C++, inside the call), over the contact phase (t >= 2 s)."""
-    ratios, py_us, cpp_us = [], [], []
+    the closed loop does), wall time of each plan() call from Python against the C++
+    Controller::plan call inside it (time_plan: the binding's price) and against the solver's own
+    time_total of that solve (the controller's work around the solve included), over the contact
+    phase (t >= 2 s)."""
+    ratios, call_ratios, py_us, call_us, cpp_us = [], [], [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         log = ffmpc.run("polishing_force_feedback", out=f"{tmp}/r",
                         set={"plant.duration": 3.0}).log
@@ -130,7 +132,7 @@ def plan_overhead(rounds):
         for _ in range(rounds):
             controller = ffmpc.Controller.from_config("polishing_force_feedback")
             controller.start(*rows[0][:4])
-            python, inside = 0.0, 0.0
+            python, call, inside = 0.0, 0.0, 0.0
             for k, (q, v, tau, force, t) in enumerate(rows):
                 controller.observe(q, v, tau, force)
                 if k % 4 == 3:
@@ -139,12 +141,16 @@ def plan_overhead(rounds):
                     elapsed = time.perf_counter() - start
                     if t >= 2.0:
                         python += elapsed
+                        call += report["time_plan"]
                         inside += report["time_total"]
             ratios.append(python / inside)
+            call_ratios.append(python / call)
             n = sum(1 for r in rows[3::4] if r[4] >= 2.0)
             py_us.append(python / n * 1e6)
+            call_us.append(call / n * 1e6)
             cpp_us.append(inside / n * 1e6)
-    return statistics.median(py_us), statistics.median(cpp_us), statistics.median(ratios)
+    return (statistics.median(py_us), statistics.median(call_us), statistics.median(cpp_us),
+            statistics.median(call_ratios), statistics.median(ratios))
 
 
 def main():
@@ -170,11 +176,12 @@ def main():
     ffmpc.register_cost("bench_py_force", ContactForce)
     cost_us, cost_calls = python_call_us(args.rounds, ContactForce, {},
                                          {force_term_type_key(): "bench_py_force"})
-    plan_py, plan_cpp, plan_ratio = plan_overhead(args.rounds)
+    plan_py, plan_call, plan_cpp, call_ratio, plan_ratio = plan_overhead(args.rounds)
     print(f"ffmpc.aba from Python, 7 DoF   {python:7.3f} us  ({python / cpp:.2f}x the C++ call)")
     print(f"aba from C++ (BM_ABA/7)        {cpp:7.3f} us")
     print(f"no-op pybind11 call            {noop:7.3f} us")
-    print(f"Controller.plan() from Python  {plan_py:7.1f} us wall, the solve inside it {plan_cpp:.1f} us "
+    print(f"Controller.plan() from Python  {plan_py:7.1f} us wall, the C++ Controller::plan call "
+          f"inside it {plan_call:.1f} us ({call_ratio:.3f}x), the solve inside that {plan_cpp:.1f} us "
           f"({plan_ratio:.3f}x)")
     print(f"a Python contact model, per call (calc or calc_diff, {calls} calls per 3 s run) "
           f"{model_us:7.3f} us")

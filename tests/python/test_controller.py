@@ -35,6 +35,8 @@ def test_offline_solve_then_warm_started_plans(controller):
     assert all(r["converged"] and not r["failed"] for r in reports)
     # Warm-started from the shifted solution at the same state: few iterations.
     assert max(r["iterations"] for r in reports) <= 2
+    # The C++ call's wall time holds the solve's.
+    assert all(r["time_plan"] >= r["time_total"] > 0.0 for r in reports)
     assert controller.status == "good" and controller.plans == 5  # start() is not counted
     plan = controller.plan_in_force
     assert plan.horizon == 5 and len(plan.xs) == 6 and len(plan.us) == 5 and len(plan.K) == 5

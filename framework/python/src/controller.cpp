@@ -2,11 +2,13 @@
 // checks as ffmpc.run), driven from Python as the closed loop drives it: start() the offline solve,
 // observe() each measurement, plan(t) the warm-started re-solve (the solver's iterate shifted by
 // one node, then solve), command() the torque; the plan in force (xs, us, K) and each solve's
-// report. plan() and start() release the GIL.
+// report. plan() and start() release the GIL; plan()'s report also gives the wall time of the C++
+// Controller::plan call (time_plan), so that the binding's own price can be told apart.
 #include <fmt/format.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,12 +76,17 @@ class Controller {
   }
   py::dict plan(double t) {
     const solver::SolveReport* r = nullptr;
+    std::chrono::duration<double> call{};
     {
       const py::gil_scoped_release released;
+      const auto start = std::chrono::steady_clock::now();
       r = &controller_->plan(t);
+      call = std::chrono::steady_clock::now() - start;
     }
     errors_->raise_if_any();
-    return report_dict(*r);
+    py::dict d = report_dict(*r);
+    d["time_plan"] = call.count();
+    return d;
   }
   py::array_t<double> command(py::handle q, py::handle v, py::handle tau, py::handle force) {
     Keep k;
