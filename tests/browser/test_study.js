@@ -64,6 +64,22 @@ async function checkLinks(browser, pageUrl, points) {
   console.log(`${pages.size} replay pages linked, all exist; ${first} loads in ${replay.loadMs} ms`);
 }
 
+// Every plot's bitmap is the size of its box on screen: a plot drawn before its neighbours were
+// laid out keeps the bitmap of a wider box and is shown squeezed.
+async function checkPlotsFitTheirBoxes(page) {
+  const sizes = await page.evaluate(() => [...document.querySelectorAll('canvas.plot')].map((c) => {
+    const ratio = window.devicePixelRatio || 1;
+    return { id: c.id, bitmap: [c.width, c.height],
+             box: [Math.round(c.clientWidth * ratio), Math.round(c.clientHeight * ratio)] };
+  }));
+  assert.ok(sizes.length > 0, 'no canvas.plot on the study page');
+  for (const s of sizes) {
+    assert.deepEqual(s.bitmap, s.box,
+                     `${s.id} is drawn squeezed: a ${s.bitmap.join('x')} bitmap in a ${s.box.join('x')} box`);
+  }
+  console.log(`${sizes.length} plots, each drawn at its box's size`);
+}
+
 async function main() {
   const studyDir = path.join(workDir, 'study');
   fs.rmSync(workDir, { recursive: true, force: true });
@@ -82,6 +98,7 @@ async function main() {
         await harness.openPage(browser, path.join(studyDir, 'view/index.html'));
     console.log(`${url}: loaded, first frame after ${loadMs} ms`);
     const points = await checkPoints(page, runs);
+    await checkPlotsFitTheirBoxes(page);
     await checkLinks(browser, url, points);
     await harness.keepScreenshot(browser, await page.screenshot(), path.join(workDir, 'study.png'));
     assert.deepEqual(problems, [], `the page reported problems:\n${problems.join('\n')}`);

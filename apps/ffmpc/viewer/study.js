@@ -70,8 +70,10 @@
       panels.appendChild(canvas);
       var plot = new ffmpcPlot.Scatter(canvas, { title: m[1], xlabel: axis.label, points: points, colors: colors });
       plots.push(plot);
-      plot.draw();
     });
+    // Drawn once every panel is in: each canvas takes its bitmap from its box, which the panels
+    // added after it still narrow.
+    plots.forEach(function (p) { p.draw(); });
   }
 
   function table() {
