@@ -365,7 +365,9 @@ Result<RunFolder> open_run_folder(const fs::path& dir, const std::string& urdf) 
       FFMPC_TRY(config.apply_overrides(extra));
       return config;
     };
-    return RunFolder{dir, FFMPC_TRY(load_run_config(load, dir, urdf)), {}};
+    // Read before the aggregate: an early return from inside its braces leaks the members built.
+    Config config = FFMPC_TRY(load_run_config(load, dir, urdf));
+    return RunFolder{dir, std::move(config), {}};
   }
   // A study's run: runs/<name>/ of the study folder.
   const fs::path absolute = fs::absolute(dir, ec).lexically_normal();
@@ -389,7 +391,8 @@ Result<RunFolder> open_run_folder(const fs::path& dir, const std::string& urdf) 
     overrides.insert(overrides.end(), extra.begin(), extra.end());
     return it->snapshot->load(overrides);
   };
-  return RunFolder{dir, FFMPC_TRY(load_run_config(load, dir, urdf)), it->snapshot->files};
+  Config config = FFMPC_TRY(load_run_config(load, dir, urdf));
+  return RunFolder{dir, std::move(config), it->snapshot->files};
 }
 
 Result<RunPage> run_page_data(const RunFolder& run) {
