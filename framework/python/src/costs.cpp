@@ -132,16 +132,9 @@ void add_python_costs(plugin::Registry& registry) {
         [cls = share(py::reinterpret_borrow<py::object>(cls))](
             const ConfigView& table,
             const ocp::CostContext& context) -> Result<std::unique_ptr<ocp::Cost>> {
-          // Factories run while the GIL is held (check, Problem) or released (run).
-          const py::gil_scoped_acquire gil;
-          try {
+          return python_factory("a Python cost term", [&]() -> Result<std::unique_ptr<ocp::Cost>> {
             return make_python_cost(*cls, instantiate(*cls, table), context);
-          } catch (const FrameworkError& e) {
-            return std::unexpected(Error(ErrorKind::config, e.what()));
-          } catch (py::error_already_set& e) {
-            return std::unexpected(
-                Error(ErrorKind::config, fmt::format("a Python cost term: {}", e.what())));
-          }
+          });
         });
   }
 }

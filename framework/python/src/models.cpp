@@ -177,16 +177,10 @@ void add_python_models(plugin::Registry& registry) {
         [cls = std::make_shared<py::object>(py::reinterpret_borrow<py::object>(cls))](
             const mpc::ContactModelContext& context,
             const ConfigView& table) -> Result<std::unique_ptr<mpc::ContactModel>> {
-          // Factories run while the GIL is held (check) or released (run).
-          const py::gil_scoped_acquire gil;
-          try {
-            return wrap(*cls, context.contact, instantiate(*cls, table));
-          } catch (const FrameworkError& e) {
-            return std::unexpected(Error(ErrorKind::config, e.what()));
-          } catch (py::error_already_set& e) {
-            return std::unexpected(
-                Error(ErrorKind::config, fmt::format("a Python contact model: {}", e.what())));
-          }
+          return python_factory("a Python contact model",
+                                [&]() -> Result<std::unique_ptr<mpc::ContactModel>> {
+                                  return wrap(*cls, context.contact, instantiate(*cls, table));
+                                });
         });
   }
 }

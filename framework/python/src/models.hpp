@@ -1,11 +1,14 @@
 #pragma once
 // Python contact models in a session's registry (models.cpp).
+#include <fmt/format.h>
 #include <pybind11/pybind11.h>
 
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
+#include "arrays.hpp"
 #include "ffmpc/core/config.hpp"
 #include "ffmpc/ocp/cost.hpp"
 #include "ffmpc/plugin/registry.hpp"
@@ -43,6 +46,21 @@ bool guarded_call(PythonErrors& errors, F&& f) {
     errors.message = e.what();
   }
   return false;
+}
+
+// A registered Python class's factory: `make()` with the GIL held (factories run while it is held,
+// by check or a Problem, or released, by a run); what it raises becomes a config error, Python's
+// own exceptions named as `what`'s.
+template <class Make>
+auto python_factory(std::string_view what, Make&& make) -> decltype(make()) {
+  const pybind11::gil_scoped_acquire gil;
+  try {
+    return make();
+  } catch (const FrameworkError& e) {
+    return std::unexpected(Error(ErrorKind::config, e.what()));
+  } catch (pybind11::error_already_set& e) {
+    return std::unexpected(Error(ErrorKind::config, fmt::format("{}: {}", what, e.what())));
+  }
 }
 
 // The Python object of `cls` for the parameters of `table` it declares (cls.parameters: name ->
