@@ -2,6 +2,7 @@
 import os
 import pathlib
 
+import numpy as np
 import pytest
 
 import ffmpc
@@ -15,3 +16,12 @@ IIWA = SOURCE / "robots" / "iiwa14_ft_shell.urdf"
 def iiwa():
     """The iiwa of robots/ with A7 locked, as the shipped configs use it."""
     return ffmpc.Model.from_urdf(str(IIWA), lock={"A7": 0.0})
+
+
+def assert_same_run(ran, builtin):
+    """`ran` completed as `builtin` did: the same mean iterations, every log.csv column to 1e-9."""
+    assert ran.summary["completed"]
+    assert ran.summary["solver"]["mean_iterations"] == builtin.summary["solver"]["mean_iterations"]
+    for name in builtin.log.dtype.names:
+        np.testing.assert_allclose(ran.log[name], builtin.log[name], rtol=1e-9, atol=1e-9,
+                                   err_msg=name)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import ffmpc
-from conftest import SOURCE
+from conftest import SOURCE, assert_same_run
 
 CONFIG = SOURCE / "configs" / "polishing_force_feedback.toml"
 SHORT = {"plant.duration": 2.0}  # the contact phase, with the force term on, starts at 1 s
@@ -69,11 +69,7 @@ def builtin(tmp_path_factory):
 
 def test_with_its_derivatives_it_runs_as_the_builtin_term(builtin, tmp_path):
     ran = ffmpc.run(CONFIG, set={**SHORT, FORCE: "py_force_d"}, out=tmp_path / "r")
-    assert ran.summary["completed"]
-    assert ran.summary["solver"]["mean_iterations"] == builtin.summary["solver"]["mean_iterations"]
-    for name in builtin.log.dtype.names:
-        np.testing.assert_allclose(ran.log[name], builtin.log[name], rtol=1e-9, atol=1e-9,
-                                   err_msg=name)
+    assert_same_run(ran, builtin)
 
 
 def test_differentiated_numerically_it_runs_within_half_a_percent(builtin, tmp_path, capfd):
